@@ -1,0 +1,45 @@
+# Splatcast: real-time Gaussian-splat avatar telepresence. Top-level build.
+cmake_minimum_required(VERSION 3.25)
+project(splatcast VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SPLATCAST_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SPLATCAST_BUILD_BENCH "Build the benchmarks under bench/" ON)
+option(SPLATCAST_BUILD_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+option(SPLATCAST_WERROR "Treat warnings as errors" OFF)
+option(SPLATCAST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(SplatcastWarnings)
+
+if(SPLATCAST_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+add_subdirectory(proto)
+add_subdirectory(core)
+add_subdirectory(tools)
+
+if(SPLATCAST_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(SPLATCAST_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,117 @@
+// Model: a validated .sca avatar model (DESIGN.md §6) with zero-copy views of its tensors.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "splatcast/core/camera.h"
+
+namespace splatcast::proto {
+class ModelManifest;
+}
+
+namespace splatcast::core {
+
+enum class DType : uint8_t { kF16 = 1, kF32 = 2, kU8 = 3, kU16 = 4, kU32 = 5, kI32 = 6 };
+size_t dtype_size(DType dtype);
+const char* dtype_name(DType dtype);
+
+/// Input size of every component MLP: 63 body-pose values and 10 expression values.
+inline constexpr uint32_t kThetaSize = 73;
+
+struct ModelCounts {
+  uint32_t num_gaussians = 0;   // N
+  uint32_t num_components = 0;  // G
+  uint32_t feature_size = 0;    // B
+  uint32_t hidden_size = 0;     // H
+  uint32_t num_nodes = 0;       // Ns
+  uint32_t num_joints = 0;      // J
+  uint32_t kept_rotation = 0;   // K_r
+  uint32_t kept_scale = 0;      // K_s
+  uint32_t kept_color = 0;      // K_c
+};
+
+/// Views into the file bytes; f16 tensors are raw binary16 bit patterns.
+struct ModelTensors {
+  std::span<const uint16_t> position;       // [N, 3] f16, metres, canonical space
+  std::span<const uint16_t> rotation;       // [N, 4] f16, quaternion (w, x, y, z), unnormalised
+  std::span<const uint16_t> log_scale;      // [N, 3] f16, log metres
+  std::span<const uint16_t> color;          // [N, 3] f16, linear RGB
+  std::span<const uint16_t> opacity;        // [N] f16, in [0, 1]
+  std::span<const uint16_t> component;      // [N] u16, ascending, < G
+  std::span<const uint8_t> skin_joint;      // [N, 4] u8, < J
+  std::span<const uint16_t> skin_weight;    // [N, 4] f16, >= 0, sum 1
+  std::span<const uint16_t> node_index16;   // [N, 3] u16, < Ns (when stored as u16)
+  std::span<const uint32_t> node_index32;   // [N, 3] u32, < Ns (when stored as u32)
+  std::span<const uint16_t> node_weight;    // [N, 3] f16, >= 0, sum 1
+  std::span<const uint8_t> uses_expression; // [G] u8, 0 or 1
+  std::span<const uint16_t> mlp_w0;         // [G, H, 73] f16
+  std::span<const uint16_t> mlp_b0;         // [G, H] f16
+  std::span<const uint16_t> mlp_w1;         // [G, B, H] f16
+  std::span<const uint16_t> mlp_b1;         // [G, B] f16
+  std::span<const uint32_t> bs_rotation_index;  // [K_r] u32, strictly ascending, < N
+  std::span<const uint16_t> bs_rotation;        // [K_r, B, 4] f16
+  std::span<const uint32_t> bs_scale_index;     // [K_s] u32
+  std::span<const uint16_t> bs_scale;           // [K_s, B, 3] f16
+  std::span<const uint32_t> bs_color_index;     // [K_c] u32
+  std::span<const uint16_t> bs_color;           // [K_c, B, 3] f16
+  std::span<const uint16_t> node_component;     // [Ns] u16, < G
+  std::span<const uint16_t> bs_node;            // [Ns, B, 3] f16
+  std::span<const float> joint_rest;            // [J, 3] f32, metres, canonical space
+
+  /// Node j of Gaussian k, whichever width the file stores.
+  uint32_t node_of(size_t k, size_t j) const {
+    return node_index16.empty() ? node_index32[3 * k + j] : node_index16[3 * k + j];
+  }
+};
+
+/// Description of one tensor as the manifest lists it.
+struct TensorEntry {
+  std::string name;
+  DType dtype;
+  std::vector<uint64_t> shape;
+  uint64_t offset;
+  uint64_t byte_length;
+};
+
+/// Owner of the bytes a Model views (a memory map or an aligned heap buffer).
+class ByteStorage {
+ public:
+  virtual ~ByteStorage() = default;
+  virtual std::span<const std::byte> bytes() const = 0;
+};
+
+class Model {
+ public:
+  const std::string& name() const { return name_; }
+  const ModelCounts& counts() const { return counts_; }
+  const ModelTensors& tensors() const { return tensors_; }
+  const std::vector<int32_t>& parents() const { return parents_; }
+  const std::vector<TensorEntry>& tensor_table() const { return table_; }
+  const std::optional<Camera>& default_camera() const { return default_camera_; }
+  /// The parsed manifest (provenance, metrics, …).
+  const proto::ModelManifest& manifest() const { return *manifest_; }
+  /// The whole file.
+  std::span<const std::byte> file_bytes() const { return storage_->bytes(); }
+  /// SHA-256 of the whole file, lower-case hex: the model's name on the wire and in caches.
+  const std::string& content_id() const { return content_id_; }
+
+ private:
+  friend class ModelReader;
+  std::shared_ptr<const ByteStorage> storage_;
+  std::shared_ptr<const proto::ModelManifest> manifest_;
+  std::string name_;
+  ModelCounts counts_;
+  ModelTensors tensors_;
+  std::vector<int32_t> parents_;
+  std::vector<TensorEntry> table_;
+  std::optional<Camera> default_camera_;
+  std::string content_id_;
+};
+
+}  // namespace splatcast::core

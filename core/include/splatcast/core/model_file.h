@@ -1,0 +1,53 @@
+// Reading, validating and writing .sca model files (DESIGN.md §6).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <vector>
+
+#include "splatcast/core/model.h"
+#include "splatcast/core/model_data.h"
+#include "splatcast/core/result.h"
+
+namespace splatcast::core {
+
+inline constexpr char kModelMagic[8] = {'S', 'P', 'L', 'A', 'T', 'C', 'A', 'V'};
+inline constexpr uint32_t kModelVersion = 1;
+inline constexpr uint32_t kMaxManifestBytes = 1u << 20;
+inline constexpr uint64_t kTensorAlignment = 256;
+inline constexpr uint64_t kDefaultMaxModelBytes = 256ull << 20;
+
+struct ModelReadOptions {
+  uint64_t max_file_bytes = kDefaultMaxModelBytes;  // files above this are refused before reading
+};
+
+class ModelReader {
+ public:
+  /// Validates `bytes` (every rule of DESIGN.md §6) and returns a Model viewing them. The bytes are
+  /// copied once into 256-byte-aligned storage.
+  static Result<Model> parse(std::span<const std::byte> bytes, const ModelReadOptions& options = {});
+  /// Memory-maps `path` and validates it; the Model views the mapping.
+  static Result<Model> open(const std::filesystem::path& path, const ModelReadOptions& options = {});
+  /// Validates bytes already held by `storage` (must be at least 8-byte aligned).
+  static Result<Model> from_storage(std::shared_ptr<const ByteStorage> storage, const ModelReadOptions& options);
+};
+
+/// Quantizes `data` to the §6 layout (f16 where the format says so) and returns the file bytes.
+/// The result is parsed back before it is returned, so a writer bug cannot produce an invalid file.
+Result<std::vector<std::byte>> serialize_model(const ModelData& data);
+
+/// Serializes and writes atomically (temporary file + rename).
+Status write_model_file(const ModelData& data, const std::filesystem::path& path);
+
+/// Low level: the file made of `manifest_bytes` and the tensor data region, with the tensors placed
+/// at their table offsets. Exposed for tests that build malformed files.
+std::vector<std::byte> assemble_model_bytes(std::span<const std::byte> manifest_bytes,
+                                            std::span<const std::vector<std::byte>> tensor_bytes,
+                                            std::span<const uint64_t> offsets);
+
+/// Rounds up to the tensor alignment.
+inline uint64_t align_tensor_offset(uint64_t x) { return (x + kTensorAlignment - 1) / kTensorAlignment * kTensorAlignment; }
+
+}  // namespace splatcast::core
