@@ -1,1 +1,504 @@
-// placeholder
+// BVH parsing and retargeting.
+//
+// Retargeting works on global joint rotations: with Gs_j the source joint's world rotation at a
+// frame (rest = identity in BVH), W the rotation taking the source basis (left, up, forward) onto
+// ours (+X, +Y, +Z), and C_j the rest correction that turns our rest bone direction onto the
+// source's, the target's world rotation is Gt_j = W Gs_j Wᵀ C_j and its local rotation
+// R_j = Gt_parent(j)ᵀ Gt_j. Unmapped joints keep their parent's world rotation (local identity).
+#include "splatcast/core/bvh.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <optional>
+
+#include "splatcast/core/eigen.h"
+#include "splatcast/core/skeleton.h"
+
+namespace splatcast::core {
+namespace {
+
+class Tokenizer {
+ public:
+  explicit Tokenizer(std::string_view text) : text_(text) {}
+
+  // Next whitespace-separated token, or empty at the end.
+  std::string_view next() {
+    skip_space();
+    const size_t start = pos_;
+    while (pos_ < text_.size() && !std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
+    return text_.substr(start, pos_ - start);
+  }
+  std::string_view peek() {
+    const size_t p = pos_, l = line_;
+    auto t = next();
+    pos_ = p, line_ = l;
+    return t;
+  }
+  // The rest of the current line (for joint names with spaces).
+  std::string_view rest_of_line() {
+    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t')) ++pos_;
+    const size_t start = pos_;
+    while (pos_ < text_.size() && text_[pos_] != '\n' && text_[pos_] != '\r') ++pos_;
+    auto s = text_.substr(start, pos_ - start);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+    return s;
+  }
+  size_t line() const { return line_; }
+
+ private:
+  void skip_space() {
+    while (pos_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[pos_]))) {
+      if (text_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+  }
+  std::string_view text_;
+  size_t pos_ = 0;
+  size_t line_ = 1;
+};
+
+bool to_double(std::string_view s, double& out) {
+  if (s.empty()) return false;
+  if (s.front() == '+') s.remove_prefix(1);
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(out);
+}
+
+bool iequals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
+  }
+  return true;
+}
+
+std::optional<BvhChannel> channel_of(std::string_view s) {
+  static constexpr std::pair<const char*, BvhChannel> kNames[] = {
+      {"Xposition", BvhChannel::kXpos}, {"Yposition", BvhChannel::kYpos}, {"Zposition", BvhChannel::kZpos},
+      {"Xrotation", BvhChannel::kXrot}, {"Yrotation", BvhChannel::kYrot}, {"Zrotation", BvhChannel::kZrot}};
+  for (const auto& [name, ch] : kNames) {
+    if (iequals(s, name)) return ch;
+  }
+  return std::nullopt;
+}
+
+struct Parser {
+  Tokenizer tok;
+  const BvhLimits& limits;
+  BvhFile out;
+
+  Status expect(std::string_view word) {
+    const size_t line = tok.line();
+    const auto t = tok.next();
+    if (!iequals(t, word)) {
+      return make_error("bvh line {}: expected '{}', found '{}'", line, word, t.empty() ? "end of file" : t);
+    }
+    return ok_status();
+  }
+
+  Status read_offset(std::array<double, 3>& offset) {
+    if (auto s = expect("OFFSET"); !s) return s;
+    for (double& v : offset) {
+      const size_t line = tok.line();
+      const auto t = tok.next();
+      if (!to_double(t, v)) return make_error("bvh line {}: OFFSET value '{}' is not a finite number", line, t);
+    }
+    return ok_status();
+  }
+
+  Status read_joint(int parent, size_t depth) {
+    if (depth > limits.max_depth) return make_error("bvh line {}: hierarchy deeper than {}", tok.line(), limits.max_depth);
+    if (out.joints.size() >= limits.max_joints) return make_error("bvh line {}: more than {} joints", tok.line(), limits.max_joints);
+    BvhJoint j;
+    j.parent = parent;
+    j.name = std::string(tok.rest_of_line());
+    if (j.name.empty()) return make_error("bvh line {}: joint without a name", tok.line());
+    if (j.name.size() > 256) return make_error("bvh line {}: joint name longer than 256 bytes", tok.line());
+    if (auto s = expect("{"); !s) return s;
+    if (auto s = read_offset(j.offset); !s) return s;
+    if (auto s = expect("CHANNELS"); !s) return s;
+    const size_t line = tok.line();
+    const auto count_tok = tok.next();
+    double count = 0;
+    if (!to_double(count_tok, count) || count < 0 || count > 6 || count != std::floor(count)) {
+      return make_error("bvh line {}: CHANNELS count '{}' must be 0..6", line, count_tok);
+    }
+    for (int c = 0; c < static_cast<int>(count); ++c) {
+      const auto t = tok.next();
+      const auto ch = channel_of(t);
+      if (!ch) return make_error("bvh line {}: unknown channel '{}' in joint '{}'", tok.line(), t, j.name);
+      j.channels.push_back(*ch);
+    }
+    j.first_channel = out.channels_per_frame;
+    out.channels_per_frame += j.channels.size();
+    const int index = static_cast<int>(out.joints.size());
+    out.joints.push_back(std::move(j));
+    for (;;) {
+      const size_t l = tok.line();
+      const auto t = tok.next();
+      if (t == "}") return ok_status();
+      if (iequals(t, "JOINT")) {
+        if (auto s = read_joint(index, depth + 1); !s) return s;
+      } else if (iequals(t, "End")) {
+        if (auto s = expect("Site"); !s) return s;
+        if (auto s = expect("{"); !s) return s;
+        std::array<double, 3> end{};
+        if (auto s = read_offset(end); !s) return s;
+        if (auto s = expect("}"); !s) return s;
+        out.joints[static_cast<size_t>(index)].has_end_site = true;
+        out.joints[static_cast<size_t>(index)].end_site = end;
+      } else {
+        return make_error("bvh line {}: expected JOINT, End Site or '}}' in joint '{}', found '{}'", l,
+                          out.joints[static_cast<size_t>(index)].name, t.empty() ? "end of file" : t);
+      }
+    }
+  }
+
+  Status parse() {
+    if (auto s = expect("HIERARCHY"); !s) return s;
+    if (auto s = expect("ROOT"); !s) return s;
+    if (auto s = read_joint(-1, 0); !s) return s;
+    if (iequals(tok.peek(), "ROOT")) return make_error("bvh line {}: more than one ROOT is not supported", tok.line());
+    if (auto s = expect("MOTION"); !s) return s;
+    if (auto s = expect("Frames:"); !s) return s;
+    size_t line = tok.line();
+    auto t = tok.next();
+    double frames = 0;
+    if (!to_double(t, frames) || frames < 0 || frames != std::floor(frames)) {
+      return make_error("bvh line {}: frame count '{}' is not a whole number", line, t);
+    }
+    if (frames > static_cast<double>(limits.max_frames)) {
+      return make_error("bvh line {}: {} frames, above the limit of {}", line, frames, limits.max_frames);
+    }
+    out.frame_count = static_cast<size_t>(frames);
+    if (out.frame_count == 0) return make_error("bvh line {}: the motion has 0 frames", line);
+    if (out.channels_per_frame > 0 && out.frame_count > limits.max_values / out.channels_per_frame) {
+      return make_error("bvh: {} frames × {} channels is above the limit of {} values", out.frame_count,
+                        out.channels_per_frame, limits.max_values);
+    }
+    if (auto s = expect("Frame"); !s) return s;
+    if (auto s = expect("Time:"); !s) return s;
+    line = tok.line();
+    t = tok.next();
+    if (!to_double(t, out.frame_time) || out.frame_time <= 0 || out.frame_time > 10) {
+      return make_error("bvh line {}: Frame Time '{}' must be in (0, 10] seconds", line, t);
+    }
+    out.motion.resize(out.frame_count * out.channels_per_frame);
+    for (size_t f = 0; f < out.frame_count; ++f) {
+      for (size_t c = 0; c < out.channels_per_frame; ++c) {
+        line = tok.line();
+        t = tok.next();
+        if (t.empty()) {
+          return make_error("bvh: truncated motion: frame {} of {} ends after {} of {} values", f, out.frame_count, c,
+                            out.channels_per_frame);
+        }
+        double v = 0;
+        if (!to_double(t, v) || std::fabs(v) > 1e7) {
+          return make_error("bvh line {}: frame {} value {} '{}' is not a finite number", line, f, c, t);
+        }
+        out.motion[f * out.channels_per_frame + c] = static_cast<float>(v);
+      }
+    }
+    if (!tok.next().empty()) return make_error("bvh line {}: more values than {} frames", tok.line(), out.frame_count);
+    return ok_status();
+  }
+};
+
+// ---- name mapping ----------------------------------------------------------------------------
+
+enum class Side { kNone, kLeft, kRight };
+
+struct NameInfo {
+  Side side = Side::kNone;
+  std::string base;  // lower-case, alphanumerics only, side removed
+};
+
+NameInfo analyse_name(std::string_view raw) {
+  if (const size_t colon = raw.rfind(':'); colon != std::string_view::npos) raw.remove_prefix(colon + 1);
+  if (const size_t bar = raw.rfind('|'); bar != std::string_view::npos) raw.remove_prefix(bar + 1);
+  std::string lower;
+  for (char c : raw) {
+    if (std::isalnum(static_cast<unsigned char>(c))) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  NameInfo info;
+  auto strip = [&](std::string_view word, Side side) {
+    if (lower.size() > word.size() && lower.compare(0, word.size(), word) == 0) {
+      info.side = side, info.base = lower.substr(word.size());
+      return true;
+    }
+    if (lower.size() > word.size() && lower.compare(lower.size() - word.size(), word.size(), word) == 0) {
+      info.side = side, info.base = lower.substr(0, lower.size() - word.size());
+      return true;
+    }
+    return false;
+  };
+  if (strip("left", Side::kLeft) || strip("right", Side::kRight)) return info;
+  // Suffixes like "_L", ".R", " l".
+  if (raw.size() >= 3) {
+    const char sep = raw[raw.size() - 2], s = static_cast<char>(std::tolower(static_cast<unsigned char>(raw.back())));
+    if ((sep == '_' || sep == '.' || sep == ' ' || sep == '-') && (s == 'l' || s == 'r')) {
+      info.side = s == 'l' ? Side::kLeft : Side::kRight;
+      info.base = lower.substr(0, lower.size() - 1);
+      return info;
+    }
+  }
+  // Prefixes like "L_", "l_", CMU "lShldr", "LHipJoint".
+  if (raw.size() >= 3) {
+    const char s = static_cast<char>(std::tolower(static_cast<unsigned char>(raw[0])));
+    const char next = raw[1];
+    if ((s == 'l' || s == 'r') && (next == '_' || next == '.' || next == ' ' || std::isupper(static_cast<unsigned char>(next)))) {
+      info.side = s == 'l' ? Side::kLeft : Side::kRight;
+      info.base = lower.substr(1);
+      return info;
+    }
+  }
+  info.base = lower;
+  return info;
+}
+
+bool base_is(const std::string& base, std::initializer_list<const char*> names) {
+  return std::any_of(names.begin(), names.end(), [&](const char* n) { return base == n; });
+}
+
+enum Role { kUpLeg, kKnee, kAnkle, kToe, kCollar, kUpperArm, kElbow, kWrist, kNumRoles };
+
+// SMPL-X joints of each sided role: {left, right}.
+constexpr int kRoleJoint[kNumRoles][2] = {{1, 2}, {4, 5}, {7, 8}, {10, 11}, {13, 14}, {16, 17}, {18, 19}, {20, 21}};
+
+std::optional<Role> sided_role(const std::string& b, bool shoulder_is_collar) {
+  if (base_is(b, {"upleg", "thigh", "hip", "upperleg", "legupper", "femur", "uparm_leg"})) return kUpLeg;
+  if (base_is(b, {"leg", "knee", "shin", "calf", "lowerleg", "leglower", "tibia", "lowleg"})) return kKnee;
+  if (base_is(b, {"foot", "ankle"})) return kAnkle;
+  if (base_is(b, {"toebase", "toe", "toes", "ball", "footend"})) return kToe;
+  if (base_is(b, {"collar", "clavicle", "clav"})) return kCollar;
+  if (b == "shoulder") return shoulder_is_collar ? kCollar : kUpperArm;
+  if (base_is(b, {"arm", "upperarm", "shldr", "armupper", "humerus", "uparm"})) return kUpperArm;
+  if (base_is(b, {"forearm", "elbow", "lowerarm", "armlower", "radius", "lowarm"})) return kElbow;
+  if (base_is(b, {"hand", "wrist"})) return kWrist;
+  return std::nullopt;
+}
+
+bool is_spine(const std::string& b) {
+  if (base_is(b, {"spine", "chest", "abdomen", "lowerback", "upperchest", "torso", "back", "waist", "abdomenupper",
+                  "abdomenlower", "chestupper"})) {
+    return true;
+  }
+  for (const char* p : {"spine", "chest"}) {
+    const size_t n = std::char_traits<char>::length(p);
+    if (b.size() > n && b.compare(0, n, p) == 0 && std::all_of(b.begin() + static_cast<std::ptrdiff_t>(n), b.end(), ::isdigit)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+Mat3d channel_rotation(BvhChannel ch, double degrees) {
+  const double a = degrees * (3.14159265358979323846 / 180.0);
+  switch (ch) {
+    case BvhChannel::kXrot: return Eigen::AngleAxisd(a, Vec3d::UnitX()).toRotationMatrix();
+    case BvhChannel::kYrot: return Eigen::AngleAxisd(a, Vec3d::UnitY()).toRotationMatrix();
+    case BvhChannel::kZrot: return Eigen::AngleAxisd(a, Vec3d::UnitZ()).toRotationMatrix();
+    default: return Mat3d::Identity();
+  }
+}
+
+// The rotation taking unit vector a onto unit vector b (minimal arc).
+Mat3d rotation_between(const Vec3d& a, const Vec3d& b) {
+  return Eigen::Quaterniond::FromTwoVectors(a, b).toRotationMatrix();
+}
+
+Vec3d offset_of(const BvhJoint& j) { return Vec3d(j.offset[0], j.offset[1], j.offset[2]); }
+
+}  // namespace
+
+Result<BvhFile> parse_bvh(std::string_view text, const BvhLimits& limits) {
+  Parser p{Tokenizer(text), limits, {}};
+  if (auto s = p.parse(); !s) return s.error();
+  return std::move(p.out);
+}
+
+Result<BvhFile> read_bvh(const std::filesystem::path& path, const BvhLimits& limits) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) return make_error("bvh: cannot stat {}: {}", path.string(), ec.message());
+  if (size > limits.max_file_bytes) return make_error("bvh: {} is {} bytes, above the limit", path.string(), size);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return make_error("bvh: cannot open {}", path.string());
+  std::string text(size, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  auto bvh = parse_bvh(text, limits);
+  if (!bvh) return make_error("{}: {}", path.string(), bvh.message());
+  return bvh;
+}
+
+Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> target_rest, BvhRetargetReport* report) {
+  if (target_rest.size() != 3 * kNumJoints) return make_error("bvh retarget: target skeleton needs {} joints", kNumJoints);
+  const size_t nj = bvh.joints.size();
+  std::vector<NameInfo> names(nj);
+  for (size_t i = 0; i < nj; ++i) names[i] = analyse_name(bvh.joints[i].name);
+
+  // "Shoulder" is the collar when the same rig also has an upper-arm joint (Mixamo), else the arm.
+  bool shoulder_is_collar = false;
+  for (const auto& n : names) {
+    if (n.side != Side::kNone && base_is(n.base, {"arm", "upperarm", "shldr", "armupper", "uparm"})) shoulder_is_collar = true;
+  }
+
+  std::array<int, 22> src{};
+  src.fill(-1);
+  src[0] = 0;  // the BVH root is the pelvis
+  std::vector<int> spine;
+  for (size_t i = 1; i < nj; ++i) {
+    const NameInfo& n = names[i];
+    if (n.side != Side::kNone) {
+      if (const auto role = sided_role(n.base, shoulder_is_collar)) {
+        int& slot = src[static_cast<size_t>(kRoleJoint[*role][n.side == Side::kLeft ? 0 : 1])];
+        if (slot < 0) slot = static_cast<int>(i);
+      }
+    } else if (is_spine(n.base)) {
+      spine.push_back(static_cast<int>(i));
+    } else if (base_is(n.base, {"neck", "neck1", "neck01"}) && src[12] < 0) {
+      src[12] = static_cast<int>(i);
+    } else if (base_is(n.base, {"head"}) && src[15] < 0) {
+      src[15] = static_cast<int>(i);
+    }
+  }
+  for (int need : {1, 2, 15}) {
+    if (src[static_cast<size_t>(need)] < 0) {
+      return make_error("bvh retarget: no joint recognised as {} (rig joint names not understood)", joint_name(need));
+    }
+  }
+  // Spine joints that lie on the path from the root to the head, in hierarchy order.
+  auto is_ancestor = [&](int a, int b) {
+    for (int p = bvh.joints[static_cast<size_t>(b)].parent; p >= 0; p = bvh.joints[static_cast<size_t>(p)].parent) {
+      if (p == a) return true;
+    }
+    return false;
+  };
+  std::erase_if(spine, [&](int s) { return !is_ancestor(s, src[15]); });
+  if (!spine.empty()) {
+    const size_t k = spine.size();
+    src[3] = spine[0];
+    src[6] = spine[k <= 2 ? 0 : (k - 1) / 2];
+    src[9] = spine[k - 1];
+  }
+
+  // Rest positions of the source in its own frame (all rotations zero).
+  std::vector<Vec3d> rest(nj);
+  for (size_t i = 0; i < nj; ++i) {
+    const auto& j = bvh.joints[i];
+    rest[i] = (j.parent < 0 ? Vec3d::Zero() : rest[static_cast<size_t>(j.parent)]) + (j.parent < 0 ? Vec3d::Zero() : offset_of(j));
+  }
+  auto tgt = [&](int j) {
+    return Vec3d(target_rest[static_cast<size_t>(3 * j)], target_rest[static_cast<size_t>(3 * j + 1)],
+                 target_rest[static_cast<size_t>(3 * j + 2)]);
+  };
+
+  // Source basis: up from the hips to the head, left from the right to the left upper leg.
+  const Vec3d up_s = (rest[static_cast<size_t>(src[15])] - rest[0]).normalized();
+  Vec3d left_s = rest[static_cast<size_t>(src[1])] - rest[static_cast<size_t>(src[2])];
+  left_s -= left_s.dot(up_s) * up_s;
+  if (left_s.norm() < 1e-9 || !up_s.allFinite()) return make_error("bvh retarget: degenerate rest pose (hips, legs and head coincide)");
+  left_s.normalize();
+  Mat3d source_basis;
+  source_basis.col(0) = left_s;
+  source_basis.col(1) = up_s;
+  source_basis.col(2) = left_s.cross(up_s);
+  const Mat3d w = source_basis.transpose();  // maps the source basis onto (+X, +Y, +Z)
+
+  // Scale: target leg length over source leg length.
+  auto leg = [&](auto pos, int hip, int knee, int ankle) { return (pos(hip) - pos(knee)).norm() + (pos(knee) - pos(ankle)).norm(); };
+  double scale = 0;
+  if (src[4] >= 0 && src[7] >= 0) {
+    const double s_leg = leg([&](int j) { return rest[static_cast<size_t>(src[static_cast<size_t>(j)])]; }, 1, 4, 7);
+    const double t_leg = leg(tgt, 1, 4, 7);
+    if (s_leg > 1e-9) scale = t_leg / s_leg;
+  }
+  if (scale == 0) {
+    const double s_h = (rest[static_cast<size_t>(src[15])] - rest[0]).norm();
+    scale = (tgt(15) - tgt(0)).norm() / s_h;
+  }
+
+  // Rest corrections C_j: our rest bone direction onto the source's (in our basis).
+  const int kChild[22] = {3, 4, 5, 6, 7, 8, 9, 10, 11, 12, -1, -1, 15, 16, 17, -1, 18, 19, 20, 21, -1, -1};
+  std::array<Mat3d, 22> correction;
+  for (int j = 0; j < 22; ++j) {
+    const int parent = kSmplxParents[static_cast<size_t>(j)];
+    correction[static_cast<size_t>(j)] = parent < 0 ? Mat3d::Identity() : correction[static_cast<size_t>(parent)];
+    const int c = kChild[j];
+    const int sj = src[static_cast<size_t>(j)];
+    if (c < 0 || sj < 0 || src[static_cast<size_t>(c)] < 0 || src[static_cast<size_t>(c)] == sj) continue;
+    const Vec3d ds = w * (rest[static_cast<size_t>(src[static_cast<size_t>(c)])] - rest[static_cast<size_t>(sj)]);
+    const Vec3d dt = tgt(c) - tgt(j);
+    if (ds.norm() < 1e-9 || dt.norm() < 1e-9) continue;
+    correction[static_cast<size_t>(j)] = rotation_between(dt.normalized(), ds.normalized());
+  }
+
+  // Root position channels.
+  const BvhJoint& root = bvh.joints[0];
+  int pos_channel[3] = {-1, -1, -1};
+  for (size_t c = 0; c < root.channels.size(); ++c) {
+    const auto ch = root.channels[c];
+    if (ch <= BvhChannel::kZpos) pos_channel[static_cast<int>(ch)] = static_cast<int>(root.first_channel + c);
+  }
+
+  PoseSequence seq;
+  seq.fps = 1.0 / bvh.frame_time;
+  seq.frames.resize(bvh.frame_count);
+  std::vector<Mat3d> global(nj);
+  Vec3d first_root = Vec3d::Zero();
+  bool absolute_height = true;
+  const double pelvis_height = tgt(0).y();
+  for (size_t f = 0; f < bvh.frame_count; ++f) {
+    const float* values = &bvh.motion[f * bvh.channels_per_frame];
+    for (size_t i = 0; i < nj; ++i) {
+      const auto& j = bvh.joints[i];
+      Mat3d local = Mat3d::Identity();
+      for (size_t c = 0; c < j.channels.size(); ++c) local = local * channel_rotation(j.channels[c], values[j.first_channel + c]);
+      global[i] = j.parent < 0 ? local : Mat3d(global[static_cast<size_t>(j.parent)] * local);
+    }
+    Vec3d root_pos = offset_of(root);
+    for (int a = 0; a < 3; ++a) {
+      if (pos_channel[a] >= 0) root_pos[a] = values[pos_channel[a]];
+    }
+    root_pos = scale * (w * root_pos);
+    if (f == 0) {
+      first_root = root_pos;
+      // Root heights far from a standing pelvis mean the channels are relative to the rest pose.
+      absolute_height = root_pos.y() > 0.3 * pelvis_height && root_pos.y() < 1.7 * pelvis_height;
+    }
+    PoseParams& p = seq.frames[f];
+    p.fill(0.0f);
+    p[0] = static_cast<float>(root_pos.x() - first_root.x());
+    p[1] = static_cast<float>(absolute_height ? root_pos.y() - pelvis_height : root_pos.y() - first_root.y());
+    p[2] = static_cast<float>(root_pos.z() - first_root.z());
+    std::array<Mat3d, 22> gt;
+    for (int j = 0; j < 22; ++j) {
+      const int parent = kSmplxParents[static_cast<size_t>(j)];
+      const int sj = src[static_cast<size_t>(j)];
+      if (sj < 0) {
+        gt[static_cast<size_t>(j)] = gt[static_cast<size_t>(parent)];
+      } else {
+        gt[static_cast<size_t>(j)] = w * global[static_cast<size_t>(sj)] * w.transpose() * correction[static_cast<size_t>(j)];
+      }
+      const Mat3d local = parent < 0 ? gt[0] : Mat3d(gt[static_cast<size_t>(parent)].transpose() * gt[static_cast<size_t>(j)]);
+      const Vec3d aa = axis_angle_from_matrix(local);
+      const size_t base = j == 0 ? kGlobalOrient : static_cast<size_t>(kBodyPose + 3 * (j - 1));
+      for (int a = 0; a < 3; ++a) p[base + static_cast<size_t>(a)] = static_cast<float>(aa[a]);
+    }
+    if (auto s = validate_pose(p); !s) return make_error("bvh retarget: frame {}: {}", f, s.message());
+  }
+  if (report) {
+    report->source_of_joint = src;
+    report->scale = scale;
+    const bool flipped = source_basis.col(2).dot(Vec3d::UnitZ()) < 0;
+    report->facing = fmt::format("source up ({:.2f}, {:.2f}, {:.2f}), forward ({:.2f}, {:.2f}, {:.2f}){}", up_s.x(), up_s.y(),
+                                 up_s.z(), source_basis(0, 2), source_basis(1, 2), source_basis(2, 2),
+                                 flipped ? ", turned to face +Z" : "");
+  }
+  return seq;
+}
+
+}  // namespace splatcast::core
