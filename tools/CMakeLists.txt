@@ -1,1 +1,3 @@
-# programs
+# Programs: the `splatcast` CLI.
+add_executable(splatcast splatcast/main.cpp)
+target_link_libraries(splatcast PRIVATE splatcast::core spdlog::spdlog splatcast::warnings)

@@ -1,0 +1,517 @@
+// splatcast: the command-line tool for avatar models, PLY scenes and pose sources.
+//   info, validate, make-demo, render, convert, bvh — run `splatcast help` for the list.
+// Exit codes: 0 success, 1 the input was refused or the work failed, 2 bad usage.
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "splatcast/core/bvh.h"
+#include "splatcast/core/camera.h"
+#include "splatcast/core/decoder.h"
+#include "splatcast/core/demo_avatar.h"
+#include "splatcast/core/model_file.h"
+#include "splatcast/core/motion.h"
+#include "splatcast/core/npz.h"
+#include "splatcast/core/ply.h"
+#include "splatcast/core/pose_track.h"
+#include "splatcast/core/rasterizer.h"
+#include "splatcast/core/skeleton.h"
+#include "splatcast/model.pb.h"
+
+namespace fs = std::filesystem;
+using namespace splatcast::core;
+
+namespace {
+
+constexpr int kExitOk = 0, kExitFailed = 1, kExitUsage = 2;
+
+struct UsageError {
+  std::string message;
+};
+
+// Flags of one subcommand: --name value, --name=value and boolean --name; the rest are positional.
+class Args {
+ public:
+  Args(int argc, char** argv, int first, std::initializer_list<const char*> booleans) {
+    for (int i = first; i < argc; ++i) {
+      std::string a = argv[i];
+      if (a == "-h" || a == "--help") {
+        help = true;
+      } else if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
+        std::string name = a.substr(a[1] == '-' ? 2 : 1);
+        if (const size_t eq = name.find('='); eq != std::string::npos) {
+          flags_[name.substr(0, eq)] = name.substr(eq + 1);
+          continue;
+        }
+        if (std::find_if(booleans.begin(), booleans.end(), [&](const char* b) { return name == b; }) != booleans.end()) {
+          flags_[name] = "1";
+        } else {
+          if (i + 1 >= argc) throw UsageError{"flag --" + name + " needs a value"};
+          flags_[name] = argv[++i];
+        }
+      } else {
+        positional.push_back(a);
+      }
+    }
+  }
+  bool has(const std::string& name) const { return flags_.count(name) > 0; }
+  std::string str(const std::string& name, const std::string& fallback = "") {
+    used_.push_back(name);
+    const auto it = flags_.find(name);
+    return it == flags_.end() ? fallback : it->second;
+  }
+  double num(const std::string& name, double fallback, double lo, double hi) {
+    used_.push_back(name);
+    const auto it = flags_.find(name);
+    if (it == flags_.end()) return fallback;
+    char* end = nullptr;
+    const double v = std::strtod(it->second.c_str(), &end);
+    if (end == it->second.c_str() || *end != '\0' || !std::isfinite(v)) throw UsageError{"--" + name + ": '" + it->second + "' is not a number"};
+    if (v < lo || v > hi) throw UsageError{fmt::format("--{}: {} is outside [{}, {}]", name, v, lo, hi)};
+    return v;
+  }
+  std::vector<double> nums(const std::string& name, size_t count, std::vector<double> fallback) {
+    used_.push_back(name);
+    const auto it = flags_.find(name);
+    if (it == flags_.end()) return fallback;
+    std::vector<double> out;
+    std::stringstream ss(it->second);
+    std::string part;
+    while (std::getline(ss, part, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(part.c_str(), &end);
+      if (end == part.c_str() || *end != '\0' || !std::isfinite(v)) throw UsageError{"--" + name + ": '" + it->second + "' is not a list of numbers"};
+      out.push_back(v);
+    }
+    if (out.size() != count) throw UsageError{fmt::format("--{}: needs {} comma-separated numbers", name, count)};
+    return out;
+  }
+  bool flag(const std::string& name) {
+    used_.push_back(name);
+    return flags_.count(name) > 0;
+  }
+  // Refuses flags the subcommand never asked about (typos).
+  void finish() const {
+    for (const auto& [name, value] : flags_) {
+      if (std::find(used_.begin(), used_.end(), name) == used_.end()) throw UsageError{"unknown flag --" + name};
+    }
+  }
+
+  bool help = false;
+  std::vector<std::string> positional;
+
+ private:
+  std::map<std::string, std::string> flags_;
+  std::vector<std::string> used_;
+};
+
+const char* kMainHelp = R"(splatcast — Gaussian-splat avatar models: inspect, validate, build, render, convert.
+
+usage: splatcast <command> [arguments] [--help]
+
+commands:
+  info MODEL.sca            counts, tensors, sizes, content id and provenance of a model
+  validate FILE             check a model against every loader rule (exit 0 only when valid)
+  make-demo -o FILE.sca     build the procedural demo avatar (200K Gaussians by default)
+  render INPUT -o OUT.png   render a model (.sca) or a static INRIA PLY scene on the CPU
+  convert IN OUT            PLY -> model, model -> PLY (canonical Gaussians), BVH/npz/spt -> pose track
+  bvh FILE.bvh              show how a BVH rig maps onto the SMPL-X skeleton
+
+exit codes: 0 success, 1 input refused or work failed, 2 bad usage.
+)";
+
+const char* kRenderHelp = R"(usage: splatcast render INPUT(.sca|.ply) -o OUT.png [options]
+
+pose (models only; default the rest pose):
+  --pose-file F       a pose source: .spt pose track, .bvh (retargeted) or AMASS .npz
+  --motion NAME       a procedural motion: walk, wave, squat, idle
+  --frame K           frame of the pose source (default 0; wraps around)
+camera (default: the model's default camera, or an orbit framing a PLY scene):
+  --azimuth DEG       orbit angle around +Y, 0 looks at the avatar's front (default 0)
+  --elevation DEG     (default 5)       --distance M   (default 3.2)
+  --target X,Y,Z      orbit centre      --fov DEG      vertical field of view (default 40)
+  --width W --height H                  image size (default 512 x 512)
+  --fixed-camera      keep the orbit centre fixed (by default it follows the root over the floor)
+  --camera FILE.json  {"width","height","fx","fy","cx","cy","world_to_camera":[12 or 16 numbers]}
+output:
+  --turntable N       N views around the avatar, OUT_000.png ...; the pose advances one frame per view
+  --background R,G,B  background colour in [0,1] (default 1,1,1)
+  --backend cpu       the reference renderer (the only backend of this build)
+  --dc-is-rgb         PLY input: f_dc_* are already RGB (LAM-style files)
+  --threads N         worker threads (default: all cores)
+)";
+
+const char* kConvertHelp = R"(usage: splatcast convert IN OUT [options]
+
+  scene.ply  -> model.sca   a static model (one component, skinned to the pelvis)
+  model.sca  -> scene.ply   the model's canonical Gaussians in the INRIA layout
+  motion.bvh -> track.spt   retargeted onto the standard SMPL-X skeleton
+  motion.npz -> track.spt   AMASS poses/trans/mocap_framerate (Z-up turned to Y-up)
+  track.spt  -> track.spt   re-encode (validates)
+options:
+  --dc-is-rgb   PLY input: f_dc_* are already RGB
+  --y-up        npz input: the file is already +Y up
+  --name NAME   model name for PLY -> model (default: the input's stem)
+)";
+
+const char* kMakeDemoHelp = R"(usage: splatcast make-demo -o FILE.sca [options]
+
+  --gaussians N    (default 200000)    --components G  (default 256)
+  --nodes NS       (default 10000)     --kept K        blendshape rows kept per attribute (default 20000)
+  --seed S         (default 7)
+)";
+
+std::string ext_of(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return e;
+}
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int cmd_info(Args& a) {
+  if (a.help || a.positional.size() != 1) {
+    fmt::print("usage: splatcast info MODEL.sca\n");
+    return a.help ? kExitOk : kExitUsage;
+  }
+  a.finish();
+  auto model = ModelReader::open(a.positional[0]);
+  if (!model) {
+    fmt::print(stderr, "error: {}\n", model.message());
+    return kExitFailed;
+  }
+  const ModelCounts& c = model->counts();
+  const auto& prov = model->manifest().provenance();
+  fmt::print("model       {}\n", model->name());
+  fmt::print("content id  {}\n", model->content_id());
+  fmt::print("file        {} bytes ({:.2f} MB)\n", model->file_bytes().size(), static_cast<double>(model->file_bytes().size()) / 1e6);
+  fmt::print("counts      N={} G={} B={} H={} Ns={} J={} kept rotation/scale/color={}/{}/{}\n", c.num_gaussians,
+             c.num_components, c.feature_size, c.hidden_size, c.num_nodes, c.num_joints, c.kept_rotation, c.kept_scale,
+             c.kept_color);
+  fmt::print("generator   {}  seed {}\n", prov.generator(), prov.seed());
+  if (!prov.training_set().empty()) fmt::print("training    {}\n", prov.training_set());
+  for (const auto& [k, v] : prov.metrics()) fmt::print("metric      {} = {}\n", k, v);
+  if (!prov.notes().empty()) fmt::print("notes       {}\n", prov.notes());
+  fmt::print("\n{:<20} {:>5} {:>18} {:>12} {:>12}\n", "tensor", "dtype", "shape", "offset", "bytes");
+  for (const TensorEntry& e : model->tensor_table()) {
+    std::string shape;
+    for (size_t i = 0; i < e.shape.size(); ++i) shape += (i ? "x" : "") + std::to_string(e.shape[i]);
+    fmt::print("{:<20} {:>5} {:>18} {:>12} {:>12}\n", e.name, dtype_name(e.dtype), shape, e.offset, e.byte_length);
+  }
+  return kExitOk;
+}
+
+int cmd_validate(Args& a) {
+  if (a.help || a.positional.size() != 1) {
+    fmt::print("usage: splatcast validate FILE\n  exit 0 when FILE is a valid model, 1 (with the reason) when not\n");
+    return a.help ? kExitOk : kExitUsage;
+  }
+  a.finish();
+  auto model = ModelReader::open(a.positional[0]);
+  if (!model) {
+    fmt::print(stderr, "invalid: {}\n", model.message());
+    return kExitFailed;
+  }
+  fmt::print("valid: {} ({} Gaussians, {} bytes, sha256 {})\n", model->name(), model->counts().num_gaussians,
+             model->file_bytes().size(), model->content_id());
+  return kExitOk;
+}
+
+int cmd_make_demo(Args& a) {
+  if (a.help) {
+    fmt::print("{}", kMakeDemoHelp);
+    return kExitOk;
+  }
+  DemoAvatarOptions o;
+  const std::string out = a.str("o", a.str("output"));
+  o.num_gaussians = static_cast<uint32_t>(a.num("gaussians", o.num_gaussians, 1000, 1 << 24));
+  o.num_components = static_cast<uint32_t>(a.num("components", o.num_components, 1, 65535));
+  o.num_nodes = static_cast<uint32_t>(a.num("nodes", o.num_nodes, 16, 1 << 24));
+  o.kept_per_attribute = static_cast<uint32_t>(a.num("kept", o.kept_per_attribute, 0, 1 << 24));
+  o.seed = static_cast<uint64_t>(a.num("seed", static_cast<double>(o.seed), 0, 9.0e15));
+  a.finish();
+  if (out.empty() || !a.positional.empty()) throw UsageError{"make-demo needs -o FILE.sca and no other arguments"};
+  const auto t0 = std::chrono::steady_clock::now();
+  auto data = make_demo_avatar(o, [&](const std::string& line) { spdlog::info("make-demo: {} ({:.1f} s)", line, ms_since(t0) / 1000); });
+  if (!data) {
+    fmt::print(stderr, "error: {}\n", data.message());
+    return kExitFailed;
+  }
+  if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());
+  if (auto s = write_model_file(*data, out); !s) {
+    fmt::print(stderr, "error: {}\n", s.message());
+    return kExitFailed;
+  }
+  auto model = ModelReader::open(out);
+  if (!model) {
+    fmt::print(stderr, "error: the written file does not read back: {}\n", model.message());
+    return kExitFailed;
+  }
+  spdlog::info("make-demo: wrote {} ({} Gaussians, {:.2f} MB, sha256 {}) in {:.1f} s", out, model->counts().num_gaussians,
+               static_cast<double>(model->file_bytes().size()) / 1e6, model->content_id(), ms_since(t0) / 1000);
+  return kExitOk;
+}
+
+// Centre and radius that frame most of a static scene (robust to a few far-off floaters).
+void frame_scene(const GaussianCloud& cloud, std::array<double, 3>& centre, double& radius) {
+  const size_t n = cloud.size();
+  for (int a = 0; a < 3; ++a) {
+    std::vector<float> v(n);
+    for (size_t k = 0; k < n; ++k) v[k] = cloud.mean[3 * k + static_cast<size_t>(a)];
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n / 2), v.end());
+    centre[static_cast<size_t>(a)] = v[n / 2];
+  }
+  std::vector<float> d(n);
+  for (size_t k = 0; k < n; ++k) {
+    double s = 0;
+    for (int a = 0; a < 3; ++a) s += std::pow(cloud.mean[3 * k + static_cast<size_t>(a)] - centre[static_cast<size_t>(a)], 2);
+    d[k] = static_cast<float>(std::sqrt(s));
+  }
+  const size_t q = n * 95 / 100;
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(q), d.end());
+  radius = std::max(1e-3, static_cast<double>(d[q]));
+}
+
+fs::path sequence_path(const fs::path& out, int index) {
+  return out.parent_path() / fmt::format("{}_{:03d}{}", out.stem().string(), index, out.extension().string());
+}
+
+int cmd_render(Args& a) {
+  if (a.help) {
+    fmt::print("{}", kRenderHelp);
+    return kExitOk;
+  }
+  const std::string out = a.str("o", a.str("output"));
+  const std::string backend = a.str("backend", "cpu");
+  const std::string pose_file = a.str("pose-file");
+  const std::string motion = a.str("motion");
+  const int frame = static_cast<int>(a.num("frame", 0, 0, 1e9));
+  const int turntable = static_cast<int>(a.num("turntable", 0, 0, 3600));
+  const std::string camera_file = a.str("camera");
+  const bool orbit_given = a.has("azimuth") || a.has("elevation") || a.has("distance") || a.has("target");
+  const double azimuth = a.num("azimuth", 0, -3600, 3600);
+  const double elevation = a.num("elevation", 5, -89.9, 89.9);
+  const double fov = a.num("fov", 40, 1, 170);
+  const int width = static_cast<int>(a.num("width", 512, 1, 16384));
+  const int height = static_cast<int>(a.num("height", 512, 1, 16384));
+  const bool size_given = a.has("width") || a.has("height") || a.has("fov");
+  const auto bg = a.nums("background", 3, {1, 1, 1});
+  const bool dc_is_rgb = a.flag("dc-is-rgb");
+  const bool fixed_camera = a.flag("fixed-camera");
+  const unsigned threads = static_cast<unsigned>(a.num("threads", 0, 0, 1024));
+  const bool has_distance = a.has("distance");
+  const double distance_flag = a.num("distance", 3.2, 0.01, 1e5);
+  const auto target_flag = a.nums("target", 3, {0, 0.9, 0});
+  a.finish();
+  if (a.positional.size() != 1 || out.empty()) throw UsageError{"render needs INPUT and -o OUT.png"};
+  if (backend != "cpu") {
+    fmt::print(stderr, "error: backend '{}' is not available in this build (available: cpu)\n", backend);
+    return kExitUsage;
+  }
+  if (!pose_file.empty() && !motion.empty()) throw UsageError{"give --pose-file or --motion, not both"};
+  for (double c : bg) {
+    if (c < 0 || c > 1) throw UsageError{"--background values must be in [0, 1]"};
+  }
+  const fs::path input = a.positional[0];
+  ThreadPool pool(threads);
+  std::optional<Model> model;
+  GaussianCloud cloud;
+  std::array<double, 3> target = {target_flag[0], target_flag[1], target_flag[2]};
+  double distance = distance_flag;
+  std::optional<Camera> base_camera;
+  if (ext_of(input) == ".ply") {
+    PlyReadOptions po;
+    po.dc_is_rgb = dc_is_rgb;
+    auto scene = read_inria_ply(input, po);
+    if (!scene) {
+      fmt::print(stderr, "error: {}\n", scene.message());
+      return kExitFailed;
+    }
+    cloud = scene_to_cloud(*scene);
+    double radius = 1;
+    std::array<double, 3> centre{};
+    frame_scene(cloud, centre, radius);
+    if (!a.has("target")) target = centre;
+    if (!has_distance) distance = radius / std::tan(fov * 3.14159265358979 / 360.0) * 1.15;
+    spdlog::info("render: {} Gaussians from {} (SH degree {}), framing centre ({:.3f}, {:.3f}, {:.3f}) radius {:.3f}",
+                 scene->size(), input.string(), scene->sh_degree, centre[0], centre[1], centre[2], radius);
+  } else {
+    auto m = ModelReader::open(input);
+    if (!m) {
+      fmt::print(stderr, "error: {}\n", m.message());
+      return kExitFailed;
+    }
+    model = std::move(*m);
+    if (model->default_camera() && !orbit_given && !size_given) base_camera = *model->default_camera();
+  }
+  if (!camera_file.empty()) {
+    std::ifstream in(camera_file);
+    if (!in) {
+      fmt::print(stderr, "error: cannot open camera file {}\n", camera_file);
+      return kExitFailed;
+    }
+    std::stringstream ss;
+    ss << in.rdbuf();
+    auto cam = camera_from_json(ss.str());
+    if (!cam) {
+      fmt::print(stderr, "error: {}: {}\n", camera_file, cam.message());
+      return kExitFailed;
+    }
+    base_camera = *cam;
+    if (turntable > 0) throw UsageError{"--turntable orbits the avatar; it cannot be combined with --camera"};
+  }
+
+  PoseSequence poses;
+  poses.frames = {rest_pose()};
+  if (!pose_file.empty() || !motion.empty()) {
+    if (!model) throw UsageError{"a PLY scene is static: --pose-file and --motion apply to models"};
+    auto seq = motion.empty() ? read_pose_source(pose_file) : procedural_motion(motion, 4.0, 30.0);
+    if (!seq) {
+      fmt::print(stderr, "error: {}\n", seq.message());
+      return kExitFailed;
+    }
+    poses = std::move(*seq);
+  }
+  if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());
+
+  std::optional<Decoder> decoder;
+  if (model) decoder.emplace(*model, &pool);
+  Rasterizer raster(&pool);
+  RasterOptions ro;
+  ro.background = {static_cast<float>(bg[0]), static_cast<float>(bg[1]), static_cast<float>(bg[2])};
+  const int views = std::max(1, turntable);
+  ImageF image;
+  for (int v = 0; v < views; ++v) {
+    const size_t f = static_cast<size_t>(frame + v) % poses.frames.size();
+    DecodeTimings dt;
+    if (decoder) decoder->decode(poses.frames[f], cloud, &dt);
+    Camera cam;
+    if (base_camera) {
+      cam = *base_camera;
+    } else {
+      // The orbit follows the avatar over the floor unless --fixed-camera.
+      std::array<double, 3> t = target;
+      if (!fixed_camera && model) t[0] += poses.frames[f][0], t[2] += poses.frames[f][2];
+      cam = Camera::orbit(t, azimuth + 360.0 * v / views, elevation, distance, width, height, fov);
+    }
+    RasterTimings rt;
+    raster.render(cloud, cam, ro, image, &rt);
+    const fs::path path = turntable > 0 ? sequence_path(out, v) : fs::path(out);
+    if (auto s = write_png(path, to_rgb8(image)); !s) {
+      fmt::print(stderr, "error: {}\n", s.message());
+      return kExitFailed;
+    }
+    spdlog::info("render: [{}/{}] frame {} -> {} ({}x{}, {} visible, decode {:.1f} ms, raster {:.1f} ms)", v + 1, views, f,
+                 path.string(), cam.width, cam.height, rt.visible, dt.total_ms, rt.total_ms);
+  }
+  return kExitOk;
+}
+
+int cmd_convert(Args& a) {
+  if (a.help) {
+    fmt::print("{}", kConvertHelp);
+    return kExitOk;
+  }
+  const bool dc_is_rgb = a.flag("dc-is-rgb");
+  const bool y_up = a.flag("y-up");
+  std::string name = a.str("name");
+  a.finish();
+  if (a.positional.size() != 2) throw UsageError{"convert needs IN and OUT"};
+  const fs::path in = a.positional[0], out = a.positional[1];
+  const std::string ei = ext_of(in), eo = ext_of(out);
+  if (out.has_parent_path()) fs::create_directories(out.parent_path());
+  auto fail = [](const std::string& m) {
+    fmt::print(stderr, "error: {}\n", m);
+    return kExitFailed;
+  };
+  if (ei == ".ply" && eo == ".sca") {
+    PlyReadOptions po;
+    po.dc_is_rgb = dc_is_rgb;
+    auto scene = read_inria_ply(in, po);
+    if (!scene) return fail(scene.message());
+    auto data = model_from_scene(*scene, name.empty() ? in.stem().string() : name);
+    if (!data) return fail(data.message());
+    if (auto s = write_model_file(*data, out); !s) return fail(s.message());
+    spdlog::info("convert: {} Gaussians {} -> {}", scene->size(), in.string(), out.string());
+    return kExitOk;
+  }
+  if (ei == ".sca" && eo == ".ply") {
+    auto model = ModelReader::open(in);
+    if (!model) return fail(model.message());
+    const PlyScene scene = scene_from_model(to_model_data(*model));
+    if (auto s = write_inria_ply(scene, out); !s) return fail(s.message());
+    spdlog::info("convert: {} canonical Gaussians {} -> {}", scene.size(), in.string(), out.string());
+    return kExitOk;
+  }
+  if ((ei == ".bvh" || ei == ".npz" || ei == ".spt") && eo == ".spt") {
+    Result<PoseSequence> seq = ei == ".npz" ? read_amass_npz(in, AmassOptions{!y_up}) : read_pose_source(in);
+    if (!seq) return fail(seq.message());
+    if (auto s = write_pose_track(track_from_sequence(*seq), out); !s) return fail(s.message());
+    spdlog::info("convert: {} frames at {:.2f} fps {} -> {}", seq->frames.size(), seq->fps, in.string(), out.string());
+    return kExitOk;
+  }
+  throw UsageError{fmt::format("convert: no conversion from '{}' to '{}' (see splatcast convert --help)", ei, eo)};
+}
+
+int cmd_bvh(Args& a) {
+  if (a.help || a.positional.size() != 1) {
+    fmt::print("usage: splatcast bvh FILE.bvh\n  prints the rig, how its joints map onto SMPL-X, and the retarget scale\n");
+    return a.help ? kExitOk : kExitUsage;
+  }
+  a.finish();
+  auto bvh = read_bvh(a.positional[0]);
+  if (!bvh) {
+    fmt::print(stderr, "error: {}\n", bvh.message());
+    return kExitFailed;
+  }
+  BvhRetargetReport report;
+  auto seq = retarget_bvh(*bvh, standard_rest_joints(), &report);
+  if (!seq) {
+    fmt::print(stderr, "error: {}\n", seq.message());
+    return kExitFailed;
+  }
+  fmt::print("{}: {} joints, {} channels, {} frames at {:.2f} fps ({:.2f} s)\n", a.positional[0], bvh->joints.size(),
+             bvh->channels_per_frame, bvh->frame_count, 1.0 / bvh->frame_time, bvh->frame_count * bvh->frame_time);
+  fmt::print("scale {:.5f} m per unit; {}\n\n{:<16} {}\n", report.scale, report.facing, "SMPL-X joint", "BVH joint");
+  for (int j = 0; j < 22; ++j) {
+    const int s = report.source_of_joint[static_cast<size_t>(j)];
+    fmt::print("{:<16} {}\n", joint_name(j), s < 0 ? "(none: follows its parent)" : bvh->joints[static_cast<size_t>(s)].name);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_pattern("[%H:%M:%S.%e] %v");
+  if (argc < 2 || std::string(argv[1]) == "help" || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    fmt::print("{}", kMainHelp);
+    return argc < 2 ? kExitUsage : kExitOk;
+  }
+  const std::string cmd = argv[1];
+  try {
+    if (cmd == "info") { Args a(argc, argv, 2, {}); return cmd_info(a); }
+    if (cmd == "validate") { Args a(argc, argv, 2, {}); return cmd_validate(a); }
+    if (cmd == "make-demo") { Args a(argc, argv, 2, {}); return cmd_make_demo(a); }
+    if (cmd == "render") { Args a(argc, argv, 2, {"dc-is-rgb", "fixed-camera"}); return cmd_render(a); }
+    if (cmd == "convert") { Args a(argc, argv, 2, {"dc-is-rgb", "y-up"}); return cmd_convert(a); }
+    if (cmd == "bvh") { Args a(argc, argv, 2, {}); return cmd_bvh(a); }
+    fmt::print(stderr, "error: unknown command '{}'\n\n{}", cmd, kMainHelp);
+    return kExitUsage;
+  } catch (const UsageError& e) {
+    fmt::print(stderr, "error: {}\n(run splatcast {} --help)\n", e.message, cmd);
+    return kExitUsage;
+  }
+}
