@@ -1,1 +1,33 @@
+# GoogleTest suites mirroring the source folders, and the CLI's exit-code checks.
+find_package(GTest REQUIRED)
 
+set(SPLATCAST_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Third-party test data (INRIA PLY, BVH)")
+
+# splatcast_test(name sources...): one GoogleTest binary registered as one ctest test.
+function(splatcast_test name)
+  add_executable(${name} ${ARGN} ${PROJECT_SOURCE_DIR}/tests/core/test_support.cpp)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(${name} PRIVATE splatcast::core GTest::gtest GTest::gtest_main splatcast::warnings)
+  target_compile_definitions(${name} PRIVATE SPLATCAST_SHARED_DATA="${SPLATCAST_SHARED_DATA}"
+                                             SPLATCAST_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+endfunction()
+
+splatcast_test(test_basics core/test_basics.cpp)
+splatcast_test(test_model_file core/test_model_file.cpp)
+splatcast_test(test_skeleton core/test_skeleton.cpp)
+splatcast_test(test_decoder core/test_decoder.cpp)
+splatcast_test(test_rasterizer core/test_rasterizer.cpp)
+splatcast_test(test_image core/test_image.cpp)
+splatcast_test(test_ply core/test_ply.cpp)
+splatcast_test(test_pose_sources core/test_pose_sources.cpp)
+splatcast_test(test_demo_avatar core/test_demo_avatar.cpp)
+
+add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.sh $<TARGET_FILE:splatcast>
+                                    ${SPLATCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/cli)
+set_tests_properties(test_cli PROPERTIES TIMEOUT 600)
+
+if(SPLATCAST_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

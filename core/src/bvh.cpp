@@ -37,11 +37,11 @@ class Tokenizer {
     pos_ = p, line_ = l;
     return t;
   }
-  // The rest of the current line (for joint names with spaces).
+  // The rest of the current line up to a '{' (joint names may hold spaces).
   std::string_view rest_of_line() {
     while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t')) ++pos_;
     const size_t start = pos_;
-    while (pos_ < text_.size() && text_[pos_] != '\n' && text_[pos_] != '\r') ++pos_;
+    while (pos_ < text_.size() && text_[pos_] != '\n' && text_[pos_] != '\r' && text_[pos_] != '{') ++pos_;
     auto s = text_.substr(start, pos_ - start);
     while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
     return s;

@@ -190,11 +190,15 @@ Result<NpyArray> parse_npy(std::span<const std::byte> b, const NpzLimits& limits
     if (d != 0 && count > limits.max_array_bytes / d) return make_error("npy: shape product overflows the size limit");
     count *= d;
   }
-  if (a.descr.size() < 3) return make_error("npy: unsupported dtype '{}'", a.descr);
+  if (a.descr.size() < 2) return make_error("npy: unsupported dtype '{}'", a.descr);
   const char order = a.descr[0], kind = a.descr[1];
   const std::string width_text = a.descr.substr(2);
   const size_t width = width_text == "1" ? 1 : width_text == "2" ? 2 : width_text == "4" ? 4 : width_text == "8" ? 8 : 0;
   if (order == '>' && width > 1) return make_error("npy: big-endian dtype '{}' is not supported", a.descr);
+  if (kind == 'U' || kind == 'S' || kind == 'O' || kind == 'V') {
+    a.numeric = false;  // strings and pickled objects (AMASS 'gender') are listed, not decoded
+    return a;
+  }
   if (width == 0 || (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b') || (kind == 'f' && width == 1)) {
     return make_error("npy: unsupported dtype '{}' (need float, int, uint or bool)", a.descr);
   }
@@ -295,6 +299,7 @@ Result<PoseSequence> amass_from_npz(const std::map<std::string, NpyArray>& array
   if (!poses) return make_error("amass: no 'poses' array");
   if (!trans) return make_error("amass: no 'trans' array");
   if (!rate) return make_error("amass: no 'mocap_framerate' (or 'mocap_frame_rate')");
+  if (!poses->numeric || !trans->numeric || !rate->numeric) return make_error("amass: poses, trans and the frame rate must be numeric arrays");
   if (poses->shape.size() != 2 || poses->shape[1] < 66) return make_error("amass: 'poses' must be [T, >=66], not rank {}", poses->shape.size());
   const size_t t = static_cast<size_t>(poses->shape[0]), width = static_cast<size_t>(poses->shape[1]);
   if (t == 0) return make_error("amass: 'poses' has 0 frames");
@@ -303,7 +308,7 @@ Result<PoseSequence> amass_from_npz(const std::map<std::string, NpyArray>& array
     return make_error("amass: frame rate must be one number in (0, 10000]");
   }
   const NpyArray* expr = find("expression");
-  if (expr && (expr->shape.size() != 2 || expr->shape[0] != t || expr->shape[1] < 10)) expr = nullptr;
+  if (expr && (!expr->numeric || expr->shape.size() != 2 || expr->shape[0] != t || expr->shape[1] < 10)) expr = nullptr;
   const Mat3d up = options.z_up ? Eigen::AngleAxisd(-1.5707963267948966, Vec3d::UnitX()).toRotationMatrix() : Mat3d::Identity();
   PoseSequence seq;
   seq.fps = rate->values[0];

@@ -18,6 +18,7 @@ struct NpyArray {
   std::string descr;             // as stored, e.g. "<f8"
   std::vector<uint64_t> shape;   // empty for a scalar
   std::vector<double> values;    // C order
+  bool numeric = true;           // false for string/object arrays: listed, values not decoded
 };
 
 struct NpzLimits {

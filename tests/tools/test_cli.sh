@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# End-to-end checks of the splatcast CLI: outputs exist and exit codes mean what --help says.
+# usage: test_cli.sh SPLATCAST_BINARY SHARED_DATA_DIR WORK_DIR
+set -uo pipefail
+bin=$1 data=$2 work=$3
+rm -rf "$work" && mkdir -p "$work"
+failures=0
+check() {  # check EXPECTED_RC DESCRIPTION -- command...
+  local want=$1 what=$2; shift 3
+  "$@" >"$work/out.txt" 2>&1
+  local rc=$?
+  if [ "$rc" -ne "$want" ]; then
+    echo "FAIL: $what: exit $rc, expected $want"; sed 's/^/    /' "$work/out.txt" | tail -5; failures=$((failures + 1))
+  else
+    echo "ok:   $what"
+  fi
+}
+contains() {  # contains TEXT DESCRIPTION: the last command's output has TEXT
+  if grep -q -- "$1" "$work/out.txt"; then echo "ok:   $2"; else echo "FAIL: $2 (no '$1' in output)"; failures=$((failures + 1)); fi
+}
+
+check 0 "help" -- "$bin" --help
+contains "make-demo" "help lists commands"
+check 2 "no arguments is a usage error" -- "$bin"
+check 2 "unknown command" -- "$bin" frobnicate
+check 0 "make-demo small" -- "$bin" make-demo -o "$work/m.sca" --gaussians 3000 --components 16 --nodes 150 --kept 300
+check 2 "unknown flag" -- "$bin" make-demo -o "$work/x.sca" --gausians 3000
+check 2 "out-of-range flag" -- "$bin" make-demo -o "$work/x.sca" --gaussians 10
+check 0 "validate a good model" -- "$bin" validate "$work/m.sca"
+contains "sha256" "validate prints the content id"
+head -c 5000 "$work/m.sca" > "$work/cut.sca"
+check 1 "validate a truncated model" -- "$bin" validate "$work/cut.sca"
+check 1 "validate a missing file" -- "$bin" validate "$work/none.sca"
+check 0 "info" -- "$bin" info "$work/m.sca"
+contains "bs_color_index" "info lists tensors"
+check 0 "render rest pose" -- "$bin" render "$work/m.sca" -o "$work/rest.png" --width 96 --height 128
+test -s "$work/rest.png" || { echo "FAIL: no rest.png"; failures=$((failures + 1)); }
+check 0 "render a turntable with a motion" -- "$bin" render "$work/m.sca" --motion wave --turntable 3 -o "$work/tt.png" --width 64 --height 64
+test -s "$work/tt_002.png" || { echo "FAIL: no tt_002.png"; failures=$((failures + 1)); }
+check 2 "render: unknown backend" -- "$bin" render "$work/m.sca" -o "$work/x.png" --backend metal
+check 2 "render: bad background" -- "$bin" render "$work/m.sca" -o "$work/x.png" --background 2,0,0
+check 0 "convert bvh -> pose track" -- "$bin" convert "$data/walk_120fps.bvh" "$work/walk.spt"
+check 0 "render with a pose file" -- "$bin" render "$work/m.sca" --pose-file "$work/walk.spt" --frame 500 -o "$work/walk.png" --width 64 --height 64
+check 0 "bvh report" -- "$bin" bvh "$data/mixamo_rig.bvh"
+contains "mixamorig:LeftForeArm" "bvh maps the Mixamo forearm"
+check 0 "convert ply -> model" -- "$bin" convert "$data/donut_inria.ply" "$work/donut.sca"
+check 0 "validate the converted model" -- "$bin" validate "$work/donut.sca"
+check 0 "convert model -> ply" -- "$bin" convert "$work/m.sca" "$work/m.ply"
+check 0 "render the exported ply" -- "$bin" render "$work/m.ply" -o "$work/mply.png" --width 64 --height 64
+check 1 "PlayCanvas PLY is refused" -- "$bin" render "$data/playcanvas_test_compressed64.ply" -o "$work/x.png"
+contains "PlayCanvas" "the refusal names the dialect"
+check 0 "render LAM head with --dc-is-rgb" -- "$bin" render "$data/lam_head_gaussians.ply" --dc-is-rgb -o "$work/lam.png" --width 64 --height 64
+check 2 "convert: unsupported pair" -- "$bin" convert "$work/m.sca" "$work/m.bvh"
+
+if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
+echo "all CLI checks passed"
