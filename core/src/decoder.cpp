@@ -1,6 +1,10 @@
 // Decoder: one pass per stage of DESIGN.md §4, each parallel over its own items.
 #include "splatcast/core/decoder.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,6 +15,7 @@ namespace splatcast::core {
 namespace {
 
 constexpr size_t kGaussianGrain = 4096;
+constexpr size_t kMaxBlendshapeRow = 64 * 4;  // B ≤ 64 (the loader refuses more) times 4 values
 constexpr size_t kNodeGrain = 1024;
 constexpr size_t kComponentGrain = 16;
 
@@ -48,13 +53,15 @@ void Decoder::decode_features(std::span<const float> pose) {
   run(pool_, model_.counts().num_components, kComponentGrain, [&](size_t begin, size_t end) {
     float hidden[256];
     float theta[kThetaSize];
+    float row[kThetaSize];
     for (size_t c = begin; c < end; ++c) {
       const bool expression = t.uses_expression[c] != 0;
       for (size_t i = 0; i < kThetaSize; ++i) theta[i] = (i < 63 || expression) ? theta_full[i] : 0.0f;
       const uint16_t* w0 = t.mlp_w0.data() + c * H * kThetaSize;
       for (size_t h = 0; h < H; ++h) {
+        halves_to_floats(w0 + h * kThetaSize, row, kThetaSize);
         float acc = 0.0f;
-        for (size_t i = 0; i < kThetaSize; ++i) acc += half_to_float(w0[h * kThetaSize + i]) * theta[i];
+        for (size_t i = 0; i < kThetaSize; ++i) acc += row[i] * theta[i];
         hidden[h] = std::max(acc + half_to_float(t.mlp_b0[c * H + h]), 0.0f);
       }
       const uint16_t* w1 = t.mlp_w1.data() + c * B * H;
@@ -83,74 +90,134 @@ void Decoder::decode_nodes() {
   });
 }
 
+// Gaussians are decoded in blocks: a scalar pass gathers each Gaussian's f16 inputs, node and
+// blendshape correctives and blended skinning transform into structure-of-arrays scratch, then
+// element-wise passes (which the compiler vectorizes) normalise, exponentiate, and build the world
+// covariance L R S² Rᵀ Lᵀ and mean, and a last pass scatters them to the cloud.
 void Decoder::decode_gaussians(size_t begin, size_t end, GaussianCloud& out) const {
+  constexpr size_t kBlock = 32;
   const ModelTensors& t = model_.tensors();
   const size_t B = model_.counts().feature_size;
   size_t cr = kept_cursor(t.bs_rotation_index, begin);
   size_t cs = kept_cursor(t.bs_scale_index, begin);
   size_t cc = kept_cursor(t.bs_color_index, begin);
-  for (size_t k = begin; k < end; ++k) {
-    const float* e = features_.data() + size_t{t.component[k]} * B;
-
-    // Position: x' = x̄ + Σ_j w_kj δx_node
-    float dx[3] = {0, 0, 0};
-    for (size_t j = 0; j < 3; ++j) {
-      const float w = half_to_float(t.node_weight[3 * k + j]);
-      const float* nd = node_delta_.data() + size_t{t.node_of(k, j)} * 3;
-      for (size_t a = 0; a < 3; ++a) dx[a] += w * nd[a];
-    }
-    float x[3];
-    for (size_t a = 0; a < 3; ++a) x[a] = half_to_float(t.position[3 * k + a]) + dx[a];
-
-    // Rotation, scale, colour correctives for Gaussians in the kept sets.
-    float dq[4] = {0, 0, 0, 0}, ds[3] = {0, 0, 0}, dc[3] = {0, 0, 0};
-    if (cr < t.bs_rotation_index.size() && t.bs_rotation_index[cr] == k) {
-      const uint16_t* row = t.bs_rotation.data() + cr * B * 4;
-      for (size_t b = 0; b < B; ++b) {
-        for (size_t a = 0; a < 4; ++a) dq[a] += e[b] * half_to_float(row[4 * b + a]);
+  alignas(64) float x[3][kBlock], q[4][kBlock], sc[3][kBlock], l[9][kBlock], tr[3][kBlock];
+  alignas(64) float mean[3][kBlock], cov[6][kBlock];
+  alignas(64) float f_pos[3 * kBlock], f_rot[4 * kBlock], f_ls[3 * kBlock], f_col[3 * kBlock], f_sw[4 * kBlock],
+      f_nw[3 * kBlock];
+  alignas(64) float f_row[kMaxBlendshapeRow];
+  for (size_t base = begin; base < end; base += kBlock) {
+    const size_t n = std::min(kBlock, end - base);
+    // f16 inputs of the block, converted in bulk (vectorized).
+    halves_to_floats(t.position.data() + 3 * base, f_pos, 3 * n);
+    halves_to_floats(t.rotation.data() + 4 * base, f_rot, 4 * n);
+    halves_to_floats(t.log_scale.data() + 3 * base, f_ls, 3 * n);
+    halves_to_floats(t.color.data() + 3 * base, f_col, 3 * n);
+    halves_to_floats(t.opacity.data() + base, out.opacity.data() + base, n);
+    halves_to_floats(t.skin_weight.data() + 4 * base, f_sw, 4 * n);
+    halves_to_floats(t.node_weight.data() + 3 * base, f_nw, 3 * n);
+    for (size_t i = 0; i < n; ++i) {
+      const size_t k = base + i;
+      const float* e = features_.data() + size_t{t.component[k]} * B;
+      // Position: x' = x̄ + Σ_j w_kj δx_node
+      float dx[3] = {0, 0, 0};
+      for (size_t j = 0; j < 3; ++j) {
+        const float w = f_nw[3 * i + j];
+        const float* nd = node_delta_.data() + size_t{t.node_of(k, j)} * 3;
+        for (size_t a = 0; a < 3; ++a) dx[a] += w * nd[a];
       }
-      ++cr;
-    }
-    if (cs < t.bs_scale_index.size() && t.bs_scale_index[cs] == k) {
-      const uint16_t* row = t.bs_scale.data() + cs * B * 3;
-      for (size_t b = 0; b < B; ++b) {
-        for (size_t a = 0; a < 3; ++a) ds[a] += e[b] * half_to_float(row[3 * b + a]);
+      for (size_t a = 0; a < 3; ++a) x[a][i] = f_pos[3 * i + a] + dx[a];
+      // Rotation, scale, colour correctives for Gaussians in the kept sets.
+      float dq[4] = {0, 0, 0, 0}, ds[3] = {0, 0, 0}, dc[3] = {0, 0, 0};
+      if (cr < t.bs_rotation_index.size() && t.bs_rotation_index[cr] == k) {
+        halves_to_floats(t.bs_rotation.data() + cr * B * 4, f_row, B * 4);
+        for (size_t b = 0; b < B; ++b) {
+          for (size_t a = 0; a < 4; ++a) dq[a] += e[b] * f_row[4 * b + a];
+        }
+        ++cr;
       }
-      ++cs;
-    }
-    if (cc < t.bs_color_index.size() && t.bs_color_index[cc] == k) {
-      const uint16_t* row = t.bs_color.data() + cc * B * 3;
-      for (size_t b = 0; b < B; ++b) {
-        for (size_t a = 0; a < 3; ++a) dc[a] += e[b] * half_to_float(row[3 * b + a]);
+      if (cs < t.bs_scale_index.size() && t.bs_scale_index[cs] == k) {
+        halves_to_floats(t.bs_scale.data() + cs * B * 3, f_row, B * 3);
+        for (size_t b = 0; b < B; ++b) {
+          for (size_t a = 0; a < 3; ++a) ds[a] += e[b] * f_row[3 * b + a];
+        }
+        ++cs;
       }
-      ++cc;
+      if (cc < t.bs_color_index.size() && t.bs_color_index[cc] == k) {
+        halves_to_floats(t.bs_color.data() + cc * B * 3, f_row, B * 3);
+        for (size_t b = 0; b < B; ++b) {
+          for (size_t a = 0; a < 3; ++a) dc[a] += e[b] * f_row[3 * b + a];
+        }
+        ++cc;
+      }
+      for (size_t a = 0; a < 4; ++a) q[a][i] = f_rot[4 * i + a] + dq[a];
+      for (size_t a = 0; a < 3; ++a) sc[a][i] = f_ls[3 * i + a] + ds[a];
+      for (size_t a = 0; a < 3; ++a) out.color[3 * k + a] = std::max(f_col[3 * i + a] + dc[a], 0.0f);
+      // Linear blend skinning: A_k = Σ_m w_km A_joint(km).
+      alignas(16) float a[12];
+#if defined(__SSE2__)
+      // The three rows [L | t] of each A_j are one 4-wide register each (same sums as the loop below).
+      __m128 r0 = _mm_setzero_ps(), r1 = _mm_setzero_ps(), r2 = _mm_setzero_ps();
+      for (size_t m = 0; m < 4; ++m) {
+        const __m128 w = _mm_set1_ps(f_sw[4 * i + m]);
+        const float* aj = skin_[t.skin_joint[4 * k + m]].data();
+        r0 = _mm_add_ps(r0, _mm_mul_ps(w, _mm_loadu_ps(aj)));
+        r1 = _mm_add_ps(r1, _mm_mul_ps(w, _mm_loadu_ps(aj + 4)));
+        r2 = _mm_add_ps(r2, _mm_mul_ps(w, _mm_loadu_ps(aj + 8)));
+      }
+      _mm_store_ps(a, r0);
+      _mm_store_ps(a + 4, r1);
+      _mm_store_ps(a + 8, r2);
+#else
+      std::fill_n(a, 12, 0.0f);
+      for (size_t m = 0; m < 4; ++m) {
+        const float w = f_sw[4 * i + m];
+        const Affine34& aj = skin_[t.skin_joint[4 * k + m]];
+        for (size_t c = 0; c < 12; ++c) a[c] += w * aj[c];
+      }
+#endif
+      for (size_t r = 0; r < 3; ++r) {
+        for (size_t c = 0; c < 3; ++c) l[3 * r + c][i] = a[4 * r + c];
+        tr[r][i] = a[4 * r + 3];
+      }
     }
-    float q[4];
-    for (size_t a = 0; a < 4; ++a) q[a] = half_to_float(t.rotation[4 * k + a]) + dq[a];
-    const float qn = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    if (qn < 1e-12f) {
-      q[0] = 1;
-      q[1] = q[2] = q[3] = 0;
-    } else {
-      for (float& v : q) v /= qn;
+    for (size_t i = 0; i < n; ++i) {
+      const float n2 = q[0][i] * q[0][i] + q[1][i] * q[1][i] + q[2][i] * q[2][i] + q[3][i] * q[3][i];
+      const bool degenerate = n2 < 1e-24f;  // |q| < 1e-12: identity
+      const float inv = 1.0f / std::sqrt(degenerate ? 1.0f : n2);
+      q[0][i] = degenerate ? 1.0f : q[0][i] * inv;
+      for (size_t c = 1; c < 4; ++c) q[c][i] = degenerate ? 0.0f : q[c][i] * inv;
     }
-    float s[3];
-    for (size_t a = 0; a < 3; ++a) s[a] = std::exp(half_to_float(t.log_scale[3 * k + a]) + ds[a]);
-    for (size_t a = 0; a < 3; ++a) out.color[3 * k + a] = std::max(half_to_float(t.color[3 * k + a]) + dc[a], 0.0f);
-    out.opacity[k] = half_to_float(t.opacity[k]);
-
-    // Linear blend skinning: A_k = Σ_m w_km A_joint(km).
-    float a[12] = {0};
-    for (size_t m = 0; m < 4; ++m) {
-      const float w = half_to_float(t.skin_weight[4 * k + m]);
-      const Affine34& aj = skin_[t.skin_joint[4 * k + m]];
-      for (size_t i = 0; i < 12; ++i) a[i] += w * aj[i];
+    for (size_t c = 0; c < 3; ++c) {
+      for (size_t i = 0; i < n; ++i) sc[c][i] = std::exp(sc[c][i]);
     }
-    for (size_t r = 0; r < 3; ++r) {
-      out.mean[3 * k + r] = a[4 * r] * x[0] + a[4 * r + 1] * x[1] + a[4 * r + 2] * x[2] + a[4 * r + 3];
+    for (size_t i = 0; i < n; ++i) {
+      const float w = q[0][i], qx = q[1][i], qy = q[2][i], qz = q[3][i];
+      const float r[9] = {1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - w * qz),      2 * (qx * qz + w * qy),
+                          2 * (qx * qy + w * qz),      1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - w * qx),
+                          2 * (qx * qz - w * qy),      2 * (qy * qz + w * qx),      1 - 2 * (qx * qx + qy * qy)};
+      float m[9];  // M = L R diag(s)
+      for (size_t rr = 0; rr < 3; ++rr) {
+        for (size_t c = 0; c < 3; ++c) {
+          m[3 * rr + c] = (l[3 * rr][i] * r[c] + l[3 * rr + 1][i] * r[3 + c] + l[3 * rr + 2][i] * r[6 + c]) * sc[c][i];
+        }
+      }
+      cov[0][i] = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
+      cov[1][i] = m[0] * m[3] + m[1] * m[4] + m[2] * m[5];
+      cov[2][i] = m[0] * m[6] + m[1] * m[7] + m[2] * m[8];
+      cov[3][i] = m[3] * m[3] + m[4] * m[4] + m[5] * m[5];
+      cov[4][i] = m[3] * m[6] + m[4] * m[7] + m[5] * m[8];
+      cov[5][i] = m[6] * m[6] + m[7] * m[7] + m[8] * m[8];
+      for (size_t rr = 0; rr < 3; ++rr) {
+        mean[rr][i] = l[3 * rr][i] * x[0][i] + l[3 * rr + 1][i] * x[1][i] + l[3 * rr + 2][i] * x[2][i] + tr[rr][i];
+      }
     }
-    const float l[9] = {a[0], a[1], a[2], a[4], a[5], a[6], a[8], a[9], a[10]};
-    covariance_from_rotation_scale(q, s, l, &out.cov[6 * k]);
+    float* om = out.mean.data() + 3 * base;
+    float* oc = out.cov.data() + 6 * base;
+    for (size_t i = 0; i < n; ++i) {
+      for (size_t c = 0; c < 3; ++c) om[3 * i + c] = mean[c][i];
+      for (size_t c = 0; c < 6; ++c) oc[6 * i + c] = cov[c][i];
+    }
   }
 }
 

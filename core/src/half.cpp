@@ -5,6 +5,10 @@
 #include <cmath>
 #include <memory>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 namespace splatcast::core {
 namespace detail {
 
@@ -33,6 +37,58 @@ const float* half_table() {
 }
 
 }  // namespace detail
+
+#if defined(__x86_64__)
+// F16C converts eight halves in one instruction; used when the CPU has it (checked once).
+__attribute__((target("avx,f16c"))) static size_t halves_to_floats_f16c(const uint16_t* in, float* out, size_t n) {
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    _mm256_storeu_ps(out + i, _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in + i))));
+  }
+  return i;
+}
+
+static const bool kHasF16c = [] {
+  __builtin_cpu_init();  // required before __builtin_cpu_supports in a static initializer
+  return __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");
+}();
+#endif
+
+void halves_to_floats(const uint16_t* in, float* out, size_t n) {
+  size_t i = 0;
+#if defined(__x86_64__)
+  if (kHasF16c) {
+    i = halves_to_floats_f16c(in, out, n);
+    for (; i < n; ++i) out[i] = half_to_float(in[i]);
+    return;
+  }
+#endif
+#if defined(__SSE2__)
+  // Normal numbers re-bias the exponent (+112 << 23), inf/NaN re-bias twice to reach 0xff, and
+  // subnormals are em · 2^-24 exactly (integer to float, then scale).
+  const __m128i mask_em = _mm_set1_epi32(0x7fff), mask_sign = _mm_set1_epi32(0x8000);
+  const __m128i rebias = _mm_set1_epi32((127 - 15) << 23), inf_edge = _mm_set1_epi32(0x7bff);
+  const __m128i normal_edge = _mm_set1_epi32(0x0400);
+  const __m128 sub_scale = _mm_set1_ps(5.9604644775390625e-8f);
+  const __m128i zero = _mm_setzero_si128();
+  auto four = [&](__m128i h) {
+    const __m128i em = _mm_and_si128(h, mask_em);
+    const __m128i sign = _mm_slli_epi32(_mm_and_si128(h, mask_sign), 16);
+    __m128i normal = _mm_add_epi32(_mm_slli_epi32(em, 13), rebias);
+    normal = _mm_add_epi32(normal, _mm_and_si128(_mm_cmpgt_epi32(em, inf_edge), rebias));
+    const __m128i sub = _mm_castps_si128(_mm_mul_ps(_mm_cvtepi32_ps(em), sub_scale));
+    const __m128i is_sub = _mm_cmplt_epi32(em, normal_edge);
+    const __m128i bits = _mm_or_si128(_mm_and_si128(is_sub, sub), _mm_andnot_si128(is_sub, normal));
+    return _mm_castsi128_ps(_mm_or_si128(bits, sign));
+  };
+  for (; i + 8 <= n; i += 8) {
+    const __m128i h = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + i));
+    _mm_storeu_ps(out + i, four(_mm_unpacklo_epi16(h, zero)));
+    _mm_storeu_ps(out + i + 4, four(_mm_unpackhi_epi16(h, zero)));
+  }
+#endif
+  for (; i < n; ++i) out[i] = half_to_float(in[i]);
+}
 
 uint16_t float_to_half(float value) {
   const uint32_t bits = std::bit_cast<uint32_t>(value);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -30,6 +31,24 @@ TEST(Half, ExactValuesAndRounding) {
   EXPECT_TRUE(std::isnan(half_to_float(float_to_half(std::numeric_limits<float>::quiet_NaN()))));
   EXPECT_FALSE(half_is_finite(0x7c00));
   EXPECT_TRUE(half_is_finite(0x7bff));
+}
+
+TEST(Half, ArithmeticDecodeMatchesTheTableForEveryPattern) {
+  const float* table = detail::half_table();
+  std::vector<uint16_t> all(65536);
+  for (uint32_t bits = 0; bits < 65536; ++bits) all[bits] = static_cast<uint16_t>(bits);
+  std::vector<float> batch(65536);
+  halves_to_floats(all.data(), batch.data(), all.size());
+  for (uint32_t bits = 0; bits < 65536; ++bits) {
+    const float a = half_to_float(static_cast<uint16_t>(bits)), b = table[bits];
+    if (std::isnan(b)) {
+      ASSERT_TRUE(std::isnan(a)) << bits;
+      ASSERT_TRUE(std::isnan(batch[bits])) << bits;
+    } else {
+      ASSERT_EQ(std::bit_cast<uint32_t>(a), std::bit_cast<uint32_t>(b)) << bits;
+      ASSERT_EQ(std::bit_cast<uint32_t>(batch[bits]), std::bit_cast<uint32_t>(b)) << bits;
+    }
+  }
 }
 
 TEST(Half, EveryFiniteHalfRoundTrips) {

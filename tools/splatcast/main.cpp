@@ -236,9 +236,9 @@ int cmd_make_demo(Args& a) {
   }
   DemoAvatarOptions o;
   const std::string out = a.str("o", a.str("output"));
-  o.num_gaussians = static_cast<uint32_t>(a.num("gaussians", o.num_gaussians, 1000, 1 << 24));
+  o.num_gaussians = static_cast<uint32_t>(a.num("gaussians", o.num_gaussians, 64, 1 << 24));
   o.num_components = static_cast<uint32_t>(a.num("components", o.num_components, 1, 65535));
-  o.num_nodes = static_cast<uint32_t>(a.num("nodes", o.num_nodes, 16, 1 << 24));
+  o.num_nodes = static_cast<uint32_t>(a.num("nodes", o.num_nodes, 3, 1 << 24));
   o.kept_per_attribute = static_cast<uint32_t>(a.num("kept", o.kept_per_attribute, 0, 1 << 24));
   o.seed = static_cast<uint64_t>(a.num("seed", static_cast<double>(o.seed), 0, 9.0e15));
   a.finish();

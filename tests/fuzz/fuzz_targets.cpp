@@ -1,0 +1,49 @@
+// libFuzzer entry points for every parser of untrusted bytes. One source, one target per parser,
+// chosen at compile time by SPLATCAST_FUZZ_TARGET.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include "splatcast/core/bvh.h"
+#include "splatcast/core/camera.h"
+#include "splatcast/core/model_file.h"
+#include "splatcast/core/npz.h"
+#include "splatcast/core/ply.h"
+#include "splatcast/core/pose_track.h"
+#include "splatcast/core/skeleton.h"
+
+using namespace splatcast::core;
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::span<const std::byte> bytes(reinterpret_cast<const std::byte*>(data), size);
+#if SPLATCAST_FUZZ_TARGET == 1
+  auto model = ModelReader::parse(bytes);
+  if (model) {
+    // A model the reader accepts must be safe to use: touch every tensor view.
+    const ModelData d = to_model_data(*model);
+    (void)d;
+  }
+#elif SPLATCAST_FUZZ_TARGET == 2
+  PlyReadOptions o;
+  o.max_vertices = 1u << 16;
+  auto scene = parse_inria_ply(bytes, o);
+  if (scene) (void)scene_to_cloud(*scene);
+#elif SPLATCAST_FUZZ_TARGET == 3
+  BvhLimits limits;
+  limits.max_values = 1u << 20;
+  auto bvh = parse_bvh(std::string_view(reinterpret_cast<const char*>(data), size), limits);
+  if (bvh) (void)retarget_bvh(*bvh, standard_rest_joints());
+#elif SPLATCAST_FUZZ_TARGET == 4
+  NpzLimits limits;
+  limits.max_array_bytes = 8u << 20;
+  auto arrays = parse_npz(bytes, limits);
+  if (arrays) (void)amass_from_npz(*arrays);
+#elif SPLATCAST_FUZZ_TARGET == 5
+  (void)parse_pose_track(bytes);
+  (void)camera_from_json(std::string_view(reinterpret_cast<const char*>(data), size));
+#else
+#error "set SPLATCAST_FUZZ_TARGET"
+#endif
+  return 0;
+}
