@@ -6,6 +6,7 @@
 #include <memory>
 
 #if defined(__x86_64__)
+#include <cpuid.h>
 #include <immintrin.h>
 #endif
 
@@ -48,10 +49,18 @@ __attribute__((target("avx,f16c"))) static size_t halves_to_floats_f16c(const ui
   return i;
 }
 
-static const bool kHasF16c = [] {
-  __builtin_cpu_init();  // required before __builtin_cpu_supports in a static initializer
-  return __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");
-}();
+// CPUID leaf 1: ECX bit 29 F16C, bit 28 AVX, bit 27 OSXSAVE; XCR0 must enable the XMM and YMM state.
+static bool cpu_has_f16c() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
+  const bool f16c = (c >> 29) & 1u, avx = (c >> 28) & 1u, osxsave = (c >> 27) & 1u;
+  if (!(f16c && avx && osxsave)) return false;
+  unsigned lo = 0, hi = 0;
+  __asm__ volatile("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+  return (lo & 6u) == 6u;
+}
+
+static const bool kHasF16c = cpu_has_f16c();
 #endif
 
 void halves_to_floats(const uint16_t* in, float* out, size_t n) {

@@ -487,7 +487,7 @@ std::vector<std::byte> assemble_model_bytes(std::span<const std::byte> manifest_
   const auto length = static_cast<uint32_t>(manifest_bytes.size());
   std::memcpy(out.data() + 8, &version, 4);
   std::memcpy(out.data() + 12, &length, 4);
-  std::memcpy(out.data() + 16, manifest_bytes.data(), manifest_bytes.size());
+  if (!manifest_bytes.empty()) std::memcpy(out.data() + 16, manifest_bytes.data(), manifest_bytes.size());
   for (size_t i = 0; i < tensor_bytes.size(); ++i) {
     if (!tensor_bytes[i].empty()) std::memcpy(out.data() + offsets[i], tensor_bytes[i].data(), tensor_bytes[i].size());
   }

@@ -103,7 +103,7 @@ Result<std::vector<std::byte>> member_bytes(std::span<const std::byte> z, const 
   std::vector<std::byte> out(static_cast<size_t>(m.uncompressed));
   if (m.method == 0) {
     if (m.compressed != m.uncompressed) return make_error("npz: stored member '{}' has different sizes", m.name);
-    std::memcpy(out.data(), src, out.size());
+    if (!out.empty()) std::memcpy(out.data(), src, out.size());
   } else if (m.method == 8) {
     z_stream s{};
     if (inflateInit2(&s, -15) != Z_OK) return make_error("npz: zlib init failed");
