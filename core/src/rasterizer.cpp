@@ -169,11 +169,27 @@ void Rasterizer::render(const GaussianCloud& cloud, const Camera& camera, const 
   out.rgb.resize(static_cast<size_t>(camera.width) * static_cast<size_t>(camera.height) * 3);
   const auto bg = options.background;
   run(pool_, num_tiles, 1, [&](size_t begin, size_t end) {
+    // The tile's splats, copied in blending order into a compact per-thread array so the pixel
+    // loops stay in cache. `skip_below` is a power under which α < 1/255 for certain (with a
+    // margin far above float rounding), so most pixels far from a splat's centre skip exp();
+    // pixels near the threshold take the exact test, so the image is unchanged.
+    struct TileSplat {
+      float mean_x, mean_y, conic0, conic1, conic2, opacity, skip_below, color[3];
+      int32_t u0, u1, v0, v1;
+    };
+    thread_local std::vector<TileSplat> local;
     for (size_t tile = begin; tile < end; ++tile) {
       const int tx = static_cast<int>(tile % static_cast<size_t>(tiles_x));
       const int ty = static_cast<int>(tile / static_cast<size_t>(tiles_x));
       const uint32_t* list = tile_lists_.data() + tile_offsets_[tile];
       const size_t count = tile_offsets_[tile + 1] - tile_offsets_[tile];
+      local.resize(count);
+      for (size_t g = 0; g < count; ++g) {
+        const Splat& sp = sorted_[list[g]];
+        local[g] = {sp.mean_x, sp.mean_y, sp.conic[0], sp.conic[1], sp.conic[2], sp.opacity,
+                    std::log(kMinAlpha / sp.opacity) - 1e-3f, {sp.color[0], sp.color[1], sp.color[2]},
+                    sp.u0, sp.u1, sp.v0, sp.v1};
+      }
       const int y_end = std::min(camera.height, (ty + 1) * kTileSize);
       const int x_end = std::min(camera.width, (tx + 1) * kTileSize);
       for (int v = ty * kTileSize; v < y_end; ++v) {
@@ -181,10 +197,11 @@ void Rasterizer::render(const GaussianCloud& cloud, const Camera& camera, const 
           const float px = static_cast<float>(u) + 0.5f, py = static_cast<float>(v) + 0.5f;
           float cr = 0, cg = 0, cb = 0, transmittance = 1.0f;
           for (size_t g = 0; g < count; ++g) {
-            const Splat& sp = sorted_[list[g]];
+            const TileSplat& sp = local[g];
             if (u < sp.u0 || u > sp.u1 || v < sp.v0 || v > sp.v1) continue;
             const float dx = px - sp.mean_x, dy = py - sp.mean_y;
-            const float power = -0.5f * (sp.conic[0] * dx * dx + sp.conic[2] * dy * dy) - sp.conic[1] * dx * dy;
+            const float power = -0.5f * (sp.conic0 * dx * dx + sp.conic2 * dy * dy) - sp.conic1 * dx * dy;
+            if (power < sp.skip_below) continue;
             const float alpha = std::min(kMaxAlpha, sp.opacity * std::exp(power));
             if (alpha < kMinAlpha) continue;
             const float next = transmittance * (1.0f - alpha);
