@@ -5,6 +5,7 @@ add_library(splatcast_core STATIC
   src/camera.cpp
   src/decoder.cpp
   src/demo_avatar.cpp
+  src/file_io.cpp
   src/half.cpp
   src/image.cpp
   src/model_data.cpp

@@ -11,10 +11,10 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <optional>
 
 #include "splatcast/core/eigen.h"
+#include "splatcast/core/file_io.h"
 #include "splatcast/core/skeleton.h"
 
 namespace splatcast::core {
@@ -321,14 +321,9 @@ Result<BvhFile> parse_bvh(std::string_view text, const BvhLimits& limits) {
 }
 
 Result<BvhFile> read_bvh(const std::filesystem::path& path, const BvhLimits& limits) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) return make_error("bvh: cannot stat {}: {}", path.string(), ec.message());
-  if (size > limits.max_file_bytes) return make_error("bvh: {} is {} bytes, above the limit", path.string(), size);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return make_error("bvh: cannot open {}", path.string());
-  std::string text(size, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(size));
+  auto bytes = read_file_bytes(path, limits.max_file_bytes, "bvh");
+  if (!bytes) return bytes.error();
+  const std::string_view text(reinterpret_cast<const char*>(bytes->data()), bytes->size());
   auto bvh = parse_bvh(text, limits);
   if (!bvh) return make_error("{}: {}", path.string(), bvh.message());
   return bvh;

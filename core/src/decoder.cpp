@@ -23,13 +23,6 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
 }
 
-void run(ThreadPool* pool, size_t count, size_t grain, const std::function<void(size_t, size_t)>& fn) {
-  if (pool) {
-    pool->parallel_for(count, grain, fn);
-  } else {
-    fn(0, count);
-  }
-}
 
 // First position in an ascending kept list at or after Gaussian `k`.
 size_t kept_cursor(std::span<const uint32_t> index, size_t k) {
@@ -50,7 +43,7 @@ void Decoder::decode_features(std::span<const float> pose) {
   const size_t B = model_.counts().feature_size, H = model_.counts().hidden_size;
   float theta_full[kThetaSize];
   for (size_t i = 0; i < kThetaSize; ++i) theta_full[i] = pose[static_cast<size_t>(kBodyPose) + i];
-  run(pool_, model_.counts().num_components, kComponentGrain, [&](size_t begin, size_t end) {
+  run_parallel(pool_, model_.counts().num_components, kComponentGrain, [&](size_t begin, size_t end) {
     float hidden[256];
     float theta[kThetaSize];
     float row[kThetaSize];
@@ -77,7 +70,7 @@ void Decoder::decode_features(std::span<const float> pose) {
 void Decoder::decode_nodes() {
   const ModelTensors& t = model_.tensors();
   const size_t B = model_.counts().feature_size;
-  run(pool_, model_.counts().num_nodes, kNodeGrain, [&](size_t begin, size_t end) {
+  run_parallel(pool_, model_.counts().num_nodes, kNodeGrain, [&](size_t begin, size_t end) {
     for (size_t n = begin; n < end; ++n) {
       const float* e = features_.data() + size_t{t.node_component[n]} * B;
       const uint16_t* row = t.bs_node.data() + n * B * 3;
@@ -229,7 +222,7 @@ void Decoder::decode(std::span<const float> pose, GaussianCloud& out, DecodeTimi
   const double features_ms = elapsed_ms(start);
   decode_nodes();
   const double nodes_ms = elapsed_ms(start) - features_ms;
-  run(pool_, model_.counts().num_gaussians, kGaussianGrain,
+  run_parallel(pool_, model_.counts().num_gaussians, kGaussianGrain,
       [&](size_t begin, size_t end) { decode_gaussians(begin, end, out); });
   if (timings) {
     timings->total_ms = elapsed_ms(start);

@@ -11,9 +11,9 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <new>
 
+#include "splatcast/core/file_io.h"
 #include "splatcast/core/half.h"
 #include "splatcast/core/sha256.h"
 #include "splatcast/model.pb.h"
@@ -625,17 +625,7 @@ Result<std::vector<std::byte>> serialize_model(const ModelData& d) {
 Status write_model_file(const ModelData& data, const std::filesystem::path& path) {
   auto bytes = serialize_model(data);
   if (!bytes) return bytes.error();
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return make_error("{}: cannot open for writing", tmp.string());
-    out.write(reinterpret_cast<const char*>(bytes->data()), static_cast<std::streamsize>(bytes->size()));
-    if (!out) return make_error("{}: write failed", tmp.string());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return make_error("{}: rename failed: {}", path.string(), ec.message());
-  return ok_status();
+  return write_file_atomic(path, *bytes, "model");
 }
 
 }  // namespace splatcast::core

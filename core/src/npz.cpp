@@ -6,10 +6,10 @@
 
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <string_view>
 
 #include "splatcast/core/eigen.h"
+#include "splatcast/core/file_io.h"
 #include "splatcast/core/skeleton.h"
 
 namespace splatcast::core {
@@ -335,15 +335,9 @@ Result<PoseSequence> amass_from_npz(const std::map<std::string, NpyArray>& array
 
 Result<PoseSequence> read_amass_npz(const std::filesystem::path& path, const AmassOptions& options) {
   NpzLimits limits;
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) return make_error("npz: cannot stat {}: {}", path.string(), ec.message());
-  if (size > limits.max_file_bytes) return make_error("npz: {} is {} bytes, above the limit", path.string(), size);
-  std::ifstream in(path, std::ios::binary);
-  std::vector<std::byte> bytes(size);
-  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
-  if (!in) return make_error("npz: cannot read {}", path.string());
-  auto arrays = parse_npz(bytes, limits);
+  auto bytes = read_file_bytes(path, limits.max_file_bytes, "npz");
+  if (!bytes) return bytes.error();
+  auto arrays = parse_npz(*bytes, limits);
   if (!arrays) return make_error("{}: {}", path.string(), arrays.message());
   auto seq = amass_from_npz(*arrays, options);
   if (!seq) return make_error("{}: {}", path.string(), seq.message());

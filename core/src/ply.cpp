@@ -6,10 +6,10 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <optional>
 #include <string_view>
 
+#include "splatcast/core/file_io.h"
 #include "splatcast/core/skeleton.h"
 
 namespace splatcast::core {
@@ -277,18 +277,9 @@ Result<PlyScene> parse_inria_ply(std::span<const std::byte> bytes, const PlyRead
 }
 
 Result<PlyScene> read_inria_ply(const std::filesystem::path& path, const PlyReadOptions& options) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) return make_error("ply: cannot stat {}: {}", path.string(), ec.message());
-  if (size > options.max_file_bytes) {
-    return make_error("ply: {} is {} bytes, above the {}-byte limit", path.string(), size, options.max_file_bytes);
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return make_error("ply: cannot open {}", path.string());
-  std::vector<std::byte> bytes(size);
-  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
-  if (in.gcount() != static_cast<std::streamsize>(size)) return make_error("ply: short read from {}", path.string());
-  auto scene = parse_inria_ply(bytes, options);
+  auto bytes = read_file_bytes(path, options.max_file_bytes, "ply");
+  if (!bytes) return bytes.error();
+  auto scene = parse_inria_ply(*bytes, options);
   if (!scene) return make_error("{}: {}", path.string(), scene.message());
   return scene;
 }
@@ -323,18 +314,7 @@ std::vector<std::byte> serialize_inria_ply(const PlyScene& s) {
 }
 
 Status write_inria_ply(const PlyScene& scene, const std::filesystem::path& path) {
-  const auto bytes = serialize_inria_ply(scene);
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return make_error("ply: cannot create {}", tmp);
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    if (!out) return make_error("ply: write to {} failed", tmp);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return make_error("ply: cannot rename {} to {}: {}", tmp, path.string(), ec.message());
-  return ok_status();
+  return write_file_atomic(path, serialize_inria_ply(scene), "ply");
 }
 
 GaussianCloud scene_to_cloud(const PlyScene& s) {

@@ -3,9 +3,9 @@
 
 #include <cmath>
 #include <cstring>
-#include <fstream>
 
 #include "splatcast/core/bvh.h"
+#include "splatcast/core/file_io.h"
 #include "splatcast/core/half.h"
 #include "splatcast/core/npz.h"
 #include "splatcast/core/skeleton.h"
@@ -24,19 +24,6 @@ T get(const std::byte* p) {
   T v;
   std::memcpy(&v, p, sizeof(T));
   return v;
-}
-
-Result<std::vector<std::byte>> read_file_bytes(const std::filesystem::path& path, uint64_t limit, const char* what) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) return make_error("{}: cannot stat {}: {}", what, path.string(), ec.message());
-  if (size > limit) return make_error("{}: {} is {} bytes, above the {}-byte limit", what, path.string(), size, limit);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return make_error("{}: cannot open {}", what, path.string());
-  std::vector<std::byte> bytes(size);
-  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
-  if (in.gcount() != static_cast<std::streamsize>(size)) return make_error("{}: short read from {}", what, path.string());
-  return bytes;
 }
 
 }  // namespace
@@ -113,18 +100,7 @@ Result<PoseTrack> parse_pose_track(std::span<const std::byte> bytes) {
 }
 
 Status write_pose_track(const PoseTrack& track, const std::filesystem::path& path) {
-  const auto bytes = serialize_pose_track(track);
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return make_error("pose track: cannot create {}", tmp);
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    if (!out) return make_error("pose track: write to {} failed", tmp);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return make_error("pose track: cannot rename {} to {}: {}", tmp, path.string(), ec.message());
-  return ok_status();
+  return write_file_atomic(path, serialize_pose_track(track), "pose track");
 }
 
 Result<PoseTrack> read_pose_track(const std::filesystem::path& path) {

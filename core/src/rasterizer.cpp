@@ -15,13 +15,6 @@ double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
-void run(ThreadPool* pool, size_t count, size_t grain, const std::function<void(size_t, size_t)>& fn) {
-  if (pool) {
-    pool->parallel_for(count, grain, fn);
-  } else {
-    fn(0, count);
-  }
-}
 
 // LSD radix sort of 64-bit keys, 16 bits a pass over the bits that vary. Stable.
 void radix_sort(std::vector<uint64_t>& keys, std::vector<uint64_t>& tmp, std::vector<uint32_t>& count) {
@@ -122,7 +115,7 @@ void Rasterizer::render(const GaussianCloud& cloud, const Camera& camera, const 
   const size_t n = cloud.size();
   projected_.resize(n);
   visible_.resize(n);
-  run(pool_, n, 8192, [&](size_t begin, size_t end) {
+  run_parallel(pool_, n, 8192, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) visible_[i] = project_gaussian(cloud, i, camera, projected_[i]) ? 1 : 0;
   });
   const double project_ms = ms_since(start);
@@ -168,7 +161,7 @@ void Rasterizer::render(const GaussianCloud& cloud, const Camera& camera, const 
   out.height = camera.height;
   out.rgb.resize(static_cast<size_t>(camera.width) * static_cast<size_t>(camera.height) * 3);
   const auto bg = options.background;
-  run(pool_, num_tiles, 1, [&](size_t begin, size_t end) {
+  run_parallel(pool_, num_tiles, 1, [&](size_t begin, size_t end) {
     // The tile's splats, copied in blending order into a compact per-thread array so the pixel
     // loops stay in cache. `skip_below` is a power under which α < 1/255 for certain (with a
     // margin far above float rounding), so most pixels far from a splat's centre skip exp();

@@ -45,4 +45,13 @@ class ThreadPool {
   bool stop_ = false;
 };
 
+/// parallel_for on `pool`, or fn(0, count) on the calling thread when `pool` is null.
+inline void run_parallel(ThreadPool* pool, size_t count, size_t grain, const std::function<void(size_t, size_t)>& fn) {
+  if (pool) {
+    pool->parallel_for(count, grain, fn);
+  } else if (count > 0) {
+    fn(0, count);
+  }
+}
+
 }  // namespace splatcast::core
