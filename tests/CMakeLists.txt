@@ -3,13 +3,17 @@ find_package(GTest REQUIRED)
 
 set(SPLATCAST_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Third-party test data (INRIA PLY, BVH)")
 
+# Helpers every suite shares (small demo models, data paths), compiled once.
+add_library(splatcast_test_support STATIC core/test_support.cpp)
+target_include_directories(splatcast_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(splatcast_test_support PUBLIC splatcast::core GTest::gtest PRIVATE splatcast::warnings)
+target_compile_definitions(splatcast_test_support PUBLIC SPLATCAST_SHARED_DATA="${SPLATCAST_SHARED_DATA}"
+                                                         SPLATCAST_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
 # splatcast_test(name sources...): one GoogleTest binary registered as one ctest test.
 function(splatcast_test name)
-  add_executable(${name} ${ARGN} ${PROJECT_SOURCE_DIR}/tests/core/test_support.cpp)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(${name} PRIVATE splatcast::core GTest::gtest GTest::gtest_main splatcast::warnings)
-  target_compile_definitions(${name} PRIVATE SPLATCAST_SHARED_DATA="${SPLATCAST_SHARED_DATA}"
-                                             SPLATCAST_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE splatcast_test_support GTest::gtest_main splatcast::warnings)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endfunction()
