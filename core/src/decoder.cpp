@@ -29,13 +29,41 @@ size_t kept_cursor(std::span<const uint32_t> index, size_t k) {
   return static_cast<size_t>(std::lower_bound(index.begin(), index.end(), static_cast<uint32_t>(k)) - index.begin());
 }
 
+// e^x for the 4-aligned prefix of v covering n values (v must hold that many): 2^k · p(r) with
+// k = round(x / ln 2), r = x − k ln 2 (two-part ln 2), p the degree-6 Taylor polynomial (|r| ≤ 0.35,
+// truncation ≈ 1e-7 relative). Within ~2 ulp of std::exp; inputs are clamped to [−87, 88].
+void exp_in_place(float* v, size_t n) {
+#if defined(__SSE2__)
+  const __m128 lo = _mm_set1_ps(-87.0f), hi = _mm_set1_ps(88.0f), log2e = _mm_set1_ps(1.44269504088896341f);
+  const __m128 ln2_hi = _mm_set1_ps(0.693359375f), ln2_lo = _mm_set1_ps(-2.12194440e-4f);
+  const __m128 c2 = _mm_set1_ps(1.0f / 2), c3 = _mm_set1_ps(1.0f / 6), c4 = _mm_set1_ps(1.0f / 24);
+  const __m128 c5 = _mm_set1_ps(1.0f / 120), c6 = _mm_set1_ps(1.0f / 720), one = _mm_set1_ps(1.0f);
+  for (size_t i = 0; i < n; i += 4) {
+    const __m128 x = _mm_min_ps(_mm_max_ps(_mm_load_ps(v + i), lo), hi);
+    const __m128i k = _mm_cvtps_epi32(_mm_mul_ps(x, log2e));  // round to nearest
+    const __m128 kf = _mm_cvtepi32_ps(k);
+    const __m128 r = _mm_sub_ps(_mm_sub_ps(x, _mm_mul_ps(kf, ln2_hi)), _mm_mul_ps(kf, ln2_lo));
+    __m128 p = _mm_add_ps(c5, _mm_mul_ps(r, c6));
+    p = _mm_add_ps(c4, _mm_mul_ps(r, p));
+    p = _mm_add_ps(c3, _mm_mul_ps(r, p));
+    p = _mm_add_ps(c2, _mm_mul_ps(r, p));
+    p = _mm_add_ps(one, _mm_mul_ps(r, p));
+    p = _mm_add_ps(one, _mm_mul_ps(r, p));
+    const __m128 scale = _mm_castsi128_ps(_mm_slli_epi32(_mm_add_epi32(k, _mm_set1_epi32(127)), 23));
+    _mm_store_ps(v + i, _mm_mul_ps(p, scale));
+  }
+#else
+  for (size_t i = 0; i < n; ++i) v[i] = std::exp(v[i]);
+#endif
+}
+
 }  // namespace
 
 Decoder::Decoder(const Model& model, ThreadPool* pool)
     : model_(model),
       pool_(pool),
       features_(size_t{model.counts().num_components} * model.counts().feature_size),
-      node_delta_(size_t{model.counts().num_nodes} * 3),
+      node_delta_(size_t{model.counts().num_nodes} * 4, 0.0f),
       skin_(model.counts().num_joints) {}
 
 void Decoder::decode_features(std::span<const float> pose) {
@@ -73,12 +101,13 @@ void Decoder::decode_nodes() {
   run_parallel(pool_, model_.counts().num_nodes, kNodeGrain, [&](size_t begin, size_t end) {
     for (size_t n = begin; n < end; ++n) {
       const float* e = features_.data() + size_t{t.node_component[n]} * B;
-      const uint16_t* row = t.bs_node.data() + n * B * 3;
+      float row[kMaxBlendshapeRow];
+      halves_to_floats(t.bs_node.data() + n * B * 3, row, B * 3);
       float d[3] = {0, 0, 0};
       for (size_t b = 0; b < B; ++b) {
-        for (size_t a = 0; a < 3; ++a) d[a] += e[b] * half_to_float(row[3 * b + a]);
+        for (size_t a = 0; a < 3; ++a) d[a] += e[b] * row[3 * b + a];
       }
-      for (size_t a = 0; a < 3; ++a) node_delta_[3 * n + a] = d[a];
+      for (size_t a = 0; a < 3; ++a) node_delta_[4 * n + a] = d[a];
     }
   });
 }
@@ -94,7 +123,8 @@ void Decoder::decode_gaussians(size_t begin, size_t end, GaussianCloud& out) con
   size_t cr = kept_cursor(t.bs_rotation_index, begin);
   size_t cs = kept_cursor(t.bs_scale_index, begin);
   size_t cc = kept_cursor(t.bs_color_index, begin);
-  alignas(64) float x[3][kBlock], q[4][kBlock], sc[3][kBlock], l[9][kBlock], tr[3][kBlock];
+  alignas(64) float x[3][kBlock], q[4][kBlock], l[9][kBlock], tr[3][kBlock];
+  alignas(64) float sc[3][kBlock] = {};  // zeroed: exp_in_place may read the lanes past n
   alignas(64) float mean[3][kBlock], cov[6][kBlock];
   alignas(64) float f_pos[3 * kBlock], f_rot[4 * kBlock], f_ls[3 * kBlock], f_col[3 * kBlock], f_sw[4 * kBlock],
       f_nw[3 * kBlock];
@@ -113,12 +143,25 @@ void Decoder::decode_gaussians(size_t begin, size_t end, GaussianCloud& out) con
       const size_t k = base + i;
       const float* e = features_.data() + size_t{t.component[k]} * B;
       // Position: x' = x̄ + Σ_j w_kj δx_node
-      float dx[3] = {0, 0, 0};
+      alignas(16) float dx[4] = {0, 0, 0, 0};
+#if defined(__SSE2__)
+      {
+        // Nodes are padded to four floats: one load each (the same sums as the loop below).
+        const float* n0 = node_delta_.data() + size_t{t.node_of(k, 0)} * 4;
+        const float* n1 = node_delta_.data() + size_t{t.node_of(k, 1)} * 4;
+        const float* n2 = node_delta_.data() + size_t{t.node_of(k, 2)} * 4;
+        __m128 acc = _mm_mul_ps(_mm_set1_ps(f_nw[3 * i]), _mm_loadu_ps(n0));
+        acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(f_nw[3 * i + 1]), _mm_loadu_ps(n1)));
+        acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(f_nw[3 * i + 2]), _mm_loadu_ps(n2)));
+        _mm_store_ps(dx, acc);
+      }
+#else
       for (size_t j = 0; j < 3; ++j) {
         const float w = f_nw[3 * i + j];
-        const float* nd = node_delta_.data() + size_t{t.node_of(k, j)} * 3;
+        const float* nd = node_delta_.data() + size_t{t.node_of(k, j)} * 4;
         for (size_t a = 0; a < 3; ++a) dx[a] += w * nd[a];
       }
+#endif
       for (size_t a = 0; a < 3; ++a) x[a][i] = f_pos[3 * i + a] + dx[a];
       // Rotation, scale, colour correctives for Gaussians in the kept sets.
       float dq[4] = {0, 0, 0, 0}, ds[3] = {0, 0, 0}, dc[3] = {0, 0, 0};
@@ -181,9 +224,7 @@ void Decoder::decode_gaussians(size_t begin, size_t end, GaussianCloud& out) con
       q[0][i] = degenerate ? 1.0f : q[0][i] * inv;
       for (size_t c = 1; c < 4; ++c) q[c][i] = degenerate ? 0.0f : q[c][i] * inv;
     }
-    for (size_t c = 0; c < 3; ++c) {
-      for (size_t i = 0; i < n; ++i) sc[c][i] = std::exp(sc[c][i]);
-    }
+    for (size_t c = 0; c < 3; ++c) exp_in_place(sc[c], n);
     for (size_t i = 0; i < n; ++i) {
       const float w = q[0][i], qx = q[1][i], qy = q[2][i], qz = q[3][i];
       const float r[9] = {1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - w * qz),      2 * (qx * qz + w * qy),

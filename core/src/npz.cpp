@@ -94,6 +94,10 @@ Result<std::vector<std::byte>> member_bytes(std::span<const std::byte> z, const 
   if (m.uncompressed > limits.max_array_bytes) {
     return make_error("npz: member '{}' is {} bytes uncompressed, above the limit of {}", m.name, m.uncompressed, limits.max_array_bytes);
   }
+  // Deflate cannot expand data more than ~1032:1; a member claiming more is a zip bomb or corrupt.
+  if (m.method == 8 && m.uncompressed > 1032 * m.compressed + 1024) {
+    return make_error("npz: member '{}' claims {} bytes from {} compressed (impossible for deflate)", m.name, m.uncompressed, m.compressed);
+  }
   if (m.local_offset > z.size() || z.size() - m.local_offset < 30) return make_error("npz: member '{}' local header out of bounds", m.name);
   const std::byte* h = z.data() + m.local_offset;
   if (le32(h) != 0x04034b50) return make_error("npz: member '{}' has a bad local header signature", m.name);
@@ -232,7 +236,12 @@ Result<std::map<std::string, NpyArray>> parse_npz(std::span<const std::byte> byt
   auto members = central_directory(bytes, limits);
   if (!members) return members.error();
   std::map<std::string, NpyArray> arrays;
+  uint64_t total = 0;
   for (const Member& m : *members) {
+    total += m.uncompressed;
+    if (total > limits.max_total_bytes) {
+      return make_error("npz: members hold more than {} bytes uncompressed in total", limits.max_total_bytes);
+    }
     std::string key = m.name;
     if (key.size() > 4 && key.compare(key.size() - 4, 4, ".npy") == 0) key.resize(key.size() - 4);
     auto data = member_bytes(bytes, m, limits);

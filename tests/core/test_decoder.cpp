@@ -186,7 +186,7 @@ TEST(Decoder, RestPoseLeavesPositionsAtTheirCanonicalPlace) {
     for (size_t j = 0; j < 4; ++j) wsum += data.skin_weight[4 * k + j];
     for (size_t a = 0; a < 3; ++a) {
       double dx = 0;
-      for (size_t j = 0; j < 3; ++j) dx += data.node_weight[3 * k + j] * decoder.node_offsets()[3 * data.node_index[3 * k + j] + a];
+      for (size_t j = 0; j < 3; ++j) dx += data.node_weight[3 * k + j] * decoder.node_offsets()[4 * data.node_index[3 * k + j] + a];
       EXPECT_NEAR(c.mean[3 * k + a], wsum * (data.position[3 * k + a] + dx), 2e-6);
     }
   }

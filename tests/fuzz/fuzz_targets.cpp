@@ -37,6 +37,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 #elif SPLATCAST_FUZZ_TARGET == 4
   NpzLimits limits;
   limits.max_array_bytes = 8u << 20;
+  limits.max_total_bytes = 32u << 20;
   auto arrays = parse_npz(bytes, limits);
   if (arrays) (void)amass_from_npz(*arrays);
 #elif SPLATCAST_FUZZ_TARGET == 5

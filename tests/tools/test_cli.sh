@@ -37,6 +37,9 @@ check 0 "render rest pose" -- "$bin" render "$work/m.sca" -o "$work/rest.png" --
 test -s "$work/rest.png" || { echo "FAIL: no rest.png"; failures=$((failures + 1)); }
 check 0 "render a turntable with a motion" -- "$bin" render "$work/m.sca" --motion wave --turntable 3 -o "$work/tt.png" --width 64 --height 64
 test -s "$work/tt_002.png" || { echo "FAIL: no tt_002.png"; failures=$((failures + 1)); }
+check 0 "turntable views differ" -- bash -c "! cmp -s '$work/tt_000.png' '$work/tt_001.png'"
+check 0 "turntable with the model's size" -- "$bin" render "$work/m.sca" --turntable 2 -o "$work/tm.png"
+check 0 "turntable views of the default size differ" -- bash -c "! cmp -s '$work/tm_000.png' '$work/tm_001.png'"
 check 2 "render: unknown backend" -- "$bin" render "$work/m.sca" -o "$work/x.png" --backend metal
 check 2 "render: bad background" -- "$bin" render "$work/m.sca" -o "$work/x.png" --background 2,0,0
 check 0 "convert bvh -> pose track" -- "$bin" convert "$data/walk_120fps.bvh" "$work/walk.spt"

@@ -354,7 +354,8 @@ int cmd_render(Args& a) {
       return kExitFailed;
     }
     model = std::move(*m);
-    if (model->default_camera() && !orbit_given && !size_given) base_camera = *model->default_camera();
+    // The model's own camera, unless the user asked for an orbit, a size or a turntable.
+    if (model->default_camera() && !orbit_given && !size_given && turntable == 0) base_camera = *model->default_camera();
   }
   if (!camera_file.empty()) {
     std::ifstream in(camera_file);

@@ -32,7 +32,7 @@ class Decoder {
 
   /// e of the last frame: [G, B].
   const std::vector<float>& features() const { return features_; }
-  /// δx of the last frame: [Ns, 3] metres, canonical.
+  /// δx of the last frame: [Ns, 4] metres, canonical (x, y, z, 0: padded for one vector load).
   const std::vector<float>& node_offsets() const { return node_delta_; }
   /// A_j of the last frame.
   const std::vector<Affine34>& skin_transforms() const { return skin_; }
@@ -45,7 +45,7 @@ class Decoder {
   const Model& model_;
   ThreadPool* pool_;
   std::vector<float> features_;    // [G, B]
-  std::vector<float> node_delta_;  // [Ns, 3]
+  std::vector<float> node_delta_;  // [Ns, 4]
   std::vector<Affine34> skin_;     // [J]
 };
 

@@ -25,6 +25,7 @@ struct NpzLimits {
   uint64_t max_file_bytes = 1ull << 30;
   uint64_t max_entries = 256;
   uint64_t max_array_bytes = 512ull << 20;  // uncompressed bytes of one member
+  uint64_t max_total_bytes = 1ull << 30;    // uncompressed bytes of all members together
 };
 
 Result<NpyArray> parse_npy(std::span<const std::byte> bytes, const NpzLimits& limits = {});
