@@ -34,6 +34,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 
 add_subdirectory(proto)
 add_subdirectory(core)
+add_subdirectory(shaders)
+add_subdirectory(client-native)
 add_subdirectory(tools)
 
 if(SPLATCAST_BUILD_BENCH)

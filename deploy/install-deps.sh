@@ -5,10 +5,12 @@ set -euo pipefail
 
 PACKAGES=(
   # toolchains and build
-  build-essential cmake ninja-build pkg-config clang-14 libclang-rt-14-dev libfuzzer-14-dev
+  build-essential cmake ninja-build pkg-config python3 clang-14 libclang-rt-14-dev libfuzzer-14-dev
   # libraries
   libeigen3-dev libspdlog-dev libfmt-dev libprotobuf-dev protobuf-compiler libpng-dev zlib1g-dev
   nlohmann-json3-dev
+  # Vulkan: headers and loader, Mesa's lavapipe (CPU Vulkan 1.3), the GLSL compiler, validation layers
+  libvulkan-dev mesa-vulkan-drivers glslang-tools vulkan-validationlayers
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
 )

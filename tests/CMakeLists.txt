@@ -28,6 +28,9 @@ splatcast_test(test_ply core/test_ply.cpp)
 splatcast_test(test_pose_sources core/test_pose_sources.cpp)
 splatcast_test(test_demo_avatar core/test_demo_avatar.cpp)
 
+splatcast_test(test_vk_decoder vk/test_gpu_decoder.cpp)
+target_link_libraries(test_vk_decoder PRIVATE splatcast::vk)
+
 add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.sh $<TARGET_FILE:splatcast>
                                     ${SPLATCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set_tests_properties(test_cli PROPERTIES TIMEOUT 600)

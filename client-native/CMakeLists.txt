@@ -1,0 +1,8 @@
+# splatcast::vk — the Vulkan compute renderer (so far: context and the decode passes).
+find_package(Vulkan REQUIRED)
+add_library(splatcast_vk STATIC src/context.cpp src/gpu_decoder.cpp)
+target_include_directories(splatcast_vk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(splatcast_vk PUBLIC splatcast::core Vulkan::Vulkan PRIVATE splatcast::shaders splatcast::warnings)
+add_library(splatcast::vk ALIAS splatcast_vk)
+# Vulkan structs are initialised as {sType} with the rest zeroed, the idiom of the API.
+target_compile_options(splatcast_vk PRIVATE -Wno-missing-field-initializers)

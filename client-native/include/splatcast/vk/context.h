@@ -1,0 +1,84 @@
+// Vulkan context: a headless instance and compute device (any Vulkan 1.1+ device; Mesa lavapipe
+// on machines without a GPU), optional Khronos validation with a message counter, debug names,
+// and buffer helpers.
+#pragma once
+
+#include <vulkan/vulkan.h>
+
+#include <atomic>
+#include <functional>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "splatcast/core/result.h"
+
+namespace splatcast::vk {
+
+struct ContextOptions {
+  bool validation = false;      // enable VK_LAYER_KHRONOS_validation (an error if it is missing)
+  std::string device_name;      // substring of the device to use; empty picks the first discrete, else any
+};
+
+/// A buffer and its memory. Host-visible buffers stay mapped.
+struct Buffer {
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VkDeviceSize size = 0;
+  void* mapped = nullptr;
+};
+
+class Context {
+ public:
+  /// A clear error (not a crash) when there is no Vulkan loader, no device, or no compute queue.
+  static core::Result<std::unique_ptr<Context>> create(const ContextOptions& options = {});
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  VkDevice device() const { return device_; }
+  VkQueue queue() const { return queue_; }
+  uint32_t queue_family() const { return queue_family_; }
+  VkCommandPool command_pool() const { return pool_; }
+  const VkPhysicalDeviceProperties& properties() const { return properties_; }
+  std::string device_name() const { return properties_.deviceName; }
+
+  /// Validation-layer messages of warning or error severity seen so far.
+  uint32_t validation_messages() const { return messages_.load(); }
+  const std::string& last_validation_message() const { return last_message_; }
+
+  /// Device-local (host_visible = false) or mapped host-visible, coherent memory.
+  core::Result<Buffer> create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible, const char* name);
+  void destroy_buffer(Buffer& buffer);
+  /// Copies `bytes` into a device-local buffer through a temporary staging buffer (waits).
+  core::Status upload(const Buffer& dst, const void* bytes, VkDeviceSize size);
+  /// Records with `record` into a one-time command buffer, submits and waits.
+  core::Status submit_and_wait(const std::function<void(VkCommandBuffer)>& record);
+  /// Names an object for debuggers and validation messages (no-op without debug utils).
+  void name(VkObjectType type, uint64_t handle, const char* name) const;
+
+ private:
+  Context() = default;
+  static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                   VkDebugUtilsMessageTypeFlagsEXT type,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data, void* user);
+  uint32_t memory_type(uint32_t bits, VkMemoryPropertyFlags flags) const;
+
+  VkInstance instance_ = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  VkPhysicalDevice physical_ = VK_NULL_HANDLE;
+  VkPhysicalDeviceProperties properties_{};
+  VkPhysicalDeviceMemoryProperties memory_{};
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkQueue queue_ = VK_NULL_HANDLE;
+  uint32_t queue_family_ = 0;
+  VkCommandPool pool_ = VK_NULL_HANDLE;
+  PFN_vkSetDebugUtilsObjectNameEXT set_name_ = nullptr;
+  std::atomic<uint32_t> messages_{0};
+  std::string last_message_;
+};
+
+/// "VK_ERROR_…" for a VkResult.
+const char* result_name(VkResult result);
+
+}  // namespace splatcast::vk

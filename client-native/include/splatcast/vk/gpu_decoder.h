@@ -1,0 +1,50 @@
+// GPU decode (DESIGN §4 on Vulkan): the model is uploaded once in its f16 form; per frame the CPU
+// runs FK (55 joints) and writes the pose, then three compute passes — component MLPs, node
+// correctives, per-Gaussian correctives + LBS + covariance — fill a buffer of DecodedGaussian.
+// The command buffer is recorded once at load; a frame is one write and one submit.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "splatcast/core/gaussian_cloud.h"
+#include "splatcast/core/model.h"
+#include "splatcast/vk/context.h"
+
+namespace splatcast::vk {
+
+class GpuDecoder {
+ public:
+  /// Uploads `model` (which must outlive the decoder) and builds the pipelines for its sizes.
+  static core::Result<std::unique_ptr<GpuDecoder>> create(Context& context, const core::Model& model);
+  ~GpuDecoder();
+  GpuDecoder(const GpuDecoder&) = delete;
+  GpuDecoder& operator=(const GpuDecoder&) = delete;
+
+  /// Decodes `pose` (79 values, validated by the caller) into the device buffer of decoded
+  /// Gaussians (decoded_buffer()); waits for the GPU.
+  core::Status decode(std::span<const float> pose);
+  /// decode() then copies the result back into a cloud (for tests and the CPU rasterizer).
+  core::Status decode_to_cloud(std::span<const float> pose, core::GaussianCloud& out);
+
+  const Buffer& decoded_buffer() const { return decoded_; }
+
+ private:
+  explicit GpuDecoder(Context& context, const core::Model& model) : ctx_(context), model_(model) {}
+  core::Status build();
+
+  Context& ctx_;
+  const core::Model& model_;
+  Buffer model_buf_, rows_, frame_, features_, nodes_, decoded_, readback_;
+  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+  VkPipelineLayout pipeline_layout_ = VK_NULL_HANDLE;
+  VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+  std::vector<VkShaderModule> modules_;
+  std::vector<VkPipeline> pipelines_;  // features, nodes, gaussians
+  VkCommandBuffer decode_cb_ = VK_NULL_HANDLE, readback_cb_ = VK_NULL_HANDLE;
+  VkFence fence_ = VK_NULL_HANDLE;
+};
+
+}  // namespace splatcast::vk

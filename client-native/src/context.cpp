@@ -1,0 +1,240 @@
+// Headless Vulkan instance/device creation, validation messenger, buffers and one-shot submits.
+#include "splatcast/vk/context.h"
+
+#include <cstring>
+#include <functional>
+#include <vector>
+
+namespace splatcast::vk {
+
+using core::make_error;
+
+const char* result_name(VkResult r) {
+  switch (r) {
+    case VK_SUCCESS: return "VK_SUCCESS";
+    case VK_ERROR_OUT_OF_HOST_MEMORY: return "VK_ERROR_OUT_OF_HOST_MEMORY";
+    case VK_ERROR_OUT_OF_DEVICE_MEMORY: return "VK_ERROR_OUT_OF_DEVICE_MEMORY";
+    case VK_ERROR_INITIALIZATION_FAILED: return "VK_ERROR_INITIALIZATION_FAILED";
+    case VK_ERROR_DEVICE_LOST: return "VK_ERROR_DEVICE_LOST";
+    case VK_ERROR_LAYER_NOT_PRESENT: return "VK_ERROR_LAYER_NOT_PRESENT";
+    case VK_ERROR_EXTENSION_NOT_PRESENT: return "VK_ERROR_EXTENSION_NOT_PRESENT";
+    case VK_ERROR_INCOMPATIBLE_DRIVER: return "VK_ERROR_INCOMPATIBLE_DRIVER";
+    default: return "VK_ERROR (other)";
+  }
+}
+
+#define SPLATCAST_VK_TRY(call, what)                                                   \
+  do {                                                                                 \
+    const VkResult vk_result_ = (call);                                                \
+    if (vk_result_ != VK_SUCCESS) return make_error("vulkan: {} failed: {}", what, result_name(vk_result_)); \
+  } while (0)
+
+VKAPI_ATTR VkBool32 VKAPI_CALL Context::on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                   VkDebugUtilsMessageTypeFlagsEXT, const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                   void* user) {
+  auto* self = static_cast<Context*>(user);
+  if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+    self->messages_.fetch_add(1);
+    self->last_message_ = data && data->pMessage ? data->pMessage : "(no text)";
+    fmt::print(stderr, "vulkan validation: {}\n", self->last_message_);
+  }
+  return VK_FALSE;
+}
+
+core::Result<std::unique_ptr<Context>> Context::create(const ContextOptions& options) {
+  std::unique_ptr<Context> c(new Context());
+  uint32_t count = 0;
+  if (vkEnumerateInstanceExtensionProperties(nullptr, &count, nullptr) != VK_SUCCESS) {
+    return make_error("vulkan: no usable Vulkan loader or driver (install mesa-vulkan-drivers for lavapipe)");
+  }
+  std::vector<VkExtensionProperties> exts(count);
+  vkEnumerateInstanceExtensionProperties(nullptr, &count, exts.data());
+  bool has_debug_utils = false;
+  for (const auto& e : exts) has_debug_utils |= std::strcmp(e.extensionName, VK_EXT_DEBUG_UTILS_EXTENSION_NAME) == 0;
+  std::vector<const char*> layers, instance_exts;
+  if (options.validation) {
+    vkEnumerateInstanceLayerProperties(&count, nullptr);
+    std::vector<VkLayerProperties> props(count);
+    vkEnumerateInstanceLayerProperties(&count, props.data());
+    bool found = false;
+    for (const auto& l : props) found |= std::strcmp(l.layerName, "VK_LAYER_KHRONOS_validation") == 0;
+    if (!found) return make_error("vulkan: validation requested but VK_LAYER_KHRONOS_validation is not installed (vulkan-validationlayers)");
+    layers.push_back("VK_LAYER_KHRONOS_validation");
+  }
+  if (has_debug_utils) instance_exts.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+
+  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+  app.pApplicationName = "splatcast";
+  app.apiVersion = VK_API_VERSION_1_1;
+  VkDebugUtilsMessengerCreateInfoEXT messenger_info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+  messenger_info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  messenger_info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                               VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+  messenger_info.pfnUserCallback = &Context::on_message;
+  messenger_info.pUserData = c.get();
+  VkInstanceCreateInfo ici{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  ici.pApplicationInfo = &app;
+  ici.enabledLayerCount = static_cast<uint32_t>(layers.size());
+  ici.ppEnabledLayerNames = layers.data();
+  ici.enabledExtensionCount = static_cast<uint32_t>(instance_exts.size());
+  ici.ppEnabledExtensionNames = instance_exts.data();
+  if (has_debug_utils && options.validation) ici.pNext = &messenger_info;
+  SPLATCAST_VK_TRY(vkCreateInstance(&ici, nullptr, &c->instance_), "vkCreateInstance");
+  if (has_debug_utils) {
+    if (options.validation) {
+      auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(vkGetInstanceProcAddr(c->instance_, "vkCreateDebugUtilsMessengerEXT"));
+      if (create) SPLATCAST_VK_TRY(create(c->instance_, &messenger_info, nullptr, &c->messenger_), "vkCreateDebugUtilsMessengerEXT");
+    }
+    c->set_name_ = reinterpret_cast<PFN_vkSetDebugUtilsObjectNameEXT>(vkGetInstanceProcAddr(c->instance_, "vkSetDebugUtilsObjectNameEXT"));
+  }
+
+  vkEnumeratePhysicalDevices(c->instance_, &count, nullptr);
+  if (count == 0) return make_error("vulkan: no Vulkan device found (install mesa-vulkan-drivers for the lavapipe CPU device)");
+  std::vector<VkPhysicalDevice> devices(count);
+  vkEnumeratePhysicalDevices(c->instance_, &count, devices.data());
+  int best = -1, best_score = -1;
+  for (size_t i = 0; i < devices.size(); ++i) {
+    VkPhysicalDeviceProperties p;
+    vkGetPhysicalDeviceProperties(devices[i], &p);
+    if (p.apiVersion < VK_API_VERSION_1_1) continue;
+    if (!options.device_name.empty() && std::string(p.deviceName).find(options.device_name) == std::string::npos) continue;
+    const int score = p.deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU ? 3 : p.deviceType == VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU ? 2 : 1;
+    if (score > best_score) best = static_cast<int>(i), best_score = score;
+  }
+  if (best < 0) {
+    return make_error("vulkan: no Vulkan 1.1 device{}", options.device_name.empty() ? "" : " matching '" + options.device_name + "'");
+  }
+  c->physical_ = devices[static_cast<size_t>(best)];
+  vkGetPhysicalDeviceProperties(c->physical_, &c->properties_);
+  vkGetPhysicalDeviceMemoryProperties(c->physical_, &c->memory_);
+  vkGetPhysicalDeviceQueueFamilyProperties(c->physical_, &count, nullptr);
+  std::vector<VkQueueFamilyProperties> families(count);
+  vkGetPhysicalDeviceQueueFamilyProperties(c->physical_, &count, families.data());
+  bool found_queue = false;
+  for (uint32_t i = 0; i < count; ++i) {
+    if (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) {
+      c->queue_family_ = i;
+      found_queue = true;
+      break;
+    }
+  }
+  if (!found_queue) return make_error("vulkan: device '{}' has no compute queue", c->properties_.deviceName);
+  const float priority = 1.0f;
+  VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+  qci.queueFamilyIndex = c->queue_family_;
+  qci.queueCount = 1;
+  qci.pQueuePriorities = &priority;
+  VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+  dci.queueCreateInfoCount = 1;
+  dci.pQueueCreateInfos = &qci;
+  SPLATCAST_VK_TRY(vkCreateDevice(c->physical_, &dci, nullptr, &c->device_), "vkCreateDevice");
+  vkGetDeviceQueue(c->device_, c->queue_family_, 0, &c->queue_);
+  VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pci.queueFamilyIndex = c->queue_family_;
+  SPLATCAST_VK_TRY(vkCreateCommandPool(c->device_, &pci, nullptr, &c->pool_), "vkCreateCommandPool");
+  c->name(VK_OBJECT_TYPE_COMMAND_POOL, reinterpret_cast<uint64_t>(c->pool_), "splatcast command pool");
+  return c;
+}
+
+Context::~Context() {
+  if (device_) {
+    vkDeviceWaitIdle(device_);
+    if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
+    vkDestroyDevice(device_, nullptr);
+  }
+  if (messenger_) {
+    auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+    if (destroy) destroy(instance_, messenger_, nullptr);
+  }
+  if (instance_) vkDestroyInstance(instance_, nullptr);
+}
+
+void Context::name(VkObjectType type, uint64_t handle, const char* object_name) const {
+  if (!set_name_ || !handle) return;
+  VkDebugUtilsObjectNameInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_OBJECT_NAME_INFO_EXT};
+  info.objectType = type;
+  info.objectHandle = handle;
+  info.pObjectName = object_name;
+  set_name_(device_, &info);
+}
+
+uint32_t Context::memory_type(uint32_t bits, VkMemoryPropertyFlags flags) const {
+  for (uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
+    if ((bits & (1u << i)) && (memory_.memoryTypes[i].propertyFlags & flags) == flags) return i;
+  }
+  return UINT32_MAX;
+}
+
+core::Result<Buffer> Context::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible, const char* buffer_name) {
+  Buffer b;
+  b.size = size;
+  VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  bci.size = size;
+  bci.usage = usage;
+  bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  SPLATCAST_VK_TRY(vkCreateBuffer(device_, &bci, nullptr, &b.buffer), "vkCreateBuffer");
+  VkMemoryRequirements req;
+  vkGetBufferMemoryRequirements(device_, b.buffer, &req);
+  const VkMemoryPropertyFlags flags = host_visible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                                                   : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+  const uint32_t type = memory_type(req.memoryTypeBits, flags);
+  if (type == UINT32_MAX) {
+    vkDestroyBuffer(device_, b.buffer, nullptr);
+    return make_error("vulkan: no memory type for buffer '{}'", buffer_name);
+  }
+  VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  mai.allocationSize = req.size;
+  mai.memoryTypeIndex = type;
+  if (const VkResult r = vkAllocateMemory(device_, &mai, nullptr, &b.memory); r != VK_SUCCESS) {
+    vkDestroyBuffer(device_, b.buffer, nullptr);
+    return make_error("vulkan: allocating {} bytes for '{}' failed: {}", size, buffer_name, result_name(r));
+  }
+  vkBindBufferMemory(device_, b.buffer, b.memory, 0);
+  if (host_visible) vkMapMemory(device_, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped);
+  name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(b.buffer), buffer_name);
+  name(VK_OBJECT_TYPE_DEVICE_MEMORY, reinterpret_cast<uint64_t>(b.memory), buffer_name);
+  return b;
+}
+
+void Context::destroy_buffer(Buffer& b) {
+  if (b.buffer) vkDestroyBuffer(device_, b.buffer, nullptr);
+  if (b.memory) vkFreeMemory(device_, b.memory, nullptr);
+  b = Buffer{};
+}
+
+core::Status Context::submit_and_wait(const std::function<void(VkCommandBuffer)>& record) {
+  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  ai.commandPool = pool_;
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  VkCommandBuffer cb;
+  SPLATCAST_VK_TRY(vkAllocateCommandBuffers(device_, &ai, &cb), "vkAllocateCommandBuffers");
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  vkBeginCommandBuffer(cb, &bi);
+  record(cb);
+  vkEndCommandBuffer(cb);
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cb;
+  const VkResult r = vkQueueSubmit(queue_, 1, &si, VK_NULL_HANDLE);
+  if (r == VK_SUCCESS) vkQueueWaitIdle(queue_);
+  vkFreeCommandBuffers(device_, pool_, 1, &cb);
+  if (r != VK_SUCCESS) return make_error("vulkan: vkQueueSubmit failed: {}", result_name(r));
+  return core::ok_status();
+}
+
+core::Status Context::upload(const Buffer& dst, const void* bytes, VkDeviceSize size) {
+  auto staging = create_buffer(size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true, "staging");
+  if (!staging) return staging.error();
+  std::memcpy(staging->mapped, bytes, size);
+  auto s = submit_and_wait([&](VkCommandBuffer cb) {
+    VkBufferCopy copy{0, 0, size};
+    vkCmdCopyBuffer(cb, staging->buffer, dst.buffer, 1, &copy);
+  });
+  destroy_buffer(*staging);
+  return s;
+}
+
+}  // namespace splatcast::vk

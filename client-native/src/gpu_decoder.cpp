@@ -1,0 +1,259 @@
+// Vulkan decode passes: buffers, specialization constants, the pre-recorded command buffer.
+#include "splatcast/vk/gpu_decoder.h"
+
+#include <array>
+#include <cstring>
+
+#include "splatcast/core/skeleton.h"
+#include "splatcast/decode_features.spv.h"
+#include "splatcast/decode_gaussians.spv.h"
+#include "splatcast/decode_nodes.spv.h"
+#include "splatcast/gpu_layouts.h"
+
+namespace splatcast::vk {
+namespace {
+
+using core::make_error;
+
+constexpr uint32_t kNoRow = 0xffffffffu;
+constexpr uint32_t kGroupSize = 64;  // the nodes and Gaussians passes' local_size_x
+
+// Specialization constant ids (decode_common.glsl) of the tensors' word offsets, in this order.
+constexpr std::array<const char*, 20> kOffsetTensors = {
+    "position", "rotation", "log_scale", "color", "opacity", "component", "skin_joint", "skin_weight", "node_index",
+    "node_weight", "uses_expression", "mlp_w0", "mlp_b0", "mlp_w1", "mlp_b1", "bs_rotation", "bs_scale", "bs_color",
+    "node_component", "bs_node"};
+
+void barrier(VkCommandBuffer cb, VkAccessFlags src, VkAccessFlags dst, VkPipelineStageFlags src_stage, VkPipelineStageFlags dst_stage) {
+  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  mb.srcAccessMask = src;
+  mb.dstAccessMask = dst;
+  vkCmdPipelineBarrier(cb, src_stage, dst_stage, 0, 1, &mb, 0, nullptr, 0, nullptr);
+}
+
+}  // namespace
+
+#define SPLATCAST_VK_TRY(call, what)                                                   \
+  do {                                                                                 \
+    const VkResult vk_result_ = (call);                                                \
+    if (vk_result_ != VK_SUCCESS) return make_error("vulkan: {} failed: {}", what, result_name(vk_result_)); \
+  } while (0)
+
+core::Result<std::unique_ptr<GpuDecoder>> GpuDecoder::create(Context& context, const core::Model& model) {
+  std::unique_ptr<GpuDecoder> d(new GpuDecoder(context, model));
+  if (auto s = d->build(); !s) return s.error();
+  return d;
+}
+
+core::Status GpuDecoder::build() {
+  const core::ModelCounts& c = model_.counts();
+  const core::ModelTensors& t = model_.tensors();
+  const VkDevice dev = ctx_.device();
+  const auto file = model_.file_bytes();
+  const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+
+  // Model bytes once, device-local; the kept-set inverse maps (row of Gaussian k, or none).
+  auto mb = ctx_.create_buffer(file.size(), storage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false, "model file");
+  if (!mb) return mb.error();
+  model_buf_ = *mb;
+  if (auto s = ctx_.upload(model_buf_, file.data(), file.size()); !s) return s;
+  std::vector<uint32_t> rows(3 * size_t{c.num_gaussians}, kNoRow);
+  const std::array<std::span<const uint32_t>, 3> kept = {t.bs_rotation_index, t.bs_scale_index, t.bs_color_index};
+  for (size_t a = 0; a < 3; ++a) {
+    for (size_t r = 0; r < kept[a].size(); ++r) rows[a * c.num_gaussians + kept[a][r]] = static_cast<uint32_t>(r);
+  }
+  auto rb = ctx_.create_buffer(rows.size() * 4, storage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false, "kept rows");
+  if (!rb) return rb.error();
+  rows_ = *rb;
+  if (auto s = ctx_.upload(rows_, rows.data(), rows.size() * 4); !s) return s;
+
+  struct Alloc {
+    Buffer* buffer;
+    VkDeviceSize size;
+    VkBufferUsageFlags usage;
+    bool host;
+    const char* name;
+  };
+  const VkDeviceSize decoded_bytes = size_t{c.num_gaussians} * sizeof(gpu::DecodedGaussian);
+  const Alloc allocs[] = {
+      {&frame_, sizeof(gpu::FrameInputs), storage, true, "frame inputs"},
+      {&features_, size_t{c.num_components} * c.feature_size * 4, storage, false, "features"},
+      {&nodes_, size_t{c.num_nodes} * 16, storage, false, "node deltas"},
+      {&decoded_, decoded_bytes, storage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false, "decoded Gaussians"},
+      {&readback_, decoded_bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, "decoded readback"},
+  };
+  for (const Alloc& a : allocs) {
+    auto b = ctx_.create_buffer(a.size, a.usage, a.host, a.name);
+    if (!b) return b.error();
+    *a.buffer = *b;
+  }
+
+  // Descriptor set: six storage buffers.
+  std::array<VkDescriptorSetLayoutBinding, 6> bindings{};
+  for (uint32_t i = 0; i < bindings.size(); ++i) {
+    bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  }
+  VkDescriptorSetLayoutCreateInfo dslci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  dslci.bindingCount = static_cast<uint32_t>(bindings.size());
+  dslci.pBindings = bindings.data();
+  SPLATCAST_VK_TRY(vkCreateDescriptorSetLayout(dev, &dslci, nullptr, &set_layout_), "vkCreateDescriptorSetLayout");
+  VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  plci.setLayoutCount = 1;
+  plci.pSetLayouts = &set_layout_;
+  SPLATCAST_VK_TRY(vkCreatePipelineLayout(dev, &plci, nullptr, &pipeline_layout_), "vkCreatePipelineLayout");
+  const VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 6};
+  VkDescriptorPoolCreateInfo dpci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dpci.maxSets = 1;
+  dpci.poolSizeCount = 1;
+  dpci.pPoolSizes = &pool_size;
+  SPLATCAST_VK_TRY(vkCreateDescriptorPool(dev, &dpci, nullptr, &descriptor_pool_), "vkCreateDescriptorPool");
+  VkDescriptorSetAllocateInfo dsai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  dsai.descriptorPool = descriptor_pool_;
+  dsai.descriptorSetCount = 1;
+  dsai.pSetLayouts = &set_layout_;
+  SPLATCAST_VK_TRY(vkAllocateDescriptorSets(dev, &dsai, &set_), "vkAllocateDescriptorSets");
+  const Buffer* bound[6] = {&frame_, &features_, &nodes_, &decoded_, &model_buf_, &rows_};
+  std::array<VkDescriptorBufferInfo, 6> infos{};
+  std::array<VkWriteDescriptorSet, 6> writes{};
+  for (uint32_t i = 0; i < 6; ++i) {
+    infos[i] = {bound[i]->buffer, 0, VK_WHOLE_SIZE};
+    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[i].dstSet = set_;
+    writes[i].dstBinding = i;
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[i].pBufferInfo = &infos[i];
+  }
+  vkUpdateDescriptorSets(dev, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
+
+  // Specialization constants: sizes (ids 0-5) and tensor word offsets (ids 10-29).
+  std::vector<uint32_t> values = {c.num_gaussians, c.num_components, c.feature_size, c.hidden_size, c.num_nodes,
+                                  t.node_index32.empty() ? 0u : 1u};
+  std::vector<VkSpecializationMapEntry> entries;
+  for (uint32_t i = 0; i < values.size(); ++i) entries.push_back({i, 4 * i, 4});
+  for (uint32_t i = 0; i < kOffsetTensors.size(); ++i) {
+    uint64_t offset = 0;
+    for (const core::TensorEntry& e : model_.tensor_table()) {
+      if (e.name == kOffsetTensors[i]) offset = e.offset;
+    }
+    entries.push_back({10 + i, static_cast<uint32_t>(4 * values.size()), 4});
+    values.push_back(static_cast<uint32_t>(offset / 4));
+  }
+  const VkSpecializationInfo spec{static_cast<uint32_t>(entries.size()), entries.data(), values.size() * 4, values.data()};
+
+  struct Shader {
+    const uint32_t* code;
+    size_t bytes;
+    const char* name;
+  };
+  const Shader shaders[] = {{kSpirvDecodeFeatures, sizeof(kSpirvDecodeFeatures), "decode_features"},
+                            {kSpirvDecodeNodes, sizeof(kSpirvDecodeNodes), "decode_nodes"},
+                            {kSpirvDecodeGaussians, sizeof(kSpirvDecodeGaussians), "decode_gaussians"}};
+  for (const Shader& s : shaders) {
+    VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    smci.codeSize = s.bytes;
+    smci.pCode = s.code;
+    VkShaderModule module;
+    SPLATCAST_VK_TRY(vkCreateShaderModule(dev, &smci, nullptr, &module), "vkCreateShaderModule");
+    modules_.push_back(module);
+    ctx_.name(VK_OBJECT_TYPE_SHADER_MODULE, reinterpret_cast<uint64_t>(module), s.name);
+    VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    cpci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    cpci.stage.module = module;
+    cpci.stage.pName = "main";
+    cpci.stage.pSpecializationInfo = &spec;
+    cpci.layout = pipeline_layout_;
+    VkPipeline pipeline;
+    SPLATCAST_VK_TRY(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &cpci, nullptr, &pipeline), "vkCreateComputePipelines");
+    pipelines_.push_back(pipeline);
+    ctx_.name(VK_OBJECT_TYPE_PIPELINE, reinterpret_cast<uint64_t>(pipeline), s.name);
+  }
+
+  // Record the frame once: three dispatches with barriers; and a readback copy.
+  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  ai.commandPool = ctx_.command_pool();
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  SPLATCAST_VK_TRY(vkAllocateCommandBuffers(dev, &ai, &decode_cb_), "vkAllocateCommandBuffers");
+  SPLATCAST_VK_TRY(vkAllocateCommandBuffers(dev, &ai, &readback_cb_), "vkAllocateCommandBuffers");
+  ctx_.name(VK_OBJECT_TYPE_COMMAND_BUFFER, reinterpret_cast<uint64_t>(decode_cb_), "decode frame");
+  ctx_.name(VK_OBJECT_TYPE_COMMAND_BUFFER, reinterpret_cast<uint64_t>(readback_cb_), "decode readback");
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  vkBeginCommandBuffer(decode_cb_, &bi);
+  barrier(decode_cb_, VK_ACCESS_HOST_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+  vkCmdBindDescriptorSets(decode_cb_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout_, 0, 1, &set_, 0, nullptr);
+  const uint32_t groups[3] = {c.num_components, (c.num_nodes + kGroupSize - 1) / kGroupSize,
+                              (c.num_gaussians + kGroupSize - 1) / kGroupSize};
+  for (int p = 0; p < 3; ++p) {
+    vkCmdBindPipeline(decode_cb_, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_[static_cast<size_t>(p)]);
+    vkCmdDispatch(decode_cb_, groups[p], 1, 1);
+    barrier(decode_cb_, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
+            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
+  }
+  vkEndCommandBuffer(decode_cb_);
+  vkBeginCommandBuffer(readback_cb_, &bi);
+  const VkBufferCopy copy{0, 0, decoded_bytes};
+  vkCmdCopyBuffer(readback_cb_, decoded_.buffer, readback_.buffer, 1, &copy);
+  barrier(readback_cb_, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+          VK_PIPELINE_STAGE_HOST_BIT);
+  vkEndCommandBuffer(readback_cb_);
+  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  SPLATCAST_VK_TRY(vkCreateFence(dev, &fci, nullptr, &fence_), "vkCreateFence");
+  return core::ok_status();
+}
+
+core::Status GpuDecoder::decode(std::span<const float> pose) {
+  if (pose.size() != core::kPoseSize) return make_error("gpu decode: pose has {} values (need {})", pose.size(), core::kPoseSize);
+  auto* frame = static_cast<gpu::FrameInputs*>(frame_.mapped);
+  std::array<core::Affine34, core::kNumJoints> skin;
+  core::forward_kinematics(pose, model_.parents(), model_.tensors().joint_rest, skin);
+  for (int i = 0; i < 73; ++i) frame->theta[i] = pose[static_cast<size_t>(core::kBodyPose + i)];
+  for (size_t j = 0; j < skin.size(); ++j) std::memcpy(&frame->skin[12 * j], skin[j].data(), 48);
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &decode_cb_;
+  SPLATCAST_VK_TRY(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "vkQueueSubmit");
+  SPLATCAST_VK_TRY(vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  vkResetFences(ctx_.device(), 1, &fence_);
+  return core::ok_status();
+}
+
+core::Status GpuDecoder::decode_to_cloud(std::span<const float> pose, core::GaussianCloud& out) {
+  if (auto s = decode(pose); !s) return s;
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &readback_cb_;
+  SPLATCAST_VK_TRY(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "vkQueueSubmit");
+  SPLATCAST_VK_TRY(vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  vkResetFences(ctx_.device(), 1, &fence_);
+  const size_t n = model_.counts().num_gaussians;
+  out.resize(n);
+  const auto* g = static_cast<const gpu::DecodedGaussian*>(readback_.mapped);
+  for (size_t k = 0; k < n; ++k) {
+    std::memcpy(&out.mean[3 * k], g[k].mean, 12);
+    std::memcpy(&out.cov[6 * k], g[k].cov, 24);
+    std::memcpy(&out.color[3 * k], g[k].color, 12);
+    out.opacity[k] = g[k].opacity;
+  }
+  return core::ok_status();
+}
+
+GpuDecoder::~GpuDecoder() {
+  const VkDevice dev = ctx_.device();
+  vkDeviceWaitIdle(dev);
+  if (fence_) vkDestroyFence(dev, fence_, nullptr);
+  VkCommandBuffer cbs[2] = {decode_cb_, readback_cb_};
+  for (VkCommandBuffer cb : cbs) {
+    if (cb) vkFreeCommandBuffers(dev, ctx_.command_pool(), 1, &cb);
+  }
+  for (VkPipeline p : pipelines_) vkDestroyPipeline(dev, p, nullptr);
+  for (VkShaderModule m : modules_) vkDestroyShaderModule(dev, m, nullptr);
+  if (descriptor_pool_) vkDestroyDescriptorPool(dev, descriptor_pool_, nullptr);
+  if (pipeline_layout_) vkDestroyPipelineLayout(dev, pipeline_layout_, nullptr);
+  if (set_layout_) vkDestroyDescriptorSetLayout(dev, set_layout_, nullptr);
+  for (Buffer* b : {&model_buf_, &rows_, &frame_, &features_, &nodes_, &decoded_, &readback_}) ctx_.destroy_buffer(*b);
+}
+
+}  // namespace splatcast::vk

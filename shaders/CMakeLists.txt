@@ -1,0 +1,39 @@
+# GPU shaders: struct layouts generated from layouts.def, GLSL compute shaders compiled to SPIR-V
+# with glslang and embedded as uint32 arrays (headers under the build tree).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
+file(MAKE_DIRECTORY ${gen}/splatcast)
+add_custom_command(
+  OUTPUT ${gen}/splatcast/gpu_layouts.h ${gen}/gpu_layouts.glsl
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/gen_layouts.py ${CMAKE_CURRENT_SOURCE_DIR}/layouts.def
+          ${gen}/splatcast/gpu_layouts.h ${gen}/gpu_layouts.glsl
+  DEPENDS gen_layouts.py layouts.def
+  COMMENT "Generating GPU struct layouts")
+
+set(spirv_headers)
+foreach(shader decode_features decode_nodes decode_gaussians)
+  set(out ${gen}/splatcast/${shader}.spv.h)
+  string(REPLACE "_" ";" parts ${shader})
+  set(symbol "kSpirv")
+  foreach(p ${parts})
+    string(SUBSTRING ${p} 0 1 first)
+    string(TOUPPER ${first} first)
+    string(SUBSTRING ${p} 1 -1 rest)
+    string(APPEND symbol ${first}${rest})
+  endforeach()
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -I${gen} -I${CMAKE_CURRENT_SOURCE_DIR} --vn ${symbol}
+            -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${shader}.comp
+    DEPENDS ${shader}.comp common.glsl decode_common.glsl ${gen}/gpu_layouts.glsl
+    COMMENT "Compiling ${shader}.comp to SPIR-V")
+  list(APPEND spirv_headers ${out})
+endforeach()
+
+add_custom_target(splatcast_shaders DEPENDS ${spirv_headers} ${gen}/splatcast/gpu_layouts.h)
+add_library(splatcast_shader_headers INTERFACE)
+add_dependencies(splatcast_shader_headers splatcast_shaders)
+target_include_directories(splatcast_shader_headers INTERFACE ${gen})
+add_library(splatcast::shaders ALIAS splatcast_shader_headers)
