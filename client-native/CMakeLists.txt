@@ -1,6 +1,6 @@
-# splatcast::vk — the Vulkan compute renderer (so far: context and the decode passes).
+# splatcast::vk — the Vulkan compute renderer: context, decode passes, splat pipeline.
 find_package(Vulkan REQUIRED)
-add_library(splatcast_vk STATIC src/context.cpp src/gpu_decoder.cpp)
+add_library(splatcast_vk STATIC src/context.cpp src/gpu_decoder.cpp src/renderer.cpp)
 target_include_directories(splatcast_vk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(splatcast_vk PUBLIC splatcast::core Vulkan::Vulkan PRIVATE splatcast::shaders splatcast::warnings)
 add_library(splatcast::vk ALIAS splatcast_vk)

@@ -13,7 +13,8 @@ add_custom_command(
   COMMENT "Generating GPU struct layouts")
 
 set(spirv_headers)
-foreach(shader decode_features decode_nodes decode_gaussians)
+foreach(shader decode_features decode_nodes decode_gaussians project scan_blocks scan_sums scan_add pairs emit
+               radix_hist radix_scatter ranges raster)
   set(out ${gen}/splatcast/${shader}.spv.h)
   string(REPLACE "_" ";" parts ${shader})
   set(symbol "kSpirv")
@@ -27,7 +28,7 @@ foreach(shader decode_features decode_nodes decode_gaussians)
     OUTPUT ${out}
     COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -I${gen} -I${CMAKE_CURRENT_SOURCE_DIR} --vn ${symbol}
             -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${shader}.comp
-    DEPENDS ${shader}.comp common.glsl decode_common.glsl ${gen}/gpu_layouts.glsl
+    DEPENDS ${shader}.comp common.glsl decode_common.glsl raster_common.glsl ${gen}/gpu_layouts.glsl
     COMMENT "Compiling ${shader}.comp to SPIR-V")
   list(APPEND spirv_headers ${out})
 endforeach()

@@ -30,6 +30,8 @@ splatcast_test(test_demo_avatar core/test_demo_avatar.cpp)
 
 splatcast_test(test_vk_decoder vk/test_gpu_decoder.cpp)
 target_link_libraries(test_vk_decoder PRIVATE splatcast::vk)
+splatcast_test(test_vk_renderer vk/test_renderer.cpp)
+target_link_libraries(test_vk_renderer PRIVATE splatcast::vk)
 
 add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.sh $<TARGET_FILE:splatcast>
                                     ${SPLATCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/cli)

@@ -181,20 +181,10 @@ core::Status GpuDecoder::build() {
   ctx_.name(VK_OBJECT_TYPE_COMMAND_BUFFER, reinterpret_cast<uint64_t>(readback_cb_), "decode readback");
   VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   vkBeginCommandBuffer(decode_cb_, &bi);
-  barrier(decode_cb_, VK_ACCESS_HOST_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_HOST_BIT,
-          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
-  vkCmdBindDescriptorSets(decode_cb_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout_, 0, 1, &set_, 0, nullptr);
-  const uint32_t groups[3] = {c.num_components, (c.num_nodes + kGroupSize - 1) / kGroupSize,
-                              (c.num_gaussians + kGroupSize - 1) / kGroupSize};
-  for (int p = 0; p < 3; ++p) {
-    vkCmdBindPipeline(decode_cb_, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_[static_cast<size_t>(p)]);
-    vkCmdDispatch(decode_cb_, groups[p], 1, 1);
-    barrier(decode_cb_, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
-            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
-  }
+  record(decode_cb_);
   vkEndCommandBuffer(decode_cb_);
   vkBeginCommandBuffer(readback_cb_, &bi);
-  const VkBufferCopy copy{0, 0, decoded_bytes};
+  const VkBufferCopy copy{0, 0, decoded_.size};
   vkCmdCopyBuffer(readback_cb_, decoded_.buffer, readback_.buffer, 1, &copy);
   barrier(readback_cb_, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
           VK_PIPELINE_STAGE_HOST_BIT);
@@ -204,13 +194,30 @@ core::Status GpuDecoder::build() {
   return core::ok_status();
 }
 
-core::Status GpuDecoder::decode(std::span<const float> pose) {
-  if (pose.size() != core::kPoseSize) return make_error("gpu decode: pose has {} values (need {})", pose.size(), core::kPoseSize);
+void GpuDecoder::record(VkCommandBuffer cb) const {
+  const core::ModelCounts& c = model_.counts();
+  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout_, 0, 1, &set_, 0, nullptr);
+  const uint32_t groups[3] = {c.num_components, (c.num_nodes + kGroupSize - 1) / kGroupSize,
+                              (c.num_gaussians + kGroupSize - 1) / kGroupSize};
+  for (int p = 0; p < 3; ++p) {
+    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_[static_cast<size_t>(p)]);
+    vkCmdDispatch(cb, groups[p], 1, 1);
+    barrier(cb, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
+            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
+  }
+}
+
+void GpuDecoder::write_frame(std::span<const float> pose) {
   auto* frame = static_cast<gpu::FrameInputs*>(frame_.mapped);
   std::array<core::Affine34, core::kNumJoints> skin;
   core::forward_kinematics(pose, model_.parents(), model_.tensors().joint_rest, skin);
   for (int i = 0; i < 73; ++i) frame->theta[i] = pose[static_cast<size_t>(core::kBodyPose + i)];
   for (size_t j = 0; j < skin.size(); ++j) std::memcpy(&frame->skin[12 * j], skin[j].data(), 48);
+}
+
+core::Status GpuDecoder::decode(std::span<const float> pose) {
+  if (pose.size() != core::kPoseSize) return make_error("gpu decode: pose has {} values (need {})", pose.size(), core::kPoseSize);
+  write_frame(pose);
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.commandBufferCount = 1;
   si.pCommandBuffers = &decode_cb_;

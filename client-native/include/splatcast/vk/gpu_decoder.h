@@ -30,6 +30,12 @@ class GpuDecoder {
 
   const Buffer& decoded_buffer() const { return decoded_; }
 
+  /// For renderers that put the decode in their own command buffer: write the frame's inputs
+  /// (FK on the CPU, the pose), then record the three passes (ending with a barrier that makes the
+  /// decoded Gaussians visible to later compute and transfer work).
+  void write_frame(std::span<const float> pose);
+  void record(VkCommandBuffer cb) const;
+
  private:
   explicit GpuDecoder(Context& context, const core::Model& model) : ctx_(context), model_(model) {}
   core::Status build();

@@ -1,0 +1,81 @@
+// The Vulkan renderer: decode (GpuDecoder) and the §5 splat pipeline on the GPU — projection,
+// prefix sums, key emission, a stable 8-bit LSD radix sort of (tile, depth) keys that uses no
+// subgroup operations, tile ranges and per-tile blending — in one command buffer per frame with no
+// CPU round trip before the image. Per-pair passes use indirect dispatch (the pair count is only
+// known on the GPU). Buffers grow when a frame overflows them (the frame is then drawn again).
+#pragma once
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "splatcast/core/camera.h"
+#include "splatcast/core/gaussian_cloud.h"
+#include "splatcast/core/image.h"
+#include "splatcast/core/model.h"
+#include "splatcast/vk/context.h"
+#include "splatcast/vk/gpu_decoder.h"
+
+namespace splatcast::vk {
+
+struct RenderOptions {
+  std::array<float, 3> background = {1.0f, 1.0f, 1.0f};
+};
+
+/// GPU time per pass of the last frame (timestamp queries); valid is false where the device has
+/// no compute timestamps.
+struct GpuTimings {
+  bool valid = false;
+  double decode_ms = 0, project_ms = 0, scan_ms = 0, emit_ms = 0, sort_ms = 0, raster_ms = 0, readback_ms = 0;
+  double total_ms = 0;
+  uint32_t pairs = 0;  // (tile, Gaussian) pairs sorted
+};
+
+class Renderer {
+ public:
+  static core::Result<std::unique_ptr<Renderer>> create(Context& context);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// An avatar: uploaded once (f16), decoded on the GPU each frame. `model` must outlive the renderer.
+  core::Status load(const core::Model& model);
+  /// A static scene (e.g. an INRIA PLY's activated Gaussians): no decode passes.
+  core::Status load_scene(const core::GaussianCloud& cloud);
+
+  /// Renders the loaded model in `pose` (79 values), or the loaded scene (pose ignored).
+  core::Result<core::ImageRGB8> render(std::span<const float> pose, const core::Camera& camera,
+                                       const RenderOptions& options = {});
+  const GpuTimings& timings() const { return timings_; }
+
+ private:
+  explicit Renderer(Context& context) : ctx_(context) {}
+  core::Status init();
+  core::Status ensure_capacity(uint32_t gaussians, uint32_t pairs, uint32_t tiles, uint32_t pixels);
+  void update_descriptors();
+  void record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, uint32_t pixels);
+  core::Status draw(const core::Camera& camera, const RenderOptions& options, bool& overflow);
+
+  Context& ctx_;
+  std::unique_ptr<GpuDecoder> decoder_;
+  Buffer scene_;  // DecodedGaussian[N] of a static scene
+  uint32_t num_gaussians_ = 0;
+  // Capacities of the buffers below.
+  uint32_t cap_gaussians_ = 0, cap_pairs_ = 0, cap_tiles_ = 0, cap_pixels_ = 0;
+  Buffer params_, splats_, offsets_, counters_, keys_lo_, keys_hi_, values_, hist_, sums_, ranges_, image_, readback_;
+  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+  VkPipelineLayout layout_ = VK_NULL_HANDLE;
+  VkDescriptorPool pool_ = VK_NULL_HANDLE;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+  std::vector<VkShaderModule> modules_;
+  std::vector<VkPipeline> pipelines_;
+  VkCommandBuffer cb_ = VK_NULL_HANDLE;
+  VkFence fence_ = VK_NULL_HANDLE;
+  VkQueryPool queries_ = VK_NULL_HANDLE;
+  bool timestamps_ = false;
+  GpuTimings timings_;
+};
+
+}  // namespace splatcast::vk

@@ -1,0 +1,447 @@
+// The Vulkan splat pipeline: pipelines, buffers that grow on demand, the per-frame command buffer.
+#include "splatcast/vk/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "splatcast/core/pose.h"
+#include "splatcast/emit.spv.h"
+#include "splatcast/gpu_layouts.h"
+#include "splatcast/pairs.spv.h"
+#include "splatcast/project.spv.h"
+#include "splatcast/radix_hist.spv.h"
+#include "splatcast/radix_scatter.spv.h"
+#include "splatcast/ranges.spv.h"
+#include "splatcast/raster.spv.h"
+#include "splatcast/scan_add.spv.h"
+#include "splatcast/scan_blocks.spv.h"
+#include "splatcast/scan_sums.spv.h"
+
+namespace splatcast::vk {
+namespace {
+
+using core::make_error;
+
+enum Pass { kProject, kScanBlocks, kScanSums, kScanAdd, kPairs, kEmit, kRadixHist, kRadixScatter, kRanges, kRaster, kNumPasses };
+constexpr uint32_t kBindings = 12;
+constexpr uint32_t kTile = 16;
+constexpr uint32_t kGroup = 256;
+
+struct Push {
+  uint32_t shift, word, src, dst, target;
+};
+
+enum Stamp { kStart, kDecoded, kProjected, kScanned, kEmitted, kSorted, kRasterized, kEnd, kNumStamps };
+
+void compute_barrier(VkCommandBuffer cb, bool indirect = false) {
+  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
+  mb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | (indirect ? VkAccessFlags{VK_ACCESS_INDIRECT_COMMAND_READ_BIT} : VkAccessFlags{0});
+  vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | (indirect ? VkPipelineStageFlags{VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT} : VkPipelineStageFlags{0}), 0, 1, &mb,
+                       0, nullptr, 0, nullptr);
+}
+
+uint32_t groups_of(uint32_t n) { return (n + kGroup - 1) / kGroup; }
+
+}  // namespace
+
+#define SPLATCAST_VK_TRY(call, what)                                                   \
+  do {                                                                                 \
+    const VkResult vk_result_ = (call);                                                \
+    if (vk_result_ != VK_SUCCESS) return make_error("vulkan: {} failed: {}", what, result_name(vk_result_)); \
+  } while (0)
+
+core::Result<std::unique_ptr<Renderer>> Renderer::create(Context& context) {
+  std::unique_ptr<Renderer> r(new Renderer(context));
+  if (auto s = r->init(); !s) return s.error();
+  return r;
+}
+
+core::Status Renderer::init() {
+  const VkDevice dev = ctx_.device();
+  std::array<VkDescriptorSetLayoutBinding, kBindings> bindings{};
+  for (uint32_t i = 0; i < kBindings; ++i) bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  VkDescriptorSetLayoutCreateInfo dslci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  dslci.bindingCount = kBindings;
+  dslci.pBindings = bindings.data();
+  SPLATCAST_VK_TRY(vkCreateDescriptorSetLayout(dev, &dslci, nullptr, &set_layout_), "vkCreateDescriptorSetLayout");
+  const VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push)};
+  VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  plci.setLayoutCount = 1;
+  plci.pSetLayouts = &set_layout_;
+  plci.pushConstantRangeCount = 1;
+  plci.pPushConstantRanges = &push;
+  SPLATCAST_VK_TRY(vkCreatePipelineLayout(dev, &plci, nullptr, &layout_), "vkCreatePipelineLayout");
+  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kBindings};
+  VkDescriptorPoolCreateInfo dpci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dpci.maxSets = 1;
+  dpci.poolSizeCount = 1;
+  dpci.pPoolSizes = &size;
+  SPLATCAST_VK_TRY(vkCreateDescriptorPool(dev, &dpci, nullptr, &pool_), "vkCreateDescriptorPool");
+  VkDescriptorSetAllocateInfo dsai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  dsai.descriptorPool = pool_;
+  dsai.descriptorSetCount = 1;
+  dsai.pSetLayouts = &set_layout_;
+  SPLATCAST_VK_TRY(vkAllocateDescriptorSets(dev, &dsai, &set_), "vkAllocateDescriptorSets");
+
+  struct Shader {
+    const uint32_t* code;
+    size_t bytes;
+    const char* name;
+  };
+  const Shader shaders[kNumPasses] = {
+      {kSpirvProject, sizeof(kSpirvProject), "project"},
+      {kSpirvScanBlocks, sizeof(kSpirvScanBlocks), "scan_blocks"},
+      {kSpirvScanSums, sizeof(kSpirvScanSums), "scan_sums"},
+      {kSpirvScanAdd, sizeof(kSpirvScanAdd), "scan_add"},
+      {kSpirvPairs, sizeof(kSpirvPairs), "pairs"},
+      {kSpirvEmit, sizeof(kSpirvEmit), "emit"},
+      {kSpirvRadixHist, sizeof(kSpirvRadixHist), "radix_hist"},
+      {kSpirvRadixScatter, sizeof(kSpirvRadixScatter), "radix_scatter"},
+      {kSpirvRanges, sizeof(kSpirvRanges), "ranges"},
+      {kSpirvRaster, sizeof(kSpirvRaster), "raster"},
+  };
+  for (const Shader& s : shaders) {
+    VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    smci.codeSize = s.bytes;
+    smci.pCode = s.code;
+    VkShaderModule module;
+    SPLATCAST_VK_TRY(vkCreateShaderModule(dev, &smci, nullptr, &module), "vkCreateShaderModule");
+    modules_.push_back(module);
+    ctx_.name(VK_OBJECT_TYPE_SHADER_MODULE, reinterpret_cast<uint64_t>(module), s.name);
+    VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    cpci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    cpci.stage.module = module;
+    cpci.stage.pName = "main";
+    cpci.layout = layout_;
+    VkPipeline pipeline;
+    SPLATCAST_VK_TRY(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &cpci, nullptr, &pipeline), "vkCreateComputePipelines");
+    pipelines_.push_back(pipeline);
+    ctx_.name(VK_OBJECT_TYPE_PIPELINE, reinterpret_cast<uint64_t>(pipeline), s.name);
+  }
+  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  ai.commandPool = ctx_.command_pool();
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  SPLATCAST_VK_TRY(vkAllocateCommandBuffers(dev, &ai, &cb_), "vkAllocateCommandBuffers");
+  ctx_.name(VK_OBJECT_TYPE_COMMAND_BUFFER, reinterpret_cast<uint64_t>(cb_), "render frame");
+  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  SPLATCAST_VK_TRY(vkCreateFence(dev, &fci, nullptr, &fence_), "vkCreateFence");
+  timestamps_ = ctx_.properties().limits.timestampComputeAndGraphics == VK_TRUE;
+  if (timestamps_) {
+    VkQueryPoolCreateInfo qpci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qpci.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    qpci.queryCount = kNumStamps;
+    SPLATCAST_VK_TRY(vkCreateQueryPool(dev, &qpci, nullptr, &queries_), "vkCreateQueryPool");
+  }
+  auto p = ctx_.create_buffer(sizeof(gpu::RasterParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true, "raster params");
+  if (!p) return p.error();
+  params_ = *p;
+  auto c = ctx_.create_buffer(sizeof(gpu::Counters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, true,
+                              "counters");
+  if (!c) return c.error();
+  counters_ = *c;
+  return core::ok_status();
+}
+
+core::Status Renderer::ensure_capacity(uint32_t gaussians, uint32_t pairs, uint32_t tiles, uint32_t pixels) {
+  const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+  auto grow = [&](Buffer& b, VkDeviceSize bytes, VkBufferUsageFlags usage, bool host, const char* name) -> core::Status {
+    ctx_.destroy_buffer(b);
+    auto nb = ctx_.create_buffer(std::max<VkDeviceSize>(bytes, 16), usage, host, name);
+    if (!nb) return nb.error();
+    b = *nb;
+    return core::ok_status();
+  };
+  bool changed = false;
+  vkDeviceWaitIdle(ctx_.device());
+  if (gaussians > cap_gaussians_) {
+    cap_gaussians_ = gaussians;
+    if (auto s = grow(splats_, uint64_t{gaussians} * sizeof(gpu::ProjectedSplat), storage, false, "projected splats"); !s) return s;
+    if (auto s = grow(offsets_, uint64_t{gaussians} * 4, storage, false, "tile offsets"); !s) return s;
+    changed = true;
+  }
+  if (pairs > cap_pairs_) {
+    cap_pairs_ = (pairs + kGroup - 1) / kGroup * kGroup;
+    const uint64_t bytes = uint64_t{cap_pairs_} * 4 * 2;  // two halves: ping-pong
+    if (auto s = grow(keys_lo_, bytes, storage, false, "keys (depth)"); !s) return s;
+    if (auto s = grow(keys_hi_, bytes, storage, false, "keys (tile)"); !s) return s;
+    if (auto s = grow(values_, bytes, storage, false, "values"); !s) return s;
+    if (auto s = grow(hist_, uint64_t{cap_pairs_} * 4, storage, false, "radix histograms"); !s) return s;
+    changed = true;
+  }
+  const uint32_t blocks = std::max(groups_of(cap_gaussians_), groups_of(cap_pairs_)) + 1;
+  if (changed) {
+    if (auto s = grow(sums_, uint64_t{blocks} * 4, storage, false, "scan sums"); !s) return s;
+  }
+  if (tiles > cap_tiles_) {
+    cap_tiles_ = tiles;
+    if (auto s = grow(ranges_, uint64_t{tiles} * 8, storage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false, "tile ranges"); !s) return s;
+    changed = true;
+  }
+  if (pixels > cap_pixels_) {
+    cap_pixels_ = pixels;
+    if (auto s = grow(image_, uint64_t{pixels} * 4, storage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false, "image"); !s) return s;
+    if (auto s = grow(readback_, uint64_t{pixels} * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, "image readback"); !s) return s;
+    changed = true;
+  }
+  if (changed) update_descriptors();
+  return core::ok_status();
+}
+
+void Renderer::update_descriptors() {
+  const Buffer* cloud = decoder_ ? &decoder_->decoded_buffer() : &scene_;
+  const Buffer* bound[kBindings] = {&params_, cloud, &splats_, &offsets_, &counters_, &keys_lo_,
+                                    &keys_hi_, &values_, &hist_, &sums_, &ranges_, &image_};
+  std::array<VkDescriptorBufferInfo, kBindings> infos{};
+  std::array<VkWriteDescriptorSet, kBindings> writes{};
+  uint32_t count = 0;
+  for (uint32_t i = 0; i < kBindings; ++i) {
+    if (!bound[i]->buffer) continue;
+    infos[count] = {bound[i]->buffer, 0, VK_WHOLE_SIZE};
+    writes[count] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[count].dstSet = set_;
+    writes[count].dstBinding = i;
+    writes[count].descriptorCount = 1;
+    writes[count].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[count].pBufferInfo = &infos[count];
+    ++count;
+  }
+  vkUpdateDescriptorSets(ctx_.device(), count, writes.data(), 0, nullptr);
+}
+
+core::Status Renderer::load(const core::Model& model) {
+  vkDeviceWaitIdle(ctx_.device());
+  decoder_.reset();
+  auto d = GpuDecoder::create(ctx_, model);
+  if (!d) return d.error();
+  decoder_ = std::move(*d);
+  ctx_.destroy_buffer(scene_);
+  num_gaussians_ = model.counts().num_gaussians;
+  if (auto s = ensure_capacity(num_gaussians_, std::max(cap_pairs_, num_gaussians_ * 4), cap_tiles_, cap_pixels_); !s) return s;
+  update_descriptors();
+  return core::ok_status();
+}
+
+core::Status Renderer::load_scene(const core::GaussianCloud& cloud) {
+  if (cloud.size() == 0) return make_error("vulkan renderer: the scene has no Gaussians");
+  if (cloud.size() > (1u << 24)) return make_error("vulkan renderer: {} Gaussians is above the limit of 2^24", cloud.size());
+  vkDeviceWaitIdle(ctx_.device());
+  decoder_.reset();
+  ctx_.destroy_buffer(scene_);
+  const size_t n = cloud.size();
+  std::vector<gpu::DecodedGaussian> g(n);
+  for (size_t k = 0; k < n; ++k) {
+    std::memcpy(g[k].mean, &cloud.mean[3 * k], 12);
+    g[k].opacity = cloud.opacity[k];
+    std::memcpy(g[k].cov, &cloud.cov[6 * k], 24);
+    g[k].pad0[0] = g[k].pad0[1] = 0;
+    std::memcpy(g[k].color, &cloud.color[3 * k], 12);
+    g[k].pad1 = 0;
+  }
+  auto b = ctx_.create_buffer(n * sizeof(gpu::DecodedGaussian), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                              false, "scene Gaussians");
+  if (!b) return b.error();
+  scene_ = *b;
+  if (auto s = ctx_.upload(scene_, g.data(), n * sizeof(gpu::DecodedGaussian)); !s) return s;
+  num_gaussians_ = static_cast<uint32_t>(n);
+  if (auto s = ensure_capacity(num_gaussians_, std::max(cap_pairs_, num_gaussians_ * 4), cap_tiles_, cap_pixels_); !s) return s;
+  update_descriptors();
+  return core::ok_status();
+}
+
+void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, uint32_t pixels) {
+  auto stamp = [&](Stamp s) {
+    if (timestamps_) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, s);
+  };
+  auto bind = [&](Pass p) { vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_[p]); };
+  auto push = [&](const Push& p) { vkCmdPushConstants(cb, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push), &p); };
+  auto indirect = [&](Pass p) {
+    bind(p);
+    vkCmdDispatchIndirect(cb, counters_.buffer, offsetof(gpu::Counters, dispatch));
+  };
+  const uint32_t gaussian_groups = groups_of(num_gaussians_);
+  // The exclusive scan of offsets (target 0, direct) or of the radix histograms (target 1, indirect).
+  auto scan = [&](uint32_t target, const Push& base) {
+    Push p = base;
+    p.target = target;
+    push(p);
+    if (target == 0) {
+      bind(kScanBlocks);
+      vkCmdDispatch(cb, gaussian_groups, 1, 1);
+    } else {
+      indirect(kScanBlocks);
+    }
+    compute_barrier(cb);
+    bind(kScanSums);
+    vkCmdDispatch(cb, 1, 1, 1);
+    compute_barrier(cb);
+    if (target == 0) {
+      bind(kScanAdd);
+      vkCmdDispatch(cb, gaussian_groups, 1, 1);
+    } else {
+      indirect(kScanAdd);
+    }
+    compute_barrier(cb);
+  };
+
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  vkBeginCommandBuffer(cb, &bi);
+  if (timestamps_) vkCmdResetQueryPool(cb, queries_, 0, kNumStamps);
+  stamp(kStart);
+  if (decoder_) decoder_->record(cb);
+  stamp(kDecoded);
+  vkCmdFillBuffer(cb, ranges_.buffer, 0, uint64_t{tiles_x} * tiles_y * 8, 0);
+  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set_, 0, nullptr);
+  const Push zero{0, 0, 0, 0, 0};
+  push(zero);
+  bind(kProject);
+  vkCmdDispatch(cb, gaussian_groups, 1, 1);
+  compute_barrier(cb);
+  stamp(kProjected);
+  scan(0, zero);
+  bind(kPairs);
+  vkCmdDispatch(cb, 1, 1, 1);
+  compute_barrier(cb, true);
+  stamp(kScanned);
+  bind(kEmit);
+  vkCmdDispatch(cb, gaussian_groups, 1, 1);
+  compute_barrier(cb);
+  stamp(kEmitted);
+  // Stable LSD radix sort: four bytes of depth, then two of the tile id; ping-pong halves.
+  for (uint32_t pass = 0; pass < 6; ++pass) {
+    const Push p{8 * (pass % 4), pass < 4 ? 0u : 1u, (pass % 2) * cap_pairs_, ((pass + 1) % 2) * cap_pairs_, 1};
+    push(p);
+    indirect(kRadixHist);
+    compute_barrier(cb);
+    scan(1, p);
+    push(p);
+    indirect(kRadixScatter);
+    compute_barrier(cb);
+  }
+  stamp(kSorted);
+  push(zero);
+  indirect(kRanges);
+  compute_barrier(cb);
+  bind(kRaster);
+  vkCmdDispatch(cb, tiles_x, tiles_y, 1);
+  stamp(kRasterized);
+  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+  mb.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &mb, 0, nullptr, 0, nullptr);
+  const VkBufferCopy copy{0, 0, uint64_t{pixels} * 4};
+  vkCmdCopyBuffer(cb, image_.buffer, readback_.buffer, 1, &copy);
+  mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+  mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+  vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1,
+                       &mb, 0, nullptr, 0, nullptr);
+  stamp(kEnd);
+  vkEndCommandBuffer(cb);
+}
+
+core::Status Renderer::draw(const core::Camera& camera, const RenderOptions& options, bool& overflow) {
+  const auto w = static_cast<uint32_t>(camera.width), h = static_cast<uint32_t>(camera.height);
+  const uint32_t tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
+  if (uint64_t{tiles_x} * tiles_y > 65536) return make_error("vulkan renderer: {}x{} needs more than 65536 tiles (4096x4096 at most)", w, h);
+  if (auto s = ensure_capacity(num_gaussians_, cap_pairs_, tiles_x * tiles_y, w * h); !s) return s;
+  auto* p = static_cast<gpu::RasterParams*>(params_.mapped);
+  for (int i = 0; i < 9; ++i) p->rotation[i] = static_cast<float>(camera.rotation[static_cast<size_t>(i)]);
+  for (int i = 0; i < 3; ++i) p->translation[i] = static_cast<float>(camera.translation[static_cast<size_t>(i)]);
+  p->fx = static_cast<float>(camera.fx);
+  p->fy = static_cast<float>(camera.fy);
+  p->cx = static_cast<float>(camera.cx);
+  p->cy = static_cast<float>(camera.cy);
+  // The same float arithmetic as the CPU reference.
+  p->lim_x = 1.3f * 0.5f * static_cast<float>(camera.width) / p->fx;
+  p->lim_y = 1.3f * 0.5f * static_cast<float>(camera.height) / p->fy;
+  p->width = w;
+  p->height = h;
+  p->tiles_x = tiles_x;
+  p->tiles_y = tiles_y;
+  p->num_gaussians = num_gaussians_;
+  p->pair_capacity = cap_pairs_;
+  for (int i = 0; i < 3; ++i) p->background[i] = options.background[static_cast<size_t>(i)];
+  p->pad0 = 0;
+  vkResetCommandBuffer(cb_, 0);
+  record(cb_, tiles_x, tiles_y, w * h);
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cb_;
+  SPLATCAST_VK_TRY(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "vkQueueSubmit");
+  SPLATCAST_VK_TRY(vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  vkResetFences(ctx_.device(), 1, &fence_);
+  const auto* counters = static_cast<const gpu::Counters*>(counters_.mapped);
+  overflow = counters->overflow != 0;
+  timings_ = GpuTimings{};
+  timings_.pairs = counters->num_pairs;
+  if (overflow) return ensure_capacity(num_gaussians_, counters->num_pairs + counters->num_pairs / 4, tiles_x * tiles_y, w * h);
+  if (timestamps_) {
+    uint64_t t[kNumStamps];
+    if (vkGetQueryPoolResults(ctx_.device(), queries_, 0, kNumStamps, sizeof(t), t, 8, VK_QUERY_RESULT_64_BIT) == VK_SUCCESS) {
+      const double period = ctx_.properties().limits.timestampPeriod * 1e-6;  // ns -> ms
+      auto ms = [&](Stamp a, Stamp b) { return static_cast<double>(t[b] - t[a]) * period; };
+      timings_.valid = true;
+      timings_.decode_ms = ms(kStart, kDecoded);
+      timings_.project_ms = ms(kDecoded, kProjected);
+      timings_.scan_ms = ms(kProjected, kScanned);
+      timings_.emit_ms = ms(kScanned, kEmitted);
+      timings_.sort_ms = ms(kEmitted, kSorted);
+      timings_.raster_ms = ms(kSorted, kRasterized);
+      timings_.readback_ms = ms(kRasterized, kEnd);
+      timings_.total_ms = ms(kStart, kEnd);
+    }
+  }
+  return core::ok_status();
+}
+
+core::Result<core::ImageRGB8> Renderer::render(std::span<const float> pose, const core::Camera& camera, const RenderOptions& options) {
+  if (num_gaussians_ == 0) return make_error("vulkan renderer: nothing loaded (call load or load_scene first)");
+  if (auto s = core::validate_camera(camera); !s) return s.error();
+  if (decoder_) {
+    if (auto s = core::validate_pose(pose); !s) return s.error();
+    decoder_->write_frame(pose);
+  }
+  bool overflow = false;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    if (auto s = draw(camera, options, overflow); !s) return s.error();
+    if (!overflow) break;
+  }
+  if (overflow) return make_error("vulkan renderer: the pair buffers kept overflowing");
+  core::ImageRGB8 out;
+  out.width = camera.width;
+  out.height = camera.height;
+  const size_t pixels = static_cast<size_t>(camera.width) * static_cast<size_t>(camera.height);
+  out.pixels.resize(3 * pixels);
+  const auto* rgba = static_cast<const uint32_t*>(readback_.mapped);
+  for (size_t i = 0; i < pixels; ++i) {
+    out.pixels[3 * i] = static_cast<uint8_t>(rgba[i] & 0xffu);
+    out.pixels[3 * i + 1] = static_cast<uint8_t>((rgba[i] >> 8) & 0xffu);
+    out.pixels[3 * i + 2] = static_cast<uint8_t>((rgba[i] >> 16) & 0xffu);
+  }
+  return out;
+}
+
+Renderer::~Renderer() {
+  const VkDevice dev = ctx_.device();
+  vkDeviceWaitIdle(dev);
+  decoder_.reset();
+  if (queries_) vkDestroyQueryPool(dev, queries_, nullptr);
+  if (fence_) vkDestroyFence(dev, fence_, nullptr);
+  if (cb_) vkFreeCommandBuffers(dev, ctx_.command_pool(), 1, &cb_);
+  for (VkPipeline p : pipelines_) vkDestroyPipeline(dev, p, nullptr);
+  for (VkShaderModule m : modules_) vkDestroyShaderModule(dev, m, nullptr);
+  if (pool_) vkDestroyDescriptorPool(dev, pool_, nullptr);
+  if (layout_) vkDestroyPipelineLayout(dev, layout_, nullptr);
+  if (set_layout_) vkDestroyDescriptorSetLayout(dev, set_layout_, nullptr);
+  for (Buffer* b : {&scene_, &params_, &splats_, &offsets_, &counters_, &keys_lo_, &keys_hi_, &values_, &hist_, &sums_, &ranges_,
+                    &image_, &readback_}) {
+    ctx_.destroy_buffer(*b);
+  }
+}
+
+}  // namespace splatcast::vk

@@ -1,0 +1,26 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Pass 5: one key per (tile, Gaussian): tile id and depth bits (depth > 0, so its bits sort as a
+// float), value the Gaussian index. Emitted in index order, so a stable sort breaks ties by index.
+#include "raster_common.glsl"
+
+layout(local_size_x = 256) in;
+
+void main() {
+  const uint i = gl_GlobalInvocationID.x;
+  if (i >= params.num_gaussians) return;
+  const ProjectedSplat s = splats[i];
+  if (s.tiles == 0u) return;
+  uint o = offsets[i];
+  const uint depth = floatBitsToUint(s.depth);
+  for (int ty = s.v0 / 16; ty <= s.v1 / 16; ++ty) {
+    for (int tx = s.u0 / 16; tx <= s.u1 / 16; ++tx) {
+      if (o < params.pair_capacity) {
+        keys_lo[o] = depth;
+        keys_hi[o] = uint(ty) * params.tiles_x + uint(tx);
+        values[o] = i;
+      }
+      ++o;
+    }
+  }
+}

@@ -1,0 +1,62 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Pass 7: one workgroup per 16x16 tile, one invocation per pixel; the tile's splats are loaded
+// 256 at a time into shared memory and blended front to back by the §5 rule.
+#include "raster_common.glsl"
+
+layout(local_size_x = 16, local_size_y = 16) in;
+shared vec4 s_geom[256];     // mean_x, mean_y, opacity, unused
+shared vec4 s_conic[256];    // a, b, c, unused
+shared vec4 s_color[256];
+shared ivec4 s_bounds[256];  // u0, u1, v0, v1
+shared uint s_done;
+
+void main() {
+  const uint t = gl_LocalInvocationIndex;
+  const uint tile = gl_WorkGroupID.y * params.tiles_x + gl_WorkGroupID.x;
+  const int u = int(gl_GlobalInvocationID.x), v = int(gl_GlobalInvocationID.y);
+  const bool inside = u < int(params.width) && v < int(params.height);
+  const float px = float(u) + 0.5, py = float(v) + 0.5;
+  const uint begin = ranges[2u * tile], end = ranges[2u * tile + 1u];
+  vec3 color = vec3(0.0);
+  float transmittance = 1.0;
+  bool done = !inside;
+  for (uint base = begin; base < end; base += 256u) {
+    if (t == 0u) s_done = 0u;
+    if (base + t < end) {
+      const ProjectedSplat s = splats[values[base + t]];
+      s_geom[t] = vec4(s.mean_x, s.mean_y, s.opacity, 0.0);
+      s_conic[t] = vec4(s.conic[0], s.conic[1], s.conic[2], 0.0);
+      s_color[t] = vec4(s.color[0], s.color[1], s.color[2], 0.0);
+      s_bounds[t] = ivec4(s.u0, s.u1, s.v0, s.v1);
+    }
+    barrier();
+    const uint count = min(256u, end - base);
+    for (uint g = 0u; g < count && !done; ++g) {
+      const ivec4 bd = s_bounds[g];
+      if (u < bd.x || u > bd.y || v < bd.z || v > bd.w) continue;
+      const vec4 geom = s_geom[g];
+      const vec4 conic = s_conic[g];
+      const float dx = px - geom.x, dy = py - geom.y;
+      const float power = -0.5 * (conic.x * dx * dx + conic.z * dy * dy) - conic.y * dx * dy;
+      const float alpha = min(0.99, geom.z * exp(power));
+      if (alpha < 1.0 / 255.0) continue;
+      const float next = transmittance * (1.0 - alpha);
+      if (next < 1e-4) {
+        done = true;
+        break;
+      }
+      color += transmittance * alpha * s_color[g].xyz;
+      transmittance = next;
+    }
+    if (done) atomicAdd(s_done, 1u);
+    barrier();
+    if (s_done == 256u) break;
+    barrier();
+  }
+  if (inside) {
+    const vec3 c = color + transmittance * vec3(params.background[0], params.background[1], params.background[2]);
+    const uvec3 q = uvec3(floor(255.0 * clamp(c, 0.0, 1.0) + 0.5));
+    image[uint(v) * params.width + uint(u)] = q.x | (q.y << 8) | (q.z << 16) | (255u << 24);
+  }
+}

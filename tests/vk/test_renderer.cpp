@@ -1,0 +1,159 @@
+// The Vulkan renderer against the CPU reference rasterizer (DESIGN §5 parity: ≥ 50 dB), on
+// lavapipe here, with the Khronos validation layer on: it must stay silent.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/test_support.h"
+#include "splatcast/core/decoder.h"
+#include "splatcast/core/demo_avatar.h"
+#include "splatcast/core/motion.h"
+#include "splatcast/core/ply.h"
+#include "splatcast/core/random.h"
+#include "splatcast/core/rasterizer.h"
+#include "splatcast/vk/renderer.h"
+
+namespace splatcast::vk {
+namespace {
+
+struct Gpu {
+  std::unique_ptr<Context> context;
+  std::unique_ptr<Renderer> renderer;
+};
+
+Gpu make_gpu() {
+  Gpu g;
+  ContextOptions o;
+  o.validation = true;
+  auto c = Context::create(o);
+  if (!c) {
+    ADD_FAILURE() << c.message();
+    return g;
+  }
+  g.context = std::move(*c);
+  auto r = Renderer::create(*g.context);
+  if (!r) {
+    ADD_FAILURE() << r.message();
+    return g;
+  }
+  g.renderer = std::move(*r);
+  return g;
+}
+
+core::ImageRGB8 cpu_image(const core::GaussianCloud& cloud, const core::Camera& cam, const RenderOptions& o = {}) {
+  core::Rasterizer r;
+  core::RasterOptions ro;
+  ro.background = o.background;
+  core::ImageF im;
+  r.render(cloud, cam, ro, im);
+  return core::to_rgb8(im);
+}
+
+// A demo avatar big enough to overlap heavily (many Gaussians per tile), small enough for lavapipe.
+const core::Model& demo_model() {
+  static const core::Model m = [] {
+    core::DemoAvatarOptions o;
+    o.num_gaussians = 40000;
+    o.num_components = 64;
+    o.num_nodes = 2000;
+    o.kept_per_attribute = 4000;
+    auto d = core::make_demo_avatar(o);
+    auto b = core::serialize_model(*d);
+    return *core::ModelReader::parse(*b);
+  }();
+  return m;
+}
+
+TEST(VkRenderer, AvatarMatchesTheCpuReference) {
+  Gpu gpu = make_gpu();
+  ASSERT_TRUE(gpu.renderer);
+  const core::Model& model = demo_model();
+  ASSERT_TRUE(gpu.renderer->load(model).ok());
+  core::Decoder decoder(model);
+  core::GaussianCloud cloud;
+  auto walk = core::procedural_motion("walk", 2.0, 30.0);
+  core::Rng rng(99);
+  const core::Camera cameras[3] = {core::Camera::orbit({0, 0.9, 0}, 0, 5, 3.2, 160, 200, 40),
+                                   core::Camera::orbit({0.1, 1.2, 0}, 70, 20, 1.6, 192, 128, 50),
+                                   core::Camera::orbit({0, 0.6, 0}, -140, -10, 2.4, 100, 100, 60)};
+  double worst = 1e9;
+  for (int i = 0; i < 10; ++i) {
+    core::PoseParams pose = walk->frames[static_cast<size_t>(i * 5)];
+    for (int j = core::kBodyPose; j < core::kExpression; ++j) pose[static_cast<size_t>(j)] += static_cast<float>(0.1 * rng.normal());
+    pose[core::kExpression] = static_cast<float>(rng.uniform(-1, 1));
+    decoder.decode(pose, cloud);
+    for (const core::Camera& cam : cameras) {
+      auto image = gpu.renderer->render(pose, cam);
+      ASSERT_TRUE(image.ok()) << image.message();
+      const double p = core::psnr(*image, cpu_image(cloud, cam));
+      worst = std::min(worst, p);
+      EXPECT_GE(p, 50.0) << "pose " << i << " camera " << cam.width << "x" << cam.height;
+    }
+  }
+  EXPECT_GT(gpu.renderer->timings().pairs, 1000u);
+  EXPECT_EQ(gpu.context->validation_messages(), 0u) << gpu.context->last_validation_message();
+  fmt::print("avatar: worst PSNR {:.1f} dB over 30 images ({} pairs in the last)\n", worst, gpu.renderer->timings().pairs);
+}
+
+TEST(VkRenderer, DonutPlyMatchesTheCpuReference) {
+  auto scene = core::read_inria_ply(test::shared_data("donut_inria.ply"));
+  ASSERT_TRUE(scene.ok()) << scene.message();
+  const core::GaussianCloud cloud = core::scene_to_cloud(*scene);
+  Gpu gpu = make_gpu();
+  ASSERT_TRUE(gpu.renderer);
+  ASSERT_TRUE(gpu.renderer->load_scene(cloud).ok());
+  RenderOptions black;
+  black.background = {0, 0, 0};
+  for (const core::Camera& cam : {core::Camera::look_at({0.0, 0.3, 0.4}, {0.0, 0.0, 0.05}, 200, 150, 45),
+                                  core::Camera::look_at({0.3, -0.2, -0.3}, {0.0, 0.0, 0.05}, 128, 128, 60)}) {
+    auto image = gpu.renderer->render({}, cam, black);
+    ASSERT_TRUE(image.ok()) << image.message();
+    const double p = core::psnr(*image, cpu_image(cloud, cam, black));
+    EXPECT_GE(p, 50.0);
+    fmt::print("donut {}x{}: {:.1f} dB, {} pairs\n", cam.width, cam.height, p, gpu.renderer->timings().pairs);
+  }
+  EXPECT_EQ(gpu.context->validation_messages(), 0u) << gpu.context->last_validation_message();
+}
+
+TEST(VkRenderer, GrowsItsBuffersWhenAFrameOverflows) {
+  Gpu gpu = make_gpu();
+  ASSERT_TRUE(gpu.renderer);
+  // 2000 large splats covering a 512² image: far more pairs than the initial 4·N capacity.
+  core::GaussianCloud cloud;
+  core::Rng rng(5);
+  cloud.resize(2000);
+  for (size_t k = 0; k < 2000; ++k) {
+    cloud.mean[3 * k] = static_cast<float>(rng.uniform(-0.5, 0.5));
+    cloud.mean[3 * k + 1] = static_cast<float>(rng.uniform(-0.5, 0.5));
+    cloud.mean[3 * k + 2] = static_cast<float>(rng.uniform(1.5, 3.0));
+    const float s2 = 0.02f;
+    const float cov[6] = {s2, 0, 0, s2, 0, s2};
+    std::copy_n(cov, 6, &cloud.cov[6 * k]);
+    for (int c = 0; c < 3; ++c) cloud.color[3 * k + static_cast<size_t>(c)] = static_cast<float>(rng.uniform());
+    cloud.opacity[k] = 0.3f;
+  }
+  ASSERT_TRUE(gpu.renderer->load_scene(cloud).ok());
+  core::Camera cam;
+  cam.width = cam.height = 512;
+  cam.fx = cam.fy = 500;
+  cam.cx = cam.cy = 256;
+  auto image = gpu.renderer->render({}, cam);
+  ASSERT_TRUE(image.ok()) << image.message();
+  EXPECT_GT(gpu.renderer->timings().pairs, 8000u);
+  EXPECT_GE(core::psnr(*image, cpu_image(cloud, cam)), 50.0);
+  EXPECT_EQ(gpu.context->validation_messages(), 0u) << gpu.context->last_validation_message();
+}
+
+TEST(VkRenderer, RefusesBadInput) {
+  Gpu gpu = make_gpu();
+  ASSERT_TRUE(gpu.renderer);
+  core::Camera cam;
+  EXPECT_FALSE(gpu.renderer->render({}, cam).ok());  // nothing loaded
+  EXPECT_FALSE(gpu.renderer->load_scene(core::GaussianCloud{}).ok());
+  ASSERT_TRUE(gpu.renderer->load(test::small_demo_model()).ok());
+  std::vector<float> short_pose(10, 0.0f);
+  EXPECT_FALSE(gpu.renderer->render(short_pose, cam).ok());
+}
+
+}  // namespace
+}  // namespace splatcast::vk
