@@ -4,5 +4,7 @@ add_library(splatcast_vk STATIC src/context.cpp src/gpu_decoder.cpp src/renderer
 target_include_directories(splatcast_vk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(splatcast_vk PUBLIC splatcast::core Vulkan::Vulkan PRIVATE splatcast::shaders splatcast::warnings)
 add_library(splatcast::vk ALIAS splatcast_vk)
-# Vulkan structs are initialised as {sType} with the rest zeroed, the idiom of the API.
-target_compile_options(splatcast_vk PRIVATE -Wno-missing-field-initializers)
+# Vulkan structs are initialised as {sType} with the rest zeroed, the idiom of the API. (A source
+# property, so it comes after -Wextra on the command line, as clang needs.)
+set_source_files_properties(src/context.cpp src/gpu_decoder.cpp src/renderer.cpp
+                            PROPERTIES COMPILE_OPTIONS -Wno-missing-field-initializers)

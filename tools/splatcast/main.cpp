@@ -27,6 +27,7 @@
 #include "splatcast/core/rasterizer.h"
 #include "splatcast/core/skeleton.h"
 #include "splatcast/model.pb.h"
+#include "splatcast/vk/renderer.h"
 
 namespace fs = std::filesystem;
 using namespace splatcast::core;
@@ -123,9 +124,10 @@ commands:
   info MODEL.sca            counts, tensors, sizes, content id and provenance of a model
   validate FILE             check a model against every loader rule (exit 0 only when valid)
   make-demo -o FILE.sca     build the procedural demo avatar (200K Gaussians by default)
-  render INPUT -o OUT.png   render a model (.sca) or a static INRIA PLY scene on the CPU
+  render INPUT -o OUT.png   render a model (.sca) or a static INRIA PLY scene (CPU or Vulkan)
   convert IN OUT            PLY -> model, model -> PLY (canonical Gaussians), BVH/npz/spt -> pose track
   bvh FILE.bvh              show how a BVH rig maps onto the SMPL-X skeleton
+  compare A.png B.png       PSNR and SSIM of two images (--min-psnr DB: exit 1 below it)
 
 exit codes: 0 success, 1 input refused or work failed, 2 bad usage.
 )";
@@ -146,7 +148,8 @@ camera (default: the model's default camera, or an orbit framing a PLY scene):
 output:
   --turntable N       N views around the avatar, OUT_000.png ...; the pose advances one frame per view
   --background R,G,B  background colour in [0,1] (default 1,1,1)
-  --backend cpu       the reference renderer (the only backend of this build)
+  --backend B         cpu (the reference, default) or vulkan (the GPU pipeline; Mesa lavapipe without a GPU)
+  --vk-validation     vulkan: enable the Khronos validation layer (messages go to stderr)
   --dc-is-rgb         PLY input: f_dc_* are already RGB (LAM-style files)
   --threads N         worker threads (default: all cores)
 )";
@@ -310,14 +313,15 @@ int cmd_render(Args& a) {
   const auto bg = a.nums("background", 3, {1, 1, 1});
   const bool dc_is_rgb = a.flag("dc-is-rgb");
   const bool fixed_camera = a.flag("fixed-camera");
+  const bool vk_validation = a.flag("vk-validation");
   const unsigned threads = static_cast<unsigned>(a.num("threads", 0, 0, 1024));
   const bool has_distance = a.has("distance");
   const double distance_flag = a.num("distance", 3.2, 0.01, 1e5);
   const auto target_flag = a.nums("target", 3, {0, 0.9, 0});
   a.finish();
   if (a.positional.size() != 1 || out.empty()) throw UsageError{"render needs INPUT and -o OUT.png"};
-  if (backend != "cpu") {
-    fmt::print(stderr, "error: backend '{}' is not available in this build (available: cpu)\n", backend);
+  if (backend != "cpu" && backend != "vulkan") {
+    fmt::print(stderr, "error: unknown backend '{}' (cpu or vulkan)\n", backend);
     return kExitUsage;
   }
   if (!pose_file.empty() && !motion.empty()) throw UsageError{"give --pose-file or --motion, not both"};
@@ -392,12 +396,36 @@ int cmd_render(Args& a) {
   Rasterizer raster(&pool);
   RasterOptions ro;
   ro.background = {static_cast<float>(bg[0]), static_cast<float>(bg[1]), static_cast<float>(bg[2])};
+  std::unique_ptr<splatcast::vk::Context> vk_context;
+  std::unique_ptr<splatcast::vk::Renderer> vk_renderer;
+  if (backend == "vulkan") {
+    splatcast::vk::ContextOptions co;
+    co.validation = vk_validation;
+    auto ctx = splatcast::vk::Context::create(co);
+    if (!ctx) {
+      fmt::print(stderr, "error: {}\n", ctx.message());
+      return kExitFailed;
+    }
+    vk_context = std::move(*ctx);
+    auto r = splatcast::vk::Renderer::create(*vk_context);
+    if (!r) {
+      fmt::print(stderr, "error: {}\n", r.message());
+      return kExitFailed;
+    }
+    vk_renderer = std::move(*r);
+    const auto loaded = model ? vk_renderer->load(*model) : vk_renderer->load_scene(cloud);
+    if (!loaded) {
+      fmt::print(stderr, "error: {}\n", loaded.message());
+      return kExitFailed;
+    }
+    spdlog::info("render: Vulkan device {}", vk_context->device_name());
+  }
   const int views = std::max(1, turntable);
   ImageF image;
   for (int v = 0; v < views; ++v) {
     const size_t f = static_cast<size_t>(frame + v) % poses.frames.size();
     DecodeTimings dt;
-    if (decoder) decoder->decode(poses.frames[f], cloud, &dt);
+    if (decoder && !vk_renderer) decoder->decode(poses.frames[f], cloud, &dt);
     Camera cam;
     if (base_camera) {
       cam = *base_camera;
@@ -407,9 +435,26 @@ int cmd_render(Args& a) {
       if (!fixed_camera && model) t[0] += poses.frames[f][0], t[2] += poses.frames[f][2];
       cam = Camera::orbit(t, azimuth + 360.0 * v / views, elevation, distance, width, height, fov);
     }
+    const fs::path path = turntable > 0 ? sequence_path(out, v) : fs::path(out);
+    if (vk_renderer) {
+      splatcast::vk::RenderOptions vo;
+      vo.background = ro.background;
+      auto img = vk_renderer->render(poses.frames[f], cam, vo);
+      if (!img) {
+        fmt::print(stderr, "error: {}\n", img.message());
+        return kExitFailed;
+      }
+      if (auto s = write_png(path, *img); !s) {
+        fmt::print(stderr, "error: {}\n", s.message());
+        return kExitFailed;
+      }
+      const auto& t = vk_renderer->timings();
+      spdlog::info("render: [{}/{}] frame {} -> {} ({}x{}, vulkan, {} pairs, GPU {:.1f} ms: decode {:.1f}, sort {:.1f}, raster {:.1f})",
+                   v + 1, views, f, path.string(), cam.width, cam.height, t.pairs, t.total_ms, t.decode_ms, t.sort_ms, t.raster_ms);
+      continue;
+    }
     RasterTimings rt;
     raster.render(cloud, cam, ro, image, &rt);
-    const fs::path path = turntable > 0 ? sequence_path(out, v) : fs::path(out);
     if (auto s = write_png(path, to_rgb8(image)); !s) {
       fmt::print(stderr, "error: {}\n", s.message());
       return kExitFailed;
@@ -466,6 +511,30 @@ int cmd_convert(Args& a) {
   throw UsageError{fmt::format("convert: no conversion from '{}' to '{}' (see splatcast convert --help)", ei, eo)};
 }
 
+int cmd_compare(Args& a) {
+  if (a.help || a.positional.size() != 2) {
+    fmt::print("usage: splatcast compare A.png B.png [--min-psnr DB]\n  prints PSNR and SSIM; with --min-psnr, exit 1 below it\n");
+    return a.help ? kExitOk : kExitUsage;
+  }
+  const double min_psnr = a.num("min-psnr", -1, -1, 1000);
+  a.finish();
+  auto x = read_png(a.positional[0]);
+  auto y = read_png(a.positional[1]);
+  for (const auto* r : {&x, &y}) {
+    if (!*r) {
+      fmt::print(stderr, "error: {}\n", r->message());
+      return kExitFailed;
+    }
+  }
+  if (x->width != y->width || x->height != y->height) {
+    fmt::print(stderr, "error: sizes differ ({}x{} vs {}x{})\n", x->width, x->height, y->width, y->height);
+    return kExitFailed;
+  }
+  const double p = psnr(*x, *y);
+  fmt::print("PSNR {:.2f} dB  SSIM {:.5f}\n", p, ssim(*x, *y));
+  return min_psnr >= 0 && p < min_psnr ? kExitFailed : kExitOk;
+}
+
 int cmd_bvh(Args& a) {
   if (a.help || a.positional.size() != 1) {
     fmt::print("usage: splatcast bvh FILE.bvh\n  prints the rig, how its joints map onto SMPL-X, and the retarget scale\n");
@@ -506,9 +575,10 @@ int main(int argc, char** argv) {
     if (cmd == "info") { Args a(argc, argv, 2, {}); return cmd_info(a); }
     if (cmd == "validate") { Args a(argc, argv, 2, {}); return cmd_validate(a); }
     if (cmd == "make-demo") { Args a(argc, argv, 2, {}); return cmd_make_demo(a); }
-    if (cmd == "render") { Args a(argc, argv, 2, {"dc-is-rgb", "fixed-camera"}); return cmd_render(a); }
+    if (cmd == "render") { Args a(argc, argv, 2, {"dc-is-rgb", "fixed-camera", "vk-validation"}); return cmd_render(a); }
     if (cmd == "convert") { Args a(argc, argv, 2, {"dc-is-rgb", "y-up"}); return cmd_convert(a); }
     if (cmd == "bvh") { Args a(argc, argv, 2, {}); return cmd_bvh(a); }
+    if (cmd == "compare") { Args a(argc, argv, 2, {}); return cmd_compare(a); }
     fmt::print(stderr, "error: unknown command '{}'\n\n{}", cmd, kMainHelp);
     return kExitUsage;
   } catch (const UsageError& e) {
