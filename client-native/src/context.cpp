@@ -79,7 +79,12 @@ core::Result<std::unique_ptr<Context>> Context::create(const ContextOptions& opt
   ici.enabledExtensionCount = static_cast<uint32_t>(instance_exts.size());
   ici.ppEnabledExtensionNames = instance_exts.data();
   if (has_debug_utils && options.validation) ici.pNext = &messenger_info;
-  SPLATCAST_VK_TRY(vkCreateInstance(&ici, nullptr, &c->instance_), "vkCreateInstance");
+  if (const VkResult r = vkCreateInstance(&ici, nullptr, &c->instance_); r != VK_SUCCESS) {
+    if (r == VK_ERROR_INCOMPATIBLE_DRIVER) {
+      return make_error("vulkan: no Vulkan driver found (VK_ERROR_INCOMPATIBLE_DRIVER); install mesa-vulkan-drivers for lavapipe");
+    }
+    return make_error("vulkan: vkCreateInstance failed: {}", result_name(r));
+  }
   if (has_debug_utils) {
     if (options.validation) {
       auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(vkGetInstanceProcAddr(c->instance_, "vkCreateDebugUtilsMessengerEXT"));

@@ -85,6 +85,10 @@ core::Status Renderer::init() {
   dsai.descriptorSetCount = 1;
   dsai.pSetLayouts = &set_layout_;
   SPLATCAST_VK_TRY(vkAllocateDescriptorSets(dev, &dsai, &set_), "vkAllocateDescriptorSets");
+  ctx_.name(VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, reinterpret_cast<uint64_t>(set_layout_), "raster bindings");
+  ctx_.name(VK_OBJECT_TYPE_PIPELINE_LAYOUT, reinterpret_cast<uint64_t>(layout_), "raster pipeline layout");
+  ctx_.name(VK_OBJECT_TYPE_DESCRIPTOR_POOL, reinterpret_cast<uint64_t>(pool_), "raster descriptors");
+  ctx_.name(VK_OBJECT_TYPE_DESCRIPTOR_SET, reinterpret_cast<uint64_t>(set_), "raster set");
 
   struct Shader {
     const uint32_t* code;
@@ -130,12 +134,14 @@ core::Status Renderer::init() {
   ctx_.name(VK_OBJECT_TYPE_COMMAND_BUFFER, reinterpret_cast<uint64_t>(cb_), "render frame");
   VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   SPLATCAST_VK_TRY(vkCreateFence(dev, &fci, nullptr, &fence_), "vkCreateFence");
+  ctx_.name(VK_OBJECT_TYPE_FENCE, reinterpret_cast<uint64_t>(fence_), "render frame done");
   timestamps_ = ctx_.properties().limits.timestampComputeAndGraphics == VK_TRUE;
   if (timestamps_) {
     VkQueryPoolCreateInfo qpci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     qpci.queryType = VK_QUERY_TYPE_TIMESTAMP;
     qpci.queryCount = kNumStamps;
     SPLATCAST_VK_TRY(vkCreateQueryPool(dev, &qpci, nullptr, &queries_), "vkCreateQueryPool");
+    ctx_.name(VK_OBJECT_TYPE_QUERY_POOL, reinterpret_cast<uint64_t>(queries_), "pass timestamps");
   }
   auto p = ctx_.create_buffer(sizeof(gpu::RasterParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true, "raster params");
   if (!p) return p.error();
@@ -156,8 +162,10 @@ core::Status Renderer::ensure_capacity(uint32_t gaussians, uint32_t pairs, uint3
     b = *nb;
     return core::ok_status();
   };
+  const bool grows = gaussians > cap_gaussians_ || pairs > cap_pairs_ || tiles > cap_tiles_ || pixels > cap_pixels_;
+  if (!grows) return core::ok_status();
+  vkDeviceWaitIdle(ctx_.device());  // only when a buffer must be replaced
   bool changed = false;
-  vkDeviceWaitIdle(ctx_.device());
   if (gaussians > cap_gaussians_) {
     cap_gaussians_ = gaussians;
     if (auto s = grow(splats_, uint64_t{gaussians} * sizeof(gpu::ProjectedSplat), storage, false, "projected splats"); !s) return s;
@@ -253,7 +261,7 @@ core::Status Renderer::load_scene(const core::GaussianCloud& cloud) {
   return core::ok_status();
 }
 
-void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, uint32_t pixels) {
+void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, uint32_t pixels, bool readback) {
   auto stamp = [&](Stamp s) {
     if (timestamps_) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, s);
   };
@@ -335,7 +343,7 @@ void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, ui
   mb.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
   vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &mb, 0, nullptr, 0, nullptr);
   const VkBufferCopy copy{0, 0, uint64_t{pixels} * 4};
-  vkCmdCopyBuffer(cb, image_.buffer, readback_.buffer, 1, &copy);
+  if (readback) vkCmdCopyBuffer(cb, image_.buffer, readback_.buffer, 1, &copy);
   mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT;
   mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
   vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1,
@@ -345,6 +353,7 @@ void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, ui
 }
 
 core::Status Renderer::draw(const core::Camera& camera, const RenderOptions& options, bool& overflow) {
+  const bool readback = options.readback;
   const auto w = static_cast<uint32_t>(camera.width), h = static_cast<uint32_t>(camera.height);
   const uint32_t tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
   if (uint64_t{tiles_x} * tiles_y > 65536) return make_error("vulkan renderer: {}x{} needs more than 65536 tiles (4096x4096 at most)", w, h);
@@ -368,7 +377,7 @@ core::Status Renderer::draw(const core::Camera& camera, const RenderOptions& opt
   for (int i = 0; i < 3; ++i) p->background[i] = options.background[static_cast<size_t>(i)];
   p->pad0 = 0;
   vkResetCommandBuffer(cb_, 0);
-  record(cb_, tiles_x, tiles_y, w * h);
+  record(cb_, tiles_x, tiles_y, w * h, readback);
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.commandBufferCount = 1;
   si.pCommandBuffers = &cb_;
@@ -413,6 +422,7 @@ core::Result<core::ImageRGB8> Renderer::render(std::span<const float> pose, cons
   }
   if (overflow) return make_error("vulkan renderer: the pair buffers kept overflowing");
   core::ImageRGB8 out;
+  if (!options.readback) return out;  // the image stays in image_buffer()
   out.width = camera.width;
   out.height = camera.height;
   const size_t pixels = static_cast<size_t>(camera.width) * static_cast<size_t>(camera.height);

@@ -45,6 +45,8 @@ check 0 "render on vulkan" -- "$bin" render "$work/m.sca" --backend vulkan --vk-
 check 0 "render on the cpu, same view" -- "$bin" render "$work/m.sca" --backend cpu --motion walk --frame 5 -o "$work/cpu.png" --width 96 --height 128
 check 0 "vulkan matches the cpu reference (>= 50 dB)" -- "$bin" compare "$work/vk.png" "$work/cpu.png" --min-psnr 50
 check 1 "compare fails below the threshold" -- "$bin" compare "$work/vk.png" "$work/rest.png" --min-psnr 50
+check 1 "no Vulkan driver is a clear error" -- env VK_ICD_FILENAMES=/nonexistent.json VK_DRIVER_FILES=/nonexistent.json "$bin" render "$work/m.sca" --backend vulkan -o "$work/x.png"
+contains "no Vulkan driver" "the error says what is missing"
 check 0 "vulkan renders a PLY" -- "$bin" render "$data/donut_inria.ply" --backend vulkan -o "$work/donut_vk.png" --width 64 --height 64
 check 2 "render: bad background" -- "$bin" render "$work/m.sca" -o "$work/x.png" --background 2,0,0
 check 0 "convert bvh -> pose track" -- "$bin" convert "$data/walk_120fps.bvh" "$work/walk.spt"

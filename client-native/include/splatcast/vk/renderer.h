@@ -22,6 +22,7 @@ namespace splatcast::vk {
 
 struct RenderOptions {
   std::array<float, 3> background = {1.0f, 1.0f, 1.0f};
+  bool readback = true;  // false: render() returns an empty image, the frame stays in image_buffer()
 };
 
 /// GPU time per pass of the last frame (timestamp queries); valid is false where the device has
@@ -49,13 +50,15 @@ class Renderer {
   core::Result<core::ImageRGB8> render(std::span<const float> pose, const core::Camera& camera,
                                        const RenderOptions& options = {});
   const GpuTimings& timings() const { return timings_; }
+  /// The last frame as RGBA8 (one uint32 per pixel, row-major), on the device.
+  const Buffer& image_buffer() const { return image_; }
 
  private:
   explicit Renderer(Context& context) : ctx_(context) {}
   core::Status init();
   core::Status ensure_capacity(uint32_t gaussians, uint32_t pairs, uint32_t tiles, uint32_t pixels);
   void update_descriptors();
-  void record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, uint32_t pixels);
+  void record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, uint32_t pixels, bool readback);
   core::Status draw(const core::Camera& camera, const RenderOptions& options, bool& overflow);
 
   Context& ctx_;
