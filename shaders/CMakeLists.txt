@@ -1,4 +1,4 @@
-# GPU shaders: struct layouts generated from layouts.def, GLSL compute shaders compiled to SPIR-V
+# GPU shaders: struct layouts generated from layouts.def (C++, GLSL and, for the web client, WGSL), GLSL compute shaders compiled to SPIR-V
 # with glslang and embedded as uint32 arrays (headers under the build tree).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
@@ -6,9 +6,9 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${gen}/splatcast)
 add_custom_command(
-  OUTPUT ${gen}/splatcast/gpu_layouts.h ${gen}/gpu_layouts.glsl
+  OUTPUT ${gen}/splatcast/gpu_layouts.h ${gen}/gpu_layouts.glsl ${gen}/gpu_layouts.wgsl
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/gen_layouts.py ${CMAKE_CURRENT_SOURCE_DIR}/layouts.def
-          ${gen}/splatcast/gpu_layouts.h ${gen}/gpu_layouts.glsl
+          ${gen}/splatcast/gpu_layouts.h ${gen}/gpu_layouts.glsl ${gen}/gpu_layouts.wgsl
   DEPENDS gen_layouts.py layouts.def
   COMMENT "Generating GPU struct layouts")
 

@@ -1,0 +1,73 @@
+// Vulkan renderer benchmark: per-pass GPU time (timestamp queries) and wall time per frame for the
+// demo avatar at 512², 1080p and 2048², next to the CPU reference (decode + rasterize) measured in
+// the same run, and the radix sort's keys per second.
+#include "bench_common.h"
+#include "splatcast/core/decoder.h"
+#include "splatcast/core/motion.h"
+#include "splatcast/core/rasterizer.h"
+#include "splatcast/vk/renderer.h"
+
+using namespace splatcast;
+using namespace splatcast::core;
+
+int main(int argc, char** argv) {
+  const int frames = bench::has_flag(argc, argv, "--quick") ? 1 : 3;
+  const Model model = bench::load_or_build(argc, argv);
+  auto ctx = vk::Context::create({});
+  if (!ctx) {
+    fmt::print(stderr, "error: {}\n", ctx.message());
+    return 1;
+  }
+  auto renderer = vk::Renderer::create(**ctx);
+  if (!renderer || !(*renderer)->load(model)) {
+    fmt::print(stderr, "error: cannot create the renderer\n");
+    return 1;
+  }
+  const PoseParams pose = procedural_motion("walk", 1.0, 30.0)->frames[10];
+  Decoder decoder(model);
+  Rasterizer raster;
+  GaussianCloud cloud;
+  struct Size {
+    const char* name;
+    int w, h;
+  };
+  const Size sizes[] = {{"512x512", 512, 512}, {"1920x1080", 1920, 1080}, {"2048x2048", 2048, 2048}};
+  fmt::print("\nVulkan renderer on {}, {} Gaussians (demo avatar, walk frame 10); median of {} frames after a warm-up\n\n",
+             (*ctx)->device_name(), model.counts().num_gaussians, frames);
+  fmt::print("| size      | backend | frame ms | decode | project | scan | emit | sort | raster | readback | pairs   | sort Mkeys/s |\n");
+  fmt::print("|-----------|---------|---------:|-------:|--------:|-----:|-----:|-----:|-------:|---------:|--------:|-------------:|\n");
+  for (const Size& s : sizes) {
+    const Camera cam = Camera::orbit({0, 0.9, 0}, 20, 5, 3.2, s.w, s.h, 40);
+    // CPU reference: decode and rasterize on all threads.
+    std::vector<double> cpu_ms;
+    ImageF im;
+    RasterTimings rt;
+    DecodeTimings dt;
+    for (int f = 0; f <= frames; ++f) {
+      const double t0 = bench::now_ms();
+      decoder.decode(pose, cloud, &dt);
+      raster.render(cloud, cam, {}, im, &rt);
+      if (f > 0) cpu_ms.push_back(bench::now_ms() - t0);
+    }
+    fmt::print("| {:<9} | cpu     | {:>8.1f} | {:>6.1f} | {:>7.1f} |    - |    - | {:>4.1f} | {:>6.1f} |        - | {:>7} |            - |\n", s.name,
+               bench::median(cpu_ms), dt.total_ms, rt.project_ms, rt.sort_ms + rt.bin_ms, rt.raster_ms, rt.tile_pairs);
+    std::vector<double> wall;
+    vk::GpuTimings t;
+    for (int f = 0; f <= frames; ++f) {
+      const double t0 = bench::now_ms();
+      auto image = (*renderer)->render(pose, cam);
+      if (!image) {
+        fmt::print(stderr, "error: {}\n", image.message());
+        return 1;
+      }
+      if (f > 0) wall.push_back(bench::now_ms() - t0);
+      t = (*renderer)->timings();
+    }
+    fmt::print("| {:<9} | vulkan  | {:>8.1f} | {:>6.1f} | {:>7.1f} | {:>4.1f} | {:>4.1f} | {:>4.0f} | {:>6.1f} | {:>8.1f} | {:>7} | {:>12.1f} |\n", s.name,
+               bench::median(wall), t.decode_ms, t.project_ms, t.scan_ms, t.emit_ms, t.sort_ms, t.raster_ms, t.readback_ms, t.pairs,
+               t.sort_ms > 0 ? t.pairs / t.sort_ms / 1e3 : 0.0);
+  }
+  fmt::print("\n(cpu sort column: depth sort + tile binning. GPU times come from timestamp queries; on lavapipe the\n"
+             "\"GPU\" is this CPU, so these rows measure the pipeline's work, not a GPU's speed.)\n");
+  return 0;
+}
