@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
              (*ctx)->device_name(), model.counts().num_gaussians, frames);
   fmt::print("| size      | backend | frame ms | decode | project | scan | emit | sort | raster | readback | pairs   | sort Mkeys/s |\n");
   fmt::print("|-----------|---------|---------:|-------:|--------:|-----:|-----:|-----:|-------:|---------:|--------:|-------------:|\n");
+  std::vector<std::string> sort_steps;
   for (const Size& s : sizes) {
     const Camera cam = Camera::orbit({0, 0.9, 0}, 20, 5, 3.2, s.w, s.h, 40);
     // CPU reference: decode and rasterize on all threads.
@@ -63,10 +64,14 @@ int main(int argc, char** argv) {
       if (f > 0) wall.push_back(bench::now_ms() - t0);
       t = (*renderer)->timings();
     }
+    sort_steps.push_back(fmt::format("{}: histogram {:.1f} ms, scans {:.1f} ms, scatter {:.1f} ms", s.name, t.sort_hist_ms,
+                                     t.sort_scan_ms, t.sort_scatter_ms));
     fmt::print("| {:<9} | vulkan  | {:>8.1f} | {:>6.1f} | {:>7.1f} | {:>4.1f} | {:>4.1f} | {:>4.0f} | {:>6.1f} | {:>8.1f} | {:>7} | {:>12.1f} |\n", s.name,
                bench::median(wall), t.decode_ms, t.project_ms, t.scan_ms, t.emit_ms, t.sort_ms, t.raster_ms, t.readback_ms, t.pairs,
                t.sort_ms > 0 ? t.pairs / t.sort_ms / 1e3 : 0.0);
   }
+  fmt::print("\nGPU sort steps (6 passes of 8 bits):\n");
+  for (const auto& line : sort_steps) fmt::print("  {}\n", line);
   fmt::print("\n(cpu sort column: depth sort + tile binning. GPU times come from timestamp queries; on lavapipe the\n"
              "\"GPU\" is this CPU, so these rows measure the pipeline's work, not a GPU's speed.)\n");
   return 0;

@@ -1,11 +1,16 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Exclusive prefix sum, step 3: add each block's offset.
+// Exclusive prefix sum, step 3: add each 1024-element block's offset.
 #include "raster_common.glsl"
 
 layout(local_size_x = 256) in;
 
 void main() {
-  const uint i = gl_GlobalInvocationID.x;
-  if (i < scan_count()) scan_write(i, scan_read(i) + sums[gl_WorkGroupID.x]);
+  const uint n = scan_count();
+  const uint base = gl_WorkGroupID.x * 1024u + gl_LocalInvocationID.x;
+  const uint offset = sums[gl_WorkGroupID.x];
+  for (uint k = 0u; k < 4u; ++k) {
+    const uint i = base + 256u * k;
+    if (i < n) scan_write(i, scan_read(i) + offset);
+  }
 }

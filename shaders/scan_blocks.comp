@@ -1,16 +1,23 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Exclusive prefix sum, step 1: each workgroup scans 256 elements in place and records its total.
+// Exclusive prefix sum, step 1: each workgroup scans 1024 elements in place (four per invocation:
+// a serial prefix, then a shared-memory scan of the 256 partial totals) and records its total.
 #include "raster_common.glsl"
 
 layout(local_size_x = 256) in;
 shared uint partial[256];
 
 void main() {
-  const uint t = gl_LocalInvocationID.x, i = gl_GlobalInvocationID.x;
+  const uint t = gl_LocalInvocationID.x;
+  const uint base = gl_WorkGroupID.x * 1024u + 4u * t;
   const uint n = scan_count();
-  const uint v = i < n ? scan_read(i) : 0u;
-  partial[t] = v;
+  uint v[4];
+  uint sum = 0u;
+  for (uint k = 0u; k < 4u; ++k) {
+    v[k] = base + k < n ? scan_read(base + k) : 0u;
+    sum += v[k];
+  }
+  partial[t] = sum;
   barrier();
   for (uint step = 1u; step < 256u; step <<= 1) {
     const uint add = t >= step ? partial[t - step] : 0u;
@@ -18,6 +25,10 @@ void main() {
     partial[t] += add;
     barrier();
   }
-  if (i < n) scan_write(i, partial[t] - v);
+  uint running = partial[t] - sum;
+  for (uint k = 0u; k < 4u; ++k) {
+    if (base + k < n) scan_write(base + k, running);
+    running += v[k];
+  }
   if (t == 255u) sums[gl_WorkGroupID.x] = partial[255];
 }

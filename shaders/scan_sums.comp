@@ -1,6 +1,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Exclusive prefix sum, step 2: one workgroup scans the block totals in place, 256 at a time.
+// Exclusive prefix sum, step 2: one workgroup scans the 1024-element blocks' totals in place, 256 at a time.
 #include "raster_common.glsl"
 
 layout(local_size_x = 256) in;
@@ -8,7 +8,7 @@ shared uint partial[256];
 
 void main() {
   const uint t = gl_LocalInvocationID.x;
-  const uint blocks = (scan_count() + 255u) / 256u;
+  const uint blocks = (scan_count() + 1023u) / 1024u;
   uint carry = 0u;
   for (uint base = 0u; base < blocks; base += 256u) {
     const uint v = base + t < blocks ? sums[base + t] : 0u;

@@ -27,12 +27,14 @@ enum Pass { kProject, kScanBlocks, kScanSums, kScanAdd, kPairs, kEmit, kRadixHis
 constexpr uint32_t kBindings = 12;
 constexpr uint32_t kTile = 16;
 constexpr uint32_t kGroup = 256;
+constexpr uint32_t kScanBlock = 1024;  // elements one scan workgroup handles
 
 struct Push {
   uint32_t shift, word, src, dst, target;
 };
 
-enum Stamp { kStart, kDecoded, kProjected, kScanned, kEmitted, kSorted, kRasterized, kEnd, kNumStamps };
+enum Stamp { kStart, kDecoded, kProjected, kScanned, kEmitted, kSorted, kRasterized, kEnd, kSortSteps };
+constexpr uint32_t kNumStamps = kSortSteps + 6 * 3;  // plus, per radix pass: after hist, scan, scatter
 
 void compute_barrier(VkCommandBuffer cb, bool indirect = false) {
   VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
@@ -265,6 +267,9 @@ void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, ui
   auto stamp = [&](Stamp s) {
     if (timestamps_) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, s);
   };
+  auto stamp_at = [&](uint32_t q) {
+    if (timestamps_) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, q);
+  };
   auto bind = [&](Pass p) { vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_[p]); };
   auto push = [&](const Push& p) { vkCmdPushConstants(cb, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push), &p); };
   auto indirect = [&](Pass p) {
@@ -272,28 +277,24 @@ void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, ui
     vkCmdDispatchIndirect(cb, counters_.buffer, offsetof(gpu::Counters, dispatch));
   };
   const uint32_t gaussian_groups = groups_of(num_gaussians_);
-  // The exclusive scan of offsets (target 0, direct) or of the radix histograms (target 1, indirect).
+  const uint32_t gaussian_scan_groups = (num_gaussians_ + kScanBlock - 1) / kScanBlock;
+  // The exclusive scan (1024 elements per workgroup) of the offsets (target 0, direct dispatch) or
+  // of the radix histograms (target 1, indirect: their size is only known on the GPU).
   auto scan = [&](uint32_t target, const Push& base) {
     Push p = base;
     p.target = target;
     push(p);
-    if (target == 0) {
-      bind(kScanBlocks);
-      vkCmdDispatch(cb, gaussian_groups, 1, 1);
-    } else {
-      indirect(kScanBlocks);
+    for (Pass step : {kScanBlocks, kScanSums, kScanAdd}) {
+      bind(step);
+      if (step == kScanSums) {
+        vkCmdDispatch(cb, 1, 1, 1);
+      } else if (target == 0) {
+        vkCmdDispatch(cb, gaussian_scan_groups, 1, 1);
+      } else {
+        vkCmdDispatchIndirect(cb, counters_.buffer, offsetof(gpu::Counters, scan_dispatch));
+      }
+      compute_barrier(cb);
     }
-    compute_barrier(cb);
-    bind(kScanSums);
-    vkCmdDispatch(cb, 1, 1, 1);
-    compute_barrier(cb);
-    if (target == 0) {
-      bind(kScanAdd);
-      vkCmdDispatch(cb, gaussian_groups, 1, 1);
-    } else {
-      indirect(kScanAdd);
-    }
-    compute_barrier(cb);
   };
 
   VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
@@ -326,10 +327,13 @@ void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, ui
     push(p);
     indirect(kRadixHist);
     compute_barrier(cb);
+    stamp_at(kSortSteps + 3 * pass);
     scan(1, p);
+    stamp_at(kSortSteps + 3 * pass + 1);
     push(p);
     indirect(kRadixScatter);
     compute_barrier(cb);
+    stamp_at(kSortSteps + 3 * pass + 2);
   }
   stamp(kSorted);
   push(zero);
@@ -393,7 +397,13 @@ core::Status Renderer::draw(const core::Camera& camera, const RenderOptions& opt
     uint64_t t[kNumStamps];
     if (vkGetQueryPoolResults(ctx_.device(), queries_, 0, kNumStamps, sizeof(t), t, 8, VK_QUERY_RESULT_64_BIT) == VK_SUCCESS) {
       const double period = ctx_.properties().limits.timestampPeriod * 1e-6;  // ns -> ms
-      auto ms = [&](Stamp a, Stamp b) { return static_cast<double>(t[b] - t[a]) * period; };
+      auto ms = [&](uint32_t a, uint32_t b) { return static_cast<double>(t[b] - t[a]) * period; };
+      for (uint32_t pass = 0; pass < 6; ++pass) {
+        const uint32_t q = kSortSteps + 3 * pass;
+        timings_.sort_hist_ms += ms(pass == 0 ? uint32_t{kEmitted} : q - 1, q);
+        timings_.sort_scan_ms += ms(q, q + 1);
+        timings_.sort_scatter_ms += ms(q + 1, q + 2);
+      }
       timings_.valid = true;
       timings_.decode_ms = ms(kStart, kDecoded);
       timings_.project_ms = ms(kDecoded, kProjected);

@@ -31,6 +31,7 @@ struct GpuTimings {
   bool valid = false;
   double decode_ms = 0, project_ms = 0, scan_ms = 0, emit_ms = 0, sort_ms = 0, raster_ms = 0, readback_ms = 0;
   double total_ms = 0;
+  double sort_hist_ms = 0, sort_scan_ms = 0, sort_scatter_ms = 0;  // the sort's three steps, all passes
   uint32_t pairs = 0;  // (tile, Gaussian) pairs sorted
 };
 
