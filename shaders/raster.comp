@@ -1,7 +1,9 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Pass 7: one workgroup per 16x16 tile, one invocation per pixel; the tile's splats are loaded
-// 256 at a time into shared memory and blended front to back by the §5 rule.
+// 256 at a time into shared memory and blended front to back by the §5 rule. Up to 524,280 splats
+// per tile on llvmpipe (its per-loop iteration cap: 2047 batches × 32 inner iterations); no limit
+// on real GPUs.
 #include "raster_common.glsl"
 
 layout(local_size_x = 16, local_size_y = 16) in;
@@ -10,6 +12,26 @@ shared vec4 s_conic[256];    // a, b, c, unused
 shared vec4 s_color[256];
 shared ivec4 s_bounds[256];  // u0, u1, v0, v1
 shared uint s_done;
+
+// The §5 rule for shared splat g at pixel (u, v); once `done`, later splats are skipped.
+void blend(uint g, uint count, int u, int v, float px, float py, inout vec3 color, inout float transmittance, inout bool done) {
+  if (done || g >= count) return;
+  const ivec4 bd = s_bounds[g];
+  if (u < bd.x || u > bd.y || v < bd.z || v > bd.w) return;
+  const vec4 geom = s_geom[g];
+  const vec4 conic = s_conic[g];
+  const float dx = px - geom.x, dy = py - geom.y;
+  const float power = -0.5 * (conic.x * dx * dx + conic.z * dy * dy) - conic.y * dx * dy;
+  const float alpha = min(0.99, geom.z * exp(power));
+  if (alpha < 1.0 / 255.0) return;
+  const float next = transmittance * (1.0 - alpha);
+  if (next < 1e-4) {
+    done = true;
+    return;
+  }
+  color += transmittance * alpha * s_color[g].xyz;
+  transmittance = next;
+}
 
 void main() {
   const uint t = gl_LocalInvocationIndex;
@@ -32,22 +54,17 @@ void main() {
     }
     barrier();
     const uint count = min(256u, end - base);
-    for (uint g = 0u; g < count && !done; ++g) {
-      const ivec4 bd = s_bounds[g];
-      if (u < bd.x || u > bd.y || v < bd.z || v > bd.w) continue;
-      const vec4 geom = s_geom[g];
-      const vec4 conic = s_conic[g];
-      const float dx = px - geom.x, dy = py - geom.y;
-      const float power = -0.5 * (conic.x * dx * dx + conic.z * dy * dy) - conic.y * dx * dy;
-      const float alpha = min(0.99, geom.z * exp(power));
-      if (alpha < 1.0 / 255.0) continue;
-      const float next = transmittance * (1.0 - alpha);
-      if (next < 1e-4) {
-        done = true;
-        break;
-      }
-      color += transmittance * alpha * s_color[g].xyz;
-      transmittance = next;
+    // Eight splats per iteration: llvmpipe caps a loop's iterations per invocation at 65535 (its
+    // counter is not reset when the loop is re-entered), so the inner loop must stay short.
+    for (uint g8 = 0u; g8 < count && !done; g8 += 8u) {
+      blend(g8 + 0u, count, u, v, px, py, color, transmittance, done);
+      blend(g8 + 1u, count, u, v, px, py, color, transmittance, done);
+      blend(g8 + 2u, count, u, v, px, py, color, transmittance, done);
+      blend(g8 + 3u, count, u, v, px, py, color, transmittance, done);
+      blend(g8 + 4u, count, u, v, px, py, color, transmittance, done);
+      blend(g8 + 5u, count, u, v, px, py, color, transmittance, done);
+      blend(g8 + 6u, count, u, v, px, py, color, transmittance, done);
+      blend(g8 + 7u, count, u, v, px, py, color, transmittance, done);
     }
     if (done) atomicAdd(s_done, 1u);
     barrier();

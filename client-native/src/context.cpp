@@ -242,4 +242,18 @@ core::Status Context::upload(const Buffer& dst, const void* bytes, VkDeviceSize 
   return s;
 }
 
+core::Result<std::vector<std::byte>> Context::download(const Buffer& src, VkDeviceSize size) {
+  auto staging = create_buffer(size, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, "download staging");
+  if (!staging) return staging.error();
+  auto s = submit_and_wait([&](VkCommandBuffer cb) {
+    VkBufferCopy copy{0, 0, size};
+    vkCmdCopyBuffer(cb, src.buffer, staging->buffer, 1, &copy);
+  });
+  std::vector<std::byte> out(size);
+  if (s) std::memcpy(out.data(), staging->mapped, size);
+  destroy_buffer(*staging);
+  if (!s) return s.error();
+  return out;
+}
+
 }  // namespace splatcast::vk

@@ -178,8 +178,8 @@ core::Status Renderer::ensure_capacity(uint32_t gaussians, uint32_t pairs, uint3
     cap_pairs_ = (pairs + kGroup - 1) / kGroup * kGroup;
     const uint64_t bytes = uint64_t{cap_pairs_} * 4 * 2;  // two halves: ping-pong
     if (auto s = grow(keys_lo_, bytes, storage, false, "keys (depth)"); !s) return s;
-    if (auto s = grow(keys_hi_, bytes, storage, false, "keys (tile)"); !s) return s;
-    if (auto s = grow(values_, bytes, storage, false, "values"); !s) return s;
+    if (auto s = grow(keys_hi_, bytes, storage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false, "keys (tile)"); !s) return s;
+    if (auto s = grow(values_, bytes, storage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false, "values"); !s) return s;
     if (auto s = grow(hist_, uint64_t{cap_pairs_} * 4, storage, false, "radix histograms"); !s) return s;
     changed = true;
   }
@@ -444,6 +444,17 @@ core::Result<core::ImageRGB8> Renderer::render(std::span<const float> pose, cons
     out.pixels[3 * i + 2] = static_cast<uint8_t>((rgba[i] >> 16) & 0xffu);
   }
   return out;
+}
+
+core::Status Renderer::read_sorted_pairs(std::vector<uint32_t>& tiles, std::vector<uint32_t>& gaussians) {
+  const uint32_t n = std::min(timings_.pairs, cap_pairs_);
+  for (auto [buffer, out] : {std::pair{&keys_hi_, &tiles}, std::pair{&values_, &gaussians}}) {
+    auto bytes = ctx_.download(*buffer, std::max<VkDeviceSize>(uint64_t{n} * 4, 4));
+    if (!bytes) return bytes.error();
+    out->resize(n);
+    std::memcpy(out->data(), bytes->data(), uint64_t{n} * 4);
+  }
+  return core::ok_status();
 }
 
 Renderer::~Renderer() {

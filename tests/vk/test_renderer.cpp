@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/test_support.h"
 #include "splatcast/core/decoder.h"
@@ -49,15 +50,10 @@ core::ImageRGB8 cpu_image(const core::GaussianCloud& cloud, const core::Camera& 
   return core::to_rgb8(im);
 }
 
-// A demo avatar big enough to overlap heavily (many Gaussians per tile), small enough for lavapipe.
+// The default demo avatar (200K Gaussians, 256 components, 10K nodes, 20K kept), built once.
 const core::Model& demo_model() {
   static const core::Model m = [] {
-    core::DemoAvatarOptions o;
-    o.num_gaussians = 40000;
-    o.num_components = 64;
-    o.num_nodes = 2000;
-    o.kept_per_attribute = 4000;
-    auto d = core::make_demo_avatar(o);
+    auto d = core::make_demo_avatar({});
     auto b = core::serialize_model(*d);
     return *core::ModelReader::parse(*b);
   }();
@@ -76,7 +72,7 @@ TEST(VkRenderer, AvatarMatchesTheCpuReference) {
   const core::Camera cameras[3] = {core::Camera::orbit({0, 0.9, 0}, 0, 5, 3.2, 160, 200, 40),
                                    core::Camera::orbit({0.1, 1.2, 0}, 70, 20, 1.6, 192, 128, 50),
                                    core::Camera::orbit({0, 0.6, 0}, -140, -10, 2.4, 100, 100, 60)};
-  double worst = 1e9;
+  double worst = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 10; ++i) {
     core::PoseParams pose = walk->frames[static_cast<size_t>(i * 5)];
     for (int j = core::kBodyPose; j < core::kExpression; ++j) pose[static_cast<size_t>(j)] += static_cast<float>(0.1 * rng.normal());
@@ -142,6 +138,36 @@ TEST(VkRenderer, GrowsItsBuffersWhenAFrameOverflows) {
   EXPECT_GT(gpu.renderer->timings().pairs, 8000u);
   EXPECT_GE(core::psnr(*image, cpu_image(cloud, cam)), 50.0);
   EXPECT_EQ(gpu.context->validation_messages(), 0u) << gpu.context->last_validation_message();
+}
+
+// More than 65,536 splats in one tile, with pixels that never reach the transmittance floor:
+// llvmpipe stops any loop after 65,535 iterations per invocation, which once cut these lists short.
+TEST(VkRenderer, LongTileListsBlendCompletely) {
+  Gpu gpu = make_gpu();
+  ASSERT_TRUE(gpu.renderer);
+  const int n = 70000;
+  core::GaussianCloud cloud;
+  core::Rng rng(5);
+  cloud.resize(n);
+  for (size_t k = 0; k < static_cast<size_t>(n); ++k) {
+    cloud.mean[3 * k] = static_cast<float>(rng.uniform(-0.1, -0.05));
+    cloud.mean[3 * k + 1] = static_cast<float>(rng.uniform(-0.02, 0.02));
+    cloud.mean[3 * k + 2] = static_cast<float>(rng.uniform(1.5, 3.0));
+    const float s2 = 1e-5f;
+    const float cov[6] = {s2, 0, 0, s2, 0, s2};
+    std::copy_n(cov, 6, &cloud.cov[6 * k]);
+    for (int c = 0; c < 3; ++c) cloud.color[3 * k + static_cast<size_t>(c)] = static_cast<float>(rng.uniform());
+    cloud.opacity[k] = 0.02f;
+  }
+  ASSERT_TRUE(gpu.renderer->load_scene(cloud).ok());
+  core::Camera cam;
+  cam.width = cam.height = 16;
+  cam.fx = cam.fy = 100;
+  cam.cx = cam.cy = 8;
+  auto image = gpu.renderer->render({}, cam);
+  ASSERT_TRUE(image.ok()) << image.message();
+  EXPECT_EQ(gpu.renderer->timings().pairs, static_cast<uint32_t>(n));
+  EXPECT_TRUE(std::isinf(core::psnr(*image, cpu_image(cloud, cam))));
 }
 
 TEST(VkRenderer, RefusesBadInput) {

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "splatcast/core/result.h"
 
@@ -52,6 +53,8 @@ class Context {
   void destroy_buffer(Buffer& buffer);
   /// Copies `bytes` into a device-local buffer through a temporary staging buffer (waits).
   core::Status upload(const Buffer& dst, const void* bytes, VkDeviceSize size);
+  /// Copies `size` bytes of a device buffer back to the host through a staging buffer (waits).
+  core::Result<std::vector<std::byte>> download(const Buffer& src, VkDeviceSize size);
   /// Records with `record` into a one-time command buffer, submits and waits.
   core::Status submit_and_wait(const std::function<void(VkCommandBuffer)>& record);
   /// Names an object for debuggers and validation messages (no-op without debug utils).

@@ -51,6 +51,9 @@ class Renderer {
   core::Result<core::ImageRGB8> render(std::span<const float> pose, const core::Camera& camera,
                                        const RenderOptions& options = {});
   const GpuTimings& timings() const { return timings_; }
+  /// The sorted (tile, Gaussian) pairs of the last frame, read back (for tests): tile ids and
+  /// Gaussian indices, in order.
+  core::Status read_sorted_pairs(std::vector<uint32_t>& tiles, std::vector<uint32_t>& gaussians);
   /// The last frame as RGBA8 (one uint32 per pixel, row-major), on the device.
   const Buffer& image_buffer() const { return image_; }
 
