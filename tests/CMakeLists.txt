@@ -32,6 +32,12 @@ splatcast_test(test_vk_decoder vk/test_gpu_decoder.cpp)
 target_link_libraries(test_vk_decoder PRIVATE splatcast::vk)
 splatcast_test(test_vk_renderer vk/test_renderer.cpp)
 target_link_libraries(test_vk_renderer PRIVATE splatcast::vk)
+if(SPLATCAST_SANITIZE)
+  # Mesa's lavapipe leaks a few bytes per process from code the Vulkan loader unloads before
+  # LeakSanitizer runs (so there are no symbols to suppress by); ASan and UBSan stay on.
+  set_tests_properties(test_vk_decoder test_vk_renderer PROPERTIES
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
 
 add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.sh $<TARGET_FILE:splatcast>
                                     ${SPLATCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/cli)

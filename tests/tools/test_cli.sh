@@ -3,6 +3,9 @@
 # usage: test_cli.sh SPLATCAST_BINARY SHARED_DATA_DIR WORK_DIR
 set -uo pipefail
 bin=$1 data=$2 work=$3
+# Vulkan runs: lavapipe leaks a few bytes from code unloaded before LeakSanitizer reports (see
+# tests/CMakeLists.txt); everything else keeps leak checking.
+vk_env=(env "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 rm -rf "$work" && mkdir -p "$work"
 failures=0
 check() {  # check EXPECTED_RC DESCRIPTION -- command...
@@ -41,13 +44,13 @@ check 0 "turntable views differ" -- bash -c "! cmp -s '$work/tt_000.png' '$work/
 check 0 "turntable with the model's size" -- "$bin" render "$work/m.sca" --turntable 2 -o "$work/tm.png"
 check 0 "turntable views of the default size differ" -- bash -c "! cmp -s '$work/tm_000.png' '$work/tm_001.png'"
 check 2 "render: unknown backend" -- "$bin" render "$work/m.sca" -o "$work/x.png" --backend metal
-check 0 "render on vulkan" -- "$bin" render "$work/m.sca" --backend vulkan --vk-validation --motion walk --frame 5 -o "$work/vk.png" --width 96 --height 128
+check 0 "render on vulkan" -- "${vk_env[@]}" "$bin" render "$work/m.sca" --backend vulkan --vk-validation --motion walk --frame 5 -o "$work/vk.png" --width 96 --height 128
 check 0 "render on the cpu, same view" -- "$bin" render "$work/m.sca" --backend cpu --motion walk --frame 5 -o "$work/cpu.png" --width 96 --height 128
 check 0 "vulkan matches the cpu reference (>= 50 dB)" -- "$bin" compare "$work/vk.png" "$work/cpu.png" --min-psnr 50
 check 1 "compare fails below the threshold" -- "$bin" compare "$work/vk.png" "$work/rest.png" --min-psnr 50
-check 1 "no Vulkan driver is a clear error" -- env VK_ICD_FILENAMES=/nonexistent.json VK_DRIVER_FILES=/nonexistent.json "$bin" render "$work/m.sca" --backend vulkan -o "$work/x.png"
+check 1 "no Vulkan driver is a clear error" -- "${vk_env[@]}" VK_ICD_FILENAMES=/nonexistent.json VK_DRIVER_FILES=/nonexistent.json "$bin" render "$work/m.sca" --backend vulkan -o "$work/x.png"
 contains "no Vulkan driver" "the error says what is missing"
-check 0 "vulkan renders a PLY" -- "$bin" render "$data/donut_inria.ply" --backend vulkan -o "$work/donut_vk.png" --width 64 --height 64
+check 0 "vulkan renders a PLY" -- "${vk_env[@]}" "$bin" render "$data/donut_inria.ply" --backend vulkan -o "$work/donut_vk.png" --width 64 --height 64
 check 2 "render: bad background" -- "$bin" render "$work/m.sca" -o "$work/x.png" --background 2,0,0
 check 0 "convert bvh -> pose track" -- "$bin" convert "$data/walk_120fps.bvh" "$work/walk.spt"
 check 0 "render with a pose file" -- "$bin" render "$work/m.sca" --pose-file "$work/walk.spt" --frame 500 -o "$work/walk.png" --width 64 --height 64
