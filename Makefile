@@ -47,6 +47,7 @@ bench: build
 	@build/release/bench/bench_model_size
 	@build/release/bench/bench_decode
 	@build/release/bench/bench_raster
+	@build/release/bench/bench_vk
 
 clean:
 	rm -rf build
