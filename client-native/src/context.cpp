@@ -1,6 +1,8 @@
 // Headless Vulkan instance/device creation, validation messenger, buffers and one-shot submits.
 #include "splatcast/vk/context.h"
 
+#include "vk_check.h"
+
 #include <cstring>
 #include <functional>
 #include <vector>
@@ -23,11 +25,6 @@ const char* result_name(VkResult r) {
   }
 }
 
-#define SPLATCAST_VK_TRY(call, what)                                                   \
-  do {                                                                                 \
-    const VkResult vk_result_ = (call);                                                \
-    if (vk_result_ != VK_SUCCESS) return make_error("vulkan: {} failed: {}", what, result_name(vk_result_)); \
-  } while (0)
 
 VKAPI_ATTR VkBool32 VKAPI_CALL Context::on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                    VkDebugUtilsMessageTypeFlagsEXT, const VkDebugUtilsMessengerCallbackDataEXT* data,
@@ -254,6 +251,97 @@ core::Result<std::vector<std::byte>> Context::download(const Buffer& src, VkDevi
   destroy_buffer(*staging);
   if (!s) return s.error();
   return out;
+}
+
+core::Status Context::submit_and_wait(VkCommandBuffer cb, VkFence fence) {
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cb;
+  SPLATCAST_VK_TRY(vkQueueSubmit(queue_, 1, &si, fence), "vkQueueSubmit");
+  SPLATCAST_VK_TRY(vkWaitForFences(device_, 1, &fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  vkResetFences(device_, 1, &fence);
+  return core::ok_status();
+}
+
+core::Result<StorageBindings> Context::create_storage_bindings(uint32_t count, uint32_t push_constant_bytes, const char* what) {
+  StorageBindings b;
+  std::vector<VkDescriptorSetLayoutBinding> bindings(count);
+  for (uint32_t i = 0; i < count; ++i) bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  VkDescriptorSetLayoutCreateInfo dslci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  dslci.bindingCount = count;
+  dslci.pBindings = bindings.data();
+  SPLATCAST_VK_TRY(vkCreateDescriptorSetLayout(device_, &dslci, nullptr, &b.set_layout), "vkCreateDescriptorSetLayout");
+  const VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes};
+  VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  plci.setLayoutCount = 1;
+  plci.pSetLayouts = &b.set_layout;
+  plci.pushConstantRangeCount = push_constant_bytes ? 1u : 0u;
+  plci.pPushConstantRanges = push_constant_bytes ? &push : nullptr;
+  SPLATCAST_VK_TRY(vkCreatePipelineLayout(device_, &plci, nullptr, &b.pipeline_layout), "vkCreatePipelineLayout");
+  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, count};
+  VkDescriptorPoolCreateInfo dpci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dpci.maxSets = 1;
+  dpci.poolSizeCount = 1;
+  dpci.pPoolSizes = &size;
+  SPLATCAST_VK_TRY(vkCreateDescriptorPool(device_, &dpci, nullptr, &b.pool), "vkCreateDescriptorPool");
+  VkDescriptorSetAllocateInfo dsai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  dsai.descriptorPool = b.pool;
+  dsai.descriptorSetCount = 1;
+  dsai.pSetLayouts = &b.set_layout;
+  SPLATCAST_VK_TRY(vkAllocateDescriptorSets(device_, &dsai, &b.set), "vkAllocateDescriptorSets");
+  const std::string base = what;
+  name(VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, reinterpret_cast<uint64_t>(b.set_layout), (base + " bindings").c_str());
+  name(VK_OBJECT_TYPE_PIPELINE_LAYOUT, reinterpret_cast<uint64_t>(b.pipeline_layout), (base + " pipeline layout").c_str());
+  name(VK_OBJECT_TYPE_DESCRIPTOR_POOL, reinterpret_cast<uint64_t>(b.pool), (base + " descriptors").c_str());
+  name(VK_OBJECT_TYPE_DESCRIPTOR_SET, reinterpret_cast<uint64_t>(b.set), (base + " set").c_str());
+  return b;
+}
+
+void Context::destroy_storage_bindings(StorageBindings& b) {
+  if (b.pool) vkDestroyDescriptorPool(device_, b.pool, nullptr);
+  if (b.pipeline_layout) vkDestroyPipelineLayout(device_, b.pipeline_layout, nullptr);
+  if (b.set_layout) vkDestroyDescriptorSetLayout(device_, b.set_layout, nullptr);
+  b = StorageBindings{};
+}
+
+void Context::bind_storage_buffers(VkDescriptorSet set, std::span<const Buffer* const> buffers) {
+  std::vector<VkDescriptorBufferInfo> infos(buffers.size());
+  std::vector<VkWriteDescriptorSet> writes;
+  for (uint32_t i = 0; i < buffers.size(); ++i) {
+    if (!buffers[i]->buffer) continue;
+    infos[i] = {buffers[i]->buffer, 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstSet = set;
+    w.dstBinding = i;
+    w.descriptorCount = 1;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    w.pBufferInfo = &infos[i];
+    writes.push_back(w);
+  }
+  vkUpdateDescriptorSets(device_, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
+}
+
+core::Result<VkPipeline> Context::create_compute_pipeline(VkPipelineLayout layout, std::span<const uint32_t> spirv, const char* what,
+                                                          const VkSpecializationInfo* specialization) {
+  VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  smci.codeSize = spirv.size_bytes();
+  smci.pCode = spirv.data();
+  VkShaderModule module;
+  SPLATCAST_VK_TRY(vkCreateShaderModule(device_, &smci, nullptr, &module), "vkCreateShaderModule");
+  name(VK_OBJECT_TYPE_SHADER_MODULE, reinterpret_cast<uint64_t>(module), what);
+  VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  cpci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  cpci.stage.module = module;
+  cpci.stage.pName = "main";
+  cpci.stage.pSpecializationInfo = specialization;
+  cpci.layout = layout;
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  const VkResult r = vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &cpci, nullptr, &pipeline);
+  vkDestroyShaderModule(device_, module, nullptr);
+  if (r != VK_SUCCESS) return make_error("vulkan: building the {} pipeline failed: {}", what, result_name(r));
+  name(VK_OBJECT_TYPE_PIPELINE, reinterpret_cast<uint64_t>(pipeline), what);
+  return pipeline;
 }
 
 }  // namespace splatcast::vk

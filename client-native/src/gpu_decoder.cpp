@@ -9,6 +9,7 @@
 #include "splatcast/decode_gaussians.spv.h"
 #include "splatcast/decode_nodes.spv.h"
 #include "splatcast/gpu_layouts.h"
+#include "vk_check.h"
 
 namespace splatcast::vk {
 namespace {
@@ -33,11 +34,6 @@ void barrier(VkCommandBuffer cb, VkAccessFlags src, VkAccessFlags dst, VkPipelin
 
 }  // namespace
 
-#define SPLATCAST_VK_TRY(call, what)                                                   \
-  do {                                                                                 \
-    const VkResult vk_result_ = (call);                                                \
-    if (vk_result_ != VK_SUCCESS) return make_error("vulkan: {} failed: {}", what, result_name(vk_result_)); \
-  } while (0)
 
 core::Result<std::unique_ptr<GpuDecoder>> GpuDecoder::create(Context& context, const core::Model& model) {
   std::unique_ptr<GpuDecoder> d(new GpuDecoder(context, model));
@@ -89,42 +85,11 @@ core::Status GpuDecoder::build() {
   }
 
   // Descriptor set: six storage buffers.
-  std::array<VkDescriptorSetLayoutBinding, 6> bindings{};
-  for (uint32_t i = 0; i < bindings.size(); ++i) {
-    bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
-  }
-  VkDescriptorSetLayoutCreateInfo dslci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  dslci.bindingCount = static_cast<uint32_t>(bindings.size());
-  dslci.pBindings = bindings.data();
-  SPLATCAST_VK_TRY(vkCreateDescriptorSetLayout(dev, &dslci, nullptr, &set_layout_), "vkCreateDescriptorSetLayout");
-  VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  plci.setLayoutCount = 1;
-  plci.pSetLayouts = &set_layout_;
-  SPLATCAST_VK_TRY(vkCreatePipelineLayout(dev, &plci, nullptr, &pipeline_layout_), "vkCreatePipelineLayout");
-  const VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 6};
-  VkDescriptorPoolCreateInfo dpci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  dpci.maxSets = 1;
-  dpci.poolSizeCount = 1;
-  dpci.pPoolSizes = &pool_size;
-  SPLATCAST_VK_TRY(vkCreateDescriptorPool(dev, &dpci, nullptr, &descriptor_pool_), "vkCreateDescriptorPool");
-  VkDescriptorSetAllocateInfo dsai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  dsai.descriptorPool = descriptor_pool_;
-  dsai.descriptorSetCount = 1;
-  dsai.pSetLayouts = &set_layout_;
-  SPLATCAST_VK_TRY(vkAllocateDescriptorSets(dev, &dsai, &set_), "vkAllocateDescriptorSets");
+  auto bindings = ctx_.create_storage_bindings(6, 0, "decode");
+  if (!bindings) return bindings.error();
+  bindings_ = *bindings;
   const Buffer* bound[6] = {&frame_, &features_, &nodes_, &decoded_, &model_buf_, &rows_};
-  std::array<VkDescriptorBufferInfo, 6> infos{};
-  std::array<VkWriteDescriptorSet, 6> writes{};
-  for (uint32_t i = 0; i < 6; ++i) {
-    infos[i] = {bound[i]->buffer, 0, VK_WHOLE_SIZE};
-    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    writes[i].dstSet = set_;
-    writes[i].dstBinding = i;
-    writes[i].descriptorCount = 1;
-    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[i].pBufferInfo = &infos[i];
-  }
-  vkUpdateDescriptorSets(dev, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
+  ctx_.bind_storage_buffers(bindings_.set, bound);
 
   // Specialization constants: sizes (ids 0-5) and tensor word offsets (ids 10-29).
   std::vector<uint32_t> values = {c.num_gaussians, c.num_components, c.feature_size, c.hidden_size, c.num_nodes,
@@ -142,32 +107,16 @@ core::Status GpuDecoder::build() {
   const VkSpecializationInfo spec{static_cast<uint32_t>(entries.size()), entries.data(), values.size() * 4, values.data()};
 
   struct Shader {
-    const uint32_t* code;
-    size_t bytes;
+    std::span<const uint32_t> code;
     const char* name;
   };
-  const Shader shaders[] = {{kSpirvDecodeFeatures, sizeof(kSpirvDecodeFeatures), "decode_features"},
-                            {kSpirvDecodeNodes, sizeof(kSpirvDecodeNodes), "decode_nodes"},
-                            {kSpirvDecodeGaussians, sizeof(kSpirvDecodeGaussians), "decode_gaussians"}};
+  const Shader shaders[] = {{kSpirvDecodeFeatures, "decode_features"},
+                            {kSpirvDecodeNodes, "decode_nodes"},
+                            {kSpirvDecodeGaussians, "decode_gaussians"}};
   for (const Shader& s : shaders) {
-    VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    smci.codeSize = s.bytes;
-    smci.pCode = s.code;
-    VkShaderModule module;
-    SPLATCAST_VK_TRY(vkCreateShaderModule(dev, &smci, nullptr, &module), "vkCreateShaderModule");
-    modules_.push_back(module);
-    ctx_.name(VK_OBJECT_TYPE_SHADER_MODULE, reinterpret_cast<uint64_t>(module), s.name);
-    VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-    cpci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-    cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-    cpci.stage.module = module;
-    cpci.stage.pName = "main";
-    cpci.stage.pSpecializationInfo = &spec;
-    cpci.layout = pipeline_layout_;
-    VkPipeline pipeline;
-    SPLATCAST_VK_TRY(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &cpci, nullptr, &pipeline), "vkCreateComputePipelines");
-    pipelines_.push_back(pipeline);
-    ctx_.name(VK_OBJECT_TYPE_PIPELINE, reinterpret_cast<uint64_t>(pipeline), s.name);
+    auto pipeline = ctx_.create_compute_pipeline(bindings_.pipeline_layout, s.code, s.name, &spec);
+    if (!pipeline) return pipeline.error();
+    pipelines_.push_back(*pipeline);
   }
 
   // Record the frame once: three dispatches with barriers; and a readback copy.
@@ -196,7 +145,7 @@ core::Status GpuDecoder::build() {
 
 void GpuDecoder::record(VkCommandBuffer cb) const {
   const core::ModelCounts& c = model_.counts();
-  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout_, 0, 1, &set_, 0, nullptr);
+  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, bindings_.pipeline_layout, 0, 1, &bindings_.set, 0, nullptr);
   const uint32_t groups[3] = {c.num_components, (c.num_nodes + kGroupSize - 1) / kGroupSize,
                               (c.num_gaussians + kGroupSize - 1) / kGroupSize};
   for (int p = 0; p < 3; ++p) {
@@ -218,23 +167,12 @@ void GpuDecoder::write_frame(std::span<const float> pose) {
 core::Status GpuDecoder::decode(std::span<const float> pose) {
   if (pose.size() != core::kPoseSize) return make_error("gpu decode: pose has {} values (need {})", pose.size(), core::kPoseSize);
   write_frame(pose);
-  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.commandBufferCount = 1;
-  si.pCommandBuffers = &decode_cb_;
-  SPLATCAST_VK_TRY(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "vkQueueSubmit");
-  SPLATCAST_VK_TRY(vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
-  vkResetFences(ctx_.device(), 1, &fence_);
-  return core::ok_status();
+  return ctx_.submit_and_wait(decode_cb_, fence_);
 }
 
 core::Status GpuDecoder::decode_to_cloud(std::span<const float> pose, core::GaussianCloud& out) {
   if (auto s = decode(pose); !s) return s;
-  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.commandBufferCount = 1;
-  si.pCommandBuffers = &readback_cb_;
-  SPLATCAST_VK_TRY(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "vkQueueSubmit");
-  SPLATCAST_VK_TRY(vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
-  vkResetFences(ctx_.device(), 1, &fence_);
+  if (auto s = ctx_.submit_and_wait(readback_cb_, fence_); !s) return s;
   const size_t n = model_.counts().num_gaussians;
   out.resize(n);
   const auto* g = static_cast<const gpu::DecodedGaussian*>(readback_.mapped);
@@ -256,10 +194,7 @@ GpuDecoder::~GpuDecoder() {
     if (cb) vkFreeCommandBuffers(dev, ctx_.command_pool(), 1, &cb);
   }
   for (VkPipeline p : pipelines_) vkDestroyPipeline(dev, p, nullptr);
-  for (VkShaderModule m : modules_) vkDestroyShaderModule(dev, m, nullptr);
-  if (descriptor_pool_) vkDestroyDescriptorPool(dev, descriptor_pool_, nullptr);
-  if (pipeline_layout_) vkDestroyPipelineLayout(dev, pipeline_layout_, nullptr);
-  if (set_layout_) vkDestroyDescriptorSetLayout(dev, set_layout_, nullptr);
+  ctx_.destroy_storage_bindings(bindings_);
   for (Buffer* b : {&model_buf_, &rows_, &frame_, &features_, &nodes_, &decoded_, &readback_}) ctx_.destroy_buffer(*b);
 }
 

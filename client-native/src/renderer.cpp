@@ -17,6 +17,7 @@
 #include "splatcast/scan_add.spv.h"
 #include "splatcast/scan_blocks.spv.h"
 #include "splatcast/scan_sums.spv.h"
+#include "vk_check.h"
 
 namespace splatcast::vk {
 namespace {
@@ -49,11 +50,6 @@ uint32_t groups_of(uint32_t n) { return (n + kGroup - 1) / kGroup; }
 
 }  // namespace
 
-#define SPLATCAST_VK_TRY(call, what)                                                   \
-  do {                                                                                 \
-    const VkResult vk_result_ = (call);                                                \
-    if (vk_result_ != VK_SUCCESS) return make_error("vulkan: {} failed: {}", what, result_name(vk_result_)); \
-  } while (0)
 
 core::Result<std::unique_ptr<Renderer>> Renderer::create(Context& context) {
   std::unique_ptr<Renderer> r(new Renderer(context));
@@ -63,70 +59,23 @@ core::Result<std::unique_ptr<Renderer>> Renderer::create(Context& context) {
 
 core::Status Renderer::init() {
   const VkDevice dev = ctx_.device();
-  std::array<VkDescriptorSetLayoutBinding, kBindings> bindings{};
-  for (uint32_t i = 0; i < kBindings; ++i) bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
-  VkDescriptorSetLayoutCreateInfo dslci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  dslci.bindingCount = kBindings;
-  dslci.pBindings = bindings.data();
-  SPLATCAST_VK_TRY(vkCreateDescriptorSetLayout(dev, &dslci, nullptr, &set_layout_), "vkCreateDescriptorSetLayout");
-  const VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push)};
-  VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  plci.setLayoutCount = 1;
-  plci.pSetLayouts = &set_layout_;
-  plci.pushConstantRangeCount = 1;
-  plci.pPushConstantRanges = &push;
-  SPLATCAST_VK_TRY(vkCreatePipelineLayout(dev, &plci, nullptr, &layout_), "vkCreatePipelineLayout");
-  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kBindings};
-  VkDescriptorPoolCreateInfo dpci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  dpci.maxSets = 1;
-  dpci.poolSizeCount = 1;
-  dpci.pPoolSizes = &size;
-  SPLATCAST_VK_TRY(vkCreateDescriptorPool(dev, &dpci, nullptr, &pool_), "vkCreateDescriptorPool");
-  VkDescriptorSetAllocateInfo dsai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  dsai.descriptorPool = pool_;
-  dsai.descriptorSetCount = 1;
-  dsai.pSetLayouts = &set_layout_;
-  SPLATCAST_VK_TRY(vkAllocateDescriptorSets(dev, &dsai, &set_), "vkAllocateDescriptorSets");
-  ctx_.name(VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, reinterpret_cast<uint64_t>(set_layout_), "raster bindings");
-  ctx_.name(VK_OBJECT_TYPE_PIPELINE_LAYOUT, reinterpret_cast<uint64_t>(layout_), "raster pipeline layout");
-  ctx_.name(VK_OBJECT_TYPE_DESCRIPTOR_POOL, reinterpret_cast<uint64_t>(pool_), "raster descriptors");
-  ctx_.name(VK_OBJECT_TYPE_DESCRIPTOR_SET, reinterpret_cast<uint64_t>(set_), "raster set");
-
+  auto bindings = ctx_.create_storage_bindings(kBindings, sizeof(Push), "raster");
+  if (!bindings) return bindings.error();
+  bindings_ = *bindings;
   struct Shader {
-    const uint32_t* code;
-    size_t bytes;
+    std::span<const uint32_t> code;
     const char* name;
   };
   const Shader shaders[kNumPasses] = {
-      {kSpirvProject, sizeof(kSpirvProject), "project"},
-      {kSpirvScanBlocks, sizeof(kSpirvScanBlocks), "scan_blocks"},
-      {kSpirvScanSums, sizeof(kSpirvScanSums), "scan_sums"},
-      {kSpirvScanAdd, sizeof(kSpirvScanAdd), "scan_add"},
-      {kSpirvPairs, sizeof(kSpirvPairs), "pairs"},
-      {kSpirvEmit, sizeof(kSpirvEmit), "emit"},
-      {kSpirvRadixHist, sizeof(kSpirvRadixHist), "radix_hist"},
-      {kSpirvRadixScatter, sizeof(kSpirvRadixScatter), "radix_scatter"},
-      {kSpirvRanges, sizeof(kSpirvRanges), "ranges"},
-      {kSpirvRaster, sizeof(kSpirvRaster), "raster"},
+      {kSpirvProject, "project"},       {kSpirvScanBlocks, "scan_blocks"},     {kSpirvScanSums, "scan_sums"},
+      {kSpirvScanAdd, "scan_add"},      {kSpirvPairs, "pairs"},                {kSpirvEmit, "emit"},
+      {kSpirvRadixHist, "radix_hist"},  {kSpirvRadixScatter, "radix_scatter"}, {kSpirvRanges, "ranges"},
+      {kSpirvRaster, "raster"},
   };
   for (const Shader& s : shaders) {
-    VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    smci.codeSize = s.bytes;
-    smci.pCode = s.code;
-    VkShaderModule module;
-    SPLATCAST_VK_TRY(vkCreateShaderModule(dev, &smci, nullptr, &module), "vkCreateShaderModule");
-    modules_.push_back(module);
-    ctx_.name(VK_OBJECT_TYPE_SHADER_MODULE, reinterpret_cast<uint64_t>(module), s.name);
-    VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-    cpci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-    cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-    cpci.stage.module = module;
-    cpci.stage.pName = "main";
-    cpci.layout = layout_;
-    VkPipeline pipeline;
-    SPLATCAST_VK_TRY(vkCreateComputePipelines(dev, VK_NULL_HANDLE, 1, &cpci, nullptr, &pipeline), "vkCreateComputePipelines");
-    pipelines_.push_back(pipeline);
-    ctx_.name(VK_OBJECT_TYPE_PIPELINE, reinterpret_cast<uint64_t>(pipeline), s.name);
+    auto pipeline = ctx_.create_compute_pipeline(bindings_.pipeline_layout, s.code, s.name);
+    if (!pipeline) return pipeline.error();
+    pipelines_.push_back(*pipeline);
   }
   VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
   ai.commandPool = ctx_.command_pool();
@@ -206,21 +155,7 @@ void Renderer::update_descriptors() {
   const Buffer* cloud = decoder_ ? &decoder_->decoded_buffer() : &scene_;
   const Buffer* bound[kBindings] = {&params_, cloud, &splats_, &offsets_, &counters_, &keys_lo_,
                                     &keys_hi_, &values_, &hist_, &sums_, &ranges_, &image_};
-  std::array<VkDescriptorBufferInfo, kBindings> infos{};
-  std::array<VkWriteDescriptorSet, kBindings> writes{};
-  uint32_t count = 0;
-  for (uint32_t i = 0; i < kBindings; ++i) {
-    if (!bound[i]->buffer) continue;
-    infos[count] = {bound[i]->buffer, 0, VK_WHOLE_SIZE};
-    writes[count] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    writes[count].dstSet = set_;
-    writes[count].dstBinding = i;
-    writes[count].descriptorCount = 1;
-    writes[count].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[count].pBufferInfo = &infos[count];
-    ++count;
-  }
-  vkUpdateDescriptorSets(ctx_.device(), count, writes.data(), 0, nullptr);
+  ctx_.bind_storage_buffers(bindings_.set, bound);
 }
 
 core::Status Renderer::load(const core::Model& model) {
@@ -271,7 +206,9 @@ void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, ui
     if (timestamps_) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, q);
   };
   auto bind = [&](Pass p) { vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_[p]); };
-  auto push = [&](const Push& p) { vkCmdPushConstants(cb, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push), &p); };
+  auto push = [&](const Push& p) {
+    vkCmdPushConstants(cb, bindings_.pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push), &p);
+  };
   auto indirect = [&](Pass p) {
     bind(p);
     vkCmdDispatchIndirect(cb, counters_.buffer, offsetof(gpu::Counters, dispatch));
@@ -305,7 +242,7 @@ void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, ui
   if (decoder_) decoder_->record(cb);
   stamp(kDecoded);
   vkCmdFillBuffer(cb, ranges_.buffer, 0, uint64_t{tiles_x} * tiles_y * 8, 0);
-  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set_, 0, nullptr);
+  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, bindings_.pipeline_layout, 0, 1, &bindings_.set, 0, nullptr);
   const Push zero{0, 0, 0, 0, 0};
   push(zero);
   bind(kProject);
@@ -382,12 +319,7 @@ core::Status Renderer::draw(const core::Camera& camera, const RenderOptions& opt
   p->pad0 = 0;
   vkResetCommandBuffer(cb_, 0);
   record(cb_, tiles_x, tiles_y, w * h, readback);
-  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.commandBufferCount = 1;
-  si.pCommandBuffers = &cb_;
-  SPLATCAST_VK_TRY(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "vkQueueSubmit");
-  SPLATCAST_VK_TRY(vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
-  vkResetFences(ctx_.device(), 1, &fence_);
+  if (auto s = ctx_.submit_and_wait(cb_, fence_); !s) return s;
   const auto* counters = static_cast<const gpu::Counters*>(counters_.mapped);
   overflow = counters->overflow != 0;
   timings_ = GpuTimings{};
@@ -465,10 +397,7 @@ Renderer::~Renderer() {
   if (fence_) vkDestroyFence(dev, fence_, nullptr);
   if (cb_) vkFreeCommandBuffers(dev, ctx_.command_pool(), 1, &cb_);
   for (VkPipeline p : pipelines_) vkDestroyPipeline(dev, p, nullptr);
-  for (VkShaderModule m : modules_) vkDestroyShaderModule(dev, m, nullptr);
-  if (pool_) vkDestroyDescriptorPool(dev, pool_, nullptr);
-  if (layout_) vkDestroyPipelineLayout(dev, layout_, nullptr);
-  if (set_layout_) vkDestroyDescriptorSetLayout(dev, set_layout_, nullptr);
+  ctx_.destroy_storage_bindings(bindings_);
   for (Buffer* b : {&scene_, &params_, &splats_, &offsets_, &counters_, &keys_lo_, &keys_hi_, &values_, &hist_, &sums_, &ranges_,
                     &image_, &readback_}) {
     ctx_.destroy_buffer(*b);

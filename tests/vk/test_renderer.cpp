@@ -41,6 +41,31 @@ Gpu make_gpu() {
   return g;
 }
 
+// n isotropic Gaussians (variance s2) uniformly in the box x ∈ xr, y ∈ yr, z ∈ [1.5, 3], random colours.
+core::GaussianCloud random_cloud(size_t n, std::array<double, 2> xr, std::array<double, 2> yr, float s2, float opacity) {
+  core::GaussianCloud cloud;
+  core::Rng rng(5);
+  cloud.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    cloud.mean[3 * k] = static_cast<float>(rng.uniform(xr[0], xr[1]));
+    cloud.mean[3 * k + 1] = static_cast<float>(rng.uniform(yr[0], yr[1]));
+    cloud.mean[3 * k + 2] = static_cast<float>(rng.uniform(1.5, 3.0));
+    const float cov[6] = {s2, 0, 0, s2, 0, s2};
+    std::copy_n(cov, 6, &cloud.cov[6 * k]);
+    for (size_t c = 0; c < 3; ++c) cloud.color[3 * k + c] = static_cast<float>(rng.uniform());
+    cloud.opacity[k] = opacity;
+  }
+  return cloud;
+}
+
+core::Camera square_camera(int size, double focal) {
+  core::Camera cam;
+  cam.width = cam.height = size;
+  cam.fx = cam.fy = focal;
+  cam.cx = cam.cy = size / 2.0;
+  return cam;
+}
+
 core::ImageRGB8 cpu_image(const core::GaussianCloud& cloud, const core::Camera& cam, const RenderOptions& o = {}) {
   core::Rasterizer r;
   core::RasterOptions ro;
@@ -115,24 +140,9 @@ TEST(VkRenderer, GrowsItsBuffersWhenAFrameOverflows) {
   Gpu gpu = make_gpu();
   ASSERT_TRUE(gpu.renderer);
   // 2000 large splats covering a 512² image: far more pairs than the initial 4·N capacity.
-  core::GaussianCloud cloud;
-  core::Rng rng(5);
-  cloud.resize(2000);
-  for (size_t k = 0; k < 2000; ++k) {
-    cloud.mean[3 * k] = static_cast<float>(rng.uniform(-0.5, 0.5));
-    cloud.mean[3 * k + 1] = static_cast<float>(rng.uniform(-0.5, 0.5));
-    cloud.mean[3 * k + 2] = static_cast<float>(rng.uniform(1.5, 3.0));
-    const float s2 = 0.02f;
-    const float cov[6] = {s2, 0, 0, s2, 0, s2};
-    std::copy_n(cov, 6, &cloud.cov[6 * k]);
-    for (int c = 0; c < 3; ++c) cloud.color[3 * k + static_cast<size_t>(c)] = static_cast<float>(rng.uniform());
-    cloud.opacity[k] = 0.3f;
-  }
+  const core::GaussianCloud cloud = random_cloud(2000, {-0.5, 0.5}, {-0.5, 0.5}, 0.02f, 0.3f);
   ASSERT_TRUE(gpu.renderer->load_scene(cloud).ok());
-  core::Camera cam;
-  cam.width = cam.height = 512;
-  cam.fx = cam.fy = 500;
-  cam.cx = cam.cy = 256;
+  const core::Camera cam = square_camera(512, 500);
   auto image = gpu.renderer->render({}, cam);
   ASSERT_TRUE(image.ok()) << image.message();
   EXPECT_GT(gpu.renderer->timings().pairs, 8000u);
@@ -146,24 +156,9 @@ TEST(VkRenderer, LongTileListsBlendCompletely) {
   Gpu gpu = make_gpu();
   ASSERT_TRUE(gpu.renderer);
   const int n = 70000;
-  core::GaussianCloud cloud;
-  core::Rng rng(5);
-  cloud.resize(n);
-  for (size_t k = 0; k < static_cast<size_t>(n); ++k) {
-    cloud.mean[3 * k] = static_cast<float>(rng.uniform(-0.1, -0.05));
-    cloud.mean[3 * k + 1] = static_cast<float>(rng.uniform(-0.02, 0.02));
-    cloud.mean[3 * k + 2] = static_cast<float>(rng.uniform(1.5, 3.0));
-    const float s2 = 1e-5f;
-    const float cov[6] = {s2, 0, 0, s2, 0, s2};
-    std::copy_n(cov, 6, &cloud.cov[6 * k]);
-    for (int c = 0; c < 3; ++c) cloud.color[3 * k + static_cast<size_t>(c)] = static_cast<float>(rng.uniform());
-    cloud.opacity[k] = 0.02f;
-  }
+  const core::GaussianCloud cloud = random_cloud(n, {-0.1, -0.05}, {-0.02, 0.02}, 1e-5f, 0.02f);
   ASSERT_TRUE(gpu.renderer->load_scene(cloud).ok());
-  core::Camera cam;
-  cam.width = cam.height = 16;
-  cam.fx = cam.fy = 100;
-  cam.cx = cam.cy = 8;
+  const core::Camera cam = square_camera(16, 100);
   auto image = gpu.renderer->render({}, cam);
   ASSERT_TRUE(image.ok()) << image.message();
   EXPECT_EQ(gpu.renderer->timings().pairs, static_cast<uint32_t>(n));

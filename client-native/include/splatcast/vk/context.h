@@ -9,6 +9,7 @@
 #include <functional>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,15 @@ struct Buffer {
   VkDeviceMemory memory = VK_NULL_HANDLE;
   VkDeviceSize size = 0;
   void* mapped = nullptr;
+};
+
+/// A descriptor set of `count` storage buffers (bindings 0..count-1), its layout, pool and a
+/// pipeline layout with an optional push-constant range, for compute pipelines.
+struct StorageBindings {
+  VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
+  VkPipelineLayout pipeline_layout = VK_NULL_HANDLE;
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  VkDescriptorSet set = VK_NULL_HANDLE;
 };
 
 class Context {
@@ -57,6 +67,15 @@ class Context {
   core::Result<std::vector<std::byte>> download(const Buffer& src, VkDeviceSize size);
   /// Records with `record` into a one-time command buffer, submits and waits.
   core::Status submit_and_wait(const std::function<void(VkCommandBuffer)>& record);
+  /// Submits a recorded command buffer, waits on `fence` and resets it.
+  core::Status submit_and_wait(VkCommandBuffer cb, VkFence fence);
+  core::Result<StorageBindings> create_storage_bindings(uint32_t count, uint32_t push_constant_bytes, const char* name);
+  void destroy_storage_bindings(StorageBindings& b);
+  /// Points binding i of `set` at the whole of buffers[i] (skipping unallocated ones).
+  void bind_storage_buffers(VkDescriptorSet set, std::span<const Buffer* const> buffers);
+  /// A compute pipeline from embedded SPIR-V (the shader module is released once it is built).
+  core::Result<VkPipeline> create_compute_pipeline(VkPipelineLayout layout, std::span<const uint32_t> spirv, const char* name,
+                                                   const VkSpecializationInfo* specialization = nullptr);
   /// Names an object for debuggers and validation messages (no-op without debug utils).
   void name(VkObjectType type, uint64_t handle, const char* name) const;
 

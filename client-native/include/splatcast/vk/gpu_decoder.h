@@ -43,11 +43,7 @@ class GpuDecoder {
   Context& ctx_;
   const core::Model& model_;
   Buffer model_buf_, rows_, frame_, features_, nodes_, decoded_, readback_;
-  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
-  VkPipelineLayout pipeline_layout_ = VK_NULL_HANDLE;
-  VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;
-  VkDescriptorSet set_ = VK_NULL_HANDLE;
-  std::vector<VkShaderModule> modules_;
+  StorageBindings bindings_;
   std::vector<VkPipeline> pipelines_;  // features, nodes, gaussians
   VkCommandBuffer decode_cb_ = VK_NULL_HANDLE, readback_cb_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;

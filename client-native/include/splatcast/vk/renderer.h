@@ -72,11 +72,7 @@ class Renderer {
   // Capacities of the buffers below.
   uint32_t cap_gaussians_ = 0, cap_pairs_ = 0, cap_tiles_ = 0, cap_pixels_ = 0;
   Buffer params_, splats_, offsets_, counters_, keys_lo_, keys_hi_, values_, hist_, sums_, ranges_, image_, readback_;
-  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
-  VkPipelineLayout layout_ = VK_NULL_HANDLE;
-  VkDescriptorPool pool_ = VK_NULL_HANDLE;
-  VkDescriptorSet set_ = VK_NULL_HANDLE;
-  std::vector<VkShaderModule> modules_;
+  StorageBindings bindings_;
   std::vector<VkPipeline> pipelines_;
   VkCommandBuffer cb_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;
