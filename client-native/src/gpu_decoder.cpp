@@ -140,6 +140,7 @@ core::Status GpuDecoder::build() {
   vkEndCommandBuffer(readback_cb_);
   VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   SPLATCAST_VK_TRY(vkCreateFence(dev, &fci, nullptr, &fence_), "vkCreateFence");
+  ctx_.name(VK_OBJECT_TYPE_FENCE, reinterpret_cast<uint64_t>(fence_), "decode done");
   return core::ok_status();
 }
 
