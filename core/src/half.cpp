@@ -132,7 +132,7 @@ std::vector<uint16_t> floats_to_halves(std::span<const float> values) {
 
 std::vector<float> halves_to_floats(std::span<const uint16_t> values) {
   std::vector<float> out(values.size());
-  for (size_t i = 0; i < values.size(); ++i) out[i] = half_to_float(values[i]);
+  halves_to_floats(values.data(), out.data(), values.size());
   return out;
 }
 

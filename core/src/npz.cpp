@@ -10,6 +10,7 @@
 
 #include "splatcast/core/eigen.h"
 #include "splatcast/core/file_io.h"
+#include "splatcast/core/half.h"
 #include "splatcast/core/skeleton.h"
 
 namespace splatcast::core {
@@ -217,7 +218,7 @@ Result<NpyArray> parse_npy(std::span<const std::byte> b, const NpzLimits& limits
     double v = 0;
     if (kind == 'f' && width == 8) { double x; std::memcpy(&x, p, 8); v = x; }
     else if (kind == 'f' && width == 4) { float x; std::memcpy(&x, p, 4); v = x; }
-    else if (kind == 'f' && width == 2) { uint16_t h; std::memcpy(&h, p, 2); const float x = [&] { int e = (h >> 10) & 31; int m = h & 1023; float f = e == 0 ? std::ldexp(static_cast<float>(m), -24) : e == 31 ? (m ? NAN : INFINITY) : std::ldexp(static_cast<float>(m + 1024), e - 25); return (h & 0x8000) ? -f : f; }(); v = x; }
+    else if (kind == 'f' && width == 2) { uint16_t h; std::memcpy(&h, p, 2); v = half_to_float(h); }
     else if (kind == 'i' && width == 8) { int64_t x; std::memcpy(&x, p, 8); v = static_cast<double>(x); }
     else if (kind == 'i' && width == 4) { int32_t x; std::memcpy(&x, p, 4); v = x; }
     else if (kind == 'i' && width == 2) { int16_t x; std::memcpy(&x, p, 2); v = x; }

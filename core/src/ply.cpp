@@ -175,6 +175,12 @@ bool is_playcanvas(const Header& h) {
   return false;
 }
 
+// q = normalize(r) (w, x, y, z), identity when |r| < 1e-12 (DESIGN §5).
+void normalized_quaternion(const float* r, float* q) {
+  const float norm = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
+  for (int c = 0; c < 4; ++c) q[c] = norm < 1e-12f ? (c == 0 ? 1.0f : 0.0f) : r[c] / norm;
+}
+
 }  // namespace
 
 Result<PlyScene> parse_inria_ply(std::span<const std::byte> bytes, const PlyReadOptions& options) {
@@ -324,13 +330,7 @@ GaussianCloud scene_to_cloud(const PlyScene& s) {
   for (size_t k = 0; k < n; ++k) {
     std::copy_n(&s.position[3 * k], 3, &cloud.mean[3 * k]);
     float q[4];
-    const float* r = &s.rotation[4 * k];
-    const float norm = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
-    if (norm < 1e-12f) {
-      q[0] = 1, q[1] = q[2] = q[3] = 0;
-    } else {
-      for (int c = 0; c < 4; ++c) q[c] = r[c] / norm;
-    }
+    normalized_quaternion(&s.rotation[4 * k], q);
     const float sc[3] = {std::exp(s.scale[3 * k]), std::exp(s.scale[3 * k + 1]), std::exp(s.scale[3 * k + 2])};
     covariance_from_rotation_scale(q, sc, nullptr, &cloud.cov[6 * k]);
     for (int c = 0; c < 3; ++c) {
@@ -374,11 +374,7 @@ Result<ModelData> model_from_scene(const PlyScene& s, const std::string& name) {
   m.position = s.position;
   m.log_scale = s.scale;
   m.rotation.resize(4 * n);
-  for (size_t k = 0; k < n; ++k) {
-    const float* r = &s.rotation[4 * k];
-    const float norm = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
-    for (int c = 0; c < 4; ++c) m.rotation[4 * k + c] = norm < 1e-12f ? (c == 0 ? 1.0f : 0.0f) : r[c] / norm;
-  }
+  for (size_t k = 0; k < n; ++k) normalized_quaternion(&s.rotation[4 * k], &m.rotation[4 * k]);
   m.color = cloud.color;
   m.opacity = cloud.opacity;
   m.component.assign(n, 0);

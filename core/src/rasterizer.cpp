@@ -98,6 +98,7 @@ bool project_gaussian(const GaussianCloud& cloud, size_t i, const Camera& camera
   out.conic[2] = a / det;
   out.depth = z;
   out.opacity = opacity;
+  out.skip_below = std::log(kMinAlpha / opacity) - 1e-3f;
   for (int k = 0; k < 3; ++k) out.color[k] = cloud.color[3 * i + static_cast<size_t>(k)];
   out.u0 = static_cast<int32_t>(std::max(fu0, 0.0f));
   out.u1 = static_cast<int32_t>(std::min(fu1, static_cast<float>(camera.width - 1)));
@@ -180,7 +181,7 @@ void Rasterizer::render(const GaussianCloud& cloud, const Camera& camera, const 
       for (size_t g = 0; g < count; ++g) {
         const Splat& sp = sorted_[list[g]];
         local[g] = {sp.mean_x, sp.mean_y, sp.conic[0], sp.conic[1], sp.conic[2], sp.opacity,
-                    std::log(kMinAlpha / sp.opacity) - 1e-3f, {sp.color[0], sp.color[1], sp.color[2]},
+                    sp.skip_below, {sp.color[0], sp.color[1], sp.color[2]},
                     sp.u0, sp.u1, sp.v0, sp.v1};
       }
       const int y_end = std::min(camera.height, (ty + 1) * kTileSize);

@@ -392,7 +392,7 @@ int cmd_render(Args& a) {
   if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());
 
   std::optional<Decoder> decoder;
-  if (model) decoder.emplace(*model, &pool);
+  if (model && backend == "cpu") decoder.emplace(*model, &pool);
   Rasterizer raster(&pool);
   RasterOptions ro;
   ro.background = {static_cast<float>(bg[0]), static_cast<float>(bg[1]), static_cast<float>(bg[2])};
@@ -425,7 +425,7 @@ int cmd_render(Args& a) {
   for (int v = 0; v < views; ++v) {
     const size_t f = static_cast<size_t>(frame + v) % poses.frames.size();
     DecodeTimings dt;
-    if (decoder && !vk_renderer) decoder->decode(poses.frames[f], cloud, &dt);
+    if (decoder) decoder->decode(poses.frames[f], cloud, &dt);
     Camera cam;
     if (base_camera) {
       cam = *base_camera;

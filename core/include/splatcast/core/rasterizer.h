@@ -37,6 +37,7 @@ struct Splat {
   float conic[3];        // Σ'⁻¹ as (a, b, c): dᵀΣ'⁻¹d = a dx² + 2b dx dy + c dy²
   float depth;           // camera Z, metres
   float opacity;
+  float skip_below;      // a power under which α < 1/255 for certain (log(1/255 / o) less a margin)
   float color[3];
   int32_t u0, u1, v0, v1;  // inclusive pixel bounds of the radius square, clipped to the image
   uint32_t index;          // the Gaussian's index in the cloud
