@@ -205,13 +205,37 @@ void Context::destroy_buffer(Buffer& b) {
   b = Buffer{};
 }
 
-core::Status Context::submit_and_wait(const std::function<void(VkCommandBuffer)>& record) {
+void memory_barrier(VkCommandBuffer cb, VkAccessFlags src, VkAccessFlags dst, VkPipelineStageFlags src_stage,
+                    VkPipelineStageFlags dst_stage) {
+  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  mb.srcAccessMask = src;
+  mb.dstAccessMask = dst;
+  vkCmdPipelineBarrier(cb, src_stage, dst_stage, 0, 1, &mb, 0, nullptr, 0, nullptr);
+}
+
+core::Result<VkCommandBuffer> Context::allocate_command_buffer(const char* what) {
   VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
   ai.commandPool = pool_;
   ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   ai.commandBufferCount = 1;
   VkCommandBuffer cb;
   SPLATCAST_VK_TRY(vkAllocateCommandBuffers(device_, &ai, &cb), "vkAllocateCommandBuffers");
+  name(VK_OBJECT_TYPE_COMMAND_BUFFER, reinterpret_cast<uint64_t>(cb), what);
+  return cb;
+}
+
+core::Result<VkFence> Context::create_fence(const char* what) {
+  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VkFence fence;
+  SPLATCAST_VK_TRY(vkCreateFence(device_, &fci, nullptr, &fence), "vkCreateFence");
+  name(VK_OBJECT_TYPE_FENCE, reinterpret_cast<uint64_t>(fence), what);
+  return fence;
+}
+
+core::Status Context::submit_and_wait(const std::function<void(VkCommandBuffer)>& record) {
+  auto allocated = allocate_command_buffer("one-time submit");
+  if (!allocated) return allocated.error();
+  VkCommandBuffer cb = *allocated;
   VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   vkBeginCommandBuffer(cb, &bi);

@@ -25,12 +25,6 @@ constexpr std::array<const char*, 20> kOffsetTensors = {
     "node_weight", "uses_expression", "mlp_w0", "mlp_b0", "mlp_w1", "mlp_b1", "bs_rotation", "bs_scale", "bs_color",
     "node_component", "bs_node"};
 
-void barrier(VkCommandBuffer cb, VkAccessFlags src, VkAccessFlags dst, VkPipelineStageFlags src_stage, VkPipelineStageFlags dst_stage) {
-  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-  mb.srcAccessMask = src;
-  mb.dstAccessMask = dst;
-  vkCmdPipelineBarrier(cb, src_stage, dst_stage, 0, 1, &mb, 0, nullptr, 0, nullptr);
-}
 
 }  // namespace
 
@@ -44,7 +38,6 @@ core::Result<std::unique_ptr<GpuDecoder>> GpuDecoder::create(Context& context, c
 core::Status GpuDecoder::build() {
   const core::ModelCounts& c = model_.counts();
   const core::ModelTensors& t = model_.tensors();
-  const VkDevice dev = ctx_.device();
   const auto file = model_.file_bytes();
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 
@@ -120,14 +113,12 @@ core::Status GpuDecoder::build() {
   }
 
   // Record the frame once: three dispatches with barriers; and a readback copy.
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = ctx_.command_pool();
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  SPLATCAST_VK_TRY(vkAllocateCommandBuffers(dev, &ai, &decode_cb_), "vkAllocateCommandBuffers");
-  SPLATCAST_VK_TRY(vkAllocateCommandBuffers(dev, &ai, &readback_cb_), "vkAllocateCommandBuffers");
-  ctx_.name(VK_OBJECT_TYPE_COMMAND_BUFFER, reinterpret_cast<uint64_t>(decode_cb_), "decode frame");
-  ctx_.name(VK_OBJECT_TYPE_COMMAND_BUFFER, reinterpret_cast<uint64_t>(readback_cb_), "decode readback");
+  auto decode_cb = ctx_.allocate_command_buffer("decode frame");
+  if (!decode_cb) return decode_cb.error();
+  decode_cb_ = *decode_cb;
+  auto readback_cb = ctx_.allocate_command_buffer("decode readback");
+  if (!readback_cb) return readback_cb.error();
+  readback_cb_ = *readback_cb;
   VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   vkBeginCommandBuffer(decode_cb_, &bi);
   record(decode_cb_);
@@ -135,12 +126,12 @@ core::Status GpuDecoder::build() {
   vkBeginCommandBuffer(readback_cb_, &bi);
   const VkBufferCopy copy{0, 0, decoded_.size};
   vkCmdCopyBuffer(readback_cb_, decoded_.buffer, readback_.buffer, 1, &copy);
-  barrier(readback_cb_, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+  memory_barrier(readback_cb_, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
           VK_PIPELINE_STAGE_HOST_BIT);
   vkEndCommandBuffer(readback_cb_);
-  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  SPLATCAST_VK_TRY(vkCreateFence(dev, &fci, nullptr, &fence_), "vkCreateFence");
-  ctx_.name(VK_OBJECT_TYPE_FENCE, reinterpret_cast<uint64_t>(fence_), "decode done");
+  auto fence = ctx_.create_fence("decode done");
+  if (!fence) return fence.error();
+  fence_ = *fence;
   return core::ok_status();
 }
 
@@ -152,7 +143,7 @@ void GpuDecoder::record(VkCommandBuffer cb) const {
   for (int p = 0; p < 3; ++p) {
     vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_[static_cast<size_t>(p)]);
     vkCmdDispatch(cb, groups[p], 1, 1);
-    barrier(cb, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
+    memory_barrier(cb, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
             VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
   }
 }

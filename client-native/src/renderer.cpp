@@ -37,13 +37,12 @@ struct Push {
 enum Stamp { kStart, kDecoded, kProjected, kScanned, kEmitted, kSorted, kRasterized, kEnd, kSortSteps };
 constexpr uint32_t kNumStamps = kSortSteps + 6 * 3;  // plus, per radix pass: after hist, scan, scatter
 
+// Compute (or transfer) writes visible to later compute passes, and to indirect-argument reads.
 void compute_barrier(VkCommandBuffer cb, bool indirect = false) {
-  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-  mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
-  mb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | (indirect ? VkAccessFlags{VK_ACCESS_INDIRECT_COMMAND_READ_BIT} : VkAccessFlags{0});
-  vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
-                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | (indirect ? VkPipelineStageFlags{VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT} : VkPipelineStageFlags{0}), 0, 1, &mb,
-                       0, nullptr, 0, nullptr);
+  memory_barrier(cb, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+                 VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | (indirect ? VkAccessFlags{VK_ACCESS_INDIRECT_COMMAND_READ_BIT} : VkAccessFlags{0}),
+                 VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                 VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | (indirect ? VkPipelineStageFlags{VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT} : VkPipelineStageFlags{0}));
 }
 
 uint32_t groups_of(uint32_t n) { return (n + kGroup - 1) / kGroup; }
@@ -77,15 +76,12 @@ core::Status Renderer::init() {
     if (!pipeline) return pipeline.error();
     pipelines_.push_back(*pipeline);
   }
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = ctx_.command_pool();
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  SPLATCAST_VK_TRY(vkAllocateCommandBuffers(dev, &ai, &cb_), "vkAllocateCommandBuffers");
-  ctx_.name(VK_OBJECT_TYPE_COMMAND_BUFFER, reinterpret_cast<uint64_t>(cb_), "render frame");
-  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  SPLATCAST_VK_TRY(vkCreateFence(dev, &fci, nullptr, &fence_), "vkCreateFence");
-  ctx_.name(VK_OBJECT_TYPE_FENCE, reinterpret_cast<uint64_t>(fence_), "render frame done");
+  auto cb = ctx_.allocate_command_buffer("render frame");
+  if (!cb) return cb.error();
+  cb_ = *cb;
+  auto fence = ctx_.create_fence("render frame done");
+  if (!fence) return fence.error();
+  fence_ = *fence;
   timestamps_ = ctx_.properties().limits.timestampComputeAndGraphics == VK_TRUE;
   if (timestamps_) {
     VkQueryPoolCreateInfo qpci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
@@ -279,16 +275,12 @@ void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, ui
   bind(kRaster);
   vkCmdDispatch(cb, tiles_x, tiles_y, 1);
   stamp(kRasterized);
-  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-  mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-  mb.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-  vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &mb, 0, nullptr, 0, nullptr);
+  memory_barrier(cb, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT);
   const VkBufferCopy copy{0, 0, uint64_t{pixels} * 4};
   if (readback) vkCmdCopyBuffer(cb, image_.buffer, readback_.buffer, 1, &copy);
-  mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT;
-  mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-  vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1,
-                       &mb, 0, nullptr, 0, nullptr);
+  memory_barrier(cb, VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT);
   stamp(kEnd);
   vkEndCommandBuffer(cb);
 }

@@ -67,6 +67,9 @@ class Context {
   core::Result<std::vector<std::byte>> download(const Buffer& src, VkDeviceSize size);
   /// Records with `record` into a one-time command buffer, submits and waits.
   core::Status submit_and_wait(const std::function<void(VkCommandBuffer)>& record);
+  /// A primary command buffer from the context's pool, and an unsignalled fence, both named.
+  core::Result<VkCommandBuffer> allocate_command_buffer(const char* name);
+  core::Result<VkFence> create_fence(const char* name);
   /// Submits a recorded command buffer, waits on `fence` and resets it.
   core::Status submit_and_wait(VkCommandBuffer cb, VkFence fence);
   core::Result<StorageBindings> create_storage_bindings(uint32_t count, uint32_t push_constant_bytes, const char* name);
@@ -99,6 +102,10 @@ class Context {
   std::atomic<uint32_t> messages_{0};
   std::string last_message_;
 };
+
+/// Records a global memory barrier: writes in `src_stage` (`src`) become visible to `dst` in `dst_stage`.
+void memory_barrier(VkCommandBuffer cb, VkAccessFlags src, VkAccessFlags dst, VkPipelineStageFlags src_stage,
+                    VkPipelineStageFlags dst_stage);
 
 /// "VK_ERROR_…" for a VkResult.
 const char* result_name(VkResult result);
