@@ -181,6 +181,13 @@ void normalized_quaternion(const float* r, float* q) {
   for (int c = 0; c < 4; ++c) q[c] = norm < 1e-12f ? (c == 0 ? 1.0f : 0.0f) : r[c] / norm;
 }
 
+// DESIGN §5's activation of a scene's colour (band 0, or RGB as stored) and opacity.
+float activated_color(const PlyScene& s, size_t k, int c) {
+  const float dc = s.f_dc[3 * k + static_cast<size_t>(c)];
+  return s.dc_is_rgb ? std::max(dc, 0.0f) : std::max(0.5f + kShC0 * dc, 0.0f);
+}
+float activated_opacity(const PlyScene& s, size_t k) { return 1.0f / (1.0f + std::exp(-s.opacity[k])); }
+
 }  // namespace
 
 Result<PlyScene> parse_inria_ply(std::span<const std::byte> bytes, const PlyReadOptions& options) {
@@ -333,11 +340,8 @@ GaussianCloud scene_to_cloud(const PlyScene& s) {
     normalized_quaternion(&s.rotation[4 * k], q);
     const float sc[3] = {std::exp(s.scale[3 * k]), std::exp(s.scale[3 * k + 1]), std::exp(s.scale[3 * k + 2])};
     covariance_from_rotation_scale(q, sc, nullptr, &cloud.cov[6 * k]);
-    for (int c = 0; c < 3; ++c) {
-      const float dc = s.f_dc[3 * k + c];
-      cloud.color[3 * k + c] = s.dc_is_rgb ? std::max(dc, 0.0f) : std::max(0.5f + kShC0 * dc, 0.0f);
-    }
-    cloud.opacity[k] = 1.0f / (1.0f + std::exp(-s.opacity[k]));
+    for (int c = 0; c < 3; ++c) cloud.color[3 * k + static_cast<size_t>(c)] = activated_color(s, k, c);
+    cloud.opacity[k] = activated_opacity(s, k);
   }
   return cloud;
 }
@@ -362,7 +366,6 @@ Result<ModelData> model_from_scene(const PlyScene& s, const std::string& name) {
   const size_t n = s.size();
   if (n == 0) return make_error("ply: the scene is empty");
   if (n > (1u << 24)) return make_error("ply: {} Gaussians is above the model limit of 2^24", n);
-  const GaussianCloud cloud = scene_to_cloud(s);
   ModelData m;
   m.name = name;
   m.num_components = 1;
@@ -375,8 +378,12 @@ Result<ModelData> model_from_scene(const PlyScene& s, const std::string& name) {
   m.log_scale = s.scale;
   m.rotation.resize(4 * n);
   for (size_t k = 0; k < n; ++k) normalized_quaternion(&s.rotation[4 * k], &m.rotation[4 * k]);
-  m.color = cloud.color;
-  m.opacity = cloud.opacity;
+  m.color.resize(3 * n);
+  m.opacity.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    for (int c = 0; c < 3; ++c) m.color[3 * k + static_cast<size_t>(c)] = activated_color(s, k, c);
+    m.opacity[k] = activated_opacity(s, k);
+  }
   m.component.assign(n, 0);
   m.skin_joint.assign(4 * n, 0);
   m.skin_weight.assign(4 * n, 0.0f);
