@@ -9,6 +9,8 @@ PACKAGES=(
   # libraries
   libeigen3-dev libspdlog-dev libfmt-dev libprotobuf-dev protobuf-compiler libpng-dev zlib1g-dev
   nlohmann-json3-dev
+  # networking: Boost.Asio/Beast (header-only), gRPC C++ with its protoc plugin
+  libboost1.81-dev libgrpc++-dev protobuf-compiler-grpc
   # Vulkan: headers and loader, Mesa's lavapipe (CPU Vulkan 1.3), the GLSL compiler, validation layers
   libvulkan-dev mesa-vulkan-drivers glslang-tools vulkan-validationlayers
   # tests and benchmarks

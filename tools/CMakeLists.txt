@@ -1,3 +1,8 @@
-# Programs: the `splatcast` CLI.
+# Programs: the `splatcast` CLI, the mocap publisher and the load tester.
+add_library(splatcast_tools_args INTERFACE)
+target_include_directories(splatcast_tools_args INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(splatcast_tools_args INTERFACE fmt::fmt)
+add_library(splatcast::tools_args ALIAS splatcast_tools_args)
+
 add_executable(splatcast splatcast/main.cpp)
-target_link_libraries(splatcast PRIVATE splatcast::core splatcast::vk spdlog::spdlog splatcast::warnings)
+target_link_libraries(splatcast PRIVATE splatcast::core splatcast::vk splatcast::protocol splatcast::tools_args spdlog::spdlog splatcast::warnings)

@@ -1,0 +1,64 @@
+// HTTP and WebSocket on one port (Boost.Beast): the REST endpoints, the model downloads, the web
+// client's static files, health, metrics, and the WebSocket session transport at /v1/session.
+//
+//   GET  /v1/avatars                 JSON list of hosted avatars
+//   GET  /v1/models/<sha256>         the .sca bytes: ETag, Cache-Control immutable, Range, HEAD
+//   GET  /healthz, /readyz, /metrics liveness, readiness (503 while draining), Prometheus text
+//   GET  /v1/session  (Upgrade)      WebSocket: one binary ClientMessage/ServerMessage per frame;
+//                                    token in ?token= or "Authorization: Bearer"
+//   GET  /<path>                     files of the web root (client-web/)
+#pragma once
+
+#include <boost/asio/io_context.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "splatcast/core/result.h"
+#include "splatcast/server/hub.h"
+
+namespace splatcast::server {
+
+struct HttpOptions {
+  std::string bind = "127.0.0.1";
+  uint16_t port = 8080;  // 0: an ephemeral port (see HttpServer::port)
+  std::filesystem::path web_root;  // empty or missing: static files answer 404
+  std::optional<std::string> secret;  // HS256 secret; none: the open (loopback) mode
+  std::vector<std::string> allowed_origins;  // besides same-origin; "*" allows any
+  size_t ws_max_frame_bytes = 64 * 1024;  // larger frames close the connection (1009)
+  int ws_send_buffer_bytes = 0;            // SO_SNDBUF for WebSocket sockets; 0: the system's
+  std::chrono::seconds idle_timeout{30};   // WebSocket keep-alive pings after this much silence
+};
+
+/// Readiness and draining, shared with the gRPC side and main.
+struct ServerState {
+  std::atomic<bool> ready{false};
+  std::atomic<bool> draining{false};
+};
+
+class HttpServer {
+ public:
+  static core::Result<std::unique_ptr<HttpServer>> start(boost::asio::io_context& io, Hub& hub, ServerState& state,
+                                                         HttpOptions options);
+  ~HttpServer();
+  uint16_t port() const;
+  /// Stops accepting connections (graceful shutdown, step one).
+  void stop_accepting();
+
+  struct Impl;
+
+ private:
+  explicit HttpServer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Whether a WebSocket `origin` may connect to a server reached as `host` (same-origin, the
+/// allowlist, and in open mode any loopback origin).
+bool origin_allowed(std::string_view origin, std::string_view host, const std::vector<std::string>& allowed, bool open_mode);
+
+}  // namespace splatcast::server

@@ -1,0 +1,48 @@
+// Server counters and the fan-out latency histogram, rendered in the Prometheus text format.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace splatcast::server {
+
+class Metrics {
+ public:
+  // Gauges
+  std::atomic<int64_t> ws_connections{0};
+  std::atomic<int64_t> grpc_connections{0};
+  // Counters
+  std::atomic<uint64_t> connections_total{0};
+  std::atomic<uint64_t> frames_in{0};
+  std::atomic<uint64_t> frames_out{0};
+  std::atomic<uint64_t> frames_dropped{0};
+  std::atomic<uint64_t> bytes_in{0};
+  std::atomic<uint64_t> bytes_out{0};
+  std::atomic<uint64_t> messages_refused{0};
+  std::atomic<uint64_t> slow_disconnects{0};
+  std::atomic<uint64_t> auth_refusals{0};
+  std::atomic<uint64_t> http_requests{0};
+  std::atomic<uint64_t> model_bytes_served{0};
+
+  /// Time from the server receiving a frame to its write completing on one connection.
+  void observe_fanout_latency(double seconds);
+
+  /// The whole exposition; `rooms` and `participants` are read from the hub at render time.
+  std::string render(int64_t rooms, int64_t participants) const;
+
+  static constexpr std::array<double, 12> kBuckets = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025,
+                                                      0.05,   0.1,   0.25,   0.5,   1.0,  2.5};
+
+ private:
+  std::array<std::atomic<uint64_t>, kBuckets.size() + 1> buckets_{};
+  std::atomic<uint64_t> latency_count_{0};
+  std::atomic<uint64_t> latency_sum_ns_{0};
+};
+
+/// The process's resident set size in bytes (from /proc/self/statm), 0 where unavailable.
+uint64_t resident_memory_bytes();
+
+}  // namespace splatcast::server

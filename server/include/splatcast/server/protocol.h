@@ -1,0 +1,55 @@
+// The wire protocol's rules (DESIGN.md §7), shared by the server, the clients and the fuzzer:
+// pose frame packing (3 × f32 + 76 × f16), decoding of untrusted envelopes with limits, and the
+// checks every message passes before the room hub acts on it.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "splatcast/core/pose.h"
+#include "splatcast/session.pb.h"
+
+namespace splatcast::server {
+
+inline constexpr size_t kPoseF16Bytes = 2 * (core::kPoseSize - 3);
+inline constexpr size_t kMaxRoomName = 64;
+inline constexpr size_t kMaxIdentity = 128;
+inline constexpr size_t kMaxDisplayName = 128;
+inline constexpr size_t kContentIdLength = 64;
+
+/// A refused message: the code the client sees and a message naming the problem.
+struct Refusal {
+  proto::ErrorCode code = proto::ERROR_UNSPECIFIED;
+  std::string message;
+};
+
+/// Microseconds since the Unix epoch (system clock): capture and receive times on the wire.
+int64_t unix_time_us();
+
+/// Packs the 79 parameters of `pose` into `frame` (root translation f32, the rest f16).
+void encode_pose(std::span<const float> pose, proto::PoseFrame& frame);
+
+/// Unpacks and checks a frame: exactly 3 root floats and 152 f16 bytes, every value finite and
+/// within core::validate_pose's bounds. The refusal names the field or parameter.
+std::optional<Refusal> decode_pose(const proto::PoseFrame& frame, core::PoseParams& pose);
+
+/// Room names: 1..64 of [A-Za-z0-9_.-], not starting with '.', so they are safe in URLs, logs and
+/// NATS subjects.
+std::optional<Refusal> check_room_name(std::string_view room);
+
+/// Parses untrusted bytes as a ClientMessage: at most `max_bytes`, a well-formed protobuf, a body set.
+std::optional<Refusal> decode_client_message(std::span<const std::byte> bytes, size_t max_bytes,
+                                             proto::ClientMessage& message);
+
+/// Semantic checks of a parsed message: string lengths, room syntax, avatar id syntax, pose frames.
+std::optional<Refusal> check_client_message(const proto::ClientMessage& message);
+
+/// The name of the message's body ("join", "frame", ...), for logs.
+std::string_view body_name(const proto::ClientMessage& message);
+std::string_view body_name(const proto::ServerMessage& message);
+
+}  // namespace splatcast::server

@@ -1,0 +1,285 @@
+// splatcast-server: hosts avatars, takes pose streams in and fans them out (DESIGN.md §7).
+// HTTP + WebSocket (Boost.Beast) on one port, gRPC on another, one room hub behind both.
+// Exit codes: 0 clean shutdown, 1 start failed, 2 bad usage.
+#include <spdlog/spdlog.h>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <nlohmann/json.hpp>
+
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "splatcast/core/file_io.h"
+#include "splatcast/core/motion.h"
+#include "splatcast/core/pose_track.h"
+#include "splatcast/server/demo_publisher.h"
+#include "splatcast/server/grpc_server.h"
+#include "splatcast/server/http_server.h"
+#include "splatcast/tools/args.h"
+
+namespace fs = std::filesystem;
+namespace asio = boost::asio;
+using namespace splatcast;
+using tools::Args;
+using tools::UsageError;
+
+namespace {
+
+constexpr const char* kHelp = R"(splatcast-server — hosts Gaussian-splat avatars and streams their poses to viewers.
+
+usage: splatcast-server [flags]
+
+  --avatars DIR           avatars to host: every .sca in DIR, validated at start; an empty DIR gets
+                          the procedural demo avatar (default: avatars)
+  --bind ADDR             address for both ports (default 127.0.0.1)
+  --http-port N           HTTP + WebSocket port; 0 picks a free one, logged (default 8080)
+  --grpc-port N           gRPC port; 0 picks a free one (default 50051)
+  --web-root DIR          static files at / (default: the source tree's client-web/)
+  --secret-file FILE      HS256 secret for access tokens (or $SPLATCAST_TOKEN_SECRET). Without a
+                          secret the server runs open, on loopback only: the local demo.
+  --allow-origin LIST     WebSocket origins allowed besides same-origin ("*" for any)
+  --rooms LIST            the only rooms that exist (default: any valid name, created on join)
+  --demo-room NAME        play --demo-motion with the first avatar into room NAME, looping
+  --demo-motion NAME      walk, wave, squat or idle (default walk); or a pose file (.bvh .npz .spt)
+  --demo-rate HZ          demo frames per second (default 30)
+  --max-message-bytes N   largest client message (default 4096)
+  --rate N                client messages per second per connection (default 240; burst 2x)
+  --slow-timeout-ms N     disconnect a subscriber whose write waits this long (default 2000)
+  --max-room-participants N                                        (default 4096)
+  --ws-send-buffer N      SO_SNDBUF of WebSocket sockets in bytes (default: the system's)
+  --threads N             I/O threads (default: the number of cores)
+  --port-file FILE        write {"http_port": .., "grpc_port": ..} once listening (for scripts)
+  --config FILE           JSON object of these flags ({"http-port": 8080, ...}); flags win
+  --log-level LEVEL       trace, debug, info, warn, error (default info)
+
+Endpoints: GET /v1/avatars, /v1/models/<sha256>, /healthz, /readyz, /metrics; WebSocket
+/v1/session; gRPC splatcast.proto.Splatcast (Session, Publish, ListAvatars) with health and
+reflection. SIGTERM or SIGINT drains: clients are told, then the server exits 0.
+)";
+
+bool is_loopback(const std::string& address) { return address == "127.0.0.1" || address == "::1" || address == "localhost"; }
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start <= s.size()) {
+    const size_t comma = s.find(',', start);
+    std::string item = s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (!item.empty()) out.push_back(item);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+void load_config(Args& args, const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError{"--config " + path.string() + ": cannot open"};
+  const auto json = nlohmann::json::parse(in, nullptr, false);
+  if (!json.is_object()) throw UsageError{"--config " + path.string() + ": not a JSON object"};
+  for (const auto& [key, value] : json.items()) {
+    if (value.is_string()) {
+      args.set_default(key, value.get<std::string>());
+    } else if (value.is_number() || value.is_boolean()) {
+      args.set_default(key, value.dump());
+    } else if (value.is_array()) {
+      std::string list;
+      for (const auto& v : value) list += (list.empty() ? "" : ",") + (v.is_string() ? v.get<std::string>() : v.dump());
+      args.set_default(key, list);
+    } else {
+      throw UsageError{"--config: '" + key + "' must be a string, number or list"};
+    }
+  }
+}
+
+int run(int argc, char** argv) {
+  Args args(argc, argv, 1, {});
+  if (args.help) {
+    fmt::print("{}", kHelp);
+    return 0;
+  }
+  if (args.has("config")) load_config(args, args.str("config"));
+  const std::string level = args.str("log-level", "info");
+  spdlog::set_level(spdlog::level::from_str(level));
+  spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ %v");
+
+  const fs::path avatars_dir = args.str("avatars", "avatars");
+  const std::string bind = args.str("bind", "127.0.0.1");
+  const auto http_port = static_cast<uint16_t>(args.num("http-port", 8080, 0, 65535));
+  const auto grpc_port = static_cast<int>(args.num("grpc-port", 50051, 0, 65535));
+  std::string web_root = args.str("web-root", SPLATCAST_WEB_ROOT);
+  const std::string secret_file = args.str("secret-file");
+  const auto origins = split_list(args.str("allow-origin"));
+  server::HubLimits limits;
+  limits.rooms = split_list(args.str("rooms"));
+  limits.max_message_bytes = static_cast<size_t>(args.num("max-message-bytes", 4096, 64, 60000));
+  limits.max_messages_per_second = args.num("rate", 240, 1, 1e6);
+  limits.burst_messages = 2 * limits.max_messages_per_second;
+  limits.slow_timeout = std::chrono::milliseconds(static_cast<int64_t>(args.num("slow-timeout-ms", 2000, 50, 600000)));
+  limits.max_participants_per_room = static_cast<size_t>(args.num("max-room-participants", 4096, 1, 1e6));
+  const int send_buffer = static_cast<int>(args.num("ws-send-buffer", 0, 0, 64 << 20));
+  const int threads = static_cast<int>(args.num("threads", std::max(1u, std::thread::hardware_concurrency()), 1, 256));
+  const std::string demo_room = args.str("demo-room");
+  const std::string demo_motion = args.str("demo-motion", "walk");
+  const double demo_rate = args.num("demo-rate", 30, 1, 240);
+  const std::string port_file = args.str("port-file");
+  args.finish();
+  if (!args.positional.empty()) throw UsageError{"unexpected argument '" + args.positional[0] + "'"};
+
+  std::optional<std::string> secret;
+  if (!secret_file.empty()) {
+    auto bytes = core::read_file_bytes(secret_file, 4096, "secret file");
+    if (!bytes) {
+      spdlog::error("{}", bytes.message());
+      return 1;
+    }
+    std::string s(reinterpret_cast<const char*>(bytes->data()), bytes->size());
+    while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
+    secret = s;
+  } else if (const char* env = std::getenv("SPLATCAST_TOKEN_SECRET"); env && *env) {
+    secret = std::string(env);
+  }
+  if (secret && secret->size() < 16) {
+    spdlog::error("the token secret is {} bytes; use at least 16 (32 random bytes are best)", secret->size());
+    return 1;
+  }
+  if (!secret && !is_loopback(bind)) {
+    spdlog::error("--bind {}: no token secret is configured, so the server runs open and binds loopback only; "
+                  "set --secret-file or $SPLATCAST_TOKEN_SECRET to serve other hosts", bind);
+    return 1;
+  }
+  if (!web_root.empty() && !fs::is_directory(web_root)) {
+    spdlog::warn("web root {} is not a directory: static files will answer 404", web_root);
+    web_root.clear();
+  }
+
+  auto store = server::AvatarStore::load(avatars_dir, true, [](const std::string& line) { spdlog::info("{}", line); });
+  if (!store) {
+    spdlog::error("{}", store.message());
+    return 1;
+  }
+  for (const auto& a : store->avatars()) {
+    spdlog::info("avatar {} ({} Gaussians, {:.2f} MB) as {}", a.info.name(), a.info.num_gaussians(),
+                 static_cast<double>(a.info.size_bytes()) / 1e6, a.info.content_id());
+  }
+  if (store->avatars().empty()) spdlog::warn("no avatars: viewers can join but nobody can publish");
+
+  server::Metrics metrics;
+  server::InProcessBus bus;
+  server::Hub hub(*store, bus, metrics, limits);
+  server::ServerState state;
+  asio::io_context io(threads);
+
+  server::HttpOptions http_options;
+  http_options.bind = bind;
+  http_options.port = http_port;
+  http_options.web_root = web_root;
+  http_options.secret = secret;
+  http_options.allowed_origins = origins;
+  http_options.ws_send_buffer_bytes = send_buffer;
+  auto http = server::HttpServer::start(io, hub, state, http_options);
+  if (!http) {
+    spdlog::error("{}", http.message());
+    return 1;
+  }
+  server::GrpcOptions grpc_options;
+  grpc_options.address = (bind.find(':') != std::string::npos ? "[" + bind + "]" : bind) + ":" + std::to_string(grpc_port);
+  grpc_options.secret = secret;
+  auto grpc = server::GrpcServer::start(hub, grpc_options);
+  if (!grpc) {
+    spdlog::error("{}", grpc.message());
+    return 1;
+  }
+
+  std::unique_ptr<server::DemoPublisher> demo;
+  if (!demo_room.empty() && !store->avatars().empty()) {
+    core::Result<core::PoseSequence> motion = fs::path(demo_motion).has_extension()
+                                                  ? core::read_pose_source(demo_motion)
+                                                  : core::procedural_motion(demo_motion, 4.0, 30.0);
+    if (!motion) {
+      spdlog::error("--demo-motion {}: {}", demo_motion, motion.message());
+      return 1;
+    }
+    demo = std::make_unique<server::DemoPublisher>(hub, demo_room, store->avatars().front().info.content_id(),
+                                                   std::move(motion).value(), demo_rate);
+    if (auto s = demo->start(); !s) {
+      spdlog::error("{}", s.message());
+      return 1;
+    }
+    spdlog::info("demo: '{}' playing in room '{}' at {} Hz", demo_motion, demo_room, demo_rate);
+  }
+
+  const uint16_t http_bound = (*http)->port();
+  const int grpc_bound = (*grpc)->port();
+  spdlog::info("http + websocket on {}:{} (web root {}), grpc on {}:{}; {} I/O threads; auth {}", bind, http_bound,
+               web_root.empty() ? "none" : web_root, bind, grpc_bound, threads,
+               secret ? "HS256 tokens" : "open (loopback only)");
+  if (!port_file.empty()) {
+    const std::string text = nlohmann::json{{"http_port", http_bound}, {"grpc_port", grpc_bound}}.dump() + "\n";
+    if (auto s = core::write_file_atomic(port_file, std::as_bytes(std::span(text)), "port file"); !s) {
+      spdlog::error("{}", s.message());
+      return 1;
+    }
+  }
+  if (!demo_room.empty()) {
+    fmt::print("\n  Splatcast is running. Open  http://{}:{}/?room={}  in a browser.\n\n", bind == "::1" ? "[::1]" : bind,
+               http_bound, demo_room);
+    std::fflush(stdout);
+  }
+  state.ready = true;
+
+  // Stalled subscribers are found even when no frame arrives to find them.
+  asio::steady_timer sweep_timer(io);
+  std::function<void()> arm_sweep = [&] {
+    sweep_timer.expires_after(std::chrono::milliseconds(250));
+    sweep_timer.async_wait([&](boost::system::error_code ec) {
+      if (ec) return;
+      hub.sweep();
+      arm_sweep();
+    });
+  };
+  arm_sweep();
+
+  std::thread drainer;
+  asio::signal_set signals(io, SIGINT, SIGTERM);
+  signals.async_wait([&](boost::system::error_code ec, int signal) {
+    if (ec) return;
+    spdlog::info("{}: draining ({} connections)", signal == SIGTERM ? "SIGTERM" : "SIGINT", hub.connection_count());
+    state.draining = true;
+    (*http)->stop_accepting();
+    if (demo) demo->stop();
+    hub.shutdown("the server is shutting down");
+    drainer = std::thread([&] {
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+      while (hub.connection_count() > 0 && std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      (*grpc)->shutdown(std::chrono::milliseconds(1000));
+      spdlog::info("drained ({} connections left); exiting", hub.connection_count());
+      io.stop();
+    });
+  });
+
+  std::vector<std::thread> pool;
+  for (int i = 1; i < threads; ++i) pool.emplace_back([&] { io.run(); });
+  io.run();
+  for (auto& t : pool) t.join();
+  if (drainer.joinable()) drainer.join();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const UsageError& e) {
+    fmt::print(stderr, "error: {}\n(run splatcast-server --help)\n", e.message);
+    return 2;
+  }
+}

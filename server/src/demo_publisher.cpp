@@ -1,0 +1,91 @@
+// The in-server demo publisher.
+#include "splatcast/server/demo_publisher.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+
+namespace splatcast::server {
+
+class DemoPublisher::Sink final : public Connection {
+ public:
+  Sink(const HubLimits& limits, Metrics& metrics) : Connection("internal", "demo-publisher", std::nullopt, limits), metrics_(metrics) {}
+  void wake() override {
+    while (auto m = outbox().pop(Clock::now())) {
+      if (m->message.has_error()) {
+        std::lock_guard lock(mu_);
+        last_error_ = m->message.error().message();
+      }
+      if (m->message.has_welcome()) welcomed_ = true;
+      written(*m, metrics_);
+    }
+  }
+  void abort() override {}
+  std::string last_error() {
+    std::lock_guard lock(mu_);
+    return last_error_;
+  }
+  std::atomic<bool> welcomed_{false};
+
+ private:
+  Metrics& metrics_;
+  std::mutex mu_;
+  std::string last_error_;
+};
+
+DemoPublisher::DemoPublisher(Hub& hub, std::string room, std::string avatar_id, core::PoseSequence motion, double rate_hz)
+    : hub_(hub), room_(std::move(room)), avatar_id_(std::move(avatar_id)), motion_(std::move(motion)), rate_hz_(rate_hz) {}
+
+DemoPublisher::~DemoPublisher() { stop(); }
+
+core::Status DemoPublisher::start() {
+  if (motion_.frames.empty()) return core::make_error("demo publisher: the motion has no frames");
+  sink_ = std::make_shared<Sink>(hub_.limits(), hub_.metrics());
+  hub_.on_open(sink_);
+  proto::ClientMessage join;
+  join.mutable_join()->set_room(room_);
+  join.mutable_join()->set_identity("demo");
+  join.mutable_join()->set_display_name("demo avatar (" + motion_.source + ")");
+  join.mutable_join()->set_avatar_id(avatar_id_);
+  join.mutable_join()->set_no_subscribe(true);
+  hub_.on_message(sink_, join, 0);
+  if (!sink_->welcomed_) return core::make_error("demo publisher: join refused: {}", sink_->last_error());
+  thread_ = std::thread([this] { run(); });
+  return core::ok_status();
+}
+
+void DemoPublisher::stop() {
+  {
+    std::lock_guard lock(mu_);
+    if (stop_) return;
+    stop_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  if (sink_) hub_.on_close(sink_, "demo stopped");
+}
+
+void DemoPublisher::run() {
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz_));
+  const auto start = Clock::now();
+  uint64_t sequence = 0;
+  for (;;) {
+    const auto due = start + period * static_cast<int64_t>(sequence);
+    {
+      std::unique_lock lock(mu_);
+      if (cv_.wait_until(lock, due, [&] { return stop_; })) return;
+    }
+    // Motion time follows the wall clock, so the playback speed does not depend on the rate.
+    const double t = static_cast<double>(sequence) / rate_hz_;
+    const size_t n = motion_.frames.size();
+    const double f = std::fmod(t * motion_.fps, static_cast<double>(n));
+    const size_t i0 = static_cast<size_t>(f) % n;
+    proto::ClientMessage m;
+    encode_pose(motion_.frames[i0], *m.mutable_frame());
+    m.mutable_frame()->set_sequence(++sequence);
+    m.mutable_frame()->set_capture_time_us(unix_time_us());
+    hub_.on_message(sink_, m, 0);
+  }
+}
+
+}  // namespace splatcast::server

@@ -1,0 +1,402 @@
+// gRPC callback-API reactors over the room hub.
+#include "splatcast/server/grpc_server.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <spdlog/spdlog.h>
+
+#include <mutex>
+
+#include "splatcast/session.grpc.pb.h"
+
+namespace splatcast::server {
+namespace {
+
+constexpr char kServiceName[] = "splatcast.proto.Splatcast";
+
+// The token of a call, or the status that refuses it.
+struct CallAuth {
+  std::optional<TokenClaims> claims;
+  std::optional<grpc::Status> refusal;
+};
+
+CallAuth authenticate(grpc::CallbackServerContext* context, const std::optional<std::string>& secret, Metrics& metrics) {
+  CallAuth auth;
+  if (!secret) return auth;
+  const auto& md = context->client_metadata();
+  auto it = md.find("authorization");
+  std::string token;
+  if (it != md.end()) {
+    const std::string_view value(it->second.data(), it->second.size());
+    if (value.substr(0, 7) == "Bearer ") token = std::string(value.substr(7));
+  }
+  const auto now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch());
+  auto verified = verify_token(token, *secret, now.count());
+  if (!verified) {
+    metrics.auth_refusals.fetch_add(1);
+    spdlog::warn("grpc {}: refused: {}", context->peer(), verified.message());
+    auth.refusal = grpc::Status(grpc::StatusCode::UNAUTHENTICATED, verified.message());
+    return auth;
+  }
+  auth.claims = std::move(verified).value();
+  return auth;
+}
+
+template <class Base>
+class Refused final : public Base {
+ public:
+  explicit Refused(const grpc::Status& status) { this->Finish(status); }
+  void OnDone() override { delete this; }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Session: a bidirectional stream of the hub's envelopes.
+
+class SessionReactor;
+
+class GrpcConnection final : public Connection {
+ public:
+  GrpcConnection(std::string peer, std::optional<TokenClaims> claims, const HubLimits& limits)
+      : Connection("grpc", std::move(peer), std::move(claims), limits) {}
+  void attach(SessionReactor* reactor) {
+    std::lock_guard lock(mu_);
+    reactor_ = reactor;
+  }
+  void wake() override;
+  void abort() override;
+
+ private:
+  std::mutex mu_;
+  SessionReactor* reactor_ = nullptr;
+};
+
+class SessionReactor final : public grpc::ServerBidiReactor<proto::ClientMessage, proto::ServerMessage> {
+ public:
+  SessionReactor(Hub& hub, grpc::CallbackServerContext* context, std::optional<TokenClaims> claims)
+      : hub_(hub), context_(context) {
+    connection_ = std::make_shared<GrpcConnection>(context->peer(), std::move(claims), hub.limits());
+    connection_->attach(this);
+    hub_.metrics().grpc_connections.fetch_add(1);
+    hub_.on_open(connection_);
+    spdlog::info("grpc {}: session opened", connection_->peer());
+    StartRead(&in_);
+  }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {
+      // The client half-closed (or the call broke): end the call once pending writes are out.
+      finish(grpc::Status::OK);
+      return;
+    }
+    hub_.on_message(connection_, in_, in_.ByteSizeLong());
+    in_.Clear();
+    StartRead(&in_);
+  }
+
+  void pump() {
+    SharedMessage next;
+    {
+      std::lock_guard lock(mu_);
+      if (writing_ || done_ || finish_called_) return;
+      next = connection_->outbox().pop(Clock::now());
+      if (!next) {
+        if (finish_pending_) finish_locked();
+        return;
+      }
+      writing_ = true;
+      current_ = next;
+    }
+    StartWrite(&next->message);
+  }
+
+  void OnWriteDone(bool ok) override {
+    SharedMessage done;
+    {
+      std::lock_guard lock(mu_);
+      writing_ = false;
+      done = std::move(current_);
+    }
+    if (!ok) {
+      connection_->outbox().completed();
+      finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "write failed"));
+      return;
+    }
+    connection_->written(*done, hub_.metrics());
+    if (done->message.has_disconnect()) {
+      const auto& d = done->message.disconnect();
+      finish(grpc::Status(d.reason() == proto::DISCONNECT_SHUTTING_DOWN ? grpc::StatusCode::UNAVAILABLE
+                                                                         : grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          d.message()));
+      return;
+    }
+    pump();
+  }
+
+  void cancel() { context_->TryCancel(); }
+
+  void OnCancel() override { finish(grpc::Status::CANCELLED); }
+
+  void OnDone() override {
+    connection_->attach(nullptr);
+    hub_.metrics().grpc_connections.fetch_sub(1);
+    hub_.on_close(connection_, "session ended");
+    spdlog::info("grpc {}: session closed", connection_->peer());
+    delete this;
+  }
+
+ private:
+  // Finish may not overlap a write: it waits for the one in flight.
+  void finish(grpc::Status status) {
+    std::lock_guard lock(mu_);
+    if (finish_called_ || finish_pending_) return;
+    status_ = std::move(status);
+    finish_pending_ = true;
+    if (!writing_) finish_locked();
+  }
+  void finish_locked() {
+    if (finish_called_) return;
+    finish_called_ = true;
+    Finish(status_);
+  }
+
+  Hub& hub_;
+  grpc::CallbackServerContext* context_;
+  std::shared_ptr<GrpcConnection> connection_;
+  proto::ClientMessage in_;
+  std::mutex mu_;
+  SharedMessage current_;
+  bool writing_ = false, done_ = false, finish_pending_ = false, finish_called_ = false;
+  grpc::Status status_;
+};
+
+void GrpcConnection::wake() {
+  std::lock_guard lock(mu_);
+  if (reactor_) reactor_->pump();
+}
+
+void GrpcConnection::abort() {
+  std::lock_guard lock(mu_);
+  if (reactor_) reactor_->cancel();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Publish: a client stream of frames after one join; what the hub answers is summarised.
+
+class PublishConnection final : public Connection {
+ public:
+  PublishConnection(std::string peer, std::optional<TokenClaims> claims, const HubLimits& limits, Metrics& metrics)
+      : Connection("grpc-publish", std::move(peer), std::move(claims), limits), metrics_(metrics) {}
+
+  // Nothing goes back on a client stream until the end: the hub's answers are read here.
+  void wake() override {
+    while (auto m = outbox().pop(Clock::now())) {
+      {
+        std::lock_guard lock(mu_);
+        if (m->message.has_error()) {
+          ++errors_;
+          last_error_ = m->message.error().message();
+        } else if (m->message.has_welcome()) {
+          welcomed_ = true;
+          for (const auto& p : m->message.welcome().participants()) {
+            if (p.participant_id() == m->message.welcome().participant_id()) stream_id_ = p.stream_id();
+          }
+        } else if (m->message.has_disconnect()) {
+          disconnected_ = true;
+          last_error_ = m->message.disconnect().message();
+        }
+      }
+      written(*m, metrics_);
+    }
+  }
+  void abort() override {
+    std::lock_guard lock(mu_);
+    disconnected_ = true;
+  }
+
+  uint64_t errors() {
+    std::lock_guard lock(mu_);
+    return errors_;
+  }
+  std::string last_error() {
+    std::lock_guard lock(mu_);
+    return last_error_;
+  }
+  bool welcomed() {
+    std::lock_guard lock(mu_);
+    return welcomed_;
+  }
+  bool disconnected() {
+    std::lock_guard lock(mu_);
+    return disconnected_;
+  }
+  uint32_t stream_id() {
+    std::lock_guard lock(mu_);
+    return stream_id_;
+  }
+
+ private:
+  Metrics& metrics_;
+  std::mutex mu_;
+  uint64_t errors_ = 0;
+  std::string last_error_;
+  bool welcomed_ = false, disconnected_ = false;
+  uint32_t stream_id_ = 0;
+};
+
+class PublishReactor final : public grpc::ServerReadReactor<proto::PublishRequest> {
+ public:
+  PublishReactor(Hub& hub, grpc::CallbackServerContext* context, std::optional<TokenClaims> claims,
+                 proto::PublishSummary* summary)
+      : hub_(hub), summary_(summary) {
+    connection_ = std::make_shared<PublishConnection>(context->peer(), std::move(claims), hub.limits(), hub.metrics());
+    hub_.metrics().grpc_connections.fetch_add(1);
+    hub_.on_open(connection_);
+    StartRead(&in_);
+  }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {
+      end(grpc::Status::OK);
+      return;
+    }
+    if (!joined_) {
+      if (!in_.has_join() || in_.join().avatar_id().empty()) {
+        end(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "Publish: the first message must be a join with an avatar_id"));
+        return;
+      }
+      proto::ClientMessage m;
+      *m.mutable_join() = in_.join();
+      m.mutable_join()->set_no_subscribe(true);
+      hub_.on_message(connection_, m, in_.ByteSizeLong());
+      if (!connection_->welcomed()) {
+        end(grpc::Status(grpc::StatusCode::PERMISSION_DENIED, "Publish: join refused: " + connection_->last_error()));
+        return;
+      }
+      joined_ = true;
+    } else if (in_.has_frame()) {
+      const uint64_t before = connection_->errors();
+      proto::ClientMessage m;
+      *m.mutable_frame() = in_.frame();
+      hub_.on_message(connection_, m, in_.ByteSizeLong());
+      if (connection_->errors() == before) {
+        ++accepted_;
+      } else {
+        ++rejected_;
+      }
+    } else {
+      ++rejected_;
+    }
+    if (connection_->disconnected()) {
+      end(grpc::Status(grpc::StatusCode::UNAVAILABLE, connection_->last_error()));
+      return;
+    }
+    in_.Clear();
+    StartRead(&in_);
+  }
+
+  void OnDone() override {
+    hub_.metrics().grpc_connections.fetch_sub(1);
+    hub_.on_close(connection_, "publish ended");
+    delete this;
+  }
+
+ private:
+  void end(const grpc::Status& status) {
+    if (ended_) return;
+    ended_ = true;
+    summary_->set_frames_accepted(accepted_);
+    summary_->set_frames_rejected(rejected_);
+    summary_->set_last_error(connection_->last_error());
+    summary_->set_stream_id(connection_->stream_id());
+    Finish(status);
+  }
+
+  Hub& hub_;
+  proto::PublishSummary* summary_;
+  std::shared_ptr<PublishConnection> connection_;
+  proto::PublishRequest in_;
+  bool joined_ = false, ended_ = false;
+  uint64_t accepted_ = 0, rejected_ = 0;
+};
+
+class Service final : public proto::Splatcast::CallbackService {
+ public:
+  Service(Hub& hub, std::optional<std::string> secret, std::atomic<bool>& draining)
+      : hub_(hub), secret_(std::move(secret)), draining_(draining) {}
+
+  grpc::ServerBidiReactor<proto::ClientMessage, proto::ServerMessage>* Session(grpc::CallbackServerContext* context) override {
+    using Base = grpc::ServerBidiReactor<proto::ClientMessage, proto::ServerMessage>;
+    if (draining_) return new Refused<Base>(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
+    auto auth = authenticate(context, secret_, hub_.metrics());
+    if (auth.refusal) return new Refused<Base>(*auth.refusal);
+    return new SessionReactor(hub_, context, std::move(auth.claims));
+  }
+
+  grpc::ServerReadReactor<proto::PublishRequest>* Publish(grpc::CallbackServerContext* context,
+                                                          proto::PublishSummary* summary) override {
+    using Base = grpc::ServerReadReactor<proto::PublishRequest>;
+    if (draining_) return new Refused<Base>(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
+    auto auth = authenticate(context, secret_, hub_.metrics());
+    if (auth.refusal) return new Refused<Base>(*auth.refusal);
+    return new PublishReactor(hub_, context, std::move(auth.claims), summary);
+  }
+
+  grpc::ServerUnaryReactor* ListAvatars(grpc::CallbackServerContext* context, const proto::ListAvatarsRequest*,
+                                        proto::AvatarList* response) override {
+    *response = hub_.avatars().list();
+    auto* reactor = context->DefaultReactor();
+    reactor->Finish(grpc::Status::OK);
+    return reactor;
+  }
+
+ private:
+  Hub& hub_;
+  std::optional<std::string> secret_;
+  std::atomic<bool>& draining_;
+};
+
+}  // namespace
+
+struct GrpcServer::Impl {
+  std::atomic<bool> draining{false};
+  std::unique_ptr<Service> service;
+  std::unique_ptr<grpc::Server> server;
+  int port = 0;
+};
+
+core::Result<std::unique_ptr<GrpcServer>> GrpcServer::start(Hub& hub, GrpcOptions options) {
+  auto impl = std::make_unique<Impl>();
+  impl->service = std::make_unique<Service>(hub, options.secret, impl->draining);
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(options.address, grpc::InsecureServerCredentials(), &impl->port);
+  builder.RegisterService(impl->service.get());
+  builder.SetMaxReceiveMessageSize(static_cast<int>(options.max_receive_bytes));
+  builder.SetMaxSendMessageSize(64 * 1024 * 1024);
+  impl->server = builder.BuildAndStart();
+  if (!impl->server || impl->port == 0) return core::make_error("grpc: cannot listen on {}", options.address);
+  if (auto* health = impl->server->GetHealthCheckService()) {
+    health->SetServingStatus(kServiceName, true);
+    health->SetServingStatus("", true);
+  }
+  return std::unique_ptr<GrpcServer>(new GrpcServer(std::move(impl)));
+}
+
+GrpcServer::GrpcServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+GrpcServer::~GrpcServer() {
+  if (impl_->server) impl_->server->Shutdown(std::chrono::system_clock::now());
+}
+int GrpcServer::port() const { return impl_->port; }
+
+void GrpcServer::shutdown(std::chrono::milliseconds deadline) {
+  impl_->draining = true;
+  if (auto* health = impl_->server->GetHealthCheckService()) {
+    health->SetServingStatus(kServiceName, false);
+    health->SetServingStatus("", false);
+  }
+  impl_->server->Shutdown(std::chrono::system_clock::now() + deadline);
+}
+
+}  // namespace splatcast::server

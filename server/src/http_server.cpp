@@ -1,0 +1,574 @@
+// The Beast side of the server: accept loop, HTTP request handling, WebSocket sessions.
+#include "splatcast/server/http_server.h"
+
+#include <spdlog/spdlog.h>
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+namespace splatcast::server {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using tcp = asio::ip::tcp;
+
+namespace {
+
+constexpr size_t kMaxRequestHeaderBytes = 8 * 1024;
+constexpr size_t kMaxRequestBodyBytes = 1024;
+constexpr auto kHttpTimeout = std::chrono::seconds(30);
+
+std::string_view mime_type(const std::filesystem::path& path) {
+  const std::string ext = path.extension().string();
+  if (ext == ".html") return "text/html; charset=utf-8";
+  if (ext == ".js" || ext == ".mjs") return "text/javascript; charset=utf-8";
+  if (ext == ".css") return "text/css; charset=utf-8";
+  if (ext == ".json") return "application/json";
+  if (ext == ".wgsl") return "text/plain; charset=utf-8";
+  if (ext == ".png") return "image/png";
+  if (ext == ".svg") return "image/svg+xml";
+  if (ext == ".wasm") return "application/wasm";
+  if (ext == ".ply" || ext == ".sca" || ext == ".bvh") return "application/octet-stream";
+  return "application/octet-stream";
+}
+
+// The value of `key` in a URL query string (no percent-decoding: tokens and room names need none).
+std::string query_param(std::string_view target, std::string_view key) {
+  const size_t q = target.find('?');
+  if (q == std::string_view::npos) return {};
+  std::string_view query = target.substr(q + 1);
+  while (!query.empty()) {
+    const size_t amp = query.find('&');
+    const std::string_view pair = query.substr(0, amp);
+    const size_t eq = pair.find('=');
+    if (pair.substr(0, eq) == key) return eq == std::string_view::npos ? std::string() : std::string(pair.substr(eq + 1));
+    if (amp == std::string_view::npos) break;
+    query.remove_prefix(amp + 1);
+  }
+  return {};
+}
+
+std::string_view path_of(std::string_view target) { return target.substr(0, target.find('?')); }
+
+// Parses "bytes=a-b", "bytes=a-" and "bytes=-n" against a resource of `size` bytes. nullopt: not a
+// single range we serve (the whole body is sent); {size, 0}: unsatisfiable.
+std::optional<std::pair<uint64_t, uint64_t>> parse_range(std::string_view header, uint64_t size) {
+  if (header.substr(0, 6) != "bytes=") return std::nullopt;
+  std::string_view spec = header.substr(6);
+  if (spec.find(',') != std::string_view::npos) return std::nullopt;
+  const size_t dash = spec.find('-');
+  if (dash == std::string_view::npos) return std::nullopt;
+  auto number = [](std::string_view s, uint64_t& out) {
+    if (s.empty() || s.size() > 19) return false;
+    out = 0;
+    for (char c : s) {
+      if (c < '0' || c > '9') return false;
+      out = out * 10 + static_cast<uint64_t>(c - '0');
+    }
+    return true;
+  };
+  uint64_t first = 0, last = 0;
+  if (dash == 0) {  // suffix: the last n bytes
+    uint64_t n = 0;
+    if (!number(spec.substr(1), n)) return std::nullopt;
+    if (n == 0 || size == 0) return std::make_pair(size, uint64_t{0});
+    n = std::min(n, size);
+    return std::make_pair(size - n, size - 1);
+  }
+  if (!number(spec.substr(0, dash), first)) return std::nullopt;
+  if (dash + 1 == spec.size()) {
+    last = size == 0 ? 0 : size - 1;
+  } else if (!number(spec.substr(dash + 1), last) || last < first) {
+    return std::nullopt;
+  }
+  if (first >= size) return std::make_pair(size, uint64_t{0});
+  return std::make_pair(first, std::min(last, size - 1));
+}
+
+bool is_loopback_host(std::string_view host) {
+  // host is "name" or "name:port", or "[v6]:port"
+  if (!host.empty() && host[0] == '[') return host.substr(0, 5) == "[::1]";
+  host = host.substr(0, host.find(':'));
+  return host == "localhost" || host == "127.0.0.1";
+}
+
+}  // namespace
+
+bool origin_allowed(std::string_view origin, std::string_view host, const std::vector<std::string>& allowed, bool open_mode) {
+  if (origin.empty()) return true;  // not a browser
+  for (const auto& a : allowed) {
+    if (a == "*" || a == origin) return true;
+  }
+  const std::string same_http = "http://" + std::string(host), same_https = "https://" + std::string(host);
+  if (origin == same_http || origin == same_https) return true;
+  if (open_mode) {
+    const size_t scheme = origin.find("://");
+    if (scheme != std::string_view::npos && is_loopback_host(origin.substr(scheme + 3))) return true;
+  }
+  return false;
+}
+
+struct HttpServer::Impl {
+  asio::io_context& io;
+  Hub& hub;
+  ServerState& state;
+  HttpOptions options;
+  tcp::acceptor acceptor;
+  uint16_t port = 0;
+
+  Impl(asio::io_context& context, Hub& h, ServerState& s, HttpOptions o)
+      : io(context), hub(h), state(s), options(std::move(o)), acceptor(asio::make_strand(context)) {}
+  void accept();
+};
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// WebSocket session: one Connection of the hub.
+
+class WsSession final : public Connection {
+ public:
+  WsSession(tcp::socket&& socket, HttpServer::Impl& server, std::optional<TokenClaims> claims, std::string peer)
+      : Connection("websocket", std::move(peer), std::move(claims), server.hub.limits()),
+        server_(server),
+        ws_(std::move(socket)) {}
+
+  void run(http::request<http::string_body> request) {
+    auto& socket = beast::get_lowest_layer(ws_).socket();
+    if (server_.options.ws_send_buffer_bytes > 0) {
+      boost::system::error_code ec;
+      socket.set_option(asio::socket_base::send_buffer_size(server_.options.ws_send_buffer_bytes), ec);
+    }
+    beast::get_lowest_layer(ws_).expires_never();
+    websocket::stream_base::timeout timeout{};
+    timeout.handshake_timeout = std::chrono::seconds(10);
+    timeout.idle_timeout = server_.options.idle_timeout;
+    timeout.keep_alive_pings = true;
+    ws_.set_option(timeout);
+    ws_.set_option(websocket::stream_base::decorator(
+        [](websocket::response_type& res) { res.set(http::field::server, "splatcast-server"); }));
+    ws_.read_message_max(server_.options.ws_max_frame_bytes);
+    ws_.auto_fragment(false);
+    ws_.binary(true);
+    ws_.async_accept(request, [self = self()](beast::error_code ec) { self->on_accept(ec); });
+  }
+
+  void wake() override {
+    asio::post(ws_.get_executor(), [self = self()] { self->pump(); });
+  }
+
+  void abort() override {
+    asio::post(ws_.get_executor(), [self = self()] {
+      boost::system::error_code ec;
+      beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
+      beast::get_lowest_layer(self->ws_).socket().close(ec);
+    });
+  }
+
+ private:
+  std::shared_ptr<WsSession> self() { return std::static_pointer_cast<WsSession>(shared_from_this()); }
+
+  void on_accept(beast::error_code ec) {
+    if (ec) {
+      spdlog::info("websocket {}: handshake failed: {}", peer(), ec.message());
+      return;
+    }
+    opened_ = true;
+    server_.hub.metrics().ws_connections.fetch_add(1);
+    server_.hub.on_open(self());
+    spdlog::info("websocket {}: connected", peer());
+    read();
+    pump();
+  }
+
+  void read() {
+    ws_.async_read(buffer_, [self = self()](beast::error_code ec, size_t) { self->on_read(ec); });
+  }
+
+  void on_read(beast::error_code ec) {
+    if (ec) {
+      finish(ec == websocket::error::closed ? "closed by the client" : ec.message());
+      return;
+    }
+    if (!ws_.got_binary()) {
+      server_.hub.metrics().messages_refused.fetch_add(1);
+      proto::ServerMessage m;
+      m.mutable_error()->set_code(proto::ERROR_BAD_MESSAGE);
+      m.mutable_error()->set_message("text frames are not accepted: send each ClientMessage as one binary frame");
+      if (outbox().push_control(encode(std::move(m))) == Outbox::Push::kQueued) pump();
+    } else {
+      const auto data = buffer_.cdata();
+      server_.hub.on_bytes(self(), std::span(static_cast<const std::byte*>(data.data()), data.size()));
+    }
+    buffer_.consume(buffer_.size());
+    read();
+  }
+
+  void pump() {
+    if (writing_ || closing_ || finished_ || !opened_) return;
+    current_ = outbox().pop(Clock::now());
+    if (!current_) return;
+    writing_ = true;
+    ws_.async_write(asio::buffer(current_->bytes), [self = self()](beast::error_code ec, size_t) { self->on_write(ec); });
+  }
+
+  void on_write(beast::error_code ec) {
+    writing_ = false;
+    if (ec) {
+      outbox().completed();
+      finish(ec.message());
+      return;
+    }
+    written(*current_, server_.hub.metrics());
+    if (current_->message.has_disconnect()) {
+      const auto& d = current_->message.disconnect();
+      closing_ = true;
+      const auto code = d.reason() == proto::DISCONNECT_SHUTTING_DOWN ? websocket::close_code::going_away
+                                                                       : websocket::close_code::try_again_later;
+      ws_.async_close(websocket::close_reason(code, d.message().substr(0, 120)),
+                      [self = self()](beast::error_code) { /* the read loop ends the session */ });
+      current_.reset();
+      return;
+    }
+    current_.reset();
+    pump();
+  }
+
+  void finish(const std::string& why) {
+    if (finished_) return;
+    finished_ = true;
+    if (opened_) {
+      server_.hub.metrics().ws_connections.fetch_sub(1);
+      server_.hub.on_close(self(), why);
+      spdlog::info("websocket {}: disconnected ({})", peer(), why);
+    }
+  }
+
+  HttpServer::Impl& server_;
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  SharedMessage current_;
+  bool opened_ = false, writing_ = false, closing_ = false, finished_ = false;
+};
+
+// ---------------------------------------------------------------------------------------------
+// HTTP session: keep-alive request loop; hands WebSocket upgrades to WsSession.
+
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+ public:
+  HttpSession(tcp::socket&& socket, HttpServer::Impl& server) : server_(server), stream_(std::move(socket)) {
+    boost::system::error_code ec;
+    const auto ep = stream_.socket().remote_endpoint(ec);
+    peer_ = ec ? "?" : fmt::format("{}:{}", ep.address().to_string(), ep.port());
+  }
+
+  void run() {
+    asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->read(); });
+  }
+
+ private:
+  void read() {
+    parser_.emplace();
+    parser_->header_limit(kMaxRequestHeaderBytes);
+    parser_->body_limit(kMaxRequestBodyBytes);
+    stream_.expires_after(kHttpTimeout);
+    http::async_read(stream_, buffer_, *parser_,
+                     [self = shared_from_this()](beast::error_code ec, size_t) { self->on_read(ec); });
+  }
+
+  void on_read(beast::error_code ec) {
+    if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == asio::error::connection_reset) {
+      close();
+      return;
+    }
+    if (ec) {
+      // Over-long headers or body, or not HTTP: answer once and close.
+      const bool too_big = ec == http::error::header_limit || ec == http::error::body_limit;
+      send_text(too_big ? http::status::payload_too_large : http::status::bad_request, 11, false,
+                fmt::format("bad request: {}\n", ec.message()));
+      return;
+    }
+    server_.hub.metrics().http_requests.fetch_add(1, std::memory_order_relaxed);
+    auto request = parser_->release();
+    if (websocket::is_upgrade(request)) {
+      upgrade(std::move(request));
+      return;
+    }
+    handle(request);
+  }
+
+  void upgrade(http::request<http::string_body> request) {
+    const unsigned version = request.version();
+    const std::string target(request.target());
+    if (path_of(target) != "/v1/session") {
+      send_text(http::status::not_found, version, false, "WebSocket sessions are at /v1/session\n");
+      return;
+    }
+    const std::string origin(request[http::field::origin]);
+    const std::string host(request[http::field::host]);
+    if (!origin_allowed(origin, host, server_.options.allowed_origins, !server_.options.secret)) {
+      server_.hub.metrics().auth_refusals.fetch_add(1);
+      spdlog::warn("websocket {}: origin '{}' refused", peer_, origin);
+      send_text(http::status::forbidden, version, false, fmt::format("origin '{}' is not allowed\n", origin));
+      return;
+    }
+    if (server_.state.draining) {
+      send_text(http::status::service_unavailable, version, false, "the server is shutting down\n");
+      return;
+    }
+    std::optional<TokenClaims> claims;
+    if (server_.options.secret) {
+      std::string token = query_param(target, "token");
+      const std::string_view auth = request[http::field::authorization];
+      if (token.empty() && auth.substr(0, 7) == "Bearer ") token = std::string(auth.substr(7));
+      const auto now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch());
+      auto verified = verify_token(token, *server_.options.secret, now.count());
+      if (!verified) {
+        server_.hub.metrics().auth_refusals.fetch_add(1);
+        spdlog::warn("websocket {}: refused: {}", peer_, verified.message());
+        send_text(http::status::unauthorized, version, false, verified.message() + "\n");
+        return;
+      }
+      const std::string room = query_param(target, "room");
+      if (!room.empty() && !verified->allows_room(room)) {
+        server_.hub.metrics().auth_refusals.fetch_add(1);
+        send_text(http::status::forbidden, version, false,
+                  fmt::format("the token is for room '{}', not '{}'\n", verified->room, room));
+        return;
+      }
+      claims = std::move(verified).value();
+    }
+    auto session = std::make_shared<WsSession>(stream_.release_socket(), server_, std::move(claims), peer_);
+    session->run(std::move(request));
+  }
+
+  void handle(const http::request<http::string_body>& req) {
+    const unsigned version = req.version();
+    const bool keep_alive = req.keep_alive();
+    const bool head = req.method() == http::verb::head;
+    if (req.method() != http::verb::get && !head) {
+      send_text(http::status::method_not_allowed, version, keep_alive, "only GET and HEAD\n");
+      return;
+    }
+    const std::string path(path_of(req.target()));
+    if (path == "/healthz") {
+      send_text(http::status::ok, version, keep_alive, "ok\n", head);
+    } else if (path == "/readyz") {
+      const bool ready = server_.state.ready && !server_.state.draining;
+      send_text(ready ? http::status::ok : http::status::service_unavailable, version, keep_alive,
+                ready ? "ready\n" : (server_.state.draining ? "draining\n" : "starting\n"), head);
+    } else if (path == "/metrics") {
+      send_text(http::status::ok, version, keep_alive,
+                server_.hub.metrics().render(server_.hub.room_count(), server_.hub.participant_count()), head,
+                "text/plain; version=0.0.4");
+    } else if (path == "/v1/avatars") {
+      nlohmann::json list = nlohmann::json::array();
+      for (const auto& a : server_.hub.avatars().avatars()) {
+        list.push_back({{"content_id", a.info.content_id()}, {"size_bytes", a.info.size_bytes()}, {"url", a.info.url()},
+                        {"name", a.info.name()}, {"num_gaussians", a.info.num_gaussians()}});
+      }
+      send_text(http::status::ok, version, keep_alive, nlohmann::json{{"avatars", list}}.dump(2) + "\n", head,
+                "application/json");
+    } else if (path.rfind("/v1/models/", 0) == 0) {
+      serve_model(req, path.substr(11));
+    } else {
+      serve_file(req, path);
+    }
+  }
+
+  void serve_model(const http::request<http::string_body>& req, const std::string& id) {
+    const unsigned version = req.version();
+    const bool keep_alive = req.keep_alive();
+    const HostedAvatar* avatar = server_.hub.avatars().find(id);
+    if (!avatar) {
+      send_text(http::status::not_found, version, keep_alive, fmt::format("no model {} here (see /v1/avatars)\n", id));
+      return;
+    }
+    const std::string etag = "\"" + id + "\"";
+    const auto bytes = avatar->model->file_bytes();
+    const uint64_t size = bytes.size();
+    auto set_common = [&](auto& res) {
+      res.set(http::field::server, "splatcast-server");
+      res.set(http::field::content_type, "application/octet-stream");
+      res.set(http::field::etag, etag);
+      res.set(http::field::cache_control, "public, max-age=31536000, immutable");
+      res.set(http::field::accept_ranges, "bytes");
+      res.set(http::field::access_control_allow_origin, "*");
+      res.set(http::field::access_control_expose_headers, "ETag, Content-Length, Content-Range");
+      res.keep_alive(keep_alive);
+    };
+    const std::string_view if_none = req[http::field::if_none_match];
+    if (!if_none.empty() && (if_none == etag || if_none == "*" || if_none.find(etag) != std::string_view::npos)) {
+      http::response<http::empty_body> res{http::status::not_modified, version};
+      set_common(res);
+      send(std::move(res));
+      return;
+    }
+    uint64_t first = 0, last = size == 0 ? 0 : size - 1;
+    http::status status = http::status::ok;
+    const std::string_view range = req[http::field::range];
+    const std::string_view if_range = req[http::field::if_range];
+    if (!range.empty() && (if_range.empty() || if_range == etag)) {
+      if (auto r = parse_range(range, size)) {
+        if (r->first >= size) {
+          http::response<http::empty_body> res{http::status::range_not_satisfiable, version};
+          set_common(res);
+          res.set(http::field::content_range, fmt::format("bytes */{}", size));
+          res.content_length(0);
+          send(std::move(res));
+          return;
+        }
+        first = r->first;
+        last = r->second;
+        status = http::status::partial_content;
+      }
+    }
+    const uint64_t length = size == 0 ? 0 : last - first + 1;
+    if (req.method() == http::verb::head) {
+      http::response<http::empty_body> res{status, version};
+      set_common(res);
+      res.content_length(length);
+      if (status == http::status::partial_content) res.set(http::field::content_range, fmt::format("bytes {}-{}/{}", first, last, size));
+      send(std::move(res));
+      return;
+    }
+    http::response<http::span_body<const char>> res{status, version};
+    set_common(res);
+    if (status == http::status::partial_content) res.set(http::field::content_range, fmt::format("bytes {}-{}/{}", first, last, size));
+    res.body() = http::span_body<const char>::value_type(reinterpret_cast<const char*>(bytes.data()) + first, length);
+    res.prepare_payload();
+    server_.hub.metrics().model_bytes_served.fetch_add(length, std::memory_order_relaxed);
+    // The model (memory-mapped) stays alive with the response: the store outlives every session.
+    send(std::move(res));
+  }
+
+  void serve_file(const http::request<http::string_body>& req, std::string path) {
+    const unsigned version = req.version();
+    const bool keep_alive = req.keep_alive();
+    if (path.find("..") != std::string::npos || path.find('\\') != std::string::npos || path.find('%') != std::string::npos ||
+        path.empty() || path[0] != '/') {
+      send_text(http::status::bad_request, version, keep_alive, "bad path\n");
+      return;
+    }
+    if (path.back() == '/') path += "index.html";
+    if (server_.options.web_root.empty()) {
+      send_text(http::status::not_found, version, keep_alive, "no web root configured (--web-root)\n");
+      return;
+    }
+    const auto file = server_.options.web_root / path.substr(1);
+    beast::error_code ec;
+    http::file_body::value_type body;
+    body.open(file.string().c_str(), beast::file_mode::scan, ec);
+    if (ec) {
+      send_text(http::status::not_found, version, keep_alive, fmt::format("{} not found\n", path));
+      return;
+    }
+    const uint64_t size = body.size();
+    if (req.method() == http::verb::head) {
+      http::response<http::empty_body> res{http::status::ok, version};
+      res.set(http::field::content_type, mime_type(file));
+      res.content_length(size);
+      res.keep_alive(keep_alive);
+      send(std::move(res));
+      return;
+    }
+    http::response<http::file_body> res{std::piecewise_construct, std::make_tuple(std::move(body)),
+                                        std::make_tuple(http::status::ok, version)};
+    res.set(http::field::server, "splatcast-server");
+    res.set(http::field::content_type, mime_type(file));
+    res.set(http::field::cache_control, "no-cache");
+    res.content_length(size);
+    res.keep_alive(keep_alive);
+    send(std::move(res));
+  }
+
+  void send_text(http::status status, unsigned version, bool keep_alive, std::string text, bool head = false,
+                 std::string_view type = "text/plain; charset=utf-8") {
+    http::response<http::string_body> res{status, version};
+    res.set(http::field::server, "splatcast-server");
+    res.set(http::field::content_type, type);
+    res.keep_alive(keep_alive);
+    const size_t size = text.size();
+    if (!head) res.body() = std::move(text);
+    res.prepare_payload();
+    if (head) res.content_length(size);
+    send(std::move(res));
+  }
+
+  template <class Body>
+  void send(http::response<Body>&& response) {
+    auto res = std::make_shared<http::response<Body>>(std::move(response));
+    const bool keep_alive = res->keep_alive();
+    http::async_write(stream_, *res, [self = shared_from_this(), res, keep_alive](beast::error_code ec, size_t) {
+      if (ec || !keep_alive) {
+        self->close();
+        return;
+      }
+      self->read();
+    });
+  }
+
+  void close() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  }
+
+  HttpServer::Impl& server_;
+  beast::tcp_stream stream_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  std::string peer_;
+};
+
+}  // namespace
+
+void HttpServer::Impl::accept() {
+  acceptor.async_accept(asio::make_strand(io), [this](beast::error_code ec, tcp::socket socket) {
+    if (ec == asio::error::operation_aborted || !acceptor.is_open()) return;
+    if (!ec) {
+      std::make_shared<HttpSession>(std::move(socket), *this)->run();
+    } else {
+      spdlog::warn("http: accept failed: {}", ec.message());
+    }
+    accept();
+  });
+}
+
+core::Result<std::unique_ptr<HttpServer>> HttpServer::start(asio::io_context& io, Hub& hub, ServerState& state,
+                                                            HttpOptions options) {
+  auto impl = std::make_unique<Impl>(io, hub, state, std::move(options));
+  beast::error_code ec;
+  const auto address = asio::ip::make_address(impl->options.bind, ec);
+  if (ec) return core::make_error("--bind {}: {}", impl->options.bind, ec.message());
+  const tcp::endpoint endpoint(address, impl->options.port);
+  impl->acceptor.open(endpoint.protocol(), ec);
+  if (!ec) impl->acceptor.set_option(asio::socket_base::reuse_address(true), ec);
+  if (!ec) impl->acceptor.bind(endpoint, ec);
+  if (!ec) impl->acceptor.listen(asio::socket_base::max_listen_connections, ec);
+  if (ec) return core::make_error("http: cannot listen on {}:{}: {}", impl->options.bind, impl->options.port, ec.message());
+  impl->port = impl->acceptor.local_endpoint().port();
+  impl->accept();
+  return std::unique_ptr<HttpServer>(new HttpServer(std::move(impl)));
+}
+
+HttpServer::HttpServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+HttpServer::~HttpServer() = default;
+uint16_t HttpServer::port() const { return impl_->port; }
+
+void HttpServer::stop_accepting() {
+  asio::post(impl_->acceptor.get_executor(), [impl = impl_.get()] {
+    beast::error_code ec;
+    impl->acceptor.close(ec);
+  });
+}
+
+}  // namespace splatcast::server

@@ -1,0 +1,488 @@
+// Rooms, participants and fan-out.
+#include "splatcast/server/hub.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+
+namespace splatcast::server {
+namespace {
+
+std::atomic<uint64_t> g_next_connection{1};
+
+SharedMessage error_message(const Refusal& refusal) {
+  proto::ServerMessage m;
+  m.mutable_error()->set_code(refusal.code);
+  m.mutable_error()->set_message(refusal.message);
+  return encode(std::move(m));
+}
+
+}  // namespace
+
+Connection::Connection(std::string transport, std::string peer, std::optional<TokenClaims> claims, const HubLimits& limits)
+    : transport_(std::move(transport)),
+      peer_(std::move(peer)),
+      claims_(std::move(claims)),
+      id_(g_next_connection.fetch_add(1)),
+      outbox_(limits.max_control_bytes),
+      tokens_(limits.burst_messages),
+      refill_at_(Clock::now()) {}
+
+void Connection::written(const Encoded& message, Metrics& metrics) {
+  outbox_.completed();
+  metrics.bytes_out.fetch_add(message.bytes.size(), std::memory_order_relaxed);
+  if (message.message.has_frame()) {
+    metrics.frames_out.fetch_add(1, std::memory_order_relaxed);
+    const int64_t age_us = unix_time_us() - message.message.frame().server_time_us();
+    metrics.observe_fanout_latency(static_cast<double>(std::max<int64_t>(age_us, 0)) * 1e-6);
+  }
+}
+
+Hub::Hub(const AvatarStore& avatars, Bus& bus, Metrics& metrics, HubLimits limits)
+    : avatars_(avatars), bus_(bus), metrics_(metrics), limits_(std::move(limits)) {
+  bus_.attach(this);
+}
+
+Hub::~Hub() { bus_.attach(nullptr); }
+
+void Hub::on_open(const std::shared_ptr<Connection>& c) {
+  metrics_.connections_total.fetch_add(1, std::memory_order_relaxed);
+  std::lock_guard lock(connections_mu_);
+  connections_[c->id()] = c;
+}
+
+void Hub::on_bytes(const std::shared_ptr<Connection>& c, std::span<const std::byte> bytes) {
+  proto::ClientMessage message;
+  metrics_.bytes_in.fetch_add(bytes.size(), std::memory_order_relaxed);
+  if (!take_token(*c)) return;
+  if (auto refusal = decode_client_message(bytes, limits_.max_message_bytes, message)) {
+    refuse(c, *refusal);
+    return;
+  }
+  on_message(c, message, 0);
+}
+
+void Hub::on_message(const std::shared_ptr<Connection>& c, const proto::ClientMessage& message, size_t wire_bytes) {
+  if (wire_bytes > 0) {
+    metrics_.bytes_in.fetch_add(wire_bytes, std::memory_order_relaxed);
+    if (!take_token(*c)) return;
+    if (wire_bytes > limits_.max_message_bytes) {
+      refuse(c, Refusal{proto::ERROR_MESSAGE_TOO_LARGE, fmt::format("message of {} bytes exceeds the limit of {} bytes",
+                                                                     wire_bytes, limits_.max_message_bytes)});
+      return;
+    }
+    if (auto refusal = check_client_message(message)) {
+      refuse(c, *refusal);
+      return;
+    }
+  }
+  switch (message.body_case()) {
+    case proto::ClientMessage::kJoin: handle_join(c, message.join()); break;
+    case proto::ClientMessage::kFrame: handle_frame(c, message.frame()); break;
+    case proto::ClientMessage::kPing: handle_ping(c, message.ping()); break;
+    case proto::ClientMessage::kLeave: {
+      bool joined;
+      {
+        std::lock_guard lock(c->mu_);
+        joined = c->joined_;
+      }
+      if (!joined) {
+        refuse(c, Refusal{proto::ERROR_NOT_JOINED, "leave: not in a room"});
+      } else {
+        leave(c, "left");
+      }
+      break;
+    }
+    case proto::ClientMessage::BODY_NOT_SET: break;  // refused by check_client_message
+  }
+}
+
+bool Hub::take_token(Connection& c) {
+  const auto now = Clock::now();
+  bool send_error = false;
+  {
+    std::lock_guard lock(c.mu_);
+    const double elapsed = std::chrono::duration<double>(now - c.refill_at_).count();
+    c.refill_at_ = now;
+    c.tokens_ = std::min(limits_.burst_messages, c.tokens_ + elapsed * limits_.max_messages_per_second);
+    if (c.tokens_ >= 1.0) {
+      c.tokens_ -= 1.0;
+      return true;
+    }
+    ++c.rate_limited_;
+    // One error a second at most, so that refusing does not become a flood of its own.
+    if (now - c.last_rate_error_ > std::chrono::seconds(1)) {
+      c.last_rate_error_ = now;
+      send_error = true;
+    }
+  }
+  metrics_.messages_refused.fetch_add(1, std::memory_order_relaxed);
+  if (send_error) {
+    send_control(c.shared_from_this(),
+                 error_message(Refusal{proto::ERROR_RATE_LIMITED,
+                                       fmt::format("more than {} messages per second; messages are being dropped",
+                                                   limits_.max_messages_per_second)}));
+  }
+  return false;
+}
+
+void Hub::refuse(const std::shared_ptr<Connection>& c, const Refusal& refusal) {
+  metrics_.messages_refused.fetch_add(1, std::memory_order_relaxed);
+  spdlog::debug("{} {}: refused: {}", c->transport(), c->peer(), refusal.message);
+  send_control(c, error_message(refusal));
+}
+
+void Hub::send_control(const std::shared_ptr<Connection>& c, SharedMessage message) {
+  switch (c->outbox().push_control(std::move(message))) {
+    case Outbox::Push::kQueued: c->wake(); break;
+    case Outbox::Push::kAppended:
+    case Outbox::Push::kReplaced: break;
+    case Outbox::Push::kOverflow:
+      disconnect(c, proto::DISCONNECT_SLOW_CONSUMER,
+                 fmt::format("more than {} bytes of control messages unsent", limits_.max_control_bytes), true);
+      break;
+  }
+}
+
+std::shared_ptr<Hub::Room> Hub::find_room(const std::string& name) const {
+  std::lock_guard lock(rooms_mu_);
+  auto it = rooms_.find(name);
+  return it == rooms_.end() ? nullptr : it->second;
+}
+
+void Hub::handle_join(const std::shared_ptr<Connection>& c, const proto::Join& join) {
+  if (shutting_down_) return;
+  const std::string& room_name = join.room();
+  std::optional<Refusal> already;
+  {
+    std::lock_guard lock(c->mu_);
+    if (c->joined_) already = Refusal{proto::ERROR_ALREADY_JOINED, fmt::format("join: already in room '{}' (leave first)", c->room_)};
+  }
+  if (already) {
+    refuse(c, *already);
+    return;
+  }
+  if (!limits_.rooms.empty() && std::find(limits_.rooms.begin(), limits_.rooms.end(), room_name) == limits_.rooms.end()) {
+    refuse(c, Refusal{proto::ERROR_UNKNOWN_ROOM, fmt::format("join: no room '{}' on this server", room_name)});
+    return;
+  }
+  const bool publish = !join.avatar_id().empty();
+  const bool subscribe = !join.no_subscribe();
+  if (c->claims_) {
+    const TokenClaims& claims = *c->claims_;
+    if (!claims.allows_room(room_name)) {
+      refuse(c, Refusal{proto::ERROR_PERMISSION_DENIED,
+                        fmt::format("join: the token is for room '{}', not '{}'", claims.room, room_name)});
+      return;
+    }
+    if (publish && !(claims.grants & kGrantPublish)) {
+      refuse(c, Refusal{proto::ERROR_PERMISSION_DENIED, "join: the token has no publish grant (join without avatar_id to watch)"});
+      return;
+    }
+    if (subscribe && !(claims.grants & kGrantSubscribe)) {
+      refuse(c, Refusal{proto::ERROR_PERMISSION_DENIED, "join: the token has no subscribe grant (set no_subscribe to only publish)"});
+      return;
+    }
+  }
+  const HostedAvatar* avatar = nullptr;
+  if (publish) {
+    avatar = avatars_.find(join.avatar_id());
+    if (!avatar) {
+      refuse(c, Refusal{proto::ERROR_UNKNOWN_AVATAR, fmt::format("join: avatar {} is not hosted here (see GET /v1/avatars)", join.avatar_id())});
+      return;
+    }
+  }
+
+  const uint32_t id = next_participant_.fetch_add(1);
+  Member member;
+  member.connection = c;
+  member.subscribe = subscribe;
+  member.info.set_participant_id(id);
+  if (c->claims_) {
+    member.info.set_identity(c->claims_->identity);
+  } else {
+    member.info.set_identity(join.identity().empty() ? fmt::format("guest-{}", id) : join.identity());
+  }
+  member.info.set_display_name(join.display_name().empty() ? member.info.identity() : join.display_name());
+  if (avatar) {
+    member.info.set_stream_id(id);
+    *member.info.mutable_avatar() = avatar->info;
+  }
+
+  bool created = false;
+  std::shared_ptr<Room> room;
+  std::unique_lock rooms_lock(rooms_mu_);
+  {
+    auto& slot = rooms_[room_name];
+    if (!slot) {
+      slot = std::make_shared<Room>();
+      created = true;
+    }
+    room = slot;
+  }
+  proto::ServerMessage welcome_message;
+  Outbox::Push pushed;
+  {
+    // The room is locked before the map is released, so that a last leave cannot erase it between.
+    std::lock_guard room_lock(room->mu);
+    rooms_lock.unlock();
+    if (created) bus_.watch_room(room_name);
+    if (room->members.size() >= limits_.max_participants_per_room) {
+      refuse(c, Refusal{proto::ERROR_ROOM_FULL, fmt::format("join: room '{}' is full ({} participants)", room_name,
+                                                             limits_.max_participants_per_room)});
+      return;
+    }
+    {
+      std::lock_guard lock(c->mu_);
+      if (c->closed_) return;
+      c->joined_ = true;
+      c->room_ = room_name;
+      c->participant_id_ = id;
+      c->stream_id_ = member.info.stream_id();
+      c->last_sequence_ = 0;
+    }
+    room->members[id] = member;
+    auto& welcome = *welcome_message.mutable_welcome();
+    welcome.set_participant_id(id);
+    welcome.set_room(room_name);
+    for (const auto& [pid, m] : room->members) *welcome.add_participants() = m.info;
+    if (subscribe) {
+      for (const auto& [sid, frame] : room->latest) *welcome.add_latest_frames() = frame->message.frame();
+    }
+    welcome.set_server_time_us(unix_time_us());
+    welcome.set_max_message_bytes(static_cast<uint32_t>(limits_.max_message_bytes));
+    welcome.set_max_messages_per_second(static_cast<uint32_t>(limits_.max_messages_per_second));
+    // Pushed under the room lock: no frame of this room can reach the joiner before its Welcome.
+    pushed = c->outbox().push_control(encode(std::move(welcome_message)));
+  }
+  if (pushed == Outbox::Push::kQueued) c->wake();
+  if (pushed == Outbox::Push::kOverflow) {
+    disconnect(c, proto::DISCONNECT_SLOW_CONSUMER, "control messages unsent past the bound", true);
+    return;
+  }
+  spdlog::info("{} {}: '{}' joined room '{}' as participant {}{}", c->transport(), c->peer(), member.info.identity(),
+               room_name, id, avatar ? fmt::format(" publishing {}", avatar->info.name()) : std::string());
+  proto::ServerMessage joined;
+  *joined.mutable_participant_joined()->mutable_participant() = member.info;
+  bus_.publish_event(room_name, encode(std::move(joined)));
+}
+
+void Hub::handle_frame(const std::shared_ptr<Connection>& c, const proto::PoseFrame& frame) {
+  std::string room;
+  uint32_t stream = 0;
+  std::optional<Refusal> refusal;
+  {
+    std::lock_guard lock(c->mu_);
+    if (!c->joined_) {
+      refusal = Refusal{proto::ERROR_NOT_JOINED, "frame: join a room first"};
+    } else if (c->stream_id_ == 0) {
+      refusal = Refusal{proto::ERROR_NOT_PUBLISHING, "frame: this participant joined without an avatar_id, so it has no stream"};
+    } else if (c->last_sequence_ != 0 && frame.sequence() <= c->last_sequence_) {
+      refusal = Refusal{proto::ERROR_INVALID_FRAME,
+                        fmt::format("frame.sequence: {} does not increase (last {})", frame.sequence(), c->last_sequence_)};
+    } else {
+      c->last_sequence_ = frame.sequence();
+      room = c->room_;
+      stream = c->stream_id_;
+    }
+  }
+  if (refusal) {
+    refuse(c, *refusal);
+    return;
+  }
+  proto::ServerMessage out;
+  proto::PoseFrame& f = *out.mutable_frame();
+  f = frame;
+  f.set_stream_id(stream);
+  f.set_server_time_us(unix_time_us());
+  metrics_.frames_in.fetch_add(1, std::memory_order_relaxed);
+  bus_.publish_frame(room, encode(std::move(out)));
+}
+
+void Hub::handle_ping(const std::shared_ptr<Connection>& c, const proto::Ping& ping) {
+  proto::ServerMessage m;
+  m.mutable_pong()->set_client_time_us(ping.client_time_us());
+  m.mutable_pong()->set_server_time_us(unix_time_us());
+  send_control(c, encode(std::move(m)));
+}
+
+void Hub::on_bus_frame(const std::string& room_name, const SharedMessage& frame) {
+  auto room = find_room(room_name);
+  if (!room) return;
+  const uint32_t stream = frame->message.frame().stream_id();
+  const auto now = Clock::now();
+  std::vector<std::shared_ptr<Connection>> slow;
+  {
+    std::lock_guard lock(room->mu);
+    room->latest[stream] = frame;
+    for (auto& [pid, member] : room->members) {
+      if (!member.subscribe || member.info.stream_id() == stream) continue;
+      Connection& c = *member.connection;
+      if (c.outbox().stalled(now, limits_.slow_timeout)) {
+        slow.push_back(member.connection);
+        continue;
+      }
+      switch (c.outbox().push_frame(stream, frame)) {
+        case Outbox::Push::kQueued: c.wake(); break;
+        case Outbox::Push::kReplaced: metrics_.frames_dropped.fetch_add(1, std::memory_order_relaxed); break;
+        case Outbox::Push::kAppended:
+        case Outbox::Push::kOverflow: break;
+      }
+    }
+  }
+  for (auto& c : slow) {
+    disconnect(c, proto::DISCONNECT_SLOW_CONSUMER,
+               fmt::format("a write has waited more than {} ms: the connection is not reading", limits_.slow_timeout.count()),
+               true);
+  }
+}
+
+void Hub::on_bus_event(const std::string& room_name, const SharedMessage& event) {
+  auto room = find_room(room_name);
+  if (!room) return;
+  uint32_t origin = 0;
+  if (event->message.has_participant_joined()) origin = event->message.participant_joined().participant().participant_id();
+  std::vector<std::shared_ptr<Connection>> targets;
+  {
+    std::lock_guard lock(room->mu);
+    if (event->message.has_participant_left()) {
+      const uint32_t stream = event->message.participant_left().stream_id();
+      if (stream != 0) room->latest.erase(stream);
+      for (auto& [pid, member] : room->members) member.connection->outbox().drop_stream(stream);
+    }
+    for (auto& [pid, member] : room->members) {
+      if (pid != origin) targets.push_back(member.connection);
+    }
+  }
+  for (auto& c : targets) send_control(c, event);
+}
+
+void Hub::leave(const std::shared_ptr<Connection>& c, std::string_view reason) {
+  std::string room_name;
+  uint32_t participant = 0, stream = 0;
+  {
+    std::lock_guard lock(c->mu_);
+    if (!c->joined_) return;
+    c->joined_ = false;
+    room_name = c->room_;
+    participant = c->participant_id_;
+    stream = c->stream_id_;
+    c->stream_id_ = 0;
+    c->participant_id_ = 0;
+  }
+  auto room = find_room(room_name);
+  if (!room) return;
+  bool empty;
+  {
+    std::lock_guard lock(room->mu);
+    room->members.erase(participant);
+    empty = room->members.empty();
+  }
+  spdlog::info("{} {}: participant {} left room '{}' ({})", c->transport(), c->peer(), participant, room_name, reason);
+  proto::ServerMessage left;
+  left.mutable_participant_left()->set_participant_id(participant);
+  left.mutable_participant_left()->set_stream_id(stream);
+  left.mutable_participant_left()->set_reason(std::string(reason));
+  bus_.publish_event(room_name, encode(std::move(left)));
+  if (empty) {
+    bool erased = false;
+    {
+      std::lock_guard lock(rooms_mu_);
+      auto it = rooms_.find(room_name);
+      if (it != rooms_.end()) {
+        std::lock_guard room_lock(it->second->mu);
+        if (it->second->members.empty()) {
+          rooms_.erase(it);
+          erased = true;
+        }
+      }
+    }
+    if (erased) bus_.unwatch_room(room_name);
+  }
+}
+
+void Hub::disconnect(const std::shared_ptr<Connection>& c, proto::DisconnectReason reason, const std::string& message,
+                     bool abort_now) {
+  {
+    std::lock_guard lock(c->mu_);
+    if (c->closed_) return;
+    c->closed_ = true;
+  }
+  if (reason == proto::DISCONNECT_SLOW_CONSUMER) metrics_.slow_disconnects.fetch_add(1, std::memory_order_relaxed);
+  spdlog::warn("{} {}: disconnecting: {}", c->transport(), c->peer(), message);
+  leave(c, message);
+  proto::ServerMessage m;
+  m.mutable_disconnect()->set_reason(reason);
+  m.mutable_disconnect()->set_message(message);
+  c->outbox().push_final(encode(std::move(m)));
+  if (abort_now) {
+    c->abort();
+  } else {
+    c->wake();
+  }
+}
+
+void Hub::on_close(const std::shared_ptr<Connection>& c, std::string_view why) {
+  {
+    std::lock_guard lock(c->mu_);
+    c->closed_ = true;
+  }
+  leave(c, why);
+  std::lock_guard lock(connections_mu_);
+  connections_.erase(c->id());
+}
+
+void Hub::shutdown(std::string_view message) {
+  shutting_down_ = true;
+  std::vector<std::shared_ptr<Connection>> all;
+  {
+    std::lock_guard lock(connections_mu_);
+    for (auto& [id, weak] : connections_) {
+      if (auto c = weak.lock()) all.push_back(std::move(c));
+    }
+  }
+  for (auto& c : all) disconnect(c, proto::DISCONNECT_SHUTTING_DOWN, std::string(message), false);
+}
+
+void Hub::sweep() {
+  const auto now = Clock::now();
+  std::vector<std::shared_ptr<Connection>> slow;
+  {
+    std::lock_guard lock(connections_mu_);
+    for (auto& [id, weak] : connections_) {
+      auto c = weak.lock();
+      if (c && c->outbox().stalled(now, limits_.slow_timeout)) slow.push_back(std::move(c));
+    }
+  }
+  for (auto& c : slow) {
+    disconnect(c, proto::DISCONNECT_SLOW_CONSUMER,
+               fmt::format("a write has waited more than {} ms: the connection is not reading", limits_.slow_timeout.count()),
+               true);
+  }
+}
+
+size_t Hub::connection_count() const {
+  std::lock_guard lock(connections_mu_);
+  return connections_.size();
+}
+
+int64_t Hub::room_count() const {
+  std::lock_guard lock(rooms_mu_);
+  return static_cast<int64_t>(rooms_.size());
+}
+
+int64_t Hub::participant_count() const {
+  std::vector<std::shared_ptr<Room>> rooms;
+  {
+    std::lock_guard lock(rooms_mu_);
+    for (auto& [name, room] : rooms_) rooms.push_back(room);
+  }
+  int64_t n = 0;
+  for (auto& room : rooms) {
+    std::lock_guard lock(room->mu);
+    n += static_cast<int64_t>(room->members.size());
+  }
+  return n;
+}
+
+}  // namespace splatcast::server

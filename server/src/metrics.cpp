@@ -1,0 +1,68 @@
+// Prometheus text exposition.
+#include "splatcast/server/metrics.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace splatcast::server {
+
+void Metrics::observe_fanout_latency(double seconds) {
+  size_t b = 0;
+  while (b < kBuckets.size() && seconds > kBuckets[b]) ++b;
+  buckets_[b].fetch_add(1, std::memory_order_relaxed);
+  latency_count_.fetch_add(1, std::memory_order_relaxed);
+  latency_sum_ns_.fetch_add(static_cast<uint64_t>(seconds * 1e9), std::memory_order_relaxed);
+}
+
+std::string Metrics::render(int64_t rooms, int64_t participants) const {
+  std::string out;
+  auto metric = [&](const char* name, const char* type, const char* help, auto value, const char* labels = "") {
+    out += fmt::format("# HELP {0} {1}\n# TYPE {0} {2}\n{0}{3} {4}\n", name, help, type, labels, value);
+  };
+  out += "# HELP splatcast_connections Open session connections by transport.\n# TYPE splatcast_connections gauge\n";
+  out += fmt::format("splatcast_connections{{transport=\"websocket\"}} {}\n", ws_connections.load());
+  out += fmt::format("splatcast_connections{{transport=\"grpc\"}} {}\n", grpc_connections.load());
+  metric("splatcast_connections_total", "counter", "Session connections accepted.", connections_total.load());
+  metric("splatcast_rooms", "gauge", "Rooms with at least one participant.", rooms);
+  metric("splatcast_participants", "gauge", "Participants in all rooms.", participants);
+  metric("splatcast_frames_in_total", "counter", "Pose frames accepted from publishers.", frames_in.load());
+  metric("splatcast_frames_out_total", "counter", "Pose frames written to subscribers.", frames_out.load());
+  metric("splatcast_frames_dropped_total", "counter", "Unsent frames replaced by a newer one (latest-wins).",
+         frames_dropped.load());
+  metric("splatcast_bytes_in_total", "counter", "Session message bytes received.", bytes_in.load());
+  metric("splatcast_bytes_out_total", "counter", "Session message bytes written.", bytes_out.load());
+  metric("splatcast_messages_refused_total", "counter", "Client messages answered with an Error.", messages_refused.load());
+  metric("splatcast_slow_disconnects_total", "counter", "Subscribers disconnected for not reading.", slow_disconnects.load());
+  metric("splatcast_auth_refusals_total", "counter", "Handshakes and calls refused for their token or origin.",
+         auth_refusals.load());
+  metric("splatcast_http_requests_total", "counter", "HTTP requests served.", http_requests.load());
+  metric("splatcast_model_bytes_served_total", "counter", "Model file bytes sent over HTTP.", model_bytes_served.load());
+  metric("process_resident_memory_bytes", "gauge", "Resident set size.", resident_memory_bytes());
+
+  out += "# HELP splatcast_fanout_latency_seconds Server receive of a frame to its write completing on a connection.\n";
+  out += "# TYPE splatcast_fanout_latency_seconds histogram\n";
+  uint64_t cumulative = 0;
+  for (size_t b = 0; b < kBuckets.size(); ++b) {
+    cumulative += buckets_[b].load();
+    out += fmt::format("splatcast_fanout_latency_seconds_bucket{{le=\"{}\"}} {}\n", kBuckets[b], cumulative);
+  }
+  cumulative += buckets_[kBuckets.size()].load();
+  out += fmt::format("splatcast_fanout_latency_seconds_bucket{{le=\"+Inf\"}} {}\n", cumulative);
+  out += fmt::format("splatcast_fanout_latency_seconds_sum {}\n", static_cast<double>(latency_sum_ns_.load()) * 1e-9);
+  out += fmt::format("splatcast_fanout_latency_seconds_count {}\n", latency_count_.load());
+  return out;
+}
+
+uint64_t resident_memory_bytes() {
+  FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0;
+  unsigned long long pages_total = 0, pages_resident = 0;
+  const int n = std::fscanf(f, "%llu %llu", &pages_total, &pages_resident);
+  std::fclose(f);
+  if (n != 2) return 0;
+  return static_cast<uint64_t>(pages_resident) * static_cast<uint64_t>(sysconf(_SC_PAGESIZE));
+}
+
+}  // namespace splatcast::server

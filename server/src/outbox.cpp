@@ -1,0 +1,99 @@
+// Latest-wins per stream, reliable control, stall detection.
+#include "splatcast/server/outbox.h"
+
+#include <algorithm>
+
+namespace splatcast::server {
+
+SharedMessage encode(proto::ServerMessage message) {
+  auto encoded = std::make_shared<Encoded>();
+  encoded->message = std::move(message);
+  encoded->message.SerializeToString(&encoded->bytes);
+  return encoded;
+}
+
+Outbox::Push Outbox::push_control(SharedMessage message) {
+  std::lock_guard lock(mu_);
+  if (final_) return Push::kAppended;  // closing: nothing more goes out
+  const bool was_empty = control_.empty() && frames_.empty() && !in_flight_;
+  control_bytes_ += message->bytes.size();
+  control_.push_back(std::move(message));
+  if (control_bytes_ > max_control_bytes_) return Push::kOverflow;
+  return was_empty ? Push::kQueued : Push::kAppended;
+}
+
+void Outbox::push_final(SharedMessage message) {
+  std::lock_guard lock(mu_);
+  if (final_) return;
+  final_ = true;
+  control_.clear();
+  frames_.clear();
+  control_bytes_ = message->bytes.size();
+  control_.push_back(std::move(message));
+}
+
+Outbox::Push Outbox::push_frame(uint32_t stream_id, SharedMessage message) {
+  std::lock_guard lock(mu_);
+  if (final_) return Push::kAppended;
+  for (auto& slot : frames_) {
+    if (slot.stream_id == stream_id) {
+      slot.message = std::move(message);
+      ++dropped_;
+      return Push::kReplaced;
+    }
+  }
+  const bool was_empty = control_.empty() && frames_.empty() && !in_flight_;
+  frames_.push_back(Slot{stream_id, std::move(message)});
+  return was_empty ? Push::kQueued : Push::kAppended;
+}
+
+void Outbox::drop_stream(uint32_t stream_id) {
+  std::lock_guard lock(mu_);
+  frames_.erase(std::remove_if(frames_.begin(), frames_.end(), [&](const Slot& s) { return s.stream_id == stream_id; }),
+                frames_.end());
+}
+
+SharedMessage Outbox::pop(Clock::time_point now) {
+  std::lock_guard lock(mu_);
+  SharedMessage next;
+  if (!control_.empty()) {
+    next = std::move(control_.front());
+    control_.pop_front();
+    control_bytes_ -= next->bytes.size();
+  } else if (!frames_.empty()) {
+    next = std::move(frames_.front().message);
+    frames_.pop_front();
+  }
+  if (next) {
+    in_flight_ = true;
+    in_flight_since_ = now;
+  }
+  return next;
+}
+
+void Outbox::completed() {
+  std::lock_guard lock(mu_);
+  in_flight_ = false;
+}
+
+bool Outbox::stalled(Clock::time_point now, Clock::duration timeout) const {
+  std::lock_guard lock(mu_);
+  return in_flight_ && now - in_flight_since_ > timeout;
+}
+
+bool Outbox::final_queued() const {
+  std::lock_guard lock(mu_);
+  return final_;
+}
+
+bool Outbox::empty() const {
+  std::lock_guard lock(mu_);
+  return control_.empty() && frames_.empty();
+}
+
+uint64_t Outbox::dropped() const {
+  std::lock_guard lock(mu_);
+  return dropped_;
+}
+
+}  // namespace splatcast::server

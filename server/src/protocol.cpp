@@ -1,0 +1,150 @@
+// Wire protocol rules: pose packing and the checks of untrusted envelopes.
+#include "splatcast/server/protocol.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "splatcast/core/half.h"
+
+namespace splatcast::server {
+namespace {
+
+Refusal refuse(proto::ErrorCode code, std::string message) { return Refusal{code, std::move(message)}; }
+
+bool is_hex_id(std::string_view s) {
+  if (s.size() != kContentIdLength) return false;
+  for (char c : s) {
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int64_t unix_time_us() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+void encode_pose(std::span<const float> pose, proto::PoseFrame& frame) {
+  frame.clear_root_translation();
+  for (size_t i = 0; i < 3; ++i) frame.add_root_translation(pose[i]);
+  std::string& packed = *frame.mutable_pose_f16();
+  packed.resize(kPoseF16Bytes);
+  for (size_t i = 3; i < core::kPoseSize; ++i) {
+    const uint16_t h = core::float_to_half(pose[i]);
+    packed[2 * (i - 3)] = static_cast<char>(h & 0xff);
+    packed[2 * (i - 3) + 1] = static_cast<char>(h >> 8);
+  }
+}
+
+std::optional<Refusal> decode_pose(const proto::PoseFrame& frame, core::PoseParams& pose) {
+  if (frame.root_translation_size() != 3) {
+    return refuse(proto::ERROR_INVALID_FRAME,
+                  fmt::format("frame.root_translation: {} values (need 3)", frame.root_translation_size()));
+  }
+  if (frame.pose_f16().size() != kPoseF16Bytes) {
+    return refuse(proto::ERROR_INVALID_FRAME,
+                  fmt::format("frame.pose_f16: {} bytes (need {}: 76 half floats)", frame.pose_f16().size(), kPoseF16Bytes));
+  }
+  for (size_t i = 0; i < 3; ++i) pose[i] = frame.root_translation(static_cast<int>(i));
+  const auto* bytes = reinterpret_cast<const uint8_t*>(frame.pose_f16().data());
+  for (size_t i = 3; i < core::kPoseSize; ++i) {
+    const auto h = static_cast<uint16_t>(bytes[2 * (i - 3)] | (bytes[2 * (i - 3) + 1] << 8));
+    pose[i] = core::half_to_float(h);
+  }
+  if (auto status = core::validate_pose(pose); !status) {
+    return refuse(proto::ERROR_INVALID_FRAME, "frame: " + status.message());
+  }
+  return std::nullopt;
+}
+
+std::optional<Refusal> check_room_name(std::string_view room) {
+  if (room.empty()) return refuse(proto::ERROR_INVALID_ROOM, "join.room: empty");
+  if (room.size() > kMaxRoomName) {
+    return refuse(proto::ERROR_INVALID_ROOM, fmt::format("join.room: {} characters (at most {})", room.size(), kMaxRoomName));
+  }
+  if (room[0] == '.') return refuse(proto::ERROR_INVALID_ROOM, "join.room: starts with '.'");
+  for (char c : room) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+                    c == '-' || c == '.';
+    if (!ok) {
+      return refuse(proto::ERROR_INVALID_ROOM,
+                    fmt::format("join.room: character 0x{:02x} not allowed (use A-Z a-z 0-9 _ - .)", static_cast<uint8_t>(c)));
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<Refusal> decode_client_message(std::span<const std::byte> bytes, size_t max_bytes,
+                                             proto::ClientMessage& message) {
+  if (bytes.size() > max_bytes) {
+    return refuse(proto::ERROR_MESSAGE_TOO_LARGE,
+                  fmt::format("message of {} bytes exceeds the limit of {} bytes", bytes.size(), max_bytes));
+  }
+  if (!message.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
+    return refuse(proto::ERROR_BAD_MESSAGE,
+                  fmt::format("{} bytes are not a ClientMessage (truncated or malformed protobuf)", bytes.size()));
+  }
+  return check_client_message(message);
+}
+
+std::optional<Refusal> check_client_message(const proto::ClientMessage& message) {
+  switch (message.body_case()) {
+    case proto::ClientMessage::BODY_NOT_SET:
+      return refuse(proto::ERROR_BAD_MESSAGE, "ClientMessage without a body (join, leave, frame or ping)");
+    case proto::ClientMessage::kJoin: {
+      const auto& join = message.join();
+      if (auto r = check_room_name(join.room())) return r;
+      if (join.identity().size() > kMaxIdentity) {
+        return refuse(proto::ERROR_BAD_MESSAGE, fmt::format("join.identity: {} bytes (at most {})", join.identity().size(), kMaxIdentity));
+      }
+      if (join.display_name().size() > kMaxDisplayName) {
+        return refuse(proto::ERROR_BAD_MESSAGE,
+                      fmt::format("join.display_name: {} bytes (at most {})", join.display_name().size(), kMaxDisplayName));
+      }
+      if (!join.avatar_id().empty() && !is_hex_id(join.avatar_id())) {
+        return refuse(proto::ERROR_UNKNOWN_AVATAR, "join.avatar_id: not a content id (64 lower-case hex digits)");
+      }
+      return std::nullopt;
+    }
+    case proto::ClientMessage::kFrame: {
+      core::PoseParams pose{};
+      return decode_pose(message.frame(), pose);
+    }
+    case proto::ClientMessage::kLeave:
+    case proto::ClientMessage::kPing:
+      return std::nullopt;
+  }
+  return refuse(proto::ERROR_BAD_MESSAGE, "unknown message body");
+}
+
+std::string_view body_name(const proto::ClientMessage& message) {
+  switch (message.body_case()) {
+    case proto::ClientMessage::kJoin: return "join";
+    case proto::ClientMessage::kLeave: return "leave";
+    case proto::ClientMessage::kFrame: return "frame";
+    case proto::ClientMessage::kPing: return "ping";
+    case proto::ClientMessage::BODY_NOT_SET: break;
+  }
+  return "none";
+}
+
+std::string_view body_name(const proto::ServerMessage& message) {
+  switch (message.body_case()) {
+    case proto::ServerMessage::kWelcome: return "welcome";
+    case proto::ServerMessage::kParticipantJoined: return "participant_joined";
+    case proto::ServerMessage::kParticipantLeft: return "participant_left";
+    case proto::ServerMessage::kFrame: return "frame";
+    case proto::ServerMessage::kError: return "error";
+    case proto::ServerMessage::kPong: return "pong";
+    case proto::ServerMessage::kDisconnect: return "disconnect";
+    case proto::ServerMessage::BODY_NOT_SET: break;
+  }
+  return "none";
+}
+
+}  // namespace splatcast::server

@@ -1,0 +1,200 @@
+// HS256 JWT issue and verification, on the project's own SHA-256.
+#include "splatcast/server/token.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstring>
+
+#include "splatcast/core/sha256.h"
+
+namespace splatcast::server {
+namespace {
+
+constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
+
+int decode_char(char c) {
+  if (c >= 'A' && c <= 'Z') return c - 'A';
+  if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+  if (c >= '0' && c <= '9') return c - '0' + 52;
+  if (c == '-') return 62;
+  if (c == '_') return 63;
+  return -1;
+}
+
+bool constant_time_equal(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  unsigned diff = 0;
+  for (size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned>(static_cast<uint8_t>(a[i]) ^ static_cast<uint8_t>(b[i]));
+  return diff == 0;
+}
+
+std::string signature_of(std::string_view signing_input, std::string_view secret) {
+  const auto mac = hmac_sha256(secret, signing_input);
+  return base64url_encode(std::string_view(reinterpret_cast<const char*>(mac.data()), mac.size()));
+}
+
+}  // namespace
+
+core::Result<uint32_t> parse_grants(std::string_view list) {
+  uint32_t grants = 0;
+  while (!list.empty()) {
+    const size_t comma = list.find(',');
+    const std::string_view item = list.substr(0, comma);
+    if (item == "publish") {
+      grants |= kGrantPublish;
+    } else if (item == "subscribe") {
+      grants |= kGrantSubscribe;
+    } else if (!item.empty()) {
+      return core::make_error("unknown grant '{}' (use publish, subscribe)", item);
+    }
+    if (comma == std::string_view::npos) break;
+    list.remove_prefix(comma + 1);
+  }
+  return grants;
+}
+
+std::string grants_string(uint32_t grants) {
+  std::string s;
+  if (grants & kGrantPublish) s += "publish";
+  if (grants & kGrantSubscribe) s += s.empty() ? "subscribe" : ",subscribe";
+  return s.empty() ? "none" : s;
+}
+
+std::array<uint8_t, 32> hmac_sha256(std::string_view key, std::string_view message) {
+  std::array<uint8_t, 64> block{};
+  if (key.size() > block.size()) {
+    core::Sha256 h;
+    h.update(key.data(), key.size());
+    const auto digest = h.finish();
+    std::memcpy(block.data(), digest.data(), digest.size());
+  } else {
+    std::memcpy(block.data(), key.data(), key.size());
+  }
+  std::array<uint8_t, 64> ipad{}, opad{};
+  for (size_t i = 0; i < block.size(); ++i) {
+    ipad[i] = static_cast<uint8_t>(block[i] ^ 0x36);
+    opad[i] = static_cast<uint8_t>(block[i] ^ 0x5c);
+  }
+  core::Sha256 inner;
+  inner.update(ipad.data(), ipad.size());
+  inner.update(message.data(), message.size());
+  const auto inner_digest = inner.finish();
+  core::Sha256 outer;
+  outer.update(opad.data(), opad.size());
+  outer.update(inner_digest.data(), inner_digest.size());
+  return outer.finish();
+}
+
+std::string base64url_encode(std::string_view bytes) {
+  std::string out;
+  out.reserve((bytes.size() * 4 + 2) / 3);
+  size_t i = 0;
+  for (; i + 3 <= bytes.size(); i += 3) {
+    const uint32_t v = (static_cast<uint8_t>(bytes[i]) << 16) | (static_cast<uint8_t>(bytes[i + 1]) << 8) |
+                       static_cast<uint8_t>(bytes[i + 2]);
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += kAlphabet[(v >> 6) & 63];
+    out += kAlphabet[v & 63];
+  }
+  const size_t rest = bytes.size() - i;
+  if (rest > 0) {
+    uint32_t v = static_cast<uint32_t>(static_cast<uint8_t>(bytes[i])) << 16;
+    if (rest == 2) v |= static_cast<uint32_t>(static_cast<uint8_t>(bytes[i + 1])) << 8;
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    if (rest == 2) out += kAlphabet[(v >> 6) & 63];
+  }
+  return out;
+}
+
+core::Result<std::string> base64url_decode(std::string_view text) {
+  if (text.size() % 4 == 1) return core::make_error("base64url: impossible length {}", text.size());
+  std::string out;
+  out.reserve(text.size() * 3 / 4);
+  uint32_t acc = 0;
+  int bits = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const int v = decode_char(text[i]);
+    if (v < 0) return core::make_error("base64url: character {} is not in the alphabet", i);
+    acc = (acc << 6) | static_cast<uint32_t>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out += static_cast<char>((acc >> bits) & 0xff);
+    }
+  }
+  return out;
+}
+
+std::string issue_token(const TokenClaims& claims, std::string_view secret) {
+  nlohmann::json grants = nlohmann::json::array();
+  if (claims.grants & kGrantPublish) grants.push_back("publish");
+  if (claims.grants & kGrantSubscribe) grants.push_back("subscribe");
+  const nlohmann::json payload = {{"sub", claims.identity}, {"room", claims.room}, {"grants", grants},
+                                  {"iat", claims.issued_at},  {"nbf", claims.not_before}, {"exp", claims.expires}};
+  const std::string input = base64url_encode(R"({"alg":"HS256","typ":"JWT"})") + "." + base64url_encode(payload.dump());
+  return input + "." + signature_of(input, secret);
+}
+
+core::Result<TokenClaims> verify_token(std::string_view token, std::string_view secret, int64_t now_seconds) {
+  if (token.empty()) return core::make_error("token: missing");
+  if (token.size() > kMaxTokenBytes) return core::make_error("token: {} bytes (at most {})", token.size(), kMaxTokenBytes);
+  const size_t dot1 = token.find('.');
+  const size_t dot2 = dot1 == std::string_view::npos ? dot1 : token.find('.', dot1 + 1);
+  if (dot2 == std::string_view::npos || token.find('.', dot2 + 1) != std::string_view::npos) {
+    return core::make_error("token: not three dot-separated parts");
+  }
+  auto header_text = base64url_decode(token.substr(0, dot1));
+  if (!header_text) return core::make_error("token header: {}", header_text.message());
+  const auto header = nlohmann::json::parse(*header_text, nullptr, false);
+  if (!header.is_object() || !header.contains("alg") || !header["alg"].is_string()) {
+    return core::make_error("token header: not a JSON object with \"alg\"");
+  }
+  const std::string alg = header["alg"].get<std::string>();
+  if (alg != "HS256") return core::make_error("token: algorithm '{}' refused (only HS256)", alg);
+  // The signature is checked before anything in the payload is believed.
+  const std::string expected = signature_of(token.substr(0, dot2), secret);
+  if (!constant_time_equal(expected, token.substr(dot2 + 1))) return core::make_error("token: signature does not match");
+
+  auto payload_text = base64url_decode(token.substr(dot1 + 1, dot2 - dot1 - 1));
+  if (!payload_text) return core::make_error("token payload: {}", payload_text.message());
+  const auto payload = nlohmann::json::parse(*payload_text, nullptr, false);
+  if (!payload.is_object()) return core::make_error("token payload: not a JSON object");
+  TokenClaims claims;
+  auto get_string = [&](const char* key, std::string& out) -> core::Status {
+    if (!payload.contains(key) || !payload[key].is_string()) return core::make_error("token: claim '{}' missing or not a string", key);
+    out = payload[key].get<std::string>();
+    return core::ok_status();
+  };
+  auto get_time = [&](const char* key, int64_t& out, bool required) -> core::Status {
+    if (!payload.contains(key)) {
+      if (required) return core::make_error("token: claim '{}' missing", key);
+      return core::ok_status();
+    }
+    if (!payload[key].is_number_integer()) return core::make_error("token: claim '{}' is not an integer", key);
+    out = payload[key].get<int64_t>();
+    return core::ok_status();
+  };
+  if (auto s = get_string("sub", claims.identity); !s) return s.error();
+  if (auto s = get_string("room", claims.room); !s) return s.error();
+  if (auto s = get_time("exp", claims.expires, true); !s) return s.error();
+  if (auto s = get_time("nbf", claims.not_before, false); !s) return s.error();
+  if (auto s = get_time("iat", claims.issued_at, false); !s) return s.error();
+  if (!payload.contains("grants") || !payload["grants"].is_array()) return core::make_error("token: claim 'grants' missing or not an array");
+  for (const auto& g : payload["grants"]) {
+    if (!g.is_string()) return core::make_error("token: a grant is not a string");
+    auto bits = parse_grants(g.get<std::string>());
+    if (!bits) return core::make_error("token: {}", bits.message());
+    claims.grants |= *bits;
+  }
+  if (now_seconds >= claims.expires + kTokenLeewaySeconds) {
+    return core::make_error("token: expired {} s ago", now_seconds - claims.expires);
+  }
+  if (now_seconds + kTokenLeewaySeconds < claims.not_before) {
+    return core::make_error("token: not valid for another {} s", claims.not_before - now_seconds);
+  }
+  return claims;
+}
+
+}  // namespace splatcast::server
