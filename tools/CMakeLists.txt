@@ -6,3 +6,11 @@ add_library(splatcast::tools_args ALIAS splatcast_tools_args)
 
 add_executable(splatcast splatcast/main.cpp)
 target_link_libraries(splatcast PRIVATE splatcast::core splatcast::vk splatcast::protocol splatcast::tools_args spdlog::spdlog splatcast::warnings)
+
+add_executable(splatcast-publish publish/main.cpp)
+target_link_libraries(splatcast-publish PRIVATE splatcast::net splatcast::tools_args spdlog::spdlog splatcast::warnings)
+
+add_executable(splatcast-loadtest loadtest/main.cpp)
+target_link_libraries(splatcast-loadtest PRIVATE splatcast::net splatcast::tools_args spdlog::spdlog Boost::headers
+                      nlohmann_json::nlohmann_json splatcast::warnings)
+target_compile_definitions(splatcast-loadtest PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)

@@ -79,7 +79,7 @@ class SessionReactor final : public grpc::ServerBidiReactor<proto::ClientMessage
     connection_->attach(this);
     hub_.metrics().grpc_connections.fetch_add(1);
     hub_.on_open(connection_);
-    spdlog::info("grpc {}: session opened", connection_->peer());
+    spdlog::debug("grpc {}: session opened", connection_->peer());
     StartRead(&in_);
   }
 
@@ -141,7 +141,7 @@ class SessionReactor final : public grpc::ServerBidiReactor<proto::ClientMessage
     connection_->attach(nullptr);
     hub_.metrics().grpc_connections.fetch_sub(1);
     hub_.on_close(connection_, "session ended");
-    spdlog::info("grpc {}: session closed", connection_->peer());
+    spdlog::debug("grpc {}: session closed", connection_->peer());
     delete this;
   }
 

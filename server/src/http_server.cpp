@@ -185,7 +185,7 @@ class WsSession final : public Connection {
     opened_ = true;
     server_.hub.metrics().ws_connections.fetch_add(1);
     server_.hub.on_open(self());
-    spdlog::info("websocket {}: connected", peer());
+    spdlog::debug("websocket {}: connected", peer());
     read();
     pump();
   }
@@ -249,7 +249,7 @@ class WsSession final : public Connection {
     if (opened_) {
       server_.hub.metrics().ws_connections.fetch_sub(1);
       server_.hub.on_close(self(), why);
-      spdlog::info("websocket {}: disconnected ({})", peer(), why);
+      spdlog::debug("websocket {}: disconnected ({})", peer(), why);
     }
   }
 

@@ -26,7 +26,10 @@
 #include "splatcast/core/pose_track.h"
 #include "splatcast/core/rasterizer.h"
 #include "splatcast/core/skeleton.h"
+#include "splatcast/core/file_io.h"
 #include "splatcast/model.pb.h"
+#include "splatcast/server/protocol.h"
+#include "splatcast/server/token.h"
 #include "splatcast/tools/args.h"
 #include "splatcast/vk/renderer.h"
 
@@ -51,8 +54,21 @@ commands:
   convert IN OUT            PLY -> model, model -> PLY (canonical Gaussians), BVH/npz/spt -> pose track
   bvh FILE.bvh              show how a BVH rig maps onto the SMPL-X skeleton
   compare A.png B.png       PSNR and SSIM of two images (--min-psnr DB: exit 1 below it)
+  token --room R ...        issue an HS256 access token for splatcast-server
 
 exit codes: 0 success, 1 input refused or work failed, 2 bad usage.
+)";
+
+const char* kTokenHelp = R"(usage: splatcast token --room ROOM --identity ID [options]
+
+Prints an HS256 JWT that splatcast-server accepts (WebSocket ?token=, gRPC "authorization: Bearer").
+
+  --room ROOM          the room it opens, or * for any room
+  --identity ID        who the bearer is (the "sub" claim)
+  --grants LIST        publish,subscribe (default subscribe)
+  --ttl DURATION       lifetime: 90s, 10m, 2h, 7d (default 10m)
+  --not-before SECS    valid only this many seconds from now (default 0)
+  --secret-file FILE   the server's secret (default $SPLATCAST_TOKEN_SECRET)
 )";
 
 const char* kRenderHelp = R"(usage: splatcast render INPUT(.sca|.ply) -o OUT.png [options]
@@ -487,6 +503,68 @@ int cmd_bvh(Args& a) {
 
 }  // namespace
 
+// "90s", "10m", "2h", "7d" or plain seconds.
+int64_t parse_duration(const std::string& text) {
+  if (text.empty()) throw UsageError{"--ttl: empty"};
+  int64_t unit = 1;
+  std::string digits = text;
+  switch (text.back()) {
+    case 's': unit = 1; digits.pop_back(); break;
+    case 'm': unit = 60; digits.pop_back(); break;
+    case 'h': unit = 3600; digits.pop_back(); break;
+    case 'd': unit = 86400; digits.pop_back(); break;
+    default: break;
+  }
+  char* end = nullptr;
+  const long long v = std::strtoll(digits.c_str(), &end, 10);
+  if (digits.empty() || *end != '\0' || v <= 0 || v > 10LL * 365 * 86400 / unit) throw UsageError{"--ttl: '" + text + "' is not a duration like 90s, 10m, 2h, 7d"};
+  return v * unit;
+}
+
+int cmd_token(Args& a) {
+  if (a.help) {
+    fmt::print("{}", kTokenHelp);
+    return kExitOk;
+  }
+  namespace srv = splatcast::server;
+  srv::TokenClaims claims;
+  claims.room = a.str("room");
+  claims.identity = a.str("identity");
+  auto grants = srv::parse_grants(a.str("grants", "subscribe"));
+  if (!grants) throw UsageError{"--grants: " + grants.message()};
+  claims.grants = *grants;
+  const int64_t ttl = parse_duration(a.str("ttl", "10m"));
+  const auto not_before = static_cast<int64_t>(a.num("not-before", 0, -1e9, 1e9));
+  const std::string secret_file = a.str("secret-file");
+  a.finish();
+  if (claims.room.empty() || claims.identity.empty()) throw UsageError{"token needs --room and --identity"};
+  if (claims.room != "*") {
+    if (auto r = srv::check_room_name(claims.room)) throw UsageError{"--room: " + r->message};
+  }
+  std::string secret;
+  if (!secret_file.empty()) {
+    auto bytes = read_file_bytes(secret_file, 4096, "secret file");
+    if (!bytes) {
+      fmt::print(stderr, "error: {}\n", bytes.message());
+      return kExitFailed;
+    }
+    secret.assign(reinterpret_cast<const char*>(bytes->data()), bytes->size());
+    while (!secret.empty() && (secret.back() == '\n' || secret.back() == '\r' || secret.back() == ' ')) secret.pop_back();
+  } else if (const char* env = std::getenv("SPLATCAST_TOKEN_SECRET")) {
+    secret = env;
+  }
+  if (secret.size() < 16) {
+    fmt::print(stderr, "error: no secret of at least 16 bytes (--secret-file or $SPLATCAST_TOKEN_SECRET)\n");
+    return kExitFailed;
+  }
+  const int64_t now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  claims.issued_at = now;
+  claims.not_before = now + not_before;
+  claims.expires = now + not_before + ttl;
+  fmt::print("{}\n", srv::issue_token(claims, secret));
+  return kExitOk;
+}
+
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] %v");
   if (argc < 2 || std::string(argv[1]) == "help" || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
@@ -502,6 +580,7 @@ int main(int argc, char** argv) {
     if (cmd == "convert") { Args a(argc, argv, 2, {"dc-is-rgb", "y-up"}); return cmd_convert(a); }
     if (cmd == "bvh") { Args a(argc, argv, 2, {}); return cmd_bvh(a); }
     if (cmd == "compare") { Args a(argc, argv, 2, {}); return cmd_compare(a); }
+    if (cmd == "token") { Args a(argc, argv, 2, {}); return cmd_token(a); }
     fmt::print(stderr, "error: unknown command '{}'\n\n{}", cmd, kMainHelp);
     return kExitUsage;
   } catch (const UsageError& e) {

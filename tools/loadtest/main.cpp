@@ -1,0 +1,530 @@
+// splatcast-loadtest: N WebSocket (and K gRPC) subscribers and M publishers against a server, at a
+// fixed send rate. Capture times come from the send schedule, not from when a send happened, so a
+// stalled sender shows up as latency (no coordinated omission). Reports delivered frames/s,
+// capture-to-receipt latency percentiles (one clock: publishers and subscribers share this
+// process), sequence gaps, the server's drop counter, bytes per frame, and the server's RSS.
+#include <spdlog/spdlog.h>
+#include <sys/resource.h>
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "splatcast/core/motion.h"
+#include "splatcast/net/client.h"
+#include "splatcast/server/protocol.h"
+#include "splatcast/tools/args.h"
+
+using namespace splatcast;
+using tools::Args;
+using tools::UsageError;
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+using tcp = asio::ip::tcp;
+
+namespace {
+
+constexpr const char* kHelp = R"(splatcast-loadtest — measure fan-out: subscribers, latency, drops, bytes.
+
+usage: splatcast-loadtest --server ws://host:port [flags]
+
+  --server URL           the server's WebSocket origin (ws://host:port); /metrics is read there too
+  --grpc URL             grpc://host:port for --grpc-subscribers
+  --subscribers LIST     WebSocket subscribers; a list (1,100,200) runs one phase each (default 100)
+  --grpc-subscribers K   gRPC subscribers added to every phase (default 0)
+  --publishers M         publishers, each its own stream (default 1)
+  --rate HZ              frames per second per publisher (default 60)
+  --duration SECS        measured seconds per phase (default 10)
+  --warmup SECS          unmeasured seconds first (default 2)
+  --room PREFIX          room name prefix; each phase gets its own room (default loadtest)
+  --token TOKEN          access token for every connection (or $SPLATCAST_TOKEN)
+  --p99-ms MS            the latency bound for the verdict line (default 50)
+  --threads N            client I/O threads (default 1)
+  --json FILE            also write the results as JSON
+
+Latency is capture time (the publisher's schedule) to receipt, on this process's clock.
+)";
+
+int64_t now_us() { return server::unix_time_us(); }
+
+struct PhaseStats {
+  std::mutex mu;
+  std::vector<int64_t> latency_us;
+  uint64_t frames = 0, gaps = 0, payload_bytes = 0, wire_bytes = 0, errors = 0, closed = 0, welcomed = 0;
+  bool measuring = false;
+};
+
+size_t ws_header_bytes(size_t payload, bool masked) {
+  size_t h = payload < 126 ? 2 : (payload < 65536 ? 4 : 10);
+  return masked ? h + 4 : h;
+}
+
+class WsPeer : public std::enable_shared_from_this<WsPeer> {
+ public:
+  WsPeer(asio::io_context& io, PhaseStats& stats) : stats_(stats), ws_(asio::make_strand(io)) {}
+  virtual ~WsPeer() = default;
+
+  void start(const tcp::resolver::results_type& endpoints, std::string host, std::string target, proto::Join join) {
+    join_ = std::move(join);
+    host_ = std::move(host);
+    target_ = std::move(target);
+    beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(30));
+    beast::get_lowest_layer(ws_).async_connect(endpoints, [self = shared_from_this()](beast::error_code ec, const tcp::endpoint&) {
+      if (ec) return self->fail("connect", ec);
+      beast::get_lowest_layer(self->ws_).socket().set_option(tcp::no_delay(true));
+      self->ws_.async_handshake(self->host_, self->target_, [self](beast::error_code ec2) {
+        if (ec2) return self->fail("handshake", ec2);
+        beast::get_lowest_layer(self->ws_).expires_never();
+        self->ws_.binary(true);
+        proto::ClientMessage m;
+        *m.mutable_join() = self->join_;
+        self->send(m.SerializeAsString());
+        self->read();
+      });
+    });
+  }
+
+  void send(std::string bytes) {
+    asio::post(ws_.get_executor(), [self = shared_from_this(), b = std::move(bytes)]() mutable {
+      self->writes_.push_back(std::move(b));
+      if (self->writes_.size() == 1) self->write_next();
+    });
+  }
+
+  void close() {
+    asio::post(ws_.get_executor(), [self = shared_from_this()] {
+      self->closing_ = true;
+      beast::error_code ec;
+      beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
+      beast::get_lowest_layer(self->ws_).socket().close(ec);
+    });
+  }
+
+  bool welcomed() const { return welcomed_.load(); }
+
+ protected:
+  virtual void on_message(const proto::ServerMessage& m, size_t bytes) = 0;
+  auto executor() { return ws_.get_executor(); }
+  PhaseStats& stats_;
+
+ private:
+  void read() {
+    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, size_t n) {
+      if (ec) {
+        if (!self->closing_) {
+          std::lock_guard lock(self->stats_.mu);
+          ++self->stats_.closed;
+        }
+        return;
+      }
+      proto::ServerMessage m;
+      const auto data = self->buffer_.cdata();
+      if (m.ParseFromArray(data.data(), static_cast<int>(data.size()))) {
+        if (m.has_welcome() && !self->welcomed_.exchange(true)) {
+          std::lock_guard lock(self->stats_.mu);
+          ++self->stats_.welcomed;
+        }
+        if (m.has_error()) {
+          std::lock_guard lock(self->stats_.mu);
+          ++self->stats_.errors;
+          if (self->stats_.errors <= 3) spdlog::warn("server error: {}", m.error().message());
+        }
+        self->on_message(m, n);
+      }
+      self->buffer_.consume(self->buffer_.size());
+      self->read();
+    });
+  }
+  void write_next() {
+    ws_.async_write(asio::buffer(writes_.front()), [self = shared_from_this()](beast::error_code ec, size_t) {
+      self->writes_.pop_front();
+      if (ec) return;
+      if (!self->writes_.empty()) self->write_next();
+    });
+  }
+  void fail(const char* what, beast::error_code ec) {
+    std::lock_guard lock(stats_.mu);
+    ++stats_.closed;
+    if (stats_.closed <= 3) spdlog::warn("{} failed: {}", what, ec.message());
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  std::deque<std::string> writes_;
+  proto::Join join_;
+  std::string host_, target_;
+  bool closing_ = false;
+  std::atomic<bool> welcomed_{false};
+};
+
+// Frame bookkeeping shared by WebSocket and gRPC subscribers.
+class FrameCounter {
+ public:
+  void count(PhaseStats& stats, const proto::PoseFrame& f, size_t payload, size_t wire) {
+    const int64_t latency = now_us() - f.capture_time_us();
+    auto& last = last_sequence_[f.stream_id()];
+    std::lock_guard lock(stats.mu);
+    if (last != 0 && f.sequence() > last + 1 && stats.measuring) stats.gaps += f.sequence() - last - 1;
+    last = std::max(last, f.sequence());
+    if (!stats.measuring) return;
+    ++stats.frames;
+    stats.payload_bytes += payload;
+    stats.wire_bytes += wire;
+    stats.latency_us.push_back(latency);
+  }
+
+ private:
+  std::map<uint32_t, uint64_t> last_sequence_;
+};
+
+class Subscriber final : public WsPeer {
+ public:
+  using WsPeer::WsPeer;
+
+ protected:
+  void on_message(const proto::ServerMessage& m, size_t bytes) override {
+    if (m.has_frame()) counter_.count(stats_, m.frame(), bytes, bytes + ws_header_bytes(bytes, false));
+  }
+
+ private:
+  FrameCounter counter_;
+};
+
+class Publisher final : public WsPeer {
+ public:
+  Publisher(asio::io_context& io, PhaseStats& stats, const core::PoseSequence& motion, double rate, float offset)
+      : WsPeer(io, stats), motion_(motion), rate_(rate), offset_(offset), timer_(executor()) {}
+
+  // Frame k is due at start + k / rate and carries that time as its capture time.
+  void begin(std::chrono::steady_clock::time_point start, int64_t start_unix_us) {
+    asio::post(executor(), [self = std::static_pointer_cast<Publisher>(shared_from_this()), start, start_unix_us] {
+      self->start_ = start;
+      self->start_unix_us_ = start_unix_us;
+      self->tick();
+    });
+  }
+  void stop() {
+    asio::post(executor(), [self = std::static_pointer_cast<Publisher>(shared_from_this())] {
+      self->stopped_ = true;
+      self->timer_.cancel();
+    });
+  }
+  uint64_t sent() const { return sent_.load(); }
+
+ protected:
+  void on_message(const proto::ServerMessage&, size_t) override {}
+
+ private:
+  void tick() {
+    if (stopped_) return;
+    const double t = static_cast<double>(k_) / rate_;
+    const size_t n = motion_.frames.size();
+    core::PoseParams pose = motion_.frames[static_cast<size_t>(std::fmod(t * motion_.fps, static_cast<double>(n))) % n];
+    pose[0] += offset_;
+    proto::ClientMessage m;
+    server::encode_pose(pose, *m.mutable_frame());
+    m.mutable_frame()->set_sequence(k_ + 1);
+    m.mutable_frame()->set_capture_time_us(start_unix_us_ + static_cast<int64_t>(t * 1e6));
+    send(m.SerializeAsString());
+    ++sent_;
+    ++k_;
+    timer_.expires_at(start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                   std::chrono::duration<double>(static_cast<double>(k_) / rate_)));
+    timer_.async_wait([self = std::static_pointer_cast<Publisher>(shared_from_this())](beast::error_code ec) {
+      if (!ec) self->tick();
+    });
+  }
+
+  const core::PoseSequence& motion_;
+  double rate_;
+  float offset_;
+  asio::steady_timer timer_;
+  std::chrono::steady_clock::time_point start_;
+  int64_t start_unix_us_ = 0;
+  uint64_t k_ = 0;
+  std::atomic<uint64_t> sent_{0};
+  bool stopped_ = false;
+};
+
+struct PhaseResult {
+  int subscribers = 0, grpc_subscribers = 0, publishers = 0;
+  double rate = 0, seconds = 0;
+  uint64_t expected = 0, delivered = 0, gaps = 0, server_drops = 0, errors = 0, closed = 0;
+  double frames_per_second = 0, p50_ms = 0, p99_ms = 0, p999_ms = 0, max_ms = 0;
+  double payload_bytes = 0, wire_bytes = 0;
+  double server_rss_mb = 0;
+};
+
+double metric_value(const std::string& text, const std::string& name) {
+  size_t at = 0;
+  while ((at = text.find(name, at)) != std::string::npos) {
+    if ((at == 0 || text[at - 1] == '\n') && at + name.size() < text.size() && text[at + name.size()] == ' ') {
+      return std::strtod(text.c_str() + at + name.size() + 1, nullptr);
+    }
+    at += name.size();
+  }
+  return 0;
+}
+
+std::string scrape(const net::Endpoint& e) {
+  auto res = net::http_request(e.host, e.port, "GET", "/metrics", {}, std::chrono::seconds(10), 1 << 20);
+  return res && res->status == 200 ? res->body : std::string();
+}
+
+double percentile(std::vector<int64_t>& v, double p) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return static_cast<double>(v[k]) / 1000.0;
+}
+
+}  // namespace
+
+int run(int argc, char** argv) {
+  Args args(argc, argv, 1, {});
+  if (args.help) {
+    fmt::print("{}", kHelp);
+    return 0;
+  }
+  const std::string server_url = args.str("server");
+  const std::string grpc_url = args.str("grpc");
+  const std::string subscriber_list = args.str("subscribers", "100");
+  const int grpc_subscribers = static_cast<int>(args.num("grpc-subscribers", 0, 0, 1000));
+  const int publishers = static_cast<int>(args.num("publishers", 1, 1, 100));
+  const double rate = args.num("rate", 60, 1, 1000);
+  const double duration = args.num("duration", 10, 0.5, 3600);
+  const double warmup = args.num("warmup", 2, 0, 600);
+  const std::string room_prefix = args.str("room", "loadtest");
+  std::string token = args.str("token");
+  const double p99_bound = args.num("p99-ms", 50, 0.1, 1e6);
+  const int threads = static_cast<int>(args.num("threads", 1, 1, 64));
+  const std::string json_path = args.str("json");
+  args.finish();
+  if (server_url.empty()) throw UsageError{"--server ws://host:port is required"};
+  if (token.empty()) {
+    if (const char* env = std::getenv("SPLATCAST_TOKEN")) token = env;
+  }
+  auto endpoint = net::parse_url(server_url);
+  if (!endpoint) throw UsageError{"--server: " + endpoint.message()};
+  std::optional<net::Endpoint> grpc_endpoint;
+  if (grpc_subscribers > 0) {
+    auto g = net::parse_url(grpc_url);
+    if (!g || g->scheme != "grpc") throw UsageError{"--grpc-subscribers needs --grpc grpc://host:port"};
+    grpc_endpoint = *g;
+  }
+  std::vector<int> phases;
+  for (const auto& item : std::vector<std::string>{[&] {
+         std::vector<std::string> parts;
+         std::stringstream ss(subscriber_list);
+         std::string p;
+         while (std::getline(ss, p, ',')) parts.push_back(p);
+         return parts;
+       }()}) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (*end != '\0' || v < 0 || v > 100000) throw UsageError{"--subscribers: '" + item + "' is not a count"};
+    phases.push_back(static_cast<int>(v));
+  }
+
+  // Thousands of sockets: lift the descriptor limit to the hard limit.
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) == 0) {
+    limit.rlim_cur = limit.rlim_max;
+    setrlimit(RLIMIT_NOFILE, &limit);
+  }
+
+  auto avatars = net::list_avatars_http(endpoint->host, endpoint->port);
+  if (!avatars || avatars->avatars_size() == 0) {
+    spdlog::error("cannot list the server's avatars: {}", avatars ? "none hosted" : avatars.message());
+    return 1;
+  }
+  const std::string avatar = avatars->avatars(0).content_id();
+  auto motion = core::procedural_motion("walk", 4.0, 60.0);
+  if (!motion) return 1;
+
+  std::vector<PhaseResult> results;
+  for (size_t phase = 0; phase < phases.size(); ++phase) {
+    const int n = phases[phase];
+    PhaseStats stats;
+    asio::io_context io;
+    auto work = asio::make_work_guard(io);
+    std::vector<std::thread> pool;
+    for (int i = 0; i < threads; ++i) pool.emplace_back([&] { io.run(); });
+    tcp::resolver resolver(io);
+    const auto endpoints = resolver.resolve(endpoint->host, std::to_string(endpoint->port));
+    const std::string host = endpoint->host + ":" + std::to_string(endpoint->port);
+    const std::string target = token.empty() ? "/v1/session" : "/v1/session?token=" + token;
+    const std::string room = fmt::format("{}-{}-{}", room_prefix, phase, n);
+
+    // Publishers first, so every subscriber's Welcome lists them.
+    std::vector<std::shared_ptr<Publisher>> pubs;
+    for (int p = 0; p < publishers; ++p) {
+      auto pub = std::make_shared<Publisher>(io, stats, *motion, rate, 0.8f * static_cast<float>(p));
+      proto::Join join;
+      join.set_room(room);
+      join.set_identity(fmt::format("loadtest-publisher-{}", p));
+      join.set_avatar_id(avatar);
+      join.set_no_subscribe(true);
+      pub->start(endpoints, host, target, join);
+      pubs.push_back(pub);
+    }
+    std::vector<std::shared_ptr<Subscriber>> subs;
+    auto wait_welcomed = [&](size_t want, double seconds) {
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+      while (std::chrono::steady_clock::now() < deadline) {
+        {
+          std::lock_guard lock(stats.mu);
+          if (stats.welcomed + stats.closed >= want) return;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    };
+    wait_welcomed(static_cast<size_t>(publishers), 10);
+    // Connect in batches so the server's accept backlog is never the bottleneck being measured.
+    for (int s = 0; s < n; ++s) {
+      auto sub = std::make_shared<Subscriber>(io, stats);
+      proto::Join join;
+      join.set_room(room);
+      join.set_identity(fmt::format("loadtest-viewer-{}", s));
+      sub->start(endpoints, host, target, join);
+      subs.push_back(sub);
+      if (s % 100 == 99) wait_welcomed(static_cast<size_t>(publishers + s + 1), 10);
+    }
+    wait_welcomed(static_cast<size_t>(publishers + n), 30);
+
+    // gRPC subscribers: the blocking client, one reader thread each.
+    std::atomic<bool> grpc_stop{false};
+    std::vector<std::thread> grpc_threads;
+    for (int g = 0; g < grpc_subscribers; ++g) {
+      net::SessionOptions options;
+      options.token = token;
+      auto client = net::connect_grpc(grpc_endpoint->host, grpc_endpoint->port, options);
+      if (!client) {
+        spdlog::warn("grpc subscriber: {}", client.message());
+        continue;
+      }
+      proto::ClientMessage m;
+      m.mutable_join()->set_room(room);
+      m.mutable_join()->set_identity(fmt::format("loadtest-grpc-{}", g));
+      (void)(*client)->send(m);
+      grpc_threads.emplace_back([&stats, &grpc_stop, c = std::shared_ptr<net::SessionClient>(std::move(*client))] {
+        FrameCounter counter;
+        while (!grpc_stop) {
+          auto msg = c->receive(std::chrono::milliseconds(100));
+          if (msg && msg->has_frame()) {
+            const size_t bytes = msg->ByteSizeLong();
+            counter.count(stats, msg->frame(), bytes, bytes + 9);  // + gRPC (5) and HTTP/2 DATA (9) framing, roughly
+          }
+        }
+        c->close();
+      });
+    }
+
+    const std::string before = scrape(*endpoint);
+    const auto start = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+    const int64_t start_unix = now_us() + 100000;
+    for (auto& p : pubs) p->begin(start, start_unix);
+    std::this_thread::sleep_for(std::chrono::duration<double>(warmup) + std::chrono::milliseconds(100));
+    {
+      std::lock_guard lock(stats.mu);
+      stats.measuring = true;
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(duration));
+    for (auto& p : pubs) p->stop();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // in-flight frames still count
+    {
+      std::lock_guard lock(stats.mu);
+      stats.measuring = false;
+    }
+    const std::string after = scrape(*endpoint);
+    grpc_stop = true;
+    for (auto& t : grpc_threads) t.join();
+    for (auto& s : subs) s->close();
+    for (auto& p : pubs) p->close();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    work.reset();
+    io.stop();
+    for (auto& t : pool) t.join();
+
+    PhaseResult r;
+    r.subscribers = n;
+    r.grpc_subscribers = grpc_subscribers;
+    r.publishers = publishers;
+    r.rate = rate;
+    r.seconds = duration;
+    r.expected = static_cast<uint64_t>(std::llround(duration * rate)) * static_cast<uint64_t>(publishers) *
+                 static_cast<uint64_t>(n + grpc_subscribers);
+    r.delivered = stats.frames;
+    r.gaps = stats.gaps;
+    r.errors = stats.errors;
+    r.closed = stats.closed;
+    r.frames_per_second = static_cast<double>(stats.frames) / duration;
+    r.p50_ms = percentile(stats.latency_us, 0.50);
+    r.p99_ms = percentile(stats.latency_us, 0.99);
+    r.p999_ms = percentile(stats.latency_us, 0.999);
+    r.max_ms = stats.latency_us.empty() ? 0 : static_cast<double>(*std::max_element(stats.latency_us.begin(), stats.latency_us.end())) / 1000.0;
+    r.payload_bytes = stats.frames ? static_cast<double>(stats.payload_bytes) / static_cast<double>(stats.frames) : 0;
+    r.wire_bytes = stats.frames ? static_cast<double>(stats.wire_bytes) / static_cast<double>(stats.frames) : 0;
+    r.server_drops = static_cast<uint64_t>(metric_value(after, "splatcast_frames_dropped_total") -
+                                           metric_value(before, "splatcast_frames_dropped_total"));
+    r.server_rss_mb = metric_value(after, "process_resident_memory_bytes") / 1e6;
+    spdlog::info("phase {}: {} subscribers: {:.0f} frames/s delivered, p99 {:.2f} ms, {} gaps, {} server drops", phase + 1, n,
+                 r.frames_per_second, r.p99_ms, r.gaps, r.server_drops);
+    results.push_back(r);
+  }
+
+  fmt::print("\nsplatcast-loadtest: {} publisher(s) at {} Hz, {} s measured per phase (+{} s warm-up), {} client thread(s)\n\n",
+             publishers, rate, duration, warmup, threads);
+  fmt::print("| subscribers | delivered frames/s | expected | p50 ms | p99 ms | p99.9 ms | max ms | gaps | server drops | closed | bytes/frame (payload / wire) | server RSS MB |\n");
+  fmt::print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  int best = -1;
+  for (const auto& r : results) {
+    fmt::print("| {}{} | {:.0f} | {:.0f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {} | {} | {} | {:.0f} / {:.0f} | {:.1f} |\n", r.subscribers,
+               r.grpc_subscribers ? fmt::format(" + {} gRPC", r.grpc_subscribers) : "", r.frames_per_second,
+               static_cast<double>(r.expected) / r.seconds, r.p50_ms, r.p99_ms, r.p999_ms, r.max_ms, r.gaps, r.server_drops,
+               r.closed, r.payload_bytes, r.wire_bytes, r.server_rss_mb);
+    const bool held = r.p99_ms < p99_bound && r.gaps == 0 && r.server_drops == 0 && r.closed == 0 && r.delivered >= r.expected * 99 / 100;
+    if (held) best = std::max(best, r.subscribers);
+  }
+  if (best >= 0) {
+    fmt::print("\nlargest phase held (p99 < {} ms, no gaps, no drops, no disconnects): {} subscribers\n", p99_bound, best);
+  } else {
+    fmt::print("\nno phase held p99 < {} ms without drops\n", p99_bound);
+  }
+  if (!json_path.empty()) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& r : results) {
+      out.push_back({{"subscribers", r.subscribers}, {"grpc_subscribers", r.grpc_subscribers}, {"publishers", r.publishers},
+                     {"rate_hz", r.rate}, {"seconds", r.seconds}, {"expected_frames", r.expected},
+                     {"delivered_frames", r.delivered}, {"frames_per_second", r.frames_per_second}, {"p50_ms", r.p50_ms},
+                     {"p99_ms", r.p99_ms}, {"p999_ms", r.p999_ms}, {"max_ms", r.max_ms}, {"gaps", r.gaps},
+                     {"server_drops", r.server_drops}, {"closed", r.closed}, {"errors", r.errors},
+                     {"payload_bytes_per_frame", r.payload_bytes}, {"wire_bytes_per_frame", r.wire_bytes},
+                     {"server_rss_mb", r.server_rss_mb}});
+    }
+    std::ofstream(json_path) << nlohmann::json{{"phases", out}, {"largest_held", best}}.dump(2) << "\n";
+  }
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  spdlog::set_pattern("[%H:%M:%S.%e] %v");
+  try {
+    return run(argc, argv);
+  } catch (const UsageError& e) {
+    fmt::print(stderr, "error: {}\n(run splatcast-loadtest --help)\n", e.message);
+    return 2;
+  }
+}
