@@ -15,3 +15,6 @@ target_include_directories(splatcast_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/net/
 target_link_libraries(splatcast_net PUBLIC splatcast::protocol PRIVATE nlohmann_json::nlohmann_json splatcast::proto_grpc Boost::headers splatcast::warnings)
 target_compile_definitions(splatcast_net PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
 add_library(splatcast::net ALIAS splatcast_net)
+
+add_executable(splatcast-client client/main.cpp)
+target_link_libraries(splatcast-client PRIVATE splatcast::net splatcast::vk splatcast::tools_args spdlog::spdlog splatcast::warnings)

@@ -118,7 +118,9 @@ class WsClient final : public SessionClient {
     return core::ok_status();
   }
 
-  std::optional<proto::ServerMessage> receive(std::chrono::milliseconds timeout) override { return queue_.pop(timeout); }
+  std::optional<proto::ServerMessage> receive(std::chrono::milliseconds timeout, int64_t* arrival_us) override {
+    return queue_.pop(timeout, arrival_us);
+  }
 
   void set_reading(bool reading) override {
     asio::post(ws_.get_executor(), [this, reading] {

@@ -51,7 +51,9 @@ class GrpcClient final : public SessionClient {
 
   core::Status send_raw(std::string, bool) override { return core::make_error("grpc: raw bytes cannot be sent on a typed stream"); }
 
-  std::optional<proto::ServerMessage> receive(std::chrono::milliseconds timeout) override { return queue_.pop(timeout); }
+  std::optional<proto::ServerMessage> receive(std::chrono::milliseconds timeout, int64_t* arrival_us) override {
+    return queue_.pop(timeout, arrival_us);
+  }
 
   void set_reading(bool reading) override {
     {

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "splatcast/server/protocol.h"
 #include "splatcast/session.pb.h"
 
 namespace splatcast::net {
@@ -20,7 +21,7 @@ class MessageQueue {
     {
       std::lock_guard lock(mu_);
       if (queue_.size() >= max_) queue_.pop_front();  // the oldest goes: a test that never reads
-      queue_.push_back(std::move(message));
+      queue_.push_back({std::move(message), server::unix_time_us()});
     }
     cv_.notify_all();
   }
@@ -33,13 +34,14 @@ class MessageQueue {
     }
     cv_.notify_all();
   }
-  std::optional<proto::ServerMessage> pop(std::chrono::milliseconds timeout) {
+  std::optional<proto::ServerMessage> pop(std::chrono::milliseconds timeout, int64_t* arrival_us) {
     std::unique_lock lock(mu_);
     cv_.wait_for(lock, timeout, [&] { return !queue_.empty() || closed_; });
     if (queue_.empty()) return std::nullopt;
     auto m = std::move(queue_.front());
     queue_.pop_front();
-    return m;
+    if (arrival_us) *arrival_us = m.second;
+    return std::move(m.first);
   }
   bool closed() const {
     std::lock_guard lock(mu_);
@@ -53,7 +55,7 @@ class MessageQueue {
  private:
   mutable std::mutex mu_;
   std::condition_variable cv_;
-  std::deque<proto::ServerMessage> queue_;
+  std::deque<std::pair<proto::ServerMessage, int64_t>> queue_;  // with the arrival time (µs)
   size_t max_;
   bool closed_ = false;
   std::string reason_;

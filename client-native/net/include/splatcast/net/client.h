@@ -57,7 +57,8 @@ class SessionClient {
   /// Bytes as they are, one binary message (WebSocket only): for tests of malformed input.
   virtual core::Status send_raw(std::string bytes, bool text = false) = 0;
   /// The next message, waiting up to `timeout`; nullopt on timeout or once closed and drained.
-  virtual std::optional<proto::ServerMessage> receive(std::chrono::milliseconds timeout) = 0;
+  /// `arrival_us` gets the time it came off the network (µs since the epoch).
+  virtual std::optional<proto::ServerMessage> receive(std::chrono::milliseconds timeout, int64_t* arrival_us = nullptr) = 0;
   /// Stops (false) or resumes reading from the network: a subscriber that falls behind.
   virtual void set_reading(bool reading) = 0;
   virtual bool closed() const = 0;

@@ -1,0 +1,420 @@
+// splatcast-client: the native viewer. Joins a room, fetches each participant's model once
+// (verified by SHA-256, cached on disk by content id), receives pose frames and renders them —
+// with the Vulkan renderer when a device is there, else the CPU reference — to a PNG sequence or
+// a .y4m video. Prints latency, drop and byte statistics.
+// Exit codes: 0 done, 1 refused / failed, 2 bad usage.
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "splatcast/core/decoder.h"
+#include "splatcast/core/file_io.h"
+#include "splatcast/core/image.h"
+#include "splatcast/core/model_file.h"
+#include "splatcast/core/rasterizer.h"
+#include "splatcast/core/sha256.h"
+#include "splatcast/net/client.h"
+#include "splatcast/server/protocol.h"
+#include "splatcast/tools/args.h"
+#include "splatcast/vk/renderer.h"
+
+namespace fs = std::filesystem;
+using namespace splatcast;
+using tools::Args;
+using tools::UsageError;
+
+namespace {
+
+constexpr const char* kHelp = R"(splatcast-client — watch a Splatcast room natively.
+
+usage: splatcast-client --server URL --room ROOM [flags]
+
+  --server URL       ws://host:port or grpc://host:port
+  --http URL         where models are fetched (default: the --server host:port; needed for grpc://)
+  --room ROOM        the room to join
+  --token TOKEN      access token (or $SPLATCAST_TOKEN)
+  --cache DIR        model cache by content id (default $XDG_CACHE_HOME/splatcast or ~/.cache/splatcast)
+  --frames N         stop after rendering N frames (default 30; 0: only count frames for --duration)
+  --duration SECS    stop after this long in any case (default 60)
+  --every K          render every K-th received frame (default 1)
+  -o, --output PATH  frames as PATH_0000.png ..., or one video when PATH ends in .y4m
+                     (default: no images, statistics only)
+  --backend B        auto (Vulkan if a device is there), vulkan or cpu (default auto)
+  --width W --height H   image size (default 512 x 512)
+  --azimuth DEG      camera orbit angle (default 0: the avatars' front)
+
+Latency printed: capture→receipt (publisher clock vs this clock: exact on one machine) and
+server→receipt corrected by the clock offset estimated from ping/pong.
+)";
+
+fs::path default_cache() {
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return fs::path(x) / "splatcast";
+  if (const char* h = std::getenv("HOME"); h && *h) return fs::path(h) / ".cache" / "splatcast";
+  return fs::temp_directory_path() / "splatcast-cache";
+}
+
+// The model of `id`, from the cache when its bytes still hash to `id`, else downloaded and verified.
+core::Result<std::shared_ptr<core::Model>> fetch_model(const std::string& id, const net::Endpoint& http, const fs::path& cache,
+                                                       uint64_t& downloaded) {
+  if (id.size() != 64 || id.find_first_not_of("0123456789abcdef") != std::string::npos) {
+    return core::make_error("model id '{}' is not a content id", id);
+  }
+  const fs::path file = cache / (id + ".sca");
+  if (fs::exists(file)) {
+    auto model = core::ModelReader::open(file);
+    if (model && model->content_id() == id) {
+      spdlog::info("model {}: from the cache ({})", id.substr(0, 12), file.string());
+      return std::make_shared<core::Model>(std::move(model).value());
+    }
+    spdlog::warn("model {}: cached copy is stale or damaged; fetching again", id.substr(0, 12));
+    std::error_code ec;
+    fs::remove(file, ec);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  auto res = net::http_request(http.host, http.port, "GET", "/v1/models/" + id, {}, std::chrono::seconds(120));
+  if (!res) return res.error();
+  if (res->status != 200) return core::make_error("GET /v1/models/{}: HTTP {}", id.substr(0, 12), res->status);
+  const auto bytes = std::as_bytes(std::span(res->body.data(), res->body.size()));
+  const std::string got = core::Sha256::hex(bytes);
+  if (got != id) return core::make_error("model {} failed verification: its bytes hash to {}", id.substr(0, 12), got.substr(0, 12));
+  downloaded += bytes.size();
+  std::error_code ec;
+  fs::create_directories(cache, ec);
+  if (auto s = core::write_file_atomic(file, bytes, "model cache"); !s) return s.error();
+  auto model = core::ModelReader::open(file);
+  if (!model) return core::make_error("model {}: {}", id.substr(0, 12), model.message());
+  spdlog::info("model {}: downloaded {:.2f} MB in {:.2f} s, verified, cached", id.substr(0, 12),
+               static_cast<double>(bytes.size()) / 1e6,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return std::make_shared<core::Model>(std::move(model).value());
+}
+
+// YUV4MPEG2 4:4:4 (BT.601, limited range), a video any player or ffmpeg reads.
+class Y4mWriter {
+ public:
+  core::Status open(const fs::path& path, int width, int height) {
+    out_.open(path, std::ios::binary);
+    if (!out_) return core::make_error("{}: cannot write", path.string());
+    out_ << "YUV4MPEG2 W" << width << " H" << height << " F30:1 Ip A1:1 C444\n";
+    return core::ok_status();
+  }
+  void frame(const core::ImageRGB8& image) {
+    const size_t n = static_cast<size_t>(image.width) * static_cast<size_t>(image.height);
+    std::vector<uint8_t> planes(3 * n);
+    for (size_t i = 0; i < n; ++i) {
+      const double r = image.pixels[3 * i], g = image.pixels[3 * i + 1], b = image.pixels[3 * i + 2];
+      planes[i] = static_cast<uint8_t>(std::lround(16 + (65.481 * r + 128.553 * g + 24.966 * b) / 255.0));
+      planes[n + i] = static_cast<uint8_t>(std::lround(128 + (-37.797 * r - 74.203 * g + 112.0 * b) / 255.0));
+      planes[2 * n + i] = static_cast<uint8_t>(std::lround(128 + (112.0 * r - 93.786 * g - 18.214 * b) / 255.0));
+    }
+    out_ << "FRAME\n";
+    out_.write(reinterpret_cast<const char*>(planes.data()), static_cast<std::streamsize>(planes.size()));
+  }
+
+ private:
+  std::ofstream out_;
+};
+
+struct Stream {
+  std::shared_ptr<core::Model> model;
+  core::PoseParams pose{};
+  bool has_pose = false;
+  uint64_t last_sequence = 0;
+  std::string name;
+};
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
+}
+
+}  // namespace
+
+int run(int argc, char** argv) {
+  Args args(argc, argv, 1, {});
+  if (args.help) {
+    fmt::print("{}", kHelp);
+    return 0;
+  }
+  const std::string server_url = args.str("server");
+  const std::string http_url = args.str("http");
+  const std::string room = args.str("room");
+  std::string token = args.str("token");
+  const fs::path cache = args.str("cache", default_cache().string());
+  const int max_frames = static_cast<int>(args.num("frames", 30, 0, 1e7));
+  const double duration = args.num("duration", 60, 0.1, 1e7);
+  const int every = static_cast<int>(args.num("every", 1, 1, 1e6));
+  const std::string output = args.str("o", args.str("output"));
+  const std::string backend = args.str("backend", "auto");
+  const int width = static_cast<int>(args.num("width", 512, 16, 8192));
+  const int height = static_cast<int>(args.num("height", 512, 16, 8192));
+  const double azimuth = args.num("azimuth", 0, -3600, 3600);
+  args.finish();
+  if (server_url.empty() || room.empty()) throw UsageError{"--server and --room are required"};
+  if (backend != "auto" && backend != "vulkan" && backend != "cpu") throw UsageError{"--backend: auto, vulkan or cpu"};
+  if (token.empty()) {
+    if (const char* env = std::getenv("SPLATCAST_TOKEN")) token = env;
+  }
+  auto server_endpoint = net::parse_url(server_url);
+  if (!server_endpoint) throw UsageError{"--server: " + server_endpoint.message()};
+  net::Endpoint http = *server_endpoint;
+  if (!http_url.empty()) {
+    auto h = net::parse_url(http_url);
+    if (!h) throw UsageError{"--http: " + h.message()};
+    http = *h;
+  } else if (server_endpoint->scheme == "grpc") {
+    throw UsageError{"--http http://host:port is needed with a grpc:// server (models come over HTTP)"};
+  }
+
+  // The renderer: Vulkan when asked or available, else the CPU reference.
+  std::unique_ptr<vk::Context> vk_context;
+  std::unique_ptr<vk::Renderer> vk_renderer;
+  if (backend != "cpu" && !output.empty()) {
+    auto ctx = vk::Context::create({});
+    if (ctx) {
+      auto r = vk::Renderer::create(**ctx);
+      if (r) {
+        vk_context = std::move(*ctx);
+        vk_renderer = std::move(*r);
+        spdlog::info("rendering with Vulkan on {}", vk_context->device_name());
+      } else if (backend == "vulkan") {
+        spdlog::error("{}", r.message());
+        return 1;
+      }
+    } else if (backend == "vulkan") {
+      spdlog::error("{}", ctx.message());
+      return 1;
+    } else {
+      spdlog::info("no Vulkan device ({}): rendering with the CPU reference", ctx.message());
+    }
+  }
+  core::ThreadPool pool(0);
+  core::Rasterizer rasterizer(&pool);
+
+  net::SessionOptions options;
+  options.token = token;
+  auto session = net::connect_session(server_url, options);
+  if (!session) {
+    spdlog::error("{}", session.message());
+    return 1;
+  }
+  auto& client = **session;
+  proto::ClientMessage join;
+  join.mutable_join()->set_room(room);
+  join.mutable_join()->set_identity("splatcast-client");
+  if (auto s = client.send(join); !s) {
+    spdlog::error("{}", s.message());
+    return 1;
+  }
+
+  std::map<uint32_t, Stream> streams;
+  std::map<std::string, std::shared_ptr<core::Model>> models;
+  uint64_t downloaded = 0;
+  auto add_participant = [&](const proto::Participant& p) -> core::Status {
+    if (p.stream_id() == 0) return core::ok_status();
+    const std::string& id = p.avatar().content_id();
+    if (!models.count(id)) {
+      auto m = fetch_model(id, http, cache, downloaded);
+      if (!m) return m.error();
+      models[id] = *m;
+    }
+    auto& s = streams[p.stream_id()];
+    s.model = models[id];
+    s.name = p.display_name();
+    spdlog::info("participant {} '{}' streams avatar {}", p.participant_id(), p.display_name(), id.substr(0, 12));
+    return core::ok_status();
+  };
+
+  const fs::path out_path(output);
+  const bool video = out_path.extension() == ".y4m";
+  Y4mWriter y4m;
+  if (!output.empty()) {
+    if (out_path.has_parent_path()) fs::create_directories(out_path.parent_path());
+    if (video) {
+      if (auto s = y4m.open(out_path, width, height); !s) {
+        spdlog::error("{}", s.message());
+        return 1;
+      }
+    }
+  }
+
+  std::vector<double> capture_latency_ms, server_latency_ms;
+  double clock_offset_us = 0;  // server clock - this clock
+  double best_rtt_us = 1e18;
+  uint64_t frames = 0, gaps = 0, rendered = 0;
+  uint32_t loaded_stream = 0;
+  std::string loaded_model;
+  const auto start = std::chrono::steady_clock::now();
+  auto last_ping = start - std::chrono::seconds(10);
+  bool welcomed = false, render_pending = false;
+  int exit_code = 0;
+
+  auto render = [&]() -> core::Status {
+    std::vector<std::pair<uint32_t, Stream*>> active;
+    for (auto& [id, s] : streams) {
+      if (s.has_pose) active.emplace_back(id, &s);
+    }
+    if (active.empty()) return core::ok_status();
+    std::array<double, 3> target{0, 0.9, 0};
+    double spread = 0;
+    for (auto& [id, s] : active) target[0] += s->pose[0] / static_cast<double>(active.size()), target[2] += s->pose[2] / static_cast<double>(active.size());
+    for (auto& [id, s] : active) spread = std::max(spread, std::hypot(s->pose[0] - target[0], s->pose[2] - target[2]));
+    const auto camera = core::Camera::orbit(target, azimuth, 5, 3.2 + 2.0 * spread, width, height, 40);
+    core::ImageRGB8 image;
+    if (vk_renderer && active.size() == 1) {
+      // One avatar: the whole pipeline on the GPU, the model uploaded once.
+      Stream& s = *active[0].second;
+      if (loaded_model != s.model->content_id() || loaded_stream != active[0].first) {
+        if (auto st = vk_renderer->load(*s.model); !st) return st;
+        loaded_model = s.model->content_id();
+        loaded_stream = active[0].first;
+      }
+      auto img = vk_renderer->render(s.pose, camera);
+      if (!img) return img.error();
+      image = std::move(*img);
+    } else {
+      // Several avatars: decode each, render them as one scene.
+      core::GaussianCloud scene, cloud;
+      for (auto& [id, s] : active) {
+        core::Decoder decoder(*s->model, &pool);
+        decoder.decode(s->pose, cloud);
+        scene.mean.insert(scene.mean.end(), cloud.mean.begin(), cloud.mean.end());
+        scene.cov.insert(scene.cov.end(), cloud.cov.begin(), cloud.cov.end());
+        scene.color.insert(scene.color.end(), cloud.color.begin(), cloud.color.end());
+        scene.opacity.insert(scene.opacity.end(), cloud.opacity.begin(), cloud.opacity.end());
+      }
+      if (vk_renderer) {
+        loaded_model.clear();
+        if (auto st = vk_renderer->load_scene(scene); !st) return st;
+        auto img = vk_renderer->render({}, camera);
+        if (!img) return img.error();
+        image = std::move(*img);
+      } else {
+        core::ImageF f;
+        rasterizer.render(scene, camera, {}, f);
+        image = core::to_rgb8(f);
+      }
+    }
+    if (video) {
+      y4m.frame(image);
+    } else {
+      const fs::path path = out_path.parent_path() / fmt::format("{}_{:04d}{}", out_path.stem().string(), rendered,
+                                                                 out_path.has_extension() ? out_path.extension().string() : ".png");
+      if (auto st = core::write_png(path, image); !st) return st;
+    }
+    ++rendered;
+    return core::ok_status();
+  };
+
+  while (std::chrono::steady_clock::now() - start < std::chrono::duration<double>(duration)) {
+    if (max_frames > 0 && !output.empty() && rendered >= static_cast<uint64_t>(max_frames)) break;
+    const auto now = std::chrono::steady_clock::now();
+    if (welcomed && now - last_ping > std::chrono::seconds(1)) {
+      last_ping = now;
+      proto::ClientMessage ping;
+      ping.mutable_ping()->set_client_time_us(server::unix_time_us());
+      (void)client.send(ping);
+    }
+    // Everything that has arrived is taken first; a render shows only the newest poses, so a
+    // slow renderer skips frames instead of falling behind the stream.
+    int64_t arrival_us = 0;
+    auto m = client.receive(std::chrono::milliseconds(0), &arrival_us);
+    if (!m && render_pending) {
+      render_pending = false;
+      if (auto st = render(); !st) {
+        spdlog::error("render: {}", st.message());
+        return 1;
+      }
+      continue;
+    }
+    if (!m) m = client.receive(std::chrono::milliseconds(200), &arrival_us);
+    if (!m) {
+      if (client.closed()) {
+        spdlog::error("connection closed: {}", client.close_reason());
+        exit_code = 1;
+        break;
+      }
+      continue;
+    }
+    if (m->has_error()) {
+      spdlog::error("server: {}", m->error().message());
+      if (!welcomed) {
+        exit_code = 1;
+        break;
+      }
+    } else if (m->has_disconnect()) {
+      spdlog::warn("disconnected by the server: {}", m->disconnect().message());
+      exit_code = 1;
+      break;
+    } else if (m->has_welcome()) {
+      welcomed = true;
+      spdlog::info("joined room '{}' as participant {} ({} participants)", m->welcome().room(), m->welcome().participant_id(),
+                   m->welcome().participants_size());
+      for (const auto& p : m->welcome().participants()) {
+        if (auto s = add_participant(p); !s) {
+          spdlog::error("{}", s.message());
+          return 1;
+        }
+      }
+    } else if (m->has_participant_joined()) {
+      if (auto s = add_participant(m->participant_joined().participant()); !s) spdlog::error("{}", s.message());
+    } else if (m->has_participant_left()) {
+      streams.erase(m->participant_left().stream_id());
+      spdlog::info("participant {} left", m->participant_left().participant_id());
+    } else if (m->has_pong()) {
+      const double t1 = static_cast<double>(arrival_us);
+      const double t0 = static_cast<double>(m->pong().client_time_us());
+      const double rtt = t1 - t0;
+      if (rtt < best_rtt_us) {  // the fastest exchange bounds the offset best
+        best_rtt_us = rtt;
+        clock_offset_us = static_cast<double>(m->pong().server_time_us()) - (t0 + t1) / 2;
+      }
+    } else if (m->has_frame()) {
+      const auto& f = m->frame();
+      auto it = streams.find(f.stream_id());
+      if (it == streams.end()) continue;
+      Stream& s = it->second;
+      if (auto refusal = server::decode_pose(f, s.pose)) {
+        spdlog::warn("stream {}: {}", f.stream_id(), refusal->message);
+        continue;
+      }
+      const double now_us = static_cast<double>(arrival_us);
+      capture_latency_ms.push_back((now_us - static_cast<double>(f.capture_time_us())) / 1000.0);
+      server_latency_ms.push_back((now_us + clock_offset_us - static_cast<double>(f.server_time_us())) / 1000.0);
+      if (s.last_sequence != 0 && f.sequence() > s.last_sequence + 1) gaps += f.sequence() - s.last_sequence - 1;
+      s.last_sequence = std::max(s.last_sequence, f.sequence());
+      s.has_pose = true;
+      ++frames;
+      if (!output.empty() && frames % static_cast<uint64_t>(every) == 0) render_pending = true;
+    }
+  }
+  client.close();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  fmt::print("splatcast-client: {} frames in {:.1f} s ({:.1f}/s), {} rendered{}, {} sequence gaps (frames the server "
+             "replaced or lost)\n",
+             frames, seconds, static_cast<double>(frames) / seconds, rendered,
+             output.empty() ? "" : fmt::format(" to {}", output), gaps);
+  fmt::print("  capture->receipt latency: p50 {:.2f} ms, p99 {:.2f} ms; server->receipt (offset {:.2f} ms): p50 {:.2f} ms, p99 {:.2f} ms\n",
+             percentile(capture_latency_ms, 0.5), percentile(capture_latency_ms, 0.99), clock_offset_us / 1000.0,
+             percentile(server_latency_ms, 0.5), percentile(server_latency_ms, 0.99));
+  fmt::print("  session bytes received {} ({:.0f} per frame, control messages included); model bytes downloaded {}\n", client.bytes_received(),
+             frames ? static_cast<double>(client.bytes_received()) / static_cast<double>(frames) : 0.0, downloaded);
+  if (exit_code == 0 && welcomed && frames == 0) spdlog::warn("no frames arrived (is anyone publishing in '{}'?)", room);
+  return welcomed ? exit_code : 1;
+}
+
+int main(int argc, char** argv) {
+  spdlog::set_pattern("[%H:%M:%S.%e] %v");
+  try {
+    return run(argc, argv);
+  } catch (const UsageError& e) {
+    fmt::print(stderr, "error: {}\n(run splatcast-client --help)\n", e.message);
+    return 2;
+  }
+}
