@@ -39,6 +39,13 @@ if(SPLATCAST_SANITIZE)
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
+splatcast_test(test_protocol server/test_protocol.cpp)
+target_link_libraries(test_protocol PRIVATE splatcast::server)
+splatcast_test(test_server server/test_server.cpp)
+target_link_libraries(test_server PRIVATE splatcast::net nlohmann_json::nlohmann_json)
+target_compile_definitions(test_server PRIVATE SPLATCAST_SERVER_BIN="$<TARGET_FILE:splatcast-server>")
+add_dependencies(test_server splatcast-server)
+
 add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.sh $<TARGET_FILE:splatcast>
                                     ${SPLATCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set_tests_properties(test_cli PROPERTIES TIMEOUT 600)

@@ -1,5 +1,6 @@
 // HTTP requests and the WebSocket session client (Boost.Beast), each on its own I/O thread.
 #include <boost/asio/connect.hpp>
+#include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -137,6 +138,7 @@ class WsClient final : public SessionClient {
   void close() override {
     if (closing_.exchange(true)) return;
     asio::post(ws_.get_executor(), [this] {
+      work_.reset();
       if (queue_.closed()) {
         io_.stop();
         return;
@@ -164,6 +166,7 @@ class WsClient final : public SessionClient {
                                std::string(ws_.reason().reason.c_str()));
         }
         queue_.close(reason);
+        work_.reset();
         return;
       }
       bytes_received_ += n;
@@ -198,6 +201,8 @@ class WsClient final : public SessionClient {
   std::atomic<bool> closing_{false};
   std::atomic<uint64_t> bytes_received_{0};
   asio::steady_timer close_timer_{io_};
+  // Keeps the I/O thread alive while reading is paused and nothing else is pending.
+  asio::executor_work_guard<asio::io_context::executor_type> work_{io_.get_executor()};
 };
 
 }  // namespace

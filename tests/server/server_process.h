@@ -1,0 +1,112 @@
+// Starts the real splatcast-server on ephemeral ports for integration tests, and stops it.
+#pragma once
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/test_support.h"
+#include "splatcast/core/file_io.h"
+
+namespace splatcast::test {
+
+class ServerProcess {
+ public:
+  /// The server with the small demo avatar, open mode unless `args` gives --secret-file.
+  static std::unique_ptr<ServerProcess> start(const std::string& tag, std::vector<std::string> args) {
+    auto p = std::unique_ptr<ServerProcess>(new ServerProcess());
+    p->dir_ = temp_dir("server-" + tag);
+    const auto avatars = p->dir_ / "avatars";
+    std::filesystem::create_directories(avatars);
+    if (auto s = core::write_file_atomic(avatars / "small.sca", small_demo_bytes(), "test avatar"); !s) return nullptr;
+    const auto port_file = p->dir_ / "ports.json";
+    p->log_ = p->dir_ / "server.log";
+    std::vector<std::string> argv = {SPLATCAST_SERVER_BIN, "--avatars", avatars.string(), "--http-port", "0",
+                                     "--grpc-port",        "0",        "--port-file",     port_file.string(),
+                                     "--threads",          "2",        "--web-root",      p->dir_.string(),
+                                     "--log-level",        "debug"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    p->pid_ = fork();
+    if (p->pid_ == 0) {
+      const int fd = open(p->log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(fd, 1);
+      dup2(fd, 2);
+      std::vector<char*> cargs;
+      for (auto& a : argv) cargs.push_back(a.data());
+      cargs.push_back(nullptr);
+      execv(cargs[0], cargs.data());
+      _exit(127);
+    }
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (std::chrono::steady_clock::now() < deadline) {
+      std::ifstream in(port_file);
+      if (in) {
+        const auto json = nlohmann::json::parse(in, nullptr, false);
+        if (json.is_object()) {
+          p->http_port = json["http_port"].get<uint16_t>();
+          p->grpc_port = json["grpc_port"].get<uint16_t>();
+          return p;
+        }
+      }
+      int status = 0;
+      if (waitpid(p->pid_, &status, WNOHANG) == p->pid_) {
+        p->pid_ = -1;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return p;  // http_port stays 0: the caller's ASSERT shows the log
+  }
+
+  ~ServerProcess() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+
+  /// SIGTERM, then the exit status (or -1 if it had to be killed after `timeout`).
+  int terminate(std::chrono::milliseconds timeout) {
+    if (pid_ <= 0) return -1;
+    kill(pid_, SIGTERM);
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return -1;
+  }
+
+  std::string log() const {
+    std::ifstream in(log_);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  const std::filesystem::path& dir() const { return dir_; }
+
+  uint16_t http_port = 0;
+  uint16_t grpc_port = 0;
+
+ private:
+  ServerProcess() = default;
+  std::filesystem::path dir_, log_;
+  pid_t pid_ = -1;
+};
+
+}  // namespace splatcast::test

@@ -1,0 +1,415 @@
+// The protocol rules, tokens, outboxes and the room hub, without a network.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/test_support.h"
+#include "splatcast/server/hub.h"
+#include "splatcast/server/http_server.h"
+#include "splatcast/server/protocol.h"
+#include "splatcast/server/token.h"
+
+namespace splatcast::server {
+namespace {
+
+constexpr char kSecret[] = "a-test-secret-of-32-bytes-length";
+
+std::string hex(const std::array<uint8_t, 32>& d) {
+  std::string s;
+  for (uint8_t b : d) s += fmt::format("{:02x}", b);
+  return s;
+}
+
+TEST(Token, HmacMatchesRfc4231) {
+  // RFC 4231 test case 2.
+  EXPECT_EQ(hex(hmac_sha256("Jefe", "what do ya want for nothing?")),
+            "5bdcc146bf60754e6a042426089575c75a003f089d2739839dec58b964ec3843");
+  // Test case 6: a key longer than the block.
+  EXPECT_EQ(hex(hmac_sha256(std::string(131, '\xaa'), "Test Using Larger Than Block-Size Key - Hash Key First")),
+            "60e431591ee0b67f0d8a26aacbf5b77f8e0bc6213728c5140546040f0ee37f54");
+}
+
+TEST(Token, Base64UrlRoundTrips) {
+  for (const std::string& s : std::vector<std::string>{"", "f", "fo", "foo", "foob", "fooba", "foobar", std::string("\xff\xfe\x00\x01", 4)}) {
+    auto back = base64url_decode(base64url_encode(s));
+    ASSERT_TRUE(back) << back.message();
+    EXPECT_EQ(*back, s);
+  }
+  EXPECT_EQ(base64url_encode("\xfb\xff"), "-_8");
+  EXPECT_FALSE(base64url_decode("ab+c"));
+  EXPECT_FALSE(base64url_decode("abcde"));
+}
+
+TokenClaims claims(int64_t now) {
+  TokenClaims c;
+  c.identity = "alice";
+  c.room = "lobby";
+  c.grants = kGrantPublish | kGrantSubscribe;
+  c.issued_at = now;
+  c.not_before = now;
+  c.expires = now + 600;
+  return c;
+}
+
+TEST(Token, VerifiesAndRefuses) {
+  const int64_t now = 1'800'000'000;
+  const std::string token = issue_token(claims(now), kSecret);
+  auto ok = verify_token(token, kSecret, now + 10);
+  ASSERT_TRUE(ok) << ok.message();
+  EXPECT_EQ(ok->identity, "alice");
+  EXPECT_EQ(ok->room, "lobby");
+  EXPECT_EQ(ok->grants, kGrantPublish | kGrantSubscribe);
+
+  auto expired = verify_token(token, kSecret, now + 600 + kTokenLeewaySeconds + 1);
+  ASSERT_FALSE(expired);
+  EXPECT_NE(expired.message().find("expired"), std::string::npos);
+
+  auto c = claims(now);
+  c.not_before = now + 3600;
+  auto early = verify_token(issue_token(c, kSecret), kSecret, now);
+  ASSERT_FALSE(early);
+  EXPECT_NE(early.message().find("not valid for another"), std::string::npos);
+
+  auto wrong_key = verify_token(token, "another-secret-of-some-length", now);
+  ASSERT_FALSE(wrong_key);
+  EXPECT_NE(wrong_key.message().find("signature"), std::string::npos);
+
+  // One payload character changed: the signature no longer matches.
+  std::string altered = token;
+  altered[token.find('.') + 5] = altered[token.find('.') + 5] == 'A' ? 'B' : 'A';
+  EXPECT_FALSE(verify_token(altered, kSecret, now));
+
+  // alg=none with the signature dropped, and with the original signature kept.
+  const std::string payload = token.substr(token.find('.') + 1, token.rfind('.') - token.find('.') - 1);
+  const std::string none = base64url_encode(R"({"alg":"none","typ":"JWT"})") + "." + payload + ".";
+  auto refused = verify_token(none, kSecret, now);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.message().find("'none' refused"), std::string::npos);
+  EXPECT_FALSE(verify_token(none + token.substr(token.rfind('.') + 1), kSecret, now));
+
+  EXPECT_FALSE(verify_token("", kSecret, now));
+  EXPECT_FALSE(verify_token("a.b", kSecret, now));
+  EXPECT_FALSE(verify_token(std::string(kMaxTokenBytes + 1, 'a'), kSecret, now));
+}
+
+TEST(Token, ParsesGrants) {
+  EXPECT_EQ(*parse_grants("publish,subscribe"), kGrantPublish | kGrantSubscribe);
+  EXPECT_EQ(*parse_grants("subscribe"), kGrantSubscribe);
+  EXPECT_FALSE(parse_grants("publish,admin"));
+}
+
+proto::PoseFrame frame_of(const core::PoseParams& pose, uint64_t seq) {
+  proto::PoseFrame f;
+  encode_pose(pose, f);
+  f.set_sequence(seq);
+  f.set_capture_time_us(unix_time_us());
+  return f;
+}
+
+TEST(Protocol, PoseRoundTripsThroughHalves) {
+  core::PoseParams pose{};
+  for (size_t i = 0; i < pose.size(); ++i) pose[i] = 0.01f * static_cast<float>(i) - 0.3f;
+  pose[0] = 12.345678f;  // the root stays f32
+  auto f = frame_of(pose, 1);
+  EXPECT_EQ(f.pose_f16().size(), kPoseF16Bytes);
+  core::PoseParams back{};
+  ASSERT_FALSE(decode_pose(f, back));
+  EXPECT_EQ(back[0], pose[0]);
+  for (size_t i = 3; i < pose.size(); ++i) EXPECT_NEAR(back[i], pose[i], 1e-3) << i;
+  // The envelope stays near the ~180 bytes DESIGN.md §7 budgets.
+  proto::ServerMessage m;
+  *m.mutable_frame() = f;
+  m.mutable_frame()->set_stream_id(7);
+  m.mutable_frame()->set_server_time_us(unix_time_us());
+  EXPECT_LE(m.ByteSizeLong(), 200u);
+}
+
+TEST(Protocol, RefusesBadFrames) {
+  core::PoseParams pose{}, out{};
+  auto f = frame_of(pose, 1);
+  f.mutable_pose_f16()->pop_back();
+  auto r = decode_pose(f, out);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->code, proto::ERROR_INVALID_FRAME);
+  EXPECT_NE(r->message.find("pose_f16: 151 bytes"), std::string::npos);
+
+  f = frame_of(pose, 1);
+  f.add_root_translation(1.0f);
+  r = decode_pose(f, out);
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->message.find("root_translation: 4 values"), std::string::npos);
+
+  pose[1] = std::numeric_limits<float>::quiet_NaN();
+  r = decode_pose(frame_of(pose, 1), out);
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->message.find("pose[1]: not finite"), std::string::npos);
+
+  pose[1] = 0;
+  pose[10] = 9.0f;  // joint 2's axis-angle beyond 2π
+  r = decode_pose(frame_of(pose, 1), out);
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->message.find("axis-angle"), std::string::npos);
+
+  pose[10] = 0;
+  f = frame_of(pose, 1);
+  (*f.mutable_pose_f16())[0] = '\x00';
+  (*f.mutable_pose_f16())[1] = '\x7c';  // +inf in f16
+  r = decode_pose(f, out);
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->message.find("pose[3]: not finite"), std::string::npos);
+}
+
+TEST(Protocol, DecodesEnvelopesWithLimits) {
+  proto::ClientMessage m, out;
+  m.mutable_join()->set_room("lobby");
+  const std::string bytes = m.SerializeAsString();
+  auto span = std::as_bytes(std::span(bytes.data(), bytes.size()));
+  EXPECT_FALSE(decode_client_message(span, 4096, out));
+  auto r = decode_client_message(span.first(span.size() - 2), 4096, out);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->code, proto::ERROR_BAD_MESSAGE);
+  r = decode_client_message(span, 4, out);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->code, proto::ERROR_MESSAGE_TOO_LARGE);
+  r = decode_client_message({}, 4096, out);
+  ASSERT_TRUE(r);
+  EXPECT_NE(r->message.find("without a body"), std::string::npos);
+
+  for (const std::string& room : std::vector<std::string>{"", ".hidden", "has space", "a/b", std::string(65, 'r')}) {
+    proto::ClientMessage j;
+    j.mutable_join()->set_room(room);
+    auto refusal = check_client_message(j);
+    ASSERT_TRUE(refusal) << room;
+    EXPECT_EQ(refusal->code, proto::ERROR_INVALID_ROOM) << room;
+  }
+  proto::ClientMessage j;
+  j.mutable_join()->set_room("ok-room_1.2");
+  j.mutable_join()->set_avatar_id("not-hex");
+  auto refusal = check_client_message(j);
+  ASSERT_TRUE(refusal);
+  EXPECT_EQ(refusal->code, proto::ERROR_UNKNOWN_AVATAR);
+}
+
+TEST(Protocol, OriginAllowlist) {
+  EXPECT_TRUE(origin_allowed("", "example.com", {}, false));
+  EXPECT_TRUE(origin_allowed("https://example.com", "example.com", {}, false));
+  EXPECT_FALSE(origin_allowed("https://evil.example", "example.com", {}, false));
+  EXPECT_TRUE(origin_allowed("https://app.example", "example.com", {"https://app.example"}, false));
+  EXPECT_TRUE(origin_allowed("https://evil.example", "example.com", {"*"}, false));
+  EXPECT_TRUE(origin_allowed("http://localhost:5173", "127.0.0.1:8080", {}, true));
+  EXPECT_FALSE(origin_allowed("http://localhost:5173", "127.0.0.1:8080", {}, false));
+  EXPECT_FALSE(origin_allowed("http://localhost.evil.example", "127.0.0.1:8080", {}, true));
+}
+
+SharedMessage frame_message(uint32_t stream, uint64_t seq) {
+  proto::ServerMessage m;
+  m.mutable_frame()->set_stream_id(stream);
+  m.mutable_frame()->set_sequence(seq);
+  return encode(std::move(m));
+}
+
+TEST(Outbox, LatestWinsPerStreamAndControlFirst) {
+  Outbox box(1 << 20);
+  const auto t = Clock::now();
+  EXPECT_EQ(box.push_frame(1, frame_message(1, 1)), Outbox::Push::kQueued);
+  EXPECT_EQ(box.push_frame(2, frame_message(2, 1)), Outbox::Push::kAppended);
+  EXPECT_EQ(box.push_frame(1, frame_message(1, 2)), Outbox::Push::kReplaced);
+  proto::ServerMessage pong;
+  pong.mutable_pong()->set_client_time_us(5);
+  EXPECT_EQ(box.push_control(encode(pong)), Outbox::Push::kAppended);
+  EXPECT_EQ(box.dropped(), 1u);
+  auto a = box.pop(t);
+  ASSERT_TRUE(a && a->message.has_pong());
+  box.completed();
+  auto b = box.pop(t);
+  ASSERT_TRUE(b && b->message.has_frame());
+  EXPECT_EQ(b->message.frame().stream_id(), 1u);
+  EXPECT_EQ(b->message.frame().sequence(), 2u);  // the newer frame took the older one's place
+  box.completed();
+  auto c = box.pop(t);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->message.frame().stream_id(), 2u);
+  EXPECT_TRUE(box.stalled(t + std::chrono::seconds(10), std::chrono::seconds(1)));  // c in flight since t
+  box.completed();
+  EXPECT_FALSE(box.pop(t));
+}
+
+TEST(Outbox, StallAndControlBound) {
+  Outbox box(300);
+  const auto t = Clock::now();
+  box.push_frame(1, frame_message(1, 1));
+  ASSERT_TRUE(box.pop(t));
+  EXPECT_FALSE(box.stalled(t + std::chrono::milliseconds(500), std::chrono::seconds(1)));
+  EXPECT_TRUE(box.stalled(t + std::chrono::seconds(2), std::chrono::seconds(1)));
+  box.completed();
+  EXPECT_FALSE(box.stalled(t + std::chrono::seconds(2), std::chrono::seconds(1)));
+  proto::ServerMessage big;
+  big.mutable_error()->set_message(std::string(200, 'x'));
+  EXPECT_NE(box.push_control(encode(big)), Outbox::Push::kOverflow);
+  EXPECT_EQ(box.push_control(encode(big)), Outbox::Push::kOverflow);
+}
+
+// A connection whose writes complete when the test says so.
+class FakeConnection final : public Connection {
+ public:
+  FakeConnection(std::optional<TokenClaims> c, const HubLimits& limits) : Connection("test", "fake", std::move(c), limits) {}
+  void wake() override { ++wakes; }
+  void abort() override { aborted = true; }
+  // Everything queued, as if written.
+  std::vector<proto::ServerMessage> drain(Metrics& metrics) {
+    std::vector<proto::ServerMessage> out;
+    while (auto m = outbox().pop(Clock::now())) {
+      out.push_back(m->message);
+      written(*m, metrics);
+    }
+    return out;
+  }
+  int wakes = 0;
+  bool aborted = false;
+};
+
+class HubTest : public ::testing::Test {
+ protected:
+  HubTest()
+      : store_(AvatarStore::from_models({std::make_shared<core::Model>(test::small_demo_model())})),
+        hub_(store_, bus_, metrics_, HubLimits{}) {}
+
+  std::shared_ptr<FakeConnection> connect(std::optional<TokenClaims> c = std::nullopt) {
+    auto conn = std::make_shared<FakeConnection>(std::move(c), hub_.limits());
+    hub_.on_open(conn);
+    return conn;
+  }
+  void join(const std::shared_ptr<FakeConnection>& c, const std::string& room, bool publish) {
+    proto::ClientMessage m;
+    m.mutable_join()->set_room(room);
+    if (publish) m.mutable_join()->set_avatar_id(store_.avatars().front().info.content_id());
+    hub_.on_message(c, m, m.ByteSizeLong());
+  }
+  void publish(const std::shared_ptr<FakeConnection>& c, uint64_t seq) {
+    proto::ClientMessage m;
+    *m.mutable_frame() = frame_of(core::PoseParams{}, seq);
+    hub_.on_message(c, m, m.ByteSizeLong());
+  }
+
+  AvatarStore store_;
+  InProcessBus bus_;
+  Metrics metrics_;
+  Hub hub_;
+};
+
+TEST_F(HubTest, FansOutLatestWinsAndLateJoinGetsState) {
+  auto pub = connect();
+  auto fast = connect();
+  auto slow = connect();
+  join(pub, "room", true);
+  join(fast, "room", false);
+  join(slow, "room", false);
+  auto welcome = fast->drain(metrics_);
+  ASSERT_FALSE(welcome.empty());
+  ASSERT_TRUE(welcome[0].has_welcome());
+  EXPECT_EQ(welcome[0].welcome().participants_size(), 2);
+  slow->drain(metrics_);
+  pub->drain(metrics_);
+  for (uint64_t s = 1; s <= 5; ++s) {
+    publish(pub, s);
+    auto got = fast->drain(metrics_);
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_EQ(got[0].frame().sequence(), s);
+    EXPECT_EQ(got[0].frame().stream_id(), welcome[0].welcome().participants(0).stream_id());
+    EXPECT_GT(got[0].frame().server_time_us(), 0);
+  }
+  // `slow` never wrote: it holds only the newest frame, and four were dropped.
+  auto got = slow->drain(metrics_);
+  ASSERT_GE(got.size(), 1u);
+  EXPECT_EQ(got.back().frame().sequence(), 5u);
+  EXPECT_EQ(metrics_.frames_dropped.load(), 4u);
+  EXPECT_TRUE(pub->drain(metrics_).empty());  // no echo of its own stream
+
+  auto late = connect();
+  join(late, "room", false);
+  auto w = late->drain(metrics_);
+  ASSERT_TRUE(w[0].has_welcome());
+  ASSERT_EQ(w[0].welcome().latest_frames_size(), 1);
+  EXPECT_EQ(w[0].welcome().latest_frames(0).sequence(), 5u);
+  EXPECT_EQ(fast->drain(metrics_).size(), 1u);  // ParticipantJoined of `late`
+
+  hub_.on_close(pub, "gone");
+  auto left = fast->drain(metrics_);
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_TRUE(left[0].has_participant_left());
+  EXPECT_EQ(hub_.participant_count(), 3);
+}
+
+TEST_F(HubTest, RefusalsNameTheProblemAndTheRoomGoesOn) {
+  auto c = connect();
+  publish(c, 1);
+  auto e = c->drain(metrics_);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].error().code(), proto::ERROR_NOT_JOINED);
+  join(c, "room", false);
+  c->drain(metrics_);
+  publish(c, 1);
+  e = c->drain(metrics_);
+  EXPECT_EQ(e[0].error().code(), proto::ERROR_NOT_PUBLISHING);
+  join(c, "other", false);
+  e = c->drain(metrics_);
+  EXPECT_EQ(e[0].error().code(), proto::ERROR_ALREADY_JOINED);
+
+  auto p = connect();
+  join(p, "room", true);
+  p->drain(metrics_);
+  publish(p, 5);
+  publish(p, 5);
+  e = p->drain(metrics_);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].error().code(), proto::ERROR_INVALID_FRAME);
+  EXPECT_NE(e[0].error().message().find("does not increase"), std::string::npos);
+  EXPECT_EQ(c->drain(metrics_).size(), 2u);  // ParticipantJoined, then the one good frame
+}
+
+TEST_F(HubTest, TokensBindRoomAndGrants) {
+  const int64_t now = 1'800'000'000;
+  auto t = claims(now);
+  t.grants = kGrantSubscribe;
+  auto viewer = connect(t);
+  join(viewer, "elsewhere", false);
+  auto e = viewer->drain(metrics_);
+  EXPECT_EQ(e[0].error().code(), proto::ERROR_PERMISSION_DENIED);
+  EXPECT_NE(e[0].error().message().find("token is for room 'lobby'"), std::string::npos);
+  join(viewer, "lobby", true);
+  e = viewer->drain(metrics_);
+  EXPECT_EQ(e[0].error().code(), proto::ERROR_PERMISSION_DENIED);
+  EXPECT_NE(e[0].error().message().find("no publish grant"), std::string::npos);
+  join(viewer, "lobby", false);
+  e = viewer->drain(metrics_);
+  ASSERT_TRUE(e[0].has_welcome());
+  EXPECT_EQ(e[0].welcome().participants(0).identity(), "alice");
+}
+
+TEST_F(HubTest, StalledSubscriberIsDisconnected) {
+  HubLimits limits;
+  limits.slow_timeout = std::chrono::milliseconds(1);
+  InProcessBus bus;
+  Hub hub(store_, bus, metrics_, limits);
+  auto pub = std::make_shared<FakeConnection>(std::nullopt, limits);
+  auto stuck = std::make_shared<FakeConnection>(std::nullopt, limits);
+  hub.on_open(pub);
+  hub.on_open(stuck);
+  proto::ClientMessage m;
+  m.mutable_join()->set_room("r");
+  hub.on_message(stuck, m, 0);
+  m.mutable_join()->set_avatar_id(store_.avatars().front().info.content_id());
+  hub.on_message(pub, m, 0);
+  ASSERT_TRUE(stuck->outbox().pop(Clock::now()));  // a write starts and never completes
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  proto::ClientMessage f;
+  *f.mutable_frame() = frame_of(core::PoseParams{}, 1);
+  hub.on_message(pub, f, 0);
+  EXPECT_TRUE(stuck->aborted);
+  EXPECT_EQ(metrics_.slow_disconnects.load(), 1u);
+  EXPECT_EQ(hub.participant_count(), 1);
+}
+
+}  // namespace
+}  // namespace splatcast::server

@@ -1,0 +1,553 @@
+// Integration tests: a real splatcast-server on ephemeral ports, real WebSocket and gRPC clients.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "server/server_process.h"
+#include "splatcast/core/sha256.h"
+#include "splatcast/net/client.h"
+#include "splatcast/server/protocol.h"
+#include "splatcast/server/token.h"
+
+namespace splatcast {
+namespace {
+
+using namespace std::chrono_literals;
+using test::ServerProcess;
+
+constexpr char kSecret[] = "integration-secret-0123456789abcdef";
+
+std::string content_id() { return core::Sha256::hex(test::small_demo_bytes()); }
+
+double metric(uint16_t port, const std::string& name) {
+  auto res = net::http_request("127.0.0.1", port, "GET", "/metrics");
+  if (!res) return -1;
+  const std::string& text = res->body;
+  size_t at = 0;
+  while ((at = text.find(name + " ", at)) != std::string::npos) {
+    if (at == 0 || text[at - 1] == '\n') return std::strtod(text.c_str() + at + name.size() + 1, nullptr);
+    ++at;
+  }
+  return -1;
+}
+
+proto::PoseFrame make_frame(uint64_t seq, float x = 0) {
+  core::PoseParams pose{};
+  pose[0] = x;
+  pose[3 + 5] = 0.001f * static_cast<float>(seq % 500);
+  proto::PoseFrame f;
+  server::encode_pose(pose, f);
+  f.set_sequence(seq);
+  f.set_capture_time_us(server::unix_time_us());
+  return f;
+}
+
+core::Status send_frame(net::SessionClient& c, uint64_t seq, float x = 0) {
+  proto::ClientMessage m;
+  *m.mutable_frame() = make_frame(seq, x);
+  return c.send(m);
+}
+
+// Joins and returns the Welcome (or an Error, or nothing).
+std::optional<proto::ServerMessage> join(net::SessionClient& c, const std::string& room, bool publish) {
+  proto::ClientMessage m;
+  m.mutable_join()->set_room(room);
+  if (publish) m.mutable_join()->set_avatar_id(content_id());
+  if (!c.send(m)) return std::nullopt;
+  for (;;) {
+    auto r = c.receive(10s);
+    if (!r) return std::nullopt;
+    if (r->has_welcome() || r->has_error()) return r;
+  }
+}
+
+std::optional<proto::Error> next_error(net::SessionClient& c, std::chrono::milliseconds timeout = 5s) {
+  auto m = net::receive_until(c, proto::ServerMessage::kError, timeout);
+  if (!m) return std::nullopt;
+  return m->error();
+}
+
+std::vector<proto::PoseFrame> frames(net::SessionClient& c, size_t n, std::chrono::milliseconds timeout = 10s) {
+  std::vector<proto::PoseFrame> out;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (out.size() < n && std::chrono::steady_clock::now() < deadline) {
+    auto m = c.receive(100ms);
+    if (m && m->has_frame()) out.push_back(m->frame());
+  }
+  return out;
+}
+
+class OpenServer : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    server_ = ServerProcess::start("open", {"--rooms", "mixed,publishrpc,late,bad,rate,misc"}).release();
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  void SetUp() override { ASSERT_TRUE(server_ && server_->http_port) << (server_ ? server_->log() : "no server"); }
+
+  std::unique_ptr<net::SessionClient> ws(net::SessionOptions options = {}) {
+    auto c = net::connect_websocket("127.0.0.1", server_->http_port, options);
+    EXPECT_TRUE(c) << c.message();
+    return c ? std::move(*c) : nullptr;
+  }
+  std::unique_ptr<net::SessionClient> grpc() {
+    auto c = net::connect_grpc("127.0.0.1", server_->grpc_port, {});
+    EXPECT_TRUE(c) << c.message();
+    return c ? std::move(*c) : nullptr;
+  }
+  static ServerProcess* server_;
+};
+ServerProcess* OpenServer::server_ = nullptr;
+
+TEST_F(OpenServer, PublishOverEitherTransportReachesBoth) {
+  auto sub_ws = ws();
+  auto sub_grpc = grpc();
+  ASSERT_TRUE(join(*sub_ws, "mixed", false)->has_welcome());
+  ASSERT_TRUE(join(*sub_grpc, "mixed", false)->has_welcome());
+
+  auto pub = ws();
+  auto welcome = join(*pub, "mixed", true);
+  ASSERT_TRUE(welcome && welcome->has_welcome());
+  for (uint64_t s = 1; s <= 20; ++s) {
+    ASSERT_TRUE(send_frame(*pub, s, 0.01f * static_cast<float>(s)));
+    std::this_thread::sleep_for(5ms);
+  }
+  for (auto* sub : {sub_ws.get(), sub_grpc.get()}) {
+    auto got = frames(*sub, 20);
+    ASSERT_EQ(got.size(), 20u);
+    for (size_t i = 0; i < got.size(); ++i) {
+      EXPECT_EQ(got[i].sequence(), i + 1);
+      EXPECT_EQ(got[i].pose_f16(), make_frame(i + 1).pose_f16());
+      EXPECT_FLOAT_EQ(got[i].root_translation(0), 0.01f * static_cast<float>(i + 1));
+      EXPECT_GE(got[i].server_time_us(), got[i].capture_time_us());
+    }
+  }
+
+  // A publisher on the gRPC session stream, seen over WebSocket.
+  auto gpub = grpc();
+  auto gw = join(*gpub, "mixed", true);
+  ASSERT_TRUE(gw && gw->has_welcome());
+  for (uint64_t s = 1; s <= 10; ++s) {
+    ASSERT_TRUE(send_frame(*gpub, s, -1.0f));
+    std::this_thread::sleep_for(5ms);
+  }
+  auto got = frames(*sub_ws, 10);
+  ASSERT_EQ(got.size(), 10u);
+  EXPECT_NE(got[0].stream_id(), 0u);
+  EXPECT_FLOAT_EQ(got.back().root_translation(0), -1.0f);
+  EXPECT_EQ(got.back().sequence(), 10u);
+}
+
+TEST_F(OpenServer, PublishRpcStreamsIntoTheRoom) {
+  auto sub = ws();
+  ASSERT_TRUE(join(*sub, "publishrpc", false)->has_welcome());
+  proto::Join j;
+  j.set_room("publishrpc");
+  j.set_avatar_id(content_id());
+  auto pub = net::GrpcPublisher::open("127.0.0.1", server_->grpc_port, "", j);
+  ASSERT_TRUE(pub) << pub.message();
+  for (uint64_t s = 1; s <= 15; ++s) {
+    ASSERT_TRUE((*pub)->write(make_frame(s)));
+    std::this_thread::sleep_for(4ms);
+  }
+  auto bad = make_frame(16);
+  bad.mutable_pose_f16()->resize(10);
+  ASSERT_TRUE((*pub)->write(bad));
+  auto summary = (*pub)->finish();
+  ASSERT_TRUE(summary) << summary.message();
+  EXPECT_EQ(summary->frames_accepted(), 15u);
+  EXPECT_EQ(summary->frames_rejected(), 1u);
+  EXPECT_NE(summary->last_error().find("pose_f16: 10 bytes"), std::string::npos) << summary->last_error();
+  auto got = frames(*sub, 15);
+  ASSERT_FALSE(got.empty());
+  for (size_t i = 1; i < got.size(); ++i) EXPECT_GT(got[i].sequence(), got[i - 1].sequence());
+  EXPECT_EQ(got.back().sequence(), 15u);
+  EXPECT_GE(got.size(), 14u);
+}
+
+TEST_F(OpenServer, LateJoinerGetsStateAndLatestFrame) {
+  auto pub = ws();
+  ASSERT_TRUE(join(*pub, "late", true)->has_welcome());
+  for (uint64_t s = 1; s <= 5; ++s) ASSERT_TRUE(send_frame(*pub, s, 2.5f));
+  std::this_thread::sleep_for(200ms);
+  auto late = grpc();
+  auto w = join(*late, "late", false);
+  ASSERT_TRUE(w && w->has_welcome());
+  const auto& welcome = w->welcome();
+  ASSERT_EQ(welcome.participants_size(), 2);
+  bool found = false;
+  for (const auto& p : welcome.participants()) {
+    if (p.stream_id() != 0) {
+      found = true;
+      EXPECT_EQ(p.avatar().content_id(), content_id());
+      EXPECT_EQ(p.avatar().url(), "/v1/models/" + content_id());
+      EXPECT_EQ(p.avatar().size_bytes(), test::small_demo_bytes().size());
+    }
+  }
+  EXPECT_TRUE(found);
+  ASSERT_EQ(welcome.latest_frames_size(), 1);
+  EXPECT_EQ(welcome.latest_frames(0).sequence(), 5u);
+  EXPECT_FLOAT_EQ(welcome.latest_frames(0).root_translation(0), 2.5f);
+}
+
+TEST_F(OpenServer, ModelDownloadWithEtagRangeAndHead) {
+  const std::string id = content_id();
+  const auto& bytes = test::small_demo_bytes();
+  auto list = net::list_avatars_http("127.0.0.1", server_->http_port);
+  ASSERT_TRUE(list) << list.message();
+  ASSERT_EQ(list->avatars_size(), 1);
+  EXPECT_EQ(list->avatars(0).content_id(), id);
+
+  auto full = net::http_request("127.0.0.1", server_->http_port, "GET", "/v1/models/" + id);
+  ASSERT_TRUE(full) << full.message();
+  EXPECT_EQ(full->status, 200);
+  EXPECT_EQ(core::Sha256::hex(std::as_bytes(std::span(full->body.data(), full->body.size()))), id);
+  EXPECT_EQ(full->header("etag"), "\"" + id + "\"");
+  EXPECT_NE(full->header("cache-control").find("immutable"), std::string::npos);
+  EXPECT_EQ(full->header("accept-ranges"), "bytes");
+
+  auto cached = net::http_request("127.0.0.1", server_->http_port, "GET", "/v1/models/" + id, {{"If-None-Match", "\"" + id + "\""}});
+  ASSERT_TRUE(cached);
+  EXPECT_EQ(cached->status, 304);
+  EXPECT_TRUE(cached->body.empty());
+
+  auto part = net::http_request("127.0.0.1", server_->http_port, "GET", "/v1/models/" + id, {{"Range", "bytes=100-199"}});
+  ASSERT_TRUE(part);
+  EXPECT_EQ(part->status, 206);
+  EXPECT_EQ(part->header("content-range"), fmt::format("bytes 100-199/{}", bytes.size()));
+  ASSERT_EQ(part->body.size(), 100u);
+  EXPECT_EQ(0, std::memcmp(part->body.data(), bytes.data() + 100, 100));
+
+  auto tail = net::http_request("127.0.0.1", server_->http_port, "GET", "/v1/models/" + id, {{"Range", "bytes=-16"}});
+  ASSERT_TRUE(tail);
+  EXPECT_EQ(tail->status, 206);
+  ASSERT_EQ(tail->body.size(), 16u);
+  EXPECT_EQ(0, std::memcmp(tail->body.data(), bytes.data() + bytes.size() - 16, 16));
+
+  auto beyond = net::http_request("127.0.0.1", server_->http_port, "GET", "/v1/models/" + id,
+                                  {{"Range", fmt::format("bytes={}-", bytes.size())}});
+  ASSERT_TRUE(beyond);
+  EXPECT_EQ(beyond->status, 416);
+
+  auto head = net::http_request("127.0.0.1", server_->http_port, "HEAD", "/v1/models/" + id);
+  ASSERT_TRUE(head) << head.message();
+  EXPECT_EQ(head->status, 200);
+  EXPECT_EQ(head->header("content-length"), std::to_string(bytes.size()));
+  EXPECT_TRUE(head->body.empty());
+
+  auto missing = net::http_request("127.0.0.1", server_->http_port, "GET", "/v1/models/" + std::string(64, '0'));
+  ASSERT_TRUE(missing);
+  EXPECT_EQ(missing->status, 404);
+}
+
+TEST_F(OpenServer, HealthMetricsAndMethods) {
+  auto h = net::http_request("127.0.0.1", server_->http_port, "GET", "/healthz");
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->status, 200);
+  auto r = net::http_request("127.0.0.1", server_->http_port, "GET", "/readyz");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  auto m = net::http_request("127.0.0.1", server_->http_port, "GET", "/metrics");
+  ASSERT_TRUE(m);
+  for (const char* name : {"splatcast_connections{transport=\"websocket\"}", "splatcast_frames_in_total",
+                           "splatcast_frames_dropped_total", "splatcast_fanout_latency_seconds_bucket",
+                           "process_resident_memory_bytes"}) {
+    EXPECT_NE(m->body.find(name), std::string::npos) << name;
+  }
+  auto post = net::http_request("127.0.0.1", server_->http_port, "POST", "/v1/avatars");
+  ASSERT_TRUE(post);
+  EXPECT_EQ(post->status, 405);
+  auto traversal = net::http_request("127.0.0.1", server_->http_port, "GET", "/../etc/passwd");
+  ASSERT_TRUE(traversal);
+  EXPECT_EQ(traversal->status, 400);
+  auto nothing = net::http_request("127.0.0.1", server_->http_port, "GET", "/no-such-file.js");
+  ASSERT_TRUE(nothing);
+  EXPECT_EQ(nothing->status, 404);
+}
+
+TEST_F(OpenServer, BadInputIsAnsweredWhileTheRoomGoesOn) {
+  auto sub = grpc();
+  ASSERT_TRUE(join(*sub, "bad", false)->has_welcome());
+  auto pub = ws();
+  ASSERT_TRUE(join(*pub, "bad", true)->has_welcome());
+  std::atomic<bool> stop{false};
+  std::thread publisher([&] {
+    for (uint64_t s = 1; !stop; ++s) {
+      (void)send_frame(*pub, s);
+      std::this_thread::sleep_for(10ms);
+    }
+  });
+  auto still_receiving = [&] { return frames(*sub, 3, 3s).size() == 3; };
+  ASSERT_TRUE(still_receiving());
+
+  auto bad = ws();
+  auto expect_error = [&](proto::ErrorCode code, const std::string& fragment) {
+    auto e = next_error(*bad);
+    ASSERT_TRUE(e) << "no error for " << fragment;
+    EXPECT_EQ(e->code(), code) << e->message();
+    EXPECT_NE(e->message().find(fragment), std::string::npos) << e->message();
+    EXPECT_TRUE(still_receiving()) << "after " << fragment;
+  };
+  ASSERT_TRUE(bad->send_raw(std::string(5000, 'x')));
+  expect_error(proto::ERROR_MESSAGE_TOO_LARGE, "5000 bytes exceeds the limit of 4096");
+  proto::ClientMessage j;
+  j.mutable_join()->set_room("bad");
+  j.mutable_join()->set_avatar_id(content_id());
+  const std::string join_bytes = j.SerializeAsString();
+  ASSERT_TRUE(bad->send_raw(join_bytes.substr(0, join_bytes.size() - 3)));
+  expect_error(proto::ERROR_BAD_MESSAGE, "truncated or malformed protobuf");
+  ASSERT_TRUE(bad->send_raw("{\"join\": 1}", true));
+  expect_error(proto::ERROR_BAD_MESSAGE, "text frames are not accepted");
+  ASSERT_TRUE(send_frame(*bad, 1));
+  expect_error(proto::ERROR_NOT_JOINED, "join a room first");
+  auto unknown = join(*bad, "nosuchroom", false);
+  ASSERT_TRUE(unknown && unknown->has_error());
+  EXPECT_EQ(unknown->error().code(), proto::ERROR_UNKNOWN_ROOM);
+  auto invalid = join(*bad, "bad room", false);
+  ASSERT_TRUE(invalid && invalid->has_error());
+  EXPECT_EQ(invalid->error().code(), proto::ERROR_INVALID_ROOM);
+
+  ASSERT_TRUE(join(*bad, "bad", true)->has_welcome());
+  proto::ClientMessage f;
+  *f.mutable_frame() = make_frame(1);
+  f.mutable_frame()->mutable_pose_f16()->pop_back();
+  ASSERT_TRUE(bad->send(f));
+  expect_error(proto::ERROR_INVALID_FRAME, "pose_f16: 151 bytes");
+  *f.mutable_frame() = make_frame(2);
+  f.mutable_frame()->set_root_translation(1, std::numeric_limits<float>::quiet_NaN());
+  ASSERT_TRUE(bad->send(f));
+  expect_error(proto::ERROR_INVALID_FRAME, "pose[1]: not finite");
+  *f.mutable_frame() = make_frame(3);
+  f.mutable_frame()->clear_root_translation();
+  ASSERT_TRUE(bad->send(f));
+  expect_error(proto::ERROR_INVALID_FRAME, "root_translation: 0 values");
+
+  // The connection still works after all that.
+  proto::ClientMessage ping;
+  ping.mutable_ping()->set_client_time_us(42);
+  ASSERT_TRUE(bad->send(ping));
+  auto pong = net::receive_until(*bad, proto::ServerMessage::kPong, 5s);
+  ASSERT_TRUE(pong);
+  EXPECT_EQ(pong->pong().client_time_us(), 42);
+
+  // Beyond the transport's hard cap (64 KiB) the connection is closed, and only it.
+  ASSERT_TRUE(bad->send_raw(std::string(70 * 1024, 'x')));
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (!bad->closed() && std::chrono::steady_clock::now() < deadline) (void)bad->receive(100ms);
+  EXPECT_TRUE(bad->closed());
+  EXPECT_NE(server_->log().find("exceeded the locally configured limit"), std::string::npos);
+  EXPECT_TRUE(still_receiving());
+  stop = true;
+  publisher.join();
+}
+
+TEST_F(OpenServer, FloodsAreRateLimited) {
+  auto c = ws();
+  ASSERT_TRUE(join(*c, "rate", false)->has_welcome());
+  proto::ClientMessage ping;
+  ping.mutable_ping()->set_client_time_us(1);
+  for (int i = 0; i < 1000; ++i) ASSERT_TRUE(c->send(ping));
+  auto e = next_error(*c);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->code(), proto::ERROR_RATE_LIMITED);
+  std::this_thread::sleep_for(1s);
+  while (c->receive(0ms)) {
+  }
+  ping.mutable_ping()->set_client_time_us(2);
+  ASSERT_TRUE(c->send(ping));
+  auto pong = net::receive_until(*c, proto::ServerMessage::kPong, 5s);
+  ASSERT_TRUE(pong);
+  EXPECT_EQ(pong->pong().client_time_us(), 2);
+}
+
+TEST_F(OpenServer, OriginAllowlist) {
+  net::SessionOptions evil;
+  evil.origin = "http://evil.example";
+  auto refused = net::connect_websocket("127.0.0.1", server_->http_port, evil);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.message().find("403"), std::string::npos) << refused.message();
+  net::SessionOptions local;
+  local.origin = "http://localhost:5173";
+  EXPECT_TRUE(net::connect_websocket("127.0.0.1", server_->http_port, local));
+}
+
+// ---------------------------------------------------------------------------------------------
+
+class AuthServer : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const auto secret_file = test::temp_dir("auth-secret") / "secret";
+    std::ofstream(secret_file) << kSecret << "\n";
+    server_ = ServerProcess::start("auth", {"--secret-file", secret_file.string()}).release();
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  void SetUp() override { ASSERT_TRUE(server_ && server_->http_port) << (server_ ? server_->log() : "no server"); }
+
+  static std::string token(const std::string& room, uint32_t grants, int64_t nbf_offset = 0, int64_t exp_offset = 600) {
+    const int64_t now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+    server::TokenClaims c;
+    c.identity = "tester";
+    c.room = room;
+    c.grants = grants;
+    c.issued_at = now;
+    c.not_before = now + nbf_offset;
+    c.expires = now + exp_offset;
+    return server::issue_token(c, kSecret);
+  }
+  static ServerProcess* server_;
+};
+ServerProcess* AuthServer::server_ = nullptr;
+
+constexpr uint32_t kBoth = server::kGrantPublish | server::kGrantSubscribe;
+
+TEST_F(AuthServer, ValidTokensWorkOnBothTransports) {
+  net::SessionOptions o;
+  o.token = token("a", kBoth);
+  auto ws = net::connect_websocket("127.0.0.1", server_->http_port, o);
+  ASSERT_TRUE(ws) << ws.message();
+  auto w = join(**ws, "a", true);
+  ASSERT_TRUE(w && w->has_welcome());
+  EXPECT_EQ(w->welcome().participants(0).identity(), "tester");
+  auto g = net::connect_grpc("127.0.0.1", server_->grpc_port, o);
+  ASSERT_TRUE(g) << g.message();
+  ASSERT_TRUE(join(**g, "a", false)->has_welcome());
+}
+
+TEST_F(AuthServer, HandshakeRefusesBadTokens) {
+  std::string altered = token("a", kBoth);
+  altered[altered.find('.') + 3] ^= 1;
+  const std::string good = token("a", kBoth);
+  const std::string payload = good.substr(good.find('.') + 1, good.rfind('.') - good.find('.') - 1);
+  const std::string none = server::base64url_encode(R"({"alg":"none"})") + "." + payload + ".";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"", "missing"},
+      {token("a", kBoth, 0, -3600), "expired"},
+      {token("a", kBoth, 3600, 7200), "not valid for another"},
+      {altered, ""},
+      {none, "'none' refused"},
+      {"not-a-token", "three"},
+  };
+  for (const auto& [t, why] : cases) {
+    net::SessionOptions o;
+    o.token = t;
+    auto ws = net::connect_websocket("127.0.0.1", server_->http_port, o);
+    ASSERT_FALSE(ws) << "accepted: " << why;
+    EXPECT_NE(ws.message().find("401"), std::string::npos) << ws.message();
+    EXPECT_NE(ws.message().find(why), std::string::npos) << ws.message();
+    // The same token on a gRPC call: UNAUTHENTICATED (16).
+    auto g = net::connect_grpc("127.0.0.1", server_->grpc_port, o);
+    ASSERT_TRUE(g) << g.message();
+    EXPECT_FALSE((*g)->receive(5s));
+    EXPECT_TRUE((*g)->closed());
+    EXPECT_NE((*g)->close_reason().find("status 16"), std::string::npos) << (*g)->close_reason();
+  }
+  EXPECT_GE(metric(server_->http_port, "splatcast_auth_refusals_total"), 12.0);
+}
+
+TEST_F(AuthServer, RoomAndGrantsAreEnforced) {
+  net::SessionOptions o;
+  o.token = token("a", server::kGrantSubscribe);
+  auto ws = net::connect_websocket("127.0.0.1", server_->http_port, o);
+  ASSERT_TRUE(ws) << ws.message();
+  auto wrong_room = join(**ws, "b", false);
+  ASSERT_TRUE(wrong_room && wrong_room->has_error());
+  EXPECT_EQ(wrong_room->error().code(), proto::ERROR_PERMISSION_DENIED);
+  auto no_grant = join(**ws, "a", true);
+  ASSERT_TRUE(no_grant && no_grant->has_error());
+  EXPECT_EQ(no_grant->error().code(), proto::ERROR_PERMISSION_DENIED);
+  EXPECT_NE(no_grant->error().message().find("no publish grant"), std::string::npos);
+  ASSERT_TRUE(join(**ws, "a", false)->has_welcome());  // what the token does allow still works
+
+  proto::Join j;
+  j.set_room("a");
+  j.set_avatar_id(content_id());
+  auto pub = net::GrpcPublisher::open("127.0.0.1", server_->grpc_port, o.token, j);
+  ASSERT_TRUE(pub) << pub.message();
+  auto summary = (*pub)->finish();
+  ASSERT_FALSE(summary);
+  EXPECT_NE(summary.message().find("status 7"), std::string::npos) << summary.message();
+  EXPECT_NE(summary.message().find("no publish grant"), std::string::npos) << summary.message();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+TEST(SlowSubscriber, IsDisconnectedWhileOthersKeepReceiving) {
+  auto server = ServerProcess::start("slow", {"--ws-send-buffer", "4096", "--slow-timeout-ms", "500", "--rate", "5000"});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  auto good = net::connect_websocket("127.0.0.1", server->http_port, {});
+  net::SessionOptions small;
+  small.receive_buffer_bytes = 4096;
+  auto slow = net::connect_websocket("127.0.0.1", server->http_port, small);
+  auto pub = net::connect_websocket("127.0.0.1", server->http_port, {});
+  ASSERT_TRUE(good && slow && pub);
+  ASSERT_TRUE(join(**good, "slow", false)->has_welcome());
+  ASSERT_TRUE(join(**slow, "slow", false)->has_welcome());
+  (*slow)->set_reading(false);
+  ASSERT_TRUE(join(**pub, "slow", true)->has_welcome());
+  const double rss_before = metric(server->http_port, "process_resident_memory_bytes");
+
+  constexpr uint64_t kFrames = 3000;
+  std::vector<proto::PoseFrame> got;
+  std::thread reader([&] {
+    const auto until = std::chrono::steady_clock::now() + 20s;
+    while (std::chrono::steady_clock::now() < until && (got.empty() || got.back().sequence() < kFrames)) {
+      auto m = (*good)->receive(100ms);
+      if (m && m->has_frame()) got.push_back(m->frame());
+    }
+  });
+  for (uint64_t s = 1; s <= kFrames; ++s) {
+    ASSERT_TRUE(send_frame(**pub, s));
+    std::this_thread::sleep_for(1ms);
+  }
+  reader.join();
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(got.back().sequence(), kFrames);
+  EXPECT_GE(got.size(), kFrames * 9 / 10);  // latest-wins may replace a few on a busy machine
+  EXPECT_GE(metric(server->http_port, "splatcast_slow_disconnects_total"), 1.0) << server->log();
+  EXPECT_EQ(metric(server->http_port, "splatcast_participants"), 2.0);
+  const double rss_after = metric(server->http_port, "process_resident_memory_bytes");
+  EXPECT_LT(rss_after - rss_before, 32e6);
+
+  // Once it reads again it finds the connection closed, with the reason if it got through.
+  const uint64_t bytes_paused = (*slow)->bytes_received();
+  (*slow)->set_reading(true);
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  std::optional<proto::ServerMessage> last;
+  while (!(*slow)->closed() && std::chrono::steady_clock::now() < deadline) {
+    if (auto m = (*slow)->receive(100ms)) last = m;
+  }
+  EXPECT_TRUE((*slow)->closed()) << bytes_paused << " " << (*slow)->bytes_received();
+  EXPECT_NE(server->log().find("not reading"), std::string::npos);
+}
+
+TEST(Shutdown, SigtermTellsClientsAndExitsCleanly) {
+  auto server = ServerProcess::start("sigterm", {});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  auto ws = net::connect_websocket("127.0.0.1", server->http_port, {});
+  auto g = net::connect_grpc("127.0.0.1", server->grpc_port, {});
+  ASSERT_TRUE(ws && g);
+  ASSERT_TRUE(join(**ws, "room", true)->has_welcome());
+  ASSERT_TRUE(join(**g, "room", false)->has_welcome());
+  const auto t0 = std::chrono::steady_clock::now();
+  const int status = server->terminate(10s);
+  EXPECT_EQ(status, 0) << server->log();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 6s);
+  for (auto* c : {ws->get(), g->get()}) {
+    auto d = net::receive_until(*c, proto::ServerMessage::kDisconnect, 5s);
+    ASSERT_TRUE(d);
+    EXPECT_EQ(d->disconnect().reason(), proto::DISCONNECT_SHUTTING_DOWN);
+  }
+  EXPECT_NE(server->log().find("draining"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace splatcast
