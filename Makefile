@@ -4,7 +4,7 @@ SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= build/demo
 
-.PHONY: run test deps configure build build-asan test-release test-asan bench clean
+.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server clean
 
 deps:
 	@bash deploy/install-deps.sh
@@ -16,17 +16,19 @@ configure: deps
 build: configure
 	@cmake --build --preset release -j $(JOBS)
 
-# The main job (for now): build the demo avatar, render a turntable of it walking, and say where.
+# The main job: the streaming server with the demo avatar and a looping demo motion in room "demo"
+# (HTTP + WebSocket on :8080, gRPC on :50051, loopback only). Ctrl-C drains and stops it.
+HTTP_PORT ?= 8080
+GRPC_PORT ?= 50051
 run: build
-	@mkdir -p $(DEMO_DIR)
-	@build/release/tools/splatcast make-demo -o $(DEMO_DIR)/demo.sca
+	@mkdir -p $(DEMO_DIR)/avatars
+	@test -f $(DEMO_DIR)/demo.sca || build/release/tools/splatcast make-demo -o $(DEMO_DIR)/demo.sca
+	@ln -f $(DEMO_DIR)/demo.sca $(DEMO_DIR)/avatars/demo.sca
 	@build/release/tools/splatcast info $(DEMO_DIR)/demo.sca | head -4
-	@build/release/tools/splatcast render $(DEMO_DIR)/demo.sca --motion walk --turntable 12 -o $(DEMO_DIR)/turntable.png
-	@build/release/tools/splatcast render $(DEMO_DIR)/demo.sca --motion squat --frame 30 --azimuth 30 -o $(DEMO_DIR)/squat.png
-	@build/release/tools/splatcast render $(DEMO_DIR)/demo.sca --motion wave --frame 20 --azimuth -20 -o $(DEMO_DIR)/wave.png
-	@echo "demo avatar:  $(DEMO_DIR)/demo.sca"
-	@echo "turntable:    $(DEMO_DIR)/turntable_000.png .. turntable_011.png (walking)"
-	@echo "poses:        $(DEMO_DIR)/squat.png $(DEMO_DIR)/wave.png"
+	@echo "watch natively:  build/release/client-native/splatcast-client --server ws://127.0.0.1:$(HTTP_PORT) --room demo -o $(DEMO_DIR)/view/frame.png"
+	@echo "publish a BVH:   build/release/tools/splatcast-publish --server ws://127.0.0.1:$(HTTP_PORT) --room demo --source ../shared/data/<file>.bvh --offset 1,0"
+	@exec build/release/server/splatcast-server --avatars $(DEMO_DIR)/avatars --http-port $(HTTP_PORT) --grpc-port $(GRPC_PORT) \
+	  --demo-room demo --demo-motion walk
 
 build-asan: deps
 	@cmake --preset asan > build-configure.log 2>&1 || { cat build-configure.log; exit 1; }
@@ -48,6 +50,11 @@ bench: build
 	@build/release/bench/bench_decode
 	@build/release/bench/bench_raster
 	@build/release/bench/bench_vk
+	@bash bench/bench_fanout.sh
+
+# Fan-out only: how many 60 Hz subscribers one server holds on this machine.
+bench-server: build
+	@bash bench/bench_fanout.sh
 
 clean:
 	rm -rf build

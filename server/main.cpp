@@ -227,8 +227,14 @@ int run(int argc, char** argv) {
     }
   }
   if (!demo_room.empty()) {
-    fmt::print("\n  Splatcast is running. Open  http://{}:{}/?room={}  in a browser.\n\n", bind == "::1" ? "[::1]" : bind,
-               http_bound, demo_room);
+    const std::string host = bind == "::1" ? "[::1]" : bind;
+    if (!web_root.empty() && fs::exists(fs::path(web_root) / "index.html")) {
+      fmt::print("\n  Splatcast is running. Open  http://{}:{}/?room={}  in a browser.\n\n", host, http_bound, demo_room);
+    } else {
+      fmt::print("\n  Splatcast is running: room '{}' at ws://{}:{}/v1/session (avatars: http://{}:{}/v1/avatars,\n"
+                 "  metrics: http://{}:{}/metrics). No web client is installed in {}; watch with splatcast-client.\n\n",
+                 demo_room, host, http_bound, host, http_bound, host, http_bound, web_root.empty() ? "(none)" : web_root);
+    }
     std::fflush(stdout);
   }
   state.ready = true;

@@ -49,6 +49,9 @@ add_dependencies(test_server splatcast-server)
 add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.sh $<TARGET_FILE:splatcast>
                                     ${SPLATCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set_tests_properties(test_cli PROPERTIES TIMEOUT 600)
+add_test(NAME test_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_tools.sh ${PROJECT_BINARY_DIR}
+                                      ${CMAKE_CURRENT_BINARY_DIR}/tools-work ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set_tests_properties(test_tools PROPERTIES TIMEOUT 600)
 
 if(SPLATCAST_BUILD_FUZZ)
   add_subdirectory(fuzz)

@@ -12,8 +12,30 @@
 #include "splatcast/core/ply.h"
 #include "splatcast/core/pose_track.h"
 #include "splatcast/core/skeleton.h"
+#if SPLATCAST_FUZZ_TARGET == 6
+#include "splatcast/server/hub.h"
+#include "splatcast/server/token.h"
+#endif
 
 using namespace splatcast::core;
+
+#if SPLATCAST_FUZZ_TARGET == 6
+namespace {
+namespace srv = splatcast::server;
+// A connection whose every queued message is "written" at once.
+class SinkConnection final : public srv::Connection {
+ public:
+  SinkConnection(const srv::HubLimits& limits, srv::Metrics& metrics) : Connection("fuzz", "fuzz", std::nullopt, limits), metrics_(metrics) {}
+  void wake() override {
+    while (auto m = outbox().pop(srv::Clock::now())) written(*m, metrics_);
+  }
+  void abort() override {}
+
+ private:
+  srv::Metrics& metrics_;
+};
+}  // namespace
+#endif
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::span<const std::byte> bytes(reinterpret_cast<const std::byte*>(data), size);
@@ -43,6 +65,33 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 #elif SPLATCAST_FUZZ_TARGET == 5
   (void)parse_pose_track(bytes);
   (void)camera_from_json(std::string_view(reinterpret_cast<const char*>(data), size));
+#elif SPLATCAST_FUZZ_TARGET == 6
+  // The envelope path every WebSocket message takes: size cap, parse, checks, hub dispatch
+  // (join, frames, leave, ping), with a listener in the room; and the token parser.
+  static srv::AvatarStore store = srv::AvatarStore::from_models({});
+  static srv::InProcessBus bus;
+  static srv::Metrics metrics;
+  static srv::Hub hub(store, bus, metrics, srv::HubLimits{});
+  static std::shared_ptr<SinkConnection> listener = [] {
+    auto c = std::make_shared<SinkConnection>(hub.limits(), metrics);
+    hub.on_open(c);
+    splatcast::proto::ClientMessage join;
+    join.mutable_join()->set_room("demo");
+    hub.on_message(c, join, 0);
+    return c;
+  }();
+  auto c = std::make_shared<SinkConnection>(hub.limits(), metrics);
+  hub.on_open(c);
+  // The input as one message, then as a sequence of length-prefixed messages.
+  hub.on_bytes(c, bytes);
+  size_t at = 0;
+  while (at < size) {
+    const size_t n = std::min<size_t>(data[at], size - at - 1);
+    hub.on_bytes(c, bytes.subspan(at + 1, n));
+    at += 1 + n;
+  }
+  hub.on_close(c, "fuzz");
+  (void)srv::verify_token(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz-secret-0123456789", 1'800'000'000);
 #else
 #error "set SPLATCAST_FUZZ_TARGET"
 #endif

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# End-to-end checks of the streaming tools against a real server: splatcast token, splatcast-publish
+# (WebSocket and the gRPC Publish RPC), splatcast-client (download, cache, render) and
+# splatcast-loadtest, with exit codes.
+# usage: test_tools.sh BIN_DIR WORK_DIR TEST_DATA   (BIN_DIR holds server/, tools/, client-native/)
+set -uo pipefail
+bin=$1 work=$2 data=$3
+rm -rf "$work" && mkdir -p "$work/avatars"
+failures=0
+check() {  # check EXPECTED_RC DESCRIPTION -- command...
+  local want=$1 what=$2; shift 3
+  "$@" >"$work/out.txt" 2>&1
+  local rc=$?
+  if [ "$rc" -ne "$want" ]; then
+    echo "FAIL: $what: exit $rc, expected $want"; sed 's/^/    /' "$work/out.txt" | tail -8; failures=$((failures + 1))
+  else
+    echo "ok:   $what"
+  fi
+}
+server=$bin/server/splatcast-server
+cli=$bin/tools/splatcast
+start_server() {  # start_server NAME args...
+  local name=$1; shift
+  rm -f "$work/$name.ports"
+  "$server" --avatars "$work/avatars" --http-port 0 --grpc-port 0 --port-file "$work/$name.ports" "$@" >"$work/$name.log" 2>&1 &
+  echo $! >"$work/$name.pid"
+  for _ in $(seq 300); do [ -s "$work/$name.ports" ] && break; sleep 0.1; done
+  http=$(sed 's/.*"http_port":\([0-9]*\).*/\1/' "$work/$name.ports")
+  grpc=$(sed 's/.*"grpc_port":\([0-9]*\).*/\1/' "$work/$name.ports")
+}
+stop_server() { kill -TERM "$(cat "$work/$1.pid")" 2>/dev/null; wait "$(cat "$work/$1.pid")" 2>/dev/null; }
+trap 'for p in "$work"/*.pid; do kill -9 "$(cat "$p")" 2>/dev/null; done' EXIT
+
+check 0 "every program has --help" -- bash -c "$server --help && $bin/tools/splatcast-publish --help && $bin/tools/splatcast-loadtest --help && $bin/client-native/splatcast-client --help && $cli token --help"
+check 2 "server: unknown flag is bad usage" -- "$server" --no-such-flag
+check 1 "server: open mode refuses a public bind" -- "$server" --avatars "$work/avatars" --bind 0.0.0.0
+check 2 "publish: --server is required" -- "$bin/tools/splatcast-publish" --room r
+check 1 "token: no secret" -- env -u SPLATCAST_TOKEN_SECRET "$cli" token --room r --identity i
+check 2 "token: unknown grant" -- env SPLATCAST_TOKEN_SECRET=0123456789abcdef0123 "$cli" token --room r --identity i --grants admin
+
+"$cli" make-demo --gaussians 3000 --components 16 --nodes 150 --kept 300 -o "$work/avatars/small.sca" >/dev/null 2>&1
+start_server open --rooms demo,load-0-2,load-1-5
+check 0 "publish over WebSocket for 2 s" -- "$bin/tools/splatcast-publish" --server "ws://127.0.0.1:$http" --room demo --motion wave --rate 30 --duration 2
+check 0 "publish over the gRPC Publish RPC" -- "$bin/tools/splatcast-publish" --server "grpc://127.0.0.1:$grpc" --room demo --source "$data/amass_tiny.npz" --rate 30 --duration 1
+check 1 "publish into a room that does not exist" -- "$bin/tools/splatcast-publish" --server "ws://127.0.0.1:$http" --room nosuch --duration 1
+
+# A viewer while a publisher runs: the model is downloaded once, then served from the cache.
+"$bin/tools/splatcast-publish" --server "ws://127.0.0.1:$http" --room demo --motion walk --rate 30 --duration 30 >"$work/pub.log" 2>&1 &
+pub=$!
+check 0 "client renders 3 frames (CPU) and downloads the model" -- "$bin/client-native/splatcast-client" --server "ws://127.0.0.1:$http" --room demo --frames 3 --backend cpu --width 128 --height 128 --cache "$work/cache" -o "$work/view/f.png"
+grep -q "downloaded" "$work/out.txt" || { echo "FAIL: the first client run did not download the model"; failures=$((failures + 1)); }
+[ -f "$work/view/f_0002.png" ] || { echo "FAIL: no f_0002.png"; failures=$((failures + 1)); }
+check 0 "client again: model from the cache, video output" -- "$bin/client-native/splatcast-client" --server "ws://127.0.0.1:$http" --room demo --frames 2 --backend cpu --width 64 --height 64 --cache "$work/cache" -o "$work/view/v.y4m"
+grep -q "from the cache" "$work/out.txt" || { echo "FAIL: the second client run did not use the cache"; failures=$((failures + 1)); }
+head -c 9 "$work/view/v.y4m" | grep -q YUV4MPEG2 || { echo "FAIL: v.y4m is not a Y4M video"; failures=$((failures + 1)); }
+# A corrupted cache entry is noticed and fetched again.
+for f in "$work"/cache/*.sca; do printf 'x' | dd of="$f" bs=1 seek=1000 conv=notrunc 2>/dev/null; done
+check 0 "client refetches a damaged cache entry" -- "$bin/client-native/splatcast-client" --server "ws://127.0.0.1:$http" --room demo --frames 1 --backend cpu --width 64 --height 64 --cache "$work/cache" -o "$work/view/g.png"
+grep -q "fetching again" "$work/out.txt" || { echo "FAIL: damaged cache entry not noticed"; failures=$((failures + 1)); }
+kill "$pub" 2>/dev/null; wait "$pub" 2>/dev/null
+
+check 0 "loadtest: 5 subscribers, 1 s" -- "$bin/tools/splatcast-loadtest" --server "ws://127.0.0.1:$http" --room load --subscribers 2,5 --duration 1 --warmup 0.5 --json "$work/load.json"
+grep -q '"largest_held": 5' "$work/load.json" || { echo "FAIL: loadtest did not hold 5 subscribers"; cat "$work/load.json"; failures=$((failures + 1)); }
+stop_server open
+
+# With a secret: a token from `splatcast token` is accepted, a missing one refused.
+printf 'tools-test-secret-0123456789' >"$work/secret"
+start_server auth --secret-file "$work/secret"
+tok=$("$cli" token --room demo --identity studio --grants publish,subscribe --ttl 5m --secret-file "$work/secret")
+check 0 "publish with a token" -- "$bin/tools/splatcast-publish" --server "ws://127.0.0.1:$http" --room demo --duration 1 --token "$tok"
+check 1 "publish without a token is refused" -- "$bin/tools/splatcast-publish" --server "ws://127.0.0.1:$http" --room demo --duration 1
+grep -q "401" "$work/out.txt" || { echo "FAIL: no 401 in the refusal"; failures=$((failures + 1)); }
+stop_server auth
+
+if [ "$failures" -ne 0 ]; then echo "$failures check(s) failed"; exit 1; fi
+echo "all tool checks passed"
