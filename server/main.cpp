@@ -107,6 +107,7 @@ int run(int argc, char** argv) {
   const std::string level = args.str("log-level", "info");
   spdlog::set_level(spdlog::level::from_str(level));
   spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ %v");
+  server::route_protobuf_logs_to_debug();
 
   const fs::path avatars_dir = args.str("avatars", "avatars");
   const std::string bind = args.str("bind", "127.0.0.1");

@@ -144,8 +144,9 @@ class WsSession final : public Connection {
 
   void run(http::request<http::string_body> request) {
     auto& socket = beast::get_lowest_layer(ws_).socket();
+    boost::system::error_code ec;
+    socket.set_option(tcp::no_delay(true), ec);  // small frames must not wait for Nagle
     if (server_.options.ws_send_buffer_bytes > 0) {
-      boost::system::error_code ec;
       socket.set_option(asio::socket_base::send_buffer_size(server_.options.ws_send_buffer_bytes), ec);
     }
     beast::get_lowest_layer(ws_).expires_never();
@@ -159,7 +160,7 @@ class WsSession final : public Connection {
     ws_.read_message_max(server_.options.ws_max_frame_bytes);
     ws_.auto_fragment(false);
     ws_.binary(true);
-    ws_.async_accept(request, [self = self()](beast::error_code ec) { self->on_accept(ec); });
+    ws_.async_accept(request, [self = self()](beast::error_code error) { self->on_accept(error); });
   }
 
   void wake() override {

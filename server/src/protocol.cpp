@@ -2,6 +2,8 @@
 #include "splatcast/server/protocol.h"
 
 #include <fmt/format.h>
+#include <google/protobuf/stubs/logging.h>
+#include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cmath>
@@ -30,30 +32,33 @@ int64_t unix_time_us() {
 }
 
 void encode_pose(std::span<const float> pose, proto::PoseFrame& frame) {
-  frame.clear_root_translation();
-  for (size_t i = 0; i < 3; ++i) frame.add_root_translation(pose[i]);
-  std::string& packed = *frame.mutable_pose_f16();
-  packed.resize(kPoseF16Bytes);
+  std::string& packed = *frame.mutable_pose();
+  packed.resize(kPoseBytes);
+  for (size_t i = 0; i < 3; ++i) {
+    uint32_t bits;
+    std::memcpy(&bits, &pose[i], 4);
+    for (int b = 0; b < 4; ++b) packed[4 * i + static_cast<size_t>(b)] = static_cast<char>((bits >> (8 * b)) & 0xff);
+  }
   for (size_t i = 3; i < core::kPoseSize; ++i) {
     const uint16_t h = core::float_to_half(pose[i]);
-    packed[2 * (i - 3)] = static_cast<char>(h & 0xff);
-    packed[2 * (i - 3) + 1] = static_cast<char>(h >> 8);
+    packed[12 + 2 * (i - 3)] = static_cast<char>(h & 0xff);
+    packed[12 + 2 * (i - 3) + 1] = static_cast<char>(h >> 8);
   }
 }
 
 std::optional<Refusal> decode_pose(const proto::PoseFrame& frame, core::PoseParams& pose) {
-  if (frame.root_translation_size() != 3) {
-    return refuse(proto::ERROR_INVALID_FRAME,
-                  fmt::format("frame.root_translation: {} values (need 3)", frame.root_translation_size()));
+  if (frame.pose().size() != kPoseBytes) {
+    return refuse(proto::ERROR_INVALID_FRAME, fmt::format("frame.pose: {} bytes (need {}: 3 f32 root translation, 76 f16)",
+                                                          frame.pose().size(), kPoseBytes));
   }
-  if (frame.pose_f16().size() != kPoseF16Bytes) {
-    return refuse(proto::ERROR_INVALID_FRAME,
-                  fmt::format("frame.pose_f16: {} bytes (need {}: 76 half floats)", frame.pose_f16().size(), kPoseF16Bytes));
+  const auto* bytes = reinterpret_cast<const uint8_t*>(frame.pose().data());
+  for (size_t i = 0; i < 3; ++i) {
+    const uint32_t bits = static_cast<uint32_t>(bytes[4 * i]) | (static_cast<uint32_t>(bytes[4 * i + 1]) << 8) |
+                          (static_cast<uint32_t>(bytes[4 * i + 2]) << 16) | (static_cast<uint32_t>(bytes[4 * i + 3]) << 24);
+    std::memcpy(&pose[i], &bits, 4);
   }
-  for (size_t i = 0; i < 3; ++i) pose[i] = frame.root_translation(static_cast<int>(i));
-  const auto* bytes = reinterpret_cast<const uint8_t*>(frame.pose_f16().data());
   for (size_t i = 3; i < core::kPoseSize; ++i) {
-    const auto h = static_cast<uint16_t>(bytes[2 * (i - 3)] | (bytes[2 * (i - 3) + 1] << 8));
+    const auto h = static_cast<uint16_t>(bytes[12 + 2 * (i - 3)] | (bytes[12 + 2 * (i - 3) + 1] << 8));
     pose[i] = core::half_to_float(h);
   }
   if (auto status = core::validate_pose(pose); !status) {
@@ -87,7 +92,7 @@ std::optional<Refusal> decode_client_message(std::span<const std::byte> bytes, s
   }
   if (!message.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
     return refuse(proto::ERROR_BAD_MESSAGE,
-                  fmt::format("{} bytes are not a ClientMessage (truncated or malformed protobuf)", bytes.size()));
+                  fmt::format("{} bytes are not a ClientMessage (truncated or malformed protobuf, or a string that is not UTF-8)", bytes.size()));
   }
   return check_client_message(message);
 }
@@ -120,6 +125,16 @@ std::optional<Refusal> check_client_message(const proto::ClientMessage& message)
       return std::nullopt;
   }
   return refuse(proto::ERROR_BAD_MESSAGE, "unknown message body");
+}
+
+void route_protobuf_logs_to_debug() {
+  google::protobuf::SetLogHandler([](google::protobuf::LogLevel level, const char* file, int line, const std::string& message) {
+    if (level >= google::protobuf::LOGLEVEL_FATAL) {
+      spdlog::critical("protobuf {}:{}: {}", file, line, message);
+    } else {
+      spdlog::debug("protobuf: {}", message);
+    }
+  });
 }
 
 std::string_view body_name(const proto::ClientMessage& message) {

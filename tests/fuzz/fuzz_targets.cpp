@@ -15,6 +15,7 @@
 #if SPLATCAST_FUZZ_TARGET == 6
 #include "splatcast/server/hub.h"
 #include "splatcast/server/token.h"
+#include <spdlog/spdlog.h>
 #endif
 
 using namespace splatcast::core;
@@ -72,6 +73,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static srv::InProcessBus bus;
   static srv::Metrics metrics;
   static srv::Hub hub(store, bus, metrics, srv::HubLimits{});
+  static const bool quiet = [] {
+    srv::route_protobuf_logs_to_debug();
+    spdlog::set_level(spdlog::level::off);
+    return true;
+  }();
+  (void)quiet;
   static std::shared_ptr<SinkConnection> listener = [] {
     auto c = std::make_shared<SinkConnection>(hub.limits(), metrics);
     hub.on_open(c);

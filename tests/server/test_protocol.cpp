@@ -112,7 +112,7 @@ TEST(Protocol, PoseRoundTripsThroughHalves) {
   for (size_t i = 0; i < pose.size(); ++i) pose[i] = 0.01f * static_cast<float>(i) - 0.3f;
   pose[0] = 12.345678f;  // the root stays f32
   auto f = frame_of(pose, 1);
-  EXPECT_EQ(f.pose_f16().size(), kPoseF16Bytes);
+  EXPECT_EQ(f.pose().size(), kPoseBytes);
   core::PoseParams back{};
   ASSERT_FALSE(decode_pose(f, back));
   EXPECT_EQ(back[0], pose[0]);
@@ -128,17 +128,17 @@ TEST(Protocol, PoseRoundTripsThroughHalves) {
 TEST(Protocol, RefusesBadFrames) {
   core::PoseParams pose{}, out{};
   auto f = frame_of(pose, 1);
-  f.mutable_pose_f16()->pop_back();
+  f.mutable_pose()->pop_back();
   auto r = decode_pose(f, out);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->code, proto::ERROR_INVALID_FRAME);
-  EXPECT_NE(r->message.find("pose_f16: 151 bytes"), std::string::npos);
+  EXPECT_NE(r->message.find("pose: 163 bytes"), std::string::npos);
 
   f = frame_of(pose, 1);
-  f.add_root_translation(1.0f);
+  f.mutable_pose()->push_back('\0');
   r = decode_pose(f, out);
   ASSERT_TRUE(r);
-  EXPECT_NE(r->message.find("root_translation: 4 values"), std::string::npos);
+  EXPECT_NE(r->message.find("pose: 165 bytes"), std::string::npos);
 
   pose[1] = std::numeric_limits<float>::quiet_NaN();
   r = decode_pose(frame_of(pose, 1), out);
@@ -153,8 +153,8 @@ TEST(Protocol, RefusesBadFrames) {
 
   pose[10] = 0;
   f = frame_of(pose, 1);
-  (*f.mutable_pose_f16())[0] = '\x00';
-  (*f.mutable_pose_f16())[1] = '\x7c';  // +inf in f16
+  (*f.mutable_pose())[12] = '\x00';
+  (*f.mutable_pose())[13] = '\x7c';  // +inf in f16
   r = decode_pose(f, out);
   ASSERT_TRUE(r);
   EXPECT_NE(r->message.find("pose[3]: not finite"), std::string::npos);

@@ -34,6 +34,11 @@ double metric(uint16_t port, const std::string& name) {
   return -1;
 }
 
+float root_x(const proto::PoseFrame& f) {
+  core::PoseParams pose{};
+  return server::decode_pose(f, pose) ? std::numeric_limits<float>::quiet_NaN() : pose[0];
+}
+
 proto::PoseFrame make_frame(uint64_t seq, float x = 0) {
   core::PoseParams pose{};
   pose[0] = x;
@@ -123,8 +128,8 @@ TEST_F(OpenServer, PublishOverEitherTransportReachesBoth) {
     ASSERT_EQ(got.size(), 20u);
     for (size_t i = 0; i < got.size(); ++i) {
       EXPECT_EQ(got[i].sequence(), i + 1);
-      EXPECT_EQ(got[i].pose_f16(), make_frame(i + 1).pose_f16());
-      EXPECT_FLOAT_EQ(got[i].root_translation(0), 0.01f * static_cast<float>(i + 1));
+      EXPECT_EQ(got[i].pose(), make_frame(i + 1, 0.01f * static_cast<float>(i + 1)).pose());
+      EXPECT_FLOAT_EQ(root_x(got[i]), 0.01f * static_cast<float>(i + 1));
       EXPECT_GE(got[i].server_time_us(), got[i].capture_time_us());
     }
   }
@@ -140,7 +145,7 @@ TEST_F(OpenServer, PublishOverEitherTransportReachesBoth) {
   auto got = frames(*sub_ws, 10);
   ASSERT_EQ(got.size(), 10u);
   EXPECT_NE(got[0].stream_id(), 0u);
-  EXPECT_FLOAT_EQ(got.back().root_translation(0), -1.0f);
+  EXPECT_FLOAT_EQ(root_x(got.back()), -1.0f);
   EXPECT_EQ(got.back().sequence(), 10u);
 }
 
@@ -157,13 +162,13 @@ TEST_F(OpenServer, PublishRpcStreamsIntoTheRoom) {
     std::this_thread::sleep_for(4ms);
   }
   auto bad = make_frame(16);
-  bad.mutable_pose_f16()->resize(10);
+  bad.mutable_pose()->resize(10);
   ASSERT_TRUE((*pub)->write(bad));
   auto summary = (*pub)->finish();
   ASSERT_TRUE(summary) << summary.message();
   EXPECT_EQ(summary->frames_accepted(), 15u);
   EXPECT_EQ(summary->frames_rejected(), 1u);
-  EXPECT_NE(summary->last_error().find("pose_f16: 10 bytes"), std::string::npos) << summary->last_error();
+  EXPECT_NE(summary->last_error().find("pose: 10 bytes"), std::string::npos) << summary->last_error();
   auto got = frames(*sub, 15);
   ASSERT_FALSE(got.empty());
   for (size_t i = 1; i < got.size(); ++i) EXPECT_GT(got[i].sequence(), got[i - 1].sequence());
@@ -193,7 +198,7 @@ TEST_F(OpenServer, LateJoinerGetsStateAndLatestFrame) {
   EXPECT_TRUE(found);
   ASSERT_EQ(welcome.latest_frames_size(), 1);
   EXPECT_EQ(welcome.latest_frames(0).sequence(), 5u);
-  EXPECT_FLOAT_EQ(welcome.latest_frames(0).root_translation(0), 2.5f);
+  EXPECT_FLOAT_EQ(root_x(welcome.latest_frames(0)), 2.5f);
 }
 
 TEST_F(OpenServer, ModelDownloadWithEtagRangeAndHead) {
@@ -316,17 +321,21 @@ TEST_F(OpenServer, BadInputIsAnsweredWhileTheRoomGoesOn) {
   ASSERT_TRUE(join(*bad, "bad", true)->has_welcome());
   proto::ClientMessage f;
   *f.mutable_frame() = make_frame(1);
-  f.mutable_frame()->mutable_pose_f16()->pop_back();
+  f.mutable_frame()->mutable_pose()->pop_back();
   ASSERT_TRUE(bad->send(f));
-  expect_error(proto::ERROR_INVALID_FRAME, "pose_f16: 151 bytes");
+  expect_error(proto::ERROR_INVALID_FRAME, "pose: 163 bytes");
+  core::PoseParams nan_pose{};
+  nan_pose[1] = std::numeric_limits<float>::quiet_NaN();
   *f.mutable_frame() = make_frame(2);
-  f.mutable_frame()->set_root_translation(1, std::numeric_limits<float>::quiet_NaN());
+  server::encode_pose(nan_pose, *f.mutable_frame());
   ASSERT_TRUE(bad->send(f));
   expect_error(proto::ERROR_INVALID_FRAME, "pose[1]: not finite");
+  core::PoseParams twisted{};
+  twisted[6] = 7.0f;  // joint 1's axis-angle beyond 2π
   *f.mutable_frame() = make_frame(3);
-  f.mutable_frame()->clear_root_translation();
+  server::encode_pose(twisted, *f.mutable_frame());
   ASSERT_TRUE(bad->send(f));
-  expect_error(proto::ERROR_INVALID_FRAME, "root_translation: 0 values");
+  expect_error(proto::ERROR_INVALID_FRAME, "axis-angle");
 
   // The connection still works after all that.
   proto::ClientMessage ping;

@@ -432,11 +432,12 @@ int run(int argc, char** argv) {
       });
     }
 
-    const std::string before = scrape(*endpoint);
+    std::string before;
     const auto start = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
     const int64_t start_unix = now_us() + 100000;
     for (auto& p : pubs) p->begin(start, start_unix);
     std::this_thread::sleep_for(std::chrono::duration<double>(warmup) + std::chrono::milliseconds(100));
+    before = scrape(*endpoint);
     {
       std::lock_guard lock(stats.mu);
       stats.measuring = true;

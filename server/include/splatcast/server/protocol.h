@@ -1,5 +1,5 @@
 // The wire protocol's rules (DESIGN.md §7), shared by the server, the clients and the fuzzer:
-// pose frame packing (3 × f32 + 76 × f16), decoding of untrusted envelopes with limits, and the
+// pose frame packing (3 × f32 + 76 × f16 in 164 bytes), decoding of untrusted envelopes with limits, and the
 // checks every message passes before the room hub acts on it.
 #pragma once
 
@@ -15,7 +15,8 @@
 
 namespace splatcast::server {
 
-inline constexpr size_t kPoseF16Bytes = 2 * (core::kPoseSize - 3);
+/// PoseFrame.pose: 3 × f32 root translation, then 76 × f16.
+inline constexpr size_t kPoseBytes = 3 * 4 + 2 * (core::kPoseSize - 3);
 inline constexpr size_t kMaxRoomName = 64;
 inline constexpr size_t kMaxIdentity = 128;
 inline constexpr size_t kMaxDisplayName = 128;
@@ -33,7 +34,7 @@ int64_t unix_time_us();
 /// Packs the 79 parameters of `pose` into `frame` (root translation f32, the rest f16).
 void encode_pose(std::span<const float> pose, proto::PoseFrame& frame);
 
-/// Unpacks and checks a frame: exactly 3 root floats and 152 f16 bytes, every value finite and
+/// Unpacks and checks a frame: exactly 164 pose bytes, every value finite and
 /// within core::validate_pose's bounds. The refusal names the field or parameter.
 std::optional<Refusal> decode_pose(const proto::PoseFrame& frame, core::PoseParams& pose);
 
@@ -47,6 +48,10 @@ std::optional<Refusal> decode_client_message(std::span<const std::byte> bytes, s
 
 /// Semantic checks of a parsed message: string lengths, room syntax, avatar id syntax, pose frames.
 std::optional<Refusal> check_client_message(const proto::ClientMessage& message);
+
+/// Routes protobuf's own log lines (e.g. "invalid UTF-8" for every such message a peer sends) to
+/// spdlog at debug level, so untrusted input cannot flood the log. Call once at start.
+void route_protobuf_logs_to_debug();
 
 /// The name of the message's body ("join", "frame", ...), for logs.
 std::string_view body_name(const proto::ClientMessage& message);
