@@ -42,7 +42,7 @@ endif()
 splatcast_test(test_protocol server/test_protocol.cpp)
 target_link_libraries(test_protocol PRIVATE splatcast::server)
 splatcast_test(test_server server/test_server.cpp)
-target_link_libraries(test_server PRIVATE splatcast::net nlohmann_json::nlohmann_json)
+target_link_libraries(test_server PRIVATE splatcast::net gRPC::grpc++ nlohmann_json::nlohmann_json)
 target_compile_definitions(test_server PRIVATE SPLATCAST_SERVER_BIN="$<TARGET_FILE:splatcast-server>")
 add_dependencies(test_server splatcast-server)
 

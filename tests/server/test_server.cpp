@@ -1,5 +1,9 @@
 // Integration tests: a real splatcast-server on ephemeral ports, real WebSocket and gRPC clients.
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
+
+#include <future>
 
 #include <atomic>
 #include <cmath>
@@ -373,6 +377,56 @@ TEST_F(OpenServer, FloodsAreRateLimited) {
   auto pong = net::receive_until(*c, proto::ServerMessage::kPong, 5s);
   ASSERT_TRUE(pong);
   EXPECT_EQ(pong->pong().client_time_us(), 2);
+}
+
+// grpc.health.v1 and server reflection answer, so grpcurl and load balancers work. Called through
+// the generic stub with hand-encoded requests: the project does not ship those services' stubs.
+TEST_F(OpenServer, GrpcHealthAndReflection) {
+  auto channel = grpc::CreateChannel(fmt::format("127.0.0.1:{}", server_->grpc_port), grpc::InsecureChannelCredentials());
+  grpc::GenericStub stub(channel);
+  for (const std::string& service : std::vector<std::string>{"", "splatcast.proto.Splatcast"}) {
+    std::string request;
+    if (!service.empty()) request = std::string("\x0a") + static_cast<char>(service.size()) + service;  // HealthCheckRequest.service
+    grpc::Slice slice(request);
+    grpc::ByteBuffer in(&slice, 1), out;
+    grpc::ClientContext context;
+    std::promise<grpc::Status> done;
+    stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &in, &out,
+                   [&](grpc::Status status) { done.set_value(status); });
+    const grpc::Status status = done.get_future().get();
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    std::vector<grpc::Slice> slices;
+    ASSERT_TRUE(out.Dump(&slices).ok());
+    std::string reply;
+    for (auto& sl : slices) reply += std::string(reinterpret_cast<const char*>(sl.begin()), sl.size());
+    EXPECT_EQ(reply, std::string("\x08\x01", 2)) << "status SERVING for '" << service << "'";
+  }
+
+  grpc::CompletionQueue cq;
+  grpc::ClientContext context;
+  auto call = stub.PrepareCall(&context, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo", &cq);
+  void* tag = nullptr;
+  bool ok = false;
+  call->StartCall(reinterpret_cast<void*>(1));
+  ASSERT_TRUE(cq.Next(&tag, &ok) && ok);
+  grpc::Slice slice(std::string("\x3a\x00", 2));  // list_services: ""
+  grpc::ByteBuffer request(&slice, 1), response;
+  call->Write(request, reinterpret_cast<void*>(2));
+  ASSERT_TRUE(cq.Next(&tag, &ok) && ok);
+  call->Read(&response, reinterpret_cast<void*>(3));
+  ASSERT_TRUE(cq.Next(&tag, &ok) && ok);
+  std::vector<grpc::Slice> slices;
+  ASSERT_TRUE(response.Dump(&slices).ok());
+  std::string reply;
+  for (auto& sl : slices) reply += std::string(reinterpret_cast<const char*>(sl.begin()), sl.size());
+  EXPECT_NE(reply.find("splatcast.proto.Splatcast"), std::string::npos);
+  EXPECT_NE(reply.find("grpc.health.v1.Health"), std::string::npos);
+  context.TryCancel();
+  grpc::Status finished;
+  call->Finish(&finished, reinterpret_cast<void*>(4));
+  cq.Shutdown();
+  while (cq.Next(&tag, &ok)) {
+  }
 }
 
 TEST_F(OpenServer, OriginAllowlist) {
