@@ -113,6 +113,7 @@ int run(int argc, char** argv) {
   const std::string bind = args.str("bind", "127.0.0.1");
   const auto http_port = static_cast<uint16_t>(args.num("http-port", 8080, 0, 65535));
   const auto grpc_port = static_cast<int>(args.num("grpc-port", 50051, 0, 65535));
+  const bool args_web_root_given = args.has("web-root");
   std::string web_root = args.str("web-root", SPLATCAST_WEB_ROOT);
   const std::string secret_file = args.str("secret-file");
   const auto origins = split_list(args.str("allow-origin"));
@@ -155,7 +156,11 @@ int run(int argc, char** argv) {
     return 1;
   }
   if (!web_root.empty() && !fs::is_directory(web_root)) {
-    spdlog::warn("web root {} is not a directory: static files will answer 404", web_root);
+    if (args_web_root_given) {
+      spdlog::warn("--web-root {} is not a directory: static files will answer 404", web_root);
+    } else {
+      spdlog::info("no web client at {}: static files will answer 404", web_root);
+    }
     web_root.clear();
   }
 
