@@ -133,23 +133,12 @@ int run(int argc, char** argv) {
   args.finish();
   if (!args.positional.empty()) throw UsageError{"unexpected argument '" + args.positional[0] + "'"};
 
-  std::optional<std::string> secret;
-  if (!secret_file.empty()) {
-    auto bytes = core::read_file_bytes(secret_file, 4096, "secret file");
-    if (!bytes) {
-      spdlog::error("{}", bytes.message());
-      return 1;
-    }
-    std::string s(reinterpret_cast<const char*>(bytes->data()), bytes->size());
-    while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
-    secret = s;
-  } else if (const char* env = std::getenv("SPLATCAST_TOKEN_SECRET"); env && *env) {
-    secret = std::string(env);
-  }
-  if (secret && secret->size() < 16) {
-    spdlog::error("the token secret is {} bytes; use at least 16 (32 random bytes are best)", secret->size());
+  auto loaded_secret = server::load_token_secret(secret_file);
+  if (!loaded_secret) {
+    spdlog::error("{}", loaded_secret.message());
     return 1;
   }
+  const std::optional<std::string> secret = *loaded_secret;
   if (!secret && !is_loopback(bind)) {
     spdlog::error("--bind {}: no token secret is configured, so the server runs open and binds loopback only; "
                   "set --secret-file or $SPLATCAST_TOKEN_SECRET to serve other hosts", bind);
@@ -288,10 +277,5 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const UsageError& e) {
-    fmt::print(stderr, "error: {}\n(run splatcast-server --help)\n", e.message);
-    return 2;
-  }
+  return tools::run_program("splatcast-server", [&] { return run(argc, argv); });
 }

@@ -128,12 +128,6 @@ struct Stream {
   std::string name;
 };
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
-}
-
 }  // namespace
 
 int run(int argc, char** argv) {
@@ -401,8 +395,8 @@ int run(int argc, char** argv) {
              frames, seconds, static_cast<double>(frames) / seconds, rendered,
              output.empty() ? "" : fmt::format(" to {}", output), gaps);
   fmt::print("  capture->receipt latency: p50 {:.2f} ms, p99 {:.2f} ms; server->receipt (offset {:.2f} ms): p50 {:.2f} ms, p99 {:.2f} ms\n",
-             percentile(capture_latency_ms, 0.5), percentile(capture_latency_ms, 0.99), clock_offset_us / 1000.0,
-             percentile(server_latency_ms, 0.5), percentile(server_latency_ms, 0.99));
+             tools::percentile(capture_latency_ms, 0.5), tools::percentile(capture_latency_ms, 0.99), clock_offset_us / 1000.0,
+             tools::percentile(server_latency_ms, 0.5), tools::percentile(server_latency_ms, 0.99));
   fmt::print("  session bytes received {} ({:.0f} per frame, control messages included); model bytes downloaded {}\n", client.bytes_received(),
              frames ? static_cast<double>(client.bytes_received()) / static_cast<double>(frames) : 0.0, downloaded);
   if (exit_code == 0 && welcomed && frames == 0) spdlog::warn("no frames arrived (is anyone publishing in '{}'?)", room);
@@ -411,10 +405,5 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] %v");
-  try {
-    return run(argc, argv);
-  } catch (const UsageError& e) {
-    fmt::print(stderr, "error: {}\n(run splatcast-client --help)\n", e.message);
-    return 2;
-  }
+  return tools::run_program("splatcast-client", [&] { return run(argc, argv); });
 }

@@ -3,8 +3,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdlib>
 #include <cstring>
 
+#include "splatcast/core/file_io.h"
 #include "splatcast/core/sha256.h"
 
 namespace splatcast::server {
@@ -125,6 +127,24 @@ core::Result<std::string> base64url_decode(std::string_view text) {
     }
   }
   return out;
+}
+
+core::Result<std::optional<std::string>> load_token_secret(const std::string& file) {
+  std::string secret;
+  if (!file.empty()) {
+    auto bytes = core::read_file_bytes(file, 4096, "secret file");
+    if (!bytes) return bytes.error();
+    secret.assign(reinterpret_cast<const char*>(bytes->data()), bytes->size());
+    while (!secret.empty() && (secret.back() == '\n' || secret.back() == '\r' || secret.back() == ' ')) secret.pop_back();
+  } else if (const char* env = std::getenv("SPLATCAST_TOKEN_SECRET"); env && *env) {
+    secret = env;
+  } else {
+    return std::optional<std::string>();
+  }
+  if (secret.size() < 16) {
+    return core::make_error("the token secret is {} bytes; use at least 16 (32 random bytes are best)", secret.size());
+  }
+  return std::optional<std::string>(std::move(secret));
 }
 
 std::string issue_token(const TokenClaims& claims, std::string_view secret) {

@@ -7,20 +7,7 @@ bin=$1 data=$2 work=$3
 # tests/CMakeLists.txt); everything else keeps leak checking.
 vk_env=(env "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 rm -rf "$work" && mkdir -p "$work"
-failures=0
-check() {  # check EXPECTED_RC DESCRIPTION -- command...
-  local want=$1 what=$2; shift 3
-  "$@" >"$work/out.txt" 2>&1
-  local rc=$?
-  if [ "$rc" -ne "$want" ]; then
-    echo "FAIL: $what: exit $rc, expected $want"; sed 's/^/    /' "$work/out.txt" | tail -5; failures=$((failures + 1))
-  else
-    echo "ok:   $what"
-  fi
-}
-contains() {  # contains TEXT DESCRIPTION: the last command's output has TEXT
-  if grep -q -- "$1" "$work/out.txt"; then echo "ok:   $2"; else echo "FAIL: $2 (no '$1' in output)"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/checks.sh"
 
 check 0 "help" -- "$bin" --help
 contains "make-demo" "help lists commands"

@@ -6,17 +6,7 @@
 set -uo pipefail
 bin=$1 work=$2 data=$3
 rm -rf "$work" && mkdir -p "$work/avatars"
-failures=0
-check() {  # check EXPECTED_RC DESCRIPTION -- command...
-  local want=$1 what=$2; shift 3
-  "$@" >"$work/out.txt" 2>&1
-  local rc=$?
-  if [ "$rc" -ne "$want" ]; then
-    echo "FAIL: $what: exit $rc, expected $want"; sed 's/^/    /' "$work/out.txt" | tail -8; failures=$((failures + 1))
-  else
-    echo "ok:   $what"
-  fi
-}
+source "$(dirname "$0")/checks.sh"
 server=$bin/server/splatcast-server
 cli=$bin/tools/splatcast
 start_server() {  # start_server NAME args...
@@ -48,15 +38,15 @@ check 1 "publish into a room that does not exist" -- "$bin/tools/splatcast-publi
 "$bin/tools/splatcast-publish" --server "ws://127.0.0.1:$http" --room demo --motion walk --rate 30 --duration 30 >"$work/pub.log" 2>&1 &
 pub=$!
 check 0 "client renders 3 frames (CPU) and downloads the model" -- "$bin/client-native/splatcast-client" --server "ws://127.0.0.1:$http" --room demo --frames 3 --backend cpu --width 128 --height 128 --cache "$work/cache" -o "$work/view/f.png"
-grep -q "downloaded" "$work/out.txt" || { echo "FAIL: the first client run did not download the model"; failures=$((failures + 1)); }
+contains "downloaded" "the first client run downloads the model"
 [ -f "$work/view/f_0002.png" ] || { echo "FAIL: no f_0002.png"; failures=$((failures + 1)); }
 check 0 "client again: model from the cache, video output" -- "$bin/client-native/splatcast-client" --server "ws://127.0.0.1:$http" --room demo --frames 2 --backend cpu --width 64 --height 64 --cache "$work/cache" -o "$work/view/v.y4m"
-grep -q "from the cache" "$work/out.txt" || { echo "FAIL: the second client run did not use the cache"; failures=$((failures + 1)); }
+contains "from the cache" "the second client run uses the cache"
 head -c 9 "$work/view/v.y4m" | grep -q YUV4MPEG2 || { echo "FAIL: v.y4m is not a Y4M video"; failures=$((failures + 1)); }
 # A corrupted cache entry is noticed and fetched again.
 for f in "$work"/cache/*.sca; do printf 'x' | dd of="$f" bs=1 seek=1000 conv=notrunc 2>/dev/null; done
 check 0 "client refetches a damaged cache entry" -- "$bin/client-native/splatcast-client" --server "ws://127.0.0.1:$http" --room demo --frames 1 --backend cpu --width 64 --height 64 --cache "$work/cache" -o "$work/view/g.png"
-grep -q "fetching again" "$work/out.txt" || { echo "FAIL: damaged cache entry not noticed"; failures=$((failures + 1)); }
+contains "fetching again" "a damaged cache entry is noticed"
 kill "$pub" 2>/dev/null; wait "$pub" 2>/dev/null
 
 check 0 "loadtest: 5 subscribers, 1 s" -- "$bin/tools/splatcast-loadtest" --server "ws://127.0.0.1:$http" --room load --subscribers 2,5 --duration 1 --warmup 0.5 --json "$work/load.json"
@@ -69,7 +59,7 @@ start_server auth --secret-file "$work/secret"
 tok=$("$cli" token --room demo --identity studio --grants publish,subscribe --ttl 5m --secret-file "$work/secret")
 check 0 "publish with a token" -- "$bin/tools/splatcast-publish" --server "ws://127.0.0.1:$http" --room demo --duration 1 --token "$tok"
 check 1 "publish without a token is refused" -- "$bin/tools/splatcast-publish" --server "ws://127.0.0.1:$http" --room demo --duration 1
-grep -q "401" "$work/out.txt" || { echo "FAIL: no 401 in the refusal"; failures=$((failures + 1)); }
+contains "401" "the refusal says 401"
 stop_server auth
 
 if [ "$failures" -ne 0 ]; then echo "$failures check(s) failed"; exit 1; fi

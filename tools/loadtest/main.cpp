@@ -283,13 +283,6 @@ std::string scrape(const net::Endpoint& e) {
   return res && res->status == 200 ? res->body : std::string();
 }
 
-double percentile(std::vector<int64_t>& v, double p) {
-  if (v.empty()) return 0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return static_cast<double>(v[k]) / 1000.0;
-}
-
 }  // namespace
 
 int run(int argc, char** argv) {
@@ -472,9 +465,9 @@ int run(int argc, char** argv) {
     r.errors = stats.errors;
     r.closed = stats.closed;
     r.frames_per_second = static_cast<double>(stats.frames) / duration;
-    r.p50_ms = percentile(stats.latency_us, 0.50);
-    r.p99_ms = percentile(stats.latency_us, 0.99);
-    r.p999_ms = percentile(stats.latency_us, 0.999);
+    r.p50_ms = tools::percentile(stats.latency_us, 0.50) / 1000.0;
+    r.p99_ms = tools::percentile(stats.latency_us, 0.99) / 1000.0;
+    r.p999_ms = tools::percentile(stats.latency_us, 0.999) / 1000.0;
     r.max_ms = stats.latency_us.empty() ? 0 : static_cast<double>(*std::max_element(stats.latency_us.begin(), stats.latency_us.end())) / 1000.0;
     r.payload_bytes = stats.frames ? static_cast<double>(stats.payload_bytes) / static_cast<double>(stats.frames) : 0;
     r.wire_bytes = stats.frames ? static_cast<double>(stats.wire_bytes) / static_cast<double>(stats.frames) : 0;
@@ -522,10 +515,5 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] %v");
-  try {
-    return run(argc, argv);
-  } catch (const UsageError& e) {
-    fmt::print(stderr, "error: {}\n(run splatcast-loadtest --help)\n", e.message);
-    return 2;
-  }
+  return tools::run_program("splatcast-loadtest", [&] { return run(argc, argv); });
 }

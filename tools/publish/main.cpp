@@ -213,10 +213,5 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] %v");
-  try {
-    return run(argc, argv);
-  } catch (const UsageError& e) {
-    fmt::print(stderr, "error: {}\n(run splatcast-publish --help)\n", e.message);
-    return 2;
-  }
+  return tools::run_program("splatcast-publish", [&] { return run(argc, argv); });
 }

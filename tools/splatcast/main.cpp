@@ -541,27 +541,16 @@ int cmd_token(Args& a) {
   if (claims.room != "*") {
     if (auto r = srv::check_room_name(claims.room)) throw UsageError{"--room: " + r->message};
   }
-  std::string secret;
-  if (!secret_file.empty()) {
-    auto bytes = read_file_bytes(secret_file, 4096, "secret file");
-    if (!bytes) {
-      fmt::print(stderr, "error: {}\n", bytes.message());
-      return kExitFailed;
-    }
-    secret.assign(reinterpret_cast<const char*>(bytes->data()), bytes->size());
-    while (!secret.empty() && (secret.back() == '\n' || secret.back() == '\r' || secret.back() == ' ')) secret.pop_back();
-  } else if (const char* env = std::getenv("SPLATCAST_TOKEN_SECRET")) {
-    secret = env;
-  }
-  if (secret.size() < 16) {
-    fmt::print(stderr, "error: no secret of at least 16 bytes (--secret-file or $SPLATCAST_TOKEN_SECRET)\n");
+  auto secret = srv::load_token_secret(secret_file);
+  if (!secret || !*secret) {
+    fmt::print(stderr, "error: {}\n", secret ? "no secret (--secret-file or $SPLATCAST_TOKEN_SECRET)" : secret.message());
     return kExitFailed;
   }
   const int64_t now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch()).count();
   claims.issued_at = now;
   claims.not_before = now + not_before;
   claims.expires = now + not_before + ttl;
-  fmt::print("{}\n", srv::issue_token(claims, secret));
+  fmt::print("{}\n", srv::issue_token(claims, **secret));
   return kExitOk;
 }
 

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -43,6 +44,10 @@ std::array<uint8_t, 32> hmac_sha256(std::string_view key, std::string_view messa
 std::string base64url_encode(std::string_view bytes);
 /// Unpadded base64url; the error says what was wrong.
 core::Result<std::string> base64url_decode(std::string_view text);
+
+/// The HS256 secret: the contents of `file` (trailing newlines trimmed) when given, else
+/// $SPLATCAST_TOKEN_SECRET, else none (the open mode). Under 16 bytes is an error.
+core::Result<std::optional<std::string>> load_token_secret(const std::string& file);
 
 std::string issue_token(const TokenClaims& claims, std::string_view secret);
 /// Verifies signature, algorithm and times against `now_seconds`; the error says which check failed.

@@ -1,4 +1,4 @@
-// Command-line flags shared by the Splatcast programs: --name value, --name=value and boolean
+// Command-line flags and small helpers shared by the Splatcast programs. Flags: --name value, --name=value and boolean
 // --name; the rest are positional. Unknown flags are refused (typos), numbers are range-checked,
 // and a bad flag is a UsageError (exit code 2).
 #pragma once
@@ -99,5 +99,25 @@ class Args {
   std::map<std::string, std::string> flags_;
   std::vector<std::string> used_;
 };
+
+/// The body of a program's main(): a UsageError becomes exit code 2 and a pointer to --help.
+template <class Body>
+int run_program(const char* name, Body&& body) {
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    fmt::print(stderr, "error: {}\n(run {} --help)\n", e.message, name);
+    return 2;
+  }
+}
+
+/// The p-quantile (0..1) of `values` by rank; reorders them. 0 for none.
+template <class T>
+double percentile(std::vector<T>& values, double p) {
+  if (values.empty()) return 0;
+  const size_t k = std::min(values.size() - 1, static_cast<size_t>(p * static_cast<double>(values.size())));
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return static_cast<double>(values[k]);
+}
 
 }  // namespace splatcast::tools
