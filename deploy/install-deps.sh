@@ -11,6 +11,8 @@ PACKAGES=(
   nlohmann-json3-dev
   # networking: Boost.Asio/Beast (header-only), gRPC C++ with its protoc plugin
   libboost1.81-dev libgrpc++-dev protobuf-compiler-grpc
+  # several server nodes: the NATS C client and the NATS server (tests start it on loopback)
+  libnats-dev nats-server
   # Vulkan: headers and loader, Mesa's lavapipe (CPU Vulkan 1.3), the GLSL compiler, validation layers
   libvulkan-dev mesa-vulkan-drivers glslang-tools vulkan-validationlayers
   # tests and benchmarks

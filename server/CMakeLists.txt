@@ -6,10 +6,13 @@ target_link_libraries(splatcast_protocol PUBLIC splatcast::core splatcast::proto
 add_library(splatcast::protocol ALIAS splatcast_protocol)
 
 # splatcast::server — the room hub, the avatar store, metrics, and the Beast and gRPC transports.
+# Debian ships cnats' CMake config without the static library it names, so pkg-config finds it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NATS REQUIRED IMPORTED_TARGET libnats)
 add_library(splatcast_server STATIC src/hub.cpp src/avatar_store.cpp src/metrics.cpp src/demo_publisher.cpp
-                                    src/http_server.cpp src/grpc_server.cpp)
+                                    src/http_server.cpp src/grpc_server.cpp src/nats_bus.cpp)
 target_link_libraries(splatcast_server PUBLIC splatcast::protocol Boost::headers spdlog::spdlog
-                      PRIVATE splatcast::proto_grpc gRPC::grpc++_reflection splatcast::warnings)
+                      PRIVATE splatcast::proto_grpc gRPC::grpc++_reflection PkgConfig::NATS splatcast::warnings)
 target_compile_definitions(splatcast_server PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
 add_library(splatcast::server ALIAS splatcast_server)
 

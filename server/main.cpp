@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <thread>
 
 #include "splatcast/core/file_io.h"
@@ -20,6 +21,7 @@
 #include "splatcast/server/demo_publisher.h"
 #include "splatcast/server/grpc_server.h"
 #include "splatcast/server/http_server.h"
+#include "splatcast/server/nats_bus.h"
 #include "splatcast/tools/args.h"
 
 namespace fs = std::filesystem;
@@ -44,6 +46,9 @@ usage: splatcast-server [flags]
                           secret the server runs open, on loopback only: the local demo.
   --allow-origin LIST     WebSocket origins allowed besides same-origin ("*" for any)
   --rooms LIST            the only rooms that exist (default: any valid name, created on join)
+  --nats URL              several nodes: share rooms over NATS (nats://host:4222); default: this
+                          process alone (the in-process bus)
+  --node-id NAME          this node's name on the bus (default: host name, pid and a random suffix)
   --demo-room NAME        play --demo-motion with the first avatar into room NAME, looping
   --demo-motion NAME      walk, wave, squat or idle (default walk); or a pose file (.bvh .npz .spt)
   --demo-rate HZ          demo frames per second (default 30)
@@ -130,6 +135,8 @@ int run(int argc, char** argv) {
   const std::string demo_motion = args.str("demo-motion", "walk");
   const double demo_rate = args.num("demo-rate", 30, 1, 240);
   const std::string port_file = args.str("port-file");
+  const std::string nats_url = args.str("nats");
+  const std::string node_id = args.str("node-id");
   args.finish();
   if (!args.positional.empty()) throw UsageError{"unexpected argument '" + args.positional[0] + "'"};
 
@@ -165,8 +172,25 @@ int run(int argc, char** argv) {
   if (store->avatars().empty()) spdlog::warn("no avatars: viewers can join but nobody can publish");
 
   server::Metrics metrics;
-  server::InProcessBus bus;
-  server::Hub hub(*store, bus, metrics, limits);
+  std::unique_ptr<server::Bus> bus;
+  if (nats_url.empty()) {
+    bus = std::make_unique<server::InProcessBus>();
+  } else {
+    server::NatsOptions nats_options;
+    nats_options.url = nats_url;
+    nats_options.node_id = node_id;
+    auto nats = server::NatsBus::connect(nats_options, metrics);
+    if (!nats) {
+      spdlog::error("{}", nats.message());
+      return 1;
+    }
+    bus = std::move(*nats);
+    // Participant ids must not collide across nodes: each node starts at a random point of a
+    // 2^30 range (see docs/decisions.md).
+    std::random_device rd;
+    limits.first_participant_id = 1 + static_cast<uint32_t>(rd() % (1u << 30));
+  }
+  server::Hub hub(*store, *bus, metrics, limits);
   server::ServerState state;
   asio::io_context io(threads);
 
@@ -211,9 +235,9 @@ int run(int argc, char** argv) {
 
   const uint16_t http_bound = (*http)->port();
   const int grpc_bound = (*grpc)->port();
-  spdlog::info("http + websocket on {}:{} (web root {}), grpc on {}:{}; {} I/O threads; auth {}", bind, http_bound,
+  spdlog::info("http + websocket on {}:{} (web root {}), grpc on {}:{}; {} I/O threads; auth {}; bus {}", bind, http_bound,
                web_root.empty() ? "none" : web_root, bind, grpc_bound, threads,
-               secret ? "HS256 tokens" : "open (loopback only)");
+               secret ? "HS256 tokens" : "open (loopback only)", bus->name());
   if (!port_file.empty()) {
     const std::string text = nlohmann::json{{"http_port", http_bound}, {"grpc_port", grpc_bound}}.dump() + "\n";
     if (auto s = core::write_file_atomic(port_file, std::as_bytes(std::span(text)), "port file"); !s) {
@@ -271,6 +295,7 @@ int run(int argc, char** argv) {
   io.run();
   for (auto& t : pool) t.join();
   if (drainer.joinable()) drainer.join();
+  bus->close();
   return 0;
 }
 

@@ -45,6 +45,10 @@ splatcast_test(test_server server/test_server.cpp)
 target_link_libraries(test_server PRIVATE splatcast::net gRPC::grpc++ nlohmann_json::nlohmann_json)
 target_compile_definitions(test_server PRIVATE SPLATCAST_SERVER_BIN="$<TARGET_FILE:splatcast-server>")
 add_dependencies(test_server splatcast-server)
+splatcast_test(test_cluster server/test_cluster.cpp)
+target_link_libraries(test_cluster PRIVATE splatcast::net nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cluster PRIVATE SPLATCAST_SERVER_BIN="$<TARGET_FILE:splatcast-server>")
+add_dependencies(test_cluster splatcast-server)
 
 add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.sh $<TARGET_FILE:splatcast>
                                     ${SPLATCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/cli)

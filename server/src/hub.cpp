@@ -39,7 +39,7 @@ void Connection::written(const Encoded& message, Metrics& metrics) {
 }
 
 Hub::Hub(const AvatarStore& avatars, Bus& bus, Metrics& metrics, HubLimits limits)
-    : avatars_(avatars), bus_(bus), metrics_(metrics), limits_(std::move(limits)) {
+    : avatars_(avatars), bus_(bus), metrics_(metrics), limits_(std::move(limits)), next_participant_(limits_.first_participant_id) {
   bus_.attach(this);
 }
 
@@ -226,7 +226,18 @@ void Hub::handle_join(const std::shared_ptr<Connection>& c, const proto::Join& j
     // The room is locked before the map is released, so that a last leave cannot erase it between.
     std::lock_guard room_lock(room->mu);
     rooms_lock.unlock();
-    if (created) bus_.watch_room(room_name);
+    if (created) {
+      // A room new to this node: what the other nodes hold of it comes first.
+      RemoteRoomState state = bus_.watch_room(room_name);
+      for (auto& [info, node] : state.participants) {
+        room->remote[info.participant_id()] = RemoteMember{info, node};
+      }
+      for (auto& frame : state.latest_frames) {
+        proto::ServerMessage m;
+        *m.mutable_frame() = frame;
+        room->latest[frame.stream_id()] = encode(std::move(m));
+      }
+    }
     if (room->members.size() >= limits_.max_participants_per_room) {
       refuse(c, Refusal{proto::ERROR_ROOM_FULL, fmt::format("join: room '{}' is full ({} participants)", room_name,
                                                              limits_.max_participants_per_room)});
@@ -242,10 +253,12 @@ void Hub::handle_join(const std::shared_ptr<Connection>& c, const proto::Join& j
       c->last_sequence_ = 0;
     }
     room->members[id] = member;
+    if (subscribe && room->viewers++ == 0) bus_.watch_frames(room_name, true);
     auto& welcome = *welcome_message.mutable_welcome();
     welcome.set_participant_id(id);
     welcome.set_room(room_name);
     for (const auto& [pid, m] : room->members) *welcome.add_participants() = m.info;
+    for (const auto& [pid, m] : room->remote) *welcome.add_participants() = m.info;
     if (subscribe) {
       for (const auto& [sid, frame] : room->latest) *welcome.add_latest_frames() = frame->message.frame();
     }
@@ -337,7 +350,7 @@ void Hub::on_bus_frame(const std::string& room_name, const SharedMessage& frame)
   }
 }
 
-void Hub::on_bus_event(const std::string& room_name, const SharedMessage& event) {
+void Hub::on_bus_event(const std::string& room_name, const SharedMessage& event, const std::string& origin_node) {
   auto room = find_room(room_name);
   if (!room) return;
   uint32_t origin = 0;
@@ -345,6 +358,19 @@ void Hub::on_bus_event(const std::string& room_name, const SharedMessage& event)
   std::vector<std::shared_ptr<Connection>> targets;
   {
     std::lock_guard lock(room->mu);
+    if (!origin_node.empty()) {
+      if (event->message.has_participant_joined()) {
+        const auto& p = event->message.participant_joined().participant();
+        if (room->members.count(p.participant_id())) {
+          spdlog::error("participant id {} joined on node {} is also a participant here; ignoring the remote one",
+                        p.participant_id(), origin_node);
+          return;
+        }
+        room->remote[p.participant_id()] = RemoteMember{p, origin_node};
+      } else if (event->message.has_participant_left()) {
+        room->remote.erase(event->message.participant_left().participant_id());
+      }
+    }
     if (event->message.has_participant_left()) {
       const uint32_t stream = event->message.participant_left().stream_id();
       if (stream != 0) room->latest.erase(stream);
@@ -355,6 +381,52 @@ void Hub::on_bus_event(const std::string& room_name, const SharedMessage& event)
     }
   }
   for (auto& c : targets) send_control(c, event);
+}
+
+proto::RoomSnapshot Hub::room_snapshot(const std::string& room_name) {
+  proto::RoomSnapshot snapshot;
+  auto room = find_room(room_name);
+  if (!room) return snapshot;
+  std::lock_guard lock(room->mu);
+  for (const auto& [pid, member] : room->members) {
+    *snapshot.add_participants() = member.info;
+    const uint32_t stream = member.info.stream_id();
+    if (stream == 0) continue;
+    auto it = room->latest.find(stream);
+    if (it != room->latest.end()) *snapshot.add_latest_frames() = it->second->message.frame();
+  }
+  return snapshot;
+}
+
+void Hub::on_node_lost(const std::string& node) {
+  std::vector<std::pair<std::string, std::shared_ptr<Room>>> rooms;
+  {
+    std::lock_guard lock(rooms_mu_);
+    for (auto& [name, room] : rooms_) rooms.emplace_back(name, room);
+  }
+  for (auto& [name, room] : rooms) {
+    std::vector<proto::Participant> lost;
+    {
+      std::lock_guard lock(room->mu);
+      for (auto it = room->remote.begin(); it != room->remote.end();) {
+        if (it->second.node == node) {
+          lost.push_back(it->second.info);
+          it = room->remote.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    }
+    for (const auto& p : lost) {
+      spdlog::warn("room '{}': participant {} was on node {}, which stopped answering", name, p.participant_id(), node);
+      proto::ServerMessage left;
+      left.mutable_participant_left()->set_participant_id(p.participant_id());
+      left.mutable_participant_left()->set_stream_id(p.stream_id());
+      left.mutable_participant_left()->set_reason("its server node was lost");
+      // Delivered here only: the lost node's participants are gone for every node, and each sees it.
+      on_bus_event(name, encode(std::move(left)), {});
+    }
+  }
 }
 
 void Hub::leave(const std::shared_ptr<Connection>& c, std::string_view reason) {
@@ -375,7 +447,9 @@ void Hub::leave(const std::shared_ptr<Connection>& c, std::string_view reason) {
   bool empty;
   {
     std::lock_guard lock(room->mu);
-    room->members.erase(participant);
+    auto it = room->members.find(participant);
+    if (it != room->members.end() && it->second.subscribe && --room->viewers == 0) bus_.watch_frames(room_name, false);
+    if (it != room->members.end()) room->members.erase(it);
     empty = room->members.empty();
   }
   spdlog::info("{} {}: participant {} left room '{}' ({})", c->transport(), c->peer(), participant, room_name, reason);

@@ -92,6 +92,14 @@ class ServerProcess {
     return -1;
   }
 
+  /// SIGKILL: a node that dies without a word.
+  void kill_now() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+
   std::string log() const {
     std::ifstream in(log_);
     std::stringstream ss;

@@ -38,6 +38,7 @@ struct HubLimits {
   std::chrono::milliseconds slow_timeout{2000};
   size_t max_participants_per_room = 4096;
   std::vector<std::string> rooms;           // when non-empty, the only rooms that exist
+  uint32_t first_participant_id = 1;        // several nodes: each starts elsewhere (see decisions)
 };
 
 class Hub;
@@ -113,7 +114,9 @@ class Hub final : public BusSink {
   Metrics& metrics() { return metrics_; }
 
   void on_bus_frame(const std::string& room, const SharedMessage& frame) override;
-  void on_bus_event(const std::string& room, const SharedMessage& event) override;
+  void on_bus_event(const std::string& room, const SharedMessage& event, const std::string& origin_node) override;
+  proto::RoomSnapshot room_snapshot(const std::string& room) override;
+  void on_node_lost(const std::string& node) override;
 
  private:
   struct Member {
@@ -121,10 +124,16 @@ class Hub final : public BusSink {
     proto::Participant info;
     bool subscribe = true;
   };
+  struct RemoteMember {
+    proto::Participant info;
+    std::string node;
+  };
   struct Room {
     std::mutex mu;
-    std::map<uint32_t, Member> members;            // by participant id
+    std::map<uint32_t, Member> members;            // by participant id: this node's
+    std::map<uint32_t, RemoteMember> remote;       // by participant id: on other nodes
     std::map<uint32_t, SharedMessage> latest;      // by stream id: the last frame
+    size_t viewers = 0;                            // members that subscribe
   };
 
   void handle_join(const std::shared_ptr<Connection>& c, const proto::Join& join);
@@ -142,7 +151,7 @@ class Hub final : public BusSink {
   Bus& bus_;
   Metrics& metrics_;
   const HubLimits limits_;
-  std::atomic<uint32_t> next_participant_{1};
+  std::atomic<uint32_t> next_participant_;
 
   mutable std::mutex rooms_mu_;
   std::map<std::string, std::shared_ptr<Room>> rooms_;

@@ -1,0 +1,257 @@
+// Two server nodes on one NATS server, all real processes on loopback: rooms that span nodes,
+// late joiners on either node, and a node killed with SIGKILL.
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <limits>
+#include <thread>
+
+#include "server/server_process.h"
+#include "splatcast/core/sha256.h"
+#include "splatcast/net/client.h"
+#include "splatcast/server/protocol.h"
+
+namespace splatcast {
+namespace {
+
+using namespace std::chrono_literals;
+using test::ServerProcess;
+
+uint16_t free_port() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
+  socklen_t len = sizeof(addr);
+  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  close(fd);
+  return ntohs(addr.sin_port);
+}
+
+// nats-server on a free loopback port, stopped with the test.
+class NatsServer {
+ public:
+  NatsServer() {
+    port = free_port();
+    pid_ = fork();
+    if (pid_ == 0) {
+      const std::string p = std::to_string(port);
+      const int devnull = open("/dev/null", O_WRONLY);
+      dup2(devnull, 1);
+      dup2(devnull, 2);
+      execlp("nats-server", "nats-server", "-a", "127.0.0.1", "-p", p.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    for (int i = 0; i < 200; ++i) {  // until it accepts
+      const int fd = socket(AF_INET, SOCK_STREAM, 0);
+      sockaddr_in addr{};
+      addr.sin_family = AF_INET;
+      addr.sin_port = htons(port);
+      addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      const bool up = connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0;
+      close(fd);
+      if (up) return;
+      std::this_thread::sleep_for(25ms);
+    }
+    port = 0;
+  }
+  ~NatsServer() {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  std::string url() const { return fmt::format("nats://127.0.0.1:{}", port); }
+  uint16_t port = 0;
+
+ private:
+  pid_t pid_ = -1;
+};
+
+std::string content_id() { return core::Sha256::hex(test::small_demo_bytes()); }
+
+std::unique_ptr<net::SessionClient> ws(const ServerProcess& s) {
+  auto c = net::connect_websocket("127.0.0.1", s.http_port, {});
+  EXPECT_TRUE(c) << c.message();
+  return c ? std::move(*c) : nullptr;
+}
+
+std::optional<proto::Welcome> join(net::SessionClient& c, const std::string& room, bool publish) {
+  proto::ClientMessage m;
+  m.mutable_join()->set_room(room);
+  if (publish) m.mutable_join()->set_avatar_id(content_id());
+  if (!c.send(m)) return std::nullopt;
+  auto w = net::receive_until(c, proto::ServerMessage::kWelcome, 10s);
+  if (!w) return std::nullopt;
+  return w->welcome();
+}
+
+core::Status send_frame(net::SessionClient& c, uint64_t seq) {
+  core::PoseParams pose{};
+  pose[0] = 0.001f * static_cast<float>(seq);
+  proto::ClientMessage m;
+  server::encode_pose(pose, *m.mutable_frame());
+  m.mutable_frame()->set_sequence(seq);
+  m.mutable_frame()->set_capture_time_us(server::unix_time_us());
+  return c.send(m);
+}
+
+std::vector<proto::PoseFrame> frames_until(net::SessionClient& c, uint64_t last_sequence, std::chrono::milliseconds timeout) {
+  std::vector<proto::PoseFrame> out;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline && (out.empty() || out.back().sequence() < last_sequence)) {
+    auto m = c.receive(50ms);
+    if (m && m->has_frame()) out.push_back(m->frame());
+  }
+  return out;
+}
+
+class Cluster : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    nats_ = std::make_unique<NatsServer>();
+    ASSERT_NE(nats_->port, 0) << "nats-server did not start";
+    a_ = ServerProcess::start("node-a", {"--nats", nats_->url(), "--node-id", "node-a"});
+    b_ = ServerProcess::start("node-b", {"--nats", nats_->url(), "--node-id", "node-b"});
+    ASSERT_TRUE(a_ && a_->http_port) << (a_ ? a_->log() : "");
+    ASSERT_TRUE(b_ && b_->http_port) << (b_ ? b_->log() : "");
+  }
+  std::unique_ptr<NatsServer> nats_;
+  std::unique_ptr<ServerProcess> a_, b_;
+};
+
+TEST_F(Cluster, RoomsSpanNodesAndLateJoinersGetTheLatestFrame) {
+  auto viewer_a = ws(*a_);
+  auto viewer_b = ws(*b_);
+  ASSERT_TRUE(join(*viewer_a, "span", false));
+  ASSERT_TRUE(join(*viewer_b, "span", false));
+  auto publisher = ws(*a_);
+  auto pw = join(*publisher, "span", true);
+  ASSERT_TRUE(pw);
+  // B learns of the publisher through the bus.
+  auto joined = net::receive_until(*viewer_b, proto::ServerMessage::kParticipantJoined, 5s);
+  ASSERT_TRUE(joined);
+  const uint32_t stream = joined->participant_joined().participant().stream_id();
+  EXPECT_NE(stream, 0u);
+  for (uint64_t s = 1; s <= 60; ++s) {
+    ASSERT_TRUE(send_frame(*publisher, s));
+    std::this_thread::sleep_for(5ms);
+  }
+  auto on_a = frames_until(*viewer_a, 60, 10s);
+  auto on_b = frames_until(*viewer_b, 60, 10s);
+  ASSERT_EQ(on_a.size(), 60u);
+  ASSERT_EQ(on_b.size(), 60u);
+  for (size_t i = 0; i < 60; ++i) {
+    EXPECT_EQ(on_b[i].sequence(), i + 1);  // the same frames, in order, on both nodes
+    EXPECT_EQ(on_b[i].pose(), on_a[i].pose());
+    EXPECT_EQ(on_b[i].stream_id(), stream);
+    EXPECT_EQ(on_b[i].server_time_us(), on_a[i].server_time_us());  // stamped once, on A
+  }
+
+  // A late joiner on B (which already watches the room) gets the publisher and its latest frame.
+  auto late = ws(*b_);
+  auto w = join(*late, "span", false);
+  ASSERT_TRUE(w);
+  EXPECT_EQ(w->participants_size(), 4);
+  ASSERT_EQ(w->latest_frames_size(), 1);
+  EXPECT_EQ(w->latest_frames(0).sequence(), 60u);
+
+  // A room B has never seen: B asks A for it when its first participant joins.
+  auto lone = ws(*a_);
+  ASSERT_TRUE(join(*lone, "fresh", true));
+  for (uint64_t s = 1; s <= 5; ++s) ASSERT_TRUE(send_frame(*lone, s));
+  std::this_thread::sleep_for(200ms);
+  auto first_on_b = ws(*b_);
+  auto fw = join(*first_on_b, "fresh", false);
+  ASSERT_TRUE(fw);
+  EXPECT_EQ(fw->participants_size(), 2);
+  ASSERT_EQ(fw->latest_frames_size(), 1);
+  EXPECT_EQ(fw->latest_frames(0).sequence(), 5u);
+  // ...and from then on receives its frames.
+  ASSERT_TRUE(send_frame(*lone, 6));
+  auto next = frames_until(*first_on_b, 6, 5s);
+  ASSERT_FALSE(next.empty());
+  EXPECT_EQ(next.back().sequence(), 6u);
+
+  // A leave on A reaches B.
+  lone->close();
+  auto left = net::receive_until(*first_on_b, proto::ServerMessage::kParticipantLeft, 5s);
+  ASSERT_TRUE(left);
+  EXPECT_EQ(left->participant_left().stream_id(), fw->latest_frames(0).stream_id());
+}
+
+TEST_F(Cluster, ViewersOfAKilledNodeMoveToTheOtherWithOnlyTheGapMissing) {
+  auto publisher = ws(*b_);
+  ASSERT_TRUE(join(*publisher, "fail", true));
+  auto on_a = ws(*a_);
+  auto on_b = ws(*b_);
+  auto wa = join(*on_a, "fail", false);
+  ASSERT_TRUE(wa);
+  ASSERT_TRUE(join(*on_b, "fail", false));
+  std::atomic<bool> stop{false};
+  std::atomic<uint64_t> sent{0};
+  std::thread pub([&] {
+    for (uint64_t s = 1; !stop; ++s) {
+      (void)send_frame(*publisher, s);
+      sent = s;
+      std::this_thread::sleep_for(10ms);
+    }
+  });
+  auto before = frames_until(*on_a, 20, 5s);
+  ASSERT_FALSE(before.empty());
+
+  a_->kill_now();
+  const auto killed = std::chrono::steady_clock::now();
+  // The viewer sees its connection drop and reconnects to B, as a client with a server list does.
+  uint64_t last_before = before.back().sequence();
+  while (!on_a->closed() && std::chrono::steady_clock::now() - killed < 5s) {
+    if (auto m = on_a->receive(20ms); m && m->has_frame()) last_before = m->frame().sequence();
+  }
+  ASSERT_TRUE(on_a->closed());
+  auto moved = ws(*b_);
+  ASSERT_TRUE(moved);
+  auto w = join(*moved, "fail", false);
+  ASSERT_TRUE(w);
+  auto after = frames_until(*moved, 0, 5s);  // the first frame after the move
+  const auto resumed = std::chrono::steady_clock::now();
+  ASSERT_FALSE(after.empty());
+  EXPECT_LT(resumed - killed, 2s);
+  auto more = frames_until(*moved, after.front().sequence() + 20, 5s);
+  after.insert(after.end(), more.begin(), more.end());
+  // Only the gap is missing: frames resume right after it and arrive in order.
+  const uint64_t gap = after.front().sequence() - last_before;
+  EXPECT_GE(gap, 1u);
+  EXPECT_LE(gap, 250u);  // at most the ~2 s of the move at 100 Hz
+  for (size_t i = 1; i < after.size(); ++i) EXPECT_EQ(after[i].sequence(), after[i - 1].sequence() + 1);
+
+  // The viewer that stayed on B lost nothing, and learns that A's participant is gone.
+  std::vector<uint64_t> seen;
+  std::optional<proto::ParticipantLeft> left;
+  const auto until = std::chrono::steady_clock::now() + 6s;
+  while (!left && std::chrono::steady_clock::now() < until) {
+    auto m = on_b->receive(50ms);
+    if (m && m->has_frame()) seen.push_back(m->frame().sequence());
+    if (m && m->has_participant_left()) left = m->participant_left();
+  }
+  ASSERT_TRUE(left);
+  EXPECT_EQ(left->participant_id(), wa->participant_id());
+  ASSERT_GT(seen.size(), 100u);
+  for (size_t i = 1; i < seen.size(); ++i) ASSERT_EQ(seen[i], seen[i - 1] + 1) << "a frame missing on the surviving node";
+  stop = true;
+  pub.join();
+  auto health = net::http_request("127.0.0.1", b_->http_port, "GET", "/healthz");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+  EXPECT_NE(b_->log().find("node-a unheard"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace splatcast
