@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 
 #include "splatcast/core/decoder.h"
 #include "splatcast/core/file_io.h"
@@ -34,7 +35,8 @@ constexpr const char* kHelp = R"(splatcast-client — watch a Splatcast room nat
 
 usage: splatcast-client --server URL --room ROOM [flags]
 
-  --server URL       ws://host:port or grpc://host:port
+  --server URL[,URL…]  ws://host:port or grpc://host:port; several nodes of one deployment are
+                     tried in turn, and a lost connection moves to the next with backoff
   --http URL         where models are fetched (default: the --server host:port; needed for grpc://)
   --room ROOM        the room to join
   --token TOKEN      access token (or $SPLATCAST_TOKEN)
@@ -155,8 +157,17 @@ int run(int argc, char** argv) {
   if (token.empty()) {
     if (const char* env = std::getenv("SPLATCAST_TOKEN")) token = env;
   }
-  auto server_endpoint = net::parse_url(server_url);
-  if (!server_endpoint) throw UsageError{"--server: " + server_endpoint.message()};
+  std::vector<std::string> servers;
+  {
+    std::stringstream ss(server_url);
+    std::string url;
+    while (std::getline(ss, url, ',')) {
+      if (auto e = net::parse_url(url); !e) throw UsageError{"--server: " + e.message()};
+      servers.push_back(url);
+    }
+  }
+  if (servers.empty()) throw UsageError{"--server is required"};
+  auto server_endpoint = net::parse_url(servers.front());
   net::Endpoint http = *server_endpoint;
   if (!http_url.empty()) {
     auto h = net::parse_url(http_url);
@@ -193,19 +204,31 @@ int run(int argc, char** argv) {
 
   net::SessionOptions options;
   options.token = token;
-  auto session = net::connect_session(server_url, options);
-  if (!session) {
-    spdlog::error("{}", session.message());
-    return 1;
-  }
-  auto& client = **session;
+  const auto start = std::chrono::steady_clock::now();
+  const auto give_up_at = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(duration));
+  size_t server_index = 0;
   proto::ClientMessage join;
   join.mutable_join()->set_room(room);
   join.mutable_join()->set_identity("splatcast-client");
-  if (auto s = client.send(join); !s) {
-    spdlog::error("{}", s.message());
+  // Connects (again) and joins; models stay cached, so a move to another node downloads nothing.
+  auto connect = [&]() -> core::Result<std::unique_ptr<net::SessionClient>> {
+    auto s = net::connect_with_backoff(servers, options, server_index, give_up_at);
+    if (!s) return s.error();
+    if (auto st = (*s)->send(join); !st) return st.error();
+    spdlog::info("connected to {}", servers[server_index]);
+    if (http_url.empty() && servers.size() > 1) {
+      if (auto e = net::parse_url(servers[server_index]); e && e->scheme == "ws") http = *e;
+    }
+    return s;
+  };
+  auto connected = connect();
+  if (!connected) {
+    spdlog::error("{}", connected.message());
     return 1;
   }
+  std::unique_ptr<net::SessionClient> session = std::move(*connected);
+  int reconnects = 0;
+  uint64_t bytes_before_reconnects = 0;
 
   std::map<uint32_t, Stream> streams;
   std::map<std::string, std::shared_ptr<core::Model>> models;
@@ -244,7 +267,6 @@ int run(int argc, char** argv) {
   uint64_t frames = 0, gaps = 0, rendered = 0;
   uint32_t loaded_stream = 0;
   std::string loaded_model;
-  const auto start = std::chrono::steady_clock::now();
   auto last_ping = start - std::chrono::seconds(10);
   bool welcomed = false, render_pending = false;
   int exit_code = 0;
@@ -313,12 +335,12 @@ int run(int argc, char** argv) {
       last_ping = now;
       proto::ClientMessage ping;
       ping.mutable_ping()->set_client_time_us(server::unix_time_us());
-      (void)client.send(ping);
+      (void)session->send(ping);
     }
     // Everything that has arrived is taken first; a render shows only the newest poses, so a
     // slow renderer skips frames instead of falling behind the stream.
     int64_t arrival_us = 0;
-    auto m = client.receive(std::chrono::milliseconds(0), &arrival_us);
+    auto m = session->receive(std::chrono::milliseconds(0), &arrival_us);
     if (!m && render_pending) {
       render_pending = false;
       if (auto st = render(); !st) {
@@ -327,12 +349,23 @@ int run(int argc, char** argv) {
       }
       continue;
     }
-    if (!m) m = client.receive(std::chrono::milliseconds(200), &arrival_us);
+    if (!m) m = session->receive(std::chrono::milliseconds(200), &arrival_us);
     if (!m) {
-      if (client.closed()) {
-        spdlog::error("connection closed: {}", client.close_reason());
-        exit_code = 1;
-        break;
+      if (session->closed()) {
+        // Lost: move to the next node and join again; the Welcome brings the room back.
+        spdlog::warn("connection to {} lost: {}", servers[server_index], session->close_reason());
+        bytes_before_reconnects += session->bytes_received();
+        server_index = (server_index + 1) % servers.size();
+        auto again = connect();
+        if (!again) {
+          spdlog::error("{}", again.message());
+          exit_code = 1;
+          break;
+        }
+        session = std::move(*again);
+        streams.clear();
+        welcomed = false;
+        ++reconnects;
       }
       continue;
     }
@@ -343,9 +376,8 @@ int run(int argc, char** argv) {
         break;
       }
     } else if (m->has_disconnect()) {
+      // A draining node or a slow-consumer cut: the connection closes next and we move on.
       spdlog::warn("disconnected by the server: {}", m->disconnect().message());
-      exit_code = 1;
-      break;
     } else if (m->has_welcome()) {
       welcomed = true;
       spdlog::info("joined room '{}' as participant {} ({} participants)", m->welcome().room(), m->welcome().participant_id(),
@@ -388,7 +420,8 @@ int run(int argc, char** argv) {
       if (!output.empty() && frames % static_cast<uint64_t>(every) == 0) render_pending = true;
     }
   }
-  client.close();
+  session->close();
+  const uint64_t session_bytes = bytes_before_reconnects + session->bytes_received();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   fmt::print("splatcast-client: {} frames in {:.1f} s ({:.1f}/s), {} rendered{}, {} sequence gaps (frames the server "
              "replaced or lost)\n",
@@ -397,8 +430,8 @@ int run(int argc, char** argv) {
   fmt::print("  capture->receipt latency: p50 {:.2f} ms, p99 {:.2f} ms; server->receipt (offset {:.2f} ms): p50 {:.2f} ms, p99 {:.2f} ms\n",
              tools::percentile(capture_latency_ms, 0.5), tools::percentile(capture_latency_ms, 0.99), clock_offset_us / 1000.0,
              tools::percentile(server_latency_ms, 0.5), tools::percentile(server_latency_ms, 0.99));
-  fmt::print("  session bytes received {} ({:.0f} per frame, control messages included); model bytes downloaded {}\n", client.bytes_received(),
-             frames ? static_cast<double>(client.bytes_received()) / static_cast<double>(frames) : 0.0, downloaded);
+  fmt::print("  session bytes received {} ({:.0f} per frame, control messages included); model bytes downloaded {}; {} reconnects\n",
+             session_bytes, frames ? static_cast<double>(session_bytes) / static_cast<double>(frames) : 0.0, downloaded, reconnects);
   if (exit_code == 0 && welcomed && frames == 0) spdlog::warn("no frames arrived (is anyone publishing in '{}'?)", room);
   return welcomed ? exit_code : 1;
 }

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end checks of the streaming tools against a real server: splatcast token, splatcast-publish
 # (WebSocket and the gRPC Publish RPC), splatcast-client (download, cache, render) and
-# splatcast-loadtest, with exit codes.
+# splatcast-loadtest, and a publisher and viewer moving between two NATS-joined nodes, with exit codes.
 # usage: test_tools.sh BIN_DIR WORK_DIR TEST_DATA   (BIN_DIR holds server/, tools/, client-native/)
 set -uo pipefail
 bin=$1 work=$2 data=$3
@@ -61,6 +61,33 @@ check 0 "publish with a token" -- "$bin/tools/splatcast-publish" --server "ws://
 check 1 "publish without a token is refused" -- "$bin/tools/splatcast-publish" --server "ws://127.0.0.1:$http" --room demo --duration 1
 contains "401" "the refusal says 401"
 stop_server auth
+
+# Two nodes on NATS: a publisher and a viewer given both, node A killed under them.
+nats_port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
+nats-server -a 127.0.0.1 -p "$nats_port" >"$work/nats.log" 2>&1 &
+echo $! >"$work/nats.pid"
+sleep 0.5
+start_server node-a --nats "nats://127.0.0.1:$nats_port" --node-id node-a
+a=$http
+start_server node-b --nats "nats://127.0.0.1:$nats_port" --node-id node-b
+b=$http
+"$bin/tools/splatcast-publish" --server "ws://127.0.0.1:$a,ws://127.0.0.1:$b" --room fo --rate 50 --duration 7 >"$work/fo-pub.log" 2>&1 &
+fo_pub=$!
+"$bin/client-native/splatcast-client" --server "ws://127.0.0.1:$a,ws://127.0.0.1:$b" --room fo --frames 0 --duration 5 --cache "$work/cache" >"$work/fo-client.log" 2>&1 &
+fo_client=$!
+sleep 2
+kill -9 "$(cat "$work/node-a.pid")"
+wait "$fo_client"; client_rc=$?
+wait "$fo_pub"; pub_rc=$?
+if [ "$client_rc" -eq 0 ] && grep -q "1 reconnects" "$work/fo-client.log" && [ "$pub_rc" -eq 0 ] && grep -q "publishing again" "$work/fo-pub.log"; then
+  echo "ok:   publisher and viewer move to node B when node A is killed"
+else
+  echo "FAIL: failover (client exit $client_rc, publisher exit $pub_rc)"; tail -5 "$work/fo-client.log" "$work/fo-pub.log"; failures=$((failures + 1))
+fi
+frames=$(sed -n 's/^splatcast-client: \([0-9]*\) frames.*/\1/p' "$work/fo-client.log")
+if [ "${frames:-0}" -ge 150 ]; then echo "ok:   the viewer kept receiving across the move ($frames frames)"; else echo "FAIL: only ${frames:-0} frames across the move"; failures=$((failures + 1)); fi
+stop_server node-b
+kill "$(cat "$work/nats.pid")" 2>/dev/null
 
 if [ "$failures" -ne 0 ]; then echo "$failures check(s) failed"; exit 1; fi
 echo "all tool checks passed"

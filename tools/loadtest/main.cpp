@@ -19,6 +19,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include "splatcast/core/motion.h"
@@ -40,7 +41,9 @@ constexpr const char* kHelp = R"(splatcast-loadtest — measure fan-out: subscri
 
 usage: splatcast-loadtest --server ws://host:port [flags]
 
-  --server URL           the server's WebSocket origin (ws://host:port); /metrics is read there too
+  --server URL[,URL…]    the server's WebSocket origin (ws://host:port), or several nodes of one
+                         cluster: subscribers are spread over them round-robin, publishers join
+                         the first; /metrics is read on each
   --grpc URL             grpc://host:port for --grpc-subscribers
   --subscribers LIST     WebSocket subscribers; a list (1,100,200) runs one phase each (default 100)
   --grpc-subscribers K   gRPC subscribers added to every phase (default 0)
@@ -265,6 +268,8 @@ struct PhaseResult {
   double frames_per_second = 0, p50_ms = 0, p99_ms = 0, p999_ms = 0, max_ms = 0;
   double payload_bytes = 0, wire_bytes = 0;
   double server_rss_mb = 0;
+  int nodes = 1;
+  double bus_bytes_per_message = 0, bus_messages_in = 0;
 };
 
 double metric_value(const std::string& text, const std::string& name) {
@@ -309,8 +314,18 @@ int run(int argc, char** argv) {
   if (token.empty()) {
     if (const char* env = std::getenv("SPLATCAST_TOKEN")) token = env;
   }
-  auto endpoint = net::parse_url(server_url);
-  if (!endpoint) throw UsageError{"--server: " + endpoint.message()};
+  std::vector<net::Endpoint> nodes;
+  {
+    std::stringstream ss(server_url);
+    std::string url;
+    while (std::getline(ss, url, ',')) {
+      auto e = net::parse_url(url);
+      if (!e) throw UsageError{"--server: " + e.message()};
+      nodes.push_back(*e);
+    }
+  }
+  if (nodes.empty()) throw UsageError{"--server ws://host:port is required"};
+  const net::Endpoint* endpoint = &nodes.front();
   std::optional<net::Endpoint> grpc_endpoint;
   if (grpc_subscribers > 0) {
     auto g = net::parse_url(grpc_url);
@@ -356,8 +371,14 @@ int run(int argc, char** argv) {
     std::vector<std::thread> pool;
     for (int i = 0; i < threads; ++i) pool.emplace_back([&] { io.run(); });
     tcp::resolver resolver(io);
-    const auto endpoints = resolver.resolve(endpoint->host, std::to_string(endpoint->port));
-    const std::string host = endpoint->host + ":" + std::to_string(endpoint->port);
+    std::vector<tcp::resolver::results_type> resolved;
+    std::vector<std::string> hosts;
+    for (const auto& node : nodes) {
+      resolved.push_back(resolver.resolve(node.host, std::to_string(node.port)));
+      hosts.push_back(node.host + ":" + std::to_string(node.port));
+    }
+    const auto& endpoints = resolved.front();
+    const std::string& host = hosts.front();
     const std::string target = token.empty() ? "/v1/session" : "/v1/session?token=" + token;
     const std::string room = fmt::format("{}-{}-{}", room_prefix, phase, n);
 
@@ -391,7 +412,7 @@ int run(int argc, char** argv) {
       proto::Join join;
       join.set_room(room);
       join.set_identity(fmt::format("loadtest-viewer-{}", s));
-      sub->start(endpoints, host, target, join);
+      sub->start(resolved[static_cast<size_t>(s) % nodes.size()], hosts[static_cast<size_t>(s) % nodes.size()], target, join);
       subs.push_back(sub);
       if (s % 100 == 99) wait_welcomed(static_cast<size_t>(publishers + s + 1), 10);
     }
@@ -425,12 +446,13 @@ int run(int argc, char** argv) {
       });
     }
 
-    std::string before;
+    std::vector<std::string> before;
     const auto start = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
     const int64_t start_unix = now_us() + 100000;
     for (auto& p : pubs) p->begin(start, start_unix);
     std::this_thread::sleep_for(std::chrono::duration<double>(warmup) + std::chrono::milliseconds(100));
-    before = scrape(*endpoint);
+    before.clear();
+    for (const auto& node : nodes) before.push_back(scrape(node));
     {
       std::lock_guard lock(stats.mu);
       stats.measuring = true;
@@ -442,7 +464,19 @@ int run(int argc, char** argv) {
       std::lock_guard lock(stats.mu);
       stats.measuring = false;
     }
-    const std::string after = scrape(*endpoint);
+    std::vector<std::string> after;
+    for (const auto& node : nodes) after.push_back(scrape(node));
+    // Summed over the nodes of a cluster.
+    auto delta = [&](const char* name) {
+      double d = 0;
+      for (size_t i = 0; i < nodes.size(); ++i) d += metric_value(after[i], name) - metric_value(before[i], name);
+      return d;
+    };
+    auto total = [&](const char* name) {
+      double t = 0;
+      for (const auto& text : after) t += metric_value(text, name);
+      return t;
+    };
     grpc_stop = true;
     for (auto& t : grpc_threads) t.join();
     for (auto& s : subs) s->close();
@@ -471,9 +505,12 @@ int run(int argc, char** argv) {
     r.max_ms = stats.latency_us.empty() ? 0 : static_cast<double>(*std::max_element(stats.latency_us.begin(), stats.latency_us.end())) / 1000.0;
     r.payload_bytes = stats.frames ? static_cast<double>(stats.payload_bytes) / static_cast<double>(stats.frames) : 0;
     r.wire_bytes = stats.frames ? static_cast<double>(stats.wire_bytes) / static_cast<double>(stats.frames) : 0;
-    r.server_drops = static_cast<uint64_t>(metric_value(after, "splatcast_frames_dropped_total") -
-                                           metric_value(before, "splatcast_frames_dropped_total"));
-    r.server_rss_mb = metric_value(after, "process_resident_memory_bytes") / 1e6;
+    r.server_drops = static_cast<uint64_t>(delta("splatcast_frames_dropped_total"));
+    r.server_rss_mb = total("process_resident_memory_bytes") / 1e6;
+    r.nodes = static_cast<int>(nodes.size());
+    const double bus_messages = delta("splatcast_bus_messages_out_total");
+    r.bus_bytes_per_message = bus_messages > 0 ? delta("splatcast_bus_bytes_out_total") / bus_messages : 0;
+    r.bus_messages_in = delta("splatcast_bus_messages_in_total");
     spdlog::info("phase {}: {} subscribers: {:.0f} frames/s delivered, p99 {:.2f} ms, {} gaps, {} server drops", phase + 1, n,
                  r.frames_per_second, r.p99_ms, r.gaps, r.server_drops);
     results.push_back(r);
@@ -481,14 +518,14 @@ int run(int argc, char** argv) {
 
   fmt::print("\nsplatcast-loadtest: {} publisher(s) at {} Hz, {} s measured per phase (+{} s warm-up), {} client thread(s)\n\n",
              publishers, rate, duration, warmup, threads);
-  fmt::print("| subscribers | delivered frames/s | expected | p50 ms | p99 ms | p99.9 ms | max ms | gaps | server drops | closed | bytes/frame (payload / wire) | server RSS MB |\n");
-  fmt::print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  fmt::print("| nodes | subscribers | delivered frames/s | expected | p50 ms | p99 ms | p99.9 ms | max ms | gaps | server drops | closed | bytes/frame (payload / wire) | server RSS MB | bus bytes/msg | bus msgs in |\n");
+  fmt::print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   int best = -1;
   for (const auto& r : results) {
-    fmt::print("| {}{} | {:.0f} | {:.0f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {} | {} | {} | {:.0f} / {:.0f} | {:.1f} |\n", r.subscribers,
+    fmt::print("| {} | {}{} | {:.0f} | {:.0f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {} | {} | {} | {:.0f} / {:.0f} | {:.1f} | {:.0f} | {:.0f} |\n", r.nodes, r.subscribers,
                r.grpc_subscribers ? fmt::format(" + {} gRPC", r.grpc_subscribers) : "", r.frames_per_second,
                static_cast<double>(r.expected) / r.seconds, r.p50_ms, r.p99_ms, r.p999_ms, r.max_ms, r.gaps, r.server_drops,
-               r.closed, r.payload_bytes, r.wire_bytes, r.server_rss_mb);
+               r.closed, r.payload_bytes, r.wire_bytes, r.server_rss_mb, r.bus_bytes_per_message, r.bus_messages_in);
     const bool held = r.p99_ms < p99_bound && r.gaps == 0 && r.server_drops == 0 && r.closed == 0 && r.delivered >= r.expected * 99 / 100;
     if (held) best = std::max(best, r.subscribers);
   }
@@ -506,7 +543,8 @@ int run(int argc, char** argv) {
                      {"p99_ms", r.p99_ms}, {"p999_ms", r.p999_ms}, {"max_ms", r.max_ms}, {"gaps", r.gaps},
                      {"server_drops", r.server_drops}, {"closed", r.closed}, {"errors", r.errors},
                      {"payload_bytes_per_frame", r.payload_bytes}, {"wire_bytes_per_frame", r.wire_bytes},
-                     {"server_rss_mb", r.server_rss_mb}});
+                     {"server_rss_mb", r.server_rss_mb}, {"nodes", r.nodes},
+                     {"bus_bytes_per_message", r.bus_bytes_per_message}, {"bus_messages_in", r.bus_messages_in}});
     }
     std::ofstream(json_path) << nlohmann::json{{"phases", out}, {"largest_held", best}}.dump(2) << "\n";
   }

@@ -4,6 +4,7 @@
 
 #include <csignal>
 #include <filesystem>
+#include <sstream>
 #include <thread>
 
 #include "splatcast/core/motion.h"
@@ -23,7 +24,9 @@ constexpr const char* kHelp = R"(splatcast-publish — stream a pose source into
 
 usage: splatcast-publish --server URL --room ROOM [--source FILE | --motion NAME] [flags]
 
-  --server URL        ws://host:port (WebSocket session) or grpc://host:port (the Publish RPC)
+  --server URL[,URL…] ws://host:port (WebSocket session) or grpc://host:port (the Publish RPC);
+                      over WebSocket, several nodes of one deployment are tried in turn and a
+                      lost connection moves to the next with backoff
   --room ROOM         the room to join
   --source FILE       a pose source: .bvh (retargeted), AMASS .npz or .spt pose track
   --motion NAME       a procedural motion instead: walk, wave, squat, idle (default walk)
@@ -67,8 +70,17 @@ int run(int argc, char** argv) {
   if (token.empty()) {
     if (const char* env = std::getenv("SPLATCAST_TOKEN")) token = env;
   }
-  auto endpoint = net::parse_url(server);
+  std::vector<std::string> servers;
+  {
+    std::stringstream ss(server);
+    std::string url;
+    while (std::getline(ss, url, ',')) servers.push_back(url);
+  }
+  auto endpoint = net::parse_url(servers.empty() ? server : servers.front());
   if (!endpoint) throw UsageError{"--server: " + endpoint.message()};
+  if (servers.size() > 1 && endpoint->scheme == "grpc" && !grpc_session) {
+    throw UsageError{"--server: several nodes need WebSocket (or --grpc-session)"};
+  }
 
   auto motion = source.empty() ? core::procedural_motion(motion_name, 4.0, 60.0) : core::read_pose_source(source);
   if (!motion) {
@@ -114,32 +126,30 @@ int run(int argc, char** argv) {
       return 1;
     }
     publisher = std::move(*p);
-  } else {
-    net::SessionOptions options;
-    options.token = token;
-    auto s = net::connect_session(server, options);
-    if (!s) {
-      spdlog::error("{}", s.message());
-      return 1;
-    }
+  }
+  net::SessionOptions options;
+  options.token = token;
+  size_t server_index = 0;
+  // Connects (again) and joins; the error says why the join failed.
+  auto connect = [&]() -> core::Status {
+    auto s = net::connect_with_backoff(servers, options, server_index,
+                                       std::chrono::steady_clock::now() + std::chrono::seconds(30));
+    if (!s) return s.error();
     session = std::move(*s);
     proto::ClientMessage m;
     *m.mutable_join() = join;
-    if (auto st = session->send(m); !st) {
-      spdlog::error("{}", st.message());
-      return 1;
-    }
+    if (auto st = session->send(m); !st) return st;
     for (;;) {
       auto reply = session->receive(std::chrono::seconds(10));
-      if (!reply) {
-        spdlog::error("no welcome from the server: {}", session->closed() ? session->close_reason() : "timed out");
-        return 1;
-      }
-      if (reply->has_error()) {
-        spdlog::error("join refused: {}", reply->error().message());
-        return 1;
-      }
-      if (reply->has_welcome()) break;
+      if (!reply) return core::make_error("no welcome from the server: {}", session->closed() ? session->close_reason() : "timed out");
+      if (reply->has_error()) return core::make_error("join refused: {}", reply->error().message());
+      if (reply->has_welcome()) return core::ok_status();
+    }
+  };
+  if (!publisher) {
+    if (auto st = connect(); !st) {
+      spdlog::error("{}", st.message());
+      return 1;
     }
   }
   spdlog::info("publishing into room '{}' at {} Hz as avatar {}", room, rate, avatar.substr(0, 12));
@@ -179,15 +189,23 @@ int run(int argc, char** argv) {
           ++errors;
           spdlog::warn("server: {}", reply->error().message());
         } else if (reply->has_disconnect()) {
-          spdlog::error("disconnected: {}", reply->disconnect().message());
-          return 1;
+          spdlog::warn("disconnected: {}", reply->disconnect().message());  // the connection closes next
         }
       }
     }
-    if (!ok) {
-      spdlog::error("the server ended the stream after {} frames{}", sent,
-                    session ? ": " + session->close_reason() : std::string());
-      break;
+    if (!ok || (session && session->closed())) {
+      if (publisher) {
+        spdlog::error("the server ended the stream after {} frames", sent);
+        break;
+      }
+      spdlog::warn("connection to {} lost after {} frames: {}", servers[server_index], sent, session->close_reason());
+      server_index = (server_index + 1) % servers.size();
+      if (auto st = connect(); !st) {
+        spdlog::error("{}", st.message());
+        return 1;
+      }
+      spdlog::info("publishing again through {}", servers[server_index]);
+      continue;
     }
     ++sent;
     const auto now = std::chrono::steady_clock::now();

@@ -1,7 +1,11 @@
 // URL parsing and helpers shared by the session clients.
 #include <nlohmann/json.hpp>
 
+#include <spdlog/spdlog.h>
+
 #include <charconv>
+#include <random>
+#include <thread>
 
 #include "splatcast/net/client.h"
 
@@ -41,6 +45,30 @@ core::Result<std::unique_ptr<SessionClient>> connect_session(std::string_view ur
   if (!e) return e.error();
   if (e->scheme == "grpc") return connect_grpc(e->host, e->port, options);
   return connect_websocket(e->host, e->port, options);
+}
+
+core::Result<std::unique_ptr<SessionClient>> connect_with_backoff(const std::vector<std::string>& urls,
+                                                                  const SessionOptions& options, size_t& index,
+                                                                  std::chrono::steady_clock::time_point give_up_at) {
+  if (urls.empty()) return core::make_error("no server to connect to");
+  std::minstd_rand jitter(std::random_device{}());
+  auto wait = std::chrono::milliseconds(100);
+  std::string last_error;
+  for (size_t attempt = 0;; ++attempt) {
+    const size_t i = (index + attempt) % urls.size();
+    auto session = connect_session(urls[i], options);
+    if (session) {
+      index = i;
+      return session;
+    }
+    last_error = session.message();
+    if (last_error.find("handshake refused: HTTP 4") != std::string::npos) return session.error();  // retrying will not help
+    if (std::chrono::steady_clock::now() + wait > give_up_at) break;
+    spdlog::info("{}: {}; trying {} in {} ms", urls[i], last_error, urls[(i + 1) % urls.size()], wait.count());
+    std::this_thread::sleep_for(wait + std::chrono::milliseconds(jitter() % 50));
+    wait = std::min(wait * 2, std::chrono::milliseconds(2000));
+  }
+  return core::make_error("no server answered ({})", last_error);
 }
 
 core::Result<proto::AvatarList> list_avatars_http(const std::string& host, uint16_t port) {

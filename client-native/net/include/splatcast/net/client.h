@@ -76,6 +76,13 @@ core::Result<std::unique_ptr<SessionClient>> connect_grpc(const std::string& hos
 /// ws://host:port or grpc://host:port.
 core::Result<std::unique_ptr<SessionClient>> connect_session(std::string_view url, const SessionOptions& options);
 
+/// The first of `urls` (nodes of one deployment) that accepts, trying them in turn from `index`
+/// with exponential backoff (100 ms doubling to 2 s, with jitter) until `give_up_at`. `index`
+/// becomes the one connected to; a refusal of the handshake itself (a bad token) ends the tries.
+core::Result<std::unique_ptr<SessionClient>> connect_with_backoff(const std::vector<std::string>& urls,
+                                                                  const SessionOptions& options, size_t& index,
+                                                                  std::chrono::steady_clock::time_point give_up_at);
+
 /// The gRPC client-streaming Publish call: join once, then frames, then the server's summary.
 class GrpcPublisher {
  public:
