@@ -186,9 +186,9 @@ int run(int argc, char** argv) {
     }
     bus = std::move(*nats);
     // Participant ids must not collide across nodes: each node starts at a random point of a
-    // 2^30 range (see docs/decisions.md).
+    // 2^20 range (see docs/decisions.md).
     std::random_device rd;
-    limits.first_participant_id = 1 + static_cast<uint32_t>(rd() % (1u << 30));
+    limits.first_participant_id = 1 + static_cast<uint32_t>(rd() % (1u << 20));
   }
   server::Hub hub(*store, *bus, metrics, limits);
   server::ServerState state;

@@ -412,7 +412,8 @@ int run(int argc, char** argv) {
       }
       const double now_us = static_cast<double>(arrival_us);
       capture_latency_ms.push_back((now_us - static_cast<double>(f.capture_time_us())) / 1000.0);
-      server_latency_ms.push_back((now_us + clock_offset_us - static_cast<double>(f.server_time_us())) / 1000.0);
+      const double server_time_us = static_cast<double>(f.capture_time_us() + f.server_delay_us());
+      server_latency_ms.push_back((now_us + clock_offset_us - server_time_us) / 1000.0);
       if (s.last_sequence != 0 && f.sequence() > s.last_sequence + 1) gaps += f.sequence() - s.last_sequence - 1;
       s.last_sequence = std::max(s.last_sequence, f.sequence());
       s.has_pose = true;

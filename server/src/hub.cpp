@@ -33,7 +33,8 @@ void Connection::written(const Encoded& message, Metrics& metrics) {
   metrics.bytes_out.fetch_add(message.bytes.size(), std::memory_order_relaxed);
   if (message.message.has_frame()) {
     metrics.frames_out.fetch_add(1, std::memory_order_relaxed);
-    const int64_t age_us = unix_time_us() - message.message.frame().server_time_us();
+    const auto& f = message.message.frame();
+    const int64_t age_us = unix_time_us() - (f.capture_time_us() + f.server_delay_us());
     metrics.observe_fanout_latency(static_cast<double>(std::max<int64_t>(age_us, 0)) * 1e-6);
   }
 }
@@ -307,7 +308,7 @@ void Hub::handle_frame(const std::shared_ptr<Connection>& c, const proto::PoseFr
   proto::PoseFrame& f = *out.mutable_frame();
   f = frame;
   f.set_stream_id(stream);
-  f.set_server_time_us(unix_time_us());
+  f.set_server_delay_us(unix_time_us() - f.capture_time_us());
   metrics_.frames_in.fetch_add(1, std::memory_order_relaxed);
   bus_.publish_frame(room, encode(std::move(out)));
 }

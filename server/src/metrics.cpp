@@ -39,10 +39,11 @@ std::string Metrics::render(int64_t rooms, int64_t participants) const {
          auth_refusals.load());
   metric("splatcast_http_requests_total", "counter", "HTTP requests served.", http_requests.load());
   metric("splatcast_model_bytes_served_total", "counter", "Model file bytes sent over HTTP.", model_bytes_served.load());
-  metric("splatcast_bus_messages_out_total", "counter", "Messages published to other nodes.", bus_messages_out.load());
-  metric("splatcast_bus_bytes_out_total", "counter", "Payload bytes published to other nodes.", bus_bytes_out.load());
-  metric("splatcast_bus_messages_in_total", "counter", "Messages received from other nodes.", bus_messages_in.load());
-  metric("splatcast_bus_bytes_in_total", "counter", "Payload bytes received from other nodes.", bus_bytes_in.load());
+  metric("splatcast_bus_frames_out_total", "counter", "Frames published to other nodes.", bus_frames_out.load());
+  metric("splatcast_bus_frame_bytes_out_total", "counter", "Payload bytes of the frames published to other nodes.",
+         bus_frame_bytes_out.load());
+  metric("splatcast_bus_frames_in_total", "counter", "Frames received from other nodes.", bus_frames_in.load());
+  metric("splatcast_bus_events_out_total", "counter", "Room events published to other nodes.", bus_events_out.load());
   metric("process_resident_memory_bytes", "gauge", "Resident set size.", resident_memory_bytes());
 
   out += "# HELP splatcast_fanout_latency_seconds Server receive of a frame to its write completing on a connection.\n";

@@ -85,6 +85,9 @@ core::Result<std::unique_ptr<NatsBus>> NatsBus::connect(NatsOptions options, Met
   if (s == NATS_OK) s = natsOptions_SetNoEcho(opts, true);
   if (s == NATS_OK) s = natsOptions_SetMaxReconnect(opts, -1);  // a NATS restart is survived
   if (s == NATS_OK) s = natsOptions_SetReconnectWait(opts, 250);
+  // Frames go out as they are published, not in batches: batching would hand a node two frames
+  // of one stream at once, and latest-wins would drop the first.
+  if (s == NATS_OK) s = natsOptions_SetSendAsap(opts, true);
   if (s == NATS_OK) s = natsConnection_Connect(&bus->impl_->connection, opts);
   natsOptions_Destroy(opts);
   if (s != NATS_OK) return core::make_error("nats {}: {}", options.url, nats_error(s));
@@ -177,8 +180,6 @@ RemoteRoomState NatsBus::watch_room(const std::string& room) {
             auto* ctx = static_cast<Impl::Subscription*>(closure);
             proto::BusEvent event;
             const int n = natsMsg_GetDataLength(msg);
-            ctx->bus->metrics_.bus_messages_in.fetch_add(1, std::memory_order_relaxed);
-            ctx->bus->metrics_.bus_bytes_in.fetch_add(static_cast<uint64_t>(n), std::memory_order_relaxed);
             if (event.ParseFromArray(natsMsg_GetData(msg), n) && !event.node_id().empty()) {
               heard_from(*ctx->bus->impl_, event.node_id());
               if (auto* sink = ctx->bus->sink_.load()) sink->on_bus_event(ctx->room, encode(event.event()), event.node_id());
@@ -263,8 +264,7 @@ void NatsBus::watch_frames(const std::string& room, bool watch) {
       [](natsConnection*, natsSubscription*, natsMsg* msg, void* closure) {
         auto* ctx = static_cast<Impl::Subscription*>(closure);
         const int n = natsMsg_GetDataLength(msg);
-        ctx->bus->metrics_.bus_messages_in.fetch_add(1, std::memory_order_relaxed);
-        ctx->bus->metrics_.bus_bytes_in.fetch_add(static_cast<uint64_t>(n), std::memory_order_relaxed);
+        ctx->bus->metrics_.bus_frames_in.fetch_add(1, std::memory_order_relaxed);
         auto encoded = std::make_shared<Encoded>();
         if (encoded->message.ParseFromArray(natsMsg_GetData(msg), n) && encoded->message.has_frame()) {
           encoded->bytes.assign(natsMsg_GetData(msg), static_cast<size_t>(n));  // fanned out as received
@@ -288,8 +288,8 @@ void NatsBus::publish_frame(const std::string& room, const SharedMessage& frame)
   const natsStatus s = natsConnection_Publish(impl_->connection, subject(room, "frames").c_str(), frame->bytes.data(),
                                               static_cast<int>(frame->bytes.size()));
   if (s == NATS_OK) {
-    metrics_.bus_messages_out.fetch_add(1, std::memory_order_relaxed);
-    metrics_.bus_bytes_out.fetch_add(frame->bytes.size(), std::memory_order_relaxed);
+    metrics_.bus_frames_out.fetch_add(1, std::memory_order_relaxed);
+    metrics_.bus_frame_bytes_out.fetch_add(frame->bytes.size(), std::memory_order_relaxed);
   }
 }
 
@@ -305,10 +305,7 @@ void NatsBus::publish_event(const std::string& room, const SharedMessage& event)
     spdlog::warn("nats: publishing an event of room '{}': {}", room, nats_error(s));
     return;
   }
-  metrics_.bus_messages_out.fetch_add(1, std::memory_order_relaxed);
-  metrics_.bus_bytes_out.fetch_add(bytes.size(), std::memory_order_relaxed);
-  // Joins and leaves go out now, not with the next frame.
-  natsConnection_FlushTimeout(impl_->connection, 500);
+  metrics_.bus_events_out.fetch_add(1, std::memory_order_relaxed);
 }
 
 }  // namespace splatcast::server

@@ -153,7 +153,7 @@ TEST_F(Cluster, RoomsSpanNodesAndLateJoinersGetTheLatestFrame) {
     EXPECT_EQ(on_b[i].sequence(), i + 1);  // the same frames, in order, on both nodes
     EXPECT_EQ(on_b[i].pose(), on_a[i].pose());
     EXPECT_EQ(on_b[i].stream_id(), stream);
-    EXPECT_EQ(on_b[i].server_time_us(), on_a[i].server_time_us());  // stamped once, on A
+    EXPECT_EQ(on_b[i].server_delay_us(), on_a[i].server_delay_us());  // stamped once, on A
   }
 
   // A late joiner on B (which already watches the room) gets the publisher and its latest frame.

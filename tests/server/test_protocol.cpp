@@ -121,7 +121,7 @@ TEST(Protocol, PoseRoundTripsThroughHalves) {
   proto::ServerMessage m;
   *m.mutable_frame() = f;
   m.mutable_frame()->set_stream_id(7);
-  m.mutable_frame()->set_server_time_us(unix_time_us());
+  m.mutable_frame()->set_server_delay_us(1500);
   EXPECT_LE(m.ByteSizeLong(), 200u);
 }
 
@@ -317,7 +317,7 @@ TEST_F(HubTest, FansOutLatestWinsAndLateJoinGetsState) {
     ASSERT_EQ(got.size(), 1u);
     EXPECT_EQ(got[0].frame().sequence(), s);
     EXPECT_EQ(got[0].frame().stream_id(), welcome[0].welcome().participants(0).stream_id());
-    EXPECT_GT(got[0].frame().server_time_us(), 0);
+    EXPECT_GE(got[0].frame().server_delay_us(), 0);  // one clock here: receipt is after capture
   }
   // `slow` never wrote: it holds only the newest frame, and four were dropped.
   auto got = slow->drain(metrics_);

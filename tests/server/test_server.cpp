@@ -134,7 +134,7 @@ TEST_F(OpenServer, PublishOverEitherTransportReachesBoth) {
       EXPECT_EQ(got[i].sequence(), i + 1);
       EXPECT_EQ(got[i].pose(), make_frame(i + 1, 0.01f * static_cast<float>(i + 1)).pose());
       EXPECT_FLOAT_EQ(root_x(got[i]), 0.01f * static_cast<float>(i + 1));
-      EXPECT_GE(got[i].server_time_us(), got[i].capture_time_us());
+      EXPECT_GE(got[i].server_delay_us(), 0);
     }
   }
 

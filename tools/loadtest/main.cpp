@@ -508,9 +508,9 @@ int run(int argc, char** argv) {
     r.server_drops = static_cast<uint64_t>(delta("splatcast_frames_dropped_total"));
     r.server_rss_mb = total("process_resident_memory_bytes") / 1e6;
     r.nodes = static_cast<int>(nodes.size());
-    const double bus_messages = delta("splatcast_bus_messages_out_total");
-    r.bus_bytes_per_message = bus_messages > 0 ? delta("splatcast_bus_bytes_out_total") / bus_messages : 0;
-    r.bus_messages_in = delta("splatcast_bus_messages_in_total");
+    const double bus_frames = delta("splatcast_bus_frames_out_total");
+    r.bus_bytes_per_message = bus_frames > 0 ? delta("splatcast_bus_frame_bytes_out_total") / bus_frames : 0;
+    r.bus_messages_in = delta("splatcast_bus_frames_in_total");
     spdlog::info("phase {}: {} subscribers: {:.0f} frames/s delivered, p99 {:.2f} ms, {} gaps, {} server drops", phase + 1, n,
                  r.frames_per_second, r.p99_ms, r.gaps, r.server_drops);
     results.push_back(r);
@@ -518,7 +518,7 @@ int run(int argc, char** argv) {
 
   fmt::print("\nsplatcast-loadtest: {} publisher(s) at {} Hz, {} s measured per phase (+{} s warm-up), {} client thread(s)\n\n",
              publishers, rate, duration, warmup, threads);
-  fmt::print("| nodes | subscribers | delivered frames/s | expected | p50 ms | p99 ms | p99.9 ms | max ms | gaps | server drops | closed | bytes/frame (payload / wire) | server RSS MB | bus bytes/msg | bus msgs in |\n");
+  fmt::print("| nodes | subscribers | delivered frames/s | expected | p50 ms | p99 ms | p99.9 ms | max ms | gaps | server drops | closed | bytes/frame (payload / wire) | server RSS MB | bus bytes/frame | bus frames in |\n");
   fmt::print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   int best = -1;
   for (const auto& r : results) {
@@ -544,7 +544,7 @@ int run(int argc, char** argv) {
                      {"server_drops", r.server_drops}, {"closed", r.closed}, {"errors", r.errors},
                      {"payload_bytes_per_frame", r.payload_bytes}, {"wire_bytes_per_frame", r.wire_bytes},
                      {"server_rss_mb", r.server_rss_mb}, {"nodes", r.nodes},
-                     {"bus_bytes_per_message", r.bus_bytes_per_message}, {"bus_messages_in", r.bus_messages_in}});
+                     {"bus_payload_bytes_per_frame", r.bus_bytes_per_message}, {"bus_frames_in", r.bus_messages_in}});
     }
     std::ofstream(json_path) << nlohmann::json{{"phases", out}, {"largest_held", best}}.dump(2) << "\n";
   }

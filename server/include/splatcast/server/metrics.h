@@ -26,11 +26,11 @@ class Metrics {
   std::atomic<uint64_t> auth_refusals{0};
   std::atomic<uint64_t> http_requests{0};
   std::atomic<uint64_t> model_bytes_served{0};
-  // Between nodes (the NATS bus): messages and payload bytes.
-  std::atomic<uint64_t> bus_messages_out{0};
-  std::atomic<uint64_t> bus_bytes_out{0};
-  std::atomic<uint64_t> bus_messages_in{0};
-  std::atomic<uint64_t> bus_bytes_in{0};
+  // Between nodes (the NATS bus).
+  std::atomic<uint64_t> bus_frames_out{0};
+  std::atomic<uint64_t> bus_frame_bytes_out{0};  // payload bytes of those frames
+  std::atomic<uint64_t> bus_frames_in{0};
+  std::atomic<uint64_t> bus_events_out{0};
 
   /// Time from the server receiving a frame to its write completing on one connection.
   void observe_fanout_latency(double seconds);
