@@ -4,7 +4,7 @@ SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= build/demo
 
-.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server clean
+.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster clean
 
 deps:
 	@bash deploy/install-deps.sh
@@ -51,10 +51,15 @@ bench: build
 	@build/release/bench/bench_raster
 	@build/release/bench/bench_vk
 	@bash bench/bench_fanout.sh
+	@bash bench/bench_cluster.sh
 
 # Fan-out only: how many 60 Hz subscribers one server holds on this machine.
 bench-server: build
 	@bash bench/bench_fanout.sh
+
+# One room over two NATS-joined nodes vs one node, and the bytes a frame costs on the NATS link.
+bench-cluster: build
+	@bash bench/bench_cluster.sh
 
 clean:
 	rm -rf build
