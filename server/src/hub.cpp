@@ -222,7 +222,8 @@ void Hub::handle_join(const std::shared_ptr<Connection>& c, const proto::Join& j
     room = slot;
   }
   proto::ServerMessage welcome_message;
-  Outbox::Push pushed;
+  Outbox::Push pushed = Outbox::Push::kAppended;
+  bool gone_while_joining = false;
   {
     // The room is locked before the map is released, so that a last leave cannot erase it between.
     std::lock_guard room_lock(room->mu);
@@ -246,28 +247,37 @@ void Hub::handle_join(const std::shared_ptr<Connection>& c, const proto::Join& j
     }
     {
       std::lock_guard lock(c->mu_);
-      if (c->closed_) return;
-      c->joined_ = true;
-      c->room_ = room_name;
-      c->participant_id_ = id;
-      c->stream_id_ = member.info.stream_id();
-      c->last_sequence_ = 0;
+      if (c->closed_) {
+        gone_while_joining = true;
+      } else {
+        c->joined_ = true;
+        c->room_ = room_name;
+        c->participant_id_ = id;
+        c->stream_id_ = member.info.stream_id();
+        c->last_sequence_ = 0;
+      }
     }
-    room->members[id] = member;
-    if (subscribe && room->viewers++ == 0) bus_.watch_frames(room_name, true);
-    auto& welcome = *welcome_message.mutable_welcome();
-    welcome.set_participant_id(id);
-    welcome.set_room(room_name);
-    for (const auto& [pid, m] : room->members) *welcome.add_participants() = m.info;
-    for (const auto& [pid, m] : room->remote) *welcome.add_participants() = m.info;
-    if (subscribe) {
-      for (const auto& [sid, frame] : room->latest) *welcome.add_latest_frames() = frame->message.frame();
+    if (!gone_while_joining) {
+      room->members[id] = member;
+      if (subscribe && room->viewers++ == 0) bus_.watch_frames(room_name, true);
+      auto& welcome = *welcome_message.mutable_welcome();
+      welcome.set_participant_id(id);
+      welcome.set_room(room_name);
+      for (const auto& [pid, m] : room->members) *welcome.add_participants() = m.info;
+      for (const auto& [pid, m] : room->remote) *welcome.add_participants() = m.info;
+      if (subscribe) {
+        for (const auto& [sid, frame] : room->latest) *welcome.add_latest_frames() = frame->message.frame();
+      }
+      welcome.set_server_time_us(unix_time_us());
+      welcome.set_max_message_bytes(static_cast<uint32_t>(limits_.max_message_bytes));
+      welcome.set_max_messages_per_second(static_cast<uint32_t>(limits_.max_messages_per_second));
+      // Pushed under the room lock: no frame of this room can reach the joiner before its Welcome.
+      pushed = c->outbox().push_control(encode(std::move(welcome_message)));
     }
-    welcome.set_server_time_us(unix_time_us());
-    welcome.set_max_message_bytes(static_cast<uint32_t>(limits_.max_message_bytes));
-    welcome.set_max_messages_per_second(static_cast<uint32_t>(limits_.max_messages_per_second));
-    // Pushed under the room lock: no frame of this room can reach the joiner before its Welcome.
-    pushed = c->outbox().push_control(encode(std::move(welcome_message)));
+  }
+  if (gone_while_joining) {  // the connection closed meanwhile: nothing joined
+    drop_room_if_empty(room_name);
+    return;
   }
   if (pushed == Outbox::Push::kQueued) c->wake();
   if (pushed == Outbox::Push::kOverflow) {
@@ -459,21 +469,23 @@ void Hub::leave(const std::shared_ptr<Connection>& c, std::string_view reason) {
   left.mutable_participant_left()->set_stream_id(stream);
   left.mutable_participant_left()->set_reason(std::string(reason));
   bus_.publish_event(room_name, encode(std::move(left)));
-  if (empty) {
-    bool erased = false;
-    {
-      std::lock_guard lock(rooms_mu_);
-      auto it = rooms_.find(room_name);
-      if (it != rooms_.end()) {
-        std::lock_guard room_lock(it->second->mu);
-        if (it->second->members.empty()) {
-          rooms_.erase(it);
-          erased = true;
-        }
+  if (empty) drop_room_if_empty(room_name);
+}
+
+void Hub::drop_room_if_empty(const std::string& room_name) {
+  bool erased = false;
+  {
+    std::lock_guard lock(rooms_mu_);
+    auto it = rooms_.find(room_name);
+    if (it != rooms_.end()) {
+      std::lock_guard room_lock(it->second->mu);
+      if (it->second->members.empty()) {
+        rooms_.erase(it);
+        erased = true;
       }
     }
-    if (erased) bus_.unwatch_room(room_name);
   }
+  if (erased) bus_.unwatch_room(room_name);
 }
 
 void Hub::disconnect(const std::shared_ptr<Connection>& c, proto::DisconnectReason reason, const std::string& message,

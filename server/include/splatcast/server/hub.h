@@ -140,6 +140,7 @@ class Hub final : public BusSink {
   void handle_frame(const std::shared_ptr<Connection>& c, const proto::PoseFrame& frame);
   void handle_ping(const std::shared_ptr<Connection>& c, const proto::Ping& ping);
   void leave(const std::shared_ptr<Connection>& c, std::string_view reason);
+  void drop_room_if_empty(const std::string& room_name);
   void refuse(const std::shared_ptr<Connection>& c, const Refusal& refusal);
   void send_control(const std::shared_ptr<Connection>& c, SharedMessage message);
   void disconnect(const std::shared_ptr<Connection>& c, proto::DisconnectReason reason, const std::string& message,
