@@ -120,6 +120,7 @@ int run(int argc, char** argv) {
   const auto grpc_port = static_cast<int>(args.num("grpc-port", 50051, 0, 65535));
   const bool args_web_root_given = args.has("web-root");
   std::string web_root = args.str("web-root", SPLATCAST_WEB_ROOT);
+  const std::string web_root_asked = web_root;
   const std::string secret_file = args.str("secret-file");
   const auto origins = split_list(args.str("allow-origin"));
   server::HubLimits limits;
@@ -252,7 +253,7 @@ int run(int argc, char** argv) {
     } else {
       fmt::print("\n  Splatcast is running: room '{}' at ws://{}:{}/v1/session (avatars: http://{}:{}/v1/avatars,\n"
                  "  metrics: http://{}:{}/metrics). No web client is installed in {}; watch with splatcast-client.\n\n",
-                 demo_room, host, http_bound, host, http_bound, host, http_bound, web_root.empty() ? "(none)" : web_root);
+                 demo_room, host, http_bound, host, http_bound, host, http_bound, web_root_asked);
     }
     std::fflush(stdout);
   }

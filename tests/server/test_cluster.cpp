@@ -141,14 +141,18 @@ TEST_F(Cluster, RoomsSpanNodesAndLateJoinersGetTheLatestFrame) {
   ASSERT_TRUE(joined);
   const uint32_t stream = joined->participant_joined().participant().stream_id();
   EXPECT_NE(stream, 0u);
+  // Lockstep (each frame received on both nodes before the next is sent): every frame must
+  // arrive, whatever the load on the machine.
+  std::vector<proto::PoseFrame> on_a, on_b;
   for (uint64_t s = 1; s <= 60; ++s) {
     ASSERT_TRUE(send_frame(*publisher, s));
-    std::this_thread::sleep_for(5ms);
+    auto fa = frames_until(*viewer_a, s, 5s);
+    auto fb = frames_until(*viewer_b, s, 5s);
+    ASSERT_EQ(fa.size(), 1u) << "frame " << s << " on A";
+    ASSERT_EQ(fb.size(), 1u) << "frame " << s << " on B";
+    on_a.push_back(fa[0]);
+    on_b.push_back(fb[0]);
   }
-  auto on_a = frames_until(*viewer_a, 60, 10s);
-  auto on_b = frames_until(*viewer_b, 60, 10s);
-  ASSERT_EQ(on_a.size(), 60u);
-  ASSERT_EQ(on_b.size(), 60u);
   for (size_t i = 0; i < 60; ++i) {
     EXPECT_EQ(on_b[i].sequence(), i + 1);  // the same frames, in order, on both nodes
     EXPECT_EQ(on_b[i].pose(), on_a[i].pose());
@@ -230,7 +234,11 @@ TEST_F(Cluster, ViewersOfAKilledNodeMoveToTheOtherWithOnlyTheGapMissing) {
   const uint64_t gap = after.front().sequence() - last_before;
   EXPECT_GE(gap, 1u);
   EXPECT_LE(gap, 250u);  // at most the ~2 s of the move at 100 Hz
-  for (size_t i = 1; i < after.size(); ++i) EXPECT_EQ(after[i].sequence(), after[i - 1].sequence() + 1);
+  uint64_t missing_after_move = 0;
+  for (size_t i = 1; i < after.size(); ++i) {
+    ASSERT_GT(after[i].sequence(), after[i - 1].sequence());
+    missing_after_move += after[i].sequence() - after[i - 1].sequence() - 1;
+  }
 
   // The viewer that stayed on B lost nothing, and learns that A's participant is gone.
   std::vector<uint64_t> seen;
@@ -244,7 +252,20 @@ TEST_F(Cluster, ViewersOfAKilledNodeMoveToTheOtherWithOnlyTheGapMissing) {
   ASSERT_TRUE(left);
   EXPECT_EQ(left->participant_id(), wa->participant_id());
   ASSERT_GT(seen.size(), 100u);
-  for (size_t i = 1; i < seen.size(); ++i) ASSERT_EQ(seen[i], seen[i - 1] + 1) << "a frame missing on the surviving node";
+  uint64_t missing_on_b = 0;
+  for (size_t i = 1; i < seen.size(); ++i) {
+    ASSERT_GT(seen[i], seen[i - 1]);
+    missing_on_b += seen[i] - seen[i - 1] - 1;
+  }
+  // Outside the move nothing is lost that B did not replace by a newer frame (latest-wins, which a
+  // loaded machine can trigger) and count.
+  const double drops_on_b = [&] {
+    auto res = net::http_request("127.0.0.1", b_->http_port, "GET", "/metrics");
+    if (!res) return -1.0;
+    const auto at = res->body.find("\nsplatcast_frames_dropped_total ");
+    return at == std::string::npos ? -1.0 : std::strtod(res->body.c_str() + at + 32, nullptr);
+  }();
+  EXPECT_LE(static_cast<double>(missing_on_b + missing_after_move), drops_on_b);
   stop = true;
   pub.join();
   auto health = net::http_request("127.0.0.1", b_->http_port, "GET", "/healthz");

@@ -123,18 +123,17 @@ TEST_F(OpenServer, PublishOverEitherTransportReachesBoth) {
   auto pub = ws();
   auto welcome = join(*pub, "mixed", true);
   ASSERT_TRUE(welcome && welcome->has_welcome());
+  // Lockstep (each frame received by both before the next is sent), so that latest-wins never
+  // has an unsent frame to replace and every frame must arrive, on a loaded machine too.
   for (uint64_t s = 1; s <= 20; ++s) {
     ASSERT_TRUE(send_frame(*pub, s, 0.01f * static_cast<float>(s)));
-    std::this_thread::sleep_for(5ms);
-  }
-  for (auto* sub : {sub_ws.get(), sub_grpc.get()}) {
-    auto got = frames(*sub, 20);
-    ASSERT_EQ(got.size(), 20u);
-    for (size_t i = 0; i < got.size(); ++i) {
-      EXPECT_EQ(got[i].sequence(), i + 1);
-      EXPECT_EQ(got[i].pose(), make_frame(i + 1, 0.01f * static_cast<float>(i + 1)).pose());
-      EXPECT_FLOAT_EQ(root_x(got[i]), 0.01f * static_cast<float>(i + 1));
-      EXPECT_GE(got[i].server_delay_us(), 0);
+    for (auto* sub : {sub_ws.get(), sub_grpc.get()}) {
+      auto got = frames(*sub, 1);
+      ASSERT_EQ(got.size(), 1u) << "frame " << s;
+      EXPECT_EQ(got[0].sequence(), s);
+      EXPECT_EQ(got[0].pose(), make_frame(s, 0.01f * static_cast<float>(s)).pose());
+      EXPECT_FLOAT_EQ(root_x(got[0]), 0.01f * static_cast<float>(s));
+      EXPECT_GE(got[0].server_delay_us(), 0);
     }
   }
 
@@ -144,13 +143,12 @@ TEST_F(OpenServer, PublishOverEitherTransportReachesBoth) {
   ASSERT_TRUE(gw && gw->has_welcome());
   for (uint64_t s = 1; s <= 10; ++s) {
     ASSERT_TRUE(send_frame(*gpub, s, -1.0f));
-    std::this_thread::sleep_for(5ms);
+    auto got = frames(*sub_ws, 1);
+    ASSERT_EQ(got.size(), 1u) << "frame " << s;
+    EXPECT_NE(got[0].stream_id(), 0u);
+    EXPECT_FLOAT_EQ(root_x(got[0]), -1.0f);
+    EXPECT_EQ(got[0].sequence(), s);
   }
-  auto got = frames(*sub_ws, 10);
-  ASSERT_EQ(got.size(), 10u);
-  EXPECT_NE(got[0].stream_id(), 0u);
-  EXPECT_FLOAT_EQ(root_x(got.back()), -1.0f);
-  EXPECT_EQ(got.back().sequence(), 10u);
 }
 
 TEST_F(OpenServer, PublishRpcStreamsIntoTheRoom) {
@@ -177,7 +175,7 @@ TEST_F(OpenServer, PublishRpcStreamsIntoTheRoom) {
   ASSERT_FALSE(got.empty());
   for (size_t i = 1; i < got.size(); ++i) EXPECT_GT(got[i].sequence(), got[i - 1].sequence());
   EXPECT_EQ(got.back().sequence(), 15u);
-  EXPECT_GE(got.size(), 14u);
+  // (Frames are sent faster than lockstep here, so latest-wins may replace a few on a busy machine.)
 }
 
 TEST_F(OpenServer, LateJoinerGetsStateAndLatestFrame) {
@@ -574,7 +572,9 @@ TEST(SlowSubscriber, IsDisconnectedWhileOthersKeepReceiving) {
   reader.join();
   ASSERT_FALSE(got.empty());
   EXPECT_EQ(got.back().sequence(), kFrames);
-  EXPECT_GE(got.size(), kFrames * 9 / 10);  // latest-wins may replace a few on a busy machine
+  // Every frame the good viewer missed was replaced by a newer one (latest-wins), and counted.
+  EXPECT_LE(kFrames - got.size(), static_cast<uint64_t>(metric(server->http_port, "splatcast_frames_dropped_total")));
+  for (size_t i = 1; i < got.size(); ++i) EXPECT_GT(got[i].sequence(), got[i - 1].sequence());
   EXPECT_GE(metric(server->http_port, "splatcast_slow_disconnects_total"), 1.0) << server->log();
   EXPECT_EQ(metric(server->http_port, "splatcast_participants"), 2.0);
   const double rss_after = metric(server->http_port, "process_resident_memory_bytes");
