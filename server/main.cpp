@@ -69,19 +69,6 @@ reflection. SIGTERM or SIGINT drains: clients are told, then the server exits 0.
 
 bool is_loopback(const std::string& address) { return address == "127.0.0.1" || address == "::1" || address == "localhost"; }
 
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (start <= s.size()) {
-    const size_t comma = s.find(',', start);
-    std::string item = s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    if (!item.empty()) out.push_back(item);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
 void load_config(Args& args, const fs::path& path) {
   std::ifstream in(path);
   if (!in) throw UsageError{"--config " + path.string() + ": cannot open"};
@@ -122,9 +109,9 @@ int run(int argc, char** argv) {
   std::string web_root = args.str("web-root", SPLATCAST_WEB_ROOT);
   const std::string web_root_asked = web_root;
   const std::string secret_file = args.str("secret-file");
-  const auto origins = split_list(args.str("allow-origin"));
+  const auto origins = tools::split_list(args.str("allow-origin"));
   server::HubLimits limits;
-  limits.rooms = split_list(args.str("rooms"));
+  limits.rooms = tools::split_list(args.str("rooms"));
   limits.max_message_bytes = static_cast<size_t>(args.num("max-message-bytes", 4096, 64, 60000));
   limits.max_messages_per_second = args.num("rate", 240, 1, 1e6);
   limits.burst_messages = 2 * limits.max_messages_per_second;

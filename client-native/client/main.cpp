@@ -128,6 +128,7 @@ struct Stream {
   bool has_pose = false;
   uint64_t last_sequence = 0;
   std::string name;
+  std::unique_ptr<core::Decoder> decoder;  // CPU decoding when several avatars share a frame
 };
 
 }  // namespace
@@ -154,17 +155,10 @@ int run(int argc, char** argv) {
   args.finish();
   if (server_url.empty() || room.empty()) throw UsageError{"--server and --room are required"};
   if (backend != "auto" && backend != "vulkan" && backend != "cpu") throw UsageError{"--backend: auto, vulkan or cpu"};
-  if (token.empty()) {
-    if (const char* env = std::getenv("SPLATCAST_TOKEN")) token = env;
-  }
-  std::vector<std::string> servers;
-  {
-    std::stringstream ss(server_url);
-    std::string url;
-    while (std::getline(ss, url, ',')) {
-      if (auto e = net::parse_url(url); !e) throw UsageError{"--server: " + e.message()};
-      servers.push_back(url);
-    }
+  if (token.empty()) token = tools::env("SPLATCAST_TOKEN");
+  const std::vector<std::string> servers = tools::split_list(server_url);
+  for (const auto& url : servers) {
+    if (auto e = net::parse_url(url); !e) throw UsageError{"--server: " + e.message()};
   }
   if (servers.empty()) throw UsageError{"--server is required"};
   auto server_endpoint = net::parse_url(servers.front());
@@ -243,6 +237,7 @@ int run(int argc, char** argv) {
     }
     auto& s = streams[p.stream_id()];
     s.model = models[id];
+    s.decoder.reset();
     s.name = p.display_name();
     spdlog::info("participant {} '{}' streams avatar {}", p.participant_id(), p.display_name(), id.substr(0, 12));
     return core::ok_status();
@@ -298,8 +293,8 @@ int run(int argc, char** argv) {
       // Several avatars: decode each, render them as one scene.
       core::GaussianCloud scene, cloud;
       for (auto& [id, s] : active) {
-        core::Decoder decoder(*s->model, &pool);
-        decoder.decode(s->pose, cloud);
+        if (!s->decoder) s->decoder = std::make_unique<core::Decoder>(*s->model, &pool);
+        s->decoder->decode(s->pose, cloud);
         scene.mean.insert(scene.mean.end(), cloud.mean.begin(), cloud.mean.end());
         scene.cov.insert(scene.cov.end(), cloud.cov.begin(), cloud.cov.end());
         scene.color.insert(scene.color.end(), cloud.color.begin(), cloud.color.end());

@@ -1,37 +1,13 @@
 // The in-server demo publisher.
 #include "splatcast/server/demo_publisher.h"
 
+#include "splatcast/server/local_connection.h"
+
 #include <spdlog/spdlog.h>
 
 #include <cmath>
 
 namespace splatcast::server {
-
-class DemoPublisher::Sink final : public Connection {
- public:
-  Sink(const HubLimits& limits, Metrics& metrics) : Connection("internal", "demo-publisher", std::nullopt, limits), metrics_(metrics) {}
-  void wake() override {
-    while (auto m = outbox().pop(Clock::now())) {
-      if (m->message.has_error()) {
-        std::lock_guard lock(mu_);
-        last_error_ = m->message.error().message();
-      }
-      if (m->message.has_welcome()) welcomed_ = true;
-      written(*m, metrics_);
-    }
-  }
-  void abort() override {}
-  std::string last_error() {
-    std::lock_guard lock(mu_);
-    return last_error_;
-  }
-  std::atomic<bool> welcomed_{false};
-
- private:
-  Metrics& metrics_;
-  std::mutex mu_;
-  std::string last_error_;
-};
 
 DemoPublisher::DemoPublisher(Hub& hub, std::string room, std::string avatar_id, core::PoseSequence motion, double rate_hz)
     : hub_(hub), room_(std::move(room)), avatar_id_(std::move(avatar_id)), motion_(std::move(motion)), rate_hz_(rate_hz) {}
@@ -40,7 +16,7 @@ DemoPublisher::~DemoPublisher() { stop(); }
 
 core::Status DemoPublisher::start() {
   if (motion_.frames.empty()) return core::make_error("demo publisher: the motion has no frames");
-  sink_ = std::make_shared<Sink>(hub_.limits(), hub_.metrics());
+  sink_ = std::make_shared<LocalConnection>("internal", "demo-publisher", std::nullopt, hub_.limits(), hub_.metrics());
   hub_.on_open(sink_);
   proto::ClientMessage join;
   join.mutable_join()->set_room(room_);
@@ -49,7 +25,7 @@ core::Status DemoPublisher::start() {
   join.mutable_join()->set_avatar_id(avatar_id_);
   join.mutable_join()->set_no_subscribe(true);
   hub_.on_message(sink_, join, 0);
-  if (!sink_->welcomed_) return core::make_error("demo publisher: join refused: {}", sink_->last_error());
+  if (!sink_->welcomed()) return core::make_error("demo publisher: join refused: {}", sink_->last_error());
   thread_ = std::thread([this] { run(); });
   return core::ok_status();
 }

@@ -8,6 +8,7 @@
 
 #include <mutex>
 
+#include "splatcast/server/local_connection.h"
 #include "splatcast/session.grpc.pb.h"
 
 namespace splatcast::server {
@@ -183,73 +184,14 @@ void GrpcConnection::abort() {
 // ---------------------------------------------------------------------------------------------
 // Publish: a client stream of frames after one join; what the hub answers is summarised.
 
-class PublishConnection final : public Connection {
- public:
-  PublishConnection(std::string peer, std::optional<TokenClaims> claims, const HubLimits& limits, Metrics& metrics)
-      : Connection("grpc-publish", std::move(peer), std::move(claims), limits), metrics_(metrics) {}
-
-  // Nothing goes back on a client stream until the end: the hub's answers are read here.
-  void wake() override {
-    while (auto m = outbox().pop(Clock::now())) {
-      {
-        std::lock_guard lock(mu_);
-        if (m->message.has_error()) {
-          ++errors_;
-          last_error_ = m->message.error().message();
-        } else if (m->message.has_welcome()) {
-          welcomed_ = true;
-          for (const auto& p : m->message.welcome().participants()) {
-            if (p.participant_id() == m->message.welcome().participant_id()) stream_id_ = p.stream_id();
-          }
-        } else if (m->message.has_disconnect()) {
-          disconnected_ = true;
-          last_error_ = m->message.disconnect().message();
-        }
-      }
-      written(*m, metrics_);
-    }
-  }
-  void abort() override {
-    std::lock_guard lock(mu_);
-    disconnected_ = true;
-  }
-
-  uint64_t errors() {
-    std::lock_guard lock(mu_);
-    return errors_;
-  }
-  std::string last_error() {
-    std::lock_guard lock(mu_);
-    return last_error_;
-  }
-  bool welcomed() {
-    std::lock_guard lock(mu_);
-    return welcomed_;
-  }
-  bool disconnected() {
-    std::lock_guard lock(mu_);
-    return disconnected_;
-  }
-  uint32_t stream_id() {
-    std::lock_guard lock(mu_);
-    return stream_id_;
-  }
-
- private:
-  Metrics& metrics_;
-  std::mutex mu_;
-  uint64_t errors_ = 0;
-  std::string last_error_;
-  bool welcomed_ = false, disconnected_ = false;
-  uint32_t stream_id_ = 0;
-};
-
 class PublishReactor final : public grpc::ServerReadReactor<proto::PublishRequest> {
  public:
   PublishReactor(Hub& hub, grpc::CallbackServerContext* context, std::optional<TokenClaims> claims,
                  proto::PublishSummary* summary)
       : hub_(hub), summary_(summary) {
-    connection_ = std::make_shared<PublishConnection>(context->peer(), std::move(claims), hub.limits(), hub.metrics());
+    // Nothing goes back on a client stream until the end: the hub's answers are read locally.
+    connection_ = std::make_shared<LocalConnection>("grpc-publish", context->peer(), std::move(claims), hub.limits(),
+                                                    hub.metrics());
     hub_.metrics().grpc_connections.fetch_add(1);
     hub_.on_open(connection_);
     StartRead(&in_);
@@ -314,7 +256,7 @@ class PublishReactor final : public grpc::ServerReadReactor<proto::PublishReques
 
   Hub& hub_;
   proto::PublishSummary* summary_;
-  std::shared_ptr<PublishConnection> connection_;
+  std::shared_ptr<LocalConnection> connection_;
   proto::PublishRequest in_;
   bool joined_ = false, ended_ = false;
   uint64_t accepted_ = 0, rejected_ = 0;

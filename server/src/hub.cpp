@@ -354,11 +354,7 @@ void Hub::on_bus_frame(const std::string& room_name, const SharedMessage& frame)
       }
     }
   }
-  for (auto& c : slow) {
-    disconnect(c, proto::DISCONNECT_SLOW_CONSUMER,
-               fmt::format("a write has waited more than {} ms: the connection is not reading", limits_.slow_timeout.count()),
-               true);
-  }
+  for (auto& c : slow) disconnect_stalled(c);
 }
 
 void Hub::on_bus_event(const std::string& room_name, const SharedMessage& event, const std::string& origin_node) {
@@ -509,6 +505,12 @@ void Hub::disconnect(const std::shared_ptr<Connection>& c, proto::DisconnectReas
   }
 }
 
+void Hub::disconnect_stalled(const std::shared_ptr<Connection>& c) {
+  disconnect(c, proto::DISCONNECT_SLOW_CONSUMER,
+             fmt::format("a write has waited more than {} ms: the connection is not reading", limits_.slow_timeout.count()),
+             true);
+}
+
 void Hub::on_close(const std::shared_ptr<Connection>& c, std::string_view why) {
   {
     std::lock_guard lock(c->mu_);
@@ -541,11 +543,7 @@ void Hub::sweep() {
       if (c && c->outbox().stalled(now, limits_.slow_timeout)) slow.push_back(std::move(c));
     }
   }
-  for (auto& c : slow) {
-    disconnect(c, proto::DISCONNECT_SLOW_CONSUMER,
-               fmt::format("a write has waited more than {} ms: the connection is not reading", limits_.slow_timeout.count()),
-               true);
-  }
+  for (auto& c : slow) disconnect_stalled(c);
 }
 
 size_t Hub::connection_count() const {

@@ -14,6 +14,7 @@
 #include "splatcast/core/skeleton.h"
 #if SPLATCAST_FUZZ_TARGET == 6
 #include "splatcast/server/hub.h"
+#include "splatcast/server/local_connection.h"
 #include "splatcast/server/token.h"
 #include <spdlog/spdlog.h>
 #endif
@@ -21,21 +22,7 @@
 using namespace splatcast::core;
 
 #if SPLATCAST_FUZZ_TARGET == 6
-namespace {
 namespace srv = splatcast::server;
-// A connection whose every queued message is "written" at once.
-class SinkConnection final : public srv::Connection {
- public:
-  SinkConnection(const srv::HubLimits& limits, srv::Metrics& metrics) : Connection("fuzz", "fuzz", std::nullopt, limits), metrics_(metrics) {}
-  void wake() override {
-    while (auto m = outbox().pop(srv::Clock::now())) written(*m, metrics_);
-  }
-  void abort() override {}
-
- private:
-  srv::Metrics& metrics_;
-};
-}  // namespace
 #endif
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -79,15 +66,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return true;
   }();
   (void)quiet;
-  static std::shared_ptr<SinkConnection> listener = [] {
-    auto c = std::make_shared<SinkConnection>(hub.limits(), metrics);
+  static std::shared_ptr<srv::LocalConnection> listener = [] {
+    auto c = std::make_shared<srv::LocalConnection>("fuzz", "listener", std::nullopt, hub.limits(), metrics);
     hub.on_open(c);
     splatcast::proto::ClientMessage join;
     join.mutable_join()->set_room("demo");
     hub.on_message(c, join, 0);
     return c;
   }();
-  auto c = std::make_shared<SinkConnection>(hub.limits(), metrics);
+  auto c = std::make_shared<srv::LocalConnection>("fuzz", "fuzz", std::nullopt, hub.limits(), metrics);
   hub.on_open(c);
   // The input as one message, then as a sequence of length-prefixed messages.
   hub.on_bytes(c, bytes);

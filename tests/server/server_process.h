@@ -18,8 +18,16 @@
 
 #include "core/test_support.h"
 #include "splatcast/core/file_io.h"
+#include "splatcast/net/client.h"
 
 namespace splatcast::test {
+
+/// A sample of a server's /metrics, or -1 when it cannot be read.
+inline double metric(uint16_t http_port, const std::string& name) {
+  auto res = net::http_request("127.0.0.1", http_port, "GET", "/metrics");
+  if (!res) return -1;
+  return net::prometheus_value(res->body, name).value_or(-1);
+}
 
 class ServerProcess {
  public:

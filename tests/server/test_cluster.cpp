@@ -259,12 +259,7 @@ TEST_F(Cluster, ViewersOfAKilledNodeMoveToTheOtherWithOnlyTheGapMissing) {
   }
   // Outside the move nothing is lost that B did not replace by a newer frame (latest-wins, which a
   // loaded machine can trigger) and count.
-  const double drops_on_b = [&] {
-    auto res = net::http_request("127.0.0.1", b_->http_port, "GET", "/metrics");
-    if (!res) return -1.0;
-    const auto at = res->body.find("\nsplatcast_frames_dropped_total ");
-    return at == std::string::npos ? -1.0 : std::strtod(res->body.c_str() + at + 32, nullptr);
-  }();
+  const double drops_on_b = test::metric(b_->http_port, "splatcast_frames_dropped_total");
   EXPECT_LE(static_cast<double>(missing_on_b + missing_after_move), drops_on_b);
   stop = true;
   pub.join();

@@ -20,23 +20,12 @@ namespace splatcast {
 namespace {
 
 using namespace std::chrono_literals;
+using test::metric;
 using test::ServerProcess;
 
 constexpr char kSecret[] = "integration-secret-0123456789abcdef";
 
 std::string content_id() { return core::Sha256::hex(test::small_demo_bytes()); }
-
-double metric(uint16_t port, const std::string& name) {
-  auto res = net::http_request("127.0.0.1", port, "GET", "/metrics");
-  if (!res) return -1;
-  const std::string& text = res->body;
-  size_t at = 0;
-  while ((at = text.find(name + " ", at)) != std::string::npos) {
-    if (at == 0 || text[at - 1] == '\n') return std::strtod(text.c_str() + at + name.size() + 1, nullptr);
-    ++at;
-  }
-  return -1;
-}
 
 float root_x(const proto::PoseFrame& f) {
   core::PoseParams pose{};

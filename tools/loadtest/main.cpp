@@ -272,16 +272,7 @@ struct PhaseResult {
   double bus_bytes_per_message = 0, bus_messages_in = 0;
 };
 
-double metric_value(const std::string& text, const std::string& name) {
-  size_t at = 0;
-  while ((at = text.find(name, at)) != std::string::npos) {
-    if ((at == 0 || text[at - 1] == '\n') && at + name.size() < text.size() && text[at + name.size()] == ' ') {
-      return std::strtod(text.c_str() + at + name.size() + 1, nullptr);
-    }
-    at += name.size();
-  }
-  return 0;
-}
+double metric_value(const std::string& text, const std::string& name) { return net::prometheus_value(text, name).value_or(0); }
 
 std::string scrape(const net::Endpoint& e) {
   auto res = net::http_request(e.host, e.port, "GET", "/metrics", {}, std::chrono::seconds(10), 1 << 20);
@@ -311,18 +302,12 @@ int run(int argc, char** argv) {
   const std::string json_path = args.str("json");
   args.finish();
   if (server_url.empty()) throw UsageError{"--server ws://host:port is required"};
-  if (token.empty()) {
-    if (const char* env = std::getenv("SPLATCAST_TOKEN")) token = env;
-  }
+  if (token.empty()) token = tools::env("SPLATCAST_TOKEN");
   std::vector<net::Endpoint> nodes;
-  {
-    std::stringstream ss(server_url);
-    std::string url;
-    while (std::getline(ss, url, ',')) {
-      auto e = net::parse_url(url);
-      if (!e) throw UsageError{"--server: " + e.message()};
-      nodes.push_back(*e);
-    }
+  for (const auto& url : tools::split_list(server_url)) {
+    auto e = net::parse_url(url);
+    if (!e) throw UsageError{"--server: " + e.message()};
+    nodes.push_back(*e);
   }
   if (nodes.empty()) throw UsageError{"--server ws://host:port is required"};
   const net::Endpoint* endpoint = &nodes.front();
@@ -333,13 +318,7 @@ int run(int argc, char** argv) {
     grpc_endpoint = *g;
   }
   std::vector<int> phases;
-  for (const auto& item : std::vector<std::string>{[&] {
-         std::vector<std::string> parts;
-         std::stringstream ss(subscriber_list);
-         std::string p;
-         while (std::getline(ss, p, ',')) parts.push_back(p);
-         return parts;
-       }()}) {
+  for (const auto& item : tools::split_list(subscriber_list)) {
     char* end = nullptr;
     const long v = std::strtol(item.c_str(), &end, 10);
     if (*end != '\0' || v < 0 || v > 100000) throw UsageError{"--subscribers: '" + item + "' is not a count"};

@@ -67,15 +67,8 @@ int run(int argc, char** argv) {
   const bool grpc_session = args.flag("grpc-session");
   args.finish();
   if (server.empty() || room.empty()) throw UsageError{"--server and --room are required"};
-  if (token.empty()) {
-    if (const char* env = std::getenv("SPLATCAST_TOKEN")) token = env;
-  }
-  std::vector<std::string> servers;
-  {
-    std::stringstream ss(server);
-    std::string url;
-    while (std::getline(ss, url, ',')) servers.push_back(url);
-  }
+  if (token.empty()) token = tools::env("SPLATCAST_TOKEN");
+  const std::vector<std::string> servers = tools::split_list(server);
   auto endpoint = net::parse_url(servers.empty() ? server : servers.front());
   if (!endpoint) throw UsageError{"--server: " + endpoint.message()};
   if (servers.size() > 1 && endpoint->scheme == "grpc" && !grpc_session) {

@@ -71,6 +71,17 @@ core::Result<std::unique_ptr<SessionClient>> connect_with_backoff(const std::vec
   return core::make_error("no server answered ({})", last_error);
 }
 
+std::optional<double> prometheus_value(const std::string& text, const std::string& name) {
+  size_t at = 0;
+  while ((at = text.find(name, at)) != std::string::npos) {
+    if ((at == 0 || text[at - 1] == '\n') && at + name.size() < text.size() && text[at + name.size()] == ' ') {
+      return std::strtod(text.c_str() + at + name.size() + 1, nullptr);
+    }
+    at += name.size();
+  }
+  return std::nullopt;
+}
+
 core::Result<proto::AvatarList> list_avatars_http(const std::string& host, uint16_t port) {
   auto res = http_request(host, port, "GET", "/v1/avatars", {}, std::chrono::seconds(10), 1 << 20);
   if (!res) return res.error();

@@ -15,6 +15,8 @@
 
 namespace splatcast::server {
 
+class LocalConnection;
+
 class DemoPublisher {
  public:
   DemoPublisher(Hub& hub, std::string room, std::string avatar_id, core::PoseSequence motion, double rate_hz);
@@ -27,14 +29,13 @@ class DemoPublisher {
   void stop();
 
  private:
-  class Sink;
   void run();
 
   Hub& hub_;
   std::string room_, avatar_id_;
   core::PoseSequence motion_;
   double rate_hz_;
-  std::shared_ptr<Sink> sink_;
+  std::shared_ptr<LocalConnection> sink_;
   std::thread thread_;
   std::mutex mu_;
   std::condition_variable cv_;

@@ -145,6 +145,7 @@ class Hub final : public BusSink {
   void send_control(const std::shared_ptr<Connection>& c, SharedMessage message);
   void disconnect(const std::shared_ptr<Connection>& c, proto::DisconnectReason reason, const std::string& message,
                   bool abort_now);
+  void disconnect_stalled(const std::shared_ptr<Connection>& c);
   bool take_token(Connection& c);
   std::shared_ptr<Room> find_room(const std::string& name) const;
 

@@ -100,6 +100,23 @@ class Args {
   std::vector<std::string> used_;
 };
 
+/// The non-empty items of a comma-separated list ("a,,b" is a and b).
+inline std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+/// An environment variable's value, or empty.
+inline std::string env(const char* name) {
+  const char* value = std::getenv(name);
+  return value ? std::string(value) : std::string();
+}
+
 /// The body of a program's main(): a UsageError becomes exit code 2 and a pointer to --help.
 template <class Body>
 int run_program(const char* name, Body&& body) {

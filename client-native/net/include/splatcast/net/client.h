@@ -94,6 +94,9 @@ class GrpcPublisher {
   virtual core::Result<proto::PublishSummary> finish() = 0;
 };
 
+/// The value of an unlabelled sample `name` in a Prometheus text exposition (a server's /metrics).
+std::optional<double> prometheus_value(const std::string& text, const std::string& name);
+
 /// The hosted avatars: GET /v1/avatars, or the ListAvatars RPC.
 core::Result<proto::AvatarList> list_avatars_http(const std::string& host, uint16_t port);
 core::Result<proto::AvatarList> list_avatars_grpc(const std::string& host, uint16_t port, const std::string& token);
