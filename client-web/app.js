@@ -1,0 +1,474 @@
+// The Splatcast page: a live telepresence room (every participant's avatar decoded and splatted
+// here with WebGPU from its pose stream), publishing from the browser (a built-in motion or a
+// dropped BVH), and a static INRIA PLY scene mode. window.splatcast exposes state and a few hooks
+// for the end-to-end tests and the benchmark.
+import { OrbitController, checkCamera, orbit } from './src/camera.js';
+import { parseBvh, retargetBvh } from './src/bvh.js';
+import { VerifyError, fetchModel, fetchStats } from './src/fetch_model.js';
+import { JitterBuffer } from './src/jitter.js';
+import { defaultCamera, parseModel } from './src/model.js';
+import { MOTION_NAMES, motionPose } from './src/motion.js';
+import { frameScene, parsePly } from './src/ply.js';
+import { decodePose, encodePose } from './src/pose.js';
+import { Renderer, requestDevice } from './src/renderer.js';
+import { Session, clientTimeUs } from './src/session.js';
+
+const $ = (id) => document.getElementById(id);
+const params = new URLSearchParams(location.search);
+const num = (name, def, lo, hi) => {
+  const v = params.has(name) ? Number(params.get(name)) : def;
+  return Number.isFinite(v) ? Math.min(hi, Math.max(lo, v)) : def;
+};
+const config = {
+  room: params.get('room') || 'demo',
+  token: params.get('token') || '',
+  server: params.get('server') || `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}`,
+  delayMs: num('delay', 50, 0, 2000),
+  width: Math.round(num('width', 960, 16, 4096)),
+  height: Math.round(num('height', 540, 16, 4096)),
+  identity: params.get('identity') || `web-${Math.random().toString(36).slice(2, 8)}`,
+  name: params.get('name') || '',
+  scene: params.get('scene') || '',
+  publish: params.get('publish') || '',
+  rate: num('rate', 30, 1, 120),
+};
+
+const errors = [];
+function showError(message) {
+  errors.push(message);
+  console.error(message);
+  const e = $('error');
+  e.textContent = errors.slice(-4).join('\n');
+  e.hidden = false;
+}
+function setStatus(state, text) {
+  const s = $('status');
+  s.dataset.state = state;
+  s.textContent = text;
+}
+
+// ---- state ----
+const models = new Map();        // content id -> Promise<parsed model>
+const participants = new Map();  // participant id -> { participant, jitter }
+const byStream = new Map();      // stream id -> participant id
+const latency = [];              // ms, capture → arrival (server clock)
+let renderer = null;
+let session = null;
+let publisher = null;
+let controller = null;
+let frozen = false;
+let sceneLoaded = false;
+const counters = { rendered: 0, framesIn: 0, bytesIn: 0, at: performance.now(), fps: 0, framesPerS: 0, bytesPerS: 0 };
+
+function progress(label, received, total) {
+  const box = $('progress');
+  if (received >= total) {
+    box.hidden = true;
+    return;
+  }
+  box.hidden = false;
+  $('progress-bar').style.width = `${(100 * received / Math.max(1, total)).toFixed(1)}%`;
+  $('progress-text').textContent = `${label}: ${(received / 1e6).toFixed(1)} / ${(total / 1e6).toFixed(1)} MB`;
+}
+
+// Downloads (or takes from the cache), verifies and parses a model once per content id.
+function loadModel(avatar) {
+  const id = avatar.contentId;
+  if (!models.has(id)) {
+    const p = fetchModel(avatar, { onProgress: (r, t) => progress(`model ${avatar.name || id.slice(0, 8)}`, r, t) })
+      .then((buffer) => parseModel(buffer));
+    p.catch((e) => {
+      models.delete(id);   // a later join may try again
+      showError(e instanceof VerifyError ? e.message : `model ${id.slice(0, 12)}: ${e.message}`);
+    });
+    models.set(id, p);
+  }
+  return models.get(id);
+}
+
+function renderParticipants() {
+  const ul = $('participants');
+  ul.replaceChildren(...[...participants.values()].map(({ participant: p, status }) => {
+    const li = document.createElement('li');
+    const who = p.displayName || p.identity || `participant ${p.participantId}`;
+    li.textContent = `${who}${p.streamId ? ` — ${p.avatar?.name || 'avatar'} (${status || 'loading'})` : ' — watching'}`;
+    li.dataset.participant = String(p.participantId);
+    return li;
+  }));
+}
+
+async function addParticipant(p) {
+  const entry = { participant: p, jitter: new JitterBuffer(config.delayMs), status: p.streamId ? 'loading' : '' };
+  participants.set(p.participantId, entry);
+  if (p.streamId) byStream.set(p.streamId, p.participantId);
+  renderParticipants();
+  if (!p.streamId || !p.avatar) return;
+  try {
+    const model = await loadModel(p.avatar);
+    if (participants.get(p.participantId) !== entry) return;   // left meanwhile
+    renderer.addAvatar(`s${p.streamId}`, p.avatar.contentId, model);
+    entry.status = 'live';
+  } catch {
+    entry.status = 'failed';
+  }
+  renderParticipants();
+}
+
+function removeParticipant(pid) {
+  const e = participants.get(pid);
+  if (!e) return;
+  participants.delete(pid);
+  if (e.participant.streamId) {
+    byStream.delete(e.participant.streamId);
+    renderer.removeAvatar(`s${e.participant.streamId}`);
+  }
+  renderParticipants();
+}
+
+function startSession() {
+  session = new Session({ url: `${config.server}/v1/session`, room: config.room, token: config.token, identity: config.identity,
+    displayName: config.name || config.identity });
+  session.addEventListener('state', (e) => {
+    const { state, why } = e.detail;
+    const text = { connecting: 'connecting…', reconnecting: 'reconnecting…', live: `live in room ${config.room}`, waiting: why,
+      refused: why, closed: 'closed' }[state] || state;
+    setStatus(state, text);
+    if (state === 'refused') showError(why);
+  });
+  session.addEventListener('welcome', (e) => {
+    const w = e.detail;
+    // A reconnect: the room may have changed while we were away; models stay cached.
+    for (const pid of [...participants.keys()]) removeParticipant(pid);
+    for (const p of w.participants) addParticipant(p);
+    $('room-name').textContent = w.room;
+  });
+  session.addEventListener('joined', (e) => addParticipant(e.detail));
+  session.addEventListener('left', (e) => removeParticipant(e.detail.participantId));
+  session.addEventListener('frame', (e) => {
+    const f = e.detail;
+    const pid = byStream.get(f.streamId);
+    const entry = participants.get(pid);
+    if (!entry) return;
+    let pose;
+    try {
+      pose = decodePose(f.pose);
+    } catch (err) {
+      return;   // the server checks frames; a bad one is skipped
+    }
+    const now = clientTimeUs();
+    entry.jitter.push(f.sequence, Number(f.captureTimeUs), pose, now);
+    const ms = (now + session.offsetUs - Number(f.captureTimeUs)) / 1000;
+    latency.push(ms);
+    if (latency.length > 120) latency.shift();
+  });
+  session.addEventListener('problem', (e) => showError(e.detail.message));
+  session.start();
+}
+
+// ---- publishing ----
+async function startPublishing(source) {
+  stopPublishing();
+  const avatarId = $('avatar-select').value;
+  if (!avatarId) {
+    showError('publish: the server hosts no avatar to publish as');
+    return;
+  }
+  let frameAt;
+  let fps = config.rate;
+  let label;
+  if (source.bvh) {
+    const track = source.bvh;
+    fps = Math.min(track.fps, 60);
+    frameAt = (t) => track.frames[Math.floor(t * track.fps) % track.frames.length];
+    label = `${source.name} (${track.frames.length} frames at ${track.fps.toFixed(0)} fps)`;
+  } else {
+    frameAt = (t) => motionPose(source.motion, t);
+    label = `motion ${source.motion}`;
+  }
+  publisher = new Session({ url: `${config.server}/v1/session`, room: config.room, token: config.token, identity: `${config.identity}-pub`,
+    displayName: config.name || config.identity, avatarId, noSubscribe: true });
+  const t0 = performance.now();
+  let sent = 0;
+  publisher.addEventListener('welcome', (e) => {
+    const pid = e.detail.participantId;
+    const offset = params.has('offset') ? params.get('offset').split(',').map(Number) : [((pid % 5) - 2) * 0.9, 0];
+    clearInterval(publisher.timer);
+    publisher.timer = setInterval(() => {
+      const pose = Float64Array.from(frameAt((performance.now() - t0) / 1000));
+      pose[0] += offset[0] || 0;
+      pose[2] += offset[1] || 0;
+      if (publisher.publish(encodePose(pose))) sent++;
+      $('publish-status').textContent = `publishing ${label}: ${sent} frames`;
+    }, 1000 / fps);
+  });
+  publisher.addEventListener('state', (e) => {
+    if (e.detail.state === 'refused') showError(`publish: ${e.detail.why}`);
+    if (e.detail.state !== 'live') clearInterval(publisher?.timer);
+  });
+  publisher.addEventListener('problem', (e) => showError(`publish: ${e.detail.message}`));
+  publisher.start();
+  $('stop-button').disabled = false;
+  $('publish-status').textContent = `joining to publish ${label}…`;
+}
+
+function stopPublishing() {
+  if (!publisher) return;
+  clearInterval(publisher.timer);
+  publisher.stop();
+  publisher = null;
+  $('stop-button').disabled = true;
+  $('publish-status').textContent = 'stopped';
+}
+
+async function publishBvhFile(file) {
+  try {
+    const text = await file.text();
+    const bvh = parseBvh(text);
+    // Retarget onto the rest skeleton of the avatar we publish as (its joint_rest).
+    const avatarId = $('avatar-select').value;
+    const avatar = avatarList.find((a) => a.contentId === avatarId);
+    const model = await loadModel(avatar);
+    const track = retargetBvh(bvh, model.tensors.joint_rest.view);
+    await startPublishing({ bvh: track, name: file.name });
+  } catch (e) {
+    showError(`${file.name}: ${e.message}`);
+  }
+}
+
+// ---- static scene ----
+async function showScene(buffer, name, dcIsRgb) {
+  try {
+    const t = performance.now();
+    const scene = parsePly(buffer, { dcIsRgb });
+    renderer.setScene(scene.decoded);
+    const { centre, radius } = frameScene(scene.decoded);
+    controller.target = centre;
+    controller.distance = radius / Math.tan(controller.fov * Math.PI / 360) * 1.15;
+    controller.changed = true;
+    sceneLoaded = true;
+    $('mode').textContent = `scene ${name}: ${scene.n.toLocaleString()} Gaussians${scene.skipped ? ` (${scene.skipped} broken skipped)` : ''}, parsed in ${(performance.now() - t).toFixed(0)} ms`;
+  } catch (e) {
+    showError(`${name}: ${e.message}`);
+  }
+}
+
+// ---- frame loop ----
+function percentile(values, q) {
+  if (!values.length) return NaN;
+  const s = [...values].sort((a, b) => a - b);
+  return s[Math.min(s.length - 1, Math.floor(q * s.length))];
+}
+
+function stats() {
+  let drops = 0, late = 0, buffered = 0;
+  const now = clientTimeUs();
+  for (const e of participants.values()) {
+    drops += e.jitter.gaps;
+    late += e.jitter.late;
+    buffered = Math.max(buffered, e.jitter.bufferedUs(now) / 1000);
+  }
+  return {
+    state: session?.state ?? (sceneLoaded ? 'scene' : 'idle'),
+    adapter: renderer?.adapterName,
+    fps: counters.fps,
+    framesPerSecond: counters.framesPerS,
+    bytesPerSecond: counters.bytesPerS,
+    framesReceived: session?.framesIn ?? 0,
+    latencyMs: percentile(latency, 0.5),
+    latencyP95Ms: percentile(latency, 0.95),
+    latencySamples: latency.length,
+    rttMs: session?.rttMs ?? NaN,
+    clockOffsetMs: (session?.offsetUs ?? 0) / 1000,
+    playoutDelayMs: config.delayMs,
+    bufferedMs: buffered,
+    drops,
+    late,
+    reconnects: session?.reconnects ?? 0,
+    gpu: renderer?.timings,
+    pairs: renderer?.pairs ?? 0,
+    avatars: renderer?.avatars.size ?? 0,
+    participants: participants.size,
+    models: { ...fetchStats },
+    errors: [...errors],
+  };
+}
+
+function drawStats() {
+  const s = stats();
+  const f = (v, d = 1) => (Number.isFinite(v) ? v.toFixed(d) : '–');
+  const gpu = s.gpu ? Object.entries(s.gpu).map(([k, v]) => `${k} ${f(v, 2)}`).join(' · ') : 'timestamps unavailable';
+  $('stats').textContent = [
+    `${f(s.fps, 0)} fps · ${config.width}x${config.height} · ${s.avatars} avatar(s) · ${s.pairs.toLocaleString()} pairs`,
+    `GPU ms: ${gpu}`,
+    `frames in ${f(s.framesPerSecond, 0)}/s · ${f(s.bytesPerSecond / 1024, 1)} KiB/s · drops ${s.drops} · late ${s.late}`,
+    `latency ${f(s.latencyMs)} ms (p95 ${f(s.latencyP95Ms)}) · playout +${s.playoutDelayMs} ms · rtt ${f(s.rttMs)} ms`,
+    `models: ${s.models.downloads} downloaded (${f(s.models.downloadedBytes / 1e6)} MB), ${s.models.cacheHits} from cache · reconnects ${s.reconnects}`,
+  ].join('\n');
+}
+
+function frame() {
+  requestAnimationFrame(frame);
+  if (frozen || !renderer) return;
+  const now = clientTimeUs();
+  for (const e of participants.values()) {
+    const sid = e.participant.streamId;
+    if (sid) renderer.setPose(`s${sid}`, e.jitter.sample(now));
+  }
+  try {
+    if (renderer.render(controller.camera(config.width, config.height))) counters.rendered++;
+  } catch (e) {
+    frozen = true;
+    showError(`render: ${e.message}`);
+  }
+  const t = performance.now();
+  if (t - counters.at >= 500) {
+    const dt = (t - counters.at) / 1000;
+    const framesIn = session?.framesIn ?? 0, bytesIn = session?.bytesIn ?? 0;
+    counters.fps = counters.rendered / dt;
+    counters.framesPerS = (framesIn - counters.framesIn) / dt;
+    counters.bytesPerS = (bytesIn - counters.bytesIn) / dt;
+    Object.assign(counters, { rendered: 0, framesIn, bytesIn, at: t });
+    drawStats();
+  }
+}
+
+// ---- hooks for tests and the benchmark ----
+const hooks = {
+  config, stats, errors,
+  // Renders one avatar (content id) with a pose (79 numbers) and a camera, alone, and freezes the
+  // view on it. Resolves once the image is on the canvas.
+  async renderFixed({ contentId, pose, camera, background = [1, 1, 1] }) {
+    checkCamera(camera);
+    if (!Array.isArray(pose) || pose.length !== 79 || !pose.every(Number.isFinite)) throw new Error('renderFixed: pose must be 79 finite numbers');
+    const avatar = avatarList.find((a) => a.contentId === contentId);
+    if (!avatar) throw new Error(`renderFixed: avatar ${contentId} is not hosted`);
+    const model = await loadModel(avatar);
+    frozen = true;
+    $('stats').hidden = true;   // the canvas alone, for a pixel comparison
+    for (const a of renderer.avatars.values()) a.visible = false;
+    renderer.setScene(null);
+    renderer.addAvatar('fixed', contentId, model);
+    renderer.setPose('fixed', Float64Array.from(pose));
+    await renderer.renderAndRead(camera, background);
+    renderer.render(camera, background);
+    await renderer.device.queue.onSubmittedWorkDone();
+    return { width: camera.width, height: camera.height, pairs: renderer.pairs };
+  },
+  // Renders `frames` frames back to back at the current content; GPU time per stage and wall FPS.
+  async bench({ frames = 30, width = 1920, height = 1080, azimuth = 0, pose = null, contentId = null } = {}) {
+    frozen = true;
+    if (contentId) {
+      const avatar = avatarList.find((a) => a.contentId === contentId);
+      const model = await loadModel(avatar);
+      for (const a of renderer.avatars.values()) a.visible = false;
+      renderer.addAvatar('bench', contentId, model);
+      renderer.setPose('bench', Float64Array.from(pose || new Array(79).fill(0)));
+    }
+    const camera = contentId ? orbit([0, 0.9, 0], azimuth, 5, 3.2, width, height, 40) : controller.camera(width, height);
+    await renderer.renderAndRead(camera);   // warm-up: buffers sized, pipelines compiled
+    const sums = {};
+    let measured = 0;
+    const t0 = performance.now();
+    for (let i = 0; i < frames; i++) {
+      renderer.timings = null;
+      renderer.render(camera);
+      await renderer.device.queue.onSubmittedWorkDone();
+      for (let k = 0; k < 50 && !renderer.timings && renderer.timestamps; k++) await new Promise((r) => setTimeout(r, 0));
+      if (renderer.timings) {
+        measured++;
+        for (const [k, v] of Object.entries(renderer.timings)) sums[k] = (sums[k] || 0) + v;
+      }
+    }
+    const wall = (performance.now() - t0) / frames;
+    const gpu = {};
+    for (const [k, v] of Object.entries(sums)) gpu[k] = v / measured;
+    return { frames, width, height, msPerFrame: wall, fps: 1000 / wall, gpu, pairs: renderer.pairs, gaussians: renderer.cap.gaussians, adapter: renderer.adapterName };
+  },
+  resume() {
+    frozen = false;
+    $('stats').hidden = false;
+    renderer.removeAvatar('fixed');
+    for (const a of renderer.avatars.values()) a.visible = true;
+  },
+  async loadSceneUrl(url, dcIsRgb = false) {
+    const res = await fetch(url);
+    if (!res.ok) throw new Error(`scene: HTTP ${res.status} from ${url}`);
+    await showScene(await res.arrayBuffer(), url.split('/').pop(), dcIsRgb);
+  },
+  defaultCamera: async (contentId) => defaultCamera(await loadModel(avatarList.find((a) => a.contentId === contentId))),
+  avatars: () => avatarList.map((a) => ({ contentId: a.contentId, name: a.name, sizeBytes: Number(a.sizeBytes) })),
+  participants: () => [...participants.values()].map((e) => ({ id: e.participant.participantId, identity: e.participant.identity,
+    streamId: e.participant.streamId, status: e.status, frames: e.jitter.received })),
+  publishMotion: (motion) => startPublishing({ motion }),
+  stopPublishing,
+};
+let avatarList = [];
+let readyResolve;
+hooks.ready = new Promise((r) => { readyResolve = r; });
+window.splatcast = hooks;
+
+// ---- start ----
+async function main() {
+  const canvas = $('canvas');
+  canvas.width = config.width;
+  canvas.height = config.height;
+  let gpu;
+  try {
+    gpu = await requestDevice();
+  } catch (e) {
+    setStatus('error', 'WebGPU unavailable');
+    showError(e.message);
+    readyResolve({ ok: false, error: e.message });
+    return;
+  }
+  renderer = new Renderer(gpu, canvas);
+  controller = new OrbitController(canvas);
+  $('mode').textContent = `WebGPU: ${gpu.adapterName}`;
+  for (const m of MOTION_NAMES) $('motion-select').append(new Option(m, m));
+  // Avatars the server hosts (to publish as).
+  try {
+    const res = await fetch(new URL('/v1/avatars', config.server.replace(/^ws/, 'http')));
+    const list = await res.json();
+    avatarList = list.avatars.map((a) => ({ contentId: a.content_id, sizeBytes: a.size_bytes, url: a.url, name: a.name, numGaussians: a.num_gaussians }));
+    for (const a of avatarList) $('avatar-select').append(new Option(`${a.name} (${(a.numGaussians / 1000).toFixed(0)}K)`, a.contentId));
+  } catch (e) {
+    if (!config.scene) showError(`cannot list the server's avatars: ${e.message}`);
+  }
+  $('publish-button').onclick = () => {
+    const file = $('bvh-input').files[0];
+    if (file) publishBvhFile(file);
+    else startPublishing({ motion: $('motion-select').value });
+  };
+  $('stop-button').onclick = stopPublishing;
+  $('ply-input').onchange = async () => {
+    const file = $('ply-input').files[0];
+    if (file) await showScene(await file.arrayBuffer(), file.name, $('dc-rgb').checked);
+  };
+  const view = $('view');
+  view.addEventListener('dragover', (e) => { e.preventDefault(); $('drop-hint').hidden = false; });
+  view.addEventListener('dragleave', () => { $('drop-hint').hidden = true; });
+  view.addEventListener('drop', async (e) => {
+    e.preventDefault();
+    $('drop-hint').hidden = true;
+    const file = e.dataTransfer.files[0];
+    if (!file) return;
+    if (/\.bvh$/i.test(file.name)) publishBvhFile(file);
+    else if (/\.ply$/i.test(file.name)) await showScene(await file.arrayBuffer(), file.name, $('dc-rgb').checked);
+    else showError(`${file.name}: drop a .bvh (to publish) or a .ply (to view)`);
+  });
+  $('room-name').textContent = config.room;
+  if (config.scene) {
+    setStatus('live', 'static scene');
+    await hooks.loadSceneUrl(config.scene).catch((e) => showError(e.message));
+  } else {
+    startSession();
+    if (config.publish) startPublishing({ motion: config.publish });
+  }
+  requestAnimationFrame(frame);
+  readyResolve({ ok: true, adapter: gpu.adapterName });
+}
+
+main().catch((e) => {
+  showError(`startup: ${e.message}`);
+  readyResolve({ ok: false, error: e.message });
+});

@@ -1,0 +1,480 @@
+// The WebGPU pipeline, pass for pass the Vulkan renderer's (DESIGN.md §4–§5): the model's f16
+// tensors uploaded once as 32-bit words (unpacked in the shaders, no shader-f16), then per frame
+// decode (MLPs, node correctives, per-Gaussian correctives, LBS) → project → scan → emit (tile,
+// depth) keys → a 6-pass stable radix sort on the GPU → tile ranges → tile raster → the canvas.
+// Several avatars (a room) are decoded into one cloud and sorted together.
+import * as wgsl from '../gen/shaders.js';
+import { forwardKinematics } from './pose.js';
+
+const TILE = 16;
+const GROUP = 256;
+const SCAN_BLOCK = 1024;
+const DECODED_BYTES = 64;     // DecodedGaussian
+const SPLAT_BYTES = 64;       // ProjectedSplat
+const PARAMS_BYTES = 128;     // RasterParams
+const COUNTERS_BYTES = 48;
+const FRAME_BYTES = (73 + 3 + 660) * 4;
+const PUSH_STRIDE = 256;      // minUniformBufferOffsetAlignment
+const OFFSET_TENSORS = ['position', 'rotation', 'log_scale', 'color', 'opacity', 'component', 'skin_joint', 'skin_weight',
+  'node_index', 'node_weight', 'uses_expression', 'mlp_w0', 'mlp_b0', 'mlp_w1', 'mlp_b1', 'bs_rotation', 'bs_scale',
+  'bs_color', 'node_component', 'bs_node'];
+
+// Which buffers each pass binds (binding id -> read-only?), mirroring raster_common.glsl's table.
+// Binding ids: 0 params, 1 cloud, 2 splats, 3 offsets, 4 counters, 5 keys_lo, 6 keys_hi, 7 values,
+// 8 hist, 9 sums, 10 ranges, 11 image.
+const RASTER_PASSES = {
+  project: { bind: { 0: 'r', 1: 'r', 2: 'w', 3: 'w' } },
+  scan_blocks: { bind: { 0: 'r', 3: 'w', 4: 'r', 8: 'w', 9: 'w' }, push: true },
+  scan_sums: { bind: { 0: 'r', 3: 'w', 4: 'r', 8: 'w', 9: 'w' }, push: true },
+  scan_add: { bind: { 0: 'r', 3: 'w', 4: 'r', 8: 'w', 9: 'w' }, push: true },
+  pairs: { bind: { 0: 'r', 2: 'r', 3: 'r', 4: 'w' } },
+  emit: { bind: { 0: 'r', 2: 'r', 3: 'r', 5: 'w', 6: 'w', 7: 'w' } },
+  radix_hist: { bind: { 0: 'r', 4: 'r', 5: 'r', 6: 'r', 8: 'w' }, push: true },
+  radix_scatter: { bind: { 0: 'r', 4: 'r', 5: 'w', 6: 'w', 7: 'w', 8: 'r' }, push: true },
+  ranges: { bind: { 0: 'r', 4: 'r', 6: 'r', 10: 'w' } },
+  raster: { bind: { 0: 'r', 2: 'r', 7: 'r', 10: 'r', 11: 'w' } },
+};
+// Decode bindings: 0 frame, 1 features, 2 node deltas, 3 decoded (a slice of the cloud), 4 model, 5 rows.
+const DECODE_PASSES = {
+  decode_features: { 0: 'r', 1: 'w', 4: 'r' },
+  decode_nodes: { 1: 'r', 2: 'w', 4: 'r' },
+  decode_gaussians: { 0: 'r', 1: 'r', 2: 'r', 3: 'w', 4: 'r', 5: 'r' },
+};
+// Timestamp slots: one compute pass per stage.
+export const STAGES = ['decode', 'project', 'sort', 'raster'];
+
+export class RendererError extends Error {}
+
+export async function requestDevice() {
+  if (!navigator.gpu) throw new RendererError('WebGPU is not available in this browser (navigator.gpu is missing). Use a recent Chrome/Chromium or Edge, or start Chromium with --enable-unsafe-webgpu.');
+  const adapter = await navigator.gpu.requestAdapter({ powerPreference: 'high-performance' });
+  if (!adapter) throw new RendererError('WebGPU is present but no GPU adapter is available (blocklisted GPU or disabled in the browser settings).');
+  const timestamps = adapter.features.has('timestamp-query');
+  const want = (name, value) => Math.min(adapter.limits[name], value);
+  const device = await adapter.requestDevice({
+    requiredFeatures: timestamps ? ['timestamp-query'] : [],
+    requiredLimits: {
+      maxStorageBufferBindingSize: want('maxStorageBufferBindingSize', 1 << 30),
+      maxBufferSize: want('maxBufferSize', 1 << 30),
+      maxStorageBuffersPerShaderStage: want('maxStorageBuffersPerShaderStage', 8),
+    },
+  });
+  const info = adapter.info || {};
+  return { device, timestamps, adapterName: [info.vendor, info.architecture, info.description].filter(Boolean).join(' ') || 'unknown adapter' };
+}
+
+export class Renderer {
+  constructor(gpu, canvas) {
+    this.device = gpu.device;
+    this.timestamps = gpu.timestamps;
+    this.adapterName = gpu.adapterName;
+    this.canvas = canvas;
+    this.avatars = new Map();     // key -> per-avatar decode state
+    this.models = new Map();      // content id -> uploaded model (buffers, pipelines)
+    this.scene = null;            // static cloud (PLY) buffer
+    this.cap = { gaussians: 0, pairs: 0, tiles: 0, pixels: 0 };
+    this.buffers = {};
+    this.timings = null;          // ms per stage of the last measured frame
+    this.pairs = 0;
+    this.lost = null;
+    this.device.lost.then((info) => { this.lost = info.message || 'the GPU device was lost'; });
+    this.device.onuncapturederror = (e) => { this.lastError = e.error.message; console.error('webgpu:', e.error.message); };
+    this.init();
+  }
+
+  init() {
+    const d = this.device;
+    this.pushLayout = d.createBindGroupLayout({ entries: [{ binding: 0, visibility: GPUShaderStage.COMPUTE, buffer: { type: 'uniform', hasDynamicOffset: true } }] });
+    this.pipelines = {};
+    this.layouts = {};
+    for (const [name, pass] of Object.entries(RASTER_PASSES)) {
+      const layout = this.layoutOf(pass.bind);
+      this.layouts[name] = layout;
+      const module = d.createShaderModule({ label: name, code: wgsl[name] });
+      this.pipelines[name] = d.createComputePipeline({ label: name,
+        layout: d.createPipelineLayout({ bindGroupLayouts: pass.push ? [layout, this.pushLayout] : [layout] }),
+        compute: { module, entryPoint: 'main' } });
+    }
+    for (const [name, bind] of Object.entries(DECODE_PASSES)) {
+      this.layouts[name] = this.layoutOf(bind);
+      this.modules = this.modules || {};
+      this.modules[name] = d.createShaderModule({ label: name, code: wgsl[name] });
+    }
+    // Present: a render pipeline reading the image words.
+    this.format = navigator.gpu.getPreferredCanvasFormat();
+    this.context = this.canvas.getContext('webgpu');
+    this.context.configure({ device: d, format: this.format, alphaMode: 'opaque' });
+    this.presentLayout = d.createBindGroupLayout({ entries: [
+      { binding: 0, visibility: GPUShaderStage.FRAGMENT, buffer: { type: 'read-only-storage' } },
+      { binding: 11, visibility: GPUShaderStage.FRAGMENT, buffer: { type: 'read-only-storage' } }] });
+    const pm = d.createShaderModule({ label: 'present', code: wgsl.present });
+    this.present = d.createRenderPipeline({ label: 'present', layout: d.createPipelineLayout({ bindGroupLayouts: [this.presentLayout] }),
+      vertex: { module: pm, entryPoint: 'vs' }, fragment: { module: pm, entryPoint: 'fs', targets: [{ format: this.format }] },
+      primitive: { topology: 'triangle-list' } });
+    const S = GPUBufferUsage.STORAGE, C = GPUBufferUsage.COPY_DST;
+    this.buffers.params = d.createBuffer({ label: 'raster params', size: PARAMS_BYTES, usage: S | C });
+    this.buffers.counters = d.createBuffer({ label: 'counters', size: COUNTERS_BYTES, usage: S | GPUBufferUsage.INDIRECT | GPUBufferUsage.COPY_SRC });
+    // Push slots: 0 = scans of offsets, 1..6 = the radix passes.
+    this.push = d.createBuffer({ label: 'push constants', size: PUSH_STRIDE * 7, usage: GPUBufferUsage.UNIFORM | C });
+    this.pushGroup = d.createBindGroup({ layout: this.pushLayout, entries: [{ binding: 0, resource: { buffer: this.push, size: 20 } }] });
+    this.countersRead = [0, 1].map((i) => ({ buffer: d.createBuffer({ label: `counters readback ${i}`, size: COUNTERS_BYTES, usage: GPUBufferUsage.MAP_READ | C }), busy: false }));
+    if (this.timestamps) {
+      this.querySet = d.createQuerySet({ type: 'timestamp', count: 2 * STAGES.length });
+      this.queryResolve = d.createBuffer({ size: 16 * STAGES.length, usage: GPUBufferUsage.QUERY_RESOLVE | GPUBufferUsage.COPY_SRC });
+      this.queryRead = d.createBuffer({ size: 16 * STAGES.length, usage: GPUBufferUsage.MAP_READ | C });
+      this.queryBusy = false;
+    }
+  }
+
+  layoutOf(bind) {
+    return this.device.createBindGroupLayout({ entries: Object.entries(bind).map(([b, mode]) => ({
+      binding: Number(b), visibility: GPUShaderStage.COMPUTE, buffer: { type: mode === 'r' ? 'read-only-storage' : 'storage' } })) });
+  }
+
+  // Uploads a parsed model (model.js) once per content id (`modelId`), shared by every avatar that
+  // uses it; `key` names the avatar instance (a participant's stream, or 'test').
+  model(modelId, model) {
+    let m = this.models.get(modelId);
+    if (m) return m;
+    const d = this.device;
+    const c = model.counts;
+    if (c.H > 256) throw new RendererError(`hidden size ${c.H} is above the web client's 256`);
+    const S = GPUBufferUsage.STORAGE, C = GPUBufferUsage.COPY_DST;
+    const size = model.bytes.byteLength;
+    const modelBuf = d.createBuffer({ label: `model ${modelId.slice(0, 12)}`, size: Math.ceil(size / 4) * 4, usage: S | C, mappedAtCreation: true });
+    new Uint8Array(modelBuf.getMappedRange()).set(model.bytes);
+    modelBuf.unmap();
+    const rows = new Uint32Array(3 * c.N).fill(0xffffffff);
+    ['bs_rotation_index', 'bs_scale_index', 'bs_color_index'].forEach((name, a) => {
+      const kept = model.tensors[name].view;
+      for (let r = 0; r < kept.length; r++) rows[a * c.N + kept[r]] = r;
+    });
+    const rowsBuf = d.createBuffer({ label: `kept rows ${modelId.slice(0, 12)}`, size: rows.byteLength, usage: S | C });
+    d.queue.writeBuffer(rowsBuf, 0, rows);
+    const constants = { N: c.N, G: c.G, B: c.B, H: c.H, NS: c.Ns, NODE_INDEX_U32: model.tensors.node_index.dtype === 5 ? 1 : 0 };
+    for (const name of OFFSET_TENSORS) constants[`OFF_${name.toUpperCase()}`] = model.tensors[name].offset / 4;
+    const pipelines = {};
+    for (const name of Object.keys(DECODE_PASSES)) {
+      pipelines[name] = d.createComputePipeline({ label: `${name} ${modelId.slice(0, 12)}`,
+        layout: d.createPipelineLayout({ bindGroupLayouts: [this.layouts[name]] }),
+        compute: { module: this.modules[name], entryPoint: 'main', constants } });
+    }
+    m = { id: modelId, model, counts: c, modelBuf, rowsBuf, pipelines, users: 0 };
+    this.models.set(modelId, m);
+    return m;
+  }
+
+  addAvatar(key, modelId, model) {
+    this.removeAvatar(key);
+    const d = this.device;
+    const m = this.model(modelId, model);
+    m.users++;
+    const c = m.counts;
+    const S = GPUBufferUsage.STORAGE;
+    const a = {
+      key, shared: m, counts: c, pipelines: m.pipelines,
+      frame: d.createBuffer({ label: `frame ${key}`, size: FRAME_BYTES, usage: S | GPUBufferUsage.COPY_DST }),
+      features: d.createBuffer({ label: `features ${key}`, size: c.G * c.B * 4, usage: S }),
+      nodes: d.createBuffer({ label: `node deltas ${key}`, size: c.Ns * 16, usage: S }),
+      frameData: new Float32Array(FRAME_BYTES / 4),
+      parents: model.manifest.parents,
+      jointRest: model.tensors.joint_rest.view,
+      pose: null, visible: true, groups: null, base: 0,
+    };
+    this.avatars.set(key, a);
+    this.layoutDirty = true;
+    return a;
+  }
+
+  removeAvatar(key) {
+    const a = this.avatars.get(key);
+    if (!a) return;
+    for (const b of [a.frame, a.features, a.nodes]) b.destroy();
+    this.avatars.delete(key);
+    // The model's buffers stay for the next avatar of the same content id (a reconnect, a rejoin).
+    a.shared.users--;
+    this.layoutDirty = true;
+  }
+
+  // A static scene: DecodedGaussian records (Float32Array, 16 floats each).
+  setScene(decoded) {
+    if (this.scene) this.scene.buffer.destroy();
+    this.scene = null;
+    if (!decoded) { this.layoutDirty = true; return; }
+    const n = decoded.length / 16;
+    const buffer = this.device.createBuffer({ label: 'scene', size: decoded.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST });
+    this.device.queue.writeBuffer(buffer, 0, decoded);
+    this.scene = { buffer, n };
+    this.layoutDirty = true;
+  }
+
+  setPose(key, pose, visible = true) {
+    const a = this.avatars.get(key);
+    if (!a) return;
+    a.pose = pose;
+    a.visible = visible;
+  }
+
+  // Every buffer of a size that depends on the content and the image; bind groups are rebuilt when one grows.
+  ensure(gaussians, pairs, tiles, pixels) {
+    const d = this.device;
+    const cap = this.cap;
+    let changed = false;
+    const S = GPUBufferUsage.STORAGE;
+    const grow = (name, bytes, usage, label) => {
+      if (this.buffers[name]) this.buffers[name].destroy();
+      this.buffers[name] = d.createBuffer({ label, size: Math.max(16, bytes), usage });
+      changed = true;
+    };
+    if (gaussians > cap.gaussians) {
+      cap.gaussians = gaussians;
+      grow('cloud', gaussians * DECODED_BYTES, S | GPUBufferUsage.COPY_DST | GPUBufferUsage.COPY_SRC, 'decoded Gaussians');
+      grow('splats', gaussians * SPLAT_BYTES, S, 'projected splats');
+      grow('offsets', gaussians * 4, S, 'tile offsets');
+    }
+    if (pairs > cap.pairs) {
+      cap.pairs = Math.ceil(pairs / GROUP) * GROUP;
+      for (const k of ['keys_lo', 'keys_hi', 'values']) grow(k, cap.pairs * 8, S | GPUBufferUsage.COPY_SRC, k);
+      grow('hist', cap.pairs * 4, S, 'radix histograms');
+    }
+    if (changed) grow('sums', (Math.max(Math.ceil(cap.gaussians / GROUP), Math.ceil(cap.pairs / GROUP)) + 1) * 4, S, 'scan sums');
+    if (tiles > cap.tiles) {
+      cap.tiles = tiles;
+      grow('ranges', tiles * 8, S | GPUBufferUsage.COPY_DST, 'tile ranges');
+    }
+    if (pixels > cap.pixels) {
+      cap.pixels = pixels;
+      grow('image', pixels * 4, S | GPUBufferUsage.COPY_SRC, 'image');
+    }
+    if (changed) this.groups = null;
+  }
+
+  rasterGroups() {
+    if (this.groups) return this.groups;
+    const b = this.buffers;
+    const byId = [b.params, b.cloud, b.splats, b.offsets, b.counters, b.keys_lo, b.keys_hi, b.values, b.hist, b.sums, b.ranges, b.image];
+    const groups = {};
+    for (const [name, pass] of Object.entries(RASTER_PASSES)) {
+      groups[name] = this.device.createBindGroup({ layout: this.layouts[name],
+        entries: Object.keys(pass.bind).map((id) => ({ binding: Number(id), resource: { buffer: byId[id] } })) });
+    }
+    groups.present = this.device.createBindGroup({ layout: this.presentLayout,
+      entries: [{ binding: 0, resource: { buffer: b.params } }, { binding: 11, resource: { buffer: b.image } }] });
+    this.groups = groups;
+    this.avatarGroupsStale = true;
+    return groups;
+  }
+
+  // Where each avatar's decoded Gaussians go in the shared cloud.
+  // Slices start 4-Gaussian aligned (256 bytes, WebGPU's storage offset alignment); the gaps hold
+  // zero records, whose opacity 0 the projection culls.
+  layoutCloud() {
+    let base = this.scene ? this.scene.n : 0;
+    for (const a of this.avatars.values()) {
+      a.base = Math.ceil(base / 4) * 4;
+      base = a.base + a.counts.N;
+    }
+    return base;
+  }
+
+  avatarGroups(a) {
+    const d = this.device;
+    const slice = { buffer: this.buffers.cloud, offset: a.base * DECODED_BYTES, size: a.counts.N * DECODED_BYTES };
+    const buffers = { 0: { buffer: a.frame }, 1: { buffer: a.features }, 2: { buffer: a.nodes }, 3: slice, 4: { buffer: a.shared.modelBuf }, 5: { buffer: a.shared.rowsBuf } };
+    a.groups = {};
+    for (const [name, bind] of Object.entries(DECODE_PASSES)) {
+      a.groups[name] = d.createBindGroup({ layout: this.layouts[name], entries: Object.keys(bind).map((id) => ({ binding: Number(id), resource: buffers[id] })) });
+    }
+  }
+
+  // Renders one frame of everything visible with `camera` ({width, height, fx, fy, cx, cy,
+  // worldToCamera: 12 numbers}) into the canvas. Returns false when there was nothing to draw.
+  render(camera, background = [1, 1, 1]) {
+    if (this.lost) throw new RendererError(`the GPU device was lost: ${this.lost}`);
+    const d = this.device;
+    const total = this.layoutCloud();
+    if (total === 0) return false;
+    const w = camera.width, h = camera.height;
+    const tilesX = Math.ceil(w / TILE), tilesY = Math.ceil(h / TILE);
+    if (tilesX * tilesY > 65536) throw new RendererError(`${w}x${h} needs more than 65536 tiles (4096x4096 at most)`);
+    const before = this.cap.gaussians;
+    this.ensure(total, Math.max(this.cap.pairs, total * 4), tilesX * tilesY, w * h);
+    this.rasterGroups();
+    if (this.layoutDirty || this.avatarGroupsStale || before !== this.cap.gaussians) {
+      const enc = d.createCommandEncoder();
+      enc.clearBuffer(this.buffers.cloud);
+      if (this.scene) enc.copyBufferToBuffer(this.scene.buffer, 0, this.buffers.cloud, 0, this.scene.n * DECODED_BYTES);
+      d.queue.submit([enc.finish()]);
+      for (const a of this.avatars.values()) {
+        this.avatarGroups(a);
+        a.shown = false;
+      }
+      this.layoutDirty = false;
+      this.avatarGroupsStale = false;
+    }
+    if (this.canvas.width !== w || this.canvas.height !== h) {
+      this.canvas.width = w;
+      this.canvas.height = h;
+    }
+    // Per-frame inputs: FK on the CPU (double), θ, the skin matrices.
+    for (const a of this.avatars.values()) {
+      if (!a.pose || !a.visible) continue;
+      const f = a.frameData;
+      for (let i = 0; i < 73; i++) f[i] = a.pose[6 + i];
+      forwardKinematics(a.pose, a.parents, a.jointRest, f.subarray(76));
+      d.queue.writeBuffer(a.frame, 0, f);
+    }
+    const p = new ArrayBuffer(PARAMS_BYTES);
+    const pf = new Float32Array(p), pu = new Uint32Array(p);
+    const m = camera.worldToCamera;
+    for (let r = 0; r < 3; r++) {
+      for (let c = 0; c < 3; c++) pf[3 * r + c] = m[4 * r + c];
+      pf[9 + r] = m[4 * r + 3];
+    }
+    pf[12] = camera.fx; pf[13] = camera.fy; pf[14] = camera.cx; pf[15] = camera.cy;
+    pf[16] = 1.3 * 0.5 * w / Math.fround(camera.fx);
+    pf[17] = 1.3 * 0.5 * h / Math.fround(camera.fy);
+    pu[18] = w; pu[19] = h; pu[20] = tilesX; pu[21] = tilesY; pu[22] = total; pu[23] = this.cap.pairs;
+    pf[24] = background[0]; pf[25] = background[1]; pf[26] = background[2];
+    d.queue.writeBuffer(this.buffers.params, 0, p);
+    const push = new Uint32Array(7 * PUSH_STRIDE / 4);
+    for (let pass = 0; pass < 6; pass++) {
+      const o = (pass + 1) * PUSH_STRIDE / 4;
+      push[o] = 8 * (pass % 4);
+      push[o + 1] = pass < 4 ? 0 : 1;
+      push[o + 2] = (pass % 2) * this.cap.pairs;
+      push[o + 3] = ((pass + 1) % 2) * this.cap.pairs;
+      push[o + 4] = 1;
+    }
+    d.queue.writeBuffer(this.push, 0, push);
+
+    const g = this.groups;
+    const enc = d.createCommandEncoder({ label: 'frame' });
+    const stage = (i) => (this.timestamps ? { timestampWrites: { querySet: this.querySet, beginningOfPassWriteIndex: 2 * i, endOfPassWriteIndex: 2 * i + 1 } } : {});
+    let pass = enc.beginComputePass({ label: 'decode', ...stage(0) });
+    const hidden = [];
+    for (const a of this.avatars.values()) {
+      const c = a.counts;
+      if (!a.pose || !a.visible) {
+        if (a.shown !== false) hidden.push(a);
+        a.shown = false;
+        continue;
+      }
+      a.shown = true;
+      const dispatch = [c.G, Math.ceil(c.Ns / 64), Math.ceil(c.N / 64)];
+      Object.keys(DECODE_PASSES).forEach((name, i) => {
+        pass.setPipeline(a.pipelines[name]);
+        pass.setBindGroup(0, a.groups[name]);
+        pass.dispatchWorkgroups(dispatch[i]);
+      });
+    }
+    pass.end();
+    // An avatar without a pose (no frame yet, or hidden) leaves zero records: culled.
+    for (const a of hidden) enc.clearBuffer(this.buffers.cloud, a.base * DECODED_BYTES, a.counts.N * DECODED_BYTES);
+    enc.clearBuffer(this.buffers.ranges, 0, tilesX * tilesY * 8);
+    const run = (pp, name, groups, pushSlot = -1) => {
+      pp.setPipeline(this.pipelines[name]);
+      pp.setBindGroup(0, g[name]);
+      if (pushSlot >= 0) pp.setBindGroup(1, this.pushGroup, [pushSlot * PUSH_STRIDE]);
+      if (groups === 'indirect') pp.dispatchWorkgroupsIndirect(this.buffers.counters, 16);
+      else if (groups === 'scan') pp.dispatchWorkgroupsIndirect(this.buffers.counters, 32);
+      else pp.dispatchWorkgroups(groups);
+    };
+    const gaussianGroups = Math.ceil(total / GROUP);
+    const scan = (pp, slot) => {
+      const blocks = slot === 0 ? Math.ceil(total / SCAN_BLOCK) : 'scan';
+      run(pp, 'scan_blocks', blocks, slot);
+      run(pp, 'scan_sums', 1, slot);
+      run(pp, 'scan_add', blocks, slot);
+    };
+    pass = enc.beginComputePass({ label: 'project', ...stage(1) });
+    run(pass, 'project', gaussianGroups);
+    scan(pass, 0);
+    run(pass, 'pairs', 1);
+    run(pass, 'emit', gaussianGroups);
+    pass.end();
+    pass = enc.beginComputePass({ label: 'sort', ...stage(2) });
+    for (let r = 0; r < 6; r++) {
+      run(pass, 'radix_hist', 'indirect', r + 1);
+      scan(pass, r + 1);
+      run(pass, 'radix_scatter', 'indirect', r + 1);
+    }
+    pass.end();
+    pass = enc.beginComputePass({ label: 'raster', ...stage(3) });
+    run(pass, 'ranges', 'indirect');
+    pass.setPipeline(this.pipelines.raster);
+    pass.setBindGroup(0, g.raster);
+    pass.dispatchWorkgroups(tilesX, tilesY);
+    pass.end();
+    const view = this.context.getCurrentTexture().createView();
+    const rp = enc.beginRenderPass({ colorAttachments: [{ view, loadOp: 'clear', storeOp: 'store', clearValue: [0, 0, 0, 1] }] });
+    rp.setPipeline(this.present);
+    rp.setBindGroup(0, g.present);
+    rp.draw(3);
+    rp.end();
+    // Counters (pair overflow) and timestamps come back asynchronously; a busy readback is skipped.
+    const slot = this.countersRead.find((s) => !s.busy);
+    if (slot) enc.copyBufferToBuffer(this.buffers.counters, 0, slot.buffer, 0, COUNTERS_BYTES);
+    const measure = this.timestamps && !this.queryBusy;
+    if (measure) {
+      enc.resolveQuerySet(this.querySet, 0, 2 * STAGES.length, this.queryResolve, 0);
+      enc.copyBufferToBuffer(this.queryResolve, 0, this.queryRead, 0, 16 * STAGES.length);
+    }
+    d.queue.submit([enc.finish()]);
+    if (slot) {
+      slot.busy = true;
+      slot.buffer.mapAsync(GPUMapMode.READ).then(() => {
+        const cnt = new Uint32Array(slot.buffer.getMappedRange().slice(0));
+        slot.buffer.unmap();
+        slot.busy = false;
+        this.pairs = cnt[0];
+        if (cnt[1]) this.overflowed = cnt[0];
+      }, () => { slot.busy = false; });
+    }
+    if (measure) {
+      this.queryBusy = true;
+      this.queryRead.mapAsync(GPUMapMode.READ).then(() => {
+        const t = new BigUint64Array(this.queryRead.getMappedRange().slice(0));
+        this.queryRead.unmap();
+        this.queryBusy = false;
+        const ms = {};
+        STAGES.forEach((s, i) => { ms[s] = Number(t[2 * i + 1] - t[2 * i]) / 1e6; });
+        ms.total = Number(t[2 * STAGES.length - 1] - t[0]) / 1e6;
+        this.timings = ms;
+      }, () => { this.queryBusy = false; });
+    }
+    // Grow the pair buffers after an overflow; the next frame is complete.
+    if (this.overflowed) {
+      this.ensure(total, this.overflowed + (this.overflowed >> 2), tilesX * tilesY, w * h);
+      this.overflowed = 0;
+      return 'overflow';
+    }
+    return true;
+  }
+
+  // Renders until the pair buffers were big enough, then reads the image back: Uint8Array RGBA.
+  async renderAndRead(camera, background = [1, 1, 1]) {
+    for (let attempt = 0; attempt < 4; attempt++) {
+      this.render(camera, background);
+      await this.device.queue.onSubmittedWorkDone();
+      await this.settle();
+      if (!this.overflowed && this.pairs <= this.cap.pairs) break;
+      this.ensure(this.cap.gaussians, this.pairs + (this.pairs >> 2), this.cap.tiles, this.cap.pixels);
+      this.overflowed = 0;
+    }
+    const bytes = camera.width * camera.height * 4;
+    const read = this.device.createBuffer({ size: bytes, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });
+    const enc = this.device.createCommandEncoder();
+    enc.copyBufferToBuffer(this.buffers.image, 0, read, 0, bytes);
+    this.device.queue.submit([enc.finish()]);
+    await read.mapAsync(GPUMapMode.READ);
+    const out = new Uint8Array(read.getMappedRange().slice(0));
+    read.destroy();
+    return out;
+  }
+
+  // Waits for the pending counter readbacks.
+  async settle() {
+    for (let i = 0; i < 100 && this.countersRead.some((s) => s.busy); i++) await new Promise((r) => setTimeout(r, 1));
+  }
+}

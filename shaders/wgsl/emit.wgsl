@@ -1,0 +1,29 @@
+// Pass 5: one key per (tile, Gaussian): tile id and depth bits (depth > 0, so its bits sort as a
+// float), value the Gaussian index. Emitted in index order, so a stable sort breaks ties by index.
+#include "raster_common.wgsl"
+
+@group(0) @binding(2) var<storage, read> splats: array<ProjectedSplat>;
+@group(0) @binding(3) var<storage, read> offsets: array<u32>;
+@group(0) @binding(5) var<storage, read_write> keys_lo: array<u32>;
+@group(0) @binding(6) var<storage, read_write> keys_hi: array<u32>;
+@group(0) @binding(7) var<storage, read_write> values: array<u32>;
+
+@compute @workgroup_size(256)
+fn main(@builtin(global_invocation_id) gid: vec3u) {
+  let i = gid.x;
+  if (i >= params.num_gaussians) { return; }
+  let s = splats[i];
+  if (s.tiles == 0u) { return; }
+  var o = offsets[i];
+  let depth = bitcast<u32>(s.depth);
+  for (var ty = s.v0 / 16; ty <= s.v1 / 16; ty++) {
+    for (var tx = s.u0 / 16; tx <= s.u1 / 16; tx++) {
+      if (o < params.pair_capacity) {
+        keys_lo[o] = depth;
+        keys_hi[o] = u32(ty) * params.tiles_x + u32(tx);
+        values[o] = i;
+      }
+      o++;
+    }
+  }
+}
