@@ -306,16 +306,22 @@ function drawStats() {
   ].join('\n');
 }
 
+let inflight = false;
 function frame() {
   requestAnimationFrame(frame);
-  if (frozen || !renderer) return;
+  // One frame in flight at most: a slow GPU lowers the frame rate instead of queueing latency.
+  if (frozen || !renderer || inflight) return;
   const now = clientTimeUs();
   for (const e of participants.values()) {
     const sid = e.participant.streamId;
     if (sid) renderer.setPose(`s${sid}`, e.jitter.sample(now));
   }
   try {
-    if (renderer.render(controller.camera(config.width, config.height))) counters.rendered++;
+    if (renderer.render(controller.camera(config.width, config.height))) {
+      counters.rendered++;
+      inflight = true;
+      renderer.device.queue.onSubmittedWorkDone().then(() => { inflight = false; }, () => { inflight = false; });
+    }
   } catch (e) {
     frozen = true;
     showError(`render: ${e.message}`);
@@ -383,6 +389,17 @@ const hooks = {
     const gpu = {};
     for (const [k, v] of Object.entries(sums)) gpu[k] = v / measured;
     return { frames, width, height, msPerFrame: wall, fps: 1000 / wall, gpu, pairs: renderer.pairs, gaussians: renderer.cap.gaussians, adapter: renderer.adapterName };
+  },
+  // Renders the loaded static scene from an orbit around its framing; returns the camera used.
+  async renderScene({ azimuth = 0, elevation = 20, width = 320, height = 240, fov = 40 } = {}) {
+    if (!sceneLoaded) throw new Error('renderScene: no scene loaded');
+    frozen = true;
+    $('stats').hidden = true;
+    const camera = orbit(controller.target, azimuth, elevation, controller.distance, width, height, fov);
+    await renderer.renderAndRead(camera);
+    renderer.render(camera);
+    await renderer.device.queue.onSubmittedWorkDone();
+    return { camera, pairs: renderer.pairs };
   },
   resume() {
     frozen = false;

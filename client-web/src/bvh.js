@@ -171,7 +171,8 @@ function fromAxisAngle(u, a) {
 export function axisAngle(m) {
   const cos = Math.max(-1, Math.min(1, (m[0] + m[4] + m[8] - 1) / 2));
   const angle = Math.acos(cos);
-  if (angle < 1e-9) return [0, 0, 0];
+  // Small angles: the antisymmetric part is sin(θ)·axis ≈ θ·axis (acos loses precision there).
+  if (angle < 1e-4) return [(m[7] - m[5]) / 2, (m[2] - m[6]) / 2, (m[3] - m[1]) / 2];
   let axis;
   if (angle < Math.PI - 1e-4) {
     axis = [m[7] - m[5], m[2] - m[6], m[3] - m[1]];

@@ -1,0 +1,170 @@
+// End to end in a real browser: splatcast-server (demo avatar + demo motion) and Debian's
+// Chromium (WebGPU on SwiftShader) driven by playwright-core. What the browser renders is compared
+// with the CPU reference (`splatcast render`); stats, a second publishing page, a corrupted model
+// and a server restart are checked through the page's own state and the server's metrics.
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { after, before, test } from 'node:test';
+import { halfToFloat } from '../../client-web/src/pose.js';
+import {
+  bin, launchBrowser, openPage, psnr, readPng, readPoseTrack, run, sharedData, startServer, waitFor, workDir,
+} from './harness.mjs';
+
+const work = workDir('e2e');
+const avatars = path.join(work, 'avatars');
+const logs = [];
+let server, browser, context, page;
+let contentId;
+
+const dump = () => { if (process.exitCode || logs.some((l) => l.includes('pageerror'))) console.log(logs.slice(-60).join('\n')); };
+
+before(async () => {
+  fs.mkdirSync(avatars);
+  run(bin.splatcast, ['make-demo', '-o', path.join(avatars, 'demo.sca'), '--gaussians', '30000', '--nodes', '2000', '--kept', '3000']);
+  server = await startServer({ avatars, args: ['--demo-room', 'demo', '--demo-motion', 'walk'], logFile: path.join(work, 'server.log') });
+  browser = await launchBrowser();
+  context = await browser.newContext();
+  page = await openPage(context, `${server.url}/?room=demo&width=320&height=240&identity=viewer`, logs);
+  contentId = (await page.evaluate(() => window.splatcast.avatars()))[0].contentId;
+});
+
+after(async () => {
+  dump();
+  await browser?.close();
+  await server?.stop();
+});
+
+test('(a) the canvas for a test-controlled pose and camera matches the CPU reference (PSNR >= 40 dB)', async () => {
+  // Pose: frame 40 of a real BVH walk retargeted by the C++ core; camera: an orbit from the side.
+  const spt = path.join(work, 'walk.spt');
+  run(bin.splatcast, ['convert', path.join(sharedData, 'walk_120fps.bvh'), spt]);
+  const pose = [...readPoseTrack(spt, halfToFloat).frames[40]];
+  const camera = { width: 384, height: 320, fx: 430, fy: 430, cx: 192.5, cy: 161, worldToCamera: [] };
+  // Eye at (2.2, 1.3, 2.0) looking at (root x, 0.9, root z): built here so the test owns the numbers.
+  const eye = [pose[0] + 2.2, 1.3, pose[2] + 2.0], target = [pose[0], 0.9, pose[2]];
+  const f = target.map((t, i) => t - eye[i]);
+  const n = (v) => { const l = Math.hypot(...v); return v.map((x) => x / l); };
+  const fw = n(f);
+  const right = n([fw[1] * 0 - fw[2] * 1, fw[2] * 0 - fw[0] * 0, fw[0] * 1 - fw[1] * 0]);
+  const down = [fw[1] * right[2] - fw[2] * right[1], fw[2] * right[0] - fw[0] * right[2], fw[0] * right[1] - fw[1] * right[0]];
+  for (const row of [right, down, fw]) camera.worldToCamera.push(...row, -(row[0] * eye[0] + row[1] * eye[1] + row[2] * eye[2]));
+  const camFile = path.join(work, 'camera.json');
+  fs.writeFileSync(camFile, JSON.stringify({ ...camera, world_to_camera: camera.worldToCamera }));
+
+  await waitFor(page, () => window.splatcast.participants().some((p) => p.status === 'live'), null, { what: 'the demo avatar' });
+  const out = await page.evaluate((a) => window.splatcast.renderFixed(a), { contentId, pose, camera });
+  assert.ok(out.pairs > 1000, `the frame had ${out.pairs} tile pairs`);
+  const box = await page.locator('#canvas').boundingBox();
+  const shot = path.join(work, 'webgpu.png');
+  await page.screenshot({ path: shot, clip: { x: Math.round(box.x), y: Math.round(box.y), width: camera.width, height: camera.height } });
+  const cpu = path.join(work, 'cpu.png');
+  run(bin.splatcast, ['render', path.join(avatars, 'demo.sca'), '-o', cpu, '--pose-file', spt, '--frame', '40', '--camera', camFile]);
+  const db = psnr(readPng(shot), readPng(cpu));
+  console.log(`WebGPU vs CPU reference: PSNR ${db.toFixed(2)} dB (${shot} vs ${cpu})`);
+  assert.ok(db >= 40, `PSNR ${db.toFixed(2)} dB is below 40 dB`);
+  // And the view is not trivially empty: the reference has avatar pixels.
+  const ref = readPng(cpu);
+  let covered = 0;
+  for (let i = 0; i < ref.width * ref.height; i++) if (ref.data[4 * i] < 200 || ref.data[4 * i + 2] < 200) covered++;
+  assert.ok(covered > 2000, `only ${covered} avatar pixels in the reference`);
+  await page.evaluate(() => window.splatcast.resume());
+});
+
+test('(b) the stats show frames arriving and latency measured', async () => {
+  await waitFor(page, () => {
+    const s = window.splatcast.stats();
+    return s.framesReceived > 40 && s.latencySamples >= 20 && Number.isFinite(s.latencyMs) && s.fps > 0 && Number.isFinite(s.rttMs);
+  }, null, { what: 'frames, latency and rendering' });
+  const s = await page.evaluate(() => window.splatcast.stats());
+  assert.ok(s.latencyMs >= 0 && s.latencyMs < 5000, `latency ${s.latencyMs} ms`);
+  assert.ok(s.bytesPerSecond > 0);
+  const text = await page.locator('#stats').textContent();
+  assert.match(text, /latency \d+(\.\d)? ms/);
+  assert.match(text, /frames in \d+\/s/);
+  assert.match(text, /\d+ fps/);
+  assert.equal(await page.locator('#status').getAttribute('data-state'), 'live');
+});
+
+test('(c) a second page publishing a BVH is seen by the first', async () => {
+  const second = await openPage(context, `${server.url}/?room=demo&width=160&height=120&identity=dancer&name=Dancer`, logs);
+  await second.locator('#bvh-input').setInputFiles(path.join(sharedData, 'mocapbank_clip.bvh'));
+  await second.locator('#publish-button').click();
+  await waitFor(second, () => /publishing mocapbank_clip\.bvh/.test(document.getElementById('publish-status').textContent), null,
+    { what: 'the second page to publish' });
+  await waitFor(page, () => window.splatcast.participants().some((p) => p.identity === 'dancer-pub' && p.streamId > 0 && p.frames > 20),
+    null, { what: 'the first page to receive the BVH stream' });
+  const list = await page.locator('#participants').textContent();
+  assert.match(list, /Dancer/);
+  assert.equal(await page.evaluate(() => window.splatcast.stats().avatars), 2);
+  await second.close();
+  await waitFor(page, () => !window.splatcast.participants().some((p) => p.identity === 'dancer-pub'), null,
+    { what: 'the publisher to leave' });
+});
+
+test('(d) a corrupted model is rejected with a visible error', async () => {
+  // A fresh profile (nothing cached) whose model bytes are damaged in transit.
+  const ctx = await browser.newContext();
+  await ctx.route('**/v1/models/**', async (route) => {
+    const res = await route.fetch();
+    const body = Buffer.from(await res.body());
+    body[body.length - 100] ^= 0x5a;
+    await route.fulfill({ response: res, body });
+  });
+  const bad = await openPage(ctx, `${server.url}/?room=demo&width=160&height=120`, logs);
+  await waitFor(bad, () => window.splatcast.stats().models.rejected === 1, null, { what: 'the verification failure' });
+  const banner = bad.locator('#error');
+  assert.ok(await banner.isVisible());
+  assert.match(await banner.textContent(), /failed verification/);
+  const s = await bad.evaluate(() => window.splatcast.stats());
+  assert.equal(s.avatars, 0, 'a rejected model must not be rendered');
+  assert.ok(await bad.evaluate(() => window.splatcast.participants().some((p) => p.status === 'failed')));
+  await ctx.close();
+});
+
+test('(e) a server restart is survived by reconnecting, and the model is not downloaded again', async () => {
+  const before = await page.evaluate(() => window.splatcast.stats());
+  assert.equal(before.models.downloads, 1);
+  const port = server.port;
+  const exit = await server.stop();
+  assert.equal(exit.code, 0);
+  await waitFor(page, () => ['waiting', 'reconnecting'].includes(document.getElementById('status').dataset.state), null,
+    { what: 'the page to notice the server is gone' });
+  server = await startServer({ avatars, httpPort: port, args: ['--demo-room', 'demo', '--demo-motion', 'walk'], logFile: path.join(work, 'server.log') });
+  const framesBefore = before.framesReceived;
+  await waitFor(page, (n) => {
+    const s = window.splatcast.stats();
+    return s.state === 'live' && s.reconnects >= 1 && s.framesReceived > n + 30 && s.avatars === 1;
+  }, framesBefore, { what: 'reconnection and frames from the new server' });
+  const s = await page.evaluate(() => window.splatcast.stats());
+  assert.equal(s.models.downloads, 1, 'the model was downloaded again');
+  assert.equal(await server.metric('splatcast_model_bytes_served_total'), 0, 'the new server served model bytes');
+  // A reload takes the model from the Cache API: nothing downloaded.
+  await page.reload();
+  assert.ok((await page.evaluate(() => window.splatcast.ready)).ok);
+  await waitFor(page, () => window.splatcast.participants().some((p) => p.status === 'live'), null, { what: 'the avatar after a reload' });
+  const r = await page.evaluate(() => window.splatcast.stats());
+  assert.equal(r.models.downloads, 0);
+  assert.equal(r.models.cacheHits, 1);
+  assert.equal(await server.metric('splatcast_model_bytes_served_total'), 0);
+});
+
+test('static scene mode: the INRIA donut PLY matches the CPU reference (PSNR >= 40 dB)', async () => {
+  const scene = await openPage(context, `${server.url}/?room=none&width=320&height=240`, logs);
+  await scene.locator('#ply-input').setInputFiles(path.join(sharedData, 'donut_inria.ply'));
+  await waitFor(scene, () => /scene donut_inria\.ply: 45,624 Gaussians/.test(document.getElementById('mode').textContent), null,
+    { what: 'the PLY to load' });
+  const { camera, pairs } = await scene.evaluate(() => window.splatcast.renderScene({ azimuth: 35, elevation: 30, width: 320, height: 256 }));
+  assert.ok(pairs > 1000, `${pairs} tile pairs`);
+  const camFile = path.join(work, 'donut-camera.json');
+  fs.writeFileSync(camFile, JSON.stringify({ ...camera, world_to_camera: camera.worldToCamera }));
+  const box = await scene.locator('#canvas').boundingBox();
+  const shot = path.join(work, 'donut-webgpu.png');
+  await scene.screenshot({ path: shot, clip: { x: Math.round(box.x), y: Math.round(box.y), width: camera.width, height: camera.height } });
+  const cpu = path.join(work, 'donut-cpu.png');
+  run(bin.splatcast, ['render', path.join(sharedData, 'donut_inria.ply'), '-o', cpu, '--camera', camFile]);
+  const db = psnr(readPng(shot), readPng(cpu));
+  console.log(`donut WebGPU vs CPU reference: PSNR ${db.toFixed(2)} dB`);
+  assert.ok(db >= 40, `PSNR ${db.toFixed(2)} dB`);
+  await scene.close();
+});

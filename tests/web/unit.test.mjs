@@ -1,0 +1,141 @@
+// The browser client's pure modules under Node, checked against the C++ core: pose packing, the
+// BVH retarget (against `splatcast convert`), model-file refusals, SHA-256, the jitter buffer.
+import assert from 'node:assert/strict';
+import crypto from 'node:crypto';
+import fs from 'node:fs';
+import path from 'node:path';
+import { test } from 'node:test';
+import { parseBvh, retargetBvh, BvhError } from '../../client-web/src/bvh.js';
+import { JitterBuffer } from '../../client-web/src/jitter.js';
+import { ModelError, parseModel } from '../../client-web/src/model.js';
+import { motionPose } from '../../client-web/src/motion.js';
+import { decodePose, encodePose, floatToHalf, halfToFloat, interpolatePose, rodrigues } from '../../client-web/src/pose.js';
+import { sha256Hex } from '../../client-web/src/sha256.js';
+import { bin, readPoseTrack, run, sharedData, workDir } from './harness.mjs';
+
+const work = workDir('unit');
+const modelFile = path.join(work, 'small.sca');
+run(bin.splatcast, ['make-demo', '-o', modelFile, '--gaussians', '4000', '--nodes', '400', '--kept', '500']);
+const modelBytes = fs.readFileSync(modelFile);
+const arrayBuffer = (b) => b.buffer.slice(b.byteOffset, b.byteOffset + b.byteLength);
+
+test('f16 conversion rounds to nearest even and round-trips every half', () => {
+  for (let h = 0; h < 0x10000; h++) {
+    const f = halfToFloat(h);
+    if (Number.isNaN(f)) continue;
+    assert.equal(floatToHalf(f), h, `half 0x${h.toString(16)}`);
+  }
+  assert.equal(floatToHalf(1 + 2 ** -11), floatToHalf(1));   // a tie goes to even
+  assert.equal(floatToHalf(70000), 0x7c00);                 // overflow is +inf
+});
+
+test('pose packing: 164 bytes, root as f32, refusals', () => {
+  const pose = motionPose('wave', 0.3);
+  pose[0] = 1.234567;
+  const bytes = encodePose(pose);
+  assert.equal(bytes.length, 164);
+  const back = decodePose(bytes);
+  assert.equal(back[0], Math.fround(1.234567));
+  for (let i = 3; i < 79; i++) assert.ok(Math.abs(back[i] - pose[i]) <= Math.abs(pose[i]) * 1e-3 + 1e-4, `value ${i}`);
+  assert.throws(() => decodePose(bytes.subarray(1)), /164/);
+  const nan = new Uint8Array(bytes);
+  new DataView(nan.buffer).setFloat32(0, NaN, true);
+  assert.throws(() => decodePose(nan), /finite/);
+});
+
+test('interpolation: endpoints exact, slerp halfway between two rotations', () => {
+  const a = new Float64Array(79), b = new Float64Array(79);
+  b[3 + 3 * 16 + 2] = 1.0;   // left shoulder (joint 16) about z by 1 rad
+  b[0] = 2;
+  const mid = interpolatePose(a, b, 0.5);
+  assert.ok(Math.abs(mid[3 + 3 * 16 + 2] - 0.5) < 1e-12);
+  assert.ok(Math.abs(mid[0] - 1) < 1e-12);
+  assert.deepEqual([...interpolatePose(a, b, 1)].map((v) => +v.toFixed(9)), [...b].map((v) => +v.toFixed(9)));
+});
+
+// Rotation-matrix distance, so axis-angle sign flips near π do not count as differences.
+function maxRotationError(p, q) {
+  let worst = 0;
+  for (let j = 0; j < 22; j++) {
+    const o = 3 + 3 * j;
+    const a = rodrigues(p[o], p[o + 1], p[o + 2]), b = rodrigues(q[o], q[o + 1], q[o + 2]);
+    for (let k = 0; k < 9; k++) worst = Math.max(worst, Math.abs(a[k] - b[k]));
+  }
+  return worst;
+}
+
+for (const file of ['walk_120fps.bvh', 'mixamo_rig.bvh', 'mocapbank_clip.bvh']) {
+  test(`BVH retarget matches the C++ core: ${file}`, () => {
+    const src = path.join(sharedData, file);
+    const spt = path.join(work, `${file}.spt`);
+    run(bin.splatcast, ['convert', src, spt]);
+    const cpp = readPoseTrack(spt, halfToFloat);
+    const model = parseModel(arrayBuffer(modelBytes));
+    const js = retargetBvh(parseBvh(fs.readFileSync(src, 'utf8')), model.tensors.joint_rest.view);
+    assert.equal(js.frames.length, cpp.frames.length);
+    assert.ok(Math.abs(js.fps - cpp.fps) < 1e-3);
+    let rot = 0, root = 0;
+    for (let f = 0; f < js.frames.length; f += 7) {
+      rot = Math.max(rot, maxRotationError(js.frames[f], cpp.frames[f]));
+      for (let i = 0; i < 3; i++) root = Math.max(root, Math.abs(js.frames[f][i] - cpp.frames[f][i]));
+    }
+    // The C++ track stores rotations as f16 (about 1e-3 relative): the JS values agree within that.
+    assert.ok(rot < 4e-3, `rotation matrices differ by ${rot}`);
+    assert.ok(root < 1e-5, `root translation differs by ${root} m`);
+  });
+}
+
+test('BVH refusals name the problem', () => {
+  assert.throws(() => parseBvh('HIERARCHY\nROOT Hips\n{\nOFFSET 0 0\n'), BvhError);
+  assert.throws(() => parseBvh('nonsense'), /expected 'HIERARCHY'/);
+  const ok = fs.readFileSync(path.join(sharedData, 'mocapbank_clip.bvh'), 'utf8');
+  assert.throws(() => parseBvh(ok.slice(0, ok.length - 2000)), /truncated|more values|finite/);
+  assert.throws(() => parseBvh(ok.replace(/Frame Time:\s*\S+/, 'Frame Time: -1')), /Frame Time/);
+  const unnamed = ok.replace(/JOINT \S+/, 'JOINT lol');
+  assert.doesNotThrow(() => parseBvh(unnamed));
+});
+
+test('model file: parses the demo and refuses damage by name', () => {
+  const m = parseModel(arrayBuffer(modelBytes));
+  assert.equal(m.counts.N, 4000);
+  assert.equal(m.tensors.position.view.length, 12000);
+  const damaged = (edit) => {
+    const b = Buffer.from(modelBytes);
+    edit(b);
+    return arrayBuffer(b);
+  };
+  assert.throws(() => parseModel(arrayBuffer(modelBytes.subarray(0, 10))), /truncated/);
+  assert.throws(() => parseModel(damaged((b) => b.write('XPLATCAV', 0))), /magic/);
+  assert.throws(() => parseModel(damaged((b) => b.writeUInt32LE(2, 8))), /version/);
+  assert.throws(() => parseModel(damaged((b) => b.writeUInt32LE(5 << 20, 12))), /manifest_length/);
+  assert.throws(() => parseModel(arrayBuffer(modelBytes.subarray(0, modelBytes.length - 300))), ModelError);
+  // An out-of-range component index in the tensor data.
+  const comp = m.tensors.component;
+  assert.throws(() => parseModel(damaged((b) => b.writeUInt16LE(65535, comp.offset))), /component/);
+});
+
+test('SHA-256 fallback equals node:crypto', () => {
+  for (const n of [0, 55, 56, 64, 1000, 123457]) {
+    const b = crypto.randomBytes(n);
+    assert.equal(sha256Hex(new Uint8Array(b)), crypto.createHash('sha256').update(b).digest('hex'));
+  }
+  assert.equal(sha256Hex(new Uint8Array(modelBytes)), crypto.createHash('sha256').update(modelBytes).digest('hex'));
+});
+
+test('jitter buffer: plays out behind real time, interpolates, drops late frames', () => {
+  const jb = new JitterBuffer(50);
+  const pose = (x) => { const p = new Float64Array(79); p[0] = x; return p; };
+  // Frames every 33 ms, transit 10 ms; one arrives late and out of order.
+  for (let i = 0; i < 10; i++) jb.push(BigInt(i + 1), i * 33000, pose(i), i * 33000 + 10000);
+  jb.push(3n, 2 * 33000, pose(99), 400000);
+  assert.equal(jb.late, 1);
+  // At local time 9·33 ms + 10 ms the playout point is 50 ms earlier on the capture clock.
+  const now = 9 * 33000 + 10000;
+  const p = jb.sample(now);
+  const expected = (9 * 33000 - 50000) / 33000;
+  assert.ok(Math.abs(p[0] - expected) < 1e-9, `${p[0]} vs ${expected}`);
+  // A gap in the sequence is counted; with nothing newer the last pose is held.
+  jb.push(13n, 12 * 33000, pose(12), 12 * 33000 + 10000);
+  assert.equal(jb.gaps, 2);
+  assert.equal(jb.sample(10e6)[0], 12);
+});
