@@ -4,7 +4,7 @@ SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= build/demo
 
-.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster clean
+.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster bench-web web-codegen clean
 
 deps:
 	@bash deploy/install-deps.sh
@@ -52,6 +52,7 @@ bench: build
 	@build/release/bench/bench_vk
 	@bash bench/bench_fanout.sh
 	@bash bench/bench_cluster.sh
+	@node bench/bench_web.mjs
 
 # Fan-out only: how many 60 Hz subscribers one server holds on this machine.
 bench-server: build
@@ -60,6 +61,15 @@ bench-server: build
 # One room over two NATS-joined nodes vs one node, and the bytes a frame costs on the NATS link.
 bench-cluster: build
 	@bash bench/bench_cluster.sh
+
+# The browser client in headless Chromium (WebGPU on SwiftShader): 200K demo avatar and the donut
+# PLY at 1080p, with the CPU reference and Vulkan (lavapipe) baselines. Several minutes here.
+bench-web: build
+	@node bench/bench_web.mjs
+
+# Regenerate client-web/gen and client-web/vendor after changing proto/, shaders/wgsl/ or layouts.def.
+web-codegen: deps
+	@node scripts/web-codegen.mjs
 
 clean:
 	rm -rf build

@@ -17,7 +17,13 @@ PACKAGES=(
   libvulkan-dev mesa-vulkan-drivers glslang-tools vulkan-validationlayers
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # the browser client's end-to-end tests: Debian's Chromium (WebGPU on SwiftShader), driven by playwright-core
+  chromium
 )
+# Node.js (>= 18) runs the browser tests and the code generator; a machine that already has one
+# (Debian's or NodeSource's, which bundles npm) keeps it.
+command -v node >/dev/null || PACKAGES+=(nodejs)
+command -v npm >/dev/null || PACKAGES+=(npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -26,8 +32,30 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
+# npm packages (tests and code generation only), exactly as package-lock.json pins them; skipped
+# when node_modules already matches the lock file.
+npm_install() {
+  local root lock stamp
+  root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+  lock="$(sha256sum "$root/package-lock.json" | cut -d' ' -f1)"
+  stamp="$root/node_modules/.splatcast-lock-sha256"
+  if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$lock" ]; then
+    return
+  fi
+  local major
+  major="$(node -p 'process.versions.node.split(".")[0]')"
+  if [ "$major" -lt 18 ]; then
+    echo "install-deps: Node.js $(node --version) is too old (the browser tests need >= 18)" >&2
+    exit 1
+  fi
+  echo "install-deps: npm ci (playwright-core, pngjs, protobuf-es; no browser download)"
+  (cd "$root" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
+  echo "$lock" > "$stamp"
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#PACKAGES[@]} packages already installed"
+  npm_install
   exit 0
 fi
 
@@ -40,4 +68,5 @@ echo "install-deps: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+npm_install
 echo "install-deps: done"

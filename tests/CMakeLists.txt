@@ -60,3 +60,22 @@ set_tests_properties(test_tools PROPERTIES TIMEOUT 600)
 if(SPLATCAST_BUILD_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The browser client (client-web/): Node unit tests of its modules against the C++ core, the
+# generated-code freshness check, and the end-to-end tests in Debian's Chromium. Release build
+# only: they exercise programs, not sanitizer instrumentation. Need Node.js and `npm ci`
+# (deploy/install-deps.sh does both).
+if(NOT SPLATCAST_SANITIZE)
+  find_program(NODE_EXECUTABLE node)
+  if(NODE_EXECUTABLE)
+    set(web_env "SPLATCAST_BUILD=${PROJECT_BINARY_DIR}" "SPLATCAST_SHARED_DATA=${SPLATCAST_SHARED_DATA}")
+    add_test(NAME web_codegen COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/web-codegen.mjs --check)
+    add_test(NAME web_unit COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/unit.test.mjs)
+    add_test(NAME web_e2e COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/e2e.test.mjs)
+    set_tests_properties(web_unit web_e2e PROPERTIES ENVIRONMENT "${web_env}" TIMEOUT 900)
+    # The browser test starts its own server and Chromium: keep it off the other process tests' cores.
+    set_tests_properties(web_e2e PROPERTIES RUN_SERIAL TRUE)
+  else()
+    message(FATAL_ERROR "node not found: the browser client's tests need Node.js (run deploy/install-deps.sh)")
+  endif()
+endif()

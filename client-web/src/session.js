@@ -77,14 +77,15 @@ export class Session extends EventTarget {
       }
       this.handle(msg.body);
     };
-    ws.onclose = (e) => {
+    ws.onclose = async (e) => {
       clearInterval(this.pingTimer);
       if (this.ws !== ws) return;
       this.ws = null;
       if (this.closed) return;
-      // A refused handshake (401/403) shows up as a close before open: browsers hide the status.
-      if (!opened && this.opts.token && this.attempt === 0 && !this.welcomed) {
-        this.fatal('the server refused the connection: the access token is invalid, expired or not for this room (or the Origin is not allowed)');
+      // A refused handshake (401/403) looks like any failed connection to a page (browsers hide
+      // the status): when the server's HTTP side answers ready, it was a refusal, not an outage.
+      if (!opened && (await this.serverIsUp())) {
+        this.fatal('the server refused the session: the access token is missing, invalid, expired or not for this room, or this page\'s Origin is not allowed');
         return;
       }
       if (this.fatalMessage) return;
@@ -92,6 +93,18 @@ export class Session extends EventTarget {
       this.scheduleRetry(e.reason || `connection closed (code ${e.code})`);
     };
     ws.onerror = () => {};   // onclose follows with the details a browser exposes
+  }
+
+  async serverIsUp() {
+    try {
+      const u = new URL(this.opts.url);
+      u.protocol = u.protocol === 'wss:' ? 'https:' : 'http:';
+      u.pathname = '/readyz';
+      u.search = '';
+      return (await fetch(u.href, { cache: 'no-store' })).ok;
+    } catch {
+      return false;
+    }
   }
 
   fatal(message) {
@@ -114,7 +127,6 @@ export class Session extends EventTarget {
   handle(body) {
     switch (body.case) {
       case 'welcome':
-        this.welcomed = true;
         this.attempt = 0;
         this.participantId = body.value.participantId;
         this.setState('live');

@@ -168,3 +168,38 @@ test('static scene mode: the INRIA donut PLY matches the CPU reference (PSNR >= 
   assert.ok(db >= 40, `PSNR ${db.toFixed(2)} dB`);
   await scene.close();
 });
+
+test('a refused token and a token for another room each show a clear message', async () => {
+  const secret = path.join(work, 'secret');
+  fs.writeFileSync(secret, 'a-test-secret-of-32-bytes-length!');
+  const guarded = await startServer({ avatars, args: ['--secret-file', secret, '--demo-room', 'demo'], logFile: path.join(work, 'guarded.log') });
+  try {
+    const bad = await openPage(context, `${guarded.url}/?room=demo&width=160&height=120&token=not.a.token`, logs);
+    await waitFor(bad, () => document.getElementById('status').dataset.state === 'refused', null, { what: 'the refusal' });
+    assert.match(await bad.locator('#error').textContent(), /refused the session: the access token/);
+    await bad.close();
+    const token = run(bin.splatcast, ['token', '--room', 'elsewhere', '--identity', 'v', '--secret-file', secret]).trim();
+    const other = await openPage(context, `${guarded.url}/?room=demo&width=160&height=120&token=${token}`, logs);
+    await waitFor(other, () => document.getElementById('status').dataset.state === 'refused', null, { what: 'the room refusal' });
+    assert.match(await other.locator('#error').textContent(), /PERMISSION_DENIED/);
+    await other.close();
+  } finally {
+    await guarded.stop();
+  }
+});
+
+test('without WebGPU the page says so', async () => {
+  const { chromium } = await import('playwright-core');
+  const plain = await chromium.launch({ executablePath: '/usr/bin/chromium', headless: true,
+    args: ['--no-sandbox', '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-gpu'] });
+  try {
+    const p = await plain.newPage();
+    await p.goto(`${server.url}/?room=demo`);
+    const ready = await p.evaluate(() => window.splatcast.ready);
+    assert.equal(ready.ok, false);
+    assert.ok(await p.locator('#error').isVisible());
+    assert.match(await p.locator('#error').textContent(), /WebGPU is (not available|present but no GPU adapter)/);
+  } finally {
+    await plain.close();
+  }
+});
