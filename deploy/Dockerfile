@@ -4,7 +4,7 @@
 FROM debian:12 AS build
 WORKDIR /src
 COPY . .
-RUN bash deploy/install-deps.sh \
+RUN bash deploy/install-deps.sh --build-only \
  && cmake --preset release -DSPLATCAST_BUILD_TESTS=OFF -DSPLATCAST_BUILD_BENCH=OFF \
  && cmake --build --preset release --target splatcast-server splatcast \
  && build/release/tools/splatcast make-demo -o /avatars/demo.sca
@@ -18,6 +18,7 @@ RUN apt-get update -qq \
 COPY --from=build /src/build/release/server/splatcast-server /src/build/release/tools/splatcast /usr/local/bin/
 COPY --from=build /avatars /var/lib/splatcast/avatars
 COPY --from=build /src/deploy/server.json /etc/splatcast/server.json
+COPY --from=build /src/client-web /usr/share/splatcast/web
 USER splatcast
 EXPOSE 8080 50051
 # The token secret comes from a mounted file (see compose.yaml and k8s/); without one the server

@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
 # Installs every build and test dependency of Splatcast on Debian 12 (run as root). Idempotent:
 # packages already present are left alone, and nothing is downloaded when all of them are.
+# --build-only: just what building the programs needs (no Chromium, Node.js or npm packages;
+# the server image uses it).
 set -euo pipefail
+BUILD_ONLY=0
+[ "${1:-}" = "--build-only" ] && BUILD_ONLY=1
 
 PACKAGES=(
   # toolchains and build
@@ -17,13 +21,15 @@ PACKAGES=(
   libvulkan-dev mesa-vulkan-drivers glslang-tools vulkan-validationlayers
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
-  # the browser client's end-to-end tests: Debian's Chromium (WebGPU on SwiftShader), driven by playwright-core
-  chromium
 )
-# Node.js (>= 18) runs the browser tests and the code generator; a machine that already has one
-# (Debian's or NodeSource's, which bundles npm) keeps it.
-command -v node >/dev/null || PACKAGES+=(nodejs)
-command -v npm >/dev/null || PACKAGES+=(npm)
+if [ "$BUILD_ONLY" -eq 0 ]; then
+  # the browser client's end-to-end tests: Debian's Chromium (WebGPU on SwiftShader), driven by playwright-core
+  PACKAGES+=(chromium)
+  # Node.js (>= 18) runs the browser tests and the code generator; a machine that already has one
+  # (Debian's or NodeSource's, which bundles npm) keeps it.
+  command -v node >/dev/null || PACKAGES+=(nodejs)
+  command -v npm >/dev/null || PACKAGES+=(npm)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -35,6 +41,7 @@ done
 # npm packages (tests and code generation only), exactly as package-lock.json pins them; skipped
 # when node_modules already matches the lock file.
 npm_install() {
+  [ "$BUILD_ONLY" -eq 1 ] && return
   local root lock stamp
   root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
   lock="$(sha256sum "$root/package-lock.json" | cut -d' ' -f1)"
