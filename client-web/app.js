@@ -309,23 +309,6 @@ function drawStats() {
 let inflight = false;
 function frame() {
   requestAnimationFrame(frame);
-  // One frame in flight at most: a slow GPU lowers the frame rate instead of queueing latency.
-  if (frozen || !renderer || inflight) return;
-  const now = clientTimeUs();
-  for (const e of participants.values()) {
-    const sid = e.participant.streamId;
-    if (sid) renderer.setPose(`s${sid}`, e.jitter.sample(now));
-  }
-  try {
-    if (renderer.render(controller.camera(config.width, config.height))) {
-      counters.rendered++;
-      inflight = true;
-      renderer.device.queue.onSubmittedWorkDone().then(() => { inflight = false; }, () => { inflight = false; });
-    }
-  } catch (e) {
-    frozen = true;
-    showError(`render: ${e.message}`);
-  }
   const t = performance.now();
   if (t - counters.at >= 500) {
     const dt = (t - counters.at) / 1000;
@@ -335,6 +318,26 @@ function frame() {
     counters.bytesPerS = (bytesIn - counters.bytesIn) / dt;
     Object.assign(counters, { rendered: 0, framesIn, bytesIn, at: t });
     drawStats();
+  }
+  // One frame in flight at most: a slow GPU lowers the frame rate instead of queueing latency.
+  if (frozen || !renderer || inflight) return;
+  const now = clientTimeUs();
+  for (const e of participants.values()) {
+    const sid = e.participant.streamId;
+    if (sid) renderer.setPose(`s${sid}`, e.jitter.sample(now));
+  }
+  // A static view (a scene, an empty room) is drawn again only when the camera moves.
+  if (!controller.changed && !renderer.layoutDirty && renderer.avatars.size === 0) return;
+  controller.changed = false;
+  try {
+    if (renderer.render(controller.camera(config.width, config.height))) {
+      counters.rendered++;
+      inflight = true;
+      renderer.device.queue.onSubmittedWorkDone().then(() => { inflight = false; }, () => { inflight = false; });
+    }
+  } catch (e) {
+    frozen = true;
+    showError(`render: ${e.message}`);
   }
 }
 

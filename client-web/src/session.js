@@ -90,7 +90,8 @@ export class Session extends EventTarget {
       }
       if (this.fatalMessage) return;
       this.emit('disconnected', { code: e.code, reason: e.reason });
-      this.scheduleRetry(e.reason || `connection closed (code ${e.code})`);
+      this.scheduleRetry(this.disconnectReason || e.reason || `connection closed (code ${e.code})`);
+      this.disconnectReason = '';
     };
     ws.onerror = () => {};   // onclose follows with the details a browser exposes
   }
@@ -145,7 +146,8 @@ export class Session extends EventTarget {
         break;
       }
       case 'disconnect':
-        this.emit('problem', { message: `server disconnect: ${DisconnectReason[body.value.reason] ?? body.value.reason} ${body.value.message}` });
+        // Said before the server closes us (shutting down, too slow, replaced): the retry reason.
+        this.disconnectReason = `the server disconnected us: ${DisconnectReason[body.value.reason] ?? body.value.reason} ${body.value.message}`.trim();
         break;
       default: break;
     }
