@@ -40,6 +40,7 @@ add_subdirectory(shaders)
 add_subdirectory(tools)
 add_subdirectory(server)
 add_subdirectory(client-native)
+add_subdirectory(trainer)
 
 if(SPLATCAST_BUILD_BENCH)
   add_subdirectory(bench)

@@ -39,6 +39,9 @@ if(SPLATCAST_SANITIZE)
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
+splatcast_test(test_diff_raster train/test_diff_raster.cpp)
+target_link_libraries(test_diff_raster PRIVATE splatcast::train)
+
 splatcast_test(test_protocol server/test_protocol.cpp)
 target_link_libraries(test_protocol PRIVATE splatcast::server)
 splatcast_test(test_server server/test_server.cpp)
