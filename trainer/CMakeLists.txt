@@ -1,8 +1,17 @@
-# splatcast::train — the trainer (DESIGN §8). So far: the differentiable rasterizer (forward as
-# the CPU reference, hand-written backward) and the covariance/quaternion backward.
+# splatcast::train — the trainer (DESIGN §8): capture format, synthetic captures, the
+# differentiable decoder and rasterizer, losses, the training loop and evaluation; and the
+# splatcast-train program.
 add_library(splatcast_train STATIC
+  src/capture.cpp
   src/covariance.cpp
-  src/diff_raster.cpp)
+  src/diff_decoder.cpp
+  src/diff_raster.cpp
+  src/loss.cpp
+  src/synth.cpp
+  src/trainer.cpp)
 target_include_directories(splatcast_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(splatcast_train PUBLIC splatcast::core PRIVATE splatcast::warnings)
+target_link_libraries(splatcast_train PUBLIC splatcast::core PRIVATE splatcast::warnings nlohmann_json::nlohmann_json)
 add_library(splatcast::train ALIAS splatcast_train)
+
+add_executable(splatcast-train main.cpp)
+target_link_libraries(splatcast-train PRIVATE splatcast::train splatcast::tools_args splatcast::warnings)

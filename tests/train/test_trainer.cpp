@@ -1,0 +1,265 @@
+// The trainer beyond the rasterizer: the decoder's backward (MLPs, node and per-Gaussian
+// correctives, blendshapes, LBS, covariance, opacity) and the D-SSIM gradient against finite
+// differences, the capture loader's refusals, and a tiny end-to-end fit whose loss must fall.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include "core/test_support.h"
+#include "splatcast/core/decoder.h"
+#include "splatcast/core/model_file.h"
+#include "splatcast/core/motion.h"
+#include "splatcast/train/capture.h"
+#include "splatcast/train/diff_decoder.h"
+#include "splatcast/train/loss.h"
+#include "splatcast/train/synth.h"
+#include "splatcast/train/trainer.h"
+
+using namespace splatcast;
+using namespace splatcast::train;
+
+namespace {
+
+Params small_params() {
+  TrainOptions o;
+  o.gaussians = 300;
+  o.components = 4;
+  o.features = 4;
+  o.hidden = 8;
+  o.nodes = 30;
+  auto p = initial_params(o);
+  EXPECT_TRUE(p) << p.message();
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-1, 1);
+  // Non-zero blendshapes, so every path carries gradient.
+  for (float& v : p->model.bs_rotation) v = 0.05f * u(rng);
+  for (float& v : p->model.bs_scale) v = 0.05f * u(rng);
+  for (float& v : p->model.bs_color) v = 0.05f * u(rng);
+  for (float& v : p->model.bs_node) v = 0.01f * u(rng);
+  return std::move(*p);
+}
+
+TEST(DiffDecoder, ForwardMatchesTheCoreDecoderOnTheExportedModel) {
+  Params p = small_params();
+  const auto pose = core::procedural_motion("walk", 1.0, 30.0)->frames[9];
+  DiffDecoder d;
+  Cloud<float> cloud;
+  d.forward(p, pose, cloud);
+  core::ModelData data = p.model;
+  for (size_t k = 0; k < data.opacity.size(); ++k) data.opacity[k] = 1.0f / (1.0f + std::exp(-p.opacity_logit[k]));
+  // The exported (f16) model decoded by the reference: equal up to f16 quantisation.
+  auto bytes = core::serialize_model(data);
+  ASSERT_TRUE(bytes) << bytes.message();
+  auto model = core::ModelReader::parse(*bytes);
+  ASSERT_TRUE(model) << model.message();
+  core::Decoder ref(*model, nullptr);
+  core::GaussianCloud rc;
+  ref.decode(pose, rc);
+  double worst = 0;
+  for (size_t i = 0; i < rc.mean.size(); ++i) worst = std::max(worst, static_cast<double>(std::abs(rc.mean[i] - cloud.mean[i])));
+  EXPECT_LT(worst, 2e-3) << "mean";
+  for (size_t i = 0; i < rc.color.size(); ++i) worst = std::max(worst, static_cast<double>(std::abs(rc.color[i] - cloud.color[i])));
+  EXPECT_LT(worst, 4e-3) << "colour";
+}
+
+// L = Σ w · cloud; every parameter group checked by central differences (float: h 1e-3, a
+// relative tolerance; a parameter whose differences at h and h/2 disagree sits on a ReLU or
+// colour-clamp kink and is skipped, at most a few).
+TEST(DiffDecoder, BackwardMatchesFiniteDifferences) {
+  Params p = small_params();
+  const auto pose = core::procedural_motion("wave", 1.0, 30.0)->frames[11];
+  DiffDecoder d;
+  Cloud<float> cloud, w;
+  d.forward(p, pose, cloud);
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<float> u(-1, 1);
+  w.resize(cloud.size());
+  for (auto* v : {&w.mean, &w.cov, &w.color, &w.opacity}) {
+    for (float& x : *v) x = u(rng);
+  }
+  for (float& x : w.cov) x *= 50;  // covariances are small numbers
+  auto loss = [&]() {
+    Cloud<float> c;
+    DiffDecoder dd;
+    dd.forward(p, pose, c);
+    double l = 0;
+    for (size_t i = 0; i < c.mean.size(); ++i) l += double{w.mean[i]} * c.mean[i];
+    for (size_t i = 0; i < c.cov.size(); ++i) l += double{w.cov[i]} * c.cov[i];
+    for (size_t i = 0; i < c.color.size(); ++i) l += double{w.color[i]} * c.color[i];
+    for (size_t i = 0; i < c.opacity.size(); ++i) l += double{w.opacity[i]} * c.opacity[i];
+    return l;
+  };
+  Grads g;
+  g.zero_like(p);
+  d.backward(p, w, g);
+  struct Group {
+    const char* name;
+    std::vector<float>* param;
+    std::vector<float>* grad;
+  };
+  core::ModelData& m = p.model;
+  const Group groups[] = {
+      {"position", &m.position, &g.position},   {"rotation", &m.rotation, &g.rotation},  {"log_scale", &m.log_scale, &g.log_scale},
+      {"color", &m.color, &g.color},            {"opacity", &p.opacity_logit, &g.opacity_logit},
+      {"mlp_w0", &m.mlp_w0, &g.mlp_w0},         {"mlp_b0", &m.mlp_b0, &g.mlp_b0},        {"mlp_w1", &m.mlp_w1, &g.mlp_w1},
+      {"mlp_b1", &m.mlp_b1, &g.mlp_b1},         {"bs_rotation", &m.bs_rotation, &g.bs_rotation},
+      {"bs_scale", &m.bs_scale, &g.bs_scale},   {"bs_color", &m.bs_color, &g.bs_color},  {"bs_node", &m.bs_node, &g.bs_node},
+  };
+  for (const Group& gr : groups) {
+    std::vector<float>& v = *gr.param;
+    double scale = 0;
+    for (float x : *gr.grad) scale = std::max(scale, static_cast<double>(std::abs(x)));
+    ASSERT_GT(scale, 0) << gr.name << " gets no gradient";
+    size_t checked = 0, kinks = 0;
+    double worst = 0;
+    const size_t step = std::max<size_t>(1, v.size() / 40);
+    for (size_t k = 0; k < v.size(); k += step) {
+      auto central = [&](float h) {
+        const float keep = v[k];
+        v[k] = keep + h;
+        const double up = loss();
+        v[k] = keep - h;
+        const double down = loss();
+        v[k] = keep;
+        return (up - down) / (2.0 * h);
+      };
+      const float h = 1e-3f * std::max(1.0f, std::abs(v[k]));
+      const double fd = central(h), fd2 = central(h / 2);
+      if (std::abs(fd - fd2) > 0.02 * std::max(scale, 1e-3)) {
+        ++kinks;
+        continue;
+      }
+      ++checked;
+      worst = std::max(worst, std::abs(fd - (*gr.grad)[k]));
+    }
+    EXPECT_LT(worst, 0.02 * scale) << gr.name << ": worst error " << worst << " at gradient scale " << scale;
+    EXPECT_LE(kinks, checked / 5 + 1) << gr.name;
+  }
+}
+
+TEST(Loss, DssimGradientMatchesFiniteDifferences) {
+  const int w = 20, h = 14;
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::vector<float> img(3 * w * h), tgt(3 * w * h);
+  for (auto& x : img) x = u(rng);
+  for (auto& x : tgt) x = u(rng);
+  std::vector<float> grad;
+  image_loss(img, tgt, w, h, 1.0, &grad);  // pure D-SSIM: smooth
+  double worst = 0, scale = 0;
+  for (size_t k = 0; k < img.size(); k += 7) {
+    const float keep = img[k];
+    img[k] = keep + 1e-3f;
+    const double up = image_loss(img, tgt, w, h, 1.0, nullptr).total;
+    img[k] = keep - 1e-3f;
+    const double down = image_loss(img, tgt, w, h, 1.0, nullptr).total;
+    img[k] = keep;
+    const double fd = (up - down) / 2e-3;
+    worst = std::max(worst, std::abs(fd - grad[k]));
+    scale = std::max(scale, std::abs(fd));
+  }
+  EXPECT_GT(scale, 0);
+  EXPECT_LT(worst, 0.01 * scale) << "worst " << worst << " scale " << scale;
+  // Identical images: no loss.
+  EXPECT_NEAR(image_loss(tgt, tgt, w, h, 0.2, nullptr).total, 0.0, 1e-9);
+}
+
+// One synthetic capture shared by the remaining tests (small: 24 frames, 64x80 images).
+const std::filesystem::path& tiny_capture() {
+  static const std::filesystem::path dir = [] {
+    auto d = test::temp_dir("train-capture");
+    SynthOptions o;
+    o.width = 64;
+    o.height = 80;
+    o.frames = 24;
+    o.held_out_frames = 6;
+    o.gaussians = 20000;
+    o.shared_data = test::shared_data("walk_120fps.bvh").parent_path();
+    auto s = make_synthetic_capture(d, o);
+    EXPECT_TRUE(s) << s.message();
+    return d;
+  }();
+  return dir;
+}
+
+TEST(Capture, SyntheticCaptureLoadsAndRefusalsNameTheProblem) {
+  auto c = load_capture(tiny_capture());
+  ASSERT_TRUE(c) << c.message();
+  EXPECT_EQ(c->cameras.size(), 11u);  // 8 ring + top + 2 held out
+  EXPECT_EQ(c->held_out_cameras.size(), 2u);
+  EXPECT_EQ(c->frames.size(), 30u);
+  EXPECT_EQ(c->training_frames().size(), 24u);
+  // Damage copies of capture.json, one problem at a time.
+  const auto dir = test::temp_dir("train-capture-bad");
+  std::filesystem::copy(tiny_capture(), dir, std::filesystem::copy_options::recursive | std::filesystem::copy_options::overwrite_existing);
+  std::ifstream in(dir / "capture.json");
+  const std::string good((std::istreambuf_iterator<char>(in)), {});
+  auto with = [&](const std::string& text) {
+    std::ofstream(dir / "capture.json") << text;
+    return load_capture(dir);
+  };
+  auto replace = [&](std::string text, const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return text.replace(at, from.size(), to);
+  };
+  EXPECT_NE(with("{").message().find("not a JSON object"), std::string::npos);
+  EXPECT_NE(with(replace(good, "\"fx\"", "\"fz\"")).message().find("camera 'ring00'"), std::string::npos);
+  EXPECT_NE(with(replace(good, "\"id\": \"ring01\"", "\"id\": \"ring00\"")).message().find("used twice"), std::string::npos);
+  EXPECT_NE(with(replace(good, "\"index\": 3,", "\"index\": 2,")).message().find("used twice"), std::string::npos);
+  std::filesystem::remove(dir / "images" / "ring02" / "00005.png");
+  std::ofstream(dir / "capture.json") << good;
+  const auto missing = load_capture(dir);
+  EXPECT_NE(missing.message().find("camera 'ring02', frame 5"), std::string::npos) << missing.message();
+  std::filesystem::copy_file(dir / "images" / "top" / "00000.png", dir / "images" / "ring02" / "00005.png");
+  EXPECT_TRUE(load_capture(dir)) << "a same-size replacement image is fine";
+}
+
+TEST(Train, TinyFitLossFallsAndTheExportIsAValidModel) {
+  auto c = load_capture(tiny_capture());
+  ASSERT_TRUE(c) << c.message();
+  auto o = preset("tiny");
+  ASSERT_TRUE(o);
+  o->progress_bar = false;
+  o->stage1_iterations = 240;
+  o->stage2_iterations = 60;
+  o->log_every = 20;
+  const auto dir = test::temp_dir("train-fit");
+  o->log_csv = dir / "run.csv";
+  o->plot_png = dir / "curves.png";
+  o->checkpoint = dir / "ckpt.bin";
+  auto r = train::train(*c, *o);
+  ASSERT_TRUE(r) << r.message();
+  // The CSV: the loss of the last rows is well below the first.
+  std::ifstream csv(o->log_csv);
+  std::string line;
+  std::vector<double> losses;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) losses.push_back(std::stod(line.substr(line.find(',', line.find(',') + 1) + 1)));
+  ASSERT_GE(losses.size(), 10u);
+  EXPECT_LT(losses.back(), 0.5 * losses.front()) << "first " << losses.front() << " last " << losses.back();
+  EXPECT_LT(losses.back(), 0.04);
+  EXPECT_GT(r->final_psnr, 22.0);
+  EXPECT_TRUE(std::filesystem::exists(o->plot_png));
+  EXPECT_TRUE(std::filesystem::exists(o->checkpoint));
+  // Export, read back with every loader rule, evaluate.
+  const auto file = dir / "avatar.sca";
+  ASSERT_TRUE(core::write_model_file(r->model, file));
+  auto m = core::ModelReader::open(file);
+  ASSERT_TRUE(m) << m.message();
+  EXPECT_EQ(m->counts().kept_rotation, o->keep);
+  auto e = evaluate(*c, file, dir / "eval", 4);
+  ASSERT_TRUE(e) << e.message();
+  EXPECT_GT(e->psnr_heldout_camera, 20.0);
+  EXPECT_GT(e->psnr_heldout_pose, 20.0);
+  EXPECT_GT(e->views_camera, 0u);
+  // Resume from the checkpoint written at the end: nothing left to do, same model size.
+  o->resume = true;
+  auto again = train::train(*c, *o);
+  ASSERT_TRUE(again) << again.message();
+  EXPECT_EQ(again->model.bs_rotation_index, r->model.bs_rotation_index);
+}
+
+}  // namespace

@@ -1,0 +1,67 @@
+// The trainer's differentiable decoder: DESIGN.md §4 on f32 parameters (a ModelData, with the
+// opacity as a logit) and its backward — LBS, the covariance, the per-Gaussian correctives, the
+// node correctives, the blendshapes and the component MLPs. Poses are inputs, not learned.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "splatcast/core/model_data.h"
+#include "splatcast/core/skeleton.h"
+#include "splatcast/core/thread_pool.h"
+#include "splatcast/train/diff_raster.h"
+
+namespace splatcast::train {
+
+/// What the trainer optimises: the model's f32 tensors plus opacity logits (o = sigmoid).
+struct Params {
+  core::ModelData model;            // opacity is ignored while training (see logit)
+  std::vector<float> opacity_logit;  // [N]
+  std::vector<uint32_t> row_rotation, row_scale, row_color;  // [N] kept row of Gaussian k, or kNoRow
+
+  static constexpr uint32_t kNoRow = 0xffffffffu;
+  void index_rows();  // fills the row maps from the kept index lists
+};
+
+/// Gradients, same shapes as Params' tensors.
+struct Grads {
+  std::vector<float> position, rotation, log_scale, color, opacity_logit;
+  std::vector<float> mlp_w0, mlp_b0, mlp_w1, mlp_b1, bs_rotation, bs_scale, bs_color, bs_node;
+  void zero_like(const Params& p);
+};
+
+/// The per-Gaussian correctives of the last forward (for the stage-1 constraint and pruning).
+struct Correctives {
+  std::vector<float> dq, dlog_s, dc;  // [N, 4], [N, 3], [N, 3]
+};
+
+class DiffDecoder {
+ public:
+  explicit DiffDecoder(core::ThreadPool* pool = nullptr) : pool_(pool) {}
+
+  /// Decodes `params` at `pose` into `cloud` and keeps the intermediates for backward.
+  void forward(const Params& params, std::span<const float> pose, Cloud<float>& cloud);
+  /// dL/dcloud → dL/dparams (added into `grad`), plus optional extra gradients on the
+  /// correctives (`dcorr`, same layout as correctives(); empty spans skip).
+  void backward(const Params& params, const Cloud<float>& dcloud, Grads& grad, const Correctives* dcorr = nullptr);
+
+  const Correctives& correctives() const { return corr_; }
+  const std::vector<float>& features() const { return features_; }
+
+ private:
+  core::ThreadPool* pool_;
+  std::vector<float> theta_;        // 73
+  std::vector<float> pre_;          // [G, H] hidden pre-activations
+  std::vector<float> features_;     // [G, B]
+  std::vector<float> node_delta_;   // [Ns, 3]
+  std::vector<core::Affine34> skin_;
+  std::vector<float> blend_;        // [N, 12] A_k
+  std::vector<float> x_;            // [N, 3] x' canonical
+  std::vector<float> q_raw_;        // [N, 4] q̄ + δq
+  std::vector<float> q_;            // [N, 4] normalised
+  std::vector<float> log_s_;        // [N, 3]
+  std::vector<float> c_raw_;        // [N, 3] c̄ + δc before the clamp
+  Correctives corr_;
+};
+
+}  // namespace splatcast::train

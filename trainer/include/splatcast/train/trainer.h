@@ -1,0 +1,72 @@
+// Training (DESIGN.md §8): model initialisation on the template, stage 1 with the corrective
+// constraint, variance pruning, stage 2, f16 export; evaluation on held-out cameras and poses.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "splatcast/core/model_data.h"
+#include "splatcast/core/result.h"
+#include "splatcast/train/capture.h"
+#include "splatcast/train/diff_decoder.h"
+
+namespace splatcast::train {
+
+struct TrainOptions {
+  // Model (the template is the demo avatar's body; its colours and correctives are not used).
+  uint32_t gaussians = 20000, components = 256, features = 16, hidden = 32, nodes = 2000;
+  // Optimisation.
+  int stage1_iterations = 6000, stage2_iterations = 2000;
+  uint32_t keep = 2000;             // kept blendshape rows per attribute after pruning; 0 = no pruning
+  double lambda_ssim = 0.2;
+  double lambda_corrective = 1.0;   // weight of 0.02‖δq‖₁ + ‖δlog_s‖₁ + 0.002‖δc‖₁ (mean over Gaussians), stage 1
+  double lambda_scale = 0.01;       // penalty on scales above max_scale
+  double max_scale = 0.05;          // metres
+  double lr_position = 1.5e-4, lr_rotation = 1e-3, lr_scale = 5e-3, lr_color = 5e-3, lr_opacity = 2e-2;
+  double lr_mlp = 1e-3, lr_blendshape = 2e-3, lr_node = 2e-4;
+  uint64_t seed = 3;
+  // Files (empty: none).
+  std::filesystem::path checkpoint;  // written every checkpoint_every iterations and at the end of each stage
+  int checkpoint_every = 1000;
+  bool resume = false;
+  std::filesystem::path log_csv;
+  std::filesystem::path plot_png;
+  int log_every = 50;
+  bool progress_bar = true;
+};
+
+/// Presets: "small" (trains here on 2 cores in well under 30 minutes) and "paper" (200K
+/// Gaussians, 256 components, 10K nodes, K = 20K).
+core::Result<TrainOptions> preset(const std::string& name);
+
+/// The model training starts from: the template's Gaussians, components, nodes and skinning;
+/// grey colours, zero blendshapes (every Gaussian kept), small random MLPs.
+core::Result<Params> initial_params(const TrainOptions& options);
+
+struct TrainResult {
+  core::ModelData model;     // f32, ready to export (opacity filled in)
+  double seconds = 0;
+  double final_loss = 0, final_psnr = 0;
+};
+
+/// Trains on `capture`'s training cameras and frames. `say` receives progress lines.
+core::Result<TrainResult> train(const Capture& capture, const TrainOptions& options,
+                                const std::function<void(const std::string&)>& say = {});
+
+struct EvalResult {
+  double psnr_heldout_camera = 0, ssim_heldout_camera = 0;
+  double psnr_heldout_pose = 0, ssim_heldout_pose = 0;
+  double psnr_train = 0;
+  size_t views_camera = 0, views_pose = 0;
+  double decode_ms = 0;  // mean CPU-reference decode time of the model per frame
+};
+
+/// Renders the f16 model with the CPU reference decoder and rasterizer (what clients show) on the
+/// held-out cameras (training frames, every `stride`-th) and the held-out frames (training
+/// cameras), and writes side-by-side PNGs (ground truth | render | error × 4) into `out_dir` when
+/// non-empty.
+core::Result<EvalResult> evaluate(const Capture& capture, const std::filesystem::path& model_file, const std::filesystem::path& out_dir,
+                                  int stride = 10);
+
+}  // namespace splatcast::train

@@ -1,0 +1,218 @@
+// splatcast-train: synthetic captures, training (DESIGN §8) and evaluation.
+#include <fmt/format.h>
+
+#include <chrono>
+
+#include "splatcast/core/model_file.h"
+#include "splatcast/tools/args.h"
+#include "splatcast/train/capture.h"
+#include "splatcast/train/synth.h"
+#include "splatcast/train/trainer.h"
+
+using namespace splatcast;
+using tools::Args;
+using tools::UsageError;
+
+namespace {
+
+const char* kHelp = R"(splatcast-train — turn a multi-view capture into a Splatcast avatar (.sca).
+
+usage: splatcast-train <command> [arguments] [--help]
+
+commands:
+  synth -o DIR              write a synthetic capture (a procedurally clothed, posed human)
+  train CAPTURE -o OUT.sca  train an avatar on a capture (stage 1, pruning, stage 2, f16 export)
+  eval CAPTURE MODEL.sca    PSNR/SSIM on held-out cameras and poses, side-by-side PNGs
+  check CAPTURE             validate a capture folder (capture.json, every image and mask)
+
+The capture format is docs/capture-format.md. Exit codes: 0 success, 1 failure, 2 bad usage.
+)";
+
+const char* kSynthHelp = R"(usage: splatcast-train synth -o DIR [options]
+
+  --width W --height H    image size per camera (default 96 x 128)
+  --cameras N             ring cameras around the subject (default 8, at least 8), plus one from above
+  --held-out-cameras N    extra ring cameras for evaluation (default 2)
+  --frames N              training frames (default 300), from the BVH files and procedural motions
+  --held-out-frames N     frames of a motion never trained on (default 60)
+  --gaussians N           ground-truth density (default 120000)
+  --shared-data DIR       where walk_120fps.bvh, mixamo_rig.bvh, mocapbank_clip.bvh are (default ../shared/data)
+  --seed S                (default 11)
+)";
+
+const char* kTrainHelp = R"(usage: splatcast-train train CAPTURE -o OUT.sca [options]
+
+  --preset P              tiny (seconds), small (default: trains here in minutes), paper (200K/256/10K, K=20K)
+  --gaussians N --components G --features B --hidden H --nodes NS     override the preset's model
+  --iterations N          stage-1 iterations       --stage2 N   stage-2 iterations
+  --keep K                blendshape rows kept per attribute by variance pruning (0: no pruning)
+  --lambda-ssim X         D-SSIM weight (default 0.2)     --lambda-corrective X (default 1)
+  --checkpoint FILE       save every --checkpoint-every iterations (default 1000) and after each stage
+  --resume                continue from --checkpoint if it exists
+  --log FILE.csv          the run log (stage, iteration, loss, l1, dssim, psnr, seconds)
+  --plot FILE.png         training curves (red: loss, log scale; blue: PSNR)
+  --eval DIR              evaluate the exported model afterwards (metrics go into its provenance)
+  --seed S                (default 3)
+)";
+
+int cmd_synth(Args& a) {
+  if (a.help) {
+    fmt::print("{}", kSynthHelp);
+    return 0;
+  }
+  train::SynthOptions o;
+  const std::string out = a.str("o", a.str("output"));
+  o.width = static_cast<int>(a.num("width", o.width, 16, 4096));
+  o.height = static_cast<int>(a.num("height", o.height, 16, 4096));
+  o.ring_cameras = static_cast<int>(a.num("cameras", o.ring_cameras, 8, 64));
+  o.held_out_cameras = static_cast<int>(a.num("held-out-cameras", o.held_out_cameras, 0, 16));
+  o.frames = static_cast<int>(a.num("frames", o.frames, 1, 100000));
+  o.held_out_frames = static_cast<int>(a.num("held-out-frames", o.held_out_frames, 0, 10000));
+  o.gaussians = static_cast<uint32_t>(a.num("gaussians", o.gaussians, 1000, 1 << 24));
+  o.seed = static_cast<uint64_t>(a.num("seed", static_cast<double>(o.seed), 0, 1e15));
+  o.shared_data = a.str("shared-data", "../shared/data");
+  a.finish();
+  if (out.empty()) throw UsageError{"synth needs -o DIR"};
+  if (!std::filesystem::exists(o.shared_data / "walk_120fps.bvh")) {
+    fmt::print(stderr, "synth: {} has no BVH files; using procedural motions only\n", o.shared_data.string());
+    o.shared_data.clear();
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  if (auto s = train::make_synthetic_capture(out, o, [](const std::string& line) { fmt::print(stderr, "{}\n", line); }); !s) {
+    fmt::print(stderr, "error: {}\n", s.message());
+    return 1;
+  }
+  fmt::print(stderr, "synth: wrote {} in {:.1f} s\n", out, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return 0;
+}
+
+int cmd_check(Args& a) {
+  if (a.help) {
+    fmt::print("usage: splatcast-train check CAPTURE\n");
+    return 0;
+  }
+  a.finish();
+  if (a.positional.size() != 1) throw UsageError{"check needs CAPTURE"};
+  auto c = train::load_capture(a.positional[0]);
+  if (!c) {
+    fmt::print(stderr, "error: {}\n", c.message());
+    return 1;
+  }
+  fmt::print("{}: {} cameras ({} held out), {} frames ({} held out), images and masks present\n", c->name, c->cameras.size(),
+             c->held_out_cameras.size(), c->frames.size(), c->held_out_frames.size());
+  return 0;
+}
+
+void print_eval(const train::EvalResult& e) {
+  fmt::print("held-out cameras: PSNR {:.2f} dB  SSIM {:.4f}  ({} views)\n", e.psnr_heldout_camera, e.ssim_heldout_camera, e.views_camera);
+  fmt::print("held-out poses:   PSNR {:.2f} dB  SSIM {:.4f}  ({} views)\n", e.psnr_heldout_pose, e.ssim_heldout_pose, e.views_pose);
+  fmt::print("decode: {:.2f} ms per frame (CPU reference)\n", e.decode_ms);
+}
+
+int cmd_train(Args& a) {
+  if (a.help) {
+    fmt::print("{}", kTrainHelp);
+    return 0;
+  }
+  auto o_or = train::preset(a.str("preset", "small"));
+  if (!o_or) throw UsageError{o_or.message()};
+  train::TrainOptions o = *o_or;
+  const std::string out = a.str("o", a.str("output"));
+  o.gaussians = static_cast<uint32_t>(a.num("gaussians", o.gaussians, 16, 1 << 24));
+  o.components = static_cast<uint32_t>(a.num("components", o.components, 1, 65535));
+  o.features = static_cast<uint32_t>(a.num("features", o.features, 1, 64));
+  o.hidden = static_cast<uint32_t>(a.num("hidden", o.hidden, 1, 256));
+  o.nodes = static_cast<uint32_t>(a.num("nodes", o.nodes, 1, 1 << 24));
+  o.stage1_iterations = static_cast<int>(a.num("iterations", o.stage1_iterations, 0, 1e8));
+  o.stage2_iterations = static_cast<int>(a.num("stage2", o.stage2_iterations, 0, 1e8));
+  o.keep = static_cast<uint32_t>(a.num("keep", o.keep, 0, 1 << 24));
+  o.lambda_ssim = a.num("lambda-ssim", o.lambda_ssim, 0, 1);
+  o.lambda_corrective = a.num("lambda-corrective", o.lambda_corrective, 0, 1e6);
+  o.seed = static_cast<uint64_t>(a.num("seed", static_cast<double>(o.seed), 0, 1e15));
+  o.checkpoint = a.str("checkpoint");
+  o.checkpoint_every = static_cast<int>(a.num("checkpoint-every", o.checkpoint_every, 1, 1e8));
+  o.resume = a.flag("resume");
+  o.log_csv = a.str("log");
+  o.plot_png = a.str("plot");
+  const std::string eval_dir = a.str("eval");
+  a.finish();
+  if (a.positional.size() != 1 || out.empty()) throw UsageError{"train needs CAPTURE and -o OUT.sca"};
+  if (o.resume && o.checkpoint.empty()) throw UsageError{"--resume needs --checkpoint FILE"};
+  auto capture = train::load_capture(a.positional[0]);
+  if (!capture) {
+    fmt::print(stderr, "error: {}\n", capture.message());
+    return 1;
+  }
+  auto say = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };
+  auto result = train::train(*capture, o, say);
+  if (!result) {
+    fmt::print(stderr, "error: {}\n", result.message());
+    return 1;
+  }
+  result->model.metrics["train_psnr"] = result->final_psnr;
+  result->model.metrics["train_seconds"] = result->seconds;
+  if (auto s = core::write_model_file(result->model, out); !s) {
+    fmt::print(stderr, "error: {}\n", s.message());
+    return 1;
+  }
+  fmt::print(stderr, "train: wrote {} ({:.2f} MB) after {:.0f} s; last training PSNR {:.2f} dB\n", out,
+             static_cast<double>(std::filesystem::file_size(out)) / 1e6, result->seconds, result->final_psnr);
+  if (!eval_dir.empty()) {
+    auto e = train::evaluate(*capture, out, eval_dir);
+    if (!e) {
+      fmt::print(stderr, "error: {}\n", e.message());
+      return 1;
+    }
+    print_eval(*e);
+    result->model.metrics["psnr_heldout_camera"] = e->psnr_heldout_camera;
+    result->model.metrics["ssim_heldout_camera"] = e->ssim_heldout_camera;
+    result->model.metrics["psnr_heldout_pose"] = e->psnr_heldout_pose;
+    result->model.metrics["ssim_heldout_pose"] = e->ssim_heldout_pose;
+    if (auto s = core::write_model_file(result->model, out); !s) {
+      fmt::print(stderr, "error: {}\n", s.message());
+      return 1;
+    }
+  }
+  return 0;
+}
+
+int cmd_eval(Args& a) {
+  if (a.help) {
+    fmt::print("usage: splatcast-train eval CAPTURE MODEL.sca [--out DIR] [--stride N]\n");
+    return 0;
+  }
+  const std::string out_dir = a.str("out");
+  const int stride = static_cast<int>(a.num("stride", 10, 1, 1e6));
+  a.finish();
+  if (a.positional.size() != 2) throw UsageError{"eval needs CAPTURE and MODEL.sca"};
+  auto capture = train::load_capture(a.positional[0]);
+  if (!capture) {
+    fmt::print(stderr, "error: {}\n", capture.message());
+    return 1;
+  }
+  auto e = train::evaluate(*capture, a.positional[1], out_dir, stride);
+  if (!e) {
+    fmt::print(stderr, "error: {}\n", e.message());
+    return 1;
+  }
+  print_eval(*e);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    fmt::print("{}", kHelp);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string cmd = argv[1];
+  return tools::run_program("splatcast-train", [&] {
+    if (cmd == "synth") { Args a(argc, argv, 2, {}); return cmd_synth(a); }
+    if (cmd == "train") { Args a(argc, argv, 2, {"resume"}); return cmd_train(a); }
+    if (cmd == "eval") { Args a(argc, argv, 2, {}); return cmd_eval(a); }
+    if (cmd == "check") { Args a(argc, argv, 2, {}); return cmd_check(a); }
+    fmt::print(stderr, "error: unknown command '{}'\n\n{}", cmd, kHelp);
+    return 2;
+  });
+}

@@ -1,0 +1,209 @@
+// capture.json reading, checking and writing; image/mask loading by camera and frame.
+#include "splatcast/train/capture.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "splatcast/core/file_io.h"
+
+namespace splatcast::train {
+namespace {
+
+using core::make_error;
+using json = nlohmann::json;
+
+bool valid_id(const std::string& id) {
+  if (id.empty() || id.size() > 64) return false;
+  for (char c : id) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  }
+  return true;
+}
+
+std::string frame_file(uint32_t frame) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%05u.png", frame);
+  return name;
+}
+
+// Width and height from a PNG's IHDR (the first 24 bytes), without decoding it.
+core::Result<std::pair<int, int>> png_size(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return make_error("{}: missing", path.string());
+  unsigned char h[24];
+  if (!in.read(reinterpret_cast<char*>(h), 24)) return make_error("{}: truncated (not a PNG)", path.string());
+  static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (std::memcmp(h, sig, 8) != 0 || std::memcmp(h + 12, "IHDR", 4) != 0) return make_error("{}: not a PNG file", path.string());
+  auto be = [&](int o) { return static_cast<int>((uint32_t{h[o]} << 24) | (uint32_t{h[o + 1]} << 16) | (uint32_t{h[o + 2]} << 8) | h[o + 3]); };
+  return std::pair{be(16), be(20)};
+}
+
+}  // namespace
+
+std::filesystem::path Capture::image_path(const std::string& camera, uint32_t frame) const {
+  return dir / "images" / camera / frame_file(frame);
+}
+std::filesystem::path Capture::mask_path(const std::string& camera, uint32_t frame) const {
+  return dir / "masks" / camera / frame_file(frame);
+}
+
+std::vector<size_t> Capture::training_cameras() const {
+  std::vector<size_t> out;
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    if (!held_out_cameras.count(cameras[i].id)) out.push_back(i);
+  }
+  return out;
+}
+std::vector<size_t> Capture::training_frames() const {
+  std::vector<size_t> out;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (!held_out_frames.count(frames[i].index)) out.push_back(i);
+  }
+  return out;
+}
+std::vector<size_t> Capture::held_out_camera_list() const {
+  std::vector<size_t> out;
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    if (held_out_cameras.count(cameras[i].id)) out.push_back(i);
+  }
+  return out;
+}
+std::vector<size_t> Capture::held_out_frame_list() const {
+  std::vector<size_t> out;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (held_out_frames.count(frames[i].index)) out.push_back(i);
+  }
+  return out;
+}
+
+core::Result<Capture> load_capture(const std::filesystem::path& dir, const CaptureLimits& limits) {
+  const auto file = dir / "capture.json";
+  auto bytes = core::read_file_bytes(file, limits.max_json_bytes, "capture.json");
+  if (!bytes) return bytes.error();
+  const json j = json::parse(reinterpret_cast<const char*>(bytes->data()), reinterpret_cast<const char*>(bytes->data()) + bytes->size(),
+                             nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return make_error("{}: not a JSON object", file.string());
+  if (j.value("format", "") != "splatcast-capture") return make_error("{}: 'format' must be \"splatcast-capture\"", file.string());
+  if (j.value("version", 0) != 1) return make_error("{}: 'version' must be 1", file.string());
+  Capture c;
+  c.dir = dir;
+  c.name = j.value("name", dir.filename().string());
+  if (j.contains("background")) {
+    const auto& b = j["background"];
+    if (!b.is_array() || b.size() != 3) return make_error("{}: 'background' must be 3 numbers", file.string());
+    for (size_t k = 0; k < 3; ++k) {
+      if (!b[k].is_number() || !(b[k].get<double>() >= 0 && b[k].get<double>() <= 1)) return make_error("{}: 'background' values must be in [0, 1]", file.string());
+      c.background[k] = b[k].get<float>();
+    }
+  }
+  if (!j.contains("cameras") || !j["cameras"].is_array() || j["cameras"].empty()) return make_error("{}: 'cameras' must be a non-empty array", file.string());
+  if (j["cameras"].size() > limits.max_cameras) return make_error("{}: {} cameras (at most {})", file.string(), j["cameras"].size(), limits.max_cameras);
+  std::set<std::string> ids;
+  for (size_t i = 0; i < j["cameras"].size(); ++i) {
+    const json& cj = j["cameras"][i];
+    if (!cj.is_object() || !cj.contains("id") || !cj["id"].is_string()) return make_error("cameras[{}]: needs a string 'id'", i);
+    CaptureCamera cam;
+    cam.id = cj["id"].get<std::string>();
+    if (!valid_id(cam.id)) return make_error("cameras[{}]: id '{}' must be 1-64 of [A-Za-z0-9_-]", i, cam.id.substr(0, 64));
+    if (!ids.insert(cam.id).second) return make_error("cameras[{}]: id '{}' is used twice", i, cam.id);
+    auto parsed = core::camera_from_json(cj.dump());
+    if (!parsed) return make_error("camera '{}': {}", cam.id, parsed.message());
+    cam.camera = *parsed;
+    if (auto s = core::validate_camera(cam.camera); !s) return make_error("camera '{}': {}", cam.id, s.message());
+    if (cam.camera.width > limits.max_image_side || cam.camera.height > limits.max_image_side) {
+      return make_error("camera '{}': {}x{} is above the {}-pixel limit", cam.id, cam.camera.width, cam.camera.height, limits.max_image_side);
+    }
+    c.cameras.push_back(std::move(cam));
+  }
+  if (!j.contains("frames") || !j["frames"].is_array() || j["frames"].empty()) return make_error("{}: 'frames' must be a non-empty array", file.string());
+  if (j["frames"].size() > limits.max_frames) return make_error("{}: {} frames (at most {})", file.string(), j["frames"].size(), limits.max_frames);
+  std::set<uint32_t> indices;
+  for (size_t i = 0; i < j["frames"].size(); ++i) {
+    const json& fj = j["frames"][i];
+    if (!fj.is_object() || !fj.contains("index") || !fj["index"].is_number_unsigned()) return make_error("frames[{}]: needs an unsigned 'index'", i);
+    CaptureFrame f;
+    const uint64_t index = fj["index"].get<uint64_t>();
+    if (index > 99999) return make_error("frames[{}]: index {} is above 99999", i, index);
+    f.index = static_cast<uint32_t>(index);
+    if (!indices.insert(f.index).second) return make_error("frames[{}]: index {} is used twice", i, f.index);
+    if (!fj.contains("pose") || !fj["pose"].is_array() || fj["pose"].size() != core::kPoseSize) {
+      return make_error("frame {}: 'pose' must hold the {} pose parameters", f.index, core::kPoseSize);
+    }
+    for (size_t k = 0; k < core::kPoseSize; ++k) {
+      if (!fj["pose"][k].is_number()) return make_error("frame {}: pose[{}] is not a number", f.index, k);
+      f.pose[k] = fj["pose"][k].get<float>();
+    }
+    if (auto s = core::validate_pose(f.pose); !s) return make_error("frame {}: {}", f.index, s.message());
+    c.frames.push_back(f);
+  }
+  if (j.contains("held_out")) {
+    const json& h = j["held_out"];
+    for (const auto& id : h.value("cameras", json::array())) {
+      if (!id.is_string() || !ids.count(id.get<std::string>())) return make_error("held_out.cameras: '{}' is not a camera", id.dump());
+      c.held_out_cameras.insert(id.get<std::string>());
+    }
+    for (const auto& f : h.value("frames", json::array())) {
+      if (!f.is_number_unsigned() || !indices.count(f.get<uint32_t>())) return make_error("held_out.frames: {} is not a frame index", f.dump());
+      c.held_out_frames.insert(f.get<uint32_t>());
+    }
+  }
+  if (c.training_cameras().empty()) return make_error("{}: every camera is held out: nothing to train on", file.string());
+  if (c.training_frames().empty()) return make_error("{}: every frame is held out: nothing to train on", file.string());
+  // Every image and mask, by its header.
+  for (const auto& cam : c.cameras) {
+    for (const auto& f : c.frames) {
+      for (const auto& path : {c.image_path(cam.id, f.index), c.mask_path(cam.id, f.index)}) {
+        auto size = png_size(path);
+        if (!size) return make_error("camera '{}', frame {}: {}", cam.id, f.index, size.message());
+        if (size->first != cam.camera.width || size->second != cam.camera.height) {
+          return make_error("camera '{}', frame {}: {} is {}x{}, the camera is {}x{}", cam.id, f.index, path.filename().string(),
+                            size->first, size->second, cam.camera.width, cam.camera.height);
+        }
+      }
+    }
+  }
+  return c;
+}
+
+core::Status write_capture_json(const Capture& capture) {
+  json j;
+  j["format"] = "splatcast-capture";
+  j["version"] = 1;
+  j["name"] = capture.name;
+  j["background"] = capture.background;
+  j["cameras"] = json::array();
+  for (const auto& cam : capture.cameras) {
+    json cj = json::parse(core::camera_to_json(cam.camera));
+    cj["id"] = cam.id;
+    j["cameras"].push_back(cj);
+  }
+  j["frames"] = json::array();
+  for (const auto& f : capture.frames) j["frames"].push_back({{"index", f.index}, {"pose", f.pose}});
+  j["held_out"] = {{"cameras", capture.held_out_cameras}, {"frames", capture.held_out_frames}};
+  const std::string text = j.dump(1);
+  return core::write_file_atomic(capture.dir / "capture.json", std::as_bytes(std::span(text)), "capture.json");
+}
+
+core::Result<CaptureView> load_view(const Capture& capture, size_t camera, size_t frame) {
+  const auto& cam = capture.cameras.at(camera);
+  const uint32_t index = capture.frames.at(frame).index;
+  auto img = core::read_png(capture.image_path(cam.id, index));
+  if (!img) return img.error();
+  auto mask = core::read_png(capture.mask_path(cam.id, index));
+  if (!mask) return mask.error();
+  if (img->width != cam.camera.width || img->height != cam.camera.height || mask->width != img->width || mask->height != img->height) {
+    return make_error("camera '{}', frame {}: image or mask size differs from the camera's", cam.id, index);
+  }
+  CaptureView v;
+  v.image.width = img->width;
+  v.image.height = img->height;
+  v.image.rgb.resize(img->pixels.size());
+  for (size_t i = 0; i < img->pixels.size(); ++i) v.image.rgb[i] = static_cast<float>(img->pixels[i]) / 255.0f;
+  v.mask.resize(img->pixels.size() / 3);
+  for (size_t i = 0; i < v.mask.size(); ++i) v.mask[i] = static_cast<float>(mask->pixels[3 * i]) / 255.0f;
+  return v;
+}
+
+}  // namespace splatcast::train
