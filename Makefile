@@ -4,7 +4,7 @@ SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= build/demo
 
-.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster bench-web web-codegen clean
+.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster bench-web bench-ablation demo-avatar web-codegen clean
 
 deps:
 	@bash deploy/install-deps.sh
@@ -20,11 +20,17 @@ build: configure
 # (HTTP + WebSocket on :8080, gRPC on :50051, loopback only). Ctrl-C drains and stops it.
 HTTP_PORT ?= 8080
 GRPC_PORT ?= 50051
+# The avatar is the trained one committed in assets/ (`make demo-avatar` retrains it);
+# DEMO=procedural serves the 200K procedural demo avatar instead.
+DEMO ?= trained
 run: build
 	@mkdir -p $(DEMO_DIR)/avatars
-	@test -f $(DEMO_DIR)/demo.sca || build/release/tools/splatcast make-demo -o $(DEMO_DIR)/demo.sca
-	@ln -f $(DEMO_DIR)/demo.sca $(DEMO_DIR)/avatars/demo.sca
-	@build/release/tools/splatcast info $(DEMO_DIR)/demo.sca | head -4
+	@rm -f $(DEMO_DIR)/avatars/*.sca
+	@if [ "$(DEMO)" = procedural ] || [ ! -f assets/demo-avatar.sca ]; then \
+	  test -f $(DEMO_DIR)/demo.sca || build/release/tools/splatcast make-demo -o $(DEMO_DIR)/demo.sca; \
+	  cp $(DEMO_DIR)/demo.sca $(DEMO_DIR)/avatars/demo.sca; \
+	else cp assets/demo-avatar.sca $(DEMO_DIR)/avatars/demo.sca; fi
+	@build/release/tools/splatcast info $(DEMO_DIR)/avatars/demo.sca | head -4
 	@echo "watch natively:  build/release/client-native/splatcast-client --server ws://127.0.0.1:$(HTTP_PORT) --room demo -o $(DEMO_DIR)/view/frame.png"
 	@echo "publish a BVH:   build/release/tools/splatcast-publish --server ws://127.0.0.1:$(HTTP_PORT) --room demo --source ../shared/data/<file>.bvh --offset 1,0"
 	@exec build/release/server/splatcast-server --avatars $(DEMO_DIR)/avatars --http-port $(HTTP_PORT) --grpc-port $(GRPC_PORT) \
@@ -66,6 +72,17 @@ bench-cluster: build
 # PLY at 1080p, with the CPU reference and Vulkan (lavapipe) baselines. Several minutes here.
 bench-web: build
 	@node bench/bench_web.mjs
+
+# The paper's ablation (local vs global-16 vs global-64, pruned vs unpruned) on the synthetic capture.
+bench-ablation: build
+	@bash bench/bench_ablation.sh
+
+# Retrain the committed demo avatar: the synthetic capture, then the small preset (about 10 minutes here).
+demo-avatar: build
+	@mkdir -p build/demo-avatar assets
+	@test -f build/demo-avatar/capture/capture.json || build/release/trainer/splatcast-train synth -o build/demo-avatar/capture
+	@build/release/trainer/splatcast-train train build/demo-avatar/capture -o assets/demo-avatar.sca --preset small \
+	  --log build/demo-avatar/run.csv --plot build/demo-avatar/curves.png --checkpoint build/demo-avatar/checkpoint.bin --eval build/demo-avatar/eval
 
 # Regenerate client-web/gen and client-web/vendor after changing proto/, shaders/wgsl/ or layouts.def.
 web-codegen: deps

@@ -12,6 +12,9 @@
 #include "splatcast/core/ply.h"
 #include "splatcast/core/pose_track.h"
 #include "splatcast/core/skeleton.h"
+#if SPLATCAST_FUZZ_TARGET == 7
+#include "splatcast/train/capture.h"
+#endif
 #if SPLATCAST_FUZZ_TARGET == 6
 #include "splatcast/server/hub.h"
 #include "splatcast/server/local_connection.h"
@@ -86,6 +89,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   hub.on_close(c, "fuzz");
   (void)srv::verify_token(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz-secret-0123456789", 1'800'000'000);
+#elif SPLATCAST_FUZZ_TARGET == 7
+  // capture.json: cameras, frames, held-out lists (no files are read).
+  splatcast::train::CaptureLimits limits;
+  limits.max_frames = 4096;
+  auto capture = splatcast::train::parse_capture_json(std::string_view(reinterpret_cast<const char*>(data), size), "/nonexistent", limits);
+  if (capture) {
+    (void)capture->training_cameras();
+    (void)capture->held_out_frame_list();
+  }
 #else
 #error "set SPLATCAST_FUZZ_TARGET"
 #endif

@@ -46,6 +46,7 @@ TEST(DiffRaster, ForwardMatchesTheCpuReference) {
     std::vector<float> image;
     diff.forward(c, camera, {1, 1, 1}, image);
     const double p = core::psnr(core::to_rgb8(ref), quantize(image, camera.width, camera.height));
+    std::printf("trainer forward vs CPU reference, azimuth %.0f: PSNR %.2f dB\n", azimuth, p);
     EXPECT_GE(p, 50.0) << "azimuth " << azimuth;
     EXPECT_GT(diff.visible(), cloud.size() / 2);
   }

@@ -42,6 +42,9 @@ core::Result<std::pair<int, int>> png_size(const std::filesystem::path& path) {
 
 }  // namespace
 
+// capture.json without the exception net of parse_capture_json.
+core::Result<Capture> parse_capture_checked(std::string_view text, const std::filesystem::path& dir, const CaptureLimits& limits);
+
 std::filesystem::path Capture::image_path(const std::string& camera, uint32_t frame) const {
   return dir / "images" / camera / frame_file(frame);
 }
@@ -78,18 +81,30 @@ std::vector<size_t> Capture::held_out_frame_list() const {
   return out;
 }
 
-core::Result<Capture> load_capture(const std::filesystem::path& dir, const CaptureLimits& limits) {
+core::Result<Capture> parse_capture_json(std::string_view text, const std::filesystem::path& dir, const CaptureLimits& limits) {
+  try {
+    return parse_capture_checked(text, dir, limits);
+  } catch (const json::exception& e) {  // a field of an unexpected type the checks above missed
+    return make_error("{}: {}", (dir / "capture.json").string(), e.what());
+  }
+}
+
+core::Result<Capture> parse_capture_checked(std::string_view text, const std::filesystem::path& dir, const CaptureLimits& limits) {
   const auto file = dir / "capture.json";
-  auto bytes = core::read_file_bytes(file, limits.max_json_bytes, "capture.json");
-  if (!bytes) return bytes.error();
-  const json j = json::parse(reinterpret_cast<const char*>(bytes->data()), reinterpret_cast<const char*>(bytes->data()) + bytes->size(),
-                             nullptr, false);
+  if (text.size() > limits.max_json_bytes) return make_error("{}: {} bytes exceeds the limit of {}", file.string(), text.size(), limits.max_json_bytes);
+  const json j = json::parse(text.begin(), text.end(), nullptr, false);
   if (j.is_discarded() || !j.is_object()) return make_error("{}: not a JSON object", file.string());
-  if (j.value("format", "") != "splatcast-capture") return make_error("{}: 'format' must be \"splatcast-capture\"", file.string());
-  if (j.value("version", 0) != 1) return make_error("{}: 'version' must be 1", file.string());
+  if (!j.contains("format") || !j["format"].is_string() || j["format"].get<std::string>() != "splatcast-capture") {
+    return make_error("{}: 'format' must be \"splatcast-capture\"", file.string());
+  }
+  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int64_t>() != 1) return make_error("{}: 'version' must be 1", file.string());
   Capture c;
   c.dir = dir;
-  c.name = j.value("name", dir.filename().string());
+  c.name = dir.filename().string();
+  if (j.contains("name")) {
+    if (!j["name"].is_string() || j["name"].get<std::string>().size() > 256) return make_error("{}: 'name' must be a string of at most 256 bytes", file.string());
+    c.name = j["name"].get<std::string>();
+  }
   if (j.contains("background")) {
     const auto& b = j["background"];
     if (!b.is_array() || b.size() != 3) return make_error("{}: 'background' must be 3 numbers", file.string());
@@ -140,17 +155,35 @@ core::Result<Capture> load_capture(const std::filesystem::path& dir, const Captu
   }
   if (j.contains("held_out")) {
     const json& h = j["held_out"];
-    for (const auto& id : h.value("cameras", json::array())) {
-      if (!id.is_string() || !ids.count(id.get<std::string>())) return make_error("held_out.cameras: '{}' is not a camera", id.dump());
-      c.held_out_cameras.insert(id.get<std::string>());
+    if (!h.is_object()) return make_error("{}: 'held_out' must be an object", file.string());
+    if (h.contains("cameras")) {
+      if (!h["cameras"].is_array()) return make_error("held_out.cameras must be an array");
+      for (const auto& id : h["cameras"]) {
+        if (!id.is_string() || !ids.count(id.get<std::string>())) return make_error("held_out.cameras: {} is not a camera", id.dump().substr(0, 80));
+        c.held_out_cameras.insert(id.get<std::string>());
+      }
     }
-    for (const auto& f : h.value("frames", json::array())) {
-      if (!f.is_number_unsigned() || !indices.count(f.get<uint32_t>())) return make_error("held_out.frames: {} is not a frame index", f.dump());
-      c.held_out_frames.insert(f.get<uint32_t>());
+    if (h.contains("frames")) {
+      if (!h["frames"].is_array()) return make_error("held_out.frames must be an array");
+      for (const auto& f : h["frames"]) {
+        if (!f.is_number_unsigned() || f.get<uint64_t>() > 99999 || !indices.count(f.get<uint32_t>())) {
+          return make_error("held_out.frames: {} is not a frame index", f.dump().substr(0, 80));
+        }
+        c.held_out_frames.insert(f.get<uint32_t>());
+      }
     }
   }
   if (c.training_cameras().empty()) return make_error("{}: every camera is held out: nothing to train on", file.string());
   if (c.training_frames().empty()) return make_error("{}: every frame is held out: nothing to train on", file.string());
+  return c;
+}
+
+core::Result<Capture> load_capture(const std::filesystem::path& dir, const CaptureLimits& limits) {
+  auto bytes = core::read_file_bytes(dir / "capture.json", limits.max_json_bytes, "capture.json");
+  if (!bytes) return bytes.error();
+  auto parsed = parse_capture_json(std::string_view(reinterpret_cast<const char*>(bytes->data()), bytes->size()), dir, limits);
+  if (!parsed) return parsed.error();
+  Capture& c = *parsed;
   // Every image and mask, by its header.
   for (const auto& cam : c.cameras) {
     for (const auto& f : c.frames) {
@@ -164,7 +197,7 @@ core::Result<Capture> load_capture(const std::filesystem::path& dir, const Captu
       }
     }
   }
-  return c;
+  return parsed;
 }
 
 core::Status write_capture_json(const Capture& capture) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "splatcast/core/camera.h"
@@ -53,6 +54,9 @@ struct CaptureLimits {
 /// Reads and checks capture.json and that every image and mask exists with its camera's size
 /// (PNG headers only). Errors name the camera, the frame or the field.
 core::Result<Capture> load_capture(const std::filesystem::path& dir, const CaptureLimits& limits = {});
+
+/// The capture.json part alone (no file checks): what load_capture parses, and the fuzz target.
+core::Result<Capture> parse_capture_json(std::string_view text, const std::filesystem::path& dir, const CaptureLimits& limits = {});
 
 /// Writes capture.json for `capture` (images and masks are the caller's).
 core::Status write_capture_json(const Capture& capture);

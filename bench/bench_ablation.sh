@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The paper's ablation on our synthetic capture: local blendshapes (G = 256, B = 16) against one
+# global MLP with feature size 16 and 64, each pruned (K rows kept per attribute) and unpruned,
+# every row trained with the same budget (iterations, model size, data), evaluated on held-out
+# cameras and held-out poses with the exported f16 model. Prints a Markdown table.
+#
+#   bench/bench_ablation.sh [CAPTURE] [STAGE1_ITERATIONS] [STAGE2_ITERATIONS] [KEEP]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${SPLATCAST_BUILD:-build/release}
+TRAIN="$BUILD/trainer/splatcast-train"
+CAPTURE=${1:-build/ablation/capture}
+ITER1=${2:-3000}
+ITER2=${3:-1000}
+KEEP=${4:-2000}
+OUT=build/ablation
+mkdir -p "$OUT"
+if [ ! -f "$CAPTURE/capture.json" ]; then
+  echo "bench_ablation: writing the synthetic capture to $CAPTURE" >&2
+  "$TRAIN" synth -o "$CAPTURE" >&2
+fi
+
+rows=()
+run() {  # name components features keep
+  local name=$1 g=$2 b=$3 k=$4 dir="$OUT/$1"
+  mkdir -p "$dir"
+  echo "bench_ablation: $name (G=$g, B=$b, keep=$k), $ITER1 + $ITER2 iterations" >&2
+  local start end
+  start=$(date +%s)
+  "$TRAIN" train "$CAPTURE" -o "$dir/model.sca" --preset small --components "$g" --features "$b" --keep "$k" \
+    --iterations "$ITER1" --stage2 "$ITER2" --log "$dir/run.csv" --plot "$dir/curves.png" --eval "$dir/eval" > "$dir/eval.txt" 2> "$dir/train.log"
+  end=$(date +%s)
+  local cam pose size decode
+  cam=$(grep 'held-out cameras' "$dir/eval.txt" | awk '{print $4 " | " $7}')
+  pose=$(grep 'held-out poses' "$dir/eval.txt" | awk '{print $4 " | " $7}')
+  decode=$(grep 'decode:' "$dir/eval.txt" | awk '{print $2}')
+  size=$(awk "BEGIN {printf \"%.2f\", $(stat -c %s "$dir/model.sca") / 1e6}")
+  rows+=("| $name | $g | $b | $([ "$k" = 0 ] && echo all || echo "$k") | $cam | $pose | $size | $decode | $((end - start)) |")
+}
+
+run local-pruned 256 16 "$KEEP"
+run local-unpruned 256 16 0
+run global16-pruned 1 16 "$KEEP"
+run global16-unpruned 1 16 0
+run global64-pruned 1 64 "$KEEP"
+run global64-unpruned 1 64 0
+
+echo
+echo "Ablation on $(basename "$CAPTURE") ($ITER1 + $ITER2 iterations per row, $(nproc) cores):"
+echo
+echo "| variant | G | B | kept rows | PSNR held-out cameras | SSIM | PSNR held-out poses | SSIM | model MB | decode ms | train s |"
+echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+printf '%s\n' "${rows[@]}"
