@@ -31,8 +31,8 @@ run() {  # name components features keep
     --iterations "$ITER1" --stage2 "$ITER2" --log "$dir/run.csv" --plot "$dir/curves.png" --eval "$dir/eval" > "$dir/eval.txt" 2> "$dir/train.log"
   end=$(date +%s)
   local cam pose size decode
-  cam=$(grep 'held-out cameras' "$dir/eval.txt" | awk '{print $4 " | " $7}')
-  pose=$(grep 'held-out poses' "$dir/eval.txt" | awk '{print $4 " | " $7}')
+  cam=$(grep 'held-out cameras' "$dir/eval.txt" | awk '{print $4 " | " $7 " | " $10}')
+  pose=$(grep 'held-out poses' "$dir/eval.txt" | awk '{print $4 " | " $7 " | " $10}')
   decode=$(grep 'decode:' "$dir/eval.txt" | awk '{print $2}')
   size=$(awk "BEGIN {printf \"%.2f\", $(stat -c %s "$dir/model.sca") / 1e6}")
   rows+=("| $name | $g | $b | $([ "$k" = 0 ] && echo all || echo "$k") | $cam | $pose | $size | $decode | $((end - start)) |")
@@ -48,6 +48,6 @@ run global64-unpruned 1 64 0
 echo
 echo "Ablation on $(basename "$CAPTURE") ($ITER1 + $ITER2 iterations per row, $(nproc) cores):"
 echo
-echo "| variant | G | B | kept rows | PSNR held-out cameras | SSIM | PSNR held-out poses | SSIM | model MB | decode ms | train s |"
-echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+echo "| variant | G | B | kept rows | held-out cameras PSNR | SSIM | subject PSNR | held-out poses PSNR | SSIM | subject PSNR | model MB | decode ms | train s |"
+echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 printf '%s\n' "${rows[@]}"

@@ -104,8 +104,11 @@ int cmd_check(Args& a) {
 }
 
 void print_eval(const train::EvalResult& e) {
-  fmt::print("held-out cameras: PSNR {:.2f} dB  SSIM {:.4f}  ({} views)\n", e.psnr_heldout_camera, e.ssim_heldout_camera, e.views_camera);
-  fmt::print("held-out poses:   PSNR {:.2f} dB  SSIM {:.4f}  ({} views)\n", e.psnr_heldout_pose, e.ssim_heldout_pose, e.views_pose);
+  fmt::print("held-out cameras: PSNR {:.2f} dB  SSIM {:.4f}  subject PSNR {:.2f} dB  ({} views)\n", e.psnr_heldout_camera, e.ssim_heldout_camera,
+             e.psnr_subject_camera, e.views_camera);
+  fmt::print("held-out poses:   PSNR {:.2f} dB  SSIM {:.4f}  subject PSNR {:.2f} dB  ({} views)\n", e.psnr_heldout_pose, e.ssim_heldout_pose,
+             e.psnr_subject_pose, e.views_pose);
+  if (e.empty_views) fmt::print("({} views without the subject in view were skipped)\n", e.empty_views);
   fmt::print("decode: {:.2f} ms per frame (CPU reference)\n", e.decode_ms);
 }
 
@@ -168,6 +171,8 @@ int cmd_train(Args& a) {
     result->model.metrics["ssim_heldout_camera"] = e->ssim_heldout_camera;
     result->model.metrics["psnr_heldout_pose"] = e->psnr_heldout_pose;
     result->model.metrics["ssim_heldout_pose"] = e->ssim_heldout_pose;
+    result->model.metrics["psnr_subject_heldout_camera"] = e->psnr_subject_camera;
+    result->model.metrics["psnr_subject_heldout_pose"] = e->psnr_subject_pose;
     if (auto s = core::write_model_file(result->model, out); !s) {
       fmt::print(stderr, "error: {}\n", s.message());
       return 1;

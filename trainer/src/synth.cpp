@@ -102,6 +102,9 @@ core::Status make_synthetic_capture(const std::filesystem::path& dir, const Synt
     }
   }
   for (const char* m : {"walk", "squat", "idle"}) take(*core::procedural_motion(m, 4.0, 30.0), 1, 120, train_poses);
+  // The performer stays in the capture volume: the root's horizontal travel is removed (a walk
+  // BVH covers metres), its height and every rotation are kept.
+  for (auto& pose : train_poses) pose[0] = pose[2] = 0.0f;
   // Spread the training frames over all motions.
   std::vector<core::PoseParams> chosen;
   for (int i = 0; i < o.frames; ++i) chosen.push_back(train_poses[static_cast<size_t>(i) * train_poses.size() / static_cast<size_t>(o.frames)]);

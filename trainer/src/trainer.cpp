@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <numeric>
 #include <random>
 
@@ -364,6 +365,7 @@ core::Result<TrainResult> train(const Capture& capture, const TrainOptions& o, c
     return poses;
   };
 
+  const int first_done = stage == 1 ? start : stage == 2 ? o.stage1_iterations + start : total_iterations;
   for (; stage <= 2; ++stage, start = 0) {
     const int iterations = stage == 1 ? o.stage1_iterations : o.stage2_iterations;
     if (stage == 2 && start == 0) {
@@ -471,10 +473,11 @@ core::Result<TrainResult> train(const Capture& capture, const TrainOptions& o, c
         log.push_back({stage, it + 1, loss, l.l1, l.dssim, psnr, elapsed});
         if (csv) csv << fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.3f},{:.1f}\n", stage, it + 1, loss, l.l1, l.dssim, psnr, elapsed) << std::flush;
         const int done = done_before + it + 1;
-        const double eta = elapsed / std::max(1, done - (stage == 1 ? 0 : 0)) * (total_iterations - done);
+        const double rate = (done - first_done) / std::max(elapsed, 1e-9);  // this process's iterations per second
+        const double eta = (total_iterations - done) / std::max(rate, 1e-9);
         const std::string line = fmt::format("stage {} [{}] {}/{}  loss {:.4f}  psnr {:.2f} dB  {:.0f} it/s  eta {}", stage,
                                              bar(static_cast<double>(done) / total_iterations), done, total_iterations, loss, psnr,
-                                             done / std::max(elapsed, 1e-9), duration(eta));
+                                             rate, duration(eta));
         if (o.progress_bar && tty) {
           fmt::print(stderr, "\r{}\x1b[K", line);
           if (last) fmt::print(stderr, "\n");
@@ -512,11 +515,20 @@ core::Result<EvalResult> evaluate(const Capture& capture, const std::filesystem:
   EvalResult r;
   if (!out_dir.empty()) std::filesystem::create_directories(out_dir);
   double decode_ms = 0;
-  size_t decodes = 0, written = 0;
-  auto view = [&](size_t c, size_t f, double& psnr_sum, double& ssim_sum, size_t& count, const char* split) -> core::Status {
+  size_t decodes = 0;
+  std::map<std::string, size_t> written;  // side-by-sides per split
+  auto view = [&](size_t c, size_t f, double& psnr_sum, double& ssim_sum, double& subject_sum, size_t& count, const char* split) -> core::Status {
     const auto& cam = capture.cameras[c];
     auto gt = core::read_png(capture.image_path(cam.id, capture.frames[f].index));
     if (!gt) return gt.error();
+    auto mask = core::read_png(capture.mask_path(cam.id, capture.frames[f].index));
+    if (!mask) return mask.error();
+    size_t covered = 0;
+    for (size_t p = 0; p < mask->pixels.size() / 3; ++p) covered += mask->pixels[3 * p] > 127 ? 1 : 0;
+    if (covered == 0) {
+      ++r.empty_views;
+      return core::ok_status();
+    }
     core::DecodeTimings t;
     decoder.decode(capture.frames[f].pose, cloud, &t);
     decode_ms += t.total_ms;
@@ -526,35 +538,51 @@ core::Result<EvalResult> evaluate(const Capture& capture, const std::filesystem:
     const core::ImageRGB8 out = core::to_rgb8(img);
     psnr_sum += std::min(core::psnr(*gt, out), 99.0);
     ssim_sum += core::ssim(*gt, out);
+    double se = 0;
+    for (size_t p = 0; p < mask->pixels.size() / 3; ++p) {
+      if (mask->pixels[3 * p] <= 127) continue;
+      for (size_t ch = 0; ch < 3; ++ch) {
+        const double d = static_cast<double>(gt->pixels[3 * p + ch]) - static_cast<double>(out.pixels[3 * p + ch]);
+        se += d * d;
+      }
+    }
+    const double mse = se / (3.0 * static_cast<double>(covered));
+    subject_sum += mse > 0 ? std::min(10 * std::log10(255.0 * 255.0 / mse), 99.0) : 99.0;
     ++count;
-    if (!out_dir.empty() && written < 12 && count % 3 == 1) {
+    if (!out_dir.empty() && written[split] < 8 && count % 3 == 1) {
       core::ImageRGB8 err = out;
       for (size_t i = 0; i < err.pixels.size(); ++i) err.pixels[i] = static_cast<uint8_t>(std::min(255, 4 * std::abs(int{gt->pixels[i]} - int{out.pixels[i]})));
       const core::ImageRGB8 side = core::hstack({&*gt, &out, &err});
       if (auto s = core::write_png(out_dir / fmt::format("{}_{}_{:05d}.png", split, cam.id, capture.frames[f].index), side); !s) return s;
-      ++written;
+      ++written[split];
     }
     return core::ok_status();
   };
   const auto train_frames = capture.training_frames();
   for (size_t c : capture.held_out_camera_list()) {
     for (size_t i = 0; i < train_frames.size(); i += static_cast<size_t>(std::max(1, stride))) {
-      if (auto s = view(c, train_frames[i], r.psnr_heldout_camera, r.ssim_heldout_camera, r.views_camera, "camera"); !s) return s.error();
+      if (auto s = view(c, train_frames[i], r.psnr_heldout_camera, r.ssim_heldout_camera, r.psnr_subject_camera, r.views_camera, "camera"); !s) {
+        return s.error();
+      }
     }
   }
   const auto held_frames = capture.held_out_frame_list();
   for (size_t c : capture.training_cameras()) {
     for (size_t i = 0; i < held_frames.size(); i += static_cast<size_t>(std::max(1, stride / 2))) {
-      if (auto s = view(c, held_frames[i], r.psnr_heldout_pose, r.ssim_heldout_pose, r.views_pose, "pose"); !s) return s.error();
+      if (auto s = view(c, held_frames[i], r.psnr_heldout_pose, r.ssim_heldout_pose, r.psnr_subject_pose, r.views_pose, "pose"); !s) {
+        return s.error();
+      }
     }
   }
   if (r.views_camera) {
     r.psnr_heldout_camera /= static_cast<double>(r.views_camera);
     r.ssim_heldout_camera /= static_cast<double>(r.views_camera);
+    r.psnr_subject_camera /= static_cast<double>(r.views_camera);
   }
   if (r.views_pose) {
     r.psnr_heldout_pose /= static_cast<double>(r.views_pose);
     r.ssim_heldout_pose /= static_cast<double>(r.views_pose);
+    r.psnr_subject_pose /= static_cast<double>(r.views_pose);
   }
   r.decode_ms = decodes ? decode_ms / static_cast<double>(decodes) : 0;
   return r;

@@ -57,8 +57,9 @@ core::Result<TrainResult> train(const Capture& capture, const TrainOptions& opti
 struct EvalResult {
   double psnr_heldout_camera = 0, ssim_heldout_camera = 0;
   double psnr_heldout_pose = 0, ssim_heldout_pose = 0;
-  double psnr_train = 0;
+  double psnr_subject_camera = 0, psnr_subject_pose = 0;  // over the mask's pixels only
   size_t views_camera = 0, views_pose = 0;
+  size_t empty_views = 0;  // ground truth without the subject in view: not counted
   double decode_ms = 0;  // mean CPU-reference decode time of the model per frame
 };
 
