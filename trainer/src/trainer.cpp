@@ -338,9 +338,7 @@ core::Result<TrainResult> train(const Capture& capture, const TrainOptions& o, c
   int stage = 1, start = 0;
   if (o.resume && !o.checkpoint.empty() && std::filesystem::exists(o.checkpoint)) {
     if (auto s = load_checkpoint(o.checkpoint, stage, start, adam, p); !s) return s.error();
-    grads.zero_like(p);
-    bind_groups(adam, p, grads, o);
-    if (auto s = load_checkpoint(o.checkpoint, stage, start, adam, p); !s) return s.error();  // re-bound groups: load the state again
+    grads.zero_like(p);  // pruned blendshapes come back smaller; the groups point at the same vectors
     say(fmt::format("train: resumed from {} at stage {}, iteration {}", o.checkpoint.string(), stage, start));
   }
   std::vector<LogRow> log;
