@@ -358,9 +358,7 @@ const hooks = {
     renderer.setScene(null);
     renderer.addAvatar('fixed', contentId, model);
     renderer.setPose('fixed', Float64Array.from(pose));
-    await renderer.renderAndRead(camera, background);
-    renderer.render(camera, background);
-    await renderer.device.queue.onSubmittedWorkDone();
+    await renderer.renderComplete(camera, background);
     return { width: camera.width, height: camera.height, pairs: renderer.pairs };
   },
   // Renders `frames` frames back to back at the current content; GPU time per stage and wall FPS.
@@ -374,7 +372,7 @@ const hooks = {
       renderer.setPose('bench', Float64Array.from(pose || new Array(79).fill(0)));
     }
     const camera = contentId ? orbit([0, 0.9, 0], azimuth, 5, 3.2, width, height, 40) : controller.camera(width, height);
-    await renderer.renderAndRead(camera);   // warm-up: buffers sized, pipelines compiled
+    await renderer.renderComplete(camera);   // warm-up: buffers sized, pipelines compiled
     const sums = {};
     let measured = 0;
     const t0 = performance.now();
@@ -399,9 +397,7 @@ const hooks = {
     frozen = true;
     $('stats').hidden = true;
     const camera = orbit(controller.target, azimuth, elevation, controller.distance, width, height, fov);
-    await renderer.renderAndRead(camera);
-    renderer.render(camera);
-    await renderer.device.queue.onSubmittedWorkDone();
+    await renderer.renderComplete(camera);
     return { camera, pairs: renderer.pairs };
   },
   resume() {

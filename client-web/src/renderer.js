@@ -452,25 +452,16 @@ export class Renderer {
     return true;
   }
 
-  // Renders until the pair buffers were big enough, then reads the image back: Uint8Array RGBA.
-  async renderAndRead(camera, background = [1, 1, 1]) {
+  // Renders until the pair buffers were big enough for the whole frame; the canvas then shows it.
+  async renderComplete(camera, background = [1, 1, 1]) {
     for (let attempt = 0; attempt < 4; attempt++) {
       this.render(camera, background);
       await this.device.queue.onSubmittedWorkDone();
       await this.settle();
-      if (!this.overflowed && this.pairs <= this.cap.pairs) break;
+      if (!this.overflowed && this.pairs <= this.cap.pairs) return;
       this.ensure(this.cap.gaussians, this.pairs + (this.pairs >> 2), this.cap.tiles, this.cap.pixels);
       this.overflowed = 0;
     }
-    const bytes = camera.width * camera.height * 4;
-    const read = this.device.createBuffer({ size: bytes, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });
-    const enc = this.device.createCommandEncoder();
-    enc.copyBufferToBuffer(this.buffers.image, 0, read, 0, bytes);
-    this.device.queue.submit([enc.finish()]);
-    await read.mapAsync(GPUMapMode.READ);
-    const out = new Uint8Array(read.getMappedRange().slice(0));
-    read.destroy();
-    return out;
   }
 
   // Waits for the pending counter readbacks.

@@ -2,7 +2,6 @@
 // splatcast-server process, Debian's Chromium driven by playwright-core, PNG comparison.
 import { execFileSync, spawn } from 'node:child_process';
 import fs from 'node:fs';
-import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -14,7 +13,6 @@ export const sharedData = process.env.SPLATCAST_SHARED_DATA || path.join(root, '
 export const bin = {
   splatcast: path.join(build, 'tools/splatcast'),
   server: path.join(build, 'server/splatcast-server'),
-  publish: path.join(build, 'tools/splatcast-publish'),
 };
 export const chromiumPath = process.env.CHROMIUM || '/usr/bin/chromium';
 
@@ -134,4 +132,3 @@ export function readPoseTrack(file, halfToFloat) {
   return { fps: b.readFloatLE(20), frames: out };
 }
 
-export const tmp = () => fs.mkdtempSync(path.join(os.tmpdir(), 'splatcast-web-'));
