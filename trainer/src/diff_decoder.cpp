@@ -20,6 +20,15 @@ void Params::index_rows() {
   fill(model.bs_color_index, row_color);
 }
 
+void blend_skinning(const core::ModelData& model, std::span<const core::Affine34> skin, size_t k, float out[12]) {
+  std::fill(out, out + 12, 0.0f);
+  for (size_t m = 0; m < 4; ++m) {
+    const float w = model.skin_weight[4 * k + m];
+    const auto& s = skin[model.skin_joint[4 * k + m]];
+    for (size_t i = 0; i < 12; ++i) out[i] += w * s[i];
+  }
+}
+
 void Grads::zero_like(const Params& p) {
   const core::ModelData& m = p.model;
   auto z = [](std::vector<float>& g, size_t n) { g.assign(n, 0.0f); };
@@ -120,12 +129,7 @@ void DiffDecoder::forward(const Params& params, std::span<const float> pose, Clo
         cloud.color[3 * k + static_cast<size_t>(a)] = std::max(c_raw_[3 * k + static_cast<size_t>(a)], 0.0f);
       }
       float* A = &blend_[12 * k];
-      std::fill(A, A + 12, 0.0f);
-      for (int mm = 0; mm < 4; ++mm) {
-        const float w = m.skin_weight[4 * k + static_cast<size_t>(mm)];
-        const auto& s = skin_[m.skin_joint[4 * k + static_cast<size_t>(mm)]];
-        for (int i = 0; i < 12; ++i) A[i] += w * s[static_cast<size_t>(i)];
-      }
+      blend_skinning(m, skin_, k, A);
       for (int r = 0; r < 3; ++r) cloud.mean[3 * k + static_cast<size_t>(r)] = A[4 * r] * x[0] + A[4 * r + 1] * x[1] + A[4 * r + 2] * x[2] + A[4 * r + 3];
       const float L[9] = {A[0], A[1], A[2], A[4], A[5], A[6], A[8], A[9], A[10]};
       covariance_forward(&q_[4 * k], &log_s_[3 * k], L, &cloud.cov[6 * k]);

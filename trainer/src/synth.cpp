@@ -14,6 +14,7 @@
 #include "splatcast/core/rasterizer.h"
 #include "splatcast/core/skeleton.h"
 #include "splatcast/train/capture.h"
+#include "splatcast/train/diff_decoder.h"
 
 namespace splatcast::train {
 namespace {
@@ -161,12 +162,8 @@ core::Status make_synthetic_capture(const std::filesystem::path& dir, const Synt
     core::forward_kinematics(pose, body.parents, body.joint_rest, skin);
     core::run_parallel(&pool, n, 4096, [&](size_t b, size_t e) {
       for (size_t k = b; k < e; ++k) {
-        float a[12] = {};
-        for (int m = 0; m < 4; ++m) {
-          const float w = body.skin_weight[4 * k + static_cast<size_t>(m)];
-          const auto& s = skin[body.skin_joint[4 * k + static_cast<size_t>(m)]];
-          for (int i = 0; i < 12; ++i) a[i] += w * s[static_cast<size_t>(i)];
-        }
+        float a[12];
+        blend_skinning(body, skin, k, a);
         const float* x = &body.position[3 * k];
         for (int r = 0; r < 3; ++r) cloud.mean[3 * k + static_cast<size_t>(r)] = a[4 * r] * x[0] + a[4 * r + 1] * x[1] + a[4 * r + 2] * x[2] + a[4 * r + 3];
         const float l[9] = {a[0], a[1], a[2], a[4], a[5], a[6], a[8], a[9], a[10]};

@@ -23,6 +23,9 @@ struct Params {
   void index_rows();  // fills the row maps from the kept index lists
 };
 
+/// A_k = Σ_m w_km A_joint(km) (DESIGN §4 step 5): Gaussian k's blended 3x4 skinning transform.
+void blend_skinning(const core::ModelData& model, std::span<const core::Affine34> skin, size_t k, float out[12]);
+
 /// Gradients, same shapes as Params' tensors.
 struct Grads {
   std::vector<float> position, rotation, log_scale, color, opacity_logit;
