@@ -114,6 +114,16 @@ class ServerProcess {
     ss << in.rdbuf();
     return ss.str();
   }
+  /// Whether the log holds `text` within `timeout`: the server writes it asynchronously, after
+  /// the client may already have seen what caused it.
+  bool log_contains(const std::string& text, std::chrono::milliseconds timeout = std::chrono::seconds(5)) const {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      if (log().find(text) != std::string::npos) return true;
+      if (std::chrono::steady_clock::now() >= deadline) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
   const std::filesystem::path& dir() const { return dir_; }
 
   uint16_t http_port = 0;

@@ -341,7 +341,7 @@ TEST_F(OpenServer, BadInputIsAnsweredWhileTheRoomGoesOn) {
   const auto deadline = std::chrono::steady_clock::now() + 5s;
   while (!bad->closed() && std::chrono::steady_clock::now() < deadline) (void)bad->receive(100ms);
   EXPECT_TRUE(bad->closed());
-  EXPECT_NE(server_->log().find("exceeded the locally configured limit"), std::string::npos);
+  EXPECT_TRUE(server_->log_contains("exceeded the locally configured limit"));
   EXPECT_TRUE(still_receiving());
   stop = true;
   publisher.join();
