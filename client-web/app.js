@@ -75,7 +75,7 @@ function progress(label, received, total) {
 function loadModel(avatar) {
   const id = avatar.contentId;
   if (!models.has(id)) {
-    const p = fetchModel(avatar, { onProgress: (r, t) => progress(`model ${avatar.name || id.slice(0, 8)}`, r, t) })
+    const p = fetchModel(avatar, { token: config.token, onProgress: (r, t) => progress(`model ${avatar.name || id.slice(0, 8)}`, r, t) })
       .then((buffer) => parseModel(buffer));
     p.catch((e) => {
       models.delete(id);   // a later join may try again
@@ -143,6 +143,7 @@ function startSession() {
     $('room-name').textContent = w.room;
   });
   session.addEventListener('joined', (e) => addParticipant(e.detail));
+  session.addEventListener('avatars', (e) => setAvatarList(e.detail));
   session.addEventListener('left', (e) => removeParticipant(e.detail.participantId));
   session.addEventListener('frame', (e) => {
     const f = e.detail;
@@ -419,6 +420,14 @@ const hooks = {
   stopPublishing,
 };
 let avatarList = [];
+// The avatars one may publish as: from GET /v1/avatars, and again when the server announces a change.
+function setAvatarList(list) {
+  avatarList = list;
+  const select = $('avatar-select');
+  const chosen = select.value;
+  select.replaceChildren(...avatarList.map((a) => new Option(`${a.name} (${(Number(a.numGaussians) / 1000).toFixed(0)}K)`, a.contentId)));
+  if (avatarList.some((a) => a.contentId === chosen)) select.value = chosen;
+}
 let readyResolve;
 hooks.ready = new Promise((r) => { readyResolve = r; });
 window.splatcast = hooks;
@@ -443,10 +452,11 @@ async function main() {
   for (const m of MOTION_NAMES) $('motion-select').append(new Option(m, m));
   // Avatars the server hosts (to publish as).
   try {
-    const res = await fetch(new URL('/v1/avatars', config.server.replace(/^ws/, 'http')));
+    const res = await fetch(new URL('/v1/avatars', config.server.replace(/^ws/, 'http')),
+      config.token ? { headers: { Authorization: `Bearer ${config.token}` } } : {});
+    if (!res.ok) throw new Error(`HTTP ${res.status}`);
     const list = await res.json();
-    avatarList = list.avatars.map((a) => ({ contentId: a.content_id, sizeBytes: a.size_bytes, url: a.url, name: a.name, numGaussians: a.num_gaussians }));
-    for (const a of avatarList) $('avatar-select').append(new Option(`${a.name} (${(a.numGaussians / 1000).toFixed(0)}K)`, a.contentId));
+    setAvatarList(list.avatars.map((a) => ({ contentId: a.content_id, sizeBytes: a.size_bytes, url: a.url, name: a.name, numGaussians: a.num_gaussians })));
   } catch (e) {
     if (!config.scene) showError(`cannot list the server's avatars: ${e.message}`);
   }

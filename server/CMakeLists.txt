@@ -9,7 +9,7 @@ add_library(splatcast::protocol ALIAS splatcast_protocol)
 # Debian ships cnats' CMake config without the static library it names, so pkg-config finds it.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NATS REQUIRED IMPORTED_TARGET libnats)
-add_library(splatcast_server STATIC src/hub.cpp src/avatar_store.cpp src/metrics.cpp src/demo_publisher.cpp src/local_connection.cpp
+add_library(splatcast_server STATIC src/hub.cpp src/avatar_store.cpp src/metrics.cpp src/demo_publisher.cpp src/local_connection.cpp src/static_files.cpp src/tcp_probe.cpp
                                     src/http_server.cpp src/grpc_server.cpp src/nats_bus.cpp)
 target_link_libraries(splatcast_server PUBLIC splatcast::protocol Boost::headers spdlog::spdlog
                       PRIVATE splatcast::proto_grpc gRPC::grpc++_reflection PkgConfig::NATS splatcast::warnings)

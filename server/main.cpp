@@ -12,6 +12,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -36,8 +38,11 @@ constexpr const char* kHelp = R"(splatcast-server — hosts Gaussian-splat avata
 
 usage: splatcast-server [flags]
 
-  --avatars DIR           avatars to host: every .sca in DIR, validated at start; an empty DIR gets
-                          the procedural demo avatar (default: avatars)
+  --avatars DIR           avatars to host: every .sca in DIR, each validated on its own (a bad file
+                          is refused, logged and listed in /v1/avatars; the others are served); an
+                          empty DIR gets the procedural demo avatar (default: avatars). SIGHUP
+                          reloads DIR without dropping sessions.
+  --strict                exit 1 when any avatar file is refused (default: only when none is valid)
   --bind ADDR             address for both ports (default 127.0.0.1)
   --http-port N           HTTP + WebSocket port; 0 picks a free one, logged (default 8080)
   --grpc-port N           gRPC port; 0 picks a free one (default 50051)
@@ -45,6 +50,7 @@ usage: splatcast-server [flags]
   --secret-file FILE      HS256 secret for access tokens (or $SPLATCAST_TOKEN_SECRET). Without a
                           secret the server runs open, on loopback only: the local demo.
   --allow-origin LIST     WebSocket origins allowed besides same-origin ("*" for any)
+  --public-metrics        with a secret: /metrics for every peer (default: loopback peers only)
   --rooms LIST            the only rooms that exist (default: any valid name, created on join)
   --nats URL              several nodes: share rooms over NATS (nats://host:4222); default: this
                           process alone (the in-process bus)
@@ -54,7 +60,9 @@ usage: splatcast-server [flags]
   --demo-rate HZ          demo frames per second (default 30)
   --max-message-bytes N   largest client message (default 4096)
   --rate N                client messages per second per connection (default 240; burst 2x)
-  --slow-timeout-ms N     disconnect a subscriber whose write waits this long (default 2000)
+  --slow-timeout-ms N     disconnect a subscriber whose write waits this long, or that leaves more
+                          than --max-unread-bytes unread this long (default 2000)
+  --max-unread-bytes N    bytes a WebSocket peer may leave sent but unread (default 65536)
   --max-room-participants N                                        (default 4096)
   --ws-send-buffer N      SO_SNDBUF of WebSocket sockets in bytes (default: the system's)
   --threads N             I/O threads (default: the number of cores)
@@ -64,7 +72,8 @@ usage: splatcast-server [flags]
 
 Endpoints: GET /v1/avatars, /v1/models/<sha256>, /healthz, /readyz, /metrics; WebSocket
 /v1/session; gRPC splatcast.proto.Splatcast (Session, Publish, ListAvatars) with health and
-reflection. SIGTERM or SIGINT drains: clients are told, then the server exits 0.
+reflection. With a secret, /v1/avatars and /v1/models need a token too. SIGTERM or SIGINT
+drains: clients are told, then the server exits 0. SIGHUP reloads the avatars directory.
 )";
 
 bool is_loopback(const std::string& address) { return address == "127.0.0.1" || address == "::1" || address == "localhost"; }
@@ -90,7 +99,7 @@ void load_config(Args& args, const fs::path& path) {
 }
 
 int run(int argc, char** argv) {
-  Args args(argc, argv, 1, {});
+  Args args(argc, argv, 1, {"strict", "public-metrics"});
   if (args.help) {
     fmt::print("{}", kHelp);
     return 0;
@@ -116,6 +125,9 @@ int run(int argc, char** argv) {
   limits.max_messages_per_second = args.num("rate", 240, 1, 1e6);
   limits.burst_messages = 2 * limits.max_messages_per_second;
   limits.slow_timeout = std::chrono::milliseconds(static_cast<int64_t>(args.num("slow-timeout-ms", 2000, 50, 600000)));
+  limits.max_unread_bytes = static_cast<size_t>(args.num("max-unread-bytes", 65536, 4096, 1 << 30));
+  const bool strict = args.flag("strict");
+  const bool public_metrics = args.flag("public-metrics");
   limits.max_participants_per_room = static_cast<size_t>(args.num("max-room-participants", 4096, 1, 1e6));
   const int send_buffer = static_cast<int>(args.num("ws-send-buffer", 0, 0, 64 << 20));
   const int threads = static_cast<int>(args.num("threads", std::max(1u, std::thread::hardware_concurrency()), 1, 256));
@@ -148,18 +160,36 @@ int run(int argc, char** argv) {
     web_root.clear();
   }
 
-  auto store = server::AvatarStore::load(avatars_dir, true, [](const std::string& line) { spdlog::info("{}", line); });
-  if (!store) {
-    spdlog::error("{}", store.message());
-    return 1;
+  // Only the counts of the first load are kept: its report's avatar references would pin them.
+  size_t served = 0, refused = 0;
+  std::unique_ptr<server::AvatarStore> store;
+  {
+    server::AvatarReload loaded;
+    auto opened = server::AvatarStore::open(avatars_dir, true, [](const std::string& line) { spdlog::info("{}", line); }, &loaded);
+    if (!opened) {
+      spdlog::error("{}", opened.message());
+      return 1;
+    }
+    store = std::move(opened).value();
+    served = loaded.served;
+    refused = loaded.refused_total;
   }
-  for (const auto& a : store->avatars()) {
-    spdlog::info("avatar {} ({} Gaussians, {:.2f} MB) as {}", a.info.name(), a.info.num_gaussians(),
-                 static_cast<double>(a.info.size_bytes()) / 1e6, a.info.content_id());
+  if (refused > 0) {
+    spdlog::warn("{} of {} avatar files refused (listed in /v1/avatars under \"refused\")", refused, refused + served);
+    if (strict) {
+      spdlog::error("--strict: refusing to start with refused avatar files");
+      return 1;
+    }
+    if (served == 0) {
+      spdlog::error("no avatar in {} is valid", avatars_dir.string());
+      return 1;
+    }
   }
   if (store->avatars().empty()) spdlog::warn("no avatars: viewers can join but nobody can publish");
 
   server::Metrics metrics;
+  metrics.avatars_served = static_cast<int64_t>(served);
+  metrics.avatars_refused = static_cast<int64_t>(refused);
   std::unique_ptr<server::Bus> bus;
   if (nats_url.empty()) {
     bus = std::make_unique<server::InProcessBus>();
@@ -189,6 +219,7 @@ int run(int argc, char** argv) {
   http_options.secret = secret;
   http_options.allowed_origins = origins;
   http_options.ws_send_buffer_bytes = send_buffer;
+  http_options.public_metrics = public_metrics;
   auto http = server::HttpServer::start(io, hub, state, http_options);
   if (!http) {
     spdlog::error("{}", http.message());
@@ -212,7 +243,7 @@ int run(int argc, char** argv) {
       spdlog::error("--demo-motion {}: {}", demo_motion, motion.message());
       return 1;
     }
-    demo = std::make_unique<server::DemoPublisher>(hub, demo_room, store->avatars().front().info.content_id(),
+    demo = std::make_unique<server::DemoPublisher>(hub, demo_room, store->avatars().front()->info.content_id(),
                                                    std::move(motion).value(), demo_rate);
     if (auto s = demo->start(); !s) {
       spdlog::error("{}", s.message());
@@ -258,12 +289,42 @@ int run(int argc, char** argv) {
   };
   arm_sweep();
 
+  // SIGHUP: rescan the avatars directory on a thread of its own (validating a 20 MB model is not
+  // work for an I/O thread); sessions go on, and every connection hears of a changed list.
+  std::mutex reload_mu;
+  std::thread reloader;
+  asio::signal_set hangup(io, SIGHUP);
+  std::function<void()> arm_hangup = [&] {
+    hangup.async_wait([&](boost::system::error_code ec, int) {
+      if (ec) return;
+      std::lock_guard lock(reload_mu);
+      if (reloader.joinable()) reloader.join();
+      reloader = std::thread([&] {
+        spdlog::info("SIGHUP: reloading {}", avatars_dir.string());
+        auto report = store->reload();
+        metrics.avatar_reloads.fetch_add(1);
+        if (!report) {
+          spdlog::error("reload: {}; the avatars served stay as they were", report.message());
+          return;
+        }
+        metrics.avatars_served = static_cast<int64_t>(report->served);
+        metrics.avatars_refused = static_cast<int64_t>(report->refused_total);
+        spdlog::info("reload: {} avatars served, {} added, {} no longer listed, {} files refused", report->served,
+                     report->added.size(), report->removed.size(), report->refused_total);
+        if (report->changed()) hub.announce_avatars(store->list());
+      });
+      arm_hangup();
+    });
+  };
+  arm_hangup();
+
   std::thread drainer;
   asio::signal_set signals(io, SIGINT, SIGTERM);
   signals.async_wait([&](boost::system::error_code ec, int signal) {
     if (ec) return;
     spdlog::info("{}: draining ({} connections)", signal == SIGTERM ? "SIGTERM" : "SIGINT", hub.connection_count());
     state.draining = true;
+    hangup.cancel();
     (*http)->stop_accepting();
     if (demo) demo->stop();
     hub.shutdown("the server is shutting down");
@@ -283,6 +344,10 @@ int run(int argc, char** argv) {
   io.run();
   for (auto& t : pool) t.join();
   if (drainer.joinable()) drainer.join();
+  {
+    std::lock_guard lock(reload_mu);
+    if (reloader.joinable()) reloader.join();
+  }
   bus->close();
   return 0;
 }

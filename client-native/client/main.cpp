@@ -18,8 +18,8 @@
 #include "splatcast/core/image.h"
 #include "splatcast/core/model_file.h"
 #include "splatcast/core/rasterizer.h"
-#include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
+#include "splatcast/net/model_fetch.h"
 #include "splatcast/server/protocol.h"
 #include "splatcast/tools/args.h"
 #include "splatcast/vk/renderer.h"
@@ -54,48 +54,6 @@ Latency printed: capture→receipt (publisher clock vs this clock: exact on one 
 server→receipt corrected by the clock offset estimated from ping/pong.
 )";
 
-fs::path default_cache() {
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return fs::path(x) / "splatcast";
-  if (const char* h = std::getenv("HOME"); h && *h) return fs::path(h) / ".cache" / "splatcast";
-  return fs::temp_directory_path() / "splatcast-cache";
-}
-
-// The model of `id`, from the cache when its bytes still hash to `id`, else downloaded and verified.
-core::Result<std::shared_ptr<core::Model>> fetch_model(const std::string& id, const net::Endpoint& http, const fs::path& cache,
-                                                       uint64_t& downloaded) {
-  if (id.size() != 64 || id.find_first_not_of("0123456789abcdef") != std::string::npos) {
-    return core::make_error("model id '{}' is not a content id", id);
-  }
-  const fs::path file = cache / (id + ".sca");
-  if (fs::exists(file)) {
-    auto model = core::ModelReader::open(file);
-    if (model && model->content_id() == id) {
-      spdlog::info("model {}: from the cache ({})", id.substr(0, 12), file.string());
-      return std::make_shared<core::Model>(std::move(model).value());
-    }
-    spdlog::warn("model {}: cached copy is stale or damaged; fetching again", id.substr(0, 12));
-    std::error_code ec;
-    fs::remove(file, ec);
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  auto res = net::http_request(http.host, http.port, "GET", "/v1/models/" + id, {}, std::chrono::seconds(120));
-  if (!res) return res.error();
-  if (res->status != 200) return core::make_error("GET /v1/models/{}: HTTP {}", id.substr(0, 12), res->status);
-  const auto bytes = std::as_bytes(std::span(res->body.data(), res->body.size()));
-  const std::string got = core::Sha256::hex(bytes);
-  if (got != id) return core::make_error("model {} failed verification: its bytes hash to {}", id.substr(0, 12), got.substr(0, 12));
-  downloaded += bytes.size();
-  std::error_code ec;
-  fs::create_directories(cache, ec);
-  if (auto s = core::write_file_atomic(file, bytes, "model cache"); !s) return s.error();
-  auto model = core::ModelReader::open(file);
-  if (!model) return core::make_error("model {}: {}", id.substr(0, 12), model.message());
-  spdlog::info("model {}: downloaded {:.2f} MB in {:.2f} s, verified, cached", id.substr(0, 12),
-               static_cast<double>(bytes.size()) / 1e6,
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  return std::make_shared<core::Model>(std::move(model).value());
-}
-
 // YUV4MPEG2 4:4:4 (BT.601, limited range), a video any player or ffmpeg reads.
 class Y4mWriter {
  public:
@@ -123,7 +81,7 @@ class Y4mWriter {
 };
 
 struct Stream {
-  std::shared_ptr<core::Model> model;
+  std::shared_ptr<const core::Model> model;
   core::PoseParams pose{};
   bool has_pose = false;
   uint64_t last_sequence = 0;
@@ -143,7 +101,7 @@ int run(int argc, char** argv) {
   const std::string http_url = args.str("http");
   const std::string room = args.str("room");
   std::string token = args.str("token");
-  const fs::path cache = args.str("cache", default_cache().string());
+  const fs::path cache = args.str("cache", net::default_model_cache().string());
   const int max_frames = static_cast<int>(args.num("frames", 30, 0, 1e7));
   const double duration = args.num("duration", 60, 0.1, 1e7);
   const int every = static_cast<int>(args.num("every", 1, 1, 1e6));
@@ -225,15 +183,23 @@ int run(int argc, char** argv) {
   uint64_t bytes_before_reconnects = 0;
 
   std::map<uint32_t, Stream> streams;
-  std::map<std::string, std::shared_ptr<core::Model>> models;
+  std::map<std::string, std::shared_ptr<const core::Model>> models;
   uint64_t downloaded = 0;
   auto add_participant = [&](const proto::Participant& p) -> core::Status {
     if (p.stream_id() == 0) return core::ok_status();
     const std::string& id = p.avatar().content_id();
     if (!models.count(id)) {
-      auto m = fetch_model(id, http, cache, downloaded);
+      auto m = net::fetch_model(id, http, token, cache);
       if (!m) return m.error();
-      models[id] = *m;
+      if (m->cache_was_damaged) spdlog::warn("model {}: cached copy is stale or damaged; fetching again", id.substr(0, 12));
+      if (m->from_cache) {
+        spdlog::info("model {}: from the cache ({})", id.substr(0, 12), cache.string());
+      } else {
+        spdlog::info("model {}: downloaded {:.2f} MB in {:.2f} s, verified, cached", id.substr(0, 12),
+                     static_cast<double>(m->downloaded_bytes) / 1e6, m->seconds);
+      }
+      downloaded += m->downloaded_bytes;
+      models[id] = m->model;
     }
     auto& s = streams[p.stream_id()];
     s.model = models[id];

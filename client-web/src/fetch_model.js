@@ -27,9 +27,10 @@ async function openCache() {
 // Statistics the stats overlay and the tests read.
 export const fetchStats = { downloads: 0, downloadedBytes: 0, cacheHits: 0, rejected: 0 };
 
-// avatar: AvatarInfo { contentId, sizeBytes, url }. onProgress(received, total).
+// avatar: AvatarInfo { contentId, sizeBytes, url }. onProgress(received, total). token: the access
+// token a server with tokens wants for model downloads (sent as "Authorization: Bearer").
 // Returns the verified ArrayBuffer.
-export async function fetchModel(avatar, { origin = location.origin, onProgress = () => {} } = {}) {
+export async function fetchModel(avatar, { origin = location.origin, onProgress = () => {}, token = '' } = {}) {
   const id = avatar.contentId;
   if (!/^[0-9a-f]{64}$/.test(id)) throw new VerifyError(`model: '${id}' is not a SHA-256 content id`);
   const size = Number(avatar.sizeBytes);
@@ -48,7 +49,7 @@ export async function fetchModel(avatar, { origin = location.origin, onProgress 
       await cache.delete(url);   // a damaged entry: fetch it again
     }
   }
-  const res = await fetch(url);
+  const res = await fetch(url, token ? { headers: { Authorization: `Bearer ${token}` } } : {});
   if (!res.ok) throw new Error(`model ${id.slice(0, 12)}: HTTP ${res.status} from ${url}`);
   const total = Number(res.headers.get('content-length')) || size;
   if (total > MAX_MODEL_BYTES) throw new VerifyError(`model ${id.slice(0, 12)}: ${total} bytes exceeds the limit of ${MAX_MODEL_BYTES}`);

@@ -136,6 +136,7 @@ export class Session extends EventTarget {
         break;
       case 'participantJoined': this.emit('joined', body.value.participant); break;
       case 'participantLeft': this.emit('left', body.value); break;
+      case 'avatarsChanged': this.emit('avatars', body.value.avatars); break;
       case 'frame': this.frame(body.value); break;
       case 'pong': this.pong(body.value); break;
       case 'error': {

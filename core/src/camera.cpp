@@ -60,12 +60,18 @@ Status validate_camera(const Camera& c) {
   if (c.width < 1 || c.width > kMaxImageSide || c.height < 1 || c.height > kMaxImageSide) {
     return make_error("camera: size {}x{} outside 1..{}", c.width, c.height, kMaxImageSide);
   }
-  if (!(std::isfinite(c.fx) && std::isfinite(c.fy) && c.fx > 0 && c.fy > 0)) {
-    return make_error("camera: focal lengths fx={} fy={} must be positive and finite", c.fx, c.fy);
+  // Plausible ranges (docs/decisions.md, "Plausible models"): a focal length of 1e-300 pixels or a
+  // camera a light-year away is refused like a malformed one.
+  if (!(c.fx >= kMinFocalPixels && c.fx <= kMaxFocalPixels && c.fy >= kMinFocalPixels && c.fy <= kMaxFocalPixels)) {
+    return make_error("camera: focal lengths fx={} fy={} must lie in [{}, {}] pixels", c.fx, c.fy, kMinFocalPixels, kMaxFocalPixels);
   }
-  if (!(std::isfinite(c.cx) && std::isfinite(c.cy))) return make_error("camera: principal point is not finite");
+  if (!(std::fabs(c.cx) <= kMaxPrincipalPixels && std::fabs(c.cy) <= kMaxPrincipalPixels)) {
+    return make_error("camera: principal point ({}, {}) must lie within {} pixels of the origin", c.cx, c.cy, kMaxPrincipalPixels);
+  }
   for (double t : c.translation) {
-    if (!std::isfinite(t)) return make_error("camera: translation is not finite");
+    if (!(std::fabs(t) <= kMaxCameraTranslation)) {
+      return make_error("camera: translation {} must be finite and within {} m", t, kMaxCameraTranslation);
+    }
   }
   for (int a = 0; a < 3; ++a) {
     for (int b = 0; b < 3; ++b) {

@@ -211,6 +211,19 @@ Status check_kept_list(const char* name, std::span<const uint32_t> index, uint32
   return ok_status();
 }
 
+const PlausibleRange* plausible_range(std::string_view tensor) {
+  for (const PlausibleRange& range : kPlausibleRanges) {
+    if (tensor == range.tensor) return &range;
+  }
+  return nullptr;
+}
+
+Status check_range(const PlausibleRange& range, size_t i, float v) {
+  if (v >= range.lo && v <= range.hi) return ok_status();
+  return make_error("tensor '{}': element {} is {} {}, outside the plausible range [{}, {}] (docs/decisions.md)", range.tensor, i,
+                    v, range.unit, range.lo, range.hi);
+}
+
 Status check_contents(const Model& m) {
   const ModelTensors& t = m.tensors();
   const ModelCounts& c = m.counts();
@@ -222,9 +235,15 @@ Status check_contents(const Model& m) {
       {"bs_scale", t.bs_scale},       {"bs_color", t.bs_color},     {"bs_node", t.bs_node}};
   for (const auto& [name, values] : halves) {
     if (auto s = check_finite_f16(name, values); !s) return s;
+    if (const PlausibleRange* range = plausible_range(name)) {
+      for (size_t i = 0; i < values.size(); ++i) {
+        if (auto s = check_range(*range, i, half_to_float(values[i])); !s) return s;
+      }
+    }
   }
   for (size_t i = 0; i < t.joint_rest.size(); ++i) {
     if (!std::isfinite(t.joint_rest[i])) return make_error("tensor 'joint_rest': element {} is not finite", i);
+    if (auto s = check_range(*plausible_range("joint_rest"), i, t.joint_rest[i]); !s) return s;
   }
   for (size_t k = 0; k < t.opacity.size(); ++k) {
     const float o = half_to_float(t.opacity[k]);

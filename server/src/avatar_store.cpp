@@ -1,7 +1,8 @@
-// Loading the hosted avatars.
+// Loading, validating and reloading the hosted avatars.
 #include "splatcast/server/avatar_store.h"
 
 #include <algorithm>
+#include <set>
 #include <system_error>
 
 #include "splatcast/core/demo_avatar.h"
@@ -12,22 +13,36 @@ namespace splatcast::server {
 
 namespace fs = std::filesystem;
 
-core::Result<AvatarStore> AvatarStore::load(const fs::path& dir, bool make_demo_if_empty,
-                                            const std::function<void(const std::string&)>& log) {
+namespace {
+
+AvatarRef make_hosted(std::shared_ptr<const core::Model> model, std::string name, fs::path file) {
+  auto avatar = std::make_shared<HostedAvatar>();
+  avatar->info.set_content_id(model->content_id());
+  avatar->info.set_size_bytes(model->file_bytes().size());
+  avatar->info.set_url("/v1/models/" + model->content_id());
+  avatar->info.set_name(std::move(name));
+  avatar->info.set_num_gaussians(model->counts().num_gaussians);
+  avatar->model = std::move(model);
+  avatar->file = std::move(file);
+  return avatar;
+}
+
+}  // namespace
+
+core::Result<std::unique_ptr<AvatarStore>> AvatarStore::open(const fs::path& dir, bool make_demo_if_empty, const Log& log,
+                                                             AvatarReload* report) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return core::make_error("avatars directory {}: {}", dir.string(), ec.message());
-  auto list_models = [&] {
-    std::vector<fs::path> files;
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-      if (entry.is_regular_file() && entry.path().extension() == ".sca") files.push_back(entry.path());
-    }
-    std::sort(files.begin(), files.end());
-    return files;
-  };
-  auto files = list_models();
+  auto store = std::unique_ptr<AvatarStore>(new AvatarStore());
+  store->dir_ = dir;
+  store->log_ = log;
+  bool any = false;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.path().extension() == ".sca") any = true;
+  }
   if (ec) return core::make_error("avatars directory {}: {}", dir.string(), ec.message());
-  if (files.empty() && make_demo_if_empty) {
+  if (!any && make_demo_if_empty) {
     if (log) log(fmt::format("{} has no .sca files: making the procedural demo avatar", dir.string()));
     auto data = core::make_demo_avatar({}, [&](const std::string& line) {
       if (log) log("demo avatar: " + line);
@@ -36,47 +51,143 @@ core::Result<AvatarStore> AvatarStore::load(const fs::path& dir, bool make_demo_
     auto bytes = core::serialize_model(*data);
     if (!bytes) return bytes.error();
     if (auto s = core::write_file_atomic(dir / "demo.sca", *bytes, "demo avatar"); !s) return s.error();
-    files = list_models();
   }
-  AvatarStore store;
-  for (const auto& file : files) {
-    auto model = core::ModelReader::open(file);
-    if (!model) return core::make_error("{}: {}", file.string(), model.message());
-    store.add(std::make_shared<const core::Model>(std::move(model).value()), file.stem().string());
-  }
+  auto loaded = store->reload();
+  if (!loaded) return loaded.error();
+  if (report) *report = std::move(loaded).value();
   return store;
 }
 
-AvatarStore AvatarStore::from_models(std::vector<std::shared_ptr<const core::Model>> models) {
-  AvatarStore store;
-  for (auto& m : models) {
-    std::string name = m->name();
-    store.add(std::move(m), std::move(name));
+std::unique_ptr<AvatarStore> AvatarStore::from_models(std::vector<std::shared_ptr<const core::Model>> models) {
+  auto store = std::unique_ptr<AvatarStore>(new AvatarStore());
+  Scan scan;
+  for (size_t i = 0; i < models.size(); ++i) {
+    std::string name = models[i]->name();
+    Entry e;
+    e.avatar = make_hosted(std::move(models[i]), std::move(name), {});
+    scan[fmt::format("{:06d}", i)] = std::move(e);  // keeps the given order
   }
+  AvatarReload ignored;
+  store->install(std::move(scan), ignored);
   return store;
 }
 
-void AvatarStore::add(std::shared_ptr<const core::Model> model, std::string name) {
-  if (by_id_.count(model->content_id())) return;  // the same bytes under two names: serve once
-  HostedAvatar avatar;
-  avatar.info.set_content_id(model->content_id());
-  avatar.info.set_size_bytes(model->file_bytes().size());
-  avatar.info.set_url("/v1/models/" + model->content_id());
-  avatar.info.set_name(std::move(name));
-  avatar.info.set_num_gaussians(model->counts().num_gaussians);
-  avatar.model = std::move(model);
-  by_id_[avatar.info.content_id()] = avatars_.size();
-  avatars_.push_back(std::move(avatar));
+core::Result<AvatarStore::Scan> AvatarStore::scan(const Scan& previous, std::vector<RefusedAvatar>& newly_refused) const {
+  std::error_code ec;
+  std::vector<fs::path> paths;
+  for (const auto& entry : fs::directory_iterator(dir_, ec)) {
+    if (entry.path().extension() == ".sca") paths.push_back(entry.path());
+  }
+  if (ec) return core::make_error("avatars directory {}: {}", dir_.string(), ec.message());
+  std::sort(paths.begin(), paths.end());
+  Scan next;
+  for (const auto& path : paths) {
+    const std::string file = path.filename().string();
+    Entry e;
+    e.size = fs::file_size(path, ec);
+    if (!ec) e.mtime = fs::last_write_time(path, ec);
+    if (ec || !fs::is_regular_file(path)) {
+      e.reason = ec ? ec.message() : "not a regular file";
+    } else if (auto it = previous.find(file); it != previous.end() && it->second.size == e.size && it->second.mtime == e.mtime) {
+      next[file] = it->second;  // unchanged: neither validated nor logged again
+      continue;
+    } else if (auto model = core::ModelReader::open(path)) {
+      e.avatar = make_hosted(std::make_shared<const core::Model>(std::move(model).value()), path.stem().string(), path);
+    } else {
+      // The reader prefixes its errors with the path; the listing names the file once.
+      std::string reason = model.message();
+      if (const std::string prefix = path.string() + ": "; reason.rfind(prefix, 0) == 0) reason.erase(0, prefix.size());
+      e.reason = std::move(reason);
+    }
+    if (!e.avatar) newly_refused.push_back(RefusedAvatar{file, e.reason});
+    next[file] = std::move(e);
+  }
+  return next;
 }
 
-const HostedAvatar* AvatarStore::find(const std::string& content_id) const {
+void AvatarStore::install(Scan scan, AvatarReload& report) {
+  std::lock_guard lock(mu_);
+  std::map<std::string, AvatarRef> by_id;
+  for (const auto& [file, e] : scan) {
+    if (e.avatar) by_id.emplace(e.avatar->info.content_id(), e.avatar);  // the same bytes twice: served once
+  }
+  for (const auto& [id, avatar] : by_id) {
+    if (!by_id_.count(id)) report.added.push_back(avatar);
+    retired_.erase(id);
+  }
+  for (const auto& [id, avatar] : by_id_) {
+    if (!by_id.count(id)) {
+      report.removed.push_back(avatar);
+      retired_[id] = avatar;
+    }
+  }
+  std::erase_if(retired_, [](const auto& kv) { return kv.second.expired(); });
+  by_id_ = std::move(by_id);
+  files_ = std::move(scan);
+  report.served = by_id_.size();
+  report.refused_total = static_cast<size_t>(std::count_if(files_.begin(), files_.end(), [](const auto& kv) { return !kv.second.avatar; }));
+}
+
+core::Result<AvatarReload> AvatarStore::reload() {
+  if (dir_.empty()) return AvatarReload{};
+  std::lock_guard reload_lock(reload_mu_);
+  Scan previous;
+  {
+    std::lock_guard lock(mu_);
+    previous = files_;
+  }
+  AvatarReload report;
+  auto next = scan(previous, report.refused);
+  if (!next) return next.error();
+  install(std::move(next).value(), report);
+  if (log_) {
+    for (const auto& r : report.refused) log_(fmt::format("avatar {} refused: {}", (dir_ / r.file).string(), r.reason));
+    for (const auto& a : report.added) {
+      log_(fmt::format("avatar {} ({} Gaussians, {:.2f} MB) served as {}", a->file.string(), a->info.num_gaussians(),
+                       static_cast<double>(a->info.size_bytes()) / 1e6, a->info.content_id()));
+    }
+    for (const auto& a : report.removed) {
+      log_(fmt::format("avatar {} ({}) is no longer listed; rooms that use it keep it", a->info.name(), a->info.content_id()));
+    }
+  }
+  return report;
+}
+
+AvatarRef AvatarStore::find_listed(const std::string& content_id) const {
+  std::lock_guard lock(mu_);
   auto it = by_id_.find(content_id);
-  return it == by_id_.end() ? nullptr : &avatars_[it->second];
+  return it == by_id_.end() ? nullptr : it->second;
+}
+
+AvatarRef AvatarStore::find(const std::string& content_id) const {
+  std::lock_guard lock(mu_);
+  if (auto it = by_id_.find(content_id); it != by_id_.end()) return it->second;
+  if (auto it = retired_.find(content_id); it != retired_.end()) return it->second.lock();
+  return nullptr;
+}
+
+std::vector<AvatarRef> AvatarStore::avatars() const {
+  std::lock_guard lock(mu_);
+  std::vector<AvatarRef> out;
+  std::set<std::string> seen;
+  for (const auto& [file, e] : files_) {
+    if (e.avatar && seen.insert(e.avatar->info.content_id()).second) out.push_back(e.avatar);
+  }
+  return out;
+}
+
+std::vector<RefusedAvatar> AvatarStore::refused() const {
+  std::lock_guard lock(mu_);
+  std::vector<RefusedAvatar> out;
+  for (const auto& [file, e] : files_) {
+    if (!e.avatar) out.push_back(RefusedAvatar{file, e.reason});
+  }
+  return out;
 }
 
 proto::AvatarList AvatarStore::list() const {
   proto::AvatarList list;
-  for (const auto& a : avatars_) *list.add_avatars() = a.info;
+  for (const auto& a : avatars()) *list.add_avatars() = a->info;
   return list;
 }
 

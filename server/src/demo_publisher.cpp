@@ -25,7 +25,7 @@ core::Status DemoPublisher::start() {
   join.mutable_join()->set_avatar_id(avatar_id_);
   join.mutable_join()->set_no_subscribe(true);
   hub_.on_message(sink_, join, 0);
-  if (!sink_->welcomed()) return core::make_error("demo publisher: join refused: {}", sink_->last_error());
+  if (!sink_->wait_for_welcome(std::chrono::seconds(10))) return core::make_error("demo publisher: join refused: {}", sink_->last_error());
   thread_ = std::thread([this] { run(); });
   return core::ok_status();
 }

@@ -184,6 +184,20 @@ void GrpcConnection::abort() {
 // ---------------------------------------------------------------------------------------------
 // Publish: a client stream of frames after one join; what the hub answers is summarised.
 
+// The gRPC status for a hub refusal of a Publish call's join.
+grpc::StatusCode status_of(proto::ErrorCode code) {
+  switch (code) {
+    case proto::ERROR_PERMISSION_DENIED: return grpc::StatusCode::PERMISSION_DENIED;
+    case proto::ERROR_UNKNOWN_ROOM:
+    case proto::ERROR_UNKNOWN_AVATAR: return grpc::StatusCode::NOT_FOUND;
+    case proto::ERROR_ROOM_FULL:
+    case proto::ERROR_RATE_LIMITED: return grpc::StatusCode::RESOURCE_EXHAUSTED;
+    case proto::ERROR_ALREADY_JOINED: return grpc::StatusCode::FAILED_PRECONDITION;
+    case proto::ERROR_UNSPECIFIED: return grpc::StatusCode::UNAVAILABLE;  // a Disconnect
+    default: return grpc::StatusCode::INVALID_ARGUMENT;  // the join itself is malformed
+  }
+}
+
 class PublishReactor final : public grpc::ServerReadReactor<proto::PublishRequest> {
  public:
   PublishReactor(Hub& hub, grpc::CallbackServerContext* context, std::optional<TokenClaims> claims,
@@ -194,6 +208,7 @@ class PublishReactor final : public grpc::ServerReadReactor<proto::PublishReques
                                                     hub.metrics());
     hub_.metrics().grpc_connections.fetch_add(1);
     hub_.on_open(connection_);
+    guard_->self = this;
     StartRead(&in_);
   }
 
@@ -202,7 +217,7 @@ class PublishReactor final : public grpc::ServerReadReactor<proto::PublishReques
       end(grpc::Status::OK);
       return;
     }
-    if (!joined_) {
+    if (state_ == State::kAwaitJoin) {
       if (!in_.has_join() || in_.join().avatar_id().empty()) {
         end(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "Publish: the first message must be a join with an avatar_id"));
         return;
@@ -210,24 +225,27 @@ class PublishReactor final : public grpc::ServerReadReactor<proto::PublishReques
       proto::ClientMessage m;
       *m.mutable_join() = in_.join();
       m.mutable_join()->set_no_subscribe(true);
+      state_ = State::kJoining;
+      // The Welcome may come later (a room new to this node waits for the others'): the next
+      // read starts once the hub has answered.
+      connection_->set_on_answer([guard = guard_] {
+        std::lock_guard lock(guard->mu);
+        if (guard->self) guard->self->on_answer();
+      });
       hub_.on_message(connection_, m, in_.ByteSizeLong());
-      if (!connection_->welcomed()) {
-        end(grpc::Status(grpc::StatusCode::PERMISSION_DENIED, "Publish: join refused: " + connection_->last_error()));
-        return;
-      }
-      joined_ = true;
-    } else if (in_.has_frame()) {
-      const uint64_t before = connection_->errors();
+      on_answer();
+      return;
+    }
+    if (in_.has_frame()) {
       proto::ClientMessage m;
       *m.mutable_frame() = in_.frame();
-      hub_.on_message(connection_, m, in_.ByteSizeLong());
-      if (connection_->errors() == before) {
-        ++accepted_;
-      } else {
-        ++rejected_;
+      switch (hub_.on_message(connection_, m, in_.ByteSizeLong())) {
+        case Handled::kAccepted: ++accepted_; break;
+        case Handled::kRefused: ++rejected_; break;
+        case Handled::kRateLimited: ++rate_limited_; break;
       }
     } else {
-      ++rejected_;
+      ++rejected_;  // a second join
     }
     if (connection_->disconnected()) {
       end(grpc::Status(grpc::StatusCode::UNAVAILABLE, connection_->last_error()));
@@ -238,28 +256,74 @@ class PublishReactor final : public grpc::ServerReadReactor<proto::PublishReques
   }
 
   void OnDone() override {
+    connection_->set_on_answer(nullptr);
+    {
+      std::lock_guard lock(guard_->mu);  // waits for an answer being handled on another thread
+      guard_->self = nullptr;
+    }
     hub_.metrics().grpc_connections.fetch_sub(1);
     hub_.on_close(connection_, "publish ended");
     delete this;
   }
 
  private:
+  enum class State { kAwaitJoin, kJoining, kJoined };
+
+  // The hub queued an answer: while joining, a Welcome starts the frames, an Error ends the call.
+  void on_answer() {
+    {
+      std::lock_guard lock(mu_);
+      if (state_ != State::kJoining) return;
+      if (connection_->welcomed()) {
+        state_ = State::kJoined;
+      } else if (connection_->errors() > 0 || connection_->disconnected()) {
+        state_ = State::kJoined;  // ended below
+        refused_ = true;
+      } else {
+        return;  // not answered yet
+      }
+    }
+    if (refused_) {
+      end(grpc::Status(status_of(connection_->last_error_code()), "Publish: join refused: " + connection_->last_error()));
+      return;
+    }
+    in_.Clear();
+    StartRead(&in_);
+  }
+
   void end(const grpc::Status& status) {
-    if (ended_) return;
-    ended_ = true;
+    {
+      std::lock_guard lock(mu_);
+      if (ended_) return;
+      ended_ = true;
+    }
     summary_->set_frames_accepted(accepted_);
     summary_->set_frames_rejected(rejected_);
+    summary_->set_frames_rate_limited(rate_limited_);
+    if (auto counters = connection_->stream_counters()) {
+      summary_->set_viewer_frames_delivered(counters->delivered.load());
+      summary_->set_viewer_frames_superseded(counters->superseded.load());
+    }
     summary_->set_last_error(connection_->last_error());
     summary_->set_stream_id(connection_->stream_id());
     Finish(status);
   }
 
+  // The hub may answer on another thread after the call ended: the callback reaches the reactor
+  // only while it lives (recursive: an answer handled inline may end the call).
+  struct Guard {
+    std::recursive_mutex mu;
+    PublishReactor* self = nullptr;
+  };
+  std::shared_ptr<Guard> guard_ = std::make_shared<Guard>();
   Hub& hub_;
   proto::PublishSummary* summary_;
   std::shared_ptr<LocalConnection> connection_;
   proto::PublishRequest in_;
-  bool joined_ = false, ended_ = false;
-  uint64_t accepted_ = 0, rejected_ = 0;
+  std::mutex mu_;
+  State state_ = State::kAwaitJoin;
+  bool ended_ = false, refused_ = false;
+  uint64_t accepted_ = 0, rejected_ = 0, rate_limited_ = 0;
 };
 
 class Service final : public proto::Splatcast::CallbackService {
@@ -286,8 +350,14 @@ class Service final : public proto::Splatcast::CallbackService {
 
   grpc::ServerUnaryReactor* ListAvatars(grpc::CallbackServerContext* context, const proto::ListAvatarsRequest*,
                                         proto::AvatarList* response) override {
-    *response = hub_.avatars().list();
+    // In token mode the list needs a token, as GET /v1/avatars does (docs/decisions.md).
     auto* reactor = context->DefaultReactor();
+    auto auth = authenticate(context, secret_, hub_.metrics());
+    if (auth.refusal) {
+      reactor->Finish(*auth.refusal);
+      return reactor;
+    }
+    *response = hub_.avatars().list();
     reactor->Finish(grpc::Status::OK);
     return reactor;
   }

@@ -5,6 +5,7 @@
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -12,6 +13,9 @@
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+
+#include "splatcast/server/static_files.h"
+#include "splatcast/server/tcp_probe.h"
 
 namespace splatcast::server {
 
@@ -122,6 +126,7 @@ struct HttpServer::Impl {
   Hub& hub;
   ServerState& state;
   HttpOptions options;
+  std::optional<StaticFiles> static_files;  // the web root, canonical; none: static files answer 404
   tcp::acceptor acceptor;
   uint16_t port = 0;
 
@@ -160,6 +165,12 @@ class WsSession final : public Connection {
     ws_.read_message_max(server_.options.ws_max_frame_bytes);
     ws_.auto_fragment(false);
     ws_.binary(true);
+    // Beast answers pings by itself; each one is charged to the message rate here, and a flood
+    // past it ends the connection (a ping cannot be refused one by one). Runs inside a read,
+    // which holds the session alive, so `this` is safe.
+    ws_.control_callback([this](websocket::frame_type kind, beast::string_view) {
+      if (kind == websocket::frame_type::ping) server_.hub.on_control_frame(self());
+    });
     ws_.async_accept(request, [self = self()](beast::error_code error) { self->on_accept(error); });
   }
 
@@ -197,7 +208,13 @@ class WsSession final : public Connection {
 
   void on_read(beast::error_code ec) {
     if (ec) {
+      if (ec == beast::error::timeout && opened_) server_.hub.on_idle_timeout(self());
       finish(ec == websocket::error::closed ? "closed by the client" : ec.message());
+      return;
+    }
+    if (closing_) {  // the Disconnect is out: nothing more is taken from this peer
+      buffer_.consume(buffer_.size());
+      read();
       return;
     }
     if (!ws_.got_binary()) {
@@ -230,9 +247,25 @@ class WsSession final : public Connection {
       return;
     }
     written(*current_, server_.hub.metrics());
+    probe_unread();
     if (current_->message.has_disconnect()) {
       const auto& d = current_->message.disconnect();
       closing_ = true;
+      if (d.reason() == proto::DISCONNECT_SLOW_CONSUMER) {
+        // No close handshake with a peer that does not read: the Disconnect is in the socket's
+        // buffer, and a shutdown sends it before the FIN. What the peer still sends is read and
+        // dropped for a moment (closing with unread input would reset the connection and lose
+        // the Disconnect), then the socket closes.
+        boost::system::error_code ignored;
+        beast::get_lowest_layer(ws_).socket().shutdown(tcp::socket::shutdown_send, ignored);
+        linger_.expires_after(std::chrono::seconds(2));
+        linger_.async_wait([self = self()](beast::error_code) {
+          boost::system::error_code e;
+          beast::get_lowest_layer(self->ws_).socket().close(e);
+        });
+        current_.reset();
+        return;
+      }
       const auto code = d.reason() == proto::DISCONNECT_SHUTTING_DOWN ? websocket::close_code::going_away
                                                                        : websocket::close_code::try_again_later;
       ws_.async_close(websocket::close_reason(code, d.message().substr(0, 120)),
@@ -242,6 +275,19 @@ class WsSession final : public Connection {
     }
     current_.reset();
     pump();
+  }
+
+  // How much the peer leaves unread: what its shrunken receive window holds, plus what our
+  // kernel has not sent or had acknowledged. Sampled after a write, at most every 250 ms.
+  void probe_unread() {
+    const auto now = Clock::now();
+    if (now - last_probe_ < std::chrono::milliseconds(250)) return;
+    last_probe_ = now;
+    const auto tcp = tcp_send_state(beast::get_lowest_layer(ws_).socket().native_handle());
+    if (!tcp) return;
+    max_window_ = std::max(max_window_, tcp->peer_window);
+    const uint64_t unread = (max_window_ - tcp->peer_window) + tcp->not_sent + tcp->unacked;
+    server_.hub.on_unread_bytes(self(), static_cast<size_t>(unread), now);
   }
 
   void finish(const std::string& why) {
@@ -259,6 +305,9 @@ class WsSession final : public Connection {
   beast::flat_buffer buffer_;
   SharedMessage current_;
   bool opened_ = false, writing_ = false, closing_ = false, finished_ = false;
+  asio::steady_timer linger_{ws_.get_executor()};
+  Clock::time_point last_probe_{};
+  uint64_t max_window_ = 0;  // the largest receive window the peer advertised
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -270,6 +319,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     boost::system::error_code ec;
     const auto ep = stream_.socket().remote_endpoint(ec);
     peer_ = ec ? "?" : fmt::format("{}:{}", ep.address().to_string(), ep.port());
+    loopback_peer_ = !ec && ep.address().is_loopback();
   }
 
   void run() {
@@ -326,27 +376,17 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       send_text(http::status::service_unavailable, version, false, "the server is shutting down\n");
       return;
     }
-    std::optional<TokenClaims> claims;
-    if (server_.options.secret) {
-      std::string token = query_param(target, "token");
-      const std::string_view auth = request[http::field::authorization];
-      if (token.empty() && auth.substr(0, 7) == "Bearer ") token = std::string(auth.substr(7));
-      const auto now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch());
-      auto verified = verify_token(token, *server_.options.secret, now.count());
-      if (!verified) {
-        server_.hub.metrics().auth_refusals.fetch_add(1);
-        spdlog::warn("websocket {}: refused: {}", peer_, verified.message());
-        send_text(http::status::unauthorized, version, false, verified.message() + "\n");
-        return;
-      }
-      const std::string room = query_param(target, "room");
-      if (!room.empty() && !verified->allows_room(room)) {
-        server_.hub.metrics().auth_refusals.fetch_add(1);
-        send_text(http::status::forbidden, version, false,
-                  fmt::format("the token is for room '{}', not '{}'\n", verified->room, room));
-        return;
-      }
-      claims = std::move(verified).value();
+    auto verified = check_token(request);
+    if (!verified) {
+      send_text(http::status::unauthorized, version, false, verified.message() + "\n");
+      return;
+    }
+    std::optional<TokenClaims> claims = std::move(verified).value();
+    const std::string room = query_param(target, "room");
+    if (claims && !room.empty() && !claims->allows_room(room)) {
+      server_.hub.metrics().auth_refusals.fetch_add(1);
+      send_text(http::status::forbidden, version, false, fmt::format("the token is for room '{}', not '{}'\n", claims->room, room));
+      return;
     }
     auto session = std::make_shared<WsSession>(stream_.release_socket(), server_, std::move(claims), peer_);
     session->run(std::move(request));
@@ -356,11 +396,15 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     const unsigned version = req.version();
     const bool keep_alive = req.keep_alive();
     const bool head = req.method() == http::verb::head;
-    if (req.method() != http::verb::get && !head) {
-      send_text(http::status::method_not_allowed, version, keep_alive, "only GET and HEAD\n");
+    if (req.method() != http::verb::get && !head && req.method() != http::verb::options) {
+      send_text(http::status::method_not_allowed, version, keep_alive, "only GET, HEAD and OPTIONS\n");
       return;
     }
     const std::string path(path_of(req.target()));
+    if (req.method() == http::verb::options) {
+      preflight(req, path);
+      return;
+    }
     if (path == "/healthz") {
       send_text(http::status::ok, version, keep_alive, "ok\n", head);
     } else if (path == "/readyz") {
@@ -368,28 +412,86 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       send_text(ready ? http::status::ok : http::status::service_unavailable, version, keep_alive,
                 ready ? "ready\n" : (server_.state.draining ? "draining\n" : "starting\n"), head);
     } else if (path == "/metrics") {
+      if (server_.options.secret && !server_.options.public_metrics && !loopback_peer_) {
+        server_.hub.metrics().auth_refusals.fetch_add(1);
+        send_text(http::status::forbidden, version, keep_alive,
+                  "/metrics answers loopback peers only on a server with tokens (see --public-metrics)\n");
+        return;
+      }
       send_text(http::status::ok, version, keep_alive,
                 server_.hub.metrics().render(server_.hub.room_count(), server_.hub.participant_count()), head,
                 "text/plain; version=0.0.4");
     } else if (path == "/v1/avatars") {
+      if (!authorised(req)) return;
       nlohmann::json list = nlohmann::json::array();
       for (const auto& a : server_.hub.avatars().avatars()) {
-        list.push_back({{"content_id", a.info.content_id()}, {"size_bytes", a.info.size_bytes()}, {"url", a.info.url()},
-                        {"name", a.info.name()}, {"num_gaussians", a.info.num_gaussians()}});
+        list.push_back({{"content_id", a->info.content_id()}, {"size_bytes", a->info.size_bytes()}, {"url", a->info.url()},
+                        {"name", a->info.name()}, {"num_gaussians", a->info.num_gaussians()}});
       }
-      send_text(http::status::ok, version, keep_alive, nlohmann::json{{"avatars", list}}.dump(2) + "\n", head,
-                "application/json");
+      nlohmann::json refused = nlohmann::json::array();
+      for (const auto& r : server_.hub.avatars().refused()) refused.push_back({{"file", r.file}, {"reason", r.reason}});
+      send_text(http::status::ok, version, keep_alive, nlohmann::json{{"avatars", list}, {"refused", refused}}.dump(2) + "\n",
+                head, "application/json");
     } else if (path.rfind("/v1/models/", 0) == 0) {
+      if (!authorised(req)) return;
       serve_model(req, path.substr(11));
     } else {
       serve_file(req, path);
     }
   }
 
+  // The request's token (?token= or "Authorization: Bearer"), checked; answers 401 itself when
+  // it fails. Always true on an open (tokenless) server.
+  core::Result<std::optional<TokenClaims>> check_token(const http::request<http::string_body>& req) {
+    if (!server_.options.secret) return std::optional<TokenClaims>();
+    std::string token = query_param(req.target(), "token");
+    const std::string_view auth = req[http::field::authorization];
+    if (token.empty() && auth.substr(0, 7) == "Bearer ") token = std::string(auth.substr(7));
+    const auto now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch());
+    auto verified = verify_token(token, *server_.options.secret, now.count());
+    if (!verified) {
+      server_.hub.metrics().auth_refusals.fetch_add(1);
+      spdlog::warn("http {}: {} refused: {}", peer_, path_of(req.target()), verified.message());
+      return verified.error();
+    }
+    return std::optional<TokenClaims>(std::move(verified).value());
+  }
+
+  bool authorised(const http::request<http::string_body>& req) {
+    auto claims = check_token(req);
+    if (claims) return true;
+    http::response<http::string_body> res{http::status::unauthorized, req.version()};
+    res.set(http::field::server, "splatcast-server");
+    res.set(http::field::content_type, "text/plain; charset=utf-8");
+    res.set(http::field::www_authenticate, "Bearer");
+    res.set(http::field::access_control_allow_origin, "*");
+    res.keep_alive(req.keep_alive());
+    res.body() = claims.message() + "\n";
+    res.prepare_payload();
+    send(std::move(res));
+    return false;
+  }
+
+  // CORS preflight: a page on another origin may send the Authorization, Range and
+  // If-None-Match headers to the model and avatar endpoints (the token still decides).
+  void preflight(const http::request<http::string_body>& req, const std::string& path) {
+    const bool api = path == "/v1/avatars" || path.rfind("/v1/models/", 0) == 0;
+    http::response<http::empty_body> res{api ? http::status::no_content : http::status::method_not_allowed, req.version()};
+    res.set(http::field::server, "splatcast-server");
+    if (api) {
+      res.set(http::field::access_control_allow_origin, "*");
+      res.set(http::field::access_control_allow_methods, "GET, HEAD, OPTIONS");
+      res.set(http::field::access_control_allow_headers, "Authorization, Range, If-None-Match, If-Range");
+      res.set(http::field::access_control_max_age, "600");
+    }
+    res.keep_alive(req.keep_alive());
+    send(std::move(res));
+  }
+
   void serve_model(const http::request<http::string_body>& req, const std::string& id) {
     const unsigned version = req.version();
     const bool keep_alive = req.keep_alive();
-    const HostedAvatar* avatar = server_.hub.avatars().find(id);
+    const AvatarRef avatar = server_.hub.avatars().find(id);
     if (!avatar) {
       send_text(http::status::not_found, version, keep_alive, fmt::format("no model {} here (see /v1/avatars)\n", id));
       return;
@@ -448,45 +550,56 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res.body() = http::span_body<const char>::value_type(reinterpret_cast<const char*>(bytes.data()) + first, length);
     res.prepare_payload();
     server_.hub.metrics().model_bytes_served.fetch_add(length, std::memory_order_relaxed);
-    // The model (memory-mapped) stays alive with the response: the store outlives every session.
-    send(std::move(res));
+    // The response holds the avatar, so a reload that drops it cannot unmap bytes being sent.
+    send(std::move(res), avatar);
   }
 
-  void serve_file(const http::request<http::string_body>& req, std::string path) {
+  void serve_file(const http::request<http::string_body>& req, const std::string& path) {
     const unsigned version = req.version();
     const bool keep_alive = req.keep_alive();
-    if (path.find("..") != std::string::npos || path.find('\\') != std::string::npos || path.find('%') != std::string::npos ||
-        path.empty() || path[0] != '/') {
-      send_text(http::status::bad_request, version, keep_alive, "bad path\n");
-      return;
-    }
-    if (path.back() == '/') path += "index.html";
-    if (server_.options.web_root.empty()) {
+    if (!server_.static_files) {
       send_text(http::status::not_found, version, keep_alive, "no web root configured (--web-root)\n");
       return;
     }
-    const auto file = server_.options.web_root / path.substr(1);
-    beast::error_code ec;
-    http::file_body::value_type body;
-    body.open(file.string().c_str(), beast::file_mode::scan, ec);
-    if (ec) {
-      send_text(http::status::not_found, version, keep_alive, fmt::format("{} not found\n", path));
+    auto resolved = server_.static_files->resolve(path);
+    if (auto* refusal = std::get_if<StaticRefusal>(&resolved)) {
+      server_.hub.metrics().static_refusals.fetch_add(1, std::memory_order_relaxed);
+      spdlog::debug("http {}: static path refused ({}): {}", peer_, refusal->status, refusal->reason);
+      // The reason is logged, not echoed: a 404 says nothing of what lies outside the root.
+      if (refusal->status == 400) {
+        send_text(http::status::bad_request, version, keep_alive, "bad path: " + refusal->reason + "\n");
+      } else {
+        send_text(http::status::not_found, version, keep_alive, "not found\n");
+      }
       return;
     }
-    const uint64_t size = body.size();
+    StaticFile& file = std::get<StaticFile>(resolved);
+    const std::string_view type = mime_type(file.path());
     if (req.method() == http::verb::head) {
       http::response<http::empty_body> res{http::status::ok, version};
-      res.set(http::field::content_type, mime_type(file));
-      res.content_length(size);
+      res.set(http::field::server, "splatcast-server");
+      res.set(http::field::content_type, type);
+      res.content_length(file.size());
       res.keep_alive(keep_alive);
       send(std::move(res));
       return;
     }
+    beast::error_code ec;
+    beast::file posix;
+    posix.native_handle(file.release());
+    http::file_body::value_type body;
+    body.reset(std::move(posix), ec);
+    if (ec) {
+      send_text(http::status::internal_server_error, version, keep_alive, "cannot read the file\n");
+      return;
+    }
+    const uint64_t size = body.size();
     http::response<http::file_body> res{std::piecewise_construct, std::make_tuple(std::move(body)),
                                         std::make_tuple(http::status::ok, version)};
     res.set(http::field::server, "splatcast-server");
-    res.set(http::field::content_type, mime_type(file));
+    res.set(http::field::content_type, type);
     res.set(http::field::cache_control, "no-cache");
+    res.set("X-Content-Type-Options", "nosniff");
     res.content_length(size);
     res.keep_alive(keep_alive);
     send(std::move(res));
@@ -506,10 +619,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   template <class Body>
-  void send(http::response<Body>&& response) {
+  void send(http::response<Body>&& response, std::shared_ptr<const void> pin = nullptr) {
     auto res = std::make_shared<http::response<Body>>(std::move(response));
     const bool keep_alive = res->keep_alive();
-    http::async_write(stream_, *res, [self = shared_from_this(), res, keep_alive](beast::error_code ec, size_t) {
+    http::async_write(stream_, *res, [self = shared_from_this(), res, pin, keep_alive](beast::error_code ec, size_t) {
       if (ec || !keep_alive) {
         self->close();
         return;
@@ -528,6 +641,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::string peer_;
+  bool loopback_peer_ = false;
 };
 
 }  // namespace
@@ -547,6 +661,11 @@ void HttpServer::Impl::accept() {
 core::Result<std::unique_ptr<HttpServer>> HttpServer::start(asio::io_context& io, Hub& hub, ServerState& state,
                                                             HttpOptions options) {
   auto impl = std::make_unique<Impl>(io, hub, state, std::move(options));
+  if (!impl->options.web_root.empty()) {
+    auto files = StaticFiles::open(impl->options.web_root);
+    if (!files) return files.error();
+    impl->static_files = std::move(files).value();
+  }
   beast::error_code ec;
   const auto address = asio::ip::make_address(impl->options.bind, ec);
   if (ec) return core::make_error("--bind {}: {}", impl->options.bind, ec.message());

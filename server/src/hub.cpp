@@ -33,10 +33,16 @@ void Connection::written(const Encoded& message, Metrics& metrics) {
   metrics.bytes_out.fetch_add(message.bytes.size(), std::memory_order_relaxed);
   if (message.message.has_frame()) {
     metrics.frames_out.fetch_add(1, std::memory_order_relaxed);
+    if (message.counters) message.counters->delivered.fetch_add(1, std::memory_order_relaxed);
     const auto& f = message.message.frame();
     const int64_t age_us = unix_time_us() - (f.capture_time_us() + f.server_delay_us());
     metrics.observe_fanout_latency(static_cast<double>(std::max<int64_t>(age_us, 0)) * 1e-6);
   }
+}
+
+std::shared_ptr<StreamCounters> Connection::stream_counters() {
+  std::lock_guard lock(mu_);
+  return counters_;
 }
 
 Hub::Hub(const AvatarStore& avatars, Bus& bus, Metrics& metrics, HubLimits limits)
@@ -52,50 +58,54 @@ void Hub::on_open(const std::shared_ptr<Connection>& c) {
   connections_[c->id()] = c;
 }
 
-void Hub::on_bytes(const std::shared_ptr<Connection>& c, std::span<const std::byte> bytes) {
+Handled Hub::on_bytes(const std::shared_ptr<Connection>& c, std::span<const std::byte> bytes) {
   proto::ClientMessage message;
   metrics_.bytes_in.fetch_add(bytes.size(), std::memory_order_relaxed);
-  if (!take_token(*c)) return;
-  if (auto refusal = decode_client_message(bytes, limits_.max_message_bytes, message)) {
-    refuse(c, *refusal);
-    return;
-  }
-  on_message(c, message, 0);
+  if (!take_token(*c)) return Handled::kRateLimited;
+  if (auto refusal = decode_client_message(bytes, limits_.max_message_bytes, message)) return refuse(c, *refusal);
+  return dispatch(c, message);
 }
 
-void Hub::on_message(const std::shared_ptr<Connection>& c, const proto::ClientMessage& message, size_t wire_bytes) {
-  if (wire_bytes > 0) {
-    metrics_.bytes_in.fetch_add(wire_bytes, std::memory_order_relaxed);
-    if (!take_token(*c)) return;
-    if (wire_bytes > limits_.max_message_bytes) {
-      refuse(c, Refusal{proto::ERROR_MESSAGE_TOO_LARGE, fmt::format("message of {} bytes exceeds the limit of {} bytes",
-                                                                     wire_bytes, limits_.max_message_bytes)});
-      return;
-    }
-    if (auto refusal = check_client_message(message)) {
-      refuse(c, *refusal);
-      return;
-    }
+Handled Hub::on_message(const std::shared_ptr<Connection>& c, const proto::ClientMessage& message, size_t wire_bytes) {
+  metrics_.bytes_in.fetch_add(wire_bytes, std::memory_order_relaxed);
+  if (!take_token(*c)) return Handled::kRateLimited;
+  if (wire_bytes > limits_.max_message_bytes) {
+    return refuse(c, Refusal{proto::ERROR_MESSAGE_TOO_LARGE,
+                             fmt::format("message of {} bytes exceeds the limit of {} bytes", wire_bytes, limits_.max_message_bytes)});
   }
+  // An empty message (0 bytes on the wire) is checked like any other: it has no body.
+  if (auto refusal = check_client_message(message)) return refuse(c, *refusal);
+  return dispatch(c, message);
+}
+
+bool Hub::on_control_frame(const std::shared_ptr<Connection>& c) {
+  metrics_.control_frames_in.fetch_add(1, std::memory_order_relaxed);
+  if (take_token(*c)) return true;
+  // Closed at once: a peer that floods is not read to the end, so a Disconnect would be lost to
+  // the reset anyway; the log and the metric say why.
+  disconnect(c, proto::DISCONNECT_POLICY_VIOLATION,
+             fmt::format("WebSocket control frames beyond {} messages per second", limits_.max_messages_per_second), true);
+  return false;
+}
+
+Handled Hub::dispatch(const std::shared_ptr<Connection>& c, const proto::ClientMessage& message) {
   switch (message.body_case()) {
-    case proto::ClientMessage::kJoin: handle_join(c, message.join()); break;
-    case proto::ClientMessage::kFrame: handle_frame(c, message.frame()); break;
-    case proto::ClientMessage::kPing: handle_ping(c, message.ping()); break;
+    case proto::ClientMessage::kJoin: return handle_join(c, message.join());
+    case proto::ClientMessage::kFrame: return handle_frame(c, message.frame());
+    case proto::ClientMessage::kPing: handle_ping(c, message.ping()); return Handled::kAccepted;
     case proto::ClientMessage::kLeave: {
       bool joined;
       {
         std::lock_guard lock(c->mu_);
         joined = c->joined_;
       }
-      if (!joined) {
-        refuse(c, Refusal{proto::ERROR_NOT_JOINED, "leave: not in a room"});
-      } else {
-        leave(c, "left");
-      }
-      break;
+      if (!joined) return refuse(c, Refusal{proto::ERROR_NOT_JOINED, "leave: not in a room"});
+      leave(c, "left");
+      return Handled::kAccepted;
     }
     case proto::ClientMessage::BODY_NOT_SET: break;  // refused by check_client_message
   }
+  return refuse(c, Refusal{proto::ERROR_BAD_MESSAGE, "ClientMessage without a body (join, leave, frame or ping)"});
 }
 
 bool Hub::take_token(Connection& c) {
@@ -117,7 +127,7 @@ bool Hub::take_token(Connection& c) {
       send_error = true;
     }
   }
-  metrics_.messages_refused.fetch_add(1, std::memory_order_relaxed);
+  metrics_.messages_rate_limited.fetch_add(1, std::memory_order_relaxed);
   if (send_error) {
     send_control(c.shared_from_this(),
                  error_message(Refusal{proto::ERROR_RATE_LIMITED,
@@ -127,10 +137,11 @@ bool Hub::take_token(Connection& c) {
   return false;
 }
 
-void Hub::refuse(const std::shared_ptr<Connection>& c, const Refusal& refusal) {
+Handled Hub::refuse(const std::shared_ptr<Connection>& c, const Refusal& refusal) {
   metrics_.messages_refused.fetch_add(1, std::memory_order_relaxed);
   spdlog::debug("{} {}: refused: {}", c->transport(), c->peer(), refusal.message);
   send_control(c, error_message(refusal));
+  return Handled::kRefused;
 }
 
 void Hub::send_control(const std::shared_ptr<Connection>& c, SharedMessage message) {
@@ -151,51 +162,43 @@ std::shared_ptr<Hub::Room> Hub::find_room(const std::string& name) const {
   return it == rooms_.end() ? nullptr : it->second;
 }
 
-void Hub::handle_join(const std::shared_ptr<Connection>& c, const proto::Join& join) {
-  if (shutting_down_) return;
+Handled Hub::handle_join(const std::shared_ptr<Connection>& c, const proto::Join& join) {
+  if (shutting_down_) return Handled::kAccepted;  // the Disconnect is on its way
   const std::string& room_name = join.room();
   std::optional<Refusal> already;
   {
     std::lock_guard lock(c->mu_);
     if (c->joined_) already = Refusal{proto::ERROR_ALREADY_JOINED, fmt::format("join: already in room '{}' (leave first)", c->room_)};
   }
-  if (already) {
-    refuse(c, *already);
-    return;
-  }
+  if (already) return refuse(c, *already);
   if (!limits_.rooms.empty() && std::find(limits_.rooms.begin(), limits_.rooms.end(), room_name) == limits_.rooms.end()) {
-    refuse(c, Refusal{proto::ERROR_UNKNOWN_ROOM, fmt::format("join: no room '{}' on this server", room_name)});
-    return;
+    return refuse(c, Refusal{proto::ERROR_UNKNOWN_ROOM, fmt::format("join: no room '{}' on this server", room_name)});
   }
   const bool publish = !join.avatar_id().empty();
   const bool subscribe = !join.no_subscribe();
   if (c->claims_) {
     const TokenClaims& claims = *c->claims_;
     if (!claims.allows_room(room_name)) {
-      refuse(c, Refusal{proto::ERROR_PERMISSION_DENIED,
-                        fmt::format("join: the token is for room '{}', not '{}'", claims.room, room_name)});
-      return;
+      return refuse(c, Refusal{proto::ERROR_PERMISSION_DENIED,
+                               fmt::format("join: the token is for room '{}', not '{}'", claims.room, room_name)});
     }
     if (publish && !(claims.grants & kGrantPublish)) {
-      refuse(c, Refusal{proto::ERROR_PERMISSION_DENIED, "join: the token has no publish grant (join without avatar_id to watch)"});
-      return;
+      return refuse(c, Refusal{proto::ERROR_PERMISSION_DENIED, "join: the token has no publish grant (join without avatar_id to watch)"});
     }
     if (subscribe && !(claims.grants & kGrantSubscribe)) {
-      refuse(c, Refusal{proto::ERROR_PERMISSION_DENIED, "join: the token has no subscribe grant (set no_subscribe to only publish)"});
-      return;
+      return refuse(c, Refusal{proto::ERROR_PERMISSION_DENIED, "join: the token has no subscribe grant (set no_subscribe to only publish)"});
     }
   }
-  const HostedAvatar* avatar = nullptr;
+  Member member;
   if (publish) {
-    avatar = avatars_.find(join.avatar_id());
-    if (!avatar) {
-      refuse(c, Refusal{proto::ERROR_UNKNOWN_AVATAR, fmt::format("join: avatar {} is not hosted here (see GET /v1/avatars)", join.avatar_id())});
-      return;
+    member.avatar = avatars_.find_listed(join.avatar_id());
+    if (!member.avatar) {
+      return refuse(c, Refusal{proto::ERROR_UNKNOWN_AVATAR,
+                               fmt::format("join: avatar {} is not hosted here (see GET /v1/avatars)", join.avatar_id())});
     }
   }
 
   const uint32_t id = next_participant_.fetch_add(1);
-  Member member;
   member.connection = c;
   member.subscribe = subscribe;
   member.info.set_participant_id(id);
@@ -205,95 +208,139 @@ void Hub::handle_join(const std::shared_ptr<Connection>& c, const proto::Join& j
     member.info.set_identity(join.identity().empty() ? fmt::format("guest-{}", id) : join.identity());
   }
   member.info.set_display_name(join.display_name().empty() ? member.info.identity() : join.display_name());
-  if (avatar) {
+  if (member.avatar) {
     member.info.set_stream_id(id);
-    *member.info.mutable_avatar() = avatar->info;
+    *member.info.mutable_avatar() = member.avatar->info;
   }
 
   bool created = false;
-  std::shared_ptr<Room> room;
-  std::unique_lock rooms_lock(rooms_mu_);
+  std::optional<Admission> admitted;
   {
+    std::unique_lock rooms_lock(rooms_mu_);
     auto& slot = rooms_[room_name];
     if (!slot) {
       slot = std::make_shared<Room>();
+      slot->syncing = true;  // what the other nodes hold of it comes first
       created = true;
     }
-    room = slot;
-  }
-  proto::ServerMessage welcome_message;
-  Outbox::Push pushed = Outbox::Push::kAppended;
-  bool gone_while_joining = false;
-  {
+    std::shared_ptr<Room> room = slot;
     // The room is locked before the map is released, so that a last leave cannot erase it between.
     std::lock_guard room_lock(room->mu);
     rooms_lock.unlock();
-    if (created) {
-      // A room new to this node: what the other nodes hold of it comes first.
-      RemoteRoomState state = bus_.watch_room(room_name);
-      for (auto& [info, node] : state.participants) {
-        room->remote[info.participant_id()] = RemoteMember{info, node};
-      }
-      for (auto& frame : state.latest_frames) {
-        proto::ServerMessage m;
-        *m.mutable_frame() = frame;
-        room->latest[frame.stream_id()] = encode(std::move(m));
-      }
-    }
-    if (room->members.size() >= limits_.max_participants_per_room) {
-      refuse(c, Refusal{proto::ERROR_ROOM_FULL, fmt::format("join: room '{}' is full ({} participants)", room_name,
-                                                             limits_.max_participants_per_room)});
-      return;
-    }
-    {
-      std::lock_guard lock(c->mu_);
-      if (c->closed_) {
-        gone_while_joining = true;
-      } else {
-        c->joined_ = true;
-        c->room_ = room_name;
-        c->participant_id_ = id;
-        c->stream_id_ = member.info.stream_id();
-        c->last_sequence_ = 0;
-      }
-    }
-    if (!gone_while_joining) {
-      room->members[id] = member;
-      if (subscribe && room->viewers++ == 0) bus_.watch_frames(room_name, true);
-      auto& welcome = *welcome_message.mutable_welcome();
-      welcome.set_participant_id(id);
-      welcome.set_room(room_name);
-      for (const auto& [pid, m] : room->members) *welcome.add_participants() = m.info;
-      for (const auto& [pid, m] : room->remote) *welcome.add_participants() = m.info;
-      if (subscribe) {
-        for (const auto& [sid, frame] : room->latest) *welcome.add_latest_frames() = frame->message.frame();
-      }
-      welcome.set_server_time_us(unix_time_us());
-      welcome.set_max_message_bytes(static_cast<uint32_t>(limits_.max_message_bytes));
-      welcome.set_max_messages_per_second(static_cast<uint32_t>(limits_.max_messages_per_second));
-      // Pushed under the room lock: no frame of this room can reach the joiner before its Welcome.
-      pushed = c->outbox().push_control(encode(std::move(welcome_message)));
+    if (room->syncing) {
+      room->pending.push_back(std::move(member));
+    } else {
+      admitted = admit_locked(*room, room_name, std::move(member));
     }
   }
-  if (gone_while_joining) {  // the connection closed meanwhile: nothing joined
-    drop_room_if_empty(room_name);
+  if (created) {
+    bus_.watch_room(room_name, [this, room_name](RemoteRoomState state) { on_room_synced(room_name, std::move(state)); });
+  }
+  if (admitted) finish_admission(std::move(*admitted));
+  return Handled::kAccepted;
+}
+
+Hub::Admission Hub::admit_locked(Room& room, const std::string& room_name, Member member) {
+  Admission a;
+  a.connection = member.connection;
+  a.info = member.info;
+  a.room = room_name;
+  Connection& c = *member.connection;
+  if (room.members.size() >= limits_.max_participants_per_room) {
+    a.refusal = Refusal{proto::ERROR_ROOM_FULL,
+                        fmt::format("join: room '{}' is full ({} participants)", room_name, limits_.max_participants_per_room)};
+    return a;
+  }
+  {
+    std::lock_guard lock(c.mu_);
+    if (c.closed_) {
+      a.gone = true;
+      return a;
+    }
+    c.joined_ = true;
+    c.room_ = room_name;
+    c.participant_id_ = member.info.participant_id();
+    c.stream_id_ = member.info.stream_id();
+    c.last_sequence_ = 0;
+    c.counters_ = member.avatar ? std::make_shared<StreamCounters>() : nullptr;
+  }
+  const bool subscribe = member.subscribe;
+  if (subscribe && room.viewers++ == 0) bus_.watch_frames(room_name, true);
+  room.members[member.info.participant_id()] = std::move(member);
+  proto::ServerMessage welcome_message;
+  auto& welcome = *welcome_message.mutable_welcome();
+  welcome.set_participant_id(a.info.participant_id());
+  welcome.set_room(room_name);
+  for (const auto& [pid, m] : room.members) *welcome.add_participants() = m.info;
+  for (const auto& [pid, m] : room.remote) *welcome.add_participants() = m.info;
+  if (subscribe) {
+    for (const auto& [sid, frame] : room.latest) *welcome.add_latest_frames() = frame->message.frame();
+  }
+  welcome.set_server_time_us(unix_time_us());
+  welcome.set_max_message_bytes(static_cast<uint32_t>(limits_.max_message_bytes));
+  welcome.set_max_messages_per_second(static_cast<uint32_t>(limits_.max_messages_per_second));
+  // Pushed under the room lock: no frame of this room can reach the joiner before its Welcome.
+  a.pushed = c.outbox().push_control(encode(std::move(welcome_message)));
+  return a;
+}
+
+void Hub::finish_admission(Admission a) {
+  const auto& c = a.connection;
+  if (a.gone) {  // the connection closed meanwhile: nothing joined
+    drop_room_if_empty(a.room);
     return;
   }
-  if (pushed == Outbox::Push::kQueued) c->wake();
-  if (pushed == Outbox::Push::kOverflow) {
+  if (a.refusal) {
+    refuse(c, *a.refusal);
+    drop_room_if_empty(a.room);
+    return;
+  }
+  if (a.pushed == Outbox::Push::kQueued) c->wake();
+  if (a.pushed == Outbox::Push::kOverflow) {
     disconnect(c, proto::DISCONNECT_SLOW_CONSUMER, "control messages unsent past the bound", true);
     return;
   }
-  spdlog::info("{} {}: '{}' joined room '{}' as participant {}{}", c->transport(), c->peer(), member.info.identity(),
-               room_name, id, avatar ? fmt::format(" publishing {}", avatar->info.name()) : std::string());
+  spdlog::info("{} {}: '{}' joined room '{}' as participant {}{}", c->transport(), c->peer(), a.info.identity(), a.room,
+               a.info.participant_id(), a.info.has_avatar() ? fmt::format(" publishing {}", a.info.avatar().name()) : std::string());
   proto::ServerMessage joined;
-  *joined.mutable_participant_joined()->mutable_participant() = member.info;
-  bus_.publish_event(room_name, encode(std::move(joined)));
+  *joined.mutable_participant_joined()->mutable_participant() = a.info;
+  bus_.publish_event(a.room, encode(std::move(joined)));
 }
 
-void Hub::handle_frame(const std::shared_ptr<Connection>& c, const proto::PoseFrame& frame) {
+void Hub::on_room_synced(const std::string& room_name, RemoteRoomState state) {
+  auto room = find_room(room_name);
+  if (!room) return;
+  std::vector<Admission> admitted;
+  {
+    std::lock_guard lock(room->mu);
+    // Events that arrived during the sync are newer than the snapshots: they win.
+    for (auto& [info, node] : state.participants) {
+      const uint32_t pid = info.participant_id();
+      if (room->left_while_syncing.count(pid) || room->members.count(pid) || room->remote.count(pid)) continue;
+      room->remote[pid] = RemoteMember{info, node};
+    }
+    for (auto& frame : state.latest_frames) {
+      const uint32_t stream = frame.stream_id();
+      if (room->left_while_syncing.count(stream)) continue;
+      auto it = room->latest.find(stream);
+      if (it != room->latest.end() && it->second->message.frame().sequence() >= frame.sequence()) continue;
+      proto::ServerMessage m;
+      *m.mutable_frame() = frame;
+      room->latest[stream] = encode(std::move(m));
+    }
+    room->syncing = false;
+    room->left_while_syncing.clear();
+    for (auto& member : room->pending) admitted.push_back(admit_locked(*room, room_name, std::move(member)));
+    room->pending.clear();
+  }
+  for (auto& a : admitted) finish_admission(std::move(a));
+  drop_room_if_empty(room_name);
+}
+
+Handled Hub::handle_frame(const std::shared_ptr<Connection>& c, const proto::PoseFrame& frame) {
   std::string room;
   uint32_t stream = 0;
+  std::shared_ptr<StreamCounters> counters;
   std::optional<Refusal> refusal;
   {
     std::lock_guard lock(c->mu_);
@@ -308,11 +355,12 @@ void Hub::handle_frame(const std::shared_ptr<Connection>& c, const proto::PoseFr
       c->last_sequence_ = frame.sequence();
       room = c->room_;
       stream = c->stream_id_;
+      counters = c->counters_;
     }
   }
   if (refusal) {
-    refuse(c, *refusal);
-    return;
+    metrics_.frames_refused.fetch_add(1, std::memory_order_relaxed);
+    return refuse(c, *refusal);
   }
   proto::ServerMessage out;
   proto::PoseFrame& f = *out.mutable_frame();
@@ -320,7 +368,8 @@ void Hub::handle_frame(const std::shared_ptr<Connection>& c, const proto::PoseFr
   f.set_stream_id(stream);
   f.set_server_delay_us(unix_time_us() - f.capture_time_us());
   metrics_.frames_in.fetch_add(1, std::memory_order_relaxed);
-  bus_.publish_frame(room, encode(std::move(out)));
+  bus_.publish_frame(room, encode(std::move(out), std::move(counters)));
+  return Handled::kAccepted;
 }
 
 void Hub::handle_ping(const std::shared_ptr<Connection>& c, const proto::Ping& ping) {
@@ -375,7 +424,12 @@ void Hub::on_bus_event(const std::string& room_name, const SharedMessage& event,
         }
         room->remote[p.participant_id()] = RemoteMember{p, origin_node};
       } else if (event->message.has_participant_left()) {
-        room->remote.erase(event->message.participant_left().participant_id());
+        const auto& left = event->message.participant_left();
+        room->remote.erase(left.participant_id());
+        if (room->syncing) {
+          room->left_while_syncing.insert(left.participant_id());
+          if (left.stream_id() != 0) room->left_while_syncing.insert(left.stream_id());
+        }
       }
     }
     if (event->message.has_participant_left()) {
@@ -451,13 +505,11 @@ void Hub::leave(const std::shared_ptr<Connection>& c, std::string_view reason) {
   }
   auto room = find_room(room_name);
   if (!room) return;
-  bool empty;
   {
     std::lock_guard lock(room->mu);
     auto it = room->members.find(participant);
     if (it != room->members.end() && it->second.subscribe && --room->viewers == 0) bus_.watch_frames(room_name, false);
     if (it != room->members.end()) room->members.erase(it);
-    empty = room->members.empty();
   }
   spdlog::info("{} {}: participant {} left room '{}' ({})", c->transport(), c->peer(), participant, room_name, reason);
   proto::ServerMessage left;
@@ -465,7 +517,7 @@ void Hub::leave(const std::shared_ptr<Connection>& c, std::string_view reason) {
   left.mutable_participant_left()->set_stream_id(stream);
   left.mutable_participant_left()->set_reason(std::string(reason));
   bus_.publish_event(room_name, encode(std::move(left)));
-  if (empty) drop_room_if_empty(room_name);
+  drop_room_if_empty(room_name);
 }
 
 void Hub::drop_room_if_empty(const std::string& room_name) {
@@ -474,8 +526,10 @@ void Hub::drop_room_if_empty(const std::string& room_name) {
     std::lock_guard lock(rooms_mu_);
     auto it = rooms_.find(room_name);
     if (it != rooms_.end()) {
-      std::lock_guard room_lock(it->second->mu);
-      if (it->second->members.empty()) {
+      Room& room = *it->second;
+      std::lock_guard room_lock(room.mu);
+      // A room still syncing is kept: its joiners are waiting, and its sync will come back here.
+      if (room.members.empty() && room.pending.empty() && !room.syncing) {
         rooms_.erase(it);
         erased = true;
       }
@@ -491,7 +545,11 @@ void Hub::disconnect(const std::shared_ptr<Connection>& c, proto::DisconnectReas
     if (c->closed_) return;
     c->closed_ = true;
   }
-  if (reason == proto::DISCONNECT_SLOW_CONSUMER) metrics_.slow_disconnects.fetch_add(1, std::memory_order_relaxed);
+  switch (reason) {
+    case proto::DISCONNECT_SLOW_CONSUMER: metrics_.slow_disconnects.fetch_add(1, std::memory_order_relaxed); break;
+    case proto::DISCONNECT_POLICY_VIOLATION: metrics_.policy_disconnects.fetch_add(1, std::memory_order_relaxed); break;
+    default: break;
+  }
   spdlog::warn("{} {}: disconnecting: {}", c->transport(), c->peer(), message);
   leave(c, message);
   proto::ServerMessage m;
@@ -511,6 +569,31 @@ void Hub::disconnect_stalled(const std::shared_ptr<Connection>& c) {
              true);
 }
 
+void Hub::on_unread_bytes(const std::shared_ptr<Connection>& c, size_t unread, Clock::time_point now) {
+  bool slow = false;
+  {
+    std::lock_guard lock(c->mu_);
+    if (unread <= limits_.max_unread_bytes) {
+      c->unread_since_.reset();
+    } else if (!c->unread_since_) {
+      c->unread_since_ = now;
+    } else {
+      slow = now - *c->unread_since_ > limits_.slow_timeout;
+    }
+  }
+  if (!slow) return;
+  // The socket still takes writes, so the Disconnect can go out ahead of the close.
+  disconnect(c, proto::DISCONNECT_SLOW_CONSUMER,
+             fmt::format("{} bytes sent but not read for more than {} ms: the connection is not reading", unread,
+                         limits_.slow_timeout.count()),
+             false);
+}
+
+void Hub::on_idle_timeout(const std::shared_ptr<Connection>& c) {
+  metrics_.idle_disconnects.fetch_add(1, std::memory_order_relaxed);
+  spdlog::warn("{} {}: closed: no sign of life within the idle timeout", c->transport(), c->peer());
+}
+
 void Hub::on_close(const std::shared_ptr<Connection>& c, std::string_view why) {
   {
     std::lock_guard lock(c->mu_);
@@ -521,27 +604,32 @@ void Hub::on_close(const std::shared_ptr<Connection>& c, std::string_view why) {
   connections_.erase(c->id());
 }
 
+std::vector<std::shared_ptr<Connection>> Hub::all_connections() const {
+  std::vector<std::shared_ptr<Connection>> all;
+  std::lock_guard lock(connections_mu_);
+  for (auto& [id, weak] : connections_) {
+    if (auto c = weak.lock()) all.push_back(std::move(c));
+  }
+  return all;
+}
+
 void Hub::shutdown(std::string_view message) {
   shutting_down_ = true;
-  std::vector<std::shared_ptr<Connection>> all;
-  {
-    std::lock_guard lock(connections_mu_);
-    for (auto& [id, weak] : connections_) {
-      if (auto c = weak.lock()) all.push_back(std::move(c));
-    }
-  }
-  for (auto& c : all) disconnect(c, proto::DISCONNECT_SHUTTING_DOWN, std::string(message), false);
+  for (auto& c : all_connections()) disconnect(c, proto::DISCONNECT_SHUTTING_DOWN, std::string(message), false);
+}
+
+void Hub::announce_avatars(const proto::AvatarList& avatars) {
+  proto::ServerMessage m;
+  *m.mutable_avatars_changed() = avatars;
+  const SharedMessage message = encode(std::move(m));
+  for (auto& c : all_connections()) send_control(c, message);
 }
 
 void Hub::sweep() {
   const auto now = Clock::now();
   std::vector<std::shared_ptr<Connection>> slow;
-  {
-    std::lock_guard lock(connections_mu_);
-    for (auto& [id, weak] : connections_) {
-      auto c = weak.lock();
-      if (c && c->outbox().stalled(now, limits_.slow_timeout)) slow.push_back(std::move(c));
-    }
+  for (auto& c : all_connections()) {
+    if (c->outbox().stalled(now, limits_.slow_timeout)) slow.push_back(std::move(c));
   }
   for (auto& c : slow) disconnect_stalled(c);
 }

@@ -34,10 +34,25 @@ std::string Metrics::render(int64_t rooms, int64_t participants) const {
   metric("splatcast_bytes_in_total", "counter", "Session message bytes received.", bytes_in.load());
   metric("splatcast_bytes_out_total", "counter", "Session message bytes written.", bytes_out.load());
   metric("splatcast_messages_refused_total", "counter", "Client messages answered with an Error.", messages_refused.load());
+  metric("splatcast_messages_rate_limited_total", "counter", "Client messages dropped unread by the per-connection rate limit.",
+         messages_rate_limited.load());
+  metric("splatcast_frames_refused_total", "counter", "Pose frames refused (not joined, not increasing, invalid).",
+         frames_refused.load());
+  metric("splatcast_control_frames_total", "counter", "WebSocket control frames (pings) received.", control_frames_in.load());
   metric("splatcast_slow_disconnects_total", "counter", "Subscribers disconnected for not reading.", slow_disconnects.load());
+  metric("splatcast_policy_disconnects_total", "counter", "Connections closed for a protocol abuse (a ping flood).",
+         policy_disconnects.load());
+  metric("splatcast_idle_disconnects_total", "counter", "Connections closed for no sign of life within the idle timeout.",
+         idle_disconnects.load());
+  metric("splatcast_avatars", "gauge", "Avatars served (listed).", avatars_served.load());
+  metric("splatcast_avatars_refused", "gauge", "Files of the avatars directory refused by the validator.",
+         avatars_refused.load());
+  metric("splatcast_avatar_reloads_total", "counter", "Reloads of the avatars directory (SIGHUP).", avatar_reloads.load());
   metric("splatcast_auth_refusals_total", "counter", "Handshakes and calls refused for their token or origin.",
          auth_refusals.load());
   metric("splatcast_http_requests_total", "counter", "HTTP requests served.", http_requests.load());
+  metric("splatcast_static_refusals_total", "counter", "Static-file requests refused (bad path, or nothing under the web root).",
+         static_refusals.load());
   metric("splatcast_model_bytes_served_total", "counter", "Model file bytes sent over HTTP.", model_bytes_served.load());
   metric("splatcast_bus_frames_out_total", "counter", "Frames published to other nodes.", bus_frames_out.load());
   metric("splatcast_bus_frame_bytes_out_total", "counter", "Payload bytes of the frames published to other nodes.",

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <condition_variable>
 #include <list>
 #include <utility>
 #include <vector>
@@ -37,6 +38,27 @@ struct NatsBus::Impl {
   Subscription heartbeat_sub;
   std::map<std::string, Clock::time_point> nodes;  // last heard, by node id
 
+  // Room syncs in flight: the replies collected so far, handed to the hub at the deadline.
+  struct PendingSync {
+    NatsBus* bus = nullptr;
+    std::string room;
+    Bus::RoomSynced synced;
+    Clock::time_point deadline;
+    natsInbox* inbox = nullptr;
+    natsSubscription* replies = nullptr;
+    std::mutex mu;
+    RemoteRoomState state;
+    ~PendingSync() {
+      if (replies) natsSubscription_Destroy(replies);
+      if (inbox) natsInbox_Destroy(inbox);
+    }
+  };
+  std::mutex sync_mu;
+  std::condition_variable sync_cv;
+  bool sync_stop = false;
+  std::list<std::shared_ptr<PendingSync>> pending_syncs;
+  std::list<std::pair<Clock::time_point, std::shared_ptr<PendingSync>>> retired_syncs;  // under mu
+
   Subscription* make(std::map<std::string, std::unique_ptr<Subscription>>& map, NatsBus* bus, const std::string& room) {
     auto sub = std::make_unique<Subscription>();
     sub->bus = bus;
@@ -55,6 +77,7 @@ struct NatsBus::Impl {
       if (retired.front().second->sub) natsSubscription_Destroy(retired.front().second->sub);
       retired.pop_front();
     }
+    while (!retired_syncs.empty() && retired_syncs.front().first < before) retired_syncs.pop_front();
   }
 };
 
@@ -104,6 +127,7 @@ core::Result<std::unique_ptr<NatsBus>> NatsBus::connect(NatsOptions options, Met
       &hb);
   if (s != NATS_OK) return core::make_error("nats: subscribe {}: {}", kHeartbeatSubject, nats_error(s));
   bus->heartbeat_ = std::thread([b = bus.get()] { b->run_heartbeat(); });
+  bus->syncs_ = std::thread([b = bus.get()] { b->run_syncs(); });
   spdlog::info("nats: connected to {} as node {}", options.url, options.node_id);
   return bus;
 }
@@ -115,6 +139,12 @@ void NatsBus::close() {
   }
   stop_cv_.notify_all();
   if (heartbeat_.joinable()) heartbeat_.join();
+  {
+    std::lock_guard lock(impl_->sync_mu);
+    impl_->sync_stop = true;
+  }
+  impl_->sync_cv.notify_all();
+  if (syncs_.joinable()) syncs_.join();
   sink_ = nullptr;
   if (impl_->connection && !natsConnection_IsClosed(impl_->connection)) {
     natsConnection_FlushTimeout(impl_->connection, 1000);  // the last leaves reach the others
@@ -131,6 +161,7 @@ NatsBus::~NatsBus() {
         if (sub->sub) natsSubscription_Destroy(sub->sub);
       }
     }
+    impl_->pending_syncs.clear();
     impl_->free_retired(Clock::time_point::max());
     natsConnection_Destroy(impl_->connection);
   }
@@ -167,8 +198,7 @@ void NatsBus::run_heartbeat() {
   }
 }
 
-RemoteRoomState NatsBus::watch_room(const std::string& room) {
-  RemoteRoomState state;
+void NatsBus::watch_room(const std::string& room, RoomSynced synced) {
   Impl& impl = *impl_;
   {
     std::lock_guard lock(impl.mu);
@@ -213,35 +243,84 @@ RemoteRoomState NatsBus::watch_room(const std::string& room) {
     }
   }
 
-  // Ask the other nodes what they hold of the room; every answer within the timeout counts.
-  natsInbox* inbox = nullptr;
-  natsSubscription* replies = nullptr;
-  if (natsInbox_Create(&inbox) != NATS_OK) return state;
-  if (natsConnection_SubscribeSync(&replies, impl.connection, inbox) == NATS_OK &&
-      natsConnection_PublishRequest(impl.connection, subject(room, "sync").c_str(), inbox, nullptr, 0) == NATS_OK) {
-    natsConnection_Flush(impl.connection);
-    const auto deadline = Clock::now() + options_.sync_timeout;
-    for (;;) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-      if (left <= 0) break;
-      natsMsg* msg = nullptr;
-      if (natsSubscription_NextMsg(&msg, replies, left) != NATS_OK) break;
-      proto::RoomSnapshot snapshot;
-      if (snapshot.ParseFromArray(natsMsg_GetData(msg), natsMsg_GetDataLength(msg)) && !snapshot.node_id().empty()) {
-        heard_from(impl, snapshot.node_id());
-        for (const auto& p : snapshot.participants()) state.participants.emplace_back(p, snapshot.node_id());
-        for (const auto& f : snapshot.latest_frames()) state.latest_frames.push_back(f);
+  // Ask the other nodes what they hold of the room; every answer within the timeout counts. The
+  // answers are collected by the reply subscription's callback and handed over by the sync
+  // thread at the deadline, so the caller (an I/O thread) never waits. The events subscription
+  // above goes out first on the same connection, so an event after a snapshot is never missed.
+  auto pending = std::make_shared<Impl::PendingSync>();
+  pending->bus = this;
+  pending->room = room;
+  pending->synced = std::move(synced);
+  pending->deadline = Clock::now() + options_.sync_timeout;
+  bool asked = natsInbox_Create(&pending->inbox) == NATS_OK;
+  asked = asked && natsConnection_Subscribe(
+                       &pending->replies, impl.connection, pending->inbox,
+                       [](natsConnection*, natsSubscription*, natsMsg* msg, void* closure) {
+                         auto* p = static_cast<Impl::PendingSync*>(closure);
+                         proto::RoomSnapshot snapshot;
+                         if (snapshot.ParseFromArray(natsMsg_GetData(msg), natsMsg_GetDataLength(msg)) &&
+                             !snapshot.node_id().empty()) {
+                           heard_from(*p->bus->impl_, snapshot.node_id());
+                           std::lock_guard lock(p->mu);
+                           for (const auto& part : snapshot.participants()) p->state.participants.emplace_back(part, snapshot.node_id());
+                           for (const auto& f : snapshot.latest_frames()) p->state.latest_frames.push_back(f);
+                         }
+                         natsMsg_Destroy(msg);
+                       },
+                       pending.get()) == NATS_OK;
+  asked = asked && natsConnection_PublishRequest(impl.connection, subject(room, "sync").c_str(), pending->inbox, nullptr, 0) == NATS_OK;
+  if (!asked) {
+    spdlog::warn("nats: cannot ask the other nodes about room '{}'; it starts empty here", room);
+    pending->deadline = Clock::now();
+  }
+  {
+    std::lock_guard lock(impl.sync_mu);
+    impl.pending_syncs.push_back(std::move(pending));
+  }
+  impl.sync_cv.notify_all();
+}
+
+void NatsBus::run_syncs() {
+  Impl& impl = *impl_;
+  std::unique_lock lock(impl.sync_mu);
+  for (;;) {
+    if (impl.sync_stop) return;
+    const auto now = Clock::now();
+    std::vector<std::shared_ptr<Impl::PendingSync>> due;
+    auto next = Clock::time_point::max();
+    for (auto it = impl.pending_syncs.begin(); it != impl.pending_syncs.end();) {
+      if ((*it)->deadline <= now) {
+        due.push_back(std::move(*it));
+        it = impl.pending_syncs.erase(it);
+      } else {
+        next = std::min(next, (*it)->deadline);
+        ++it;
       }
-      natsMsg_Destroy(msg);
     }
+    if (due.empty()) {
+      if (next == Clock::time_point::max()) {
+        impl.sync_cv.wait(lock);
+      } else {
+        impl.sync_cv.wait_until(lock, next);
+      }
+      continue;
+    }
+    lock.unlock();
+    for (auto& p : due) {
+      if (p->replies) natsSubscription_Unsubscribe(p->replies);
+      RemoteRoomState state;
+      {
+        std::lock_guard plock(p->mu);
+        state = std::move(p->state);
+      }
+      spdlog::info("nats: watching room '{}' ({} participants on other nodes)", p->room, state.participants.size());
+      if (sink_.load()) p->synced(std::move(state));
+      std::lock_guard rlock(impl.mu);
+      // A reply callback may still be running on this subscription: freed a while later.
+      impl.retired_syncs.emplace_back(Clock::now(), std::move(p));
+    }
+    lock.lock();
   }
-  if (replies) {
-    natsSubscription_Unsubscribe(replies);
-    natsSubscription_Destroy(replies);
-  }
-  natsInbox_Destroy(inbox);
-  spdlog::info("nats: watching room '{}' ({} participants on other nodes)", room, state.participants.size());
-  return state;
 }
 
 void NatsBus::unwatch_room(const std::string& room) {

@@ -5,8 +5,9 @@
 
 namespace splatcast::server {
 
-SharedMessage encode(proto::ServerMessage message) {
+SharedMessage encode(proto::ServerMessage message, std::shared_ptr<StreamCounters> counters) {
   auto encoded = std::make_shared<Encoded>();
+  encoded->counters = std::move(counters);
   encoded->message = std::move(message);
   encoded->message.SerializeToString(&encoded->bytes);
   return encoded;
@@ -37,6 +38,7 @@ Outbox::Push Outbox::push_frame(uint32_t stream_id, SharedMessage message) {
   if (final_) return Push::kAppended;
   for (auto& slot : frames_) {
     if (slot.stream_id == stream_id) {
+      if (slot.message->counters) slot.message->counters->superseded.fetch_add(1, std::memory_order_relaxed);
       slot.message = std::move(message);
       ++dropped_;
       return Push::kReplaced;

@@ -418,6 +418,49 @@ TEST(ModelFileMalformed, NonFiniteRestJoint) {
   expect_refused(b, "joint_rest");
 }
 
+// ---- plausibility (docs/decisions.md, "Plausible models") -------------------------------------
+
+TEST(ModelFileImplausible, GaussiansKilometresWide) {
+  Bytes b = good();
+  poke<uint16_t>(b, "log_scale", 7, float_to_half(15.0f));
+  expect_refused(b, "tensor 'log_scale': element 7 is 15 log metres, outside the plausible range [-64, 5]");
+}
+
+TEST(ModelFileImplausible, SkeletonOutOfThisWorld) {
+  Bytes b = good();
+  poke<float>(b, "joint_rest", 4, 1e30f);
+  expect_refused(b, "tensor 'joint_rest': element 4 is 1e+30 metres");
+  b = good();
+  poke<float>(b, "joint_rest", 5, -1e30f);
+  expect_refused(b, "joint_rest");
+}
+
+TEST(ModelFileImplausible, VanishingFocalLength) {
+  expect_refused(with_manifest(good(), [](auto& m) { m.mutable_default_camera()->set_fx(1e-300); }),
+                 "default_camera: camera: focal lengths fx=1e-300");
+  expect_refused(with_manifest(good(), [](auto& m) { m.mutable_default_camera()->set_cy(1e12); }), "principal point");
+  expect_refused(with_manifest(good(), [](auto& m) { m.mutable_default_camera()->set_world_to_camera(3, 1e9); }), "translation");
+}
+
+TEST(ModelFileImplausible, EveryRangeIsEnforcedAtItsBounds) {
+  for (const PlausibleRange& range : kPlausibleRanges) {
+    if (std::string_view(range.tensor) == "joint_rest") continue;  // f32, covered above
+    for (const float v : {range.lo, range.hi}) {
+      Bytes b = good();
+      poke<uint16_t>(b, range.tensor, 0, float_to_half(v));
+      auto m = ModelReader::parse(b);
+      if (std::string_view(range.tensor) == "rotation" || std::string_view(range.tensor).substr(0, 3) == "mlp" ||
+          std::string_view(range.tensor).substr(0, 3) == "bs_") {
+        // On the bound is plausible (values that only feed the decoder).
+        EXPECT_TRUE(m.ok()) << range.tensor << " = " << v << ": " << (m ? "" : m.message());
+      }
+      Bytes beyond = good();
+      poke<uint16_t>(beyond, range.tensor, 0, float_to_half(v < 0 ? 2 * v - 1 : 2 * v + 1));
+      expect_refused(beyond, fmt::format("tensor '{}': element 0", range.tensor));
+    }
+  }
+}
+
 // Every single-byte corruption of the header and manifest is refused or accepted cleanly.
 TEST(ModelFileMalformed, ByteFlipsNeverCrash) {
   const Bytes& g = good();

@@ -59,10 +59,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 #elif SPLATCAST_FUZZ_TARGET == 6
   // The envelope path every WebSocket message takes: size cap, parse, checks, hub dispatch
   // (join, frames, leave, ping), with a listener in the room; and the token parser.
-  static srv::AvatarStore store = srv::AvatarStore::from_models({});
+  static std::unique_ptr<srv::AvatarStore> store = srv::AvatarStore::from_models({});
   static srv::InProcessBus bus;
   static srv::Metrics metrics;
-  static srv::Hub hub(store, bus, metrics, srv::HubLimits{});
+  static srv::Hub hub(*store, bus, metrics, srv::HubLimits{});
   static const bool quiet = [] {
     srv::route_protobuf_logs_to_debug();
     spdlog::set_level(spdlog::level::off);

@@ -70,6 +70,7 @@ class ServerProcess {
       int status = 0;
       if (waitpid(p->pid_, &status, WNOHANG) == p->pid_) {
         p->pid_ = -1;
+        p->exit_status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
         break;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -100,6 +101,11 @@ class ServerProcess {
     return -1;
   }
 
+  /// Sends `sig` (SIGHUP: reload the avatars).
+  void signal(int sig) const {
+    if (pid_ > 0) ::kill(pid_, sig);
+  }
+
   /// SIGKILL: a node that dies without a word.
   void kill_now() {
     if (pid_ <= 0) return;
@@ -125,6 +131,8 @@ class ServerProcess {
     }
   }
   const std::filesystem::path& dir() const { return dir_; }
+  /// The exit status of a server that stopped before it listened, else -1.
+  int exit_status() const { return exit_status_; }
 
   uint16_t http_port = 0;
   uint16_t grpc_port = 0;
@@ -133,6 +141,7 @@ class ServerProcess {
   ServerProcess() = default;
   std::filesystem::path dir_, log_;
   pid_t pid_ = -1;
+  int exit_status_ = -1;
 };
 
 }  // namespace splatcast::test

@@ -273,7 +273,7 @@ class HubTest : public ::testing::Test {
  protected:
   HubTest()
       : store_(AvatarStore::from_models({std::make_shared<core::Model>(test::small_demo_model())})),
-        hub_(store_, bus_, metrics_, HubLimits{}) {}
+        hub_(*store_, bus_, metrics_, HubLimits{}) {}
 
   std::shared_ptr<FakeConnection> connect(std::optional<TokenClaims> c = std::nullopt) {
     auto conn = std::make_shared<FakeConnection>(std::move(c), hub_.limits());
@@ -283,7 +283,7 @@ class HubTest : public ::testing::Test {
   void join(const std::shared_ptr<FakeConnection>& c, const std::string& room, bool publish) {
     proto::ClientMessage m;
     m.mutable_join()->set_room(room);
-    if (publish) m.mutable_join()->set_avatar_id(store_.avatars().front().info.content_id());
+    if (publish) m.mutable_join()->set_avatar_id(store_->avatars().front()->info.content_id());
     hub_.on_message(c, m, m.ByteSizeLong());
   }
   void publish(const std::shared_ptr<FakeConnection>& c, uint64_t seq) {
@@ -292,7 +292,7 @@ class HubTest : public ::testing::Test {
     hub_.on_message(c, m, m.ByteSizeLong());
   }
 
-  AvatarStore store_;
+  std::unique_ptr<AvatarStore> store_;
   InProcessBus bus_;
   Metrics metrics_;
   Hub hub_;
@@ -391,7 +391,7 @@ TEST_F(HubTest, StalledSubscriberIsDisconnected) {
   HubLimits limits;
   limits.slow_timeout = std::chrono::milliseconds(1);
   InProcessBus bus;
-  Hub hub(store_, bus, metrics_, limits);
+  Hub hub(*store_, bus, metrics_, limits);
   auto pub = std::make_shared<FakeConnection>(std::nullopt, limits);
   auto stuck = std::make_shared<FakeConnection>(std::nullopt, limits);
   hub.on_open(pub);
@@ -399,7 +399,7 @@ TEST_F(HubTest, StalledSubscriberIsDisconnected) {
   proto::ClientMessage m;
   m.mutable_join()->set_room("r");
   hub.on_message(stuck, m, 0);
-  m.mutable_join()->set_avatar_id(store_.avatars().front().info.content_id());
+  m.mutable_join()->set_avatar_id(store_->avatars().front()->info.content_id());
   hub.on_message(pub, m, 0);
   ASSERT_TRUE(stuck->outbox().pop(Clock::now()));  // a write starts and never completes
   std::this_thread::sleep_for(std::chrono::milliseconds(5));

@@ -264,7 +264,8 @@ class Publisher final : public WsPeer {
 struct PhaseResult {
   int subscribers = 0, grpc_subscribers = 0, publishers = 0;
   double rate = 0, seconds = 0;
-  uint64_t expected = 0, delivered = 0, gaps = 0, server_drops = 0, errors = 0, closed = 0;
+  uint64_t expected = 0, delivered = 0, gaps = 0, errors = 0, closed = 0;
+  std::optional<uint64_t> server_drops;  // unknown when /metrics could not be read
   double frames_per_second = 0, p50_ms = 0, p99_ms = 0, p999_ms = 0, max_ms = 0;
   double payload_bytes = 0, wire_bytes = 0;
   double server_rss_mb = 0;
@@ -272,12 +273,19 @@ struct PhaseResult {
   double bus_bytes_per_message = 0, bus_messages_in = 0;
 };
 
-double metric_value(const std::string& text, const std::string& name) { return net::prometheus_value(text, name).value_or(0); }
-
-std::string scrape(const net::Endpoint& e) {
+// A node's /metrics, or nullopt when it cannot be read (a counter then is unknown, never 0).
+std::optional<std::string> scrape(const net::Endpoint& e) {
   auto res = net::http_request(e.host, e.port, "GET", "/metrics", {}, std::chrono::seconds(10), 1 << 20);
-  return res && res->status == 200 ? res->body : std::string();
+  if (res && res->status == 200) return res->body;
+  return std::nullopt;
 }
+
+std::optional<double> metric_value(const std::optional<std::string>& text, const std::string& name) {
+  if (!text) return std::nullopt;
+  return net::prometheus_value(*text, name);
+}
+
+std::string known(const std::optional<uint64_t>& v) { return v ? std::to_string(*v) : "n/a"; }
 
 }  // namespace
 
@@ -332,7 +340,7 @@ int run(int argc, char** argv) {
     setrlimit(RLIMIT_NOFILE, &limit);
   }
 
-  auto avatars = net::list_avatars_http(endpoint->host, endpoint->port);
+  auto avatars = net::list_avatars_http(endpoint->host, endpoint->port, token);
   if (!avatars || avatars->avatars_size() == 0) {
     spdlog::error("cannot list the server's avatars: {}", avatars ? "none hosted" : avatars.message());
     return 1;
@@ -425,7 +433,7 @@ int run(int argc, char** argv) {
       });
     }
 
-    std::vector<std::string> before;
+    std::vector<std::optional<std::string>> before;
     const auto start = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
     const int64_t start_unix = now_us() + 100000;
     for (auto& p : pubs) p->begin(start, start_unix);
@@ -443,17 +451,22 @@ int run(int argc, char** argv) {
       std::lock_guard lock(stats.mu);
       stats.measuring = false;
     }
-    std::vector<std::string> after;
+    std::vector<std::optional<std::string>> after;
     for (const auto& node : nodes) after.push_back(scrape(node));
-    // Summed over the nodes of a cluster.
-    auto delta = [&](const char* name) {
+    // Summed over the nodes of a cluster; unknown when any node's /metrics could not be read
+    // (or a counter went backwards: a node restarted).
+    auto delta = [&](const char* name) -> std::optional<double> {
       double d = 0;
-      for (size_t i = 0; i < nodes.size(); ++i) d += metric_value(after[i], name) - metric_value(before[i], name);
+      for (size_t i = 0; i < nodes.size(); ++i) {
+        const auto a = metric_value(after[i], name), b = metric_value(before[i], name);
+        if (!a || !b || *a < *b) return std::nullopt;
+        d += *a - *b;
+      }
       return d;
     };
     auto total = [&](const char* name) {
       double t = 0;
-      for (const auto& text : after) t += metric_value(text, name);
+      for (const auto& text : after) t += metric_value(text, name).value_or(0);
       return t;
     };
     grpc_stop = true;
@@ -484,14 +497,14 @@ int run(int argc, char** argv) {
     r.max_ms = stats.latency_us.empty() ? 0 : static_cast<double>(*std::max_element(stats.latency_us.begin(), stats.latency_us.end())) / 1000.0;
     r.payload_bytes = stats.frames ? static_cast<double>(stats.payload_bytes) / static_cast<double>(stats.frames) : 0;
     r.wire_bytes = stats.frames ? static_cast<double>(stats.wire_bytes) / static_cast<double>(stats.frames) : 0;
-    r.server_drops = static_cast<uint64_t>(delta("splatcast_frames_dropped_total"));
+    if (const auto drops = delta("splatcast_frames_dropped_total")) r.server_drops = static_cast<uint64_t>(*drops);
     r.server_rss_mb = total("process_resident_memory_bytes") / 1e6;
     r.nodes = static_cast<int>(nodes.size());
-    const double bus_frames = delta("splatcast_bus_frames_out_total");
-    r.bus_bytes_per_message = bus_frames > 0 ? delta("splatcast_bus_frame_bytes_out_total") / bus_frames : 0;
-    r.bus_messages_in = delta("splatcast_bus_frames_in_total");
+    const double bus_frames = delta("splatcast_bus_frames_out_total").value_or(0);
+    r.bus_bytes_per_message = bus_frames > 0 ? delta("splatcast_bus_frame_bytes_out_total").value_or(0) / bus_frames : 0;
+    r.bus_messages_in = delta("splatcast_bus_frames_in_total").value_or(0);
     spdlog::info("phase {}: {} subscribers: {:.0f} frames/s delivered, p99 {:.2f} ms, {} gaps, {} server drops", phase + 1, n,
-                 r.frames_per_second, r.p99_ms, r.gaps, r.server_drops);
+                 r.frames_per_second, r.p99_ms, r.gaps, known(r.server_drops));
     results.push_back(r);
   }
 
@@ -503,9 +516,9 @@ int run(int argc, char** argv) {
   for (const auto& r : results) {
     fmt::print("| {} | {}{} | {:.0f} | {:.0f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {} | {} | {} | {:.0f} / {:.0f} | {:.1f} | {:.0f} | {:.0f} |\n", r.nodes, r.subscribers,
                r.grpc_subscribers ? fmt::format(" + {} gRPC", r.grpc_subscribers) : "", r.frames_per_second,
-               static_cast<double>(r.expected) / r.seconds, r.p50_ms, r.p99_ms, r.p999_ms, r.max_ms, r.gaps, r.server_drops,
+               static_cast<double>(r.expected) / r.seconds, r.p50_ms, r.p99_ms, r.p999_ms, r.max_ms, r.gaps, known(r.server_drops),
                r.closed, r.payload_bytes, r.wire_bytes, r.server_rss_mb, r.bus_bytes_per_message, r.bus_messages_in);
-    const bool held = r.p99_ms < p99_bound && r.gaps == 0 && r.server_drops == 0 && r.closed == 0 && r.delivered >= r.expected * 99 / 100;
+    const bool held = r.p99_ms < p99_bound && r.gaps == 0 && r.server_drops == 0u && r.closed == 0 && r.delivered >= r.expected * 99 / 100;
     if (held) best = std::max(best, r.subscribers);
   }
   if (best >= 0) {
@@ -520,7 +533,8 @@ int run(int argc, char** argv) {
                      {"rate_hz", r.rate}, {"seconds", r.seconds}, {"expected_frames", r.expected},
                      {"delivered_frames", r.delivered}, {"frames_per_second", r.frames_per_second}, {"p50_ms", r.p50_ms},
                      {"p99_ms", r.p99_ms}, {"p999_ms", r.p999_ms}, {"max_ms", r.max_ms}, {"gaps", r.gaps},
-                     {"server_drops", r.server_drops}, {"closed", r.closed}, {"errors", r.errors},
+                     {"server_drops", r.server_drops ? nlohmann::json(*r.server_drops) : nlohmann::json()},
+                     {"closed", r.closed}, {"errors", r.errors},
                      {"payload_bytes_per_frame", r.payload_bytes}, {"wire_bytes_per_frame", r.wire_bytes},
                      {"server_rss_mb", r.server_rss_mb}, {"nodes", r.nodes},
                      {"bus_payload_bytes_per_frame", r.bus_bytes_per_message}, {"bus_frames_in", r.bus_messages_in}});

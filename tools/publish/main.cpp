@@ -91,7 +91,7 @@ int run(int argc, char** argv) {
       }
       if (list->avatars_size() > 0) avatar = list->avatars(0).content_id();
     } else {
-      auto list = net::list_avatars_http(endpoint->host, endpoint->port);
+      auto list = net::list_avatars_http(endpoint->host, endpoint->port, token);
       if (!list) {
         spdlog::error("{}", list.message());
         return 1;

@@ -82,8 +82,10 @@ std::optional<double> prometheus_value(const std::string& text, const std::strin
   return std::nullopt;
 }
 
-core::Result<proto::AvatarList> list_avatars_http(const std::string& host, uint16_t port) {
-  auto res = http_request(host, port, "GET", "/v1/avatars", {}, std::chrono::seconds(10), 1 << 20);
+core::Result<proto::AvatarList> list_avatars_http(const std::string& host, uint16_t port, const std::string& token) {
+  std::vector<std::pair<std::string, std::string>> headers;
+  if (!token.empty()) headers.emplace_back("Authorization", "Bearer " + token);
+  auto res = http_request(host, port, "GET", "/v1/avatars", headers, std::chrono::seconds(10), 1 << 20);
   if (!res) return res.error();
   if (res->status != 200) return core::make_error("GET /v1/avatars: HTTP {}", res->status);
   const auto json = nlohmann::json::parse(res->body, nullptr, false);

@@ -30,7 +30,14 @@ struct Camera {
 Result<Camera> camera_from_json(std::string_view text);
 std::string camera_to_json(const Camera& camera);
 
-/// Checks a camera's fields (sizes, positive finite focal lengths, orthonormal rotation).
+/// Plausible camera values (docs/decisions.md, "Plausible models").
+inline constexpr double kMinFocalPixels = 0.01;
+inline constexpr double kMaxFocalPixels = 1e7;
+inline constexpr double kMaxPrincipalPixels = 1e7;
+inline constexpr double kMaxCameraTranslation = 1e5;  // metres
+
+/// Size, focal lengths, principal point and translation within the plausible ranges, and an
+/// orthonormal rotation.
 Status validate_camera(const Camera& camera);
 
 }  // namespace splatcast::core

@@ -19,6 +19,31 @@ inline constexpr uint32_t kMaxManifestBytes = 1u << 20;
 inline constexpr uint64_t kTensorAlignment = 256;
 inline constexpr uint64_t kDefaultMaxModelBytes = 256ull << 20;
 
+/// Plausible values (docs/decisions.md, "Plausible models"): a file whose values lie outside these
+/// is refused by field, like a malformed one. They are generous bounds around what training and
+/// PLY import produce, so that a model that passes cannot make Gaussians kilometres wide, a
+/// skeleton light-years tall or blendshapes that overflow a decoder.
+struct PlausibleRange {
+  const char* tensor;
+  float lo, hi;
+  const char* unit;
+};
+inline constexpr PlausibleRange kPlausibleRanges[] = {
+    {"position", -1000.0f, 1000.0f, "metres"},       // canonical space: a scene, not a continent
+    {"log_scale", -64.0f, 5.0f, "log metres"},       // exp(5): Gaussians up to 148 m across
+    {"color", -16.0f, 16.0f, "linear colour"},       // PLY DC colours reach ~5
+    {"rotation", -64.0f, 64.0f, "quaternion units"}, // normalised by the decoder
+    {"mlp_w0", -256.0f, 256.0f, "weight"},
+    {"mlp_b0", -256.0f, 256.0f, "bias"},
+    {"mlp_w1", -256.0f, 256.0f, "weight"},
+    {"mlp_b1", -256.0f, 256.0f, "bias"},
+    {"bs_rotation", -64.0f, 64.0f, "quaternion units per feature"},
+    {"bs_scale", -16.0f, 16.0f, "log metres per feature"},
+    {"bs_color", -64.0f, 64.0f, "colour per feature"},
+    {"bs_node", -10.0f, 10.0f, "metres per feature"},
+    {"joint_rest", -10.0f, 10.0f, "metres"},         // a person's rest skeleton near the origin
+};
+
 struct ModelReadOptions {
   uint64_t max_file_bytes = kDefaultMaxModelBytes;  // files above this are refused before reading
 };

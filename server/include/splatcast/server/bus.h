@@ -3,6 +3,7 @@
 // serves one machine; a NATS bus carries rooms across nodes.
 #pragma once
 
+#include <functional>
 #include <mutex>
 #include <string>
 #include <string_view>
@@ -38,8 +39,12 @@ class Bus {
   virtual ~Bus() = default;
   virtual std::string_view name() const = 0;
   virtual void attach(BusSink* sink) = 0;
-  /// Interest: this node has participants in `room`; returns what the other nodes hold of it.
-  virtual RemoteRoomState watch_room(const std::string& room) = 0;
+  /// Interest: this node has participants in `room`. `synced` is called once with what the other
+  /// nodes hold of it — at once (one node), or later from the bus's own thread (NATS waits for the
+  /// other nodes' answers) — and never while the caller can hold a hub lock: the hub calls this
+  /// with no lock held, and nothing here waits on an I/O thread.
+  using RoomSynced = std::function<void(RemoteRoomState)>;
+  virtual void watch_room(const std::string& room, RoomSynced synced) = 0;
   virtual void unwatch_room(const std::string& room) = 0;
   /// Interest in the room's frames: this node has viewers in it.
   virtual void watch_frames(const std::string& room, bool watch) = 0;
@@ -55,7 +60,7 @@ class InProcessBus final : public Bus {
  public:
   std::string_view name() const override { return "in-process"; }
   void attach(BusSink* sink) override { sink_ = sink; }
-  RemoteRoomState watch_room(const std::string&) override { return {}; }
+  void watch_room(const std::string&, RoomSynced synced) override { synced({}); }
   void unwatch_room(const std::string&) override {}
   void watch_frames(const std::string&, bool) override {}
   void publish_frame(const std::string& room, const SharedMessage& frame) override {

@@ -1,12 +1,16 @@
 // HTTP and WebSocket on one port (Boost.Beast): the REST endpoints, the model downloads, the web
 // client's static files, health, metrics, and the WebSocket session transport at /v1/session.
 //
-//   GET  /v1/avatars                 JSON list of hosted avatars
+//   GET  /v1/avatars                 JSON list of hosted avatars (and the refused files)
 //   GET  /v1/models/<sha256>         the .sca bytes: ETag, Cache-Control immutable, Range, HEAD
 //   GET  /healthz, /readyz, /metrics liveness, readiness (503 while draining), Prometheus text
 //   GET  /v1/session  (Upgrade)      WebSocket: one binary ClientMessage/ServerMessage per frame;
 //                                    token in ?token= or "Authorization: Bearer"
-//   GET  /<path>                     files of the web root (client-web/)
+//   GET  /<path>                     files of the web root (client-web/), see StaticFiles
+//
+// With a token secret, /v1/avatars and /v1/models need a valid token (any room or grant),
+// /metrics answers loopback peers only (unless public_metrics), and the page, its files,
+// /healthz and /readyz stay public (docs/decisions.md, "What a token-mode server serves").
 #pragma once
 
 #include <boost/asio/io_context.hpp>
@@ -33,6 +37,7 @@ struct HttpOptions {
   size_t ws_max_frame_bytes = 64 * 1024;  // larger frames close the connection (1009)
   int ws_send_buffer_bytes = 0;            // SO_SNDBUF for WebSocket sockets; 0: the system's
   std::chrono::seconds idle_timeout{30};   // WebSocket keep-alive pings after this much silence
+  bool public_metrics = false;  // with a secret: /metrics for every peer, not loopback only
 };
 
 /// Readiness and draining, shared with the gRPC side and main.

@@ -36,9 +36,17 @@ struct HubLimits {
   double burst_messages = 480;
   size_t max_control_bytes = 1 << 20;       // reliable messages queued per connection
   std::chrono::milliseconds slow_timeout{2000};
+  size_t max_unread_bytes = 64 * 1024;      // sent but not read by the peer, for slow_timeout: slow
   size_t max_participants_per_room = 4096;
   std::vector<std::string> rooms;           // when non-empty, the only rooms that exist
   uint32_t first_participant_id = 1;        // several nodes: each starts elsewhere (see decisions)
+};
+
+/// What the hub made of one client message.
+enum class Handled {
+  kAccepted,     // dispatched (a frame entered the room, a join was taken, a ping answered)
+  kRefused,      // answered with an Error naming the problem
+  kRateLimited,  // dropped unread: the connection is over its message rate
 };
 
 class Hub;
@@ -64,6 +72,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
   /// After each completed write: progress for stall detection, counters, latency.
   void written(const Encoded& message, Metrics& metrics);
 
+  /// The publisher's stream counters (null before it joins with an avatar).
+  std::shared_ptr<StreamCounters> stream_counters();
+
  private:
   friend class Hub;
   const std::string transport_;
@@ -80,12 +91,19 @@ class Connection : public std::enable_shared_from_this<Connection> {
   uint32_t participant_id_ = 0;
   uint32_t stream_id_ = 0;
   uint64_t last_sequence_ = 0;
+  std::shared_ptr<StreamCounters> counters_;  // this participant's stream
   double tokens_;
   Clock::time_point refill_at_;
   Clock::time_point last_rate_error_{};
   uint64_t rate_limited_ = 0;
+  std::optional<Clock::time_point> unread_since_;  // first time the peer's unread bytes passed the bound
 };
 
+// Lock order (never taken the other way round): rooms_mu_ → Room::mu → Connection::mu_ →
+// Outbox's own lock; connections_mu_ is taken alone. Bus calls made under Room::mu
+// (watch_frames) only take the bus's own lock, which is never held while the bus calls into the
+// hub; calls that wait on other nodes (watch_room) are made with no lock held and answer through
+// a callback, so no I/O thread ever waits on the bus.
 class Hub final : public BusSink {
  public:
   Hub(const AvatarStore& avatars, Bus& bus, Metrics& metrics, HubLimits limits);
@@ -94,10 +112,14 @@ class Hub final : public BusSink {
   Hub& operator=(const Hub&) = delete;
 
   void on_open(const std::shared_ptr<Connection>& connection);
-  /// Untrusted bytes of one message (a WebSocket frame): size cap, parse, checks, dispatch.
-  void on_bytes(const std::shared_ptr<Connection>& connection, std::span<const std::byte> bytes);
-  /// A message already parsed by the transport (gRPC); `wire_bytes` is its encoded size.
-  void on_message(const std::shared_ptr<Connection>& connection, const proto::ClientMessage& message, size_t wire_bytes);
+  /// Untrusted bytes of one message (a WebSocket frame): rate, size cap, parse, checks, dispatch.
+  Handled on_bytes(const std::shared_ptr<Connection>& connection, std::span<const std::byte> bytes);
+  /// A message already parsed by the transport (gRPC); `wire_bytes` is its encoded size. The
+  /// same rate, size and content checks as on_bytes.
+  Handled on_message(const std::shared_ptr<Connection>& connection, const proto::ClientMessage& message, size_t wire_bytes);
+  /// A transport-level control frame (a WebSocket ping): charged to the connection's message
+  /// rate. False when over it: the frame cannot be refused, so the connection is disconnected.
+  bool on_control_frame(const std::shared_ptr<Connection>& connection);
   /// The transport is gone: leave the room (others are told), forget the connection.
   void on_close(const std::shared_ptr<Connection>& connection, std::string_view why);
 
@@ -105,6 +127,13 @@ class Hub final : public BusSink {
   void shutdown(std::string_view message);
   /// Disconnects connections whose write has been stuck past the slow timeout. Call periodically.
   void sweep();
+  /// A transport measured that its peer leaves `unread` bytes unread (sent, not taken off its
+  /// socket) at `now`; past max_unread_bytes for slow_timeout the connection is a slow consumer.
+  void on_unread_bytes(const std::shared_ptr<Connection>& connection, size_t unread, Clock::time_point now);
+  /// The transport closed a connection that showed no sign of life within its idle timeout.
+  void on_idle_timeout(const std::shared_ptr<Connection>& connection);
+  /// Tells every connection that the avatar list changed (after an AvatarStore reload).
+  void announce_avatars(const proto::AvatarList& avatars);
 
   size_t connection_count() const;
   int64_t room_count() const;
@@ -122,6 +151,7 @@ class Hub final : public BusSink {
   struct Member {
     std::shared_ptr<Connection> connection;
     proto::Participant info;
+    AvatarRef avatar;  // pins the published model while the participant is here
     bool subscribe = true;
   };
   struct RemoteMember {
@@ -130,24 +160,43 @@ class Hub final : public BusSink {
   };
   struct Room {
     std::mutex mu;
+    // A room new to this node waits for the other nodes' state before anyone is admitted;
+    // joins meanwhile wait in `pending`, and events that arrive meanwhile are applied at once.
+    bool syncing = false;
+    std::vector<Member> pending;
+    std::set<uint32_t> left_while_syncing;         // remote participants gone before the snapshot came
     std::map<uint32_t, Member> members;            // by participant id: this node's
     std::map<uint32_t, RemoteMember> remote;       // by participant id: on other nodes
     std::map<uint32_t, SharedMessage> latest;      // by stream id: the last frame
     size_t viewers = 0;                            // members that subscribe
   };
+  // A join admitted under the room's lock, finished (woken, announced) after it is released.
+  struct Admission {
+    std::shared_ptr<Connection> connection;
+    proto::Participant info;
+    std::string room;
+    Outbox::Push pushed = Outbox::Push::kAppended;
+    std::optional<Refusal> refusal;
+    bool gone = false;  // the connection closed while it waited
+  };
 
-  void handle_join(const std::shared_ptr<Connection>& c, const proto::Join& join);
-  void handle_frame(const std::shared_ptr<Connection>& c, const proto::PoseFrame& frame);
+  Handled dispatch(const std::shared_ptr<Connection>& c, const proto::ClientMessage& message);
+  Handled handle_join(const std::shared_ptr<Connection>& c, const proto::Join& join);
+  Handled handle_frame(const std::shared_ptr<Connection>& c, const proto::PoseFrame& frame);
   void handle_ping(const std::shared_ptr<Connection>& c, const proto::Ping& ping);
+  Admission admit_locked(Room& room, const std::string& room_name, Member member);
+  void finish_admission(Admission admission);
+  void on_room_synced(const std::string& room_name, RemoteRoomState state);
   void leave(const std::shared_ptr<Connection>& c, std::string_view reason);
   void drop_room_if_empty(const std::string& room_name);
-  void refuse(const std::shared_ptr<Connection>& c, const Refusal& refusal);
+  Handled refuse(const std::shared_ptr<Connection>& c, const Refusal& refusal);
   void send_control(const std::shared_ptr<Connection>& c, SharedMessage message);
   void disconnect(const std::shared_ptr<Connection>& c, proto::DisconnectReason reason, const std::string& message,
                   bool abort_now);
   void disconnect_stalled(const std::shared_ptr<Connection>& c);
   bool take_token(Connection& c);
   std::shared_ptr<Room> find_room(const std::string& name) const;
+  std::vector<std::shared_ptr<Connection>> all_connections() const;
 
   const AvatarStore& avatars_;
   Bus& bus_;

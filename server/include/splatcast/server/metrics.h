@@ -21,11 +21,21 @@ class Metrics {
   std::atomic<uint64_t> frames_dropped{0};
   std::atomic<uint64_t> bytes_in{0};
   std::atomic<uint64_t> bytes_out{0};
-  std::atomic<uint64_t> messages_refused{0};
+  std::atomic<uint64_t> messages_refused{0};       // answered with an Error
+  std::atomic<uint64_t> messages_rate_limited{0};  // dropped unread by the rate limit (frames included)
+  std::atomic<uint64_t> frames_refused{0};         // pose frames refused (not joined, out of order, invalid)
+  std::atomic<uint64_t> control_frames_in{0};      // WebSocket pings and other control frames
   std::atomic<uint64_t> slow_disconnects{0};
+  std::atomic<uint64_t> policy_disconnects{0};
+  std::atomic<uint64_t> idle_disconnects{0};
   std::atomic<uint64_t> auth_refusals{0};
   std::atomic<uint64_t> http_requests{0};
+  std::atomic<uint64_t> static_refusals{0};
   std::atomic<uint64_t> model_bytes_served{0};
+  // The avatars directory (set after each load or reload).
+  std::atomic<int64_t> avatars_served{0};
+  std::atomic<int64_t> avatars_refused{0};
+  std::atomic<uint64_t> avatar_reloads{0};
   // Between nodes (the NATS bus).
   std::atomic<uint64_t> bus_frames_out{0};
   std::atomic<uint64_t> bus_frame_bytes_out{0};  // payload bytes of those frames

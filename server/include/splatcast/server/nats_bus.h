@@ -42,7 +42,7 @@ class NatsBus final : public Bus {
   std::string_view name() const override { return "nats"; }
   const std::string& node_id() const { return options_.node_id; }
   void attach(BusSink* sink) override;
-  RemoteRoomState watch_room(const std::string& room) override;
+  void watch_room(const std::string& room, RoomSynced synced) override;
   void unwatch_room(const std::string& room) override;
   void watch_frames(const std::string& room, bool watch) override;
   void publish_frame(const std::string& room, const SharedMessage& frame) override;
@@ -54,12 +54,14 @@ class NatsBus final : public Bus {
  private:
   NatsBus(NatsOptions options, Metrics& metrics);
   void run_heartbeat();
+  void run_syncs();  // hands each room sync's answers to the hub at its deadline
 
   NatsOptions options_;
   Metrics& metrics_;
   std::unique_ptr<Impl> impl_;
   std::atomic<BusSink*> sink_{nullptr};
   std::thread heartbeat_;
+  std::thread syncs_;
   std::mutex stop_mu_;
   std::condition_variable stop_cv_;
   bool stop_ = false;

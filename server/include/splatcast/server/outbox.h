@@ -2,6 +2,7 @@
 // pose stream (DESIGN.md §7). Messages are shared, serialised once for every subscriber.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -16,14 +17,21 @@ namespace splatcast::server {
 
 using Clock = std::chrono::steady_clock;
 
+/// What became of one stream's frames across its viewers (the Publish summary).
+struct StreamCounters {
+  std::atomic<uint64_t> delivered{0};   // (viewer, frame) writes completed
+  std::atomic<uint64_t> superseded{0};  // (viewer, frame) pairs replaced by a newer frame unsent
+};
+
 /// A server message and its bytes, encoded once and shared by every connection that sends it.
 struct Encoded {
   proto::ServerMessage message;
   std::string bytes;
+  std::shared_ptr<StreamCounters> counters;  // frames of a local publisher; null otherwise
 };
 using SharedMessage = std::shared_ptr<const Encoded>;
 
-SharedMessage encode(proto::ServerMessage message);
+SharedMessage encode(proto::ServerMessage message, std::shared_ptr<StreamCounters> counters = nullptr);
 
 class Outbox {
  public:

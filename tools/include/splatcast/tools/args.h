@@ -80,7 +80,8 @@ class Args {
   }
   bool flag(const std::string& name) {
     used_.push_back(name);
-    return flags_.count(name) > 0;
+    const auto it = flags_.find(name);
+    return it != flags_.end() && it->second != "false" && it->second != "0";  // a config file's false
   }
   // Refuses flags the subcommand never asked about (typos).
   void finish() const {

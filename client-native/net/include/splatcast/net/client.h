@@ -98,7 +98,8 @@ class GrpcPublisher {
 std::optional<double> prometheus_value(const std::string& text, const std::string& name);
 
 /// The hosted avatars: GET /v1/avatars, or the ListAvatars RPC.
-core::Result<proto::AvatarList> list_avatars_http(const std::string& host, uint16_t port);
+/// `token` may be empty (an open server); with one it goes as "Authorization: Bearer".
+core::Result<proto::AvatarList> list_avatars_http(const std::string& host, uint16_t port, const std::string& token = {});
 core::Result<proto::AvatarList> list_avatars_grpc(const std::string& host, uint16_t port, const std::string& token);
 
 /// Waits for the first message of `kind` (a ServerMessage body case), skipping others.
