@@ -24,5 +24,5 @@ add_library(splatcast_core STATIC
 target_include_directories(splatcast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(splatcast_core
   PUBLIC splatcast::proto Eigen3::Eigen fmt::fmt Threads::Threads
-  PRIVATE splatcast::warnings PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json)
+  PRIVATE splatcast::warnings PNG::PNG ZLIB::ZLIB OpenSSL::Crypto nlohmann_json::nlohmann_json)
 add_library(splatcast::core ALIAS splatcast_core)

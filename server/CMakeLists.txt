@@ -2,7 +2,7 @@
 add_library(splatcast_protocol STATIC src/protocol.cpp src/token.cpp src/outbox.cpp)
 target_include_directories(splatcast_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(splatcast_protocol PUBLIC splatcast::core splatcast::proto nlohmann_json::nlohmann_json
-                      PRIVATE splatcast::warnings)
+                      PRIVATE OpenSSL::Crypto splatcast::warnings)
 add_library(splatcast::protocol ALIAS splatcast_protocol)
 
 # splatcast::server — the room hub, the avatar store, metrics, and the Beast and gRPC transports.

@@ -1,13 +1,16 @@
-// HS256 JWT issue and verification, on the project's own SHA-256.
+// HS256 JWT issue and verification: the JWT rules here, HMAC-SHA256 from OpenSSL.
 #include "splatcast/server/token.h"
 
 #include <nlohmann/json.hpp>
+#include <openssl/crypto.h>
+#include <openssl/evp.h>
+#include <openssl/hmac.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
 #include "splatcast/core/file_io.h"
-#include "splatcast/core/sha256.h"
 
 namespace splatcast::server {
 namespace {
@@ -23,11 +26,10 @@ int decode_char(char c) {
   return -1;
 }
 
+// The lengths are public (a signature is always 43 characters); the bytes are compared in
+// constant time by OpenSSL.
 bool constant_time_equal(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  unsigned diff = 0;
-  for (size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned>(static_cast<uint8_t>(a[i]) ^ static_cast<uint8_t>(b[i]));
-  return diff == 0;
+  return a.size() == b.size() && CRYPTO_memcmp(a.data(), b.data(), a.size()) == 0;
 }
 
 std::string signature_of(std::string_view signing_input, std::string_view secret) {
@@ -63,28 +65,17 @@ std::string grants_string(uint32_t grants) {
 }
 
 std::array<uint8_t, 32> hmac_sha256(std::string_view key, std::string_view message) {
-  std::array<uint8_t, 64> block{};
-  if (key.size() > block.size()) {
-    core::Sha256 h;
-    h.update(key.data(), key.size());
-    const auto digest = h.finish();
-    std::memcpy(block.data(), digest.data(), digest.size());
-  } else {
-    std::memcpy(block.data(), key.data(), key.size());
+  std::array<uint8_t, 32> mac{};
+  unsigned int length = 0;
+  // An empty key or message may come with a null data pointer; OpenSSL wants a valid one.
+  static const unsigned char kEmpty = 0;
+  const auto* k = key.empty() ? &kEmpty : reinterpret_cast<const unsigned char*>(key.data());
+  const auto* m = message.empty() ? &kEmpty : reinterpret_cast<const unsigned char*>(message.data());
+  if (!HMAC(EVP_sha256(), k, static_cast<int>(key.size()), m, message.size(), mac.data(), &length) || length != mac.size()) {
+    std::fprintf(stderr, "fatal: OpenSSL HMAC-SHA256 failed\n");
+    std::abort();
   }
-  std::array<uint8_t, 64> ipad{}, opad{};
-  for (size_t i = 0; i < block.size(); ++i) {
-    ipad[i] = static_cast<uint8_t>(block[i] ^ 0x36);
-    opad[i] = static_cast<uint8_t>(block[i] ^ 0x5c);
-  }
-  core::Sha256 inner;
-  inner.update(ipad.data(), ipad.size());
-  inner.update(message.data(), message.size());
-  const auto inner_digest = inner.finish();
-  core::Sha256 outer;
-  outer.update(opad.data(), opad.size());
-  outer.update(inner_digest.data(), inner_digest.size());
-  return outer.finish();
+  return mac;
 }
 
 std::string base64url_encode(std::string_view bytes) {

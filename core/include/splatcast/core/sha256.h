@@ -1,4 +1,4 @@
-// SHA-256 (FIPS 180-4), used as the content id of model files.
+// SHA-256 (FIPS 180-4), the content id of model files: OpenSSL's implementation.
 #pragma once
 
 #include <array>
@@ -7,24 +7,27 @@
 #include <span>
 #include <string>
 
+struct evp_md_ctx_st;
+
 namespace splatcast::core {
 
 class Sha256 {
  public:
   Sha256();
+  ~Sha256();
+  Sha256(const Sha256&) = delete;
+  Sha256& operator=(const Sha256&) = delete;
+
   void update(std::span<const std::byte> data);
   void update(const void* data, size_t size);
+  /// The digest of everything updated so far; the hash then starts over.
   std::array<uint8_t, 32> finish();
 
   /// Lower-case hex digest of `data`.
   static std::string hex(std::span<const std::byte> data);
 
  private:
-  void compress(const uint8_t* block);
-  std::array<uint32_t, 8> state_;
-  std::array<uint8_t, 64> buffer_{};
-  uint64_t total_bytes_ = 0;
-  size_t buffered_ = 0;
+  evp_md_ctx_st* context_;
 };
 
 }  // namespace splatcast::core
