@@ -230,6 +230,9 @@ async function publishBvhFile(file) {
     const avatar = avatarList.find((a) => a.contentId === avatarId);
     const model = await loadModel(avatar);
     const track = retargetBvh(bvh, model.tensors.joint_rest.view);
+    // What the retarget found worth a look (a rest pose that is not a T-pose, unmapped joints).
+    for (const w of track.report.warnings) console.warn(`${file.name}: ${w}`);
+    bvhWarnings = track.report.warnings.map((w) => `${file.name}: ${w}`);
     await startPublishing({ bvh: track, name: file.name });
   } catch (e) {
     showError(`${file.name}: ${e.message}`);
@@ -417,9 +420,11 @@ const hooks = {
   participants: () => [...participants.values()].map((e) => ({ id: e.participant.participantId, identity: e.participant.identity,
     streamId: e.participant.streamId, status: e.status, frames: e.jitter.received })),
   publishMotion: (motion) => startPublishing({ motion }),
+  bvhWarnings: () => bvhWarnings,
   stopPublishing,
 };
 let avatarList = [];
+let bvhWarnings = [];   // of the last BVH published from this page
 // The avatars one may publish as: from GET /v1/avatars, and again when the server announces a change.
 function setAvatarList(list) {
   avatarList = list;

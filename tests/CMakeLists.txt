@@ -4,7 +4,7 @@ find_package(GTest REQUIRED)
 set(SPLATCAST_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Third-party test data (INRIA PLY, BVH)")
 
 # Helpers every suite shares (small demo models, data paths), compiled once.
-add_library(splatcast_test_support STATIC core/test_support.cpp)
+add_library(splatcast_test_support STATIC core/test_support.cpp core/bvh_rigs.cpp)
 target_include_directories(splatcast_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(splatcast_test_support PUBLIC splatcast::core GTest::gtest PRIVATE splatcast::warnings)
 target_compile_definitions(splatcast_test_support PUBLIC SPLATCAST_SHARED_DATA="${SPLATCAST_SHARED_DATA}"
@@ -26,6 +26,7 @@ splatcast_test(test_rasterizer core/test_rasterizer.cpp)
 splatcast_test(test_image core/test_image.cpp)
 splatcast_test(test_ply core/test_ply.cpp)
 splatcast_test(test_pose_sources core/test_pose_sources.cpp)
+splatcast_test(test_bvh_retarget core/test_bvh_retarget.cpp)
 splatcast_test(test_demo_avatar core/test_demo_avatar.cpp)
 
 splatcast_test(test_vk_decoder vk/test_gpu_decoder.cpp)
@@ -79,7 +80,11 @@ endif()
 if(NOT SPLATCAST_SANITIZE)
   find_program(NODE_EXECUTABLE node)
   if(NODE_EXECUTABLE)
-    set(web_env "SPLATCAST_BUILD=${PROJECT_BINARY_DIR}" "SPLATCAST_SHARED_DATA=${SPLATCAST_SHARED_DATA}")
+    # The BVH rigs of tests/core/bvh_rigs.h as files, for the browser's retarget tests.
+    add_executable(make_bvh_rigs core/make_bvh_rigs.cpp)
+    target_link_libraries(make_bvh_rigs PRIVATE splatcast_test_support splatcast::warnings)
+    set(web_env "SPLATCAST_BUILD=${PROJECT_BINARY_DIR}" "SPLATCAST_SHARED_DATA=${SPLATCAST_SHARED_DATA}"
+                "SPLATCAST_MAKE_BVH_RIGS=$<TARGET_FILE:make_bvh_rigs>")
     add_test(NAME web_codegen COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/web-codegen.mjs --check)
     add_test(NAME web_unit COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/unit.test.mjs)
     add_test(NAME web_e2e COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/e2e.test.mjs)

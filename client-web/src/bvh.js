@@ -99,6 +99,16 @@ export function parseBvh(text) {
 function analyseName(raw) {
   raw = raw.slice(raw.lastIndexOf(':') + 1);
   raw = raw.slice(raw.lastIndexOf('|') + 1);
+  // Exporter prefixes: "joint_Hips", "jnt_l_knee", "DEF-thigh.L" (Rigify), "Bip01 L Thigh" (3ds Max).
+  for (let stripped = true; stripped;) {
+    stripped = false;
+    for (const prefix of ['joint', 'jnt', 'bone', 'def', 'bip001', 'bip01']) {
+      if (raw.length > prefix.length + 1 && raw.slice(0, prefix.length).toLowerCase() === prefix && '_ .-'.includes(raw[prefix.length])) {
+        raw = raw.slice(prefix.length + 1);
+        stripped = true;
+      }
+    }
+  }
   const lower = raw.toLowerCase().replace(/[^a-z0-9]/g, '');
   for (const [word, side] of [['left', 'L'], ['right', 'R']]) {
     if (lower.length > word.length && lower.startsWith(word)) return { side, base: lower.slice(word.length) };
@@ -126,8 +136,6 @@ function sidedRole(b, shoulderIsCollar) {
   if (is('hand', 'wrist')) return 'wrist';
   return null;
 }
-const isSpine = (b) => ['spine', 'chest', 'abdomen', 'lowerback', 'upperchest', 'torso', 'back', 'waist', 'abdomenupper',
-  'abdomenlower', 'chestupper'].includes(b) || /^(spine|chest)[0-9]+$/.test(b);
 
 // ---- 3x3 helpers (row-major arrays) ----
 const I3 = () => [1, 0, 0, 0, 1, 0, 0, 0, 1];
@@ -190,15 +198,53 @@ export function axisAngle(m) {
   return [u[0] * angle, u[1] * angle, u[2] * angle];
 }
 
-// BVH -> { fps, frames: Float64Array(79)[] , mapping } on a target rest skeleton (55 × 3).
+const scaled = (a, k) => [a[0] * k, a[1] * k, a[2] * k];
+const add = (a, b) => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+const DEG = 180 / Math.PI;
+const CHILD = [3, 4, 5, 6, 7, 8, 9, 10, 11, 12, -1, -1, 15, 16, 17, -1, 18, 19, 20, 21, -1, -1];
+const NAMES = ['pelvis', 'left_hip', 'right_hip', 'spine1', 'left_knee', 'right_knee', 'spine2', 'left_ankle', 'right_ankle', 'spine3',
+  'left_foot', 'right_foot', 'neck', 'left_collar', 'right_collar', 'head', 'left_shoulder', 'right_shoulder', 'left_elbow',
+  'right_elbow', 'left_wrist', 'right_wrist'];
+
+// The nearest of ±X, ±Y, ±Z when v lies within 30° of it, else v normalised.
+function snapToAxis(v) {
+  const u = unit(v);
+  let best = 0;
+  for (let a = 1; a < 3; a++) if (Math.abs(u[a]) > Math.abs(u[best])) best = a;
+  if (Math.abs(u[best]) < Math.cos(30 / DEG)) return { axis: u, snapped: false };
+  const axis = [0, 0, 0];
+  axis[best] = u[best] > 0 ? 1 : -1;
+  return { axis, snapped: true };
+}
+const axisName = (a) => {
+  for (let i = 0; i < 3; i++) if (Math.abs(Math.abs(a[i]) - 1) < 1e-12) return `${a[i] > 0 ? '+' : '-'}${'XYZ'[i]}`;
+  return `(${a.map((x) => x.toFixed(2)).join(', ')})`;
+};
+// Columns p̂, ŝ⊥, p̂ × ŝ⊥ as a row-major matrix.
+function frameOf(p, s) {
+  const a = unit(p);
+  const b = unit(sub(s, scaled(a, dot(s, a))));
+  const c = cross(a, b);
+  return [a[0], b[0], c[0], a[1], b[1], c[1], a[2], b[2], c[2]];
+}
+// The rotation taking the frame (primary, secondary) `from` onto `to` (as core/src/bvh.cpp).
+const alignFrames = (fp, fs, tp, ts) => mul(frameOf(tp, ts), tr(frameOf(fp, fs)));
+const rotationAngle = (m) => Math.acos(Math.max(-1, Math.min(1, (m[0] + m[4] + m[8] - 1) / 2)));
+
+// BVH -> { fps, frames: Float64Array(79)[], mapping, scale, report } on a target rest skeleton
+// (55 × 3): the method of core/src/bvh.cpp — the pelvis where the legs and the spine branch, the
+// root translation composed through every joint above it, up and forward from the skeleton
+// snapped to the nearest axis, rest differences corrected per bone.
 export function retargetBvh(bvh, targetRest) {
   const nj = bvh.joints.length;
   const names = bvh.joints.map((j) => analyseName(j.name));
+  const parentOf = (j) => bvh.joints[j].parent;
+  const isAncestor = (a, b) => { for (let p = parentOf(b); p >= 0; p = parentOf(p)) if (p === a) return true; return false; };
+  const nameOf = (j) => bvh.joints[j].name;
+  const warnings = [];
   const shoulderIsCollar = names.some((n) => n.side && ['arm', 'upperarm', 'shldr', 'armupper', 'uparm'].includes(n.base));
   const src = new Array(POSED_JOINTS).fill(-1);
-  src[0] = 0;
-  const spine = [];
-  for (let i = 1; i < nj; i++) {
+  for (let i = 0; i < nj; i++) {
     const n = names[i];
     if (n.side) {
       const role = sidedRole(n.base, shoulderIsCollar);
@@ -206,30 +252,61 @@ export function retargetBvh(bvh, targetRest) {
         const slot = ROLE_JOINT[role][n.side === 'L' ? 0 : 1];
         if (src[slot] < 0) src[slot] = i;
       }
-    } else if (isSpine(n.base)) spine.push(i);
-    else if (['neck', 'neck1', 'neck01'].includes(n.base) && src[12] < 0) src[12] = i;
+    } else if (['neck', 'neck1', 'neck01'].includes(n.base) && src[12] < 0) src[12] = i;
     else if (n.base === 'head' && src[15] < 0) src[15] = i;
   }
-  for (const [need, what] of [[1, 'left_hip'], [2, 'right_hip'], [15, 'head']]) {
-    if (src[need] < 0) throw new BvhError(`bvh retarget: no joint recognised as ${what} (rig joint names not understood)`);
+  for (const need of [1, 2, 15]) {
+    if (src[need] < 0) throw new BvhError(`bvh retarget: no joint recognised as ${NAMES[need]} (rig joint names not understood; the legs and the head are needed)`);
   }
-  const isAncestor = (a, b) => { for (let p = bvh.joints[b].parent; p >= 0; p = bvh.joints[p].parent) if (p === a) return true; return false; };
-  const sp = spine.filter((s) => isAncestor(s, src[15]));
-  if (sp.length) {
-    const k = sp.length;
-    src[3] = sp[0];
-    src[6] = sp[k <= 2 ? 0 : Math.floor((k - 1) / 2)];
-    src[9] = sp[k - 1];
+  let pelvis = src[1];
+  while (pelvis >= 0 && !isAncestor(pelvis, src[2])) pelvis = parentOf(pelvis);
+  if (pelvis < 0) throw new BvhError(`bvh retarget: the upper legs '${nameOf(src[1])}' and '${nameOf(src[2])}' share no joint above them`);
+  if (!isAncestor(pelvis, src[15])) throw new BvhError(`bvh retarget: the head '${nameOf(src[15])}' is not below '${nameOf(pelvis)}', where the legs branch: no pelvis to retarget from`);
+  src[0] = pelvis;
+  if (src[12] >= 0 && !(isAncestor(pelvis, src[12]) && isAncestor(src[12], src[15]))) {
+    warnings.push(`'${nameOf(src[12])}' looks like a neck but is not between the pelvis and the head: not used`);
+    src[12] = -1;
   }
+  const top = src[12] >= 0 ? src[12] : src[15];
+  const spine = [];
+  for (let j = parentOf(top); j !== pelvis; j = parentOf(j)) spine.unshift(j);
+  if (!spine.length) throw new BvhError(`bvh retarget: no spine joint between the pelvis '${nameOf(pelvis)}' and the ${src[12] >= 0 ? 'neck' : 'head'} '${nameOf(top)}'`);
+  const k = spine.length;
+  src[3] = spine[0];
+  src[6] = spine[k <= 2 ? 0 : Math.floor((k - 1) / 2)];
+  src[9] = spine[k - 1];
+  for (let j = 1; j < POSED_JOINTS; j++) {
+    const sj = src[j];
+    if (sj < 0 || j === 3 || j === 6 || j === 9) continue;
+    let above = PARENTS[j];
+    while (above >= 0 && src[above] < 0) above = PARENTS[above];
+    if (above >= 0 && !isAncestor(src[above], sj)) {
+      warnings.push(`'${nameOf(sj)}' (as ${NAMES[j]}) is not below '${nameOf(src[above])}': not used`);
+      src[j] = -1;
+    }
+  }
+  const abovePelvis = [];
+  for (let p = parentOf(pelvis); p >= 0; p = parentOf(p)) abovePelvis.unshift(p);
+
   const rest = [];
-  for (const j of bvh.joints) rest.push(j.parent < 0 ? [0, 0, 0] : [rest[j.parent][0] + j.offset[0], rest[j.parent][1] + j.offset[1], rest[j.parent][2] + j.offset[2]]);
+  for (const j of bvh.joints) rest.push(j.parent < 0 ? [0, 0, 0] : add(rest[j.parent], j.offset));
+  const restOf = (s) => rest[src[s]];
   const tgt = (j) => [targetRest[3 * j], targetRest[3 * j + 1], targetRest[3 * j + 2]];
-  const upS = unit(sub(rest[src[15]], rest[0]));
-  let leftS = sub(rest[src[1]], rest[src[2]]);
-  const du = dot(leftS, upS);
-  leftS = sub(leftS, [du * upS[0], du * upS[1], du * upS[2]]);
-  if (len(leftS) < 1e-9 || !upS.every(Number.isFinite)) throw new BvhError('bvh retarget: degenerate rest pose (hips, legs and head coincide)');
-  leftS = unit(leftS);
+  const haveFeet = src[7] >= 0 && src[8] >= 0;
+  const bottom = haveFeet ? scaled(add(restOf(7), restOf(8)), 0.5) : restOf(0);
+  const upRaw = sub(restOf(15), bottom);
+  let leftRaw = sub(restOf(1), restOf(2));
+  if (len(upRaw) < 1e-9 || len(leftRaw) < 1e-9 || !upRaw.every(Number.isFinite)) throw new BvhError('bvh retarget: degenerate rest pose (the legs, feet and head coincide)');
+  const up = snapToAxis(upRaw);
+  const upS = up.axis;
+  leftRaw = sub(leftRaw, scaled(upS, dot(leftRaw, upS)));
+  if (len(leftRaw) < 1e-9) throw new BvhError('bvh retarget: degenerate rest pose (the upper legs lie along the up axis)');
+  const left = snapToAxis(leftRaw);
+  const leftS = left.snapped && Math.abs(dot(left.axis, upS)) <= 1e-9 ? left.axis : unit(leftRaw);
+  if (!up.snapped || !left.snapped) {
+    const u = unit(upRaw);
+    warnings.push(`low confidence: the rig's up (${u.map((x) => x.toFixed(2)).join(', ')}) or left is more than 30° from every axis`);
+  }
   const fwd = cross(leftS, upS);
   // w maps the source basis (columns left, up, forward) onto +X, +Y, +Z: its rows are those vectors.
   const w = [...leftS, ...upS, ...fwd];
@@ -237,27 +314,51 @@ export function retargetBvh(bvh, targetRest) {
   const legLen = (p) => len(sub(p(1), p(4))) + len(sub(p(4), p(7)));
   let scale = 0;
   if (src[4] >= 0 && src[7] >= 0) {
-    const s = legLen((j) => rest[src[j]]);
+    const s = legLen(restOf);
     if (s > 1e-9) scale = legLen(tgt) / s;
   }
-  if (scale === 0) scale = len(sub(tgt(15), tgt(0))) / len(sub(rest[src[15]], rest[0]));
-  const CHILD = [3, 4, 5, 6, 7, 8, 9, 10, 11, 12, -1, -1, 15, 16, 17, -1, 18, 19, 20, 21, -1, -1];
+  if (scale === 0) scale = len(sub(tgt(15), tgt(0))) / len(sub(restOf(15), restOf(0)));
+
+  const mapped = (j) => src[j] >= 0;
+  const sourceDir = (from, to) => mv(w, sub(restOf(to), restOf(from)));
   const correction = [];
   for (let j = 0; j < POSED_JOINTS; j++) {
     const parent = PARENTS[j];
     correction[j] = parent < 0 ? I3() : correction[parent];
-    const c = CHILD[j], sj = src[j];
-    if (c < 0 || sj < 0 || src[c] < 0 || src[c] === sj) continue;
-    const ds = mv(w, sub(rest[src[c]], rest[sj]));
-    const dt = sub(tgt(c), tgt(j));
+    const c = CHILD[j];
+    if (c < 0 || !mapped(j) || !mapped(c) || src[c] === src[j]) continue;
+    const ds = sourceDir(j, c), dt = sub(tgt(c), tgt(j));
     if (len(ds) < 1e-9 || len(dt) < 1e-9) continue;
+    let across = null;
+    if (j === 0) across = [1, 2];
+    if (j === 9) across = mapped(13) && mapped(14) ? [13, 14] : [16, 17];
+    if (across && mapped(across[0]) && mapped(across[1])) {
+      const as = sourceDir(across[1], across[0]), at = sub(tgt(across[0]), tgt(across[1]));
+      if (len(cross(as, ds)) > 1e-9 * len(as) * len(ds) && len(cross(at, dt)) > 1e-9 * len(at) * len(dt)) {
+        correction[j] = alignFrames(dt, at, ds, as);
+        continue;
+      }
+    }
     correction[j] = between(unit(dt), unit(ds));
   }
-  const root = bvh.joints[0];
-  const posChannel = [-1, -1, -1];
-  root.channels.forEach((ch, c) => { if (ch <= 2) posChannel[ch] = root.first + c; });
+  let armDrop = 0, elbowBend = 0;
+  for (let side = 0; side < 2; side++) {
+    const shoulder = 16 + side, elbow = 18 + side, wrist = 20 + side;
+    if (mapped(shoulder) && mapped(elbow)) {
+      const d = unit(sourceDir(shoulder, elbow));
+      armDrop = Math.max(armDrop, Math.asin(Math.max(-1, Math.min(1, -d[1]))) * DEG);
+      if (mapped(wrist)) elbowBend = Math.max(elbowBend, Math.acos(Math.max(-1, Math.min(1, dot(d, unit(sourceDir(elbow, wrist)))))) * DEG);
+    }
+  }
+  const pelvisTilt = rotationAngle(correction[0]) * DEG;
+  if (armDrop > 20 || elbowBend > 20 || pelvisTilt > 15) {
+    warnings.push(`rest pose is not a T-pose (upper arms ${armDrop.toFixed(0)}° below horizontal, elbows bent ${elbowBend.toFixed(0)}°, pelvis tilted ${pelvisTilt.toFixed(0)}°): corrected per bone`);
+  }
+  const unmapped = NAMES.filter((_, j) => !mapped(j));
+  if (unmapped.length) warnings.push(`joints unmapped (they follow their parent): ${unmapped.join(', ')}`);
+
   const frames = [];
-  const global = new Array(nj);
+  const global = new Array(nj), position = new Array(nj);
   let firstRoot = [0, 0, 0];
   let absoluteHeight = true;
   const pelvisHeight = tgt(0)[1];
@@ -266,12 +367,21 @@ export function retargetBvh(bvh, targetRest) {
     for (let i = 0; i < nj; i++) {
       const j = bvh.joints[i];
       let local = I3();
-      j.channels.forEach((ch, c) => { if (ch >= 3) local = mul(local, axisRot(ch - 3, bvh.motion[base + j.first + c])); });
-      global[i] = j.parent < 0 ? local : mul(global[j.parent], local);
+      const t = [...j.offset];
+      j.channels.forEach((ch, c) => {
+        const v = bvh.motion[base + j.first + c];
+        if (ch < 3) t[ch] = v;
+        else local = mul(local, axisRot(ch - 3, v));
+      });
+      if (j.parent < 0) {
+        global[i] = local;
+        position[i] = t;
+      } else {
+        global[i] = mul(global[j.parent], local);
+        position[i] = add(position[j.parent], mv(global[j.parent], t));
+      }
     }
-    let rootPos = [...root.offset];
-    for (let a = 0; a < 3; a++) if (posChannel[a] >= 0) rootPos[a] = bvh.motion[base + posChannel[a]];
-    rootPos = mv(w, rootPos).map((x) => x * scale);
+    const rootPos = scaled(mv(w, position[pelvis]), scale);
     if (f === 0) {
       firstRoot = rootPos;
       absoluteHeight = rootPos[1] > 0.3 * pelvisHeight && rootPos[1] < 1.7 * pelvisHeight;
@@ -292,5 +402,6 @@ export function retargetBvh(bvh, targetRest) {
     frames.push(p);
   }
   const mapping = src.map((s, j) => [j, s >= 0 ? bvh.joints[s].name : null]);
-  return { fps: 1 / bvh.frameTime, frames, mapping, scale };
+  const report = { pelvis: nameOf(pelvis), abovePelvis: abovePelvis.map(nameOf), upAxis: axisName(upS), armDrop, pelvisTilt, warnings };
+  return { fps: 1 / bvh.frameTime, frames, mapping, scale, report };
 }

@@ -219,6 +219,17 @@ struct NameInfo {
 NameInfo analyse_name(std::string_view raw) {
   if (const size_t colon = raw.rfind(':'); colon != std::string_view::npos) raw.remove_prefix(colon + 1);
   if (const size_t bar = raw.rfind('|'); bar != std::string_view::npos) raw.remove_prefix(bar + 1);
+  // Exporter prefixes: "joint_Hips", "jnt_l_knee", "DEF-thigh.L" (Rigify), "Bip01 L Thigh" (3ds Max).
+  for (bool stripped = true; stripped;) {
+    stripped = false;
+    for (const char* prefix : {"joint", "jnt", "bone", "def", "bip001", "bip01"}) {
+      const size_t n = std::char_traits<char>::length(prefix);
+      if (raw.size() > n + 1 && iequals(raw.substr(0, n), prefix) && std::string_view("_ .-").find(raw[n]) != std::string_view::npos) {
+        raw.remove_prefix(n + 1);
+        stripped = true;
+      }
+    }
+  }
   std::string lower;
   for (char c : raw) {
     if (std::isalnum(static_cast<unsigned char>(c))) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -281,20 +292,6 @@ std::optional<Role> sided_role(const std::string& b, bool shoulder_is_collar) {
   return std::nullopt;
 }
 
-bool is_spine(const std::string& b) {
-  if (base_is(b, {"spine", "chest", "abdomen", "lowerback", "upperchest", "torso", "back", "waist", "abdomenupper",
-                  "abdomenlower", "chestupper"})) {
-    return true;
-  }
-  for (const char* p : {"spine", "chest"}) {
-    const size_t n = std::char_traits<char>::length(p);
-    if (b.size() > n && b.compare(0, n, p) == 0 && std::all_of(b.begin() + static_cast<std::ptrdiff_t>(n), b.end(), ::isdigit)) {
-      return true;
-    }
-  }
-  return false;
-}
-
 Mat3d channel_rotation(BvhChannel ch, double degrees) {
   const double a = degrees * (3.14159265358979323846 / 180.0);
   switch (ch) {
@@ -329,11 +326,63 @@ Result<BvhFile> read_bvh(const std::filesystem::path& path, const BvhLimits& lim
   return bvh;
 }
 
+namespace {
+
+constexpr double kDegrees = 180.0 / 3.14159265358979323846;
+
+// Our child of each body joint whose direction defines its rest correction (-1: none).
+constexpr int kChild[22] = {3, 4, 5, 6, 7, 8, 9, 10, 11, 12, -1, -1, 15, 16, 17, -1, 18, 19, 20, 21, -1, -1};
+
+// The nearest of ±X, ±Y, ±Z when `v` lies within 30° of it, else `v` itself (normalised).
+Vec3d snap_to_axis(const Vec3d& v, bool& snapped) {
+  const Vec3d u = v.normalized();
+  int best = 0;
+  for (int a = 1; a < 3; ++a) {
+    if (std::fabs(u[a]) > std::fabs(u[best])) best = a;
+  }
+  snapped = std::fabs(u[best]) >= std::cos(30.0 / kDegrees);
+  if (!snapped) return u;
+  Vec3d axis = Vec3d::Zero();
+  axis[best] = u[best] > 0 ? 1.0 : -1.0;
+  return axis;
+}
+
+std::string axis_name(const Vec3d& a) {
+  for (int i = 0; i < 3; ++i) {
+    if (std::fabs(std::fabs(a[i]) - 1.0) < 1e-12) return fmt::format("{}{}", a[i] > 0 ? '+' : '-', "XYZ"[i]);
+  }
+  return fmt::format("({:.2f}, {:.2f}, {:.2f})", a.x(), a.y(), a.z());
+}
+
+// The rotation taking the frame (primary, secondary) of `from` onto that of `to`: the primary
+// directions coincide exactly, the secondary ones as nearly as they can.
+Mat3d align_frames(const Vec3d& from_primary, const Vec3d& from_secondary, const Vec3d& to_primary, const Vec3d& to_secondary) {
+  auto frame = [](const Vec3d& p, const Vec3d& s) {
+    Mat3d f;
+    f.col(0) = p.normalized();
+    f.col(1) = (s - s.dot(f.col(0)) * f.col(0)).normalized();
+    f.col(2) = f.col(0).cross(f.col(1));
+    return f;
+  };
+  return frame(to_primary, to_secondary) * frame(from_primary, from_secondary).transpose();
+}
+
+}  // namespace
+
 Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> target_rest, BvhRetargetReport* report) {
   if (target_rest.size() != 3 * kNumJoints) return make_error("bvh retarget: target skeleton needs {} joints", kNumJoints);
   const size_t nj = bvh.joints.size();
   std::vector<NameInfo> names(nj);
   for (size_t i = 0; i < nj; ++i) names[i] = analyse_name(bvh.joints[i].name);
+  auto parent_of = [&](int j) { return bvh.joints[static_cast<size_t>(j)].parent; };
+  auto is_ancestor = [&](int a, int b) {
+    for (int p = parent_of(b); p >= 0; p = parent_of(p)) {
+      if (p == a) return true;
+    }
+    return false;
+  };
+  auto name_of = [&](int j) -> const std::string& { return bvh.joints[static_cast<size_t>(j)].name; };
+  std::vector<std::string> warnings;
 
   // "Shoulder" is the collar when the same rig also has an upper-arm joint (Mixamo), else the arm.
   bool shoulder_is_collar = false;
@@ -341,19 +390,16 @@ Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> tar
     if (n.side != Side::kNone && base_is(n.base, {"arm", "upperarm", "shldr", "armupper", "uparm"})) shoulder_is_collar = true;
   }
 
+  // Joints by name: the sided limbs, the neck and the head.
   std::array<int, 22> src{};
   src.fill(-1);
-  src[0] = 0;  // the BVH root is the pelvis
-  std::vector<int> spine;
-  for (size_t i = 1; i < nj; ++i) {
+  for (size_t i = 0; i < nj; ++i) {
     const NameInfo& n = names[i];
     if (n.side != Side::kNone) {
       if (const auto role = sided_role(n.base, shoulder_is_collar)) {
         int& slot = src[static_cast<size_t>(kRoleJoint[*role][n.side == Side::kLeft ? 0 : 1])];
         if (slot < 0) slot = static_cast<int>(i);
       }
-    } else if (is_spine(n.base)) {
-      spine.push_back(static_cast<int>(i));
     } else if (base_is(n.base, {"neck", "neck1", "neck01"}) && src[12] < 0) {
       src[12] = static_cast<int>(i);
     } else if (base_is(n.base, {"head"}) && src[15] < 0) {
@@ -362,103 +408,187 @@ Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> tar
   }
   for (int need : {1, 2, 15}) {
     if (src[static_cast<size_t>(need)] < 0) {
-      return make_error("bvh retarget: no joint recognised as {} (rig joint names not understood)", joint_name(need));
+      return make_error("bvh retarget: no joint recognised as {} (rig joint names not understood; the legs and the head are needed)",
+                        joint_name(need));
     }
   }
-  // Spine joints that lie on the path from the root to the head, in hierarchy order.
-  auto is_ancestor = [&](int a, int b) {
-    for (int p = bvh.joints[static_cast<size_t>(b)].parent; p >= 0; p = bvh.joints[static_cast<size_t>(p)].parent) {
-      if (p == a) return true;
-    }
-    return false;
-  };
-  std::erase_if(spine, [&](int s) { return !is_ancestor(s, src[15]); });
-  if (!spine.empty()) {
+
+  // The pelvis is where the legs branch: the lowest common ancestor of the two upper legs.
+  int pelvis = src[1];
+  while (pelvis >= 0 && !is_ancestor(pelvis, src[2])) pelvis = parent_of(pelvis);
+  if (pelvis < 0) return make_error("bvh retarget: the upper legs '{}' and '{}' share no joint above them", name_of(src[1]), name_of(src[2]));
+  if (!is_ancestor(pelvis, src[15])) {
+    return make_error("bvh retarget: the head '{}' is not below '{}', where the legs branch: no pelvis to retarget from",
+                      name_of(src[15]), name_of(pelvis));
+  }
+  src[0] = pelvis;
+  // The spine: the joints between the pelvis and the neck (or the head), in hierarchy order.
+  if (src[12] >= 0 && !(is_ancestor(pelvis, src[12]) && is_ancestor(src[12], src[15]))) {
+    warnings.push_back(fmt::format("'{}' looks like a neck but is not between the pelvis and the head: not used", name_of(src[12])));
+    src[12] = -1;
+  }
+  std::vector<int> spine;
+  for (int j = parent_of(src[12] >= 0 ? src[12] : src[15]); j != pelvis; j = parent_of(j)) spine.insert(spine.begin(), j);
+  if (spine.empty()) {
+    return make_error("bvh retarget: no spine joint between the pelvis '{}' and the {} '{}'", name_of(pelvis),
+                      src[12] >= 0 ? "neck" : "head", name_of(src[12] >= 0 ? src[12] : src[15]));
+  }
+  {
     const size_t k = spine.size();
     src[3] = spine[0];
     src[6] = spine[k <= 2 ? 0 : (k - 1) / 2];
     src[9] = spine[k - 1];
   }
+  // A limb joint must hang below the joint it follows (a knee below its hip, and so on).
+  for (int j = 1; j < 22; ++j) {
+    const int sj = src[static_cast<size_t>(j)];
+    if (sj < 0 || j == 3 || j == 6 || j == 9) continue;
+    int above = kSmplxParents[static_cast<size_t>(j)];
+    while (above >= 0 && src[static_cast<size_t>(above)] < 0) above = kSmplxParents[static_cast<size_t>(above)];
+    if (above >= 0 && !is_ancestor(src[static_cast<size_t>(above)], sj)) {
+      warnings.push_back(fmt::format("'{}' (as {}) is not below '{}': not used", name_of(sj), joint_name(j),
+                                     name_of(src[static_cast<size_t>(above)])));
+      src[static_cast<size_t>(j)] = -1;
+    }
+  }
+  std::vector<int> above_pelvis;
+  for (int p = parent_of(pelvis); p >= 0; p = parent_of(p)) above_pelvis.insert(above_pelvis.begin(), p);
 
-  // Rest positions of the source in its own frame (all rotations zero).
+  // Rest positions of the source in its own frame (all rotations zero, offsets as given).
   std::vector<Vec3d> rest(nj);
   for (size_t i = 0; i < nj; ++i) {
     const auto& j = bvh.joints[i];
-    rest[i] = (j.parent < 0 ? Vec3d::Zero() : rest[static_cast<size_t>(j.parent)]) + (j.parent < 0 ? Vec3d::Zero() : offset_of(j));
+    rest[i] = j.parent < 0 ? Vec3d::Zero() : Vec3d(rest[static_cast<size_t>(j.parent)] + offset_of(j));
   }
+  auto rest_of = [&](int smplx) { return rest[static_cast<size_t>(src[static_cast<size_t>(smplx)])]; };
   auto tgt = [&](int j) {
     return Vec3d(target_rest[static_cast<size_t>(3 * j)], target_rest[static_cast<size_t>(3 * j + 1)],
                  target_rest[static_cast<size_t>(3 * j + 2)]);
   };
 
-  // Source basis: up from the hips to the head, left from the right to the left upper leg.
-  const Vec3d up_s = (rest[static_cast<size_t>(src[15])] - rest[0]).normalized();
-  Vec3d left_s = rest[static_cast<size_t>(src[1])] - rest[static_cast<size_t>(src[2])];
-  left_s -= left_s.dot(up_s) * up_s;
-  if (left_s.norm() < 1e-9 || !up_s.allFinite()) return make_error("bvh retarget: degenerate rest pose (hips, legs and head coincide)");
-  left_s.normalize();
+  // Up: from the feet (or the pelvis) to the head; left: from the right upper leg to the left one.
+  // Both snap to the nearest axis, so a rest pose that leans does not tilt the whole motion.
+  const bool have_feet = src[7] >= 0 && src[8] >= 0;
+  const Vec3d bottom = have_feet ? Vec3d(0.5 * (rest_of(7) + rest_of(8))) : rest_of(0);
+  const Vec3d up_raw = rest_of(15) - bottom;
+  Vec3d left_raw = rest_of(1) - rest_of(2);
+  if (up_raw.norm() < 1e-9 || left_raw.norm() < 1e-9 || !up_raw.allFinite()) {
+    return make_error("bvh retarget: degenerate rest pose (the legs, feet and head coincide)");
+  }
+  bool up_snapped = false, left_snapped = false;
+  const Vec3d up_s = snap_to_axis(up_raw, up_snapped);
+  left_raw -= left_raw.dot(up_s) * up_s;
+  if (left_raw.norm() < 1e-9) return make_error("bvh retarget: degenerate rest pose (the upper legs lie along the up axis)");
+  Vec3d left_s = snap_to_axis(left_raw, left_snapped);
+  if (!left_snapped || std::fabs(left_s.dot(up_s)) > 1e-9) left_s = left_raw.normalized();
+  if (!up_snapped || !left_snapped) {
+    warnings.push_back(fmt::format("low confidence: the rig's up ({:.2f}, {:.2f}, {:.2f}) or left is more than 30° from every axis",
+                                   up_raw.normalized().x(), up_raw.normalized().y(), up_raw.normalized().z()));
+  }
   Mat3d source_basis;
   source_basis.col(0) = left_s;
   source_basis.col(1) = up_s;
   source_basis.col(2) = left_s.cross(up_s);
   const Mat3d w = source_basis.transpose();  // maps the source basis onto (+X, +Y, +Z)
 
-  // Scale: target leg length over source leg length.
+  // Scale: target leg length over source leg length (else the pelvis-to-head height).
   auto leg = [&](auto pos, int hip, int knee, int ankle) { return (pos(hip) - pos(knee)).norm() + (pos(knee) - pos(ankle)).norm(); };
   double scale = 0;
   if (src[4] >= 0 && src[7] >= 0) {
-    const double s_leg = leg([&](int j) { return rest[static_cast<size_t>(src[static_cast<size_t>(j)])]; }, 1, 4, 7);
-    const double t_leg = leg(tgt, 1, 4, 7);
-    if (s_leg > 1e-9) scale = t_leg / s_leg;
+    const double s_leg = leg(rest_of, 1, 4, 7);
+    if (s_leg > 1e-9) scale = leg(tgt, 1, 4, 7) / s_leg;
   }
-  if (scale == 0) {
-    const double s_h = (rest[static_cast<size_t>(src[15])] - rest[0]).norm();
-    scale = (tgt(15) - tgt(0)).norm() / s_h;
-  }
+  if (scale == 0) scale = (tgt(15) - tgt(0)).norm() / (rest_of(15) - rest_of(0)).norm();
 
-  // Rest corrections C_j: our rest bone direction onto the source's (in our basis).
-  const int kChild[22] = {3, 4, 5, 6, 7, 8, 9, 10, 11, 12, -1, -1, 15, 16, 17, -1, 18, 19, 20, 21, -1, -1};
+  // Rest corrections C_j, per bone: our rest bone direction onto the source's (in our basis).
+  // The pelvis and the chest have two directions (up the spine, and across the hips or the
+  // collars), so their twist is corrected too; limbs have one.
   std::array<Mat3d, 22> correction;
+  auto source_dir = [&](int from, int to) -> Vec3d { return w * (rest_of(to) - rest_of(from)); };
+  auto mapped = [&](int j) { return src[static_cast<size_t>(j)] >= 0; };
   for (int j = 0; j < 22; ++j) {
     const int parent = kSmplxParents[static_cast<size_t>(j)];
-    correction[static_cast<size_t>(j)] = parent < 0 ? Mat3d::Identity() : correction[static_cast<size_t>(parent)];
-    const int c = kChild[j];
-    const int sj = src[static_cast<size_t>(j)];
-    if (c < 0 || sj < 0 || src[static_cast<size_t>(c)] < 0 || src[static_cast<size_t>(c)] == sj) continue;
-    const Vec3d ds = w * (rest[static_cast<size_t>(src[static_cast<size_t>(c)])] - rest[static_cast<size_t>(sj)]);
-    const Vec3d dt = tgt(c) - tgt(j);
+    Mat3d& c = correction[static_cast<size_t>(j)];
+    c = parent < 0 ? Mat3d::Identity() : correction[static_cast<size_t>(parent)];
+    const int child = kChild[j];
+    if (child < 0 || !mapped(j) || !mapped(child) || src[static_cast<size_t>(child)] == src[static_cast<size_t>(j)]) continue;
+    const Vec3d ds = source_dir(j, child), dt = tgt(child) - tgt(j);
     if (ds.norm() < 1e-9 || dt.norm() < 1e-9) continue;
-    correction[static_cast<size_t>(j)] = rotation_between(dt.normalized(), ds.normalized());
+    // Across the body: the hips for the pelvis; the collars (or shoulders) for the chest.
+    std::pair<int, int> across{-1, -1};
+    if (j == 0) across = {1, 2};
+    if (j == 9) across = mapped(13) && mapped(14) ? std::pair{13, 14} : std::pair{16, 17};
+    if (across.first >= 0 && mapped(across.first) && mapped(across.second)) {
+      const Vec3d as = source_dir(across.second, across.first), at = tgt(across.first) - tgt(across.second);
+      if (as.cross(ds).norm() > 1e-9 * as.norm() * ds.norm() && at.cross(dt).norm() > 1e-9 * at.norm() * dt.norm()) {
+        c = align_frames(dt, at, ds, as);
+        continue;
+      }
+    }
+    c = rotation_between(dt.normalized(), ds.normalized());
   }
 
-  // Root position channels.
-  const BvhJoint& root = bvh.joints[0];
-  int pos_channel[3] = {-1, -1, -1};
-  for (size_t c = 0; c < root.channels.size(); ++c) {
-    const auto ch = root.channels[c];
-    if (ch <= BvhChannel::kZpos) pos_channel[static_cast<int>(ch)] = static_cast<int>(root.first_channel + c);
+  // What the rest pose is, in our basis: the arms' drop below horizontal and the pelvis tilt.
+  double arm_drop = 0, pelvis_tilt = 0, elbow_bend = 0;
+  for (int side = 0; side < 2; ++side) {
+    const int shoulder = 16 + side, elbow = 18 + side, wrist = 20 + side;
+    if (mapped(shoulder) && mapped(elbow)) {
+      const Vec3d d = source_dir(shoulder, elbow).normalized();
+      arm_drop = std::max(arm_drop, std::asin(std::clamp(-d.y(), -1.0, 1.0)) * kDegrees);
+      if (mapped(wrist)) {
+        const Vec3d f = source_dir(elbow, wrist).normalized();
+        elbow_bend = std::max(elbow_bend, std::acos(std::clamp(d.dot(f), -1.0, 1.0)) * kDegrees);
+      }
+    }
   }
+  // The pelvis tilt: how far its rest correction turns it from ours.
+  pelvis_tilt = Eigen::AngleAxisd(correction[0]).angle() * kDegrees;
+  if (arm_drop > 20 || elbow_bend > 20 || pelvis_tilt > 15) {
+    warnings.push_back(fmt::format("rest pose is not a T-pose (upper arms {:.0f}° below horizontal, elbows bent {:.0f}°, "
+                                   "pelvis tilted {:.0f}°): corrected per bone",
+                                   arm_drop, elbow_bend, pelvis_tilt));
+  }
+  std::string unmapped;
+  for (int j = 0; j < 22; ++j) {
+    if (!mapped(j)) unmapped += fmt::format("{}{}", unmapped.empty() ? "" : ", ", joint_name(j));
+  }
+  if (!unmapped.empty()) warnings.push_back("joints unmapped (they follow their parent): " + unmapped);
 
   PoseSequence seq;
   seq.fps = 1.0 / bvh.frame_time;
   seq.frames.resize(bvh.frame_count);
   std::vector<Mat3d> global(nj);
+  std::vector<Vec3d> position(nj);
   Vec3d first_root = Vec3d::Zero();
   bool absolute_height = true;
   const double pelvis_height = tgt(0).y();
   for (size_t f = 0; f < bvh.frame_count; ++f) {
     const float* values = &bvh.motion[f * bvh.channels_per_frame];
+    // Forward kinematics of the source: rotations, and translations (an offset, or the values of
+    // a joint's position channels where it has them).
     for (size_t i = 0; i < nj; ++i) {
       const auto& j = bvh.joints[i];
       Mat3d local = Mat3d::Identity();
-      for (size_t c = 0; c < j.channels.size(); ++c) local = local * channel_rotation(j.channels[c], values[j.first_channel + c]);
-      global[i] = j.parent < 0 ? local : Mat3d(global[static_cast<size_t>(j.parent)] * local);
+      Vec3d translation = offset_of(j);
+      for (size_t c = 0; c < j.channels.size(); ++c) {
+        const BvhChannel ch = j.channels[c];
+        const double v = values[j.first_channel + c];
+        if (ch <= BvhChannel::kZpos) {
+          translation[static_cast<int>(ch)] = v;
+        } else {
+          local = local * channel_rotation(ch, v);
+        }
+      }
+      if (j.parent < 0) {
+        global[i] = local;
+        position[i] = translation;
+      } else {
+        const auto p = static_cast<size_t>(j.parent);
+        global[i] = global[p] * local;
+        position[i] = position[p] + global[p] * translation;
+      }
     }
-    Vec3d root_pos = offset_of(root);
-    for (int a = 0; a < 3; ++a) {
-      if (pos_channel[a] >= 0) root_pos[a] = values[pos_channel[a]];
-    }
-    root_pos = scale * (w * root_pos);
+    const Vec3d root_pos = scale * (w * position[static_cast<size_t>(pelvis)]);
     if (f == 0) {
       first_root = root_pos;
       // Root heights far from a standing pelvis mean the channels are relative to the rest pose.
@@ -488,10 +618,14 @@ Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> tar
   if (report) {
     report->source_of_joint = src;
     report->scale = scale;
+    report->up_axis = axis_name(up_s);
+    report->above_pelvis = above_pelvis;
+    report->arm_drop_degrees = arm_drop;
+    report->pelvis_tilt_degrees = pelvis_tilt;
+    report->warnings = warnings;
     const bool flipped = source_basis.col(2).dot(Vec3d::UnitZ()) < 0;
-    report->facing = fmt::format("source up ({:.2f}, {:.2f}, {:.2f}), forward ({:.2f}, {:.2f}, {:.2f}){}", up_s.x(), up_s.y(),
-                                 up_s.z(), source_basis(0, 2), source_basis(1, 2), source_basis(2, 2),
-                                 flipped ? ", turned to face +Z" : "");
+    report->facing = fmt::format("source up {}, left {}, forward {}{}", axis_name(up_s), axis_name(left_s),
+                                 axis_name(source_basis.col(2)), flipped ? ", turned to face +Z" : "");
   }
   return seq;
 }

@@ -111,7 +111,7 @@ Result<PoseTrack> read_pose_track(const std::filesystem::path& path) {
   return track;
 }
 
-Result<PoseSequence> read_pose_source(const std::filesystem::path& path) {
+Result<PoseSequence> read_pose_source(const std::filesystem::path& path, std::vector<std::string>* warnings) {
   const auto ext = path.extension().string();
   if (ext == ".spt") {
     auto t = read_pose_track(path);
@@ -123,8 +123,12 @@ Result<PoseSequence> read_pose_source(const std::filesystem::path& path) {
   if (ext == ".bvh") {
     auto bvh = read_bvh(path);
     if (!bvh) return bvh.error();
-    auto seq = retarget_bvh(*bvh, standard_rest_joints());
+    BvhRetargetReport report;
+    auto seq = retarget_bvh(*bvh, standard_rest_joints(), &report);
     if (!seq) return make_error("{}: {}", path.string(), seq.message());
+    if (warnings) {
+      for (const auto& w : report.warnings) warnings->push_back(path.string() + ": " + w);
+    }
     seq->source = path.string();
     return seq;
   }

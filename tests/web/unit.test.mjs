@@ -85,6 +85,39 @@ for (const file of ['walk_120fps.bvh', 'mixamo_rig.bvh', 'mocapbank_clip.bvh']) 
   });
 }
 
+// Rigs unlike ours, built by the C++ test support from a known SMPL-X motion (tests/core/bvh_rigs.h):
+// the browser's retarget must give the motion back within 2° per joint and 1 cm of root path.
+test('BVH retarget: rigs unlike ours give back the known motion', () => {
+  const dir = path.join(work, 'rigs');
+  const labels = run(process.env.SPLATCAST_MAKE_BVH_RIGS, [dir]).trim().split('\n');
+  assert.ok(labels.length >= 6, labels.join(', '));
+  const model = parseModel(arrayBuffer(modelBytes));
+  for (const label of labels) {
+    const expected = readPoseTrack(path.join(dir, `${label}.spt`), halfToFloat);
+    const js = retargetBvh(parseBvh(fs.readFileSync(path.join(dir, `${label}.bvh`), 'utf8')), model.tensors.joint_rest.view);
+    assert.equal(js.frames.length, expected.frames.length, label);
+    let worst = 0, root = 0;
+    for (let f = 0; f < js.frames.length; f++) {
+      for (let j = 0; j < 22; j++) {
+        const o = 3 + 3 * j;
+        const a = rodrigues(js.frames[f][o], js.frames[f][o + 1], js.frames[f][o + 2]);
+        const b = rodrigues(expected.frames[f][o], expected.frames[f][o + 1], expected.frames[f][o + 2]);
+        // The angle of aᵀb.
+        let trace = 0;
+        for (let r = 0; r < 3; r++) for (let c = 0; c < 3; c++) trace += a[3 * c + r] * b[3 * c + r];
+        worst = Math.max(worst, Math.acos(Math.max(-1, Math.min(1, (trace - 1) / 2))) * 180 / Math.PI);
+      }
+      for (let i = 0; i < 3; i++) root = Math.max(root, Math.abs(js.frames[f][i] - expected.frames[f][i]));
+    }
+    assert.ok(worst < 2, `${label}: a joint is ${worst.toFixed(3)}° off`);
+    assert.ok(root < 0.01, `${label}: the root path is ${root} m off`);
+    const tPose = label.includes('T-pose') && !label.includes('tilted');
+    assert.equal(js.report.warnings.some((w) => w.includes('not a T-pose')), !tPose, `${label}: ${js.report.warnings.join('; ')}`);
+    assert.equal(js.report.abovePelvis.length, label.includes('trajectory') ? 1 : 0, label);
+    assert.equal(js.report.upAxis, label.includes('Z-up') ? '+Z' : '+Y', label);
+  }
+});
+
 test('BVH refusals name the problem', () => {
   assert.throws(() => parseBvh('HIERARCHY\nROOT Hips\n{\nOFFSET 0 0\n'), BvhError);
   assert.throws(() => parseBvh('nonsense'), /expected 'HIERARCHY'/);

@@ -75,7 +75,9 @@ int run(int argc, char** argv) {
     throw UsageError{"--server: several nodes need WebSocket (or --grpc-session)"};
   }
 
-  auto motion = source.empty() ? core::procedural_motion(motion_name, 4.0, 60.0) : core::read_pose_source(source);
+  std::vector<std::string> warnings;
+  auto motion = source.empty() ? core::procedural_motion(motion_name, 4.0, 60.0) : core::read_pose_source(source, &warnings);
+  for (const auto& w : warnings) spdlog::warn("{}", w);
   if (!motion) {
     spdlog::error("{}", motion.message());
     return 1;

@@ -441,8 +441,10 @@ int cmd_convert(Args& a) {
     return kExitOk;
   }
   if ((ei == ".bvh" || ei == ".npz" || ei == ".spt") && eo == ".spt") {
-    Result<PoseSequence> seq = ei == ".npz" ? read_amass_npz(in, AmassOptions{!y_up}) : read_pose_source(in);
+    std::vector<std::string> warnings;
+    Result<PoseSequence> seq = ei == ".npz" ? read_amass_npz(in, AmassOptions{!y_up}) : read_pose_source(in, &warnings);
     if (!seq) return fail(seq.message());
+    for (const auto& w : warnings) spdlog::warn("convert: {}", w);
     if (auto s = write_pose_track(track_from_sequence(*seq), out); !s) return fail(s.message());
     spdlog::info("convert: {} frames at {:.2f} fps {} -> {}", seq->frames.size(), seq->fps, in.string(), out.string());
     return kExitOk;
@@ -493,11 +495,20 @@ int cmd_bvh(Args& a) {
   }
   fmt::print("{}: {} joints, {} channels, {} frames at {:.2f} fps ({:.2f} s)\n", a.positional[0], bvh->joints.size(),
              bvh->channels_per_frame, bvh->frame_count, 1.0 / bvh->frame_time, bvh->frame_count * bvh->frame_time);
-  fmt::print("scale {:.5f} m per unit; {}\n\n{:<16} {}\n", report.scale, report.facing, "SMPL-X joint", "BVH joint");
+  const auto& pelvis = bvh->joints[static_cast<size_t>(report.source_of_joint[0])].name;
+  std::string above;
+  for (int j : report.above_pelvis) above += fmt::format("{}'{}'", above.empty() ? "" : " > ", bvh->joints[static_cast<size_t>(j)].name);
+  fmt::print("pelvis '{}' (where the legs and the spine branch){}\n", pelvis,
+             above.empty() ? ", the root" : fmt::format(", below {}: their motion is composed into the root", above));
+  fmt::print("scale {:.5f} m per unit; {}\n", report.scale, report.facing);
+  fmt::print("rest pose: upper arms {:.0f}° below horizontal, pelvis tilted {:.0f}°\n\n", report.arm_drop_degrees,
+             report.pelvis_tilt_degrees);
+  fmt::print("{:<16} {}\n", "SMPL-X joint", "BVH joint");
   for (int j = 0; j < 22; ++j) {
     const int s = report.source_of_joint[static_cast<size_t>(j)];
     fmt::print("{:<16} {}\n", joint_name(j), s < 0 ? "(none: follows its parent)" : bvh->joints[static_cast<size_t>(s)].name);
   }
+  for (const auto& w : report.warnings) fmt::print("warning: {}\n", w);
   return kExitOk;
 }
 

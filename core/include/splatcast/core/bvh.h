@@ -46,15 +46,25 @@ struct BvhLimits {
 Result<BvhFile> parse_bvh(std::string_view text, const BvhLimits& limits = {});
 Result<BvhFile> read_bvh(const std::filesystem::path& path, const BvhLimits& limits = {});
 
-/// How a retarget mapped the rig (for logs and the `splatcast bvh` report).
+/// How a retarget read the rig (for logs and the `splatcast bvh` report).
 struct BvhRetargetReport {
   std::array<int, 22> source_of_joint{};  // SMPL-X joint 0..21 → BVH joint, -1 when unmapped
   double scale = 1.0;                     // target metres per source unit
   std::string facing;                     // how the source basis was turned onto +Y up, +Z forward
+  std::string up_axis;                    // the source's up, e.g. "+Y" or "+Z"
+  std::vector<int> above_pelvis;          // joints above the pelvis (a trajectory node), root first
+  double arm_drop_degrees = 0;            // the rest upper arms' angle below horizontal (0: a T-pose)
+  double pelvis_tilt_degrees = 0;         // the rest pelvis → spine direction's angle from up
+  std::vector<std::string> warnings;      // what a user should look at: rest pose, unmapped joints, confidence
 };
 
 /// Retargets every frame onto a skeleton with rest joints `target_rest` ([55, 3], SMPL-X order).
-/// Needs at least the hips, both upper legs and the head to be recognisable by name.
+/// The rig is read from its structure, not from a convention: the pelvis is the joint where
+/// both legs and the spine branch (whatever its name, wherever it sits), the root translation
+/// is the composed translation of every joint above and including it, up and forward come from
+/// the skeleton (head above the feet, left from the legs' sides), snapped to the nearest axis,
+/// and rest-pose differences (an A-pose, arms down, a tilted pelvis) are corrected per bone.
+/// Refuses a rig whose legs (both upper legs), head or spine cannot be found.
 Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> target_rest,
                                   BvhRetargetReport* report = nullptr);
 

@@ -39,6 +39,8 @@ Status write_pose_track(const PoseTrack& track, const std::filesystem::path& pat
 Result<PoseTrack> read_pose_track(const std::filesystem::path& path);
 
 /// Reads any pose source by extension: .spt, .bvh (retargeted to the standard skeleton) or .npz.
-Result<PoseSequence> read_pose_source(const std::filesystem::path& path);
+/// `warnings` (optional) receives what a BVH retarget found worth a look (rest pose, unmapped
+/// joints, low confidence), each prefixed with the path.
+Result<PoseSequence> read_pose_source(const std::filesystem::path& path, std::vector<std::string>* warnings = nullptr);
 
 }  // namespace splatcast::core
