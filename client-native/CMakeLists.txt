@@ -13,7 +13,8 @@ set_source_files_properties(src/context.cpp src/gpu_decoder.cpp src/renderer.cpp
 add_library(splatcast_net STATIC net/src/session.cpp net/src/beast_client.cpp net/src/grpc_client.cpp net/src/model_fetch.cpp)
 target_include_directories(splatcast_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/net/include)
 target_link_libraries(splatcast_net PUBLIC splatcast::protocol PRIVATE nlohmann_json::nlohmann_json splatcast::proto_grpc Boost::headers splatcast::warnings)
-target_compile_definitions(splatcast_net PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
+# Public: every user of Beast in one program must see the same configuration (one ODR).
+target_compile_definitions(splatcast_net PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
 add_library(splatcast::net ALIAS splatcast_net)
 
 add_executable(splatcast-client client/main.cpp)

@@ -13,4 +13,3 @@ target_link_libraries(splatcast-publish PRIVATE splatcast::net splatcast::tools_
 add_executable(splatcast-loadtest loadtest/main.cpp)
 target_link_libraries(splatcast-loadtest PRIVATE splatcast::net splatcast::tools_args spdlog::spdlog Boost::headers
                       nlohmann_json::nlohmann_json splatcast::warnings)
-target_compile_definitions(splatcast-loadtest PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
