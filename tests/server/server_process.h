@@ -18,9 +18,26 @@
 
 #include "core/test_support.h"
 #include "splatcast/core/file_io.h"
+#include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
+#include "splatcast/server/protocol.h"
 
 namespace splatcast::test {
+
+/// The content id of the small demo avatar every test server hosts.
+inline std::string content_id() { return core::Sha256::hex(small_demo_bytes()); }
+
+/// A valid pose frame numbered `seq` (root at x, one joint turning with the sequence).
+inline proto::PoseFrame make_frame(uint64_t seq, float x = 0) {
+  core::PoseParams pose{};
+  pose[0] = x;
+  pose[3 + 5] = 0.001f * static_cast<float>(seq % 500);
+  proto::PoseFrame f;
+  server::encode_pose(pose, f);
+  f.set_sequence(seq);
+  f.set_capture_time_us(server::unix_time_us());
+  return f;
+}
 
 /// A sample of a server's /metrics, or -1 when it cannot be read.
 inline double metric(uint16_t http_port, const std::string& name) {

@@ -76,8 +76,7 @@ class NatsServer {
   pid_t pid_ = -1;
 };
 
-std::string content_id() { return core::Sha256::hex(test::small_demo_bytes()); }
-
+using test::content_id;
 std::unique_ptr<net::SessionClient> ws(const ServerProcess& s) {
   auto c = net::connect_websocket("127.0.0.1", s.http_port, {});
   EXPECT_TRUE(c) << c.message();

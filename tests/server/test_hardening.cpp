@@ -28,8 +28,7 @@ namespace fs = std::filesystem;
 
 constexpr char kSecret[] = "hardening-secret-0123456789abcdef";
 
-std::string content_id() { return core::Sha256::hex(test::small_demo_bytes()); }
-
+using test::content_id;
 // A second valid avatar (other bytes, other content id).
 const std::vector<std::byte>& other_avatar_bytes() {
   static const std::vector<std::byte> bytes = [] {
@@ -40,15 +39,7 @@ const std::vector<std::byte>& other_avatar_bytes() {
   return bytes;
 }
 
-proto::PoseFrame make_frame(uint64_t seq) {
-  core::PoseParams pose{};
-  pose[3 + 5] = 0.001f * static_cast<float>(seq % 500);
-  proto::PoseFrame f;
-  server::encode_pose(pose, f);
-  f.set_sequence(seq);
-  f.set_capture_time_us(server::unix_time_us());
-  return f;
-}
+using test::make_frame;
 
 std::optional<proto::ServerMessage> join(net::SessionClient& c, const std::string& room, const std::string& avatar = {}) {
   proto::ClientMessage m;

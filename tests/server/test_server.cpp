@@ -25,23 +25,13 @@ using test::ServerProcess;
 
 constexpr char kSecret[] = "integration-secret-0123456789abcdef";
 
-std::string content_id() { return core::Sha256::hex(test::small_demo_bytes()); }
-
+using test::content_id;
 float root_x(const proto::PoseFrame& f) {
   core::PoseParams pose{};
   return server::decode_pose(f, pose) ? std::numeric_limits<float>::quiet_NaN() : pose[0];
 }
 
-proto::PoseFrame make_frame(uint64_t seq, float x = 0) {
-  core::PoseParams pose{};
-  pose[0] = x;
-  pose[3 + 5] = 0.001f * static_cast<float>(seq % 500);
-  proto::PoseFrame f;
-  server::encode_pose(pose, f);
-  f.set_sequence(seq);
-  f.set_capture_time_us(server::unix_time_us());
-  return f;
-}
+using test::make_frame;
 
 core::Status send_frame(net::SessionClient& c, uint64_t seq, float x = 0) {
   proto::ClientMessage m;
