@@ -1,4 +1,5 @@
-# GPU shaders: struct layouts generated from layouts.def (C++, GLSL and, for the web client, WGSL), GLSL compute shaders compiled to SPIR-V
+# GPU shaders: struct layouts generated from layouts.def (C++, GLSL and, for the web client, WGSL), GLSL shaders compiled to SPIR-V
+# (compute passes as NAME.comp → kSpirvName; the quads' vertex and fragment stages as quad.vert → kSpirvQuadVert)
 # with glslang and embedded as uint32 arrays (headers under the build tree).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
@@ -13,8 +14,16 @@ add_custom_command(
   COMMENT "Generating GPU struct layouts")
 
 set(spirv_headers)
-foreach(shader decode_features decode_nodes decode_gaussians project scan_blocks scan_sums scan_add pairs emit
-               radix_hist radix_scatter ranges raster)
+foreach(shader decode_features.comp decode_nodes.comp decode_gaussians.comp project.comp scan_blocks.comp scan_sums.comp
+               scan_add.comp pairs.comp emit.comp radix_hist.comp radix_scatter.comp ranges.comp raster.comp quad.vert
+               quad.frag quad_resolve.comp)
+  set(source ${shader})
+  get_filename_component(stage ${shader} LAST_EXT)
+  get_filename_component(shader ${shader} NAME_WE)
+  string(SUBSTRING ${stage} 1 -1 stage)
+  if(NOT stage STREQUAL "comp")
+    set(shader ${shader}_${stage})
+  endif()
   set(out ${gen}/splatcast/${shader}.spv.h)
   string(REPLACE "_" ";" parts ${shader})
   set(symbol "kSpirv")
@@ -27,9 +36,9 @@ foreach(shader decode_features decode_nodes decode_gaussians project scan_blocks
   add_custom_command(
     OUTPUT ${out}
     COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -I${gen} -I${CMAKE_CURRENT_SOURCE_DIR} --vn ${symbol}
-            -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${shader}.comp
-    DEPENDS ${shader}.comp common.glsl decode_common.glsl raster_common.glsl ${gen}/gpu_layouts.glsl
-    COMMENT "Compiling ${shader}.comp to SPIR-V")
+            -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${source}
+    DEPENDS ${source} common.glsl decode_common.glsl raster_common.glsl ${gen}/gpu_layouts.glsl
+    COMMENT "Compiling ${source} to SPIR-V")
   list(APPEND spirv_headers ${out})
 endforeach()
 

@@ -1,7 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Pass 5: one key per (tile, Gaussian): tile id and depth bits (depth > 0, so its bits sort as a
-// float), value the Gaussian index. Emitted in index order, so a stable sort breaks ties by index.
+// float), value the Gaussian index — or, for quads, one depth key per visible splat. Emitted in
+// index order, so a stable sort breaks ties by index.
 #include "raster_common.glsl"
 
 layout(local_size_x = 256) in;
@@ -13,6 +14,22 @@ void main() {
   if (s.tiles == 0u) return;
   uint o = offsets[i];
   const uint depth = floatBitsToUint(s.depth);
+  if (params.quads != 0u) {
+    // One key per splat: its depth, the float's own bits or quantised over the visible range
+    // (monotonic, so the order is the depth order up to ties, which a stable sort keeps by index).
+    uint key = depth;
+    if (params.key_bits < 32u) {
+      const float lo = uintBitsToFloat(counters.depth_min), hi = uintBitsToFloat(counters.depth_max);
+      const float top = float((1u << params.key_bits) - 1u);
+      const float scale = hi > lo ? top / (hi - lo) : 0.0;
+      key = uint(min((s.depth - lo) * scale, top));
+    }
+    if (o < params.pair_capacity) {
+      keys_lo[o] = key;
+      values[o] = i;
+    }
+    return;
+  }
   for (int ty = s.v0 / 16; ty <= s.v1 / 16; ++ty) {
     for (int tx = s.u0 / 16; tx <= s.u1 / 16; ++tx) {
       if (o < params.pair_capacity) {

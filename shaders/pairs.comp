@@ -1,13 +1,15 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// The number of (tile, Gaussian) pairs and the indirect dispatch of the per-pair passes.
+// The number of keys — (tile, Gaussian) pairs, or visible splats for quads — and the indirect
+// dispatch of the per-key passes (and the quads' indirect draw).
 #include "raster_common.glsl"
 
 layout(local_size_x = 1) in;
 
 void main() {
   const uint last = params.num_gaussians - 1u;
-  const uint pairs = offsets[last] + splats[last].tiles;
+  const uint last_keys = params.quads != 0u ? min(splats[last].tiles, 1u) : splats[last].tiles;
+  const uint pairs = offsets[last] + last_keys;
   counters.num_pairs = pairs;
   counters.overflow = pairs > params.pair_capacity ? 1u : 0u;
   const uint groups = (min(pairs, params.pair_capacity) + 255u) / 256u;
@@ -18,4 +20,9 @@ void main() {
   counters.scan_dispatch[0] = (256u * groups + 1023u) / 1024u;
   counters.scan_dispatch[1] = 1u;
   counters.scan_dispatch[2] = 1u;
+  // Quads: one instance of 4 vertices (a triangle strip) per visible splat.
+  counters.draw[0] = 4u;
+  counters.draw[1] = min(pairs, params.pair_capacity);
+  counters.draw[2] = 0u;
+  counters.draw[3] = 0u;
 }

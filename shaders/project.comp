@@ -1,13 +1,36 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Pass 4: projection, culling, radius and tiles touched — the CPU's project_gaussian, op for op.
+// With quads: one key per visible splat, and the visible depth range.
 #include "raster_common.glsl"
 
 layout(local_size_x = 256) in;
+shared uint s_depth_min, s_depth_max;
+
+void project(uint i);
 
 void main() {
+  // Quads: the visible range of camera Z (for the depth key), reduced in the workgroup first so
+  // that only one atomic per workgroup reaches the counters.
+  if (params.quads != 0u) {
+    if (gl_LocalInvocationIndex == 0u) {
+      s_depth_min = 0xffffffffu;
+      s_depth_max = 0u;
+    }
+    barrier();
+  }
   const uint i = gl_GlobalInvocationID.x;
-  if (i >= params.num_gaussians) return;
+  if (i < params.num_gaussians) project(i);
+  if (params.quads != 0u) {
+    barrier();
+    if (gl_LocalInvocationIndex == 0u && s_depth_max != 0u) {
+      atomicMin(counters.depth_min, s_depth_min);
+      atomicMax(counters.depth_max, s_depth_max);
+    }
+  }
+}
+
+void project(uint i) {
   ProjectedSplat s;
   s.tiles = 0u;
   s.pad0 = 0u;
@@ -64,5 +87,10 @@ void main() {
   s.v1 = int(min(fv1, h1));
   s.tiles = uint(s.u1 / 16 - s.u0 / 16 + 1) * uint(s.v1 / 16 - s.v0 / 16 + 1);
   splats[i] = s;
-  offsets[i] = s.tiles;
+  // The keys this splat emits: one per tile touched, or one (quads).
+  offsets[i] = params.quads != 0u ? 1u : s.tiles;
+  if (params.quads != 0u) {
+    atomicMin(s_depth_min, floatBitsToUint(z));
+    atomicMax(s_depth_max, floatBitsToUint(z));
+  }
 }

@@ -13,6 +13,7 @@ layout(std430, binding = 8) buffer Hist { uint hist[]; };           // [256, sor
 layout(std430, binding = 9) buffer Sums { uint sums[]; };           // scan block sums
 layout(std430, binding = 10) buffer Ranges { uint ranges[]; };      // [tiles, 2] begin, end
 layout(std430, binding = 11) buffer Image { uint image[]; };        // RGBA8 per pixel
+layout(std430, binding = 12) buffer Hdr { uint hdr[]; };            // quads: the blended RGBA16F target, [pixels, 2]
 
 layout(push_constant) uniform Push {
   uint shift;   // radix: bit offset of the digit

@@ -47,6 +47,7 @@ usage: splatcast-client --server URL --room ROOM [flags]
   -o, --output PATH  frames as PATH_0000.png ..., or one video when PATH ends in .y4m
                      (default: no images, statistics only)
   --backend B        auto (Vulkan if a device is there), vulkan or cpu (default auto)
+  --raster P         vulkan: quads (the raster pipeline, default) or tiles (compute; exact to the CPU reference)
   --width W --height H   image size (default 512 x 512)
   --azimuth DEG      camera orbit angle (default 0: the avatars' front)
 
@@ -107,12 +108,17 @@ int run(int argc, char** argv) {
   const int every = static_cast<int>(args.num("every", 1, 1, 1e6));
   const std::string output = args.str("o", args.str("output"));
   const std::string backend = args.str("backend", "auto");
+  const std::string raster_name = args.str("raster", "quads");
   const int width = static_cast<int>(args.num("width", 512, 16, 8192));
   const int height = static_cast<int>(args.num("height", 512, 16, 8192));
   const double azimuth = args.num("azimuth", 0, -3600, 3600);
   args.finish();
   if (server_url.empty() || room.empty()) throw UsageError{"--server and --room are required"};
   if (backend != "auto" && backend != "vulkan" && backend != "cpu") throw UsageError{"--backend: auto, vulkan or cpu"};
+  const auto raster_path = vk::parse_raster_path(raster_name);
+  if (!raster_path) throw UsageError{"--raster: " + raster_path.message()};
+  vk::RenderOptions vk_options;
+  vk_options.raster = *raster_path;
   if (token.empty()) token = tools::env("SPLATCAST_TOKEN");
   const std::vector<std::string> servers = tools::split_list(server_url);
   for (const auto& url : servers) {
@@ -139,7 +145,7 @@ int run(int argc, char** argv) {
       if (r) {
         vk_context = std::move(*ctx);
         vk_renderer = std::move(*r);
-        spdlog::info("rendering with Vulkan on {}", vk_context->device_name());
+        spdlog::info("rendering with Vulkan on {} ({} path)", vk_context->device_name(), vk::raster_path_name(*raster_path));
       } else if (backend == "vulkan") {
         spdlog::error("{}", r.message());
         return 1;
@@ -252,7 +258,7 @@ int run(int argc, char** argv) {
         loaded_model = s.model->content_id();
         loaded_stream = active[0].first;
       }
-      auto img = vk_renderer->render(s.pose, camera);
+      auto img = vk_renderer->render(s.pose, camera, vk_options);
       if (!img) return img.error();
       image = std::move(*img);
     } else {
@@ -269,7 +275,7 @@ int run(int argc, char** argv) {
       if (vk_renderer) {
         loaded_model.clear();
         if (auto st = vk_renderer->load_scene(scene); !st) return st;
-        auto img = vk_renderer->render({}, camera);
+        auto img = vk_renderer->render({}, camera, vk_options);
         if (!img) return img.error();
         image = std::move(*img);
       } else {

@@ -112,12 +112,15 @@ core::Result<std::unique_ptr<Context>> Context::create(const ContextOptions& opt
   vkGetPhysicalDeviceQueueFamilyProperties(c->physical_, &count, nullptr);
   std::vector<VkQueueFamilyProperties> families(count);
   vkGetPhysicalDeviceQueueFamilyProperties(c->physical_, &count, families.data());
+  // A queue that draws as well as computes (the sorted-quad path draws), else a compute queue.
   bool found_queue = false;
-  for (uint32_t i = 0; i < count; ++i) {
-    if (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) {
-      c->queue_family_ = i;
-      found_queue = true;
-      break;
+  for (const VkQueueFlags want : {VkQueueFlags{VK_QUEUE_COMPUTE_BIT | VK_QUEUE_GRAPHICS_BIT}, VkQueueFlags{VK_QUEUE_COMPUTE_BIT}}) {
+    for (uint32_t i = 0; i < count && !found_queue; ++i) {
+      if ((families[i].queueFlags & want) == want) {
+        c->queue_family_ = i;
+        c->graphics_ = (families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) != 0;
+        found_queue = true;
+      }
     }
   }
   if (!found_queue) return make_error("vulkan: device '{}' has no compute queue", c->properties_.deviceName);
@@ -197,6 +200,57 @@ core::Result<Buffer> Context::create_buffer(VkDeviceSize size, VkBufferUsageFlag
   name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(b.buffer), buffer_name);
   name(VK_OBJECT_TYPE_DEVICE_MEMORY, reinterpret_cast<uint64_t>(b.memory), buffer_name);
   return b;
+}
+
+core::Result<Image> Context::create_color_target(uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage,
+                                                  const char* image_name) {
+  Image im;
+  im.width = width;
+  im.height = height;
+  im.format = format;
+  VkImageCreateInfo ici{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+  ici.imageType = VK_IMAGE_TYPE_2D;
+  ici.format = format;
+  ici.extent = {width, height, 1};
+  ici.mipLevels = 1;
+  ici.arrayLayers = 1;
+  ici.samples = VK_SAMPLE_COUNT_1_BIT;
+  ici.tiling = VK_IMAGE_TILING_OPTIMAL;
+  ici.usage = usage;
+  ici.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  ici.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  SPLATCAST_VK_TRY(vkCreateImage(device_, &ici, nullptr, &im.image), "vkCreateImage");
+  VkMemoryRequirements req;
+  vkGetImageMemoryRequirements(device_, im.image, &req);
+  const uint32_t type = memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  mai.allocationSize = req.size;
+  mai.memoryTypeIndex = type;
+  if (type == UINT32_MAX || vkAllocateMemory(device_, &mai, nullptr, &im.memory) != VK_SUCCESS) {
+    vkDestroyImage(device_, im.image, nullptr);
+    return make_error("vulkan: no memory for the {}x{} image '{}'", width, height, image_name);
+  }
+  vkBindImageMemory(device_, im.image, im.memory, 0);
+  VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+  vci.image = im.image;
+  vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  vci.format = format;
+  vci.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  if (const VkResult r = vkCreateImageView(device_, &vci, nullptr, &im.view); r != VK_SUCCESS) {
+    destroy_image(im);
+    return make_error("vulkan: vkCreateImageView for '{}' failed: {}", image_name, result_name(r));
+  }
+  name(VK_OBJECT_TYPE_IMAGE, reinterpret_cast<uint64_t>(im.image), image_name);
+  name(VK_OBJECT_TYPE_IMAGE_VIEW, reinterpret_cast<uint64_t>(im.view), image_name);
+  name(VK_OBJECT_TYPE_DEVICE_MEMORY, reinterpret_cast<uint64_t>(im.memory), image_name);
+  return im;
+}
+
+void Context::destroy_image(Image& im) {
+  if (im.view) vkDestroyImageView(device_, im.view, nullptr);
+  if (im.image) vkDestroyImage(device_, im.image, nullptr);
+  if (im.memory) vkFreeMemory(device_, im.memory, nullptr);
+  im = Image{};
 }
 
 void Context::destroy_buffer(Buffer& b) {
@@ -287,10 +341,11 @@ core::Status Context::submit_and_wait(VkCommandBuffer cb, VkFence fence) {
   return core::ok_status();
 }
 
-core::Result<StorageBindings> Context::create_storage_bindings(uint32_t count, uint32_t push_constant_bytes, const char* what) {
+core::Result<StorageBindings> Context::create_storage_bindings(uint32_t count, uint32_t push_constant_bytes, const char* what,
+                                                               VkShaderStageFlags stages) {
   StorageBindings b;
   std::vector<VkDescriptorSetLayoutBinding> bindings(count);
-  for (uint32_t i = 0; i < count; ++i) bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  for (uint32_t i = 0; i < count; ++i) bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, stages, nullptr};
   VkDescriptorSetLayoutCreateInfo dslci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   dslci.bindingCount = count;
   dslci.pBindings = bindings.data();

@@ -10,6 +10,9 @@
 #include "splatcast/gpu_layouts.h"
 #include "splatcast/pairs.spv.h"
 #include "splatcast/project.spv.h"
+#include "splatcast/quad_frag.spv.h"
+#include "splatcast/quad_resolve.spv.h"
+#include "splatcast/quad_vert.spv.h"
 #include "splatcast/radix_hist.spv.h"
 #include "splatcast/radix_scatter.spv.h"
 #include "splatcast/ranges.spv.h"
@@ -24,8 +27,11 @@ namespace {
 
 using core::make_error;
 
-enum Pass { kProject, kScanBlocks, kScanSums, kScanAdd, kPairs, kEmit, kRadixHist, kRadixScatter, kRanges, kRaster, kNumPasses };
-constexpr uint32_t kBindings = 12;
+enum Pass {
+  kProject, kScanBlocks, kScanSums, kScanAdd, kPairs, kEmit, kRadixHist, kRadixScatter, kRanges, kRaster, kQuadResolve, kNumPasses
+};
+constexpr uint32_t kBindings = 13;
+constexpr VkFormat kQuadFormat = VK_FORMAT_R16G16B16A16_SFLOAT;  // blendable on every Vulkan device (spec-mandated)
 constexpr uint32_t kTile = 16;
 constexpr uint32_t kGroup = 256;
 constexpr uint32_t kScanBlock = 1024;  // elements one scan workgroup handles
@@ -47,7 +53,133 @@ void compute_barrier(VkCommandBuffer cb, bool indirect = false) {
 
 uint32_t groups_of(uint32_t n) { return (n + kGroup - 1) / kGroup; }
 
+// One attachment, cleared to (0, 0, 0, 0) — no colour, full transmittance — and left ready to be
+// copied out: what a tile-based GPU keeps on chip for the whole pass.
+core::Result<VkRenderPass> make_quad_render_pass(Context& ctx) {
+  VkAttachmentDescription color{};
+  color.format = kQuadFormat;
+  color.samples = VK_SAMPLE_COUNT_1_BIT;
+  color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  color.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  color.finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+  const VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription subpass{};
+  subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  subpass.colorAttachmentCount = 1;
+  subpass.pColorAttachments = &ref;
+  // In: the compute passes wrote the splats, the sorted order and the draw count. Out: the copy.
+  VkSubpassDependency deps[2]{};
+  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+  deps[0].dstSubpass = 0;
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+  deps[0].dstStageMask = VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT |
+                         VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[0].srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT;
+  deps[0].dstAccessMask = VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  deps[1].srcSubpass = 0;
+  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  VkRenderPassCreateInfo rpci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+  rpci.attachmentCount = 1;
+  rpci.pAttachments = &color;
+  rpci.subpassCount = 1;
+  rpci.pSubpasses = &subpass;
+  rpci.dependencyCount = 2;
+  rpci.pDependencies = deps;
+  VkRenderPass rp = VK_NULL_HANDLE;
+  SPLATCAST_VK_TRY(vkCreateRenderPass(ctx.device(), &rpci, nullptr, &rp), "vkCreateRenderPass");
+  ctx.name(VK_OBJECT_TYPE_RENDER_PASS, reinterpret_cast<uint64_t>(rp), "quad splats");
+  return rp;
+}
+
+// Instanced quads (a 4-vertex strip per splat), no vertex buffers, the "over" blend: back to
+// front, dst = src + (1 − src.α) · dst on premultiplied colour and on α (measured more exact in
+// RGBA16F than front-to-back "under", whose coverage near 1 loses the precision later splats need).
+core::Result<VkPipeline> make_quad_pipeline(Context& ctx, VkPipelineLayout layout, VkRenderPass render_pass) {
+  const VkDevice dev = ctx.device();
+  VkShaderModule modules[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};
+  const std::span<const uint32_t> code[2] = {kSpirvQuadVert, kSpirvQuadFrag};
+  for (int i = 0; i < 2; ++i) {
+    VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    smci.codeSize = code[i].size_bytes();
+    smci.pCode = code[i].data();
+    if (vkCreateShaderModule(dev, &smci, nullptr, &modules[i]) != VK_SUCCESS) {
+      if (modules[0]) vkDestroyShaderModule(dev, modules[0], nullptr);
+      return make_error("vulkan: the quad shaders do not load");
+    }
+    ctx.name(VK_OBJECT_TYPE_SHADER_MODULE, reinterpret_cast<uint64_t>(modules[i]), i == 0 ? "quad.vert" : "quad.frag");
+  }
+  VkPipelineShaderStageCreateInfo stages[2]{};
+  for (int i = 0; i < 2; ++i) {
+    stages[i].sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+    stages[i].stage = i == 0 ? VK_SHADER_STAGE_VERTEX_BIT : VK_SHADER_STAGE_FRAGMENT_BIT;
+    stages[i].module = modules[i];
+    stages[i].pName = "main";
+  }
+  VkPipelineVertexInputStateCreateInfo vertex_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+  assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_STRIP;
+  VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+  viewport.viewportCount = 1;
+  viewport.scissorCount = 1;
+  VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+  raster.polygonMode = VK_POLYGON_MODE_FILL;
+  raster.cullMode = VK_CULL_MODE_NONE;
+  raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+  raster.lineWidth = 1.0f;
+  VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+  multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+  VkPipelineColorBlendAttachmentState blend{};
+  blend.blendEnable = VK_TRUE;
+  blend.srcColorBlendFactor = VK_BLEND_FACTOR_ONE;
+  blend.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+  blend.colorBlendOp = VK_BLEND_OP_ADD;
+  blend.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+  blend.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+  blend.alphaBlendOp = VK_BLEND_OP_ADD;
+  blend.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+  VkPipelineColorBlendStateCreateInfo blend_state{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+  blend_state.attachmentCount = 1;
+  blend_state.pAttachments = &blend;
+  const VkDynamicState dynamic_states[2] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+  VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+  dynamic.dynamicStateCount = 2;
+  dynamic.pDynamicStates = dynamic_states;
+  VkGraphicsPipelineCreateInfo gpci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+  gpci.stageCount = 2;
+  gpci.pStages = stages;
+  gpci.pVertexInputState = &vertex_input;
+  gpci.pInputAssemblyState = &assembly;
+  gpci.pViewportState = &viewport;
+  gpci.pRasterizationState = &raster;
+  gpci.pMultisampleState = &multisample;
+  gpci.pColorBlendState = &blend_state;
+  gpci.pDynamicState = &dynamic;
+  gpci.layout = layout;
+  gpci.renderPass = render_pass;
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  const VkResult r = vkCreateGraphicsPipelines(dev, VK_NULL_HANDLE, 1, &gpci, nullptr, &pipeline);
+  for (VkShaderModule m : modules) vkDestroyShaderModule(dev, m, nullptr);
+  if (r != VK_SUCCESS) return make_error("vulkan: building the quad pipeline failed: {}", result_name(r));
+  ctx.name(VK_OBJECT_TYPE_PIPELINE, reinterpret_cast<uint64_t>(pipeline), "quad splats");
+  return pipeline;
+}
+
 }  // namespace
+
+const char* raster_path_name(RasterPath path) { return path == RasterPath::kQuads ? "quads" : "tiles"; }
+
+core::Result<RasterPath> parse_raster_path(std::string_view name) {
+  if (name == "quads") return RasterPath::kQuads;
+  if (name == "tiles") return RasterPath::kTiles;
+  return make_error("raster path '{}': use quads or tiles", name);
+}
 
 
 core::Result<std::unique_ptr<Renderer>> Renderer::create(Context& context) {
@@ -58,7 +190,7 @@ core::Result<std::unique_ptr<Renderer>> Renderer::create(Context& context) {
 
 core::Status Renderer::init() {
   const VkDevice dev = ctx_.device();
-  auto bindings = ctx_.create_storage_bindings(kBindings, sizeof(Push), "raster");
+  auto bindings = ctx_.create_storage_bindings(kBindings, sizeof(Push), "raster", VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT);
   if (!bindings) return bindings.error();
   bindings_ = *bindings;
   struct Shader {
@@ -69,12 +201,20 @@ core::Status Renderer::init() {
       {kSpirvProject, "project"},       {kSpirvScanBlocks, "scan_blocks"},     {kSpirvScanSums, "scan_sums"},
       {kSpirvScanAdd, "scan_add"},      {kSpirvPairs, "pairs"},                {kSpirvEmit, "emit"},
       {kSpirvRadixHist, "radix_hist"},  {kSpirvRadixScatter, "radix_scatter"}, {kSpirvRanges, "ranges"},
-      {kSpirvRaster, "raster"},
+      {kSpirvRaster, "raster"},         {kSpirvQuadResolve, "quad_resolve"},
   };
   for (const Shader& s : shaders) {
     auto pipeline = ctx_.create_compute_pipeline(bindings_.pipeline_layout, s.code, s.name);
     if (!pipeline) return pipeline.error();
     pipelines_.push_back(*pipeline);
+  }
+  if (ctx_.graphics()) {
+    auto rp = make_quad_render_pass(ctx_);
+    if (!rp) return rp.error();
+    render_pass_ = *rp;
+    auto qp = make_quad_pipeline(ctx_, bindings_.pipeline_layout, render_pass_);
+    if (!qp) return qp.error();
+    quad_pipeline_ = *qp;
   }
   auto cb = ctx_.allocate_command_buffer("render frame");
   if (!cb) return cb.error();
@@ -141,6 +281,7 @@ core::Status Renderer::ensure_capacity(uint32_t gaussians, uint32_t pairs, uint3
     cap_pixels_ = pixels;
     if (auto s = grow(image_, uint64_t{pixels} * 4, storage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false, "image"); !s) return s;
     if (auto s = grow(readback_, uint64_t{pixels} * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, "image readback"); !s) return s;
+    if (auto s = grow(hdr_, uint64_t{pixels} * 8, storage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false, "quad target copy"); !s) return s;
     changed = true;
   }
   if (changed) update_descriptors();
@@ -149,8 +290,8 @@ core::Status Renderer::ensure_capacity(uint32_t gaussians, uint32_t pairs, uint3
 
 void Renderer::update_descriptors() {
   const Buffer* cloud = decoder_ ? &decoder_->decoded_buffer() : &scene_;
-  const Buffer* bound[kBindings] = {&params_, cloud, &splats_, &offsets_, &counters_, &keys_lo_,
-                                    &keys_hi_, &values_, &hist_, &sums_, &ranges_, &image_};
+  const Buffer* bound[kBindings] = {&params_, cloud, &splats_, &offsets_, &counters_, &keys_lo_, &keys_hi_,
+                                    &values_, &hist_, &sums_, &ranges_, &image_, &hdr_};
   ctx_.bind_storage_buffers(bindings_.set, bound);
 }
 
@@ -285,12 +426,146 @@ void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, ui
   vkEndCommandBuffer(cb);
 }
 
+core::Status Renderer::ensure_quad_target(uint32_t width, uint32_t height) {
+  if (color_.image && color_.width == width && color_.height == height) return core::ok_status();
+  vkDeviceWaitIdle(ctx_.device());  // only when the image size changes
+  if (framebuffer_) vkDestroyFramebuffer(ctx_.device(), framebuffer_, nullptr);
+  framebuffer_ = VK_NULL_HANDLE;
+  ctx_.destroy_image(color_);
+  auto im = ctx_.create_color_target(width, height, kQuadFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                     "quad target (RGBA16F)");
+  if (!im) return im.error();
+  color_ = *im;
+  VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+  fci.renderPass = render_pass_;
+  fci.attachmentCount = 1;
+  fci.pAttachments = &color_.view;
+  fci.width = width;
+  fci.height = height;
+  fci.layers = 1;
+  SPLATCAST_VK_TRY(vkCreateFramebuffer(ctx_.device(), &fci, nullptr, &framebuffer_), "vkCreateFramebuffer");
+  ctx_.name(VK_OBJECT_TYPE_FRAMEBUFFER, reinterpret_cast<uint64_t>(framebuffer_), "quad target");
+  return core::ok_status();
+}
+
+void Renderer::record_quads(VkCommandBuffer cb, uint32_t width, uint32_t height, uint32_t sort_passes, bool readback) {
+  auto stamp = [&](Stamp s) {
+    if (timestamps_) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, s);
+  };
+  auto bind = [&](Pass p) { vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_[p]); };
+  auto push = [&](const Push& p) {
+    vkCmdPushConstants(cb, bindings_.pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push), &p);
+  };
+  auto indirect = [&](Pass p) {
+    bind(p);
+    vkCmdDispatchIndirect(cb, counters_.buffer, offsetof(gpu::Counters, dispatch));
+  };
+  const uint32_t gaussian_groups = groups_of(num_gaussians_);
+  const uint32_t gaussian_scan_groups = (num_gaussians_ + kScanBlock - 1) / kScanBlock;
+  auto scan = [&](uint32_t target, const Push& base) {
+    Push p = base;
+    p.target = target;
+    push(p);
+    for (Pass step : {kScanBlocks, kScanSums, kScanAdd}) {
+      bind(step);
+      if (step == kScanSums) {
+        vkCmdDispatch(cb, 1, 1, 1);
+      } else if (target == 0) {
+        vkCmdDispatch(cb, gaussian_scan_groups, 1, 1);
+      } else {
+        vkCmdDispatchIndirect(cb, counters_.buffer, offsetof(gpu::Counters, scan_dispatch));
+      }
+      compute_barrier(cb);
+    }
+  };
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  vkBeginCommandBuffer(cb, &bi);
+  if (timestamps_) vkCmdResetQueryPool(cb, queries_, 0, kNumStamps);
+  stamp(kStart);
+  if (decoder_) decoder_->record(cb);
+  stamp(kDecoded);
+  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, bindings_.pipeline_layout, 0, 1, &bindings_.set, 0, nullptr);
+  // One key per visible splat: projection (with the visible depth range), a scan of the 0/1
+  // counts, the count and the indirect draw, the keys in index order.
+  const Push zero{0, 0, 0, 0, 0};
+  push(zero);
+  bind(kProject);
+  vkCmdDispatch(cb, gaussian_groups, 1, 1);
+  compute_barrier(cb);
+  stamp(kProjected);
+  scan(0, zero);
+  bind(kPairs);
+  vkCmdDispatch(cb, 1, 1, 1);
+  compute_barrier(cb, true);
+  stamp(kScanned);
+  bind(kEmit);
+  vkCmdDispatch(cb, gaussian_groups, 1, 1);
+  compute_barrier(cb);
+  stamp(kEmitted);
+  // As many 8-bit radix passes as the key has bytes, over the depth word only.
+  for (uint32_t pass = 0; pass < sort_passes; ++pass) {
+    const Push p{8 * pass, 0, (pass % 2) * cap_pairs_, ((pass + 1) % 2) * cap_pairs_, 1};
+    push(p);
+    indirect(kRadixHist);
+    compute_barrier(cb);
+    scan(1, p);
+    push(p);
+    indirect(kRadixScatter);
+    compute_barrier(cb);
+  }
+  stamp(kSorted);
+  VkClearValue clear{};
+  clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
+  VkRenderPassBeginInfo rpbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+  rpbi.renderPass = render_pass_;
+  rpbi.framebuffer = framebuffer_;
+  rpbi.renderArea = {{0, 0}, {width, height}};
+  rpbi.clearValueCount = 1;
+  rpbi.pClearValues = &clear;
+  vkCmdBeginRenderPass(cb, &rpbi, VK_SUBPASS_CONTENTS_INLINE);
+  vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, quad_pipeline_);
+  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, bindings_.pipeline_layout, 0, 1, &bindings_.set, 0, nullptr);
+  const VkViewport viewport{0.0f, 0.0f, static_cast<float>(width), static_cast<float>(height), 0.0f, 1.0f};
+  const VkRect2D scissor{{0, 0}, {width, height}};
+  vkCmdSetViewport(cb, 0, 1, &viewport);
+  vkCmdSetScissor(cb, 0, 1, &scissor);
+  vkCmdDrawIndirect(cb, counters_.buffer, offsetof(gpu::Counters, draw), 1, sizeof(VkDrawIndirectCommand));
+  vkCmdEndRenderPass(cb);
+  // The blended target, over the background, to the RGBA8 image.
+  VkBufferImageCopy region{};
+  region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+  region.imageExtent = {width, height, 1};
+  vkCmdCopyImageToBuffer(cb, color_.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, hdr_.buffer, 1, &region);
+  compute_barrier(cb);
+  bind(kQuadResolve);
+  vkCmdDispatch(cb, groups_of(width * height), 1, 1);
+  stamp(kRasterized);
+  memory_barrier(cb, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT);
+  const VkBufferCopy copy{0, 0, uint64_t{width} * height * 4};
+  if (readback) vkCmdCopyBuffer(cb, image_.buffer, readback_.buffer, 1, &copy);
+  memory_barrier(cb, VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT,
+                 VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT);
+  stamp(kEnd);
+  vkEndCommandBuffer(cb);
+}
+
 core::Status Renderer::draw(const core::Camera& camera, const RenderOptions& options, bool& overflow) {
   const bool readback = options.readback;
   const auto w = static_cast<uint32_t>(camera.width), h = static_cast<uint32_t>(camera.height);
   const uint32_t tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
   if (uint64_t{tiles_x} * tiles_y > 65536) return make_error("vulkan renderer: {}x{} needs more than 65536 tiles (4096x4096 at most)", w, h);
+  const bool quads = options.raster == RasterPath::kQuads;
+  if (quads && !quad_pipeline_) return make_error("vulkan renderer: device '{}' cannot draw (no graphics queue): use the tile path", ctx_.device_name());
+  if (quads && options.quad_key_bits != 16 && options.quad_key_bits != 24 && options.quad_key_bits != 32) {
+    return make_error("vulkan renderer: quad depth keys of {} bits (use 16, 24 or 32)", options.quad_key_bits);
+  }
   if (auto s = ensure_capacity(num_gaussians_, cap_pairs_, tiles_x * tiles_y, w * h); !s) return s;
+  if (quads) {
+    if (auto s = ensure_quad_target(w, h); !s) return s;
+  }
+  const uint32_t sort_passes = quads ? options.quad_key_bits / 8 : 6;
   auto* p = static_cast<gpu::RasterParams*>(params_.mapped);
   for (int i = 0; i < 9; ++i) p->rotation[i] = static_cast<float>(camera.rotation[static_cast<size_t>(i)]);
   for (int i = 0; i < 3; ++i) p->translation[i] = static_cast<float>(camera.translation[static_cast<size_t>(i)]);
@@ -308,21 +583,33 @@ core::Status Renderer::draw(const core::Camera& camera, const RenderOptions& opt
   p->num_gaussians = num_gaussians_;
   p->pair_capacity = cap_pairs_;
   for (int i = 0; i < 3; ++i) p->background[i] = options.background[static_cast<size_t>(i)];
-  p->pad0 = 0;
+  p->quads = quads ? 1u : 0u;
+  p->key_bits = quads ? options.quad_key_bits : 32u;
+  p->sorted_half = (sort_passes % 2) * cap_pairs_;  // where the last radix pass wrote
+  p->pad0[0] = p->pad0[1] = 0;
+  auto* reset = static_cast<gpu::Counters*>(counters_.mapped);
+  reset->depth_min = 0xffffffffu;
+  reset->depth_max = 0;
   vkResetCommandBuffer(cb_, 0);
-  record(cb_, tiles_x, tiles_y, w * h, readback);
+  if (quads) {
+    record_quads(cb_, w, h, sort_passes, readback);
+  } else {
+    record(cb_, tiles_x, tiles_y, w * h, readback);
+  }
   if (auto s = ctx_.submit_and_wait(cb_, fence_); !s) return s;
   const auto* counters = static_cast<const gpu::Counters*>(counters_.mapped);
   overflow = counters->overflow != 0;
   timings_ = GpuTimings{};
   timings_.pairs = counters->num_pairs;
+  timings_.raster = options.raster;
   if (overflow) return ensure_capacity(num_gaussians_, counters->num_pairs + counters->num_pairs / 4, tiles_x * tiles_y, w * h);
   if (timestamps_) {
     uint64_t t[kNumStamps];
-    if (vkGetQueryPoolResults(ctx_.device(), queries_, 0, kNumStamps, sizeof(t), t, 8, VK_QUERY_RESULT_64_BIT) == VK_SUCCESS) {
+    const uint32_t written = quads ? uint32_t{kSortSteps} : kNumStamps;  // the quads write no per-radix-pass stamps
+    if (vkGetQueryPoolResults(ctx_.device(), queries_, 0, written, written * 8, t, 8, VK_QUERY_RESULT_64_BIT) == VK_SUCCESS) {
       const double period = ctx_.properties().limits.timestampPeriod * 1e-6;  // ns -> ms
       auto ms = [&](uint32_t a, uint32_t b) { return static_cast<double>(t[b] - t[a]) * period; };
-      for (uint32_t pass = 0; pass < 6; ++pass) {
+      for (uint32_t pass = 0; pass < 6 && !quads; ++pass) {
         const uint32_t q = kSortSteps + 3 * pass;
         timings_.sort_hist_ms += ms(pass == 0 ? uint32_t{kEmitted} : q - 1, q);
         timings_.sort_scan_ms += ms(q, q + 1);
@@ -389,9 +676,13 @@ Renderer::~Renderer() {
   if (fence_) vkDestroyFence(dev, fence_, nullptr);
   if (cb_) vkFreeCommandBuffers(dev, ctx_.command_pool(), 1, &cb_);
   for (VkPipeline p : pipelines_) vkDestroyPipeline(dev, p, nullptr);
+  if (quad_pipeline_) vkDestroyPipeline(dev, quad_pipeline_, nullptr);
+  if (framebuffer_) vkDestroyFramebuffer(dev, framebuffer_, nullptr);
+  ctx_.destroy_image(color_);
+  if (render_pass_) vkDestroyRenderPass(dev, render_pass_, nullptr);
   ctx_.destroy_storage_bindings(bindings_);
   for (Buffer* b : {&scene_, &params_, &splats_, &offsets_, &counters_, &keys_lo_, &keys_hi_, &values_, &hist_, &sums_, &ranges_,
-                    &image_, &readback_}) {
+                    &image_, &readback_, &hdr_}) {
     ctx_.destroy_buffer(*b);
   }
 }

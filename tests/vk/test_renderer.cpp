@@ -1,5 +1,6 @@
-// The Vulkan renderer against the CPU reference rasterizer (DESIGN §5 parity: ≥ 50 dB), on
-// lavapipe here, with the Khronos validation layer on: it must stay silent.
+// The Vulkan renderer against the CPU reference rasterizer, both paths: the tile path (DESIGN §5
+// parity: ≥ 50 dB; it is bit-identical) and the sorted-quad path (§5b: ≥ 45 dB), on lavapipe here,
+// with the Khronos validation layer on: it must stay silent.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -97,23 +98,33 @@ TEST(VkRenderer, AvatarMatchesTheCpuReference) {
   const core::Camera cameras[3] = {core::Camera::orbit({0, 0.9, 0}, 0, 5, 3.2, 160, 200, 40),
                                    core::Camera::orbit({0.1, 1.2, 0}, 70, 20, 1.6, 192, 128, 50),
                                    core::Camera::orbit({0, 0.6, 0}, -140, -10, 2.4, 100, 100, 60)};
-  double worst = std::numeric_limits<double>::infinity();
+  double worst_tiles = std::numeric_limits<double>::infinity(), worst_quads = worst_tiles;
+  RenderOptions tiles, quads;
+  tiles.raster = RasterPath::kTiles;
+  quads.raster = RasterPath::kQuads;
   for (int i = 0; i < 10; ++i) {
     core::PoseParams pose = walk->frames[static_cast<size_t>(i * 5)];
     for (int j = core::kBodyPose; j < core::kExpression; ++j) pose[static_cast<size_t>(j)] += static_cast<float>(0.1 * rng.normal());
     pose[core::kExpression] = static_cast<float>(rng.uniform(-1, 1));
     decoder.decode(pose, cloud);
     for (const core::Camera& cam : cameras) {
-      auto image = gpu.renderer->render(pose, cam);
+      const core::ImageRGB8 reference = cpu_image(cloud, cam);
+      auto image = gpu.renderer->render(pose, cam, tiles);
       ASSERT_TRUE(image.ok()) << image.message();
-      const double p = core::psnr(*image, cpu_image(cloud, cam));
-      worst = std::min(worst, p);
-      EXPECT_GE(p, 50.0) << "pose " << i << " camera " << cam.width << "x" << cam.height;
+      const double p = core::psnr(*image, reference);
+      worst_tiles = std::min(worst_tiles, p);
+      EXPECT_GE(p, 50.0) << "tiles, pose " << i << " camera " << cam.width << "x" << cam.height;
+      EXPECT_GT(gpu.renderer->timings().pairs, 1000u);
+      auto quad_image = gpu.renderer->render(pose, cam, quads);
+      ASSERT_TRUE(quad_image.ok()) << quad_image.message();
+      const double q = core::psnr(*quad_image, reference);
+      worst_quads = std::min(worst_quads, q);
+      EXPECT_GE(q, 45.0) << "quads, pose " << i << " camera " << cam.width << "x" << cam.height;
+      EXPECT_EQ(gpu.renderer->timings().raster, RasterPath::kQuads);
     }
   }
-  EXPECT_GT(gpu.renderer->timings().pairs, 1000u);
   EXPECT_EQ(gpu.context->validation_messages(), 0u) << gpu.context->last_validation_message();
-  fmt::print("avatar: worst PSNR {:.1f} dB over 30 images ({} pairs in the last)\n", worst, gpu.renderer->timings().pairs);
+  fmt::print("avatar: worst PSNR over 30 images: tiles {:.1f} dB, quads {:.1f} dB\n", worst_tiles, worst_quads);
 }
 
 TEST(VkRenderer, DonutPlyMatchesTheCpuReference) {
@@ -127,11 +138,16 @@ TEST(VkRenderer, DonutPlyMatchesTheCpuReference) {
   black.background = {0, 0, 0};
   for (const core::Camera& cam : {core::Camera::look_at({0.0, 0.3, 0.4}, {0.0, 0.0, 0.05}, 200, 150, 45),
                                   core::Camera::look_at({0.3, -0.2, -0.3}, {0.0, 0.0, 0.05}, 128, 128, 60)}) {
-    auto image = gpu.renderer->render({}, cam, black);
-    ASSERT_TRUE(image.ok()) << image.message();
-    const double p = core::psnr(*image, cpu_image(cloud, cam, black));
-    EXPECT_GE(p, 50.0);
-    fmt::print("donut {}x{}: {:.1f} dB, {} pairs\n", cam.width, cam.height, p, gpu.renderer->timings().pairs);
+    const core::ImageRGB8 reference = cpu_image(cloud, cam, black);
+    for (const RasterPath path : {RasterPath::kTiles, RasterPath::kQuads}) {
+      black.raster = path;
+      auto image = gpu.renderer->render({}, cam, black);
+      ASSERT_TRUE(image.ok()) << image.message();
+      const double p = core::psnr(*image, reference);
+      EXPECT_GE(p, path == RasterPath::kTiles ? 50.0 : 45.0) << raster_path_name(path);
+      fmt::print("donut {}x{} {}: {:.1f} dB, {} keys\n", cam.width, cam.height, raster_path_name(path), p,
+                 gpu.renderer->timings().pairs);
+    }
   }
   EXPECT_EQ(gpu.context->validation_messages(), 0u) << gpu.context->last_validation_message();
 }
@@ -143,7 +159,9 @@ TEST(VkRenderer, GrowsItsBuffersWhenAFrameOverflows) {
   const core::GaussianCloud cloud = random_cloud(2000, {-0.5, 0.5}, {-0.5, 0.5}, 0.02f, 0.3f);
   ASSERT_TRUE(gpu.renderer->load_scene(cloud).ok());
   const core::Camera cam = square_camera(512, 500);
-  auto image = gpu.renderer->render({}, cam);
+  RenderOptions tiles;
+  tiles.raster = RasterPath::kTiles;
+  auto image = gpu.renderer->render({}, cam, tiles);
   ASSERT_TRUE(image.ok()) << image.message();
   EXPECT_GT(gpu.renderer->timings().pairs, 8000u);
   EXPECT_GE(core::psnr(*image, cpu_image(cloud, cam)), 50.0);
@@ -159,10 +177,43 @@ TEST(VkRenderer, LongTileListsBlendCompletely) {
   const core::GaussianCloud cloud = random_cloud(n, {-0.1, -0.05}, {-0.02, 0.02}, 1e-5f, 0.02f);
   ASSERT_TRUE(gpu.renderer->load_scene(cloud).ok());
   const core::Camera cam = square_camera(16, 100);
-  auto image = gpu.renderer->render({}, cam);
+  RenderOptions tiles;
+  tiles.raster = RasterPath::kTiles;
+  auto image = gpu.renderer->render({}, cam, tiles);
   ASSERT_TRUE(image.ok()) << image.message();
   EXPECT_EQ(gpu.renderer->timings().pairs, static_cast<uint32_t>(n));
   EXPECT_TRUE(std::isinf(core::psnr(*image, cpu_image(cloud, cam))));
+}
+
+// The quads: one key per visible splat, every key width, overlapping layers, a background that
+// shows through; a camera that sees nothing draws the background only.
+TEST(VkRenderer, QuadsFollowTheReferenceWithEveryKeyWidth) {
+  Gpu gpu = make_gpu();
+  ASSERT_TRUE(gpu.renderer);
+  const core::GaussianCloud cloud = random_cloud(3000, {-0.6, 0.6}, {-0.6, 0.6}, 0.002f, 0.6f);
+  ASSERT_TRUE(gpu.renderer->load_scene(cloud).ok());
+  const core::Camera cam = square_camera(200, 180);
+  RenderOptions o;
+  o.background = {0.2f, 0.4f, 0.9f};
+  const core::ImageRGB8 reference = cpu_image(cloud, cam, o);
+  for (const uint32_t bits : {16u, 24u, 32u}) {
+    o.quad_key_bits = bits;
+    auto image = gpu.renderer->render({}, cam, o);
+    ASSERT_TRUE(image.ok()) << image.message();
+    EXPECT_GE(core::psnr(*image, reference), 45.0) << bits << "-bit keys";
+    EXPECT_GT(gpu.renderer->timings().pairs, 2000u);   // visible splats, not pairs
+    EXPECT_LE(gpu.renderer->timings().pairs, 3000u);
+  }
+  o.quad_key_bits = 12;
+  EXPECT_FALSE(gpu.renderer->render({}, cam, o).ok());
+  o.quad_key_bits = 16;
+  core::Camera away = cam;
+  away.translation = {0, 0, -10};  // everything behind the camera
+  auto empty = gpu.renderer->render({}, away, o);
+  ASSERT_TRUE(empty.ok()) << empty.message();
+  EXPECT_EQ(gpu.renderer->timings().pairs, 0u);
+  EXPECT_TRUE(std::isinf(core::psnr(*empty, cpu_image(cloud, away, o))));
+  EXPECT_EQ(gpu.context->validation_messages(), 0u) << gpu.context->last_validation_message();
 }
 
 TEST(VkRenderer, RefusesBadInput) {

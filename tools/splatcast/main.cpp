@@ -88,6 +88,9 @@ output:
   --turntable N       N views around the avatar, OUT_000.png ...; the pose advances one frame per view
   --background R,G,B  background colour in [0,1] (default 1,1,1)
   --backend B         cpu (the reference, default) or vulkan (the GPU pipeline; Mesa lavapipe without a GPU)
+  --raster P          vulkan: quads (the sorted-quad raster pipeline, default) or tiles (compute tile
+                      blending, the exact one: identical to the CPU reference)
+  --key-bits N        vulkan quads: depth key bits, 16 or 24 (quantised over the visible range) or 32 (default 16)
   --vk-validation     vulkan: enable the Khronos validation layer (messages go to stderr)
   --dc-is-rgb         PLY input: f_dc_* are already RGB (LAM-style files)
   --threads N         worker threads (default: all cores)
@@ -253,6 +256,8 @@ int cmd_render(Args& a) {
   const bool dc_is_rgb = a.flag("dc-is-rgb");
   const bool fixed_camera = a.flag("fixed-camera");
   const bool vk_validation = a.flag("vk-validation");
+  const std::string raster_name = a.str("raster", "quads");
+  const auto key_bits = static_cast<uint32_t>(a.num("key-bits", 16, 16, 32));
   const unsigned threads = static_cast<unsigned>(a.num("threads", 0, 0, 1024));
   const bool has_distance = a.has("distance");
   const double distance_flag = a.num("distance", 3.2, 0.01, 1e5);
@@ -263,6 +268,9 @@ int cmd_render(Args& a) {
     fmt::print(stderr, "error: unknown backend '{}' (cpu or vulkan)\n", backend);
     return kExitUsage;
   }
+  const auto raster_path = splatcast::vk::parse_raster_path(raster_name);
+  if (!raster_path) throw UsageError{"--raster: " + raster_path.message()};
+  if (key_bits != 16 && key_bits != 24 && key_bits != 32) throw UsageError{"--key-bits: 16, 24 or 32"};
   if (!pose_file.empty() && !motion.empty()) throw UsageError{"give --pose-file or --motion, not both"};
   for (double c : bg) {
     if (c < 0 || c > 1) throw UsageError{"--background values must be in [0, 1]"};
@@ -378,6 +386,8 @@ int cmd_render(Args& a) {
     if (vk_renderer) {
       splatcast::vk::RenderOptions vo;
       vo.background = ro.background;
+      vo.raster = *raster_path;
+      vo.quad_key_bits = key_bits;
       auto img = vk_renderer->render(poses.frames[f], cam, vo);
       if (!img) {
         fmt::print(stderr, "error: {}\n", img.message());
@@ -388,8 +398,9 @@ int cmd_render(Args& a) {
         return kExitFailed;
       }
       const auto& t = vk_renderer->timings();
-      spdlog::info("render: [{}/{}] frame {} -> {} ({}x{}, vulkan, {} pairs, GPU {:.1f} ms: decode {:.1f}, sort {:.1f}, raster {:.1f})",
-                   v + 1, views, f, path.string(), cam.width, cam.height, t.pairs, t.total_ms, t.decode_ms, t.sort_ms, t.raster_ms);
+      spdlog::info("render: [{}/{}] frame {} -> {} ({}x{}, vulkan {}, {} {}, GPU {:.1f} ms: decode {:.1f}, sort {:.1f}, raster {:.1f})",
+                   v + 1, views, f, path.string(), cam.width, cam.height, splatcast::vk::raster_path_name(t.raster), t.pairs,
+                   t.raster == splatcast::vk::RasterPath::kQuads ? "splats" : "pairs", t.total_ms, t.decode_ms, t.sort_ms, t.raster_ms);
       continue;
     }
     RasterTimings rt;

@@ -1,4 +1,4 @@
-// Vulkan context: a headless instance and compute device (any Vulkan 1.1+ device; Mesa lavapipe
+// Vulkan context: a headless instance and compute (and, where it can, graphics) device (any Vulkan 1.1+ device; Mesa lavapipe
 // on machines without a GPU), optional Khronos validation with a message counter, debug names,
 // and buffer helpers.
 #pragma once
@@ -28,6 +28,15 @@ struct Buffer {
   VkDeviceMemory memory = VK_NULL_HANDLE;
   VkDeviceSize size = 0;
   void* mapped = nullptr;
+};
+
+/// A device-local 2D image (one mip, one layer) and a view of it.
+struct Image {
+  VkImage image = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VkImageView view = VK_NULL_HANDLE;
+  uint32_t width = 0, height = 0;
+  VkFormat format = VK_FORMAT_UNDEFINED;
 };
 
 /// A descriptor set of `count` storage buffers (bindings 0..count-1), its layout, pool and a
@@ -61,6 +70,11 @@ class Context {
   /// Device-local (host_visible = false) or mapped host-visible, coherent memory.
   core::Result<Buffer> create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible, const char* name);
   void destroy_buffer(Buffer& buffer);
+  /// A render target (e.g. RGBA16F for blending) with its view.
+  core::Result<Image> create_color_target(uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage, const char* name);
+  void destroy_image(Image& image);
+  /// Whether the queue draws as well as computes (the sorted-quad path needs it).
+  bool graphics() const { return graphics_; }
   /// Copies `bytes` into a device-local buffer through a temporary staging buffer (waits).
   core::Status upload(const Buffer& dst, const void* bytes, VkDeviceSize size);
   /// Copies `size` bytes of a device buffer back to the host through a staging buffer (waits).
@@ -72,7 +86,9 @@ class Context {
   core::Result<VkFence> create_fence(const char* name);
   /// Submits a recorded command buffer, waits on `fence` and resets it.
   core::Status submit_and_wait(VkCommandBuffer cb, VkFence fence);
-  core::Result<StorageBindings> create_storage_bindings(uint32_t count, uint32_t push_constant_bytes, const char* name);
+  /// `stages`: where the buffers are visible (compute; the quad path's vertex stage reads some too).
+  core::Result<StorageBindings> create_storage_bindings(uint32_t count, uint32_t push_constant_bytes, const char* name,
+                                                        VkShaderStageFlags stages = VK_SHADER_STAGE_COMPUTE_BIT);
   void destroy_storage_bindings(StorageBindings& b);
   /// Points binding i of `set` at the whole of buffers[i] (skipping unallocated ones).
   void bind_storage_buffers(VkDescriptorSet set, std::span<const Buffer* const> buffers);
@@ -97,6 +113,7 @@ class Context {
   VkDevice device_ = VK_NULL_HANDLE;
   VkQueue queue_ = VK_NULL_HANDLE;
   uint32_t queue_family_ = 0;
+  bool graphics_ = false;
   VkCommandPool pool_ = VK_NULL_HANDLE;
   PFN_vkSetDebugUtilsObjectNameEXT set_name_ = nullptr;
   std::atomic<uint32_t> messages_{0};

@@ -1,14 +1,18 @@
-// The Vulkan renderer: decode (GpuDecoder) and the §5 splat pipeline on the GPU — projection,
-// prefix sums, key emission, a stable 8-bit LSD radix sort of (tile, depth) keys that uses no
-// subgroup operations, tile ranges and per-tile blending — in one command buffer per frame with no
-// CPU round trip before the image. Per-pair passes use indirect dispatch (the pair count is only
-// known on the GPU). Buffers grow when a frame overflows them (the frame is then drawn again).
+// The Vulkan renderer: decode (GpuDecoder) and a splat pipeline on the GPU, in one command buffer
+// per frame with no CPU round trip before the image. Two paths share projection, prefix sums, key
+// emission and a stable 8-bit LSD radix sort that uses no subgroup operations: the sorted-quad
+// path (DESIGN §5b; the default) sorts one depth key per visible splat and draws one instanced
+// quad per splat, blended front to back by the raster pipeline into an RGBA16F target; the tile
+// path (§5, exact) sorts (tile, depth) keys per pair and blends per tile in a compute pass.
+// Per-key passes use indirect dispatch and draw (counts are only known on the GPU). Buffers grow
+// when a frame overflows them (the frame is then drawn again).
 #pragma once
 
 #include <array>
 #include <memory>
 #include <optional>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "splatcast/core/camera.h"
@@ -20,10 +24,22 @@
 
 namespace splatcast::vk {
 
+/// How splats reach the image (DESIGN §5 and §5b).
+enum class RasterPath {
+  kQuads,  // one depth key per visible splat, sorted; instanced quads blended by the raster pipeline
+  kTiles,  // (tile, depth) keys per pair, sorted; per-tile compute blending — the exact one
+};
+
 struct RenderOptions {
   std::array<float, 3> background = {1.0f, 1.0f, 1.0f};
   bool readback = true;  // false: render() returns an empty image, the frame stays in image_buffer()
+  RasterPath raster = RasterPath::kQuads;
+  uint32_t quad_key_bits = 16;  // quads: 16 or 24 (depth quantised over the visible range) or 32 (the float)
 };
+
+/// "quads" / "tiles" (for flags and logs), and back.
+const char* raster_path_name(RasterPath path);
+core::Result<RasterPath> parse_raster_path(std::string_view name);
 
 /// GPU time per pass of the last frame (timestamp queries); valid is false where the device has
 /// no compute timestamps.
@@ -32,7 +48,8 @@ struct GpuTimings {
   double decode_ms = 0, project_ms = 0, scan_ms = 0, emit_ms = 0, sort_ms = 0, raster_ms = 0, readback_ms = 0;
   double total_ms = 0;
   double sort_hist_ms = 0, sort_scan_ms = 0, sort_scatter_ms = 0;  // the sort's three steps, all passes
-  uint32_t pairs = 0;  // (tile, Gaussian) pairs sorted
+  uint32_t pairs = 0;  // keys sorted: (tile, Gaussian) pairs, or visible splats on the quad path
+  RasterPath raster = RasterPath::kTiles;
 };
 
 class Renderer {
@@ -62,7 +79,9 @@ class Renderer {
   core::Status init();
   core::Status ensure_capacity(uint32_t gaussians, uint32_t pairs, uint32_t tiles, uint32_t pixels);
   void update_descriptors();
+  core::Status ensure_quad_target(uint32_t width, uint32_t height);
   void record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, uint32_t pixels, bool readback);
+  void record_quads(VkCommandBuffer cb, uint32_t width, uint32_t height, uint32_t sort_passes, bool readback);
   core::Status draw(const core::Camera& camera, const RenderOptions& options, bool& overflow);
 
   Context& ctx_;
@@ -71,9 +90,14 @@ class Renderer {
   uint32_t num_gaussians_ = 0;
   // Capacities of the buffers below.
   uint32_t cap_gaussians_ = 0, cap_pairs_ = 0, cap_tiles_ = 0, cap_pixels_ = 0;
-  Buffer params_, splats_, offsets_, counters_, keys_lo_, keys_hi_, values_, hist_, sums_, ranges_, image_, readback_;
+  Buffer params_, splats_, offsets_, counters_, keys_lo_, keys_hi_, values_, hist_, sums_, ranges_, image_, readback_, hdr_;
   StorageBindings bindings_;
   std::vector<VkPipeline> pipelines_;
+  // The sorted-quad path: an RGBA16F target in a render pass, the instanced-quad pipeline.
+  VkRenderPass render_pass_ = VK_NULL_HANDLE;
+  VkPipeline quad_pipeline_ = VK_NULL_HANDLE;
+  Image color_;
+  VkFramebuffer framebuffer_ = VK_NULL_HANDLE;
   VkCommandBuffer cb_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;
   VkQueryPool queries_ = VK_NULL_HANDLE;
