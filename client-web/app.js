@@ -31,6 +31,7 @@ const config = {
   scene: params.get('scene') || '',
   publish: params.get('publish') || '',
   rate: num('rate', 30, 1, 120),
+  raster: params.get('raster') === 'tiles' ? 'tiles' : 'quads',   // quads: the raster pipeline; tiles: the exact compute path
 };
 
 const errors = [];
@@ -451,9 +452,9 @@ async function main() {
     readyResolve({ ok: false, error: e.message });
     return;
   }
-  renderer = new Renderer(gpu, canvas);
+  renderer = new Renderer(gpu, canvas, { raster: config.raster });
   controller = new OrbitController(canvas);
-  $('mode').textContent = `WebGPU: ${gpu.adapterName}`;
+  $('mode').textContent = `WebGPU: ${gpu.adapterName} (${config.raster})`;
   for (const m of MOTION_NAMES) $('motion-select').append(new Option(m, m));
   // Avatars the server hosts (to publish as).
   try {

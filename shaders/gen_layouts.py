@@ -39,17 +39,20 @@ def main():
         h.append(f"struct {name} {{")
         g.append(f"struct {name} {{")
         w.append(f"struct {name} {{")
-        offset, asserts = 0, []
+        offset, asserts, words = 0, [], []
         for t, f, count in fields:
             suffix = f"[{count}]" if count > 1 else ""
             h.append(f"  {TYPES[t][0]} {f}{suffix};")
             g.append(f"  {TYPES[t][1]} {f}{suffix};")
             w.append(f"  {f}: array<{TYPES[t][2]}, {count}>," if count > 1 else f"  {f}: {TYPES[t][2]},")
+            words.append(f"const {name}_{f}_word: u32 = {offset // 4}u;")
             asserts.append(f"static_assert(offsetof({name}, {f}) == {offset});")
             offset += 4 * count
         h.append("};")
         g.append("};")
         w.append("}")
+        # Word offsets of the fields, for views of a struct's buffer as an array (WGSL atomics).
+        w.extend(words)
         h.append(f"static_assert(sizeof({name}) == {offset});")
         h.extend(asserts)
         h.append("")

@@ -1,8 +1,11 @@
-// The WebGPU pipeline, pass for pass the Vulkan renderer's (DESIGN.md §4–§5): the model's f16
+// The WebGPU pipeline, pass for pass the Vulkan renderer's (DESIGN.md §4–§5b): the model's f16
 // tensors uploaded once as 32-bit words (unpacked in the shaders, no shader-f16), then per frame
-// decode (MLPs, node correctives, per-Gaussian correctives, LBS) → project → scan → emit (tile,
-// depth) keys → a 6-pass stable radix sort on the GPU → tile ranges → tile raster → the canvas.
-// Several avatars (a room) are decoded into one cloud and sorted together.
+// decode (MLPs, node correctives, per-Gaussian correctives, LBS) → project → scan → emit keys → a
+// stable radix sort on the GPU → either the sorted-quad path (the default: one 16-bit depth key per
+// visible splat, 2 radix passes, instanced quads blended back to front into an RGBA16F target by
+// the raster pipeline, then over the background onto the canvas) or the tile path (`?raster=tiles`:
+// (tile, depth) keys per pair, 6 passes, tile ranges, the compute tile raster — exact to the CPU
+// reference). Several avatars (a room) are decoded into one cloud and sorted together.
 import * as wgsl from '../gen/shaders.js';
 import { forwardKinematics } from './pose.js';
 
@@ -12,7 +15,11 @@ const SCAN_BLOCK = 1024;
 const DECODED_BYTES = 64;     // DecodedGaussian
 const SPLAT_BYTES = 64;       // ProjectedSplat
 const PARAMS_BYTES = 128;     // RasterParams
-const COUNTERS_BYTES = 48;
+const COUNTERS_BYTES = 80;    // Counters
+const COUNTERS_DRAW = 48;     // Counters.draw: the quads' indirect draw
+const COUNTERS_DEPTH = 64;    // Counters.depth_min, depth_max: reset before every frame
+const QUAD_KEY_BITS = 16;     // depth quantised over the visible range: 2 radix passes
+const QUAD_FORMAT = 'rgba16float';
 const FRAME_BYTES = (73 + 3 + 660) * 4;
 const PUSH_STRIDE = 256;      // minUniformBufferOffsetAlignment
 const OFFSET_TENSORS = ['position', 'rotation', 'log_scale', 'color', 'opacity', 'component', 'skin_joint', 'skin_weight',
@@ -23,12 +30,12 @@ const OFFSET_TENSORS = ['position', 'rotation', 'log_scale', 'color', 'opacity',
 // Binding ids: 0 params, 1 cloud, 2 splats, 3 offsets, 4 counters, 5 keys_lo, 6 keys_hi, 7 values,
 // 8 hist, 9 sums, 10 ranges, 11 image.
 const RASTER_PASSES = {
-  project: { bind: { 0: 'r', 1: 'r', 2: 'w', 3: 'w' } },
+  project: { bind: { 0: 'r', 1: 'r', 2: 'w', 3: 'w', 4: 'w' } },
   scan_blocks: { bind: { 0: 'r', 3: 'w', 4: 'r', 8: 'w', 9: 'w' }, push: true },
   scan_sums: { bind: { 0: 'r', 3: 'w', 4: 'r', 8: 'w', 9: 'w' }, push: true },
   scan_add: { bind: { 0: 'r', 3: 'w', 4: 'r', 8: 'w', 9: 'w' }, push: true },
   pairs: { bind: { 0: 'r', 2: 'r', 3: 'r', 4: 'w' } },
-  emit: { bind: { 0: 'r', 2: 'r', 3: 'r', 5: 'w', 6: 'w', 7: 'w' } },
+  emit: { bind: { 0: 'r', 2: 'r', 3: 'r', 4: 'r', 5: 'w', 6: 'w', 7: 'w' } },
   radix_hist: { bind: { 0: 'r', 4: 'r', 5: 'r', 6: 'r', 8: 'w' }, push: true },
   radix_scatter: { bind: { 0: 'r', 4: 'r', 5: 'w', 6: 'w', 7: 'w', 8: 'r' }, push: true },
   ranges: { bind: { 0: 'r', 4: 'r', 6: 'r', 10: 'w' } },
@@ -40,8 +47,9 @@ const DECODE_PASSES = {
   decode_nodes: { 1: 'r', 2: 'w', 4: 'r' },
   decode_gaussians: { 0: 'r', 1: 'r', 2: 'r', 3: 'w', 4: 'r', 5: 'r' },
 };
-// Timestamp slots: one compute pass per stage.
+// Timestamp slots: one pass per stage.
 export const STAGES = ['decode', 'project', 'sort', 'raster'];
+export const RASTER_PATHS = ['quads', 'tiles'];
 
 export class RendererError extends Error {}
 
@@ -64,7 +72,9 @@ export async function requestDevice() {
 }
 
 export class Renderer {
-  constructor(gpu, canvas) {
+  constructor(gpu, canvas, { raster = 'quads' } = {}) {
+    if (!RASTER_PATHS.includes(raster)) throw new RendererError(`raster path '${raster}': use quads or tiles`);
+    this.raster = raster;
     this.device = gpu.device;
     this.timestamps = gpu.timestamps;
     this.adapterName = gpu.adapterName;
@@ -111,11 +121,32 @@ export class Renderer {
     this.present = d.createRenderPipeline({ label: 'present', layout: d.createPipelineLayout({ bindGroupLayouts: [this.presentLayout] }),
       vertex: { module: pm, entryPoint: 'vs' }, fragment: { module: pm, entryPoint: 'fs', targets: [{ format: this.format }] },
       primitive: { topology: 'triangle-list' } });
+    // The sorted-quad path: instanced quads into an RGBA16F target, then over the background.
+    const readOnly = (visibility) => ({ visibility, buffer: { type: 'read-only-storage' } });
+    this.quadLayout = d.createBindGroupLayout({ entries: [0, 2, 4, 7].map((binding) => ({ binding, ...readOnly(GPUShaderStage.VERTEX) })) });
+    const qm = d.createShaderModule({ label: 'quad', code: wgsl.quad });
+    const over = { srcFactor: 'one', dstFactor: 'one-minus-src-alpha', operation: 'add' };
+    this.quadPipeline = d.createRenderPipeline({ label: 'quad splats', layout: d.createPipelineLayout({ bindGroupLayouts: [this.quadLayout] }),
+      vertex: { module: qm, entryPoint: 'vs' },
+      fragment: { module: qm, entryPoint: 'fs', targets: [{ format: QUAD_FORMAT, blend: { color: over, alpha: over } }] },
+      primitive: { topology: 'triangle-strip' } });
+    this.presentQuadsLayout = d.createBindGroupLayout({ entries: [
+      { binding: 0, ...readOnly(GPUShaderStage.FRAGMENT) },
+      { binding: 1, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: 'unfilterable-float' } }] });
+    const pq = d.createShaderModule({ label: 'present quads', code: wgsl.present_quads });
+    this.presentQuads = d.createRenderPipeline({ label: 'present quads', layout: d.createPipelineLayout({ bindGroupLayouts: [this.presentQuadsLayout] }),
+      vertex: { module: pq, entryPoint: 'vs' }, fragment: { module: pq, entryPoint: 'fs', targets: [{ format: this.format }] },
+      primitive: { topology: 'triangle-list' } });
+    this.quadTarget = null;
     const S = GPUBufferUsage.STORAGE, C = GPUBufferUsage.COPY_DST;
     this.buffers.params = d.createBuffer({ label: 'raster params', size: PARAMS_BYTES, usage: S | C });
     this.buffers.counters = d.createBuffer({ label: 'counters', size: COUNTERS_BYTES, usage: S | GPUBufferUsage.INDIRECT | GPUBufferUsage.COPY_SRC });
-    // Push slots: 0 = scans of offsets, 1..6 = the radix passes.
-    this.push = d.createBuffer({ label: 'push constants', size: PUSH_STRIDE * 7, usage: GPUBufferUsage.UNIFORM | C });
+    // Push slots: 0 = scans of offsets, 1..6 = the tile path's radix passes, 7..8 the quads'. They
+    // depend only on the pair capacity: written when it changes, not every frame.
+    this.push = d.createBuffer({ label: 'push constants', size: PUSH_STRIDE * 9, usage: GPUBufferUsage.UNIFORM | C });
+    this.pushCapacity = -1;
+    this.paramsData = new ArrayBuffer(PARAMS_BYTES);
+    this.depthReset = new Uint32Array([0xffffffff, 0]);
     this.pushGroup = d.createBindGroup({ layout: this.pushLayout, entries: [{ binding: 0, resource: { buffer: this.push, size: 20 } }] });
     this.countersRead = [0, 1].map((i) => ({ buffer: d.createBuffer({ label: `counters readback ${i}`, size: COUNTERS_BYTES, usage: GPUBufferUsage.MAP_READ | C }), busy: false }));
     if (this.timestamps) {
@@ -260,6 +291,8 @@ export class Renderer {
     }
     groups.present = this.device.createBindGroup({ layout: this.presentLayout,
       entries: [{ binding: 0, resource: { buffer: b.params } }, { binding: 11, resource: { buffer: b.image } }] });
+    groups.quad = this.device.createBindGroup({ layout: this.quadLayout,
+      entries: [0, 2, 4, 7].map((id) => ({ binding: id, resource: { buffer: byId[id] } })) });
     this.groups = groups;
     this.avatarGroupsStale = true;
     return groups;
@@ -285,6 +318,31 @@ export class Renderer {
     for (const [name, bind] of Object.entries(DECODE_PASSES)) {
       a.groups[name] = d.createBindGroup({ layout: this.layouts[name], entries: Object.keys(bind).map((id) => ({ binding: Number(id), resource: buffers[id] })) });
     }
+  }
+
+  // The quads' RGBA16F target at the image size, and the bind group that presents it.
+  ensureQuadTarget(w, h) {
+    const t = this.quadTarget;
+    if (t && t.w === w && t.h === h && t.params === this.buffers.params) return t;
+    if (t) t.texture.destroy();
+    const texture = this.device.createTexture({ label: 'quad target (RGBA16F)', size: [w, h], format: QUAD_FORMAT,
+      usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING });
+    const view = texture.createView();
+    const present = this.device.createBindGroup({ layout: this.presentQuadsLayout,
+      entries: [{ binding: 0, resource: { buffer: this.buffers.params } }, { binding: 1, resource: view }] });
+    this.quadTarget = { w, h, texture, view, present, params: this.buffers.params };
+    return this.quadTarget;
+  }
+
+  writePush() {
+    if (this.pushCapacity === this.cap.pairs) return;
+    const cap = this.cap.pairs;
+    const push = new Uint32Array(9 * PUSH_STRIDE / 4);
+    const slot = (k, shift, word, src, dst) => push.set([shift, word, src, dst, 1], k * PUSH_STRIDE / 4);
+    for (let pass = 0; pass < 6; pass++) slot(pass + 1, 8 * (pass % 4), pass < 4 ? 0 : 1, (pass % 2) * cap, ((pass + 1) % 2) * cap);
+    for (let pass = 0; pass < QUAD_KEY_BITS / 8; pass++) slot(7 + pass, 8 * pass, 0, (pass % 2) * cap, ((pass + 1) % 2) * cap);
+    this.device.queue.writeBuffer(this.push, 0, push);
+    this.pushCapacity = cap;
   }
 
   // Renders one frame of everything visible with `camera` ({width, height, fx, fy, cx, cy,
@@ -316,15 +374,19 @@ export class Renderer {
       this.canvas.width = w;
       this.canvas.height = h;
     }
-    // Per-frame inputs: FK on the CPU (double), θ, the skin matrices.
+    // Per-frame inputs: FK on the CPU (double), θ, the skin matrices — only for avatars whose pose
+    // changed since their last decode (the decoded slice of the cloud stays otherwise).
+    const quads = this.raster === 'quads';
     for (const a of this.avatars.values()) {
       if (!a.pose || !a.visible) continue;
+      if (a.decodedPose === a.pose && a.shown) continue;
       const f = a.frameData;
       for (let i = 0; i < 73; i++) f[i] = a.pose[6 + i];
       forwardKinematics(a.pose, a.parents, a.jointRest, f.subarray(76));
       d.queue.writeBuffer(a.frame, 0, f);
+      a.dirty = true;
     }
-    const p = new ArrayBuffer(PARAMS_BYTES);
+    const p = this.paramsData;
     const pf = new Float32Array(p), pu = new Uint32Array(p);
     const m = camera.worldToCamera;
     for (let r = 0; r < 3; r++) {
@@ -336,17 +398,11 @@ export class Renderer {
     pf[17] = 1.3 * 0.5 * h / Math.fround(camera.fy);
     pu[18] = w; pu[19] = h; pu[20] = tilesX; pu[21] = tilesY; pu[22] = total; pu[23] = this.cap.pairs;
     pf[24] = background[0]; pf[25] = background[1]; pf[26] = background[2];
+    const sortPasses = quads ? QUAD_KEY_BITS / 8 : 6;
+    pu[27] = quads ? 1 : 0; pu[28] = quads ? QUAD_KEY_BITS : 32; pu[29] = (sortPasses % 2) * this.cap.pairs;
     d.queue.writeBuffer(this.buffers.params, 0, p);
-    const push = new Uint32Array(7 * PUSH_STRIDE / 4);
-    for (let pass = 0; pass < 6; pass++) {
-      const o = (pass + 1) * PUSH_STRIDE / 4;
-      push[o] = 8 * (pass % 4);
-      push[o + 1] = pass < 4 ? 0 : 1;
-      push[o + 2] = (pass % 2) * this.cap.pairs;
-      push[o + 3] = ((pass + 1) % 2) * this.cap.pairs;
-      push[o + 4] = 1;
-    }
-    d.queue.writeBuffer(this.push, 0, push);
+    d.queue.writeBuffer(this.buffers.counters, COUNTERS_DEPTH, this.depthReset);
+    this.writePush();
 
     const g = this.groups;
     const enc = d.createCommandEncoder({ label: 'frame' });
@@ -361,6 +417,9 @@ export class Renderer {
         continue;
       }
       a.shown = true;
+      if (!a.dirty) continue;
+      a.dirty = false;
+      a.decodedPose = a.pose;
       const dispatch = [c.G, Math.ceil(c.Ns / 64), Math.ceil(c.N / 64)];
       Object.keys(DECODE_PASSES).forEach((name, i) => {
         pass.setPipeline(a.pipelines[name]);
@@ -371,7 +430,7 @@ export class Renderer {
     pass.end();
     // An avatar without a pose (no frame yet, or hidden) leaves zero records: culled.
     for (const a of hidden) enc.clearBuffer(this.buffers.cloud, a.base * DECODED_BYTES, a.counts.N * DECODED_BYTES);
-    enc.clearBuffer(this.buffers.ranges, 0, tilesX * tilesY * 8);
+    if (!quads) enc.clearBuffer(this.buffers.ranges, 0, tilesX * tilesY * 8);
     const run = (pp, name, groups, pushSlot = -1) => {
       pp.setPipeline(this.pipelines[name]);
       pp.setBindGroup(0, g[name]);
@@ -394,24 +453,42 @@ export class Renderer {
     run(pass, 'emit', gaussianGroups);
     pass.end();
     pass = enc.beginComputePass({ label: 'sort', ...stage(2) });
-    for (let r = 0; r < 6; r++) {
-      run(pass, 'radix_hist', 'indirect', r + 1);
-      scan(pass, r + 1);
-      run(pass, 'radix_scatter', 'indirect', r + 1);
+    for (let r = 0; r < sortPasses; r++) {
+      const slot = (quads ? 7 : 1) + r;
+      run(pass, 'radix_hist', 'indirect', slot);
+      scan(pass, slot);
+      run(pass, 'radix_scatter', 'indirect', slot);
     }
     pass.end();
-    pass = enc.beginComputePass({ label: 'raster', ...stage(3) });
-    run(pass, 'ranges', 'indirect');
-    pass.setPipeline(this.pipelines.raster);
-    pass.setBindGroup(0, g.raster);
-    pass.dispatchWorkgroups(tilesX, tilesY);
-    pass.end();
     const view = this.context.getCurrentTexture().createView();
-    const rp = enc.beginRenderPass({ colorAttachments: [{ view, loadOp: 'clear', storeOp: 'store', clearValue: [0, 0, 0, 1] }] });
-    rp.setPipeline(this.present);
-    rp.setBindGroup(0, g.present);
-    rp.draw(3);
-    rp.end();
+    if (quads) {
+      // One instanced quad per visible splat, back to front, into the RGBA16F target cleared to
+      // (0, 0, 0, 0); then that target over the background onto the canvas.
+      const target = this.ensureQuadTarget(w, h);
+      const qp = enc.beginRenderPass({ label: 'quad splats', ...stage(3),
+        colorAttachments: [{ view: target.view, loadOp: 'clear', storeOp: 'store', clearValue: [0, 0, 0, 0] }] });
+      qp.setPipeline(this.quadPipeline);
+      qp.setBindGroup(0, g.quad);
+      qp.drawIndirect(this.buffers.counters, COUNTERS_DRAW);
+      qp.end();
+      const rp = enc.beginRenderPass({ label: 'present', colorAttachments: [{ view, loadOp: 'clear', storeOp: 'store', clearValue: [0, 0, 0, 1] }] });
+      rp.setPipeline(this.presentQuads);
+      rp.setBindGroup(0, target.present);
+      rp.draw(3);
+      rp.end();
+    } else {
+      pass = enc.beginComputePass({ label: 'raster', ...stage(3) });
+      run(pass, 'ranges', 'indirect');
+      pass.setPipeline(this.pipelines.raster);
+      pass.setBindGroup(0, g.raster);
+      pass.dispatchWorkgroups(tilesX, tilesY);
+      pass.end();
+      const rp = enc.beginRenderPass({ label: 'present', colorAttachments: [{ view, loadOp: 'clear', storeOp: 'store', clearValue: [0, 0, 0, 1] }] });
+      rp.setPipeline(this.present);
+      rp.setBindGroup(0, g.present);
+      rp.draw(3);
+      rp.end();
+    }
     // Counters (pair overflow) and timestamps come back asynchronously; a busy readback is skipped.
     const slot = this.countersRead.find((s) => !s.busy);
     if (slot) enc.copyBufferToBuffer(this.buffers.counters, 0, slot.buffer, 0, COUNTERS_BYTES);

@@ -1,9 +1,11 @@
 // Pass 5: one key per (tile, Gaussian): tile id and depth bits (depth > 0, so its bits sort as a
-// float), value the Gaussian index. Emitted in index order, so a stable sort breaks ties by index.
+// float), value the Gaussian index — or, for quads, one depth key per visible splat. Emitted in
+// index order, so a stable sort breaks ties by index.
 #include "raster_common.wgsl"
 
 @group(0) @binding(2) var<storage, read> splats: array<ProjectedSplat>;
 @group(0) @binding(3) var<storage, read> offsets: array<u32>;
+@group(0) @binding(4) var<storage, read> counters: Counters;
 @group(0) @binding(5) var<storage, read_write> keys_lo: array<u32>;
 @group(0) @binding(6) var<storage, read_write> keys_hi: array<u32>;
 @group(0) @binding(7) var<storage, read_write> values: array<u32>;
@@ -16,6 +18,23 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
   if (s.tiles == 0u) { return; }
   var o = offsets[i];
   let depth = bitcast<u32>(s.depth);
+  if (params.quads != 0u) {
+    // One key per splat: the float's bits, or the depth quantised over the visible range
+    // (monotonic: the depth order up to ties, which the stable sort keeps by index).
+    var key = depth;
+    if (params.key_bits < 32u) {
+      let lo = bitcast<f32>(counters.depth_min);
+      let hi = bitcast<f32>(counters.depth_max);
+      let top = f32((1u << params.key_bits) - 1u);
+      let scale = select(0.0, top / (hi - lo), hi > lo);
+      key = u32(min((s.depth - lo) * scale, top));
+    }
+    if (o < params.pair_capacity) {
+      keys_lo[o] = key;
+      values[o] = i;
+    }
+    return;
+  }
   for (var ty = s.v0 / 16; ty <= s.v1 / 16; ty++) {
     for (var tx = s.u0 / 16; tx <= s.u1 / 16; tx++) {
       if (o < params.pair_capacity) {

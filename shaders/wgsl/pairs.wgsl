@@ -1,4 +1,5 @@
-// The number of (tile, Gaussian) pairs and the indirect dispatch of the per-pair passes.
+// The number of keys — (tile, Gaussian) pairs, or visible splats for quads — and the indirect
+// dispatch of the per-key passes (and the quads' indirect draw).
 #include "raster_common.wgsl"
 
 @group(0) @binding(2) var<storage, read> splats: array<ProjectedSplat>;
@@ -8,11 +9,14 @@
 @compute @workgroup_size(1)
 fn main() {
   let last = params.num_gaussians - 1u;
-  let pairs = offsets[last] + splats[last].tiles;
+  let last_keys = select(splats[last].tiles, min(splats[last].tiles, 1u), params.quads != 0u);
+  let pairs = offsets[last] + last_keys;
   counters.num_pairs = pairs;
   counters.overflow = select(0u, 1u, pairs > params.pair_capacity);
   let groups = (min(pairs, params.pair_capacity) + 255u) / 256u;
   counters.sort_groups = groups;
   counters.dispatch = array<u32, 3>(groups, 1u, 1u);
   counters.scan_dispatch = array<u32, 3>((256u * groups + 1023u) / 1024u, 1u, 1u);
+  // Quads: one instance of 4 vertices (a triangle strip) per visible splat.
+  counters.draw = array<u32, 4>(4u, min(pairs, params.pair_capacity), 0u, 0u);
 }

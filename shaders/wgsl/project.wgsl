@@ -1,13 +1,31 @@
 // Pass 4: projection, culling, radius and tiles touched — the CPU's project_gaussian, op for op.
+// With quads: one key per visible splat, and the visible depth range (reduced in the workgroup,
+// then one atomic per workgroup on the counters, viewed as words).
 #include "raster_common.wgsl"
 
 @group(0) @binding(1) var<storage, read> gaussians: array<DecodedGaussian>;
 @group(0) @binding(2) var<storage, read_write> splats: array<ProjectedSplat>;
 @group(0) @binding(3) var<storage, read_write> offsets: array<u32>;
+@group(0) @binding(4) var<storage, read_write> counter_words: array<atomic<u32>>;
+var<workgroup> s_depth_min: atomic<u32>;
+var<workgroup> s_depth_max: atomic<u32>;
 
 @compute @workgroup_size(256)
-fn main(@builtin(global_invocation_id) gid: vec3u) {
-  let i = gid.x;
+fn main(@builtin(global_invocation_id) gid: vec3u, @builtin(local_invocation_index) t: u32) {
+  if (t == 0u) {
+    atomicStore(&s_depth_min, 0xffffffffu);
+    atomicStore(&s_depth_max, 0u);
+  }
+  workgroupBarrier();
+  project(gid.x);
+  workgroupBarrier();
+  if (t == 0u && params.quads != 0u && atomicLoad(&s_depth_max) != 0u) {
+    atomicMin(&counter_words[Counters_depth_min_word], atomicLoad(&s_depth_min));
+    atomicMax(&counter_words[Counters_depth_max_word], atomicLoad(&s_depth_max));
+  }
+}
+
+fn project(i: u32) {
   if (i >= params.num_gaussians) { return; }
   let g = gaussians[i];
   offsets[i] = 0u;
@@ -70,5 +88,10 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
   s.tiles = u32(s.u1 / 16 - s.u0 / 16 + 1) * u32(s.v1 / 16 - s.v0 / 16 + 1);
   s.pad0 = 0u;
   splats[i] = s;
-  offsets[i] = s.tiles;
+  // The keys this splat emits: one per tile touched, or one (quads).
+  offsets[i] = select(s.tiles, 1u, params.quads != 0u);
+  if (params.quads != 0u) {
+    atomicMin(&s_depth_min, bitcast<u32>(z));
+    atomicMax(&s_depth_max, bitcast<u32>(z));
+  }
 }

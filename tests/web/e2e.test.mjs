@@ -35,7 +35,7 @@ after(async () => {
   await server?.stop();
 });
 
-test('(a) the canvas for a test-controlled pose and camera matches the CPU reference (PSNR >= 40 dB)', async () => {
+test('(a) the canvas for a test-controlled pose and camera matches the CPU reference (PSNR >= 40 dB), on both raster paths', async () => {
   // Pose: frame 40 of a real BVH walk retargeted by the C++ core; camera: an orbit from the side.
   const spt = path.join(work, 'walk.spt');
   run(bin.splatcast, ['convert', path.join(sharedData, 'walk_120fps.bvh'), spt]);
@@ -52,17 +52,23 @@ test('(a) the canvas for a test-controlled pose and camera matches the CPU refer
   const camFile = path.join(work, 'camera.json');
   fs.writeFileSync(camFile, JSON.stringify({ ...camera, world_to_camera: camera.worldToCamera }));
 
-  await waitFor(page, () => window.splatcast.participants().some((p) => p.status === 'live'), null, { what: 'the demo avatar' });
-  const out = await page.evaluate((a) => window.splatcast.renderFixed(a), { contentId, pose, camera });
-  assert.ok(out.pairs > 1000, `the frame had ${out.pairs} tile pairs`);
-  const box = await page.locator('#canvas').boundingBox();
-  const shot = path.join(work, 'webgpu.png');
-  await page.screenshot({ path: shot, clip: { x: Math.round(box.x), y: Math.round(box.y), width: camera.width, height: camera.height } });
   const cpu = path.join(work, 'cpu.png');
   run(bin.splatcast, ['render', path.join(avatars, 'demo.sca'), '-o', cpu, '--pose-file', spt, '--frame', '40', '--camera', camFile]);
-  const db = psnr(readPng(shot), readPng(cpu));
-  console.log(`WebGPU vs CPU reference: PSNR ${db.toFixed(2)} dB (${shot} vs ${cpu})`);
-  assert.ok(db >= 40, `PSNR ${db.toFixed(2)} dB is below 40 dB`);
+  // The default sorted-quad path on the main page, the exact tile path on a page of its own.
+  const tiles = await openPage(context, `${server.url}/?room=demo&width=320&height=240&identity=viewer-tiles&raster=tiles`, logs);
+  for (const [name, p] of [['quads', page], ['tiles', tiles]]) {
+    await waitFor(p, () => window.splatcast.participants().some((x) => x.status === 'live'), null, { what: 'the demo avatar' });
+    assert.match(await p.locator('#mode').textContent(), new RegExp(`\\(${name}\\)`));
+    const out = await p.evaluate((a) => window.splatcast.renderFixed(a), { contentId, pose, camera });
+    assert.ok(out.pairs > 1000, `${name}: the frame sorted ${out.pairs} keys`);
+    const box = await p.locator('#canvas').boundingBox();
+    const shot = path.join(work, `webgpu-${name}.png`);
+    await p.screenshot({ path: shot, clip: { x: Math.round(box.x), y: Math.round(box.y), width: camera.width, height: camera.height } });
+    const db = psnr(readPng(shot), readPng(cpu));
+    console.log(`WebGPU (${name}) vs CPU reference: PSNR ${db.toFixed(2)} dB (${shot} vs ${cpu})`);
+    assert.ok(db >= 40, `${name}: PSNR ${db.toFixed(2)} dB is below 40 dB`);
+  }
+  await tiles.close();
   // And the view is not trivially empty: the reference has avatar pixels.
   const ref = readPng(cpu);
   let covered = 0;
