@@ -20,9 +20,9 @@ void main() {
   counters.scan_dispatch[0] = (256u * groups + 1023u) / 1024u;
   counters.scan_dispatch[1] = 1u;
   counters.scan_dispatch[2] = 1u;
-  // Quads: one instance of 4 vertices (a triangle strip) per visible splat.
-  counters.draw[0] = 4u;
-  counters.draw[1] = min(pairs, params.pair_capacity);
+  // Quads: two triangles (six vertices) per visible splat, one instance.
+  counters.draw[0] = 6u * min(pairs, params.pair_capacity);
+  counters.draw[1] = 1u;
   counters.draw[2] = 0u;
   counters.draw[3] = 0u;
 }

@@ -98,7 +98,7 @@ core::Result<VkRenderPass> make_quad_render_pass(Context& ctx) {
   return rp;
 }
 
-// Instanced quads (a 4-vertex strip per splat), no vertex buffers, the "over" blend: back to
+// Quads as two triangles per splat in one non-instanced list, no vertex buffers, the "over" blend: back to
 // front, dst = src + (1 − src.α) · dst on premultiplied colour and on α (measured more exact in
 // RGBA16F than front-to-back "under", whose coverage near 1 loses the precision later splats need).
 core::Result<VkPipeline> make_quad_pipeline(Context& ctx, VkPipelineLayout layout, VkRenderPass render_pass) {
@@ -124,7 +124,7 @@ core::Result<VkPipeline> make_quad_pipeline(Context& ctx, VkPipelineLayout layou
   }
   VkPipelineVertexInputStateCreateInfo vertex_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
   VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-  assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_STRIP;
+  assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
   VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
   viewport.viewportCount = 1;
   viewport.scissorCount = 1;

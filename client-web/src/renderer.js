@@ -129,7 +129,7 @@ export class Renderer {
     this.quadPipeline = d.createRenderPipeline({ label: 'quad splats', layout: d.createPipelineLayout({ bindGroupLayouts: [this.quadLayout] }),
       vertex: { module: qm, entryPoint: 'vs' },
       fragment: { module: qm, entryPoint: 'fs', targets: [{ format: QUAD_FORMAT, blend: { color: over, alpha: over } }] },
-      primitive: { topology: 'triangle-strip' } });
+      primitive: { topology: 'triangle-list' } });
     this.presentQuadsLayout = d.createBindGroupLayout({ entries: [
       { binding: 0, ...readOnly(GPUShaderStage.FRAGMENT) },
       { binding: 1, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: 'unfilterable-float' } }] });

@@ -17,6 +17,6 @@ fn main() {
   counters.sort_groups = groups;
   counters.dispatch = array<u32, 3>(groups, 1u, 1u);
   counters.scan_dispatch = array<u32, 3>((256u * groups + 1023u) / 1024u, 1u, 1u);
-  // Quads: one instance of 4 vertices (a triangle strip) per visible splat.
-  counters.draw = array<u32, 4>(4u, min(pairs, params.pair_capacity), 0u, 0u);
+  // Quads: two triangles (six vertices) per visible splat, one instance.
+  counters.draw = array<u32, 4>(6u * min(pairs, params.pair_capacity), 1u, 0u, 0u);
 }
