@@ -32,6 +32,7 @@ const config = {
   publish: params.get('publish') || '',
   rate: num('rate', 30, 1, 120),
   raster: params.get('raster') === 'tiles' ? 'tiles' : 'quads',   // quads: the raster pipeline; tiles: the exact compute path
+  target: ['f16', 'f32'].includes(params.get('target')) ? params.get('target') : 'auto',   // the quads' blend target
 };
 
 const errors = [];
@@ -290,6 +291,8 @@ function stats() {
     late,
     reconnects: session?.reconnects ?? 0,
     gpu: renderer?.timings,
+    raster: renderer?.raster,
+    quadFormat: renderer?.quadFormat,
     pairs: renderer?.pairs ?? 0,
     avatars: renderer?.avatars.size ?? 0,
     participants: participants.size,
@@ -367,7 +370,9 @@ const hooks = {
     return { width: camera.width, height: camera.height, pairs: renderer.pairs };
   },
   // Renders `frames` frames back to back at the current content; GPU time per stage and wall FPS.
-  async bench({ frames = 30, width = 1920, height = 1080, azimuth = 0, pose = null, contentId = null } = {}) {
+  // With `motion`, every frame takes the next pose of that motion (30 fps), so every frame decodes
+  // the avatar again, as a streamed one does.
+  async bench({ frames = 30, width = 1920, height = 1080, azimuth = 0, pose = null, contentId = null, motion = null } = {}) {
     frozen = true;
     if (contentId) {
       const avatar = avatarList.find((a) => a.contentId === contentId);
@@ -380,11 +385,15 @@ const hooks = {
     await renderer.renderComplete(camera);   // warm-up: buffers sized, pipelines compiled
     const sums = {};
     let measured = 0;
+    const ms = [];
     const t0 = performance.now();
     for (let i = 0; i < frames; i++) {
       renderer.timings = null;
+      const f0 = performance.now();
+      if (contentId && motion) renderer.setPose('bench', motionPose(motion, (i + 1) / 30));
       renderer.render(camera);
       await renderer.device.queue.onSubmittedWorkDone();
+      ms.push(performance.now() - f0);
       for (let k = 0; k < 50 && !renderer.timings && renderer.timestamps; k++) await new Promise((r) => setTimeout(r, 0));
       if (renderer.timings) {
         measured++;
@@ -394,7 +403,8 @@ const hooks = {
     const wall = (performance.now() - t0) / frames;
     const gpu = {};
     for (const [k, v] of Object.entries(sums)) gpu[k] = v / measured;
-    return { frames, width, height, msPerFrame: wall, fps: 1000 / wall, gpu, pairs: renderer.pairs, gaussians: renderer.cap.gaussians, adapter: renderer.adapterName };
+    return { frames, width, height, msPerFrame: wall, fps: 1000 / wall, ms, gpu, pairs: renderer.pairs, gaussians: renderer.cap.gaussians,
+      adapter: renderer.adapterName, raster: renderer.raster };
   },
   // Renders the loaded static scene from an orbit around its framing; returns the camera used.
   async renderScene({ azimuth = 0, elevation = 20, width = 320, height = 240, fov = 40 } = {}) {
@@ -445,7 +455,7 @@ async function main() {
   canvas.height = config.height;
   let gpu;
   try {
-    gpu = await requestDevice();
+    gpu = await requestDevice({ quadTarget: config.target });
   } catch (e) {
     setStatus('error', 'WebGPU unavailable');
     showError(e.message);
@@ -454,7 +464,7 @@ async function main() {
   }
   renderer = new Renderer(gpu, canvas, { raster: config.raster });
   controller = new OrbitController(canvas);
-  $('mode').textContent = `WebGPU: ${gpu.adapterName} (${config.raster})`;
+  $('mode').textContent = `WebGPU: ${gpu.adapterName} (${config.raster}${config.raster === 'quads' ? `, ${gpu.quadFormat}` : ''})`;
   for (const m of MOTION_NAMES) $('motion-select').append(new Option(m, m));
   // Avatars the server hosts (to publish as).
   try {

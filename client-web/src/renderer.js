@@ -2,7 +2,7 @@
 // tensors uploaded once as 32-bit words (unpacked in the shaders, no shader-f16), then per frame
 // decode (MLPs, node correctives, per-Gaussian correctives, LBS) → project → scan → emit keys → a
 // stable radix sort on the GPU → either the sorted-quad path (the default: one 16-bit depth key per
-// visible splat, 2 radix passes, instanced quads blended back to front into an RGBA16F target by
+// visible splat, 2 radix passes, quads blended back to front into a float target (RGBA16F) by
 // the raster pipeline, then over the background onto the canvas) or the tile path (`?raster=tiles`:
 // (tile, depth) keys per pair, 6 passes, tile ranges, the compute tile raster — exact to the CPU
 // reference). Several avatars (a room) are decoded into one cloud and sorted together.
@@ -19,7 +19,11 @@ const COUNTERS_BYTES = 80;    // Counters
 const COUNTERS_DRAW = 48;     // Counters.draw: the quads' indirect draw
 const COUNTERS_DEPTH = 64;    // Counters.depth_min, depth_max: reset before every frame
 const QUAD_KEY_BITS = 16;     // depth quantised over the visible range: 2 radix passes
-const QUAD_FORMAT = 'rgba16float';
+// The quads' blend target: RGBA16F on a GPU (half the bytes of RGBA32F in tile memory and in
+// bandwidth: what phones and laptops are built for); RGBA32F where the adapter is the CPU
+// (SwiftShader) and blends it — there no conversion to half is done, which measured 1.5× faster
+// for the donut (docs/decisions.md). `?target=f16|f32` chooses by hand.
+export const QUAD_TARGETS = { f16: 'rgba16float', f32: 'rgba32float' };
 const FRAME_BYTES = (73 + 3 + 660) * 4;
 const PUSH_STRIDE = 256;      // minUniformBufferOffsetAlignment
 const OFFSET_TENSORS = ['position', 'rotation', 'log_scale', 'color', 'opacity', 'component', 'skin_joint', 'skin_weight',
@@ -53,14 +57,17 @@ export const RASTER_PATHS = ['quads', 'tiles'];
 
 export class RendererError extends Error {}
 
-export async function requestDevice() {
+export async function requestDevice({ quadTarget = 'auto' } = {}) {
   if (!navigator.gpu) throw new RendererError('WebGPU is not available in this browser (navigator.gpu is missing). Use a recent Chrome/Chromium or Edge, or start Chromium with --enable-unsafe-webgpu.');
   const adapter = await navigator.gpu.requestAdapter({ powerPreference: 'high-performance' });
   if (!adapter) throw new RendererError('WebGPU is present but no GPU adapter is available (blocklisted GPU or disabled in the browser settings).');
   const timestamps = adapter.features.has('timestamp-query');
+  const cpuAdapter = adapter.info?.architecture === 'swiftshader' || adapter.isFallbackAdapter === true;
+  const f32Blend = adapter.features.has('float32-blendable');
+  const target = quadTarget === 'f32' && f32Blend ? 'f32' : quadTarget === 'f16' ? 'f16' : cpuAdapter && f32Blend ? 'f32' : 'f16';
   const want = (name, value) => Math.min(adapter.limits[name], value);
   const device = await adapter.requestDevice({
-    requiredFeatures: timestamps ? ['timestamp-query'] : [],
+    requiredFeatures: [...(timestamps ? ['timestamp-query'] : []), ...(target === 'f32' ? ['float32-blendable'] : [])],
     requiredLimits: {
       maxStorageBufferBindingSize: want('maxStorageBufferBindingSize', 1 << 30),
       maxBufferSize: want('maxBufferSize', 1 << 30),
@@ -68,7 +75,8 @@ export async function requestDevice() {
     },
   });
   const info = adapter.info || {};
-  return { device, timestamps, adapterName: [info.vendor, info.architecture, info.description].filter(Boolean).join(' ') || 'unknown adapter' };
+  return { device, timestamps, quadFormat: QUAD_TARGETS[target],
+    adapterName: [info.vendor, info.architecture, info.description].filter(Boolean).join(' ') || 'unknown adapter' };
 }
 
 export class Renderer {
@@ -78,6 +86,7 @@ export class Renderer {
     this.device = gpu.device;
     this.timestamps = gpu.timestamps;
     this.adapterName = gpu.adapterName;
+    this.quadFormat = gpu.quadFormat || QUAD_TARGETS.f16;
     this.canvas = canvas;
     this.avatars = new Map();     // key -> per-avatar decode state
     this.models = new Map();      // content id -> uploaded model (buffers, pipelines)
@@ -128,7 +137,7 @@ export class Renderer {
     const over = { srcFactor: 'one', dstFactor: 'one-minus-src-alpha', operation: 'add' };
     this.quadPipeline = d.createRenderPipeline({ label: 'quad splats', layout: d.createPipelineLayout({ bindGroupLayouts: [this.quadLayout] }),
       vertex: { module: qm, entryPoint: 'vs' },
-      fragment: { module: qm, entryPoint: 'fs', targets: [{ format: QUAD_FORMAT, blend: { color: over, alpha: over } }] },
+      fragment: { module: qm, entryPoint: 'fs', targets: [{ format: this.quadFormat, blend: { color: over, alpha: over } }] },
       primitive: { topology: 'triangle-list' } });
     this.presentQuadsLayout = d.createBindGroupLayout({ entries: [
       { binding: 0, ...readOnly(GPUShaderStage.FRAGMENT) },
@@ -325,7 +334,7 @@ export class Renderer {
     const t = this.quadTarget;
     if (t && t.w === w && t.h === h && t.params === this.buffers.params) return t;
     if (t) t.texture.destroy();
-    const texture = this.device.createTexture({ label: 'quad target (RGBA16F)', size: [w, h], format: QUAD_FORMAT,
+    const texture = this.device.createTexture({ label: `quad target (${this.quadFormat})`, size: [w, h], format: this.quadFormat,
       usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING });
     const view = texture.createView();
     const present = this.device.createBindGroup({ layout: this.presentQuadsLayout,

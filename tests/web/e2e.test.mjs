@@ -54,11 +54,13 @@ test('(a) the canvas for a test-controlled pose and camera matches the CPU refer
 
   const cpu = path.join(work, 'cpu.png');
   run(bin.splatcast, ['render', path.join(avatars, 'demo.sca'), '-o', cpu, '--pose-file', spt, '--frame', '40', '--camera', camFile]);
-  // The default sorted-quad path on the main page, the exact tile path on a page of its own.
+  // The default sorted-quad path on the main page (its blend target chosen for the adapter: RGBA32F
+  // on SwiftShader), the quads into RGBA16F (what GPUs get) and the exact tile path on pages of their own.
+  const f16 = await openPage(context, `${server.url}/?room=demo&width=320&height=240&identity=viewer-f16&target=f16`, logs);
   const tiles = await openPage(context, `${server.url}/?room=demo&width=320&height=240&identity=viewer-tiles&raster=tiles`, logs);
-  for (const [name, p] of [['quads', page], ['tiles', tiles]]) {
+  for (const [name, p, mode] of [['quads', page, /\(quads, rgba32float\)/], ['quads-f16', f16, /\(quads, rgba16float\)/], ['tiles', tiles, /\(tiles\)/]]) {
     await waitFor(p, () => window.splatcast.participants().some((x) => x.status === 'live'), null, { what: 'the demo avatar' });
-    assert.match(await p.locator('#mode').textContent(), new RegExp(`\\(${name}\\)`));
+    assert.match(await p.locator('#mode').textContent(), mode);
     const out = await p.evaluate((a) => window.splatcast.renderFixed(a), { contentId, pose, camera });
     assert.ok(out.pairs > 1000, `${name}: the frame sorted ${out.pairs} keys`);
     const box = await p.locator('#canvas').boundingBox();
@@ -68,6 +70,7 @@ test('(a) the canvas for a test-controlled pose and camera matches the CPU refer
     console.log(`WebGPU (${name}) vs CPU reference: PSNR ${db.toFixed(2)} dB (${shot} vs ${cpu})`);
     assert.ok(db >= 40, `${name}: PSNR ${db.toFixed(2)} dB is below 40 dB`);
   }
+  await f16.close();
   await tiles.close();
   // And the view is not trivially empty: the reference has avatar pixels.
   const ref = readPng(cpu);
