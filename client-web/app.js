@@ -24,8 +24,13 @@ const config = {
   token: params.get('token') || '',
   server: params.get('server') || `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}`,
   delayMs: num('delay', 50, 0, 2000),
+  // A fixed image size when ?width/?height say so; else the canvas follows its view at
+  // devicePixelRatio × the render scale, within maxPixels.
+  fixedSize: params.has('width') || params.has('height'),
   width: Math.round(num('width', 960, 16, 4096)),
   height: Math.round(num('height', 540, 16, 4096)),
+  scale: num('scale', 1, 0.1, 1),
+  maxPixels: Math.round(num('maxpixels', 1920 * 1080, 16 * 16, 4096 * 4096)),
   identity: params.get('identity') || `web-${Math.random().toString(36).slice(2, 8)}`,
   name: params.get('name') || '',
   scene: params.get('scene') || '',
@@ -291,6 +296,9 @@ function stats() {
     late,
     reconnects: session?.reconnects ?? 0,
     gpu: renderer?.timings,
+    size: sizeText(),
+    width: config.width,
+    height: config.height,
     raster: renderer?.raster,
     quadFormat: renderer?.quadFormat,
     pairs: renderer?.pairs ?? 0,
@@ -306,7 +314,7 @@ function drawStats() {
   const f = (v, d = 1) => (Number.isFinite(v) ? v.toFixed(d) : '–');
   const gpu = s.gpu ? Object.entries(s.gpu).map(([k, v]) => `${k} ${f(v, 2)}`).join(' · ') : 'timestamps unavailable';
   $('stats').textContent = [
-    `${f(s.fps, 0)} fps · ${config.width}x${config.height} · ${s.avatars} avatar(s) · ${s.pairs.toLocaleString()} pairs`,
+    `${f(s.fps, 0)} fps · ${s.size} · ${s.avatars} avatar(s) · ${s.pairs.toLocaleString()} ${s.raster === 'tiles' ? 'pairs' : 'splats'}`,
     `GPU ms: ${gpu}`,
     `frames in ${f(s.framesPerSecond, 0)}/s · ${f(s.bytesPerSecond / 1024, 1)} KiB/s · drops ${s.drops} · late ${s.late}`,
     `latency ${f(s.latencyMs)} ms (p95 ${f(s.latencyP95Ms)}) · playout +${s.playoutDelayMs} ms · rtt ${f(s.rttMs)} ms`,
@@ -347,6 +355,26 @@ function frame() {
     frozen = true;
     showError(`render: ${e.message}`);
   }
+}
+
+// ---- the image size: the view's CSS size × devicePixelRatio × the render scale, capped ----
+function fitCanvas() {
+  if (config.fixedSize) return;
+  const rect = $('canvas').getBoundingClientRect();
+  const dpr = window.devicePixelRatio || 1;
+  let w = rect.width * dpr * config.scale, h = rect.height * dpr * config.scale;
+  const over = Math.sqrt(config.maxPixels / Math.max(1, w * h));
+  if (over < 1) { w *= over; h *= over; }
+  const width = Math.max(16, Math.min(4096, Math.round(w))), height = Math.max(16, Math.min(4096, Math.round(h)));
+  if (width === config.width && height === config.height) return;
+  Object.assign(config, { width, height });
+  if (controller) controller.changed = true;
+  $('size-note').textContent = sizeText();
+}
+function sizeText() {
+  if (config.fixedSize) return `${config.width}x${config.height} (fixed)`;
+  const rect = $('canvas').getBoundingClientRect();
+  return `${config.width}x${config.height} (view ${Math.round(rect.width)}x${Math.round(rect.height)} × dpr ${window.devicePixelRatio || 1} × scale ${config.scale}, cap ${(config.maxPixels / 1e6).toFixed(1)} MP)`;
 }
 
 // ---- hooks for tests and the benchmark ----
@@ -431,6 +459,7 @@ const hooks = {
   participants: () => [...participants.values()].map((e) => ({ id: e.participant.participantId, identity: e.participant.identity,
     streamId: e.participant.streamId, status: e.status, frames: e.jitter.received })),
   publishMotion: (motion) => startPublishing({ motion }),
+  camera: () => controller && { distance: controller.distance, azimuth: controller.azimuth, elevation: controller.elevation, target: [...controller.target] },
   bvhWarnings: () => bvhWarnings,
   stopPublishing,
 };
@@ -453,6 +482,21 @@ async function main() {
   const canvas = $('canvas');
   canvas.width = config.width;
   canvas.height = config.height;
+  if (!config.fixedSize) {
+    $('view').classList.add('fill');
+    fitCanvas();
+    new ResizeObserver(fitCanvas).observe($('view'));
+    window.addEventListener('resize', fitCanvas);   // a devicePixelRatio change (zoom, another screen)
+  }
+  const scaleSelect = $('scale-select');
+  if (![...scaleSelect.options].some((o) => Number(o.value) === config.scale)) scaleSelect.append(new Option(String(config.scale), String(config.scale)));
+  scaleSelect.value = String(config.scale);
+  scaleSelect.onchange = () => { config.scale = Number(scaleSelect.value); fitCanvas(); };
+  // The side panel folds away on a narrow screen; the header button brings it back.
+  const panel = $('panel'), toggle = $('panel-toggle');
+  const fold = (folded) => { panel.classList.toggle('folded', folded); toggle.setAttribute('aria-expanded', String(!folded)); };
+  fold(window.matchMedia('(max-width: 700px)').matches);
+  toggle.onclick = () => { fold(!panel.classList.contains('folded')); fitCanvas(); };
   let gpu;
   try {
     gpu = await requestDevice({ quadTarget: config.target });

@@ -34,37 +34,72 @@ export function checkCamera(c) {
   return c;
 }
 
-// Drag to orbit, wheel to zoom, shift-drag (or right-drag) to pan the target.
+// Mouse: drag to orbit, wheel to zoom, shift-drag (or right-drag) to pan the target. Touch: one
+// finger orbits, a pinch zooms (the distance follows the fingers' spread), two fingers moving
+// together pan.
 export class OrbitController {
   constructor(element, { target = [0, 0.9, 0], azimuth = 0, elevation = 5, distance = 3.2, fov = 40 } = {}) {
     Object.assign(this, { target: [...target], azimuth, elevation, distance, fov });
     this.changed = true;
-    let last = null;
-    element.addEventListener('pointerdown', (e) => { last = [e.clientX, e.clientY, e.shiftKey || e.button === 2]; element.setPointerCapture(e.pointerId); });
-    element.addEventListener('pointerup', () => { last = null; });
+    const pointers = new Map();   // pointer id -> [x, y]
+    let pan = false;              // a mouse drag that pans
+    let pinch = null;             // { spread, mid } of the last two-finger move
+    const two = () => {
+      const [a, b] = [...pointers.values()];
+      return { spread: Math.hypot(a[0] - b[0], a[1] - b[1]), mid: [(a[0] + b[0]) / 2, (a[1] + b[1]) / 2] };
+    };
+    element.addEventListener('pointerdown', (e) => {
+      pointers.set(e.pointerId, [e.clientX, e.clientY]);
+      pan = e.shiftKey || e.button === 2;
+      pinch = pointers.size === 2 ? two() : null;
+      element.setPointerCapture(e.pointerId);
+    });
+    const up = (e) => {
+      pointers.delete(e.pointerId);
+      pinch = pointers.size === 2 ? two() : null;
+    };
+    element.addEventListener('pointerup', up);
+    element.addEventListener('pointercancel', up);
     element.addEventListener('contextmenu', (e) => e.preventDefault());
     element.addEventListener('pointermove', (e) => {
+      const last = pointers.get(e.pointerId);
       if (!last) return;
       const dx = e.clientX - last[0], dy = e.clientY - last[1];
-      if (last[2]) {
-        const s = this.distance * 0.002;
-        const az = this.azimuth * DEG;
-        this.target[0] -= s * dx * Math.cos(az);
-        this.target[2] += s * dx * Math.sin(az);
-        this.target[1] += s * dy;
+      pointers.set(e.pointerId, [e.clientX, e.clientY]);
+      if (pointers.size >= 2) {
+        if (pointers.size !== 2) return;
+        const now = two();
+        if (pinch && pinch.spread > 0 && now.spread > 0) this.zoom(pinch.spread / now.spread);
+        if (pinch) this.pan(now.mid[0] - pinch.mid[0], now.mid[1] - pinch.mid[1]);
+        pinch = now;
+      } else if (pan) {
+        this.pan(dx, dy);
       } else {
         this.azimuth -= dx * 0.4;
         this.elevation = Math.max(-85, Math.min(85, this.elevation + dy * 0.3));
+        this.changed = true;
       }
-      last[0] = e.clientX;
-      last[1] = e.clientY;
-      this.changed = true;
     });
     element.addEventListener('wheel', (e) => {
       e.preventDefault();
-      this.distance = Math.max(0.3, Math.min(200, this.distance * Math.exp(e.deltaY * 0.001)));
-      this.changed = true;
+      this.zoom(Math.exp(e.deltaY * 0.001));
     }, { passive: false });
+  }
+
+  // Moves the eye `factor` times as far from the target.
+  zoom(factor) {
+    this.distance = Math.max(0.3, Math.min(200, this.distance * factor));
+    this.changed = true;
+  }
+
+  // Slides the target with the screen, by pixels of movement.
+  pan(dx, dy) {
+    const s = this.distance * 0.002;
+    const az = this.azimuth * DEG;
+    this.target[0] -= s * dx * Math.cos(az);
+    this.target[2] += s * dx * Math.sin(az);
+    this.target[1] += s * dy;
+    this.changed = true;
   }
 
   camera(width, height) {

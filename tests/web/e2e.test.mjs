@@ -178,6 +178,50 @@ test('static scene mode: the INRIA donut PLY matches the CPU reference (PSNR >= 
   await scene.close();
 });
 
+test('on a phone (390x844, DPR 3, touch) the canvas fills the width, the panel folds, a pinch zooms and the avatar shows', async () => {
+  const phone = await browser.newContext({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 3, isMobile: true, hasTouch: true });
+  try {
+    const p = await openPage(phone, `${server.url}/?room=demo&identity=phone&scale=0.35`, logs);
+    await waitFor(p, () => window.splatcast.participants().some((x) => x.status === 'live'), null, { what: 'the demo avatar on the phone' });
+    const box = await p.locator('#canvas').boundingBox();
+    assert.ok(box.width >= 385 && box.width <= 390, `the canvas is ${box.width} CSS px wide on a 390 px screen`);
+    assert.equal(await p.locator('#panel').isVisible(), false, 'the side panel is folded on a narrow screen');
+    await p.locator('#panel-toggle').tap();
+    assert.equal(await p.locator('#panel').isVisible(), true, 'the header button unfolds it');
+    await p.locator('#panel-toggle').tap();
+    const s = await p.evaluate(() => window.splatcast.stats());
+    assert.equal(s.width, Math.round(box.width * 3 * 0.35), `image ${s.width}x${s.height} for ${box.width} CSS px at DPR 3, scale 0.35`);
+    assert.match(s.size, /dpr 3 × scale 0.35/);
+    // The walking avatar shows on the phone.
+    await p.waitForTimeout(2000);
+    const shot = path.join(work, 'phone.png');
+    await p.screenshot({ path: shot, clip: box });
+    const img = readPng(shot);
+    let covered = 0;
+    for (let i = 0; i < img.width * img.height; i++) if (img.data[4 * i] < 200 || img.data[4 * i + 2] < 200) covered++;
+    assert.ok(covered > 0.02 * img.width * img.height, `only ${covered} avatar pixels of ${img.width * img.height} on the phone (${shot})`);
+    // A pinch: two touch points spreading apart, through the browser's own touch input.
+    const cdp = await phone.newCDPSession(p);
+    const cx = box.x + box.width / 2, cy = box.y + box.height / 2;
+    const touch = (type, spread) => cdp.send('Input.dispatchTouchEvent', { type,
+      touchPoints: type === 'touchEnd' ? [] : [{ x: cx - spread, y: cy, id: 1 }, { x: cx + spread, y: cy, id: 2 }] });
+    const before = (await p.evaluate(() => window.splatcast.camera())).distance;
+    await touch('touchStart', 40);
+    for (let spread = 45; spread <= 80; spread += 5) await touch('touchMove', spread);
+    await touch('touchEnd', 0);
+    const after = (await p.evaluate(() => window.splatcast.camera())).distance;
+    assert.ok(Math.abs(after - before * 40 / 80) < 0.05 * before, `a pinch from 80 to 160 px apart halves the distance: ${before} → ${after}`);
+    // One finger orbits.
+    const az = (await p.evaluate(() => window.splatcast.camera())).azimuth;
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: [{ x: cx, y: cy, id: 3 }] });
+    for (let dx = 10; dx <= 80; dx += 10) await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: [{ x: cx + dx, y: cy, id: 3 }] });
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+    assert.ok(Math.abs((await p.evaluate(() => window.splatcast.camera())).azimuth - (az - 80 * 0.4)) < 1, 'one finger orbits');
+  } finally {
+    await phone.close();
+  }
+});
+
 test('a refused token and a token for another room each show a clear message', async () => {
   const secret = path.join(work, 'secret');
   fs.writeFileSync(secret, 'a-test-secret-of-32-bytes-length!');
