@@ -68,10 +68,11 @@ bench-server: build
 bench-cluster: build
 	@bash bench/bench_cluster.sh
 
-# The browser client in headless Chromium (WebGPU on SwiftShader): 200K demo avatar and the donut
-# PLY at 1080p, with the CPU reference and Vulkan (lavapipe) baselines. Several minutes here.
+# The browser client against three peer web viewers in one headless Chromium (SwiftShader): the
+# donut PLY at 1280x720 on both raster paths and the peers, the streamed 200K avatar at 1080p, with
+# the CPU reference and Vulkan (lavapipe) baselines. About 15 minutes here (--no-tiles: 5).
 bench-web: build
-	@node bench/bench_web.mjs
+	@node bench/bench_web.mjs --rounds 3 --frames 2
 
 # The paper's ablation (local vs global-16 vs global-64, pruned vs unpruned) on the synthetic capture.
 bench-ablation: build
