@@ -13,6 +13,8 @@ PACKAGES=(
   # libraries
   libeigen3-dev libspdlog-dev libfmt-dev libprotobuf-dev protobuf-compiler libpng-dev zlib1g-dev
   nlohmann-json3-dev
+  # live mocap: OSC packets of the VMC protocol
+  liboscpack-dev
   # SHA-256 (model content ids) and HMAC-SHA256 (access tokens): OpenSSL 3
   libssl-dev
   # networking: Boost.Asio/Beast (header-only), gRPC C++ with its protoc plugin

@@ -1,8 +1,8 @@
 # splatcast::protocol — the wire rules and tokens, without any network stack (clients, fuzzers).
-add_library(splatcast_protocol STATIC src/protocol.cpp src/token.cpp src/outbox.cpp)
+add_library(splatcast_protocol STATIC src/protocol.cpp src/token.cpp src/outbox.cpp src/recording.cpp)
 target_include_directories(splatcast_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(splatcast_protocol PUBLIC splatcast::core splatcast::proto nlohmann_json::nlohmann_json
-                      PRIVATE OpenSSL::Crypto splatcast::warnings)
+                      PRIVATE OpenSSL::Crypto ZLIB::ZLIB spdlog::spdlog splatcast::warnings)
 add_library(splatcast::protocol ALIAS splatcast_protocol)
 
 # splatcast::server — the room hub, the avatar store, metrics, and the Beast and gRPC transports.

@@ -17,6 +17,8 @@
 #include <random>
 #include <thread>
 
+#include <unistd.h>
+
 #include "splatcast/core/file_io.h"
 #include "splatcast/core/motion.h"
 #include "splatcast/core/pose_track.h"
@@ -55,6 +57,13 @@ usage: splatcast-server [flags]
   --nats URL              several nodes: share rooms over NATS (nats://host:4222); default: this
                           process alone (the in-process bus)
   --node-id NAME          this node's name on the bus (default: host name, pid and a random suffix)
+  --recordings DIR        where room recordings (.scr) go (default $XDG_STATE_HOME/splatcast/recordings,
+                          else ~/.local/state/splatcast/recordings); created at the first recording
+  --record-rooms LIST     record these rooms from the start (more start and stop through
+                          POST/DELETE /v1/rooms/<room>/recording or the Record RPC: the record grant)
+  --record-fsync-ms N     how often a recording is made durable: a crash loses at most this much
+                          (default 1000)
+  --record-buffer-bytes N recording bytes queued before frames are dropped (default 4194304)
   --demo-room NAME        play --demo-motion with the first avatar into room NAME, looping
   --demo-motion NAME      walk, wave, squat or idle (default walk); or a pose file (.bvh .npz .spt)
   --demo-rate HZ          demo frames per second (default 30)
@@ -70,9 +79,9 @@ usage: splatcast-server [flags]
   --config FILE           JSON object of these flags ({"http-port": 8080, ...}); flags win
   --log-level LEVEL       trace, debug, info, warn, error (default info)
 
-Endpoints: GET /v1/avatars, /v1/models/<sha256>, /healthz, /readyz, /metrics; WebSocket
-/v1/session; gRPC splatcast.proto.Splatcast (Session, Publish, ListAvatars) with health and
-reflection. With a secret, /v1/avatars and /v1/models need a token too. SIGTERM or SIGINT
+Endpoints: GET /v1/avatars, /v1/models/<sha256>, /v1/recordings, /v1/recordings/<id>, /healthz,
+/readyz, /metrics; POST and DELETE /v1/rooms/<room>/recording; WebSocket /v1/session; gRPC
+splatcast.proto.Splatcast (Session, Publish, ListAvatars, Record) with health and reflection. With a secret, /v1/avatars and /v1/models need a token too. SIGTERM or SIGINT
 drains: clients are told, then the server exits 0. SIGHUP reloads the avatars directory.
 )";
 
@@ -137,6 +146,17 @@ int run(int argc, char** argv) {
   const std::string port_file = args.str("port-file");
   const std::string nats_url = args.str("nats");
   const std::string node_id = args.str("node-id");
+  fs::path default_recordings = "recordings";
+  if (const char* state_home = std::getenv("XDG_STATE_HOME"); state_home && *state_home) {
+    default_recordings = fs::path(state_home) / "splatcast" / "recordings";
+  } else if (const char* home = std::getenv("HOME"); home && *home) {
+    default_recordings = fs::path(home) / ".local" / "state" / "splatcast" / "recordings";
+  }
+  server::RecordingConfig recording;
+  recording.dir = args.str("recordings", default_recordings.string());
+  const auto record_rooms = tools::split_list(args.str("record-rooms"));
+  recording.writer.fsync_interval = std::chrono::milliseconds(static_cast<int64_t>(args.num("record-fsync-ms", 1000, 10, 600000)));
+  recording.writer.buffer_bytes = static_cast<size_t>(args.num("record-buffer-bytes", 4 << 20, 64 << 10, 1 << 30));
   args.finish();
   if (!args.positional.empty()) throw UsageError{"unexpected argument '" + args.positional[0] + "'"};
 
@@ -209,6 +229,18 @@ int run(int argc, char** argv) {
     limits.first_participant_id = 1 + static_cast<uint32_t>(rd() % (1u << 20));
   }
   server::Hub hub(*store, *bus, metrics, limits);
+  recording.node_id = node_id;
+  if (recording.node_id.empty()) {
+    char host[256] = {};
+    if (gethostname(host, sizeof(host) - 1) == 0) recording.node_id = host;
+  }
+  hub.configure_recordings(recording);
+  for (const auto& room : record_rooms) {
+    if (auto r = hub.start_recording(room, "--record-rooms"); !r) {
+      spdlog::error("--record-rooms {}: {}", room, r.message());
+      return 1;
+    }
+  }
   server::ServerState state;
   asio::io_context io(threads);
 
@@ -348,6 +380,7 @@ int run(int argc, char** argv) {
     std::lock_guard lock(reload_mu);
     if (reloader.joinable()) reloader.join();
   }
+  hub.stop_all_recordings("the server shut down");
   bus->close();
   return 0;
 }

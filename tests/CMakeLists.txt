@@ -62,6 +62,12 @@ target_link_libraries(test_cluster PRIVATE splatcast::net nlohmann_json::nlohman
 target_compile_definitions(test_cluster PRIVATE SPLATCAST_SERVER_BIN="$<TARGET_FILE:splatcast-server>")
 add_dependencies(test_cluster splatcast-server)
 
+splatcast_test(test_vmc tools/test_vmc.cpp)
+target_link_libraries(test_vmc PRIVATE splatcast::mocap splatcast::net nlohmann_json::nlohmann_json)
+target_compile_definitions(test_vmc PRIVATE SPLATCAST_SERVER_BIN="$<TARGET_FILE:splatcast-server>"
+                                            SPLATCAST_PUBLISH_BIN="$<TARGET_FILE:splatcast-publish>")
+add_dependencies(test_vmc splatcast-server splatcast-publish)
+
 add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.sh $<TARGET_FILE:splatcast>
                                     ${SPLATCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set_tests_properties(test_cli PROPERTIES TIMEOUT 600)

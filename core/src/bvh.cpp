@@ -369,19 +369,19 @@ Mat3d align_frames(const Vec3d& from_primary, const Vec3d& from_secondary, const
 
 }  // namespace
 
-Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> target_rest, BvhRetargetReport* report) {
+Result<RigRetarget> RigRetarget::create(std::span<const BvhJoint> joints, std::span<const float> target_rest, BvhRetargetReport* report) {
   if (target_rest.size() != 3 * kNumJoints) return make_error("bvh retarget: target skeleton needs {} joints", kNumJoints);
-  const size_t nj = bvh.joints.size();
+  const size_t nj = joints.size();
   std::vector<NameInfo> names(nj);
-  for (size_t i = 0; i < nj; ++i) names[i] = analyse_name(bvh.joints[i].name);
-  auto parent_of = [&](int j) { return bvh.joints[static_cast<size_t>(j)].parent; };
+  for (size_t i = 0; i < nj; ++i) names[i] = analyse_name(joints[i].name);
+  auto parent_of = [&](int j) { return joints[static_cast<size_t>(j)].parent; };
   auto is_ancestor = [&](int a, int b) {
     for (int p = parent_of(b); p >= 0; p = parent_of(p)) {
       if (p == a) return true;
     }
     return false;
   };
-  auto name_of = [&](int j) -> const std::string& { return bvh.joints[static_cast<size_t>(j)].name; };
+  auto name_of = [&](int j) -> const std::string& { return joints[static_cast<size_t>(j)].name; };
   std::vector<std::string> warnings;
 
   // "Shoulder" is the collar when the same rig also has an upper-arm joint (Mixamo), else the arm.
@@ -457,7 +457,7 @@ Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> tar
   // Rest positions of the source in its own frame (all rotations zero, offsets as given).
   std::vector<Vec3d> rest(nj);
   for (size_t i = 0; i < nj; ++i) {
-    const auto& j = bvh.joints[i];
+    const auto& j = joints[i];
     rest[i] = j.parent < 0 ? Vec3d::Zero() : Vec3d(rest[static_cast<size_t>(j.parent)] + offset_of(j));
   }
   auto rest_of = [&](int smplx) { return rest[static_cast<size_t>(src[static_cast<size_t>(smplx)])]; };
@@ -554,67 +554,17 @@ Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> tar
   }
   if (!unmapped.empty()) warnings.push_back("joints unmapped (they follow their parent): " + unmapped);
 
-  PoseSequence seq;
-  seq.fps = 1.0 / bvh.frame_time;
-  seq.frames.resize(bvh.frame_count);
-  std::vector<Mat3d> global(nj);
-  std::vector<Vec3d> position(nj);
-  Vec3d first_root = Vec3d::Zero();
-  bool absolute_height = true;
-  const double pelvis_height = tgt(0).y();
-  for (size_t f = 0; f < bvh.frame_count; ++f) {
-    const float* values = &bvh.motion[f * bvh.channels_per_frame];
-    // Forward kinematics of the source: rotations, and translations (an offset, or the values of
-    // a joint's position channels where it has them).
-    for (size_t i = 0; i < nj; ++i) {
-      const auto& j = bvh.joints[i];
-      Mat3d local = Mat3d::Identity();
-      Vec3d translation = offset_of(j);
-      for (size_t c = 0; c < j.channels.size(); ++c) {
-        const BvhChannel ch = j.channels[c];
-        const double v = values[j.first_channel + c];
-        if (ch <= BvhChannel::kZpos) {
-          translation[static_cast<int>(ch)] = v;
-        } else {
-          local = local * channel_rotation(ch, v);
-        }
-      }
-      if (j.parent < 0) {
-        global[i] = local;
-        position[i] = translation;
-      } else {
-        const auto p = static_cast<size_t>(j.parent);
-        global[i] = global[p] * local;
-        position[i] = position[p] + global[p] * translation;
-      }
-    }
-    const Vec3d root_pos = scale * (w * position[static_cast<size_t>(pelvis)]);
-    if (f == 0) {
-      first_root = root_pos;
-      // Root heights far from a standing pelvis mean the channels are relative to the rest pose.
-      absolute_height = root_pos.y() > 0.3 * pelvis_height && root_pos.y() < 1.7 * pelvis_height;
-    }
-    PoseParams& p = seq.frames[f];
-    p.fill(0.0f);
-    p[0] = static_cast<float>(root_pos.x() - first_root.x());
-    p[1] = static_cast<float>(absolute_height ? root_pos.y() - pelvis_height : root_pos.y() - first_root.y());
-    p[2] = static_cast<float>(root_pos.z() - first_root.z());
-    std::array<Mat3d, 22> gt;
-    for (int j = 0; j < 22; ++j) {
-      const int parent = kSmplxParents[static_cast<size_t>(j)];
-      const int sj = src[static_cast<size_t>(j)];
-      if (sj < 0) {
-        gt[static_cast<size_t>(j)] = gt[static_cast<size_t>(parent)];
-      } else {
-        gt[static_cast<size_t>(j)] = w * global[static_cast<size_t>(sj)] * w.transpose() * correction[static_cast<size_t>(j)];
-      }
-      const Mat3d local = parent < 0 ? gt[0] : Mat3d(gt[static_cast<size_t>(parent)].transpose() * gt[static_cast<size_t>(j)]);
-      const Vec3d aa = axis_angle_from_matrix(local);
-      const size_t base = j == 0 ? kGlobalOrient : static_cast<size_t>(kBodyPose + 3 * (j - 1));
-      for (int a = 0; a < 3; ++a) p[base + static_cast<size_t>(a)] = static_cast<float>(aa[a]);
-    }
-    if (auto s = validate_pose(p); !s) return make_error("bvh retarget: frame {}: {}", f, s.message());
-  }
+  RigRetarget rig;
+  rig.parent_.resize(nj);
+  for (size_t i = 0; i < nj; ++i) rig.parent_[i] = joints[i].parent;
+  rig.src_ = src;
+  rig.pelvis_ = pelvis;
+  rig.w_ = w;
+  rig.scale_ = scale;
+  rig.correction_ = correction;
+  rig.pelvis_height_ = tgt(0).y();
+  rig.global_.resize(nj);
+  rig.position_.resize(nj);
   if (report) {
     report->source_of_joint = src;
     report->scale = scale;
@@ -626,6 +576,91 @@ Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> tar
     const bool flipped = source_basis.col(2).dot(Vec3d::UnitZ()) < 0;
     report->facing = fmt::format("source up {}, left {}, forward {}{}", axis_name(up_s), axis_name(left_s),
                                  axis_name(source_basis.col(2)), flipped ? ", turned to face +Z" : "");
+  }
+  return rig;
+}
+
+void RigRetarget::continue_from(const RigRetarget& previous) {
+  have_origin_ = previous.have_origin_;
+  absolute_height_ = previous.absolute_height_;
+  first_root_ = previous.first_root_;
+}
+
+Result<PoseParams> RigRetarget::pose(std::span<const Mat3d> local_rotation, std::span<const Vec3d> local_translation) {
+  const size_t nj = parent_.size();
+  if (local_rotation.size() != nj || local_translation.size() != nj) {
+    return make_error("retarget: {} rotations and {} translations for a rig of {} joints", local_rotation.size(),
+                      local_translation.size(), nj);
+  }
+  for (size_t i = 0; i < nj; ++i) {
+    if (parent_[i] < 0) {
+      global_[i] = local_rotation[i];
+      position_[i] = local_translation[i];
+    } else {
+      const auto p = static_cast<size_t>(parent_[i]);
+      global_[i] = global_[p] * local_rotation[i];
+      position_[i] = position_[p] + global_[p] * local_translation[i];
+    }
+  }
+  const Vec3d root_pos = scale_ * (w_ * position_[static_cast<size_t>(pelvis_)]);
+  if (!have_origin_) {
+    have_origin_ = true;
+    first_root_ = root_pos;
+    // Root heights far from a standing pelvis mean the channels are relative to the rest pose.
+    absolute_height_ = root_pos.y() > 0.3 * pelvis_height_ && root_pos.y() < 1.7 * pelvis_height_;
+  }
+  PoseParams p;
+  p.fill(0.0f);
+  p[0] = static_cast<float>(root_pos.x() - first_root_.x());
+  p[1] = static_cast<float>(absolute_height_ ? root_pos.y() - pelvis_height_ : root_pos.y() - first_root_.y());
+  p[2] = static_cast<float>(root_pos.z() - first_root_.z());
+  std::array<Mat3d, 22> gt;
+  for (int j = 0; j < 22; ++j) {
+    const int parent = kSmplxParents[static_cast<size_t>(j)];
+    const int sj = src_[static_cast<size_t>(j)];
+    if (sj < 0) {
+      gt[static_cast<size_t>(j)] = gt[static_cast<size_t>(parent)];
+    } else {
+      gt[static_cast<size_t>(j)] = w_ * global_[static_cast<size_t>(sj)] * w_.transpose() * correction_[static_cast<size_t>(j)];
+    }
+    const Mat3d local = parent < 0 ? gt[0] : Mat3d(gt[static_cast<size_t>(parent)].transpose() * gt[static_cast<size_t>(j)]);
+    const Vec3d aa = axis_angle_from_matrix(local);
+    const size_t base = j == 0 ? kGlobalOrient : static_cast<size_t>(kBodyPose + 3 * (j - 1));
+    for (int a = 0; a < 3; ++a) p[base + static_cast<size_t>(a)] = static_cast<float>(aa[a]);
+  }
+  if (auto s = validate_pose(p); !s) return s.error();
+  return p;
+}
+
+Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> target_rest, BvhRetargetReport* report) {
+  auto rig = RigRetarget::create(bvh.joints, target_rest, report);
+  if (!rig) return rig.error();
+  const size_t nj = bvh.joints.size();
+  PoseSequence seq;
+  seq.fps = 1.0 / bvh.frame_time;
+  seq.frames.resize(bvh.frame_count);
+  std::vector<Mat3d> rotation(nj);
+  std::vector<Vec3d> translation(nj);
+  for (size_t f = 0; f < bvh.frame_count; ++f) {
+    const float* values = &bvh.motion[f * bvh.channels_per_frame];
+    // A joint's translation is its offset, or the values of its position channels where it has them.
+    for (size_t i = 0; i < nj; ++i) {
+      const auto& j = bvh.joints[i];
+      rotation[i] = Mat3d::Identity();
+      translation[i] = offset_of(j);
+      for (size_t c = 0; c < j.channels.size(); ++c) {
+        const BvhChannel ch = j.channels[c];
+        const double v = values[j.first_channel + c];
+        if (ch <= BvhChannel::kZpos) {
+          translation[i][static_cast<int>(ch)] = v;
+        } else {
+          rotation[i] = rotation[i] * channel_rotation(ch, v);
+        }
+      }
+    }
+    auto pose = rig->pose(rotation, translation);
+    if (!pose) return make_error("bvh retarget: frame {}: {}", f, pose.message());
+    seq.frames[f] = *pose;
   }
   return seq;
 }

@@ -362,6 +362,36 @@ class Service final : public proto::Splatcast::CallbackService {
     return reactor;
   }
 
+  grpc::ServerUnaryReactor* Record(grpc::CallbackServerContext* context, const proto::RecordRequest* request,
+                                   proto::RecordingInfo* response) override {
+    auto* reactor = context->DefaultReactor();
+    auto auth = authenticate(context, secret_, hub_.metrics());
+    if (auth.refusal) {
+      reactor->Finish(*auth.refusal);
+      return reactor;
+    }
+    if (auth.claims && !(auth.claims->grants & kGrantRecord)) {
+      hub_.metrics().auth_refusals.fetch_add(1);
+      reactor->Finish(grpc::Status(grpc::StatusCode::PERMISSION_DENIED, "the token has no record grant"));
+      return reactor;
+    }
+    if (auth.claims && !auth.claims->allows_room(request->room())) {
+      hub_.metrics().auth_refusals.fetch_add(1);
+      reactor->Finish(grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
+                                   fmt::format("the token is for room '{}', not '{}'", auth.claims->room, request->room())));
+      return reactor;
+    }
+    const std::string by = auth.claims ? auth.claims->identity : "grpc " + context->peer();
+    auto result = request->stop() ? hub_.stop_recording(request->room(), by) : hub_.start_recording(request->room(), by);
+    if (!result) {
+      reactor->Finish(grpc::Status(request->stop() ? grpc::StatusCode::NOT_FOUND : grpc::StatusCode::FAILED_PRECONDITION, result.message()));
+      return reactor;
+    }
+    *response = *result;
+    reactor->Finish(grpc::Status::OK);
+    return reactor;
+  }
+
  private:
   Hub& hub_;
   std::optional<std::string> secret_;

@@ -396,11 +396,15 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     const unsigned version = req.version();
     const bool keep_alive = req.keep_alive();
     const bool head = req.method() == http::verb::head;
+    const std::string path(path_of(req.target()));
+    if (path.rfind("/v1/rooms/", 0) == 0) {
+      room_recording(req, path);
+      return;
+    }
     if (req.method() != http::verb::get && !head && req.method() != http::verb::options) {
       send_text(http::status::method_not_allowed, version, keep_alive, "only GET, HEAD and OPTIONS\n");
       return;
     }
-    const std::string path(path_of(req.target()));
     if (req.method() == http::verb::options) {
       preflight(req, path);
       return;
@@ -435,6 +439,17 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     } else if (path.rfind("/v1/models/", 0) == 0) {
       if (!authorised(req)) return;
       serve_model(req, path.substr(11));
+    } else if (path == "/v1/recordings") {
+      auto claims = require_grant(req, kGrantRecord, "");
+      if (!claims) return;
+      nlohmann::json list = nlohmann::json::array();
+      for (const auto& r : server_.hub.list_recordings()) {
+        if (*claims && !(*claims)->allows_room(r.room())) continue;
+        list.push_back(recording_json(r));
+      }
+      send_text(http::status::ok, version, keep_alive, nlohmann::json{{"recordings", list}}.dump(2) + "\n", head, "application/json");
+    } else if (path.rfind("/v1/recordings/", 0) == 0) {
+      serve_recording(req, path.substr(15));
     } else {
       serve_file(req, path);
     }
@@ -457,6 +472,190 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     return std::optional<TokenClaims>(std::move(verified).value());
   }
 
+  // The claims of a request that needs `grant` (for `room` when known: else the caller checks
+  // the room); answers 401 or 403 itself and returns nullopt when refused. An open server's
+  // requests have no claims and may do anything.
+  std::optional<std::optional<TokenClaims>> require_grant(const http::request<http::string_body>& req, uint32_t grant,
+                                                          const std::string& room) {
+    auto claims = check_token(req);
+    if (!claims) {
+      authorised(req);  // answers the 401
+      return std::nullopt;
+    }
+    if (*claims && (!((*claims)->grants & grant) || (!room.empty() && !(*claims)->allows_room(room)))) {
+      server_.hub.metrics().auth_refusals.fetch_add(1);
+      send_text(http::status::forbidden, req.version(), req.keep_alive(),
+                !((*claims)->grants & grant) ? fmt::format("the token has no {} grant\n", grants_string(grant))
+                                             : fmt::format("the token is for room '{}', not '{}'\n", (*claims)->room, room));
+      return std::nullopt;
+    }
+    return std::move(claims).value();
+  }
+
+  static nlohmann::json recording_json(const proto::RecordingInfo& r) {
+    return {{"id", r.id()},
+            {"room", r.room()},
+            {"url", r.url()},
+            {"start_time_us", r.start_time_us()},
+            {"end_time_us", r.end_time_us()},
+            {"size_bytes", r.size_bytes()},
+            {"frames", r.frames()},
+            {"streams", r.streams()},
+            {"frames_dropped", r.frames_dropped()},
+            {"active", r.active()},
+            {"complete", r.complete()},
+            {"node_id", r.node_id()},
+            {"stopped", r.stopped()}};
+  }
+
+  // POST /v1/rooms/<room>/recording starts recording the room, DELETE ends it (the record grant).
+  void room_recording(const http::request<http::string_body>& req, const std::string& path) {
+    const unsigned version = req.version();
+    const bool keep_alive = req.keep_alive();
+    const std::string_view rest = std::string_view(path).substr(10);
+    const size_t slash = rest.find('/');
+    if (slash == std::string_view::npos || rest.substr(slash) != "/recording") {
+      send_text(http::status::not_found, version, keep_alive, "rooms answer only /v1/rooms/<room>/recording\n");
+      return;
+    }
+    const std::string room(rest.substr(0, slash));
+    if (req.method() == http::verb::options) {
+      http::response<http::empty_body> res{http::status::no_content, version};
+      res.set(http::field::server, "splatcast-server");
+      res.set(http::field::access_control_allow_origin, "*");
+      res.set(http::field::access_control_allow_methods, "POST, DELETE, OPTIONS");
+      res.set(http::field::access_control_allow_headers, "Authorization");
+      res.set(http::field::access_control_max_age, "600");
+      res.keep_alive(keep_alive);
+      send(std::move(res));
+      return;
+    }
+    if (req.method() != http::verb::post && req.method() != http::verb::delete_) {
+      send_text(http::status::method_not_allowed, version, keep_alive, "POST starts a recording, DELETE stops it\n");
+      return;
+    }
+    auto claims = require_grant(req, kGrantRecord, room);
+    if (!claims) return;
+    const std::string by = *claims ? (*claims)->identity : "http " + peer_;
+    auto result = req.method() == http::verb::post ? server_.hub.start_recording(room, by) : server_.hub.stop_recording(room, by);
+    if (!result) {
+      const bool missing = req.method() == http::verb::delete_;
+      send_text(missing ? http::status::not_found : http::status::bad_request, version, keep_alive, result.message() + "\n");
+      return;
+    }
+    send_text(req.method() == http::verb::post ? http::status::created : http::status::ok, version, keep_alive,
+              recording_json(*result).dump(2) + "\n", false, "application/json");
+  }
+
+  // GET /v1/recordings/<id>: the file, with ETag (its size and time: an active one changes as it
+  // grows) and single byte ranges (at most kMaxRangeBytes a response; Content-Range says what came).
+  void serve_recording(const http::request<http::string_body>& req, const std::string& id) {
+    const unsigned version = req.version();
+    const bool keep_alive = req.keep_alive();
+    auto claims = require_grant(req, kGrantRecord, "");
+    if (!claims) return;
+    const auto path = server_.hub.recording_path(id);
+    if (!path) {
+      send_text(http::status::not_found, version, keep_alive, fmt::format("no recording '{}' here (see /v1/recordings)\n", id.substr(0, 128)));
+      return;
+    }
+    beast::error_code ec;
+    beast::file posix;
+    posix.open(path->c_str(), beast::file_mode::scan, ec);
+    if (ec) {
+      send_text(http::status::not_found, version, keep_alive, "the recording cannot be read\n");
+      return;
+    }
+    if (*claims) {
+      // The room is in the file's start record; a token for another room is refused.
+      auto reader = RecordingReader::open(*path);
+      if (!reader || !(*claims)->allows_room((*reader)->start().room())) {
+        send_text(http::status::forbidden, version, keep_alive, "the token is not for this recording's room\n");
+        return;
+      }
+    }
+    const uint64_t size = posix.size(ec);
+    std::error_code fec;
+    const auto mtime = std::filesystem::last_write_time(*path, fec).time_since_epoch().count();
+    const std::string etag = fmt::format("\"{}-{}-{:x}\"", id, size, mtime);
+    auto set_common = [&](auto& res) {
+      res.set(http::field::server, "splatcast-server");
+      res.set(http::field::content_type, "application/octet-stream");
+      res.set(http::field::etag, etag);
+      res.set(http::field::cache_control, "no-cache");
+      res.set(http::field::accept_ranges, "bytes");
+      res.set(http::field::access_control_allow_origin, "*");
+      res.set(http::field::access_control_expose_headers, "ETag, Content-Length, Content-Range");
+      res.set(http::field::content_disposition, fmt::format("attachment; filename=\"{}{}\"", id, kRecordingExtension));
+      res.keep_alive(keep_alive);
+    };
+    const std::string_view if_none = req[http::field::if_none_match];
+    if (!if_none.empty() && (if_none == etag || if_none == "*" || if_none.find(etag) != std::string_view::npos)) {
+      http::response<http::empty_body> res{http::status::not_modified, version};
+      set_common(res);
+      send(std::move(res));
+      return;
+    }
+    const std::string_view range = req[http::field::range];
+    const std::string_view if_range = req[http::field::if_range];
+    std::optional<std::pair<uint64_t, uint64_t>> r;
+    if (!range.empty() && (if_range.empty() || if_range == etag)) r = parse_range(range, size);
+    if (r && r->first >= size) {
+      http::response<http::empty_body> res{http::status::range_not_satisfiable, version};
+      set_common(res);
+      res.set(http::field::content_range, fmt::format("bytes */{}", size));
+      res.content_length(0);
+      send(std::move(res));
+      return;
+    }
+    if (r) {
+      constexpr uint64_t kMaxRangeBytes = 16u << 20;
+      const uint64_t first = r->first, last = std::min(r->second, first + kMaxRangeBytes - 1);
+      http::response<http::string_body> res{http::status::partial_content, version};
+      set_common(res);
+      res.set(http::field::content_range, fmt::format("bytes {}-{}/{}", first, last, size));
+      if (req.method() == http::verb::head) {
+        res.content_length(last - first + 1);
+        send(std::move(res));
+        return;
+      }
+      std::string body(last - first + 1, '\0');
+      posix.seek(first, ec);
+      size_t got = 0;
+      while (!ec && got < body.size()) {
+        const size_t n = posix.read(body.data() + got, body.size() - got, ec);
+        if (n == 0) break;
+        got += n;
+      }
+      if (ec || got != body.size()) {
+        send_text(http::status::internal_server_error, version, keep_alive, "the recording cannot be read\n");
+        return;
+      }
+      res.body() = std::move(body);
+      res.prepare_payload();
+      send(std::move(res));
+      return;
+    }
+    if (req.method() == http::verb::head) {
+      http::response<http::empty_body> res{http::status::ok, version};
+      set_common(res);
+      res.content_length(size);
+      send(std::move(res));
+      return;
+    }
+    http::file_body::value_type body;
+    body.reset(std::move(posix), ec);
+    if (ec) {
+      send_text(http::status::internal_server_error, version, keep_alive, "the recording cannot be read\n");
+      return;
+    }
+    http::response<http::file_body> res{std::piecewise_construct, std::make_tuple(std::move(body)),
+                                        std::make_tuple(http::status::ok, version)};
+    set_common(res);
+    res.prepare_payload();
+    send(std::move(res));
+  }
+
   bool authorised(const http::request<http::string_body>& req) {
     auto claims = check_token(req);
     if (claims) return true;
@@ -475,7 +674,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   // CORS preflight: a page on another origin may send the Authorization, Range and
   // If-None-Match headers to the model and avatar endpoints (the token still decides).
   void preflight(const http::request<http::string_body>& req, const std::string& path) {
-    const bool api = path == "/v1/avatars" || path.rfind("/v1/models/", 0) == 0;
+    const bool api = path == "/v1/avatars" || path.rfind("/v1/models/", 0) == 0 || path.rfind("/v1/recordings", 0) == 0;
     http::response<http::empty_body> res{api ? http::status::no_content : http::status::method_not_allowed, req.version()};
     res.set(http::field::server, "splatcast-server");
     if (api) {

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <ctime>
 
 namespace splatcast::server {
 namespace {
@@ -218,15 +219,19 @@ Handled Hub::handle_join(const std::shared_ptr<Connection>& c, const proto::Join
   {
     std::unique_lock rooms_lock(rooms_mu_);
     auto& slot = rooms_[room_name];
+    std::shared_ptr<RecordingWriter> recorder;
     if (!slot) {
       slot = std::make_shared<Room>();
       slot->syncing = true;  // what the other nodes hold of it comes first
       created = true;
+      std::lock_guard recordings_lock(recordings_mu_);
+      if (auto it = recordings_.find(room_name); it != recordings_.end()) recorder = it->second.writer;
     }
     std::shared_ptr<Room> room = slot;
     // The room is locked before the map is released, so that a last leave cannot erase it between.
     std::lock_guard room_lock(room->mu);
     rooms_lock.unlock();
+    if (recorder) attach_recorder_locked(*room, room_name, recorder);
     if (room->syncing) {
       room->pending.push_back(std::move(member));
     } else {
@@ -388,6 +393,7 @@ void Hub::on_bus_frame(const std::string& room_name, const SharedMessage& frame)
   {
     std::lock_guard lock(room->mu);
     room->latest[stream] = frame;
+    if (room->recorder) room->recorder->append(RecordType::kFrame, unix_time_us(), frame->message.frame());
     for (auto& [pid, member] : room->members) {
       if (!member.subscribe || member.info.stream_id() == stream) continue;
       Connection& c = *member.connection;
@@ -430,6 +436,13 @@ void Hub::on_bus_event(const std::string& room_name, const SharedMessage& event,
           room->left_while_syncing.insert(left.participant_id());
           if (left.stream_id() != 0) room->left_while_syncing.insert(left.stream_id());
         }
+      }
+    }
+    if (room->recorder) {
+      if (event->message.has_participant_joined()) {
+        room->recorder->append(RecordType::kJoined, unix_time_us(), event->message.participant_joined().participant());
+      } else if (event->message.has_participant_left()) {
+        room->recorder->append(RecordType::kLeft, unix_time_us(), event->message.participant_left());
       }
     }
     if (event->message.has_participant_left()) {
@@ -508,7 +521,7 @@ void Hub::leave(const std::shared_ptr<Connection>& c, std::string_view reason) {
   {
     std::lock_guard lock(room->mu);
     auto it = room->members.find(participant);
-    if (it != room->members.end() && it->second.subscribe && --room->viewers == 0) bus_.watch_frames(room_name, false);
+    if (it != room->members.end() && it->second.subscribe && --room->viewers == 0) bus_.watch_frames(room_name, false);  // no recorder either
     if (it != room->members.end()) room->members.erase(it);
   }
   spdlog::info("{} {}: participant {} left room '{}' ({})", c->transport(), c->peer(), participant, room_name, reason);
@@ -632,6 +645,183 @@ void Hub::sweep() {
     if (c->outbox().stalled(now, limits_.slow_timeout)) slow.push_back(std::move(c));
   }
   for (auto& c : slow) disconnect_stalled(c);
+}
+
+// ---- recordings ----------------------------------------------------------------------------------
+
+void Hub::configure_recordings(RecordingConfig config) {
+  std::lock_guard lock(recordings_mu_);
+  recording_config_ = std::move(config);
+}
+
+void Hub::attach_recorder_locked(Room& room, const std::string& room_name, const std::shared_ptr<RecordingWriter>& writer) {
+  if (room.recorder == writer) return;
+  room.recorder = writer;
+  // The recorder watches the room's frames like a viewer (across nodes, the bus sends them here).
+  if (room.viewers++ == 0) bus_.watch_frames(room_name, true);
+  // Who is there now, and where their streams stand: a replay starts from this.
+  const int64_t now = unix_time_us();
+  for (const auto& [pid, m] : room.members) writer->append(RecordType::kPresent, now, m.info);
+  for (const auto& [pid, m] : room.remote) writer->append(RecordType::kPresent, now, m.info);
+  for (const auto& [sid, frame] : room.latest) writer->append(RecordType::kFrame, now, frame->message.frame());
+}
+
+proto::RecordingInfo Hub::live_info(const ActiveRecording& r) const {
+  proto::RecordingInfo info = r.info;
+  info.set_frames(r.writer->frames());
+  info.set_frames_dropped(r.writer->frames_dropped());
+  info.set_size_bytes(r.writer->bytes_written());
+  info.set_end_time_us(unix_time_us());
+  info.set_active(r.writer->error().empty());
+  if (!r.writer->error().empty()) info.set_stopped(r.writer->error());
+  return info;
+}
+
+core::Result<proto::RecordingInfo> Hub::start_recording(const std::string& room_name, const std::string& by) {
+  if (auto refusal = check_room_name(room_name)) return core::make_error("{}", refusal->message);
+  std::shared_ptr<RecordingWriter> writer;
+  proto::RecordingInfo info;
+  {
+    std::lock_guard lock(recordings_mu_);
+    if (auto it = recordings_.find(room_name); it != recordings_.end()) return live_info(it->second);
+    if (recording_config_.dir.empty()) return core::make_error("this server records nothing (no --recordings directory)");
+    std::error_code ec;
+    std::filesystem::create_directories(recording_config_.dir, ec);
+    if (ec) return core::make_error("recordings directory {}: {}", recording_config_.dir.string(), ec.message());
+    const int64_t now = unix_time_us();
+    const std::time_t seconds = static_cast<std::time_t>(now / 1'000'000);
+    std::tm utc{};
+    gmtime_r(&seconds, &utc);
+    char stamp[32];
+    std::strftime(stamp, sizeof(stamp), "%Y%m%dT%H%M%SZ", &utc);
+    std::string id = fmt::format("{}-{}", room_name, stamp);
+    for (int n = 2; std::filesystem::exists(recording_config_.dir / (id + kRecordingExtension)); ++n) {
+      id = fmt::format("{}-{}-{}", room_name, stamp, n);
+    }
+    proto::RecordingStart start;
+    start.set_format_version(kRecordingVersion);
+    start.set_room(room_name);
+    start.set_node_id(recording_config_.node_id);
+    start.set_start_time_us(now);
+    start.set_software("splatcast-server");
+    auto created = RecordingWriter::create(recording_config_.dir / (id + kRecordingExtension), start, recording_config_.writer);
+    if (!created) return created.error();
+    writer = std::move(*created);
+    info.set_id(id);
+    info.set_room(room_name);
+    info.set_url("/v1/recordings/" + id);
+    info.set_start_time_us(now);
+    info.set_node_id(recording_config_.node_id);
+    recordings_[room_name] = ActiveRecording{writer, info};
+  }
+  if (auto room = find_room(room_name)) {
+    std::lock_guard lock(room->mu);
+    attach_recorder_locked(*room, room_name, writer);
+  }
+  metrics_.recordings_started.fetch_add(1, std::memory_order_relaxed);
+  spdlog::info("recording room '{}' to {} (asked by {})", room_name, writer->path().string(), by);
+  info.set_active(true);
+  return info;
+}
+
+core::Result<proto::RecordingInfo> Hub::stop_recording(const std::string& room_name, const std::string& by) {
+  ActiveRecording r;
+  {
+    std::lock_guard lock(recordings_mu_);
+    auto it = recordings_.find(room_name);
+    if (it == recordings_.end()) return core::make_error("room '{}' is not being recorded", room_name);
+    r = std::move(it->second);
+    recordings_.erase(it);
+  }
+  if (auto room = find_room(room_name)) {
+    std::lock_guard lock(room->mu);
+    if (room->recorder == r.writer) {
+      room->recorder.reset();
+      if (--room->viewers == 0) bus_.watch_frames(room_name, false);
+    }
+  }
+  r.writer->close(fmt::format("stopped by {}", by));
+  proto::RecordingInfo info = live_info(r);
+  info.set_active(false);
+  info.set_complete(r.writer->error().empty());
+  spdlog::info("recording of room '{}' stopped by {}: {} frames, {} dropped, {} bytes in {}", room_name, by, info.frames(),
+               info.frames_dropped(), info.size_bytes(), r.writer->path().string());
+  return info;
+}
+
+void Hub::stop_all_recordings(const std::string& reason) {
+  std::vector<std::string> rooms;
+  {
+    std::lock_guard lock(recordings_mu_);
+    for (const auto& [room, r] : recordings_) rooms.push_back(room);
+  }
+  for (const auto& room : rooms) (void)stop_recording(room, reason);
+}
+
+std::optional<std::filesystem::path> Hub::recording_path(const std::string& id) const {
+  if (!valid_recording_id(id)) return std::nullopt;
+  std::lock_guard lock(recordings_mu_);
+  if (recording_config_.dir.empty()) return std::nullopt;
+  auto path = recording_config_.dir / (id + kRecordingExtension);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
+  return path;
+}
+
+std::vector<proto::RecordingInfo> Hub::list_recordings(size_t limit) {
+  std::filesystem::path dir;
+  std::map<std::string, proto::RecordingInfo> active;  // by id
+  {
+    std::lock_guard lock(recordings_mu_);
+    dir = recording_config_.dir;
+    for (const auto& [room, r] : recordings_) active[r.info.id()] = live_info(r);
+  }
+  std::vector<proto::RecordingInfo> out;
+  std::error_code ec;
+  if (dir.empty() || !std::filesystem::is_directory(dir, ec)) {
+    for (auto& [id, info] : active) out.push_back(std::move(info));
+    return out;
+  }
+  std::vector<std::filesystem::directory_entry> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    if (entry.path().extension() == kRecordingExtension && entry.is_regular_file(ec) && valid_recording_id(entry.path().stem().string())) {
+      files.push_back(entry);
+    }
+  }
+  std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) { return a.path().stem() > b.path().stem(); });
+  if (files.size() > limit) files.resize(limit);
+  for (const auto& f : files) {
+    const std::string id = f.path().stem().string();
+    if (auto it = active.find(id); it != active.end()) {
+      out.push_back(it->second);
+      continue;
+    }
+    const uint64_t size = f.file_size(ec);
+    const auto mtime = f.last_write_time(ec);
+    {
+      std::lock_guard lock(recordings_mu_);
+      auto c = summaries_.find(id);
+      if (c != summaries_.end() && c->second.size == size && c->second.mtime == mtime) {
+        out.push_back(c->second.info);
+        continue;
+      }
+    }
+    // Read outside the lock: a long file takes a while, and nothing else waits for it.
+    auto info = summarize_recording(f.path());
+    if (!info) {
+      proto::RecordingInfo bad;
+      bad.set_id(id);
+      bad.set_url("/v1/recordings/" + id);
+      bad.set_size_bytes(size);
+      bad.set_stopped(info.message());
+      out.push_back(std::move(bad));
+      continue;
+    }
+    std::lock_guard lock(recordings_mu_);
+    summaries_[id] = SummaryCache{size, mtime, *info};
+    out.push_back(std::move(*info));
+  }
+  return out;
 }
 
 size_t Hub::connection_count() const {

@@ -54,6 +54,7 @@ std::string Metrics::render(int64_t rooms, int64_t participants) const {
   metric("splatcast_static_refusals_total", "counter", "Static-file requests refused (bad path, or nothing under the web root).",
          static_refusals.load());
   metric("splatcast_model_bytes_served_total", "counter", "Model file bytes sent over HTTP.", model_bytes_served.load());
+  metric("splatcast_recordings_started_total", "counter", "Room recordings started (docs/recording.md).", recordings_started.load());
   metric("splatcast_bus_frames_out_total", "counter", "Frames published to other nodes.", bus_frames_out.load());
   metric("splatcast_bus_frame_bytes_out_total", "counter", "Payload bytes of the frames published to other nodes.",
          bus_frame_bytes_out.load());

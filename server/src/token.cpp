@@ -48,8 +48,10 @@ core::Result<uint32_t> parse_grants(std::string_view list) {
       grants |= kGrantPublish;
     } else if (item == "subscribe") {
       grants |= kGrantSubscribe;
+    } else if (item == "record") {
+      grants |= kGrantRecord;
     } else if (!item.empty()) {
-      return core::make_error("unknown grant '{}' (use publish, subscribe)", item);
+      return core::make_error("unknown grant '{}' (use publish, subscribe, record)", item);
     }
     if (comma == std::string_view::npos) break;
     list.remove_prefix(comma + 1);
@@ -61,6 +63,7 @@ std::string grants_string(uint32_t grants) {
   std::string s;
   if (grants & kGrantPublish) s += "publish";
   if (grants & kGrantSubscribe) s += s.empty() ? "subscribe" : ",subscribe";
+  if (grants & kGrantRecord) s += s.empty() ? "record" : ",record";
   return s.empty() ? "none" : s;
 }
 
@@ -142,6 +145,7 @@ std::string issue_token(const TokenClaims& claims, std::string_view secret) {
   nlohmann::json grants = nlohmann::json::array();
   if (claims.grants & kGrantPublish) grants.push_back("publish");
   if (claims.grants & kGrantSubscribe) grants.push_back("subscribe");
+  if (claims.grants & kGrantRecord) grants.push_back("record");
   const nlohmann::json payload = {{"sub", claims.identity}, {"room", claims.room}, {"grants", grants},
                                   {"iat", claims.issued_at},  {"nbf", claims.not_before}, {"exp", claims.expires}};
   const std::string input = base64url_encode(R"({"alg":"HS256","typ":"JWT"})") + "." + base64url_encode(payload.dump());

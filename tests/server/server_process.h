@@ -46,22 +46,12 @@ inline double metric(uint16_t http_port, const std::string& name) {
   return net::prometheus_value(res->body, name).value_or(-1);
 }
 
-class ServerProcess {
+/// A program of the build run as a child, its stdout and stderr in a log file.
+class ChildProcess {
  public:
-  /// The server with the small demo avatar, open mode unless `args` gives --secret-file.
-  static std::unique_ptr<ServerProcess> start(const std::string& tag, std::vector<std::string> args) {
-    auto p = std::unique_ptr<ServerProcess>(new ServerProcess());
-    p->dir_ = temp_dir("server-" + tag);
-    const auto avatars = p->dir_ / "avatars";
-    std::filesystem::create_directories(avatars);
-    if (auto s = core::write_file_atomic(avatars / "small.sca", small_demo_bytes(), "test avatar"); !s) return nullptr;
-    const auto port_file = p->dir_ / "ports.json";
-    p->log_ = p->dir_ / "server.log";
-    std::vector<std::string> argv = {SPLATCAST_SERVER_BIN, "--avatars", avatars.string(), "--http-port", "0",
-                                     "--grpc-port",        "0",        "--port-file",     port_file.string(),
-                                     "--threads",          "2",        "--web-root",      p->dir_.string(),
-                                     "--log-level",        "debug"};
-    argv.insert(argv.end(), args.begin(), args.end());
+  static std::unique_ptr<ChildProcess> start(std::vector<std::string> argv, std::filesystem::path log) {
+    auto p = std::unique_ptr<ChildProcess>(new ChildProcess());
+    p->log_ = std::move(log);
     p->pid_ = fork();
     if (p->pid_ == 0) {
       const int fd = open(p->log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -73,6 +63,90 @@ class ServerProcess {
       execv(cargs[0], cargs.data());
       _exit(127);
     }
+    return p;
+  }
+
+  ~ChildProcess() { kill_now(); }
+
+  /// The exit status once it has exited (128 + signal when killed), else -1; does not wait.
+  int poll() {
+    if (pid_ <= 0) return exit_status_;
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      exit_status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    return exit_status_;
+  }
+
+  /// Waits up to `timeout` for it to exit by itself: its status, or -1.
+  int wait(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (poll() < 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return poll();
+  }
+
+  /// SIGTERM, then the exit status (or -1 if it had to be killed after `timeout`).
+  int terminate(std::chrono::milliseconds timeout) {
+    if (pid_ <= 0) return exit_status_;
+    ::kill(pid_, SIGTERM);
+    return wait(timeout);
+  }
+
+  void signal(int sig) const {
+    if (pid_ > 0) ::kill(pid_, sig);
+  }
+
+  /// SIGKILL: a process that dies without a word.
+  void kill_now() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+    exit_status_ = 128 + SIGKILL;
+  }
+
+  std::string log() const {
+    std::ifstream in(log_);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  /// Whether the log holds `text` within `timeout`: the process writes it asynchronously, after
+  /// the test may already have seen what caused it.
+  bool log_contains(const std::string& text, std::chrono::milliseconds timeout = std::chrono::seconds(5)) const {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      if (log().find(text) != std::string::npos) return true;
+      if (std::chrono::steady_clock::now() >= deadline) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+
+ private:
+  ChildProcess() = default;
+  std::filesystem::path log_;
+  pid_t pid_ = -1;
+  int exit_status_ = -1;
+};
+
+class ServerProcess {
+ public:
+  /// The server with the small demo avatar, open mode unless `args` gives --secret-file.
+  static std::unique_ptr<ServerProcess> start(const std::string& tag, std::vector<std::string> args) {
+    auto p = std::unique_ptr<ServerProcess>(new ServerProcess());
+    p->dir_ = temp_dir("server-" + tag);
+    const auto avatars = p->dir_ / "avatars";
+    std::filesystem::create_directories(avatars);
+    if (auto s = core::write_file_atomic(avatars / "small.sca", small_demo_bytes(), "test avatar"); !s) return nullptr;
+    const auto port_file = p->dir_ / "ports.json";
+    std::vector<std::string> argv = {SPLATCAST_SERVER_BIN, "--avatars", avatars.string(), "--http-port", "0",
+                                     "--grpc-port",        "0",        "--port-file",     port_file.string(),
+                                     "--threads",          "2",        "--web-root",      p->dir_.string(),
+                                     "--recordings",       (p->dir_ / "recordings").string(),
+                                     "--log-level",        "debug"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    p->child_ = ChildProcess::start(std::move(argv), p->dir_ / "server.log");
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
     while (std::chrono::steady_clock::now() < deadline) {
       std::ifstream in(port_file);
@@ -84,10 +158,8 @@ class ServerProcess {
           return p;
         }
       }
-      int status = 0;
-      if (waitpid(p->pid_, &status, WNOHANG) == p->pid_) {
-        p->pid_ = -1;
-        p->exit_status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      if (int status = p->child_->poll(); status >= 0) {
+        p->exit_status_ = status;
         break;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -95,57 +167,15 @@ class ServerProcess {
     return p;  // http_port stays 0: the caller's ASSERT shows the log
   }
 
-  ~ServerProcess() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-
   /// SIGTERM, then the exit status (or -1 if it had to be killed after `timeout`).
-  int terminate(std::chrono::milliseconds timeout) {
-    if (pid_ <= 0) return -1;
-    kill(pid_, SIGTERM);
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return -1;
-  }
-
+  int terminate(std::chrono::milliseconds timeout) { return child_->terminate(timeout); }
   /// Sends `sig` (SIGHUP: reload the avatars).
-  void signal(int sig) const {
-    if (pid_ > 0) ::kill(pid_, sig);
-  }
-
+  void signal(int sig) const { child_->signal(sig); }
   /// SIGKILL: a node that dies without a word.
-  void kill_now() {
-    if (pid_ <= 0) return;
-    kill(pid_, SIGKILL);
-    waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-  }
-
-  std::string log() const {
-    std::ifstream in(log_);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-  /// Whether the log holds `text` within `timeout`: the server writes it asynchronously, after
-  /// the client may already have seen what caused it.
+  void kill_now() { child_->kill_now(); }
+  std::string log() const { return child_->log(); }
   bool log_contains(const std::string& text, std::chrono::milliseconds timeout = std::chrono::seconds(5)) const {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    for (;;) {
-      if (log().find(text) != std::string::npos) return true;
-      if (std::chrono::steady_clock::now() >= deadline) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
+    return child_->log_contains(text, timeout);
   }
   const std::filesystem::path& dir() const { return dir_; }
   /// The exit status of a server that stopped before it listened, else -1.
@@ -156,8 +186,8 @@ class ServerProcess {
 
  private:
   ServerProcess() = default;
-  std::filesystem::path dir_, log_;
-  pid_t pid_ = -1;
+  std::filesystem::path dir_;
+  std::unique_ptr<ChildProcess> child_;
   int exit_status_ = -1;
 };
 

@@ -65,7 +65,7 @@ Prints an HS256 JWT that splatcast-server accepts (WebSocket ?token=, gRPC "auth
 
   --room ROOM          the room it opens, or * for any room
   --identity ID        who the bearer is (the "sub" claim)
-  --grants LIST        publish,subscribe (default subscribe)
+  --grants LIST        publish, subscribe and record, comma-separated (default subscribe)
   --ttl DURATION       lifetime: 90s, 10m, 2h, 7d (default 10m)
   --not-before SECS    valid only this many seconds from now (default 0)
   --secret-file FILE   the server's secret (default $SPLATCAST_TOKEN_SECRET)

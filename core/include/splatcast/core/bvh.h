@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "splatcast/core/eigen.h"
 #include "splatcast/core/motion.h"
 #include "splatcast/core/result.h"
 
@@ -56,6 +57,42 @@ struct BvhRetargetReport {
   double arm_drop_degrees = 0;            // the rest upper arms' angle below horizontal (0: a T-pose)
   double pelvis_tilt_degrees = 0;         // the rest pelvis → spine direction's angle from up
   std::vector<std::string> warnings;      // what a user should look at: rest pose, unmapped joints, confidence
+};
+
+/// A source rig read once — how retarget_bvh reads a BVH's joints — then applied frame by frame to
+/// local rotations and translations: live mocap (VMC) retargets this way, one frame as it comes.
+class RigRetarget {
+ public:
+  /// `joints`: parents before children, their offsets the rest pose (every rotation zero);
+  /// channels are not read. Refuses what retarget_bvh refuses.
+  static Result<RigRetarget> create(std::span<const BvhJoint> joints, std::span<const float> target_rest,
+                                    BvhRetargetReport* report = nullptr);
+
+  /// One frame from each source joint's local rotation and its translation from its parent
+  /// (the rest offset, or where a moving joint is). The first frame fixes the floor origin
+  /// (x and z count from where it stood) and whether its heights are absolute.
+  Result<PoseParams> pose(std::span<const Mat3d> local_rotation, std::span<const Vec3d> local_translation);
+
+  /// Takes the floor origin of an earlier retarget of the same performer (a rig rebuilt when
+  /// a live source reveals more joints), so the root does not jump.
+  void continue_from(const RigRetarget& previous);
+
+  size_t joint_count() const { return parent_.size(); }
+
+ private:
+  RigRetarget() = default;
+  std::vector<int> parent_;
+  std::array<int, 22> src_{};
+  int pelvis_ = 0;
+  Mat3d w_ = Mat3d::Identity();
+  double scale_ = 1.0;
+  std::array<Mat3d, 22> correction_{};
+  double pelvis_height_ = 0;
+  bool have_origin_ = false;
+  bool absolute_height_ = true;
+  Vec3d first_root_ = Vec3d::Zero();
+  std::vector<Mat3d> global_;  // scratch of pose()
+  std::vector<Vec3d> position_;
 };
 
 /// Retargets every frame onto a skeleton with rest joints `target_rest` ([55, 3], SMPL-X order).

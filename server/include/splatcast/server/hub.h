@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -26,6 +27,7 @@
 #include "splatcast/server/metrics.h"
 #include "splatcast/server/outbox.h"
 #include "splatcast/server/protocol.h"
+#include "splatcast/server/recording.h"
 #include "splatcast/server/token.h"
 
 namespace splatcast::server {
@@ -40,6 +42,13 @@ struct HubLimits {
   size_t max_participants_per_room = 4096;
   std::vector<std::string> rooms;           // when non-empty, the only rooms that exist
   uint32_t first_participant_id = 1;        // several nodes: each starts elsewhere (see decisions)
+};
+
+/// Where and how rooms are recorded (docs/recording.md).
+struct RecordingConfig {
+  std::filesystem::path dir;        // .scr files; created when the first recording starts
+  std::string node_id;              // written into each recording's start record
+  RecordingWriterOptions writer;
 };
 
 /// What the hub made of one client message.
@@ -100,7 +109,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
 };
 
 // Lock order (never taken the other way round): rooms_mu_ → Room::mu → Connection::mu_ →
-// Outbox's own lock; connections_mu_ is taken alone. Bus calls made under Room::mu
+// Outbox's own lock; connections_mu_ is taken alone; recordings_mu_ alone or after rooms_mu_,
+// and a RecordingWriter's own lock after Room::mu. Bus calls made under Room::mu
 // (watch_frames) only take the bus's own lock, which is never held while the bus calls into the
 // hub; calls that wait on other nodes (watch_room) are made with no lock held and answer through
 // a callback, so no I/O thread ever waits on the bus.
@@ -135,6 +145,19 @@ class Hub final : public BusSink {
   /// Tells every connection that the avatar list changed (after an AvatarStore reload).
   void announce_avatars(const proto::AvatarList& avatars);
 
+  /// Starts recording `room` (it need not exist yet: it is recorded from when it does). A room
+  /// already being recorded answers with that recording. `by` is who asked, for the log.
+  core::Result<proto::RecordingInfo> start_recording(const std::string& room, const std::string& by);
+  /// Ends the room's recording (the end record is written and synced before this returns).
+  core::Result<proto::RecordingInfo> stop_recording(const std::string& room, const std::string& by);
+  /// Ends every recording (shutdown).
+  void stop_all_recordings(const std::string& reason);
+  /// The recordings on disk, newest first, the active ones with their live counts; at most `limit`.
+  std::vector<proto::RecordingInfo> list_recordings(size_t limit = 1000);
+  /// The file of recording `id`, when it exists and the id is well-formed.
+  std::optional<std::filesystem::path> recording_path(const std::string& id) const;
+  void configure_recordings(RecordingConfig config);
+
   size_t connection_count() const;
   int64_t room_count() const;
   int64_t participant_count() const;
@@ -168,7 +191,12 @@ class Hub final : public BusSink {
     std::map<uint32_t, Member> members;            // by participant id: this node's
     std::map<uint32_t, RemoteMember> remote;       // by participant id: on other nodes
     std::map<uint32_t, SharedMessage> latest;      // by stream id: the last frame
-    size_t viewers = 0;                            // members that subscribe
+    size_t viewers = 0;                            // members that subscribe, and a recorder
+    std::shared_ptr<RecordingWriter> recorder;     // while the room is recorded
+  };
+  struct ActiveRecording {
+    std::shared_ptr<RecordingWriter> writer;
+    proto::RecordingInfo info;
   };
   // A join admitted under the room's lock, finished (woken, announced) after it is released.
   struct Admission {
@@ -195,6 +223,8 @@ class Hub final : public BusSink {
                   bool abort_now);
   void disconnect_stalled(const std::shared_ptr<Connection>& c);
   bool take_token(Connection& c);
+  void attach_recorder_locked(Room& room, const std::string& room_name, const std::shared_ptr<RecordingWriter>& writer);
+  proto::RecordingInfo live_info(const ActiveRecording& r) const;
   std::shared_ptr<Room> find_room(const std::string& name) const;
   std::vector<std::shared_ptr<Connection>> all_connections() const;
 
@@ -209,6 +239,17 @@ class Hub final : public BusSink {
   mutable std::mutex connections_mu_;
   std::map<uint64_t, std::weak_ptr<Connection>> connections_;
   std::atomic<bool> shutting_down_{false};
+
+  // Taken alone, or after rooms_mu_ (a room created while its recording is active).
+  mutable std::mutex recordings_mu_;
+  RecordingConfig recording_config_;
+  std::map<std::string, ActiveRecording> recordings_;  // by room
+  struct SummaryCache {
+    uint64_t size = 0;
+    std::filesystem::file_time_type mtime;
+    proto::RecordingInfo info;
+  };
+  std::map<std::string, SummaryCache> summaries_;  // by id: files read once while unchanged
 };
 
 }  // namespace splatcast::server

@@ -32,6 +32,7 @@ class Metrics {
   std::atomic<uint64_t> http_requests{0};
   std::atomic<uint64_t> static_refusals{0};
   std::atomic<uint64_t> model_bytes_served{0};
+  std::atomic<uint64_t> recordings_started{0};
   // The avatars directory (set after each load or reload).
   std::atomic<int64_t> avatars_served{0};
   std::atomic<int64_t> avatars_refused{0};

@@ -1,6 +1,6 @@
 // HS256 JSON Web Tokens (RFC 7519) for room access: identity, room, grants, exp, nbf.
 //
-// Claims: {"sub": identity, "room": room or "*" (any room), "grants": ["publish", "subscribe"],
+// Claims: {"sub": identity, "room": room or "*" (any room), "grants": ["publish", "subscribe", "record"],
 // "iat", "nbf", "exp"} (seconds since the epoch). The header must be {"alg": "HS256"}; any other
 // algorithm — "none" above all — is refused, as are tokens without exp, with a signature that does
 // not match, expired or not yet valid (with a small clock-skew leeway), and tokens over 4 KiB.
@@ -20,6 +20,7 @@ namespace splatcast::server {
 enum Grant : uint32_t {
   kGrantPublish = 1u << 0,
   kGrantSubscribe = 1u << 1,
+  kGrantRecord = 1u << 2,  // start and stop recordings of the room, list and download them
 };
 
 inline constexpr size_t kMaxTokenBytes = 4096;
