@@ -67,6 +67,14 @@ target_link_libraries(test_vmc PRIVATE splatcast::mocap splatcast::net nlohmann_
 target_compile_definitions(test_vmc PRIVATE SPLATCAST_SERVER_BIN="$<TARGET_FILE:splatcast-server>"
                                             SPLATCAST_PUBLISH_BIN="$<TARGET_FILE:splatcast-publish>")
 add_dependencies(test_vmc splatcast-server splatcast-publish)
+splatcast_test(test_recording tools/test_recording.cpp)
+target_link_libraries(test_recording PRIVATE splatcast::net splatcast::proto_grpc gRPC::grpc++ nlohmann_json::nlohmann_json)
+target_compile_definitions(test_recording PRIVATE SPLATCAST_SERVER_BIN="$<TARGET_FILE:splatcast-server>"
+                                                  SPLATCAST_PUBLISH_BIN="$<TARGET_FILE:splatcast-publish>"
+                                                  SPLATCAST_CLIENT_BIN="$<TARGET_FILE:splatcast-client>")
+add_dependencies(test_recording splatcast-server splatcast-publish splatcast-client)
+# Its replay is checked against the recorded timing within 5 ms: alone, not beside a Vulkan test.
+set_tests_properties(test_recording PROPERTIES RUN_SERIAL TRUE)
 
 add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.sh $<TARGET_FILE:splatcast>
                                     ${SPLATCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/cli)

@@ -21,6 +21,7 @@
 #include "splatcast/net/client.h"
 #include "splatcast/net/model_fetch.h"
 #include "splatcast/server/protocol.h"
+#include "splatcast/server/recording.h"
 #include "splatcast/tools/args.h"
 #include "splatcast/vk/renderer.h"
 
@@ -34,6 +35,7 @@ namespace {
 constexpr const char* kHelp = R"(splatcast-client — watch a Splatcast room natively.
 
 usage: splatcast-client --server URL --room ROOM [flags]
+       splatcast-client --recording FILE.scr (--avatars DIR | --http URL) -o OUT [flags]
 
   --server URL[,URL…]  ws://host:port or grpc://host:port; several nodes of one deployment are
                      tried in turn, and a lost connection moves to the next with backoff
@@ -49,6 +51,11 @@ usage: splatcast-client --server URL --room ROOM [flags]
   --backend B        auto (Vulkan if a device is there), vulkan or cpu (default auto)
   --raster P         vulkan: quads (the raster pipeline, default) or tiles (compute; exact to the CPU reference)
   --width W --height H   image size (default 512 x 512)
+  --recording FILE   render a room recording (.scr) offline instead of joining a room: the room
+                     as it stood every 1/--fps seconds of the recording, to -o (PNGs or .y4m)
+  --avatars DIR      with --recording: the recorded avatars' .sca files, found by content id
+                     (else they are fetched from --http, through the cache)
+  --fps N            with --recording: frames per second of the output (default 30)
   --azimuth DEG      camera orbit angle (default 0: the avatars' front)
 
 Latency printed: capture→receipt (publisher clock vs this clock: exact on one machine) and
@@ -58,10 +65,10 @@ server→receipt corrected by the clock offset estimated from ping/pong.
 // YUV4MPEG2 4:4:4 (BT.601, limited range), a video any player or ffmpeg reads.
 class Y4mWriter {
  public:
-  core::Status open(const fs::path& path, int width, int height) {
+  core::Status open(const fs::path& path, int width, int height, double fps) {
     out_.open(path, std::ios::binary);
     if (!out_) return core::make_error("{}: cannot write", path.string());
-    out_ << "YUV4MPEG2 W" << width << " H" << height << " F30:1 Ip A1:1 C444\n";
+    out_ << "YUV4MPEG2 W" << width << " H" << height << " F" << std::lround(fps * 1000) << ":1000 Ip A1:1 C444\n";
     return core::ok_status();
   }
   void frame(const core::ImageRGB8& image) {
@@ -90,6 +97,197 @@ struct Stream {
   std::unique_ptr<core::Decoder> decoder;  // CPU decoding when several avatars share a frame
 };
 
+// The streams of a room and their rendering: one avatar all on the GPU, several decoded on the
+// CPU and splatted as one scene; each render is the next PNG of a sequence or frame of a .y4m.
+class RoomView {
+ public:
+  RoomView(vk::Renderer* vk_renderer, vk::RenderOptions vk_options, core::ThreadPool& pool, int width, int height, double azimuth,
+           fs::path output)
+      : vk_(vk_renderer), vk_options_(vk_options), pool_(pool), rasterizer_(&pool), width_(width), height_(height), azimuth_(azimuth),
+        out_(std::move(output)), video_(out_.extension() == ".y4m") {}
+
+  core::Status open(double fps) {
+    if (out_.empty()) return core::ok_status();
+    if (out_.has_parent_path()) fs::create_directories(out_.parent_path());
+    return video_ ? y4m_.open(out_, width_, height_, fps) : core::ok_status();
+  }
+
+  std::map<uint32_t, Stream>& streams() { return streams_; }
+  uint64_t rendered() const { return rendered_; }
+
+  core::Status render() {
+    std::vector<std::pair<uint32_t, Stream*>> active;
+    for (auto& [id, s] : streams_) {
+      if (s.has_pose) active.emplace_back(id, &s);
+    }
+    if (active.empty()) return core::ok_status();
+    std::array<double, 3> target{0, 0.9, 0};
+    double spread = 0;
+    for (auto& [id, s] : active) target[0] += s->pose[0] / static_cast<double>(active.size()), target[2] += s->pose[2] / static_cast<double>(active.size());
+    for (auto& [id, s] : active) spread = std::max(spread, std::hypot(s->pose[0] - target[0], s->pose[2] - target[2]));
+    const auto camera = core::Camera::orbit(target, azimuth_, 5, 3.2 + 2.0 * spread, width_, height_, 40);
+    core::ImageRGB8 image;
+    if (vk_ && active.size() == 1) {
+      // One avatar: the whole pipeline on the GPU, the model uploaded once.
+      Stream& s = *active[0].second;
+      if (loaded_model_ != s.model->content_id() || loaded_stream_ != active[0].first) {
+        if (auto st = vk_->load(*s.model); !st) return st;
+        loaded_model_ = s.model->content_id();
+        loaded_stream_ = active[0].first;
+      }
+      auto img = vk_->render(s.pose, camera, vk_options_);
+      if (!img) return img.error();
+      image = std::move(*img);
+    } else {
+      // Several avatars: decode each, render them as one scene.
+      core::GaussianCloud scene, cloud;
+      for (auto& [id, s] : active) {
+        if (!s->decoder) s->decoder = std::make_unique<core::Decoder>(*s->model, &pool_);
+        s->decoder->decode(s->pose, cloud);
+        scene.mean.insert(scene.mean.end(), cloud.mean.begin(), cloud.mean.end());
+        scene.cov.insert(scene.cov.end(), cloud.cov.begin(), cloud.cov.end());
+        scene.color.insert(scene.color.end(), cloud.color.begin(), cloud.color.end());
+        scene.opacity.insert(scene.opacity.end(), cloud.opacity.begin(), cloud.opacity.end());
+      }
+      if (vk_) {
+        loaded_model_.clear();
+        if (auto st = vk_->load_scene(scene); !st) return st;
+        auto img = vk_->render({}, camera, vk_options_);
+        if (!img) return img.error();
+        image = std::move(*img);
+      } else {
+        core::ImageF f;
+        rasterizer_.render(scene, camera, {}, f);
+        image = core::to_rgb8(f);
+      }
+    }
+    if (video_) {
+      y4m_.frame(image);
+    } else {
+      const fs::path path = out_.parent_path() / fmt::format("{}_{:04d}{}", out_.stem().string(), rendered_,
+                                                             out_.has_extension() ? out_.extension().string() : ".png");
+      if (auto st = core::write_png(path, image); !st) return st;
+    }
+    ++rendered_;
+    return core::ok_status();
+  }
+
+ private:
+  vk::Renderer* vk_;
+  vk::RenderOptions vk_options_;
+  core::ThreadPool& pool_;
+  core::Rasterizer rasterizer_;
+  int width_, height_;
+  double azimuth_;
+  fs::path out_;
+  bool video_;
+  Y4mWriter y4m_;
+  std::map<uint32_t, Stream> streams_;
+  uint64_t rendered_ = 0;
+  uint32_t loaded_stream_ = 0;
+  std::string loaded_model_;
+};
+
+// Every .sca under `dir` by content id.
+core::Result<std::map<std::string, std::shared_ptr<const core::Model>>> models_in(const fs::path& dir) {
+  std::map<std::string, std::shared_ptr<const core::Model>> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().extension() != ".sca") continue;
+    auto m = core::ModelReader::open(e.path());
+    if (!m) {
+      spdlog::warn("{}: {} (skipped)", e.path().string(), m.message());
+      continue;
+    }
+    auto model = std::make_shared<const core::Model>(std::move(*m));
+    out[model->content_id()] = model;
+  }
+  if (ec) return core::make_error("--avatars {}: {}", dir.string(), ec.message());
+  return out;
+}
+
+// Offline: the recording's streams through a RoomView, sampled at `fps` over its time line.
+int render_recording(const fs::path& path, RoomView& view, const fs::path& avatars_dir, const std::optional<net::Endpoint>& http,
+                     const std::string& token, const fs::path& cache, double fps, uint64_t max_frames) {
+  auto reader = server::RecordingReader::open(path);
+  if (!reader) {
+    spdlog::error("{}", reader.message());
+    return 1;
+  }
+  std::map<std::string, std::shared_ptr<const core::Model>> models;
+  if (!avatars_dir.empty()) {
+    auto found = models_in(avatars_dir);
+    if (!found) {
+      spdlog::error("{}", found.message());
+      return 1;
+    }
+    models = std::move(*found);
+  }
+  auto& streams = view.streams();
+  auto add = [&](const proto::Participant& p) -> core::Status {
+    if (p.stream_id() == 0) return core::ok_status();
+    const std::string& id = p.avatar().content_id();
+    if (!models.count(id)) {
+      if (!http) return core::make_error("avatar {} of '{}' is not in --avatars {} (or give --http to fetch it)", id.substr(0, 12),
+                                         p.display_name(), avatars_dir.string());
+      auto m = net::fetch_model(id, *http, token, cache);
+      if (!m) return m.error();
+      models[id] = m->model;
+    }
+    auto& s = streams[p.stream_id()];
+    s.model = models[id];
+    s.decoder.reset();
+    s.name = p.display_name();
+    return core::ok_status();
+  };
+  const double step_us = 1e6 / fps;
+  std::optional<int64_t> first_frame_us;
+  uint64_t frames = 0;
+  int64_t next_render_us = 0;
+  proto::Participant participant;
+  proto::ParticipantLeft left;
+  proto::PoseFrame frame;
+  auto render_until = [&](int64_t t) -> core::Status {
+    while (first_frame_us && next_render_us <= t && (max_frames == 0 || view.rendered() < max_frames)) {
+      if (auto st = view.render(); !st) return st;
+      next_render_us += static_cast<int64_t>(step_us);
+    }
+    return core::ok_status();
+  };
+  while (auto r = (*reader)->next()) {
+    if (auto st = render_until(r->time_us - 1); !st) {
+      spdlog::error("render: {}", st.message());
+      return 1;
+    }
+    if (max_frames != 0 && view.rendered() >= max_frames) break;
+    if ((r->type == server::RecordType::kPresent || r->type == server::RecordType::kJoined) && participant.ParseFromString(r->payload)) {
+      if (auto st = add(participant); !st) {
+        spdlog::error("{}", st.message());
+        return 1;
+      }
+    } else if (r->type == server::RecordType::kLeft && left.ParseFromString(r->payload)) {
+      streams.erase(left.stream_id());
+    } else if (r->type == server::RecordType::kFrame && frame.ParseFromString(r->payload)) {
+      auto it = streams.find(frame.stream_id());
+      if (it == streams.end()) continue;
+      if (auto refusal = server::decode_pose(frame, it->second.pose)) continue;
+      it->second.has_pose = true;
+      ++frames;
+      if (!first_frame_us) {
+        first_frame_us = r->time_us;
+        next_render_us = r->time_us;
+      }
+    }
+  }
+  if (auto st = render_until(next_render_us); !st) {  // the last instant
+    spdlog::error("render: {}", st.message());
+    return 1;
+  }
+  if (!(*reader)->stopped().empty()) spdlog::warn("{}: {} (rendered up to there)", path.string(), (*reader)->stopped());
+  fmt::print("splatcast-client: {} recorded frames of {} streams, {} images at {} fps\n", frames, streams.size(), view.rendered(), fps);
+  return view.rendered() > 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int run(int argc, char** argv) {
@@ -112,8 +310,17 @@ int run(int argc, char** argv) {
   const int width = static_cast<int>(args.num("width", 512, 16, 8192));
   const int height = static_cast<int>(args.num("height", 512, 16, 8192));
   const double azimuth = args.num("azimuth", 0, -3600, 3600);
+  const std::string recording = args.str("recording");
+  const std::string avatars_dir = args.str("avatars");
+  const double fps = args.num("fps", 30, 0.1, 1000);
   args.finish();
-  if (server_url.empty() || room.empty()) throw UsageError{"--server and --room are required"};
+  if (!recording.empty()) {
+    if (output.empty()) throw UsageError{"--recording needs -o OUT (PNGs, or a .y4m video)"};
+    if (avatars_dir.empty() && http_url.empty()) throw UsageError{"--recording needs --avatars DIR or --http URL for the models"};
+  } else {
+    if (server_url.empty() || room.empty()) throw UsageError{"--server and --room are required"};
+    if (!avatars_dir.empty() || args.has("fps")) throw UsageError{"--avatars and --fps apply to --recording"};
+  }
   if (backend != "auto" && backend != "vulkan" && backend != "cpu") throw UsageError{"--backend: auto, vulkan or cpu"};
   const auto raster_path = vk::parse_raster_path(raster_name);
   if (!raster_path) throw UsageError{"--raster: " + raster_path.message()};
@@ -124,15 +331,15 @@ int run(int argc, char** argv) {
   for (const auto& url : servers) {
     if (auto e = net::parse_url(url); !e) throw UsageError{"--server: " + e.message()};
   }
-  if (servers.empty()) throw UsageError{"--server is required"};
-  auto server_endpoint = net::parse_url(servers.front());
-  net::Endpoint http = *server_endpoint;
+  net::Endpoint http;
   if (!http_url.empty()) {
     auto h = net::parse_url(http_url);
     if (!h) throw UsageError{"--http: " + h.message()};
     http = *h;
-  } else if (server_endpoint->scheme == "grpc") {
-    throw UsageError{"--http http://host:port is needed with a grpc:// server (models come over HTTP)"};
+  } else if (recording.empty()) {
+    if (servers.empty()) throw UsageError{"--server is required"};
+    http = *net::parse_url(servers.front());
+    if (http.scheme == "grpc") throw UsageError{"--http http://host:port is needed with a grpc:// server (models come over HTTP)"};
   }
 
   // The renderer: Vulkan when asked or available, else the CPU reference.
@@ -158,7 +365,16 @@ int run(int argc, char** argv) {
     }
   }
   core::ThreadPool pool(0);
-  core::Rasterizer rasterizer(&pool);
+  if (!recording.empty()) {
+    std::optional<net::Endpoint> http_endpoint;
+    if (!http_url.empty()) http_endpoint = http;
+    RoomView view(vk_renderer.get(), vk_options, pool, width, height, azimuth, output);
+    if (auto st = view.open(fps); !st) {
+      spdlog::error("{}", st.message());
+      return 1;
+    }
+    return render_recording(recording, view, avatars_dir, http_endpoint, token, cache, fps, args.has("frames") ? static_cast<uint64_t>(max_frames) : 0);
+  }
 
   net::SessionOptions options;
   options.token = token;
@@ -188,7 +404,13 @@ int run(int argc, char** argv) {
   int reconnects = 0;
   uint64_t bytes_before_reconnects = 0;
 
-  std::map<uint32_t, Stream> streams;
+  RoomView view(vk_renderer.get(), vk_options, pool, width, height, azimuth, output);
+  if (auto st = view.open(30); !st) {
+    spdlog::error("{}", st.message());
+    return 1;
+  }
+  auto& streams = view.streams();
+
   std::map<std::string, std::shared_ptr<const core::Model>> models;
   uint64_t downloaded = 0;
   auto add_participant = [&](const proto::Participant& p) -> core::Status {
@@ -215,88 +437,16 @@ int run(int argc, char** argv) {
     return core::ok_status();
   };
 
-  const fs::path out_path(output);
-  const bool video = out_path.extension() == ".y4m";
-  Y4mWriter y4m;
-  if (!output.empty()) {
-    if (out_path.has_parent_path()) fs::create_directories(out_path.parent_path());
-    if (video) {
-      if (auto s = y4m.open(out_path, width, height); !s) {
-        spdlog::error("{}", s.message());
-        return 1;
-      }
-    }
-  }
-
   std::vector<double> capture_latency_ms, server_latency_ms;
   double clock_offset_us = 0;  // server clock - this clock
   double best_rtt_us = 1e18;
-  uint64_t frames = 0, gaps = 0, rendered = 0;
-  uint32_t loaded_stream = 0;
-  std::string loaded_model;
+  uint64_t frames = 0, gaps = 0;
   auto last_ping = start - std::chrono::seconds(10);
   bool welcomed = false, render_pending = false;
   int exit_code = 0;
 
-  auto render = [&]() -> core::Status {
-    std::vector<std::pair<uint32_t, Stream*>> active;
-    for (auto& [id, s] : streams) {
-      if (s.has_pose) active.emplace_back(id, &s);
-    }
-    if (active.empty()) return core::ok_status();
-    std::array<double, 3> target{0, 0.9, 0};
-    double spread = 0;
-    for (auto& [id, s] : active) target[0] += s->pose[0] / static_cast<double>(active.size()), target[2] += s->pose[2] / static_cast<double>(active.size());
-    for (auto& [id, s] : active) spread = std::max(spread, std::hypot(s->pose[0] - target[0], s->pose[2] - target[2]));
-    const auto camera = core::Camera::orbit(target, azimuth, 5, 3.2 + 2.0 * spread, width, height, 40);
-    core::ImageRGB8 image;
-    if (vk_renderer && active.size() == 1) {
-      // One avatar: the whole pipeline on the GPU, the model uploaded once.
-      Stream& s = *active[0].second;
-      if (loaded_model != s.model->content_id() || loaded_stream != active[0].first) {
-        if (auto st = vk_renderer->load(*s.model); !st) return st;
-        loaded_model = s.model->content_id();
-        loaded_stream = active[0].first;
-      }
-      auto img = vk_renderer->render(s.pose, camera, vk_options);
-      if (!img) return img.error();
-      image = std::move(*img);
-    } else {
-      // Several avatars: decode each, render them as one scene.
-      core::GaussianCloud scene, cloud;
-      for (auto& [id, s] : active) {
-        if (!s->decoder) s->decoder = std::make_unique<core::Decoder>(*s->model, &pool);
-        s->decoder->decode(s->pose, cloud);
-        scene.mean.insert(scene.mean.end(), cloud.mean.begin(), cloud.mean.end());
-        scene.cov.insert(scene.cov.end(), cloud.cov.begin(), cloud.cov.end());
-        scene.color.insert(scene.color.end(), cloud.color.begin(), cloud.color.end());
-        scene.opacity.insert(scene.opacity.end(), cloud.opacity.begin(), cloud.opacity.end());
-      }
-      if (vk_renderer) {
-        loaded_model.clear();
-        if (auto st = vk_renderer->load_scene(scene); !st) return st;
-        auto img = vk_renderer->render({}, camera, vk_options);
-        if (!img) return img.error();
-        image = std::move(*img);
-      } else {
-        core::ImageF f;
-        rasterizer.render(scene, camera, {}, f);
-        image = core::to_rgb8(f);
-      }
-    }
-    if (video) {
-      y4m.frame(image);
-    } else {
-      const fs::path path = out_path.parent_path() / fmt::format("{}_{:04d}{}", out_path.stem().string(), rendered,
-                                                                 out_path.has_extension() ? out_path.extension().string() : ".png");
-      if (auto st = core::write_png(path, image); !st) return st;
-    }
-    ++rendered;
-    return core::ok_status();
-  };
-
   while (std::chrono::steady_clock::now() - start < std::chrono::duration<double>(duration)) {
-    if (max_frames > 0 && !output.empty() && rendered >= static_cast<uint64_t>(max_frames)) break;
+    if (max_frames > 0 && !output.empty() && view.rendered() >= static_cast<uint64_t>(max_frames)) break;
     const auto now = std::chrono::steady_clock::now();
     if (welcomed && now - last_ping > std::chrono::seconds(1)) {
       last_ping = now;
@@ -310,7 +460,7 @@ int run(int argc, char** argv) {
     auto m = session->receive(std::chrono::milliseconds(0), &arrival_us);
     if (!m && render_pending) {
       render_pending = false;
-      if (auto st = render(); !st) {
+      if (auto st = view.render(); !st) {
         spdlog::error("render: {}", st.message());
         return 1;
       }
@@ -393,7 +543,7 @@ int run(int argc, char** argv) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   fmt::print("splatcast-client: {} frames in {:.1f} s ({:.1f}/s), {} rendered{}, {} sequence gaps (frames the server "
              "replaced or lost)\n",
-             frames, seconds, static_cast<double>(frames) / seconds, rendered,
+             frames, seconds, static_cast<double>(frames) / seconds, view.rendered(),
              output.empty() ? "" : fmt::format(" to {}", output), gaps);
   fmt::print("  capture->receipt latency: p50 {:.2f} ms, p99 {:.2f} ms; server->receipt (offset {:.2f} ms): p50 {:.2f} ms, p99 {:.2f} ms\n",
              tools::percentile(capture_latency_ms, 0.5), tools::percentile(capture_latency_ms, 0.99), clock_offset_us / 1000.0,

@@ -26,6 +26,12 @@ check 2 "server: unknown flag is bad usage" -- "$server" --no-such-flag
 check 1 "server: open mode refuses a public bind" -- "$server" --avatars "$work/avatars" --bind 0.0.0.0
 check 2 "publish: --server is required" -- "$bin/tools/splatcast-publish" --room r
 check 1 "token: no secret" -- env -u SPLATCAST_TOKEN_SECRET "$cli" token --room r --identity i
+check 2 "publish: --stream applies to recordings" -- "$bin/tools/splatcast-publish" --server ws://127.0.0.1:1 --room r --motion walk --stream 3
+check 2 "publish: a bad vmc:// port" -- "$bin/tools/splatcast-publish" --server ws://127.0.0.1:1 --room r --source vmc://127.0.0.1:99999
+check 0 "publish: the built-in expression map is valid JSON" -- bash -c "$bin/tools/splatcast-publish --print-expression-map | python3 -m json.tool"
+check 0 "recording: a complete file" -- "$cli" recording "$(dirname "$0")/../fuzz/corpus/recording/complete.scr"
+check 0 "recording: a torn file says where it stops" -- bash -c "$cli recording $(dirname "$0")/../fuzz/corpus/recording/torn.scr | grep -q 'cut short: stopped at byte'"
+check 1 "recording: not a recording" -- "$cli" recording "$data/../fuzz/corpus/vmc/map.json"
 check 2 "token: unknown grant" -- env SPLATCAST_TOKEN_SECRET=0123456789abcdef0123 "$cli" token --room r --identity i --grants admin
 
 "$cli" make-demo --gaussians 3000 --components 16 --nodes 150 --kept 300 -o "$work/avatars/small.sca" >/dev/null 2>&1

@@ -265,8 +265,9 @@ void VmcReceiver::handle_message(const void* raw) {
   const std::string_view address = message.AddressPattern();
   auto bad = [&](const char* what) {
     ++counters_.bad_arguments;
+    const char* tags = message.TypeTags();  // null for a message without a type tag string
     warn_once(std::string("args:") + std::string(address),
-              fmt::format("{}: {} (ignored; typetags '{}')", printable(address), what, printable(message.TypeTags())));
+              fmt::format("{}: {} (ignored; type tags '{}')", printable(address), what, printable(tags ? tags : "")));
   };
   auto begin = message.ArgumentsBegin();
   const auto end = message.ArgumentsEnd();

@@ -68,7 +68,7 @@ VMC (vmc://):
   --max-datagrams N       datagrams read per second; a flood past it is dropped (default 10000)
 
 Recordings (.scr):
-  --stream ID         replay only the recorded stream ID (see `splatcast recording info`)
+  --stream ID         replay only the recorded stream ID (`splatcast recording FILE` lists them)
   --speed X           playback speed (default 1)
 
 Each frame carries its capture time: the schedule's time on this machine's clock for files and

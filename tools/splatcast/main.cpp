@@ -29,6 +29,7 @@
 #include "splatcast/core/file_io.h"
 #include "splatcast/model.pb.h"
 #include "splatcast/server/protocol.h"
+#include "splatcast/server/recording.h"
 #include "splatcast/server/token.h"
 #include "splatcast/tools/args.h"
 #include "splatcast/vk/renderer.h"
@@ -55,6 +56,8 @@ commands:
   bvh FILE.bvh              show how a BVH rig maps onto the SMPL-X skeleton
   compare A.png B.png       PSNR and SSIM of two images (--min-psnr DB: exit 1 below it)
   token --room R ...        issue an HS256 access token for splatcast-server
+  recording FILE.scr        what a room recording holds: its streams, frames, times, and whether
+                            it ends cleanly (or where a crash cut it)
 
 exit codes: 0 success, 1 input refused or work failed, 2 bad usage.
 )";
@@ -576,6 +579,71 @@ int cmd_token(Args& a) {
   return kExitOk;
 }
 
+int cmd_recording(Args& a) {
+  if (a.help) {
+    fmt::print("usage: splatcast recording FILE.scr\n\nPrints a room recording's start, its participants and streams (with\n"
+               "their frame counts and times), and how it ends: an end record, or where reading stopped.\n");
+    return kExitOk;
+  }
+  a.finish();
+  if (a.positional.size() != 1) throw UsageError{"recording needs one FILE.scr"};
+  namespace srv = splatcast::server;
+  auto reader = srv::RecordingReader::open(a.positional[0]);
+  if (!reader) {
+    fmt::print(stderr, "error: {}\n", reader.message());
+    return kExitFailed;
+  }
+  const auto& start = (*reader)->start();
+  struct StreamInfo {
+    std::string who, avatar;
+    uint64_t frames = 0;
+    int64_t first = 0, last = 0;
+  };
+  std::map<uint32_t, StreamInfo> streams;
+  uint64_t joins = 0, leaves = 0;
+  std::optional<splatcast::proto::RecordingEnd> end;
+  int64_t last_time = start.start_time_us();
+  splatcast::proto::Participant p;
+  splatcast::proto::PoseFrame f;
+  while (auto r = (*reader)->next()) {
+    last_time = std::max(last_time, r->time_us);
+    if ((r->type == srv::RecordType::kPresent || r->type == srv::RecordType::kJoined) && p.ParseFromString(r->payload)) {
+      ++joins;
+      if (p.stream_id() != 0) {
+        auto& s = streams[p.stream_id()];
+        s.who = p.display_name().empty() ? p.identity() : p.display_name();
+        s.avatar = p.avatar().content_id().substr(0, 12);
+      }
+    } else if (r->type == srv::RecordType::kLeft) {
+      ++leaves;
+    } else if (r->type == srv::RecordType::kFrame && f.ParseFromString(r->payload)) {
+      auto& s = streams[f.stream_id()];
+      if (s.frames++ == 0) s.first = r->time_us;
+      s.last = r->time_us;
+    } else if (r->type == srv::RecordType::kEnd) {
+      end.emplace();
+      (void)end->ParseFromString(r->payload);
+    }
+  }
+  fmt::print("{}: room '{}', recorded on {} by {} (format {})\n", a.positional[0], start.room(), start.node_id(), start.software(),
+             start.format_version());
+  fmt::print("  {:.3f} s, {} joins, {} leaves, {} streams\n", static_cast<double>(last_time - start.start_time_us()) * 1e-6, joins,
+             leaves, streams.size());
+  for (const auto& [id, s] : streams) {
+    fmt::print("  stream {:>6}  {:<20} avatar {:<12}  {:>7} frames  {:.3f}..{:.3f} s\n", id, s.who.empty() ? "?" : s.who, s.avatar,
+               s.frames, static_cast<double>(s.first - start.start_time_us()) * 1e-6,
+               static_cast<double>(s.last - start.start_time_us()) * 1e-6);
+  }
+  if (end) {
+    fmt::print("  ends cleanly: {} ({} frames dropped by a full buffer)\n", end->reason(), end->frames_dropped());
+  } else if (!(*reader)->stopped().empty()) {
+    fmt::print("  cut short: {} (everything before it is intact)\n", (*reader)->stopped());
+  } else {
+    fmt::print("  no end record: still being written, or its server stopped without closing it\n");
+  }
+  return kExitOk;
+}
+
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] %v");
   if (argc < 2 || std::string(argv[1]) == "help" || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
@@ -592,6 +660,7 @@ int main(int argc, char** argv) {
     if (cmd == "bvh") { Args a(argc, argv, 2, {}); return cmd_bvh(a); }
     if (cmd == "compare") { Args a(argc, argv, 2, {}); return cmd_compare(a); }
     if (cmd == "token") { Args a(argc, argv, 2, {}); return cmd_token(a); }
+    if (cmd == "recording") { Args a(argc, argv, 2, {}); return cmd_recording(a); }
     fmt::print(stderr, "error: unknown command '{}'\n\n{}", cmd, kMainHelp);
     return kExitUsage;
   } catch (const UsageError& e) {
