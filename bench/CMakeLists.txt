@@ -7,3 +7,11 @@ add_executable(bench_vk bench_vk.cpp)
 target_link_libraries(bench_vk PRIVATE splatcast::core splatcast::vk splatcast::warnings)
 add_executable(bench_hash bench_hash.cpp)
 target_link_libraries(bench_hash PRIVATE splatcast::core splatcast::protocol splatcast::warnings)
+
+# The fan-out yardstick: nats-server through cnats (pkg-config: Debian ships cnats' CMake config
+# without the static library it names).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BENCH_NATS REQUIRED IMPORTED_TARGET libnats)
+add_executable(bench_nats_fanout bench_nats_fanout.cpp)
+target_link_libraries(bench_nats_fanout PRIVATE splatcast::protocol splatcast::tools_args PkgConfig::BENCH_NATS nlohmann_json::nlohmann_json
+                      splatcast::warnings)

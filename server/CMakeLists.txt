@@ -14,6 +14,13 @@ add_library(splatcast_server STATIC src/hub.cpp src/avatar_store.cpp src/metrics
 target_link_libraries(splatcast_server PUBLIC splatcast::protocol Boost::headers spdlog::spdlog
                       PRIVATE splatcast::proto_grpc gRPC::grpc++_reflection PkgConfig::NATS splatcast::warnings)
 target_compile_definitions(splatcast_server PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
+# Asio on io_uring instead of epoll (Debian's liburing): an experiment measured in the README.
+option(SPLATCAST_IO_URING "splatcast-server: Asio's io_uring backend" OFF)
+if(SPLATCAST_IO_URING)
+  pkg_check_modules(URING REQUIRED IMPORTED_TARGET liburing)
+  target_compile_definitions(splatcast_server PUBLIC BOOST_ASIO_HAS_IO_URING BOOST_ASIO_DISABLE_EPOLL)
+  target_link_libraries(splatcast_server PUBLIC PkgConfig::URING)
+endif()
 add_library(splatcast::server ALIAS splatcast_server)
 
 add_executable(splatcast-server main.cpp)

@@ -61,7 +61,7 @@ export class Session extends EventTarget {
     ws.onopen = () => {
       opened = true;
       const join = create(JoinSchema, { room: this.opts.room, identity: this.opts.identity || '', displayName: this.opts.displayName || '',
-        avatarId: this.opts.avatarId || '', noSubscribe: !!this.opts.noSubscribe });
+        avatarId: this.opts.avatarId || '', noSubscribe: !!this.opts.noSubscribe, acceptBatches: true });
       this.send({ case: 'join', value: join });
       this.ping();
       this.pingTimer = setInterval(() => this.ping(), 1000);
@@ -75,7 +75,12 @@ export class Session extends EventTarget {
         this.emit('problem', { message: `the server sent a message that is not a ServerMessage: ${err.message}` });
         return;
       }
-      this.handle(msg.body);
+      // Messages the server had due together come as one batch (we said we accept them).
+      if (msg.body.case === 'batch') {
+        for (const inner of msg.body.value.messages) this.handle(inner.body);
+      } else {
+        this.handle(msg.body);
+      }
     };
     ws.onclose = async (e) => {
       clearInterval(this.pingTimer);

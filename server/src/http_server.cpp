@@ -30,6 +30,22 @@ namespace {
 constexpr size_t kMaxRequestHeaderBytes = 8 * 1024;
 constexpr size_t kMaxRequestBodyBytes = 1024;
 constexpr auto kHttpTimeout = std::chrono::seconds(30);
+// A batch (ServerMessage.batch) carries at most this much: what is due at one wake, bounded.
+constexpr size_t kMaxBatchMessages = 64;
+constexpr size_t kMaxBatchBytes = 16 * 1024;
+
+size_t varint_size(uint64_t v) {
+  size_t n = 1;
+  while (v >= 0x80) v >>= 7, ++n;
+  return n;
+}
+void put_varint(std::string& out, uint64_t v) {
+  while (v >= 0x80) {
+    out += static_cast<char>((v & 0x7f) | 0x80);
+    v >>= 7;
+  }
+  out += static_cast<char>(v);
+}
 
 std::string_view mime_type(const std::filesystem::path& path) {
   const std::string ext = path.extension().string();
@@ -233,23 +249,50 @@ class WsSession final : public Connection {
 
   void pump() {
     if (writing_ || closing_ || finished_ || !opened_) return;
-    current_ = outbox().pop(Clock::now());
-    if (!current_) return;
+    if (accepts_batches()) {
+      outbox().pop_batch(Clock::now(), kMaxBatchMessages, kMaxBatchBytes, batch_);
+    } else {
+      batch_.clear();
+      if (auto m = outbox().pop(Clock::now())) batch_.push_back(std::move(m));
+    }
+    if (batch_.empty()) return;
     writing_ = true;
-    ws_.async_write(asio::buffer(current_->bytes), [self = self()](beast::error_code ec, size_t) { self->on_write(ec); });
+    auto done = [self = self()](beast::error_code ec, size_t) { self->on_write(ec); };
+    if (batch_.size() == 1) {
+      ws_.async_write(asio::buffer(batch_.front()->bytes), std::move(done));
+      return;
+    }
+    // ServerMessage{batch (9): ServerBatch{messages (1): each}}: every message's encoded bytes as
+    // they are, behind its tag and length — no re-encoding, one WebSocket message, one write.
+    size_t inner = 0;
+    for (const auto& m : batch_) inner += 1 + varint_size(m->bytes.size()) + m->bytes.size();
+    envelope_.clear();
+    envelope_ += static_cast<char>(0x4a);
+    put_varint(envelope_, inner);
+    for (const auto& m : batch_) {
+      envelope_ += static_cast<char>(0x0a);
+      put_varint(envelope_, m->bytes.size());
+      envelope_ += m->bytes;
+    }
+    server_.hub.metrics().batched_writes.fetch_add(1, std::memory_order_relaxed);
+    server_.hub.metrics().batched_messages.fetch_add(batch_.size(), std::memory_order_relaxed);
+    ws_.async_write(asio::buffer(envelope_), std::move(done));
   }
 
   void on_write(beast::error_code ec) {
     writing_ = false;
     if (ec) {
       outbox().completed();
+      batch_.clear();
       finish(ec.message());
       return;
     }
-    written(*current_, server_.hub.metrics());
+    for (const auto& m : batch_) written(*m, server_.hub.metrics());
     probe_unread();
-    if (current_->message.has_disconnect()) {
-      const auto& d = current_->message.disconnect();
+    const SharedMessage last = batch_.back();
+    batch_.clear();
+    if (last->message.has_disconnect()) {
+      const auto& d = last->message.disconnect();
       closing_ = true;
       if (d.reason() == proto::DISCONNECT_SLOW_CONSUMER) {
         // No close handshake with a peer that does not read: the Disconnect is in the socket's
@@ -263,17 +306,14 @@ class WsSession final : public Connection {
           boost::system::error_code e;
           beast::get_lowest_layer(self->ws_).socket().close(e);
         });
-        current_.reset();
         return;
       }
       const auto code = d.reason() == proto::DISCONNECT_SHUTTING_DOWN ? websocket::close_code::going_away
                                                                        : websocket::close_code::try_again_later;
       ws_.async_close(websocket::close_reason(code, d.message().substr(0, 120)),
                       [self = self()](beast::error_code) { /* the read loop ends the session */ });
-      current_.reset();
       return;
     }
-    current_.reset();
     pump();
   }
 
@@ -303,7 +343,8 @@ class WsSession final : public Connection {
   HttpServer::Impl& server_;
   websocket::stream<beast::tcp_stream> ws_;
   beast::flat_buffer buffer_;
-  SharedMessage current_;
+  std::vector<SharedMessage> batch_;  // the write in flight: one message, or a batch of them
+  std::string envelope_;              // a batch's bytes
   bool opened_ = false, writing_ = false, closing_ = false, finished_ = false;
   asio::steady_timer linger_{ws_.get_executor()};
   Clock::time_point last_probe_{};

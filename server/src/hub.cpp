@@ -177,6 +177,7 @@ Handled Hub::handle_join(const std::shared_ptr<Connection>& c, const proto::Join
   }
   const bool publish = !join.avatar_id().empty();
   const bool subscribe = !join.no_subscribe();
+  if (join.accept_batches()) c->accepts_batches_.store(true, std::memory_order_relaxed);
   if (c->claims_) {
     const TokenClaims& claims = *c->claims_;
     if (!claims.allows_room(room_name)) {

@@ -2,6 +2,7 @@
 #include "splatcast/server/metrics.h"
 
 #include <fmt/format.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -54,6 +55,8 @@ std::string Metrics::render(int64_t rooms, int64_t participants) const {
   metric("splatcast_static_refusals_total", "counter", "Static-file requests refused (bad path, or nothing under the web root).",
          static_refusals.load());
   metric("splatcast_model_bytes_served_total", "counter", "Model file bytes sent over HTTP.", model_bytes_served.load());
+  metric("splatcast_batched_writes_total", "counter", "WebSocket writes that carried several messages (a batch).", batched_writes.load());
+  metric("splatcast_batched_messages_total", "counter", "Messages carried in batches.", batched_messages.load());
   metric("splatcast_recordings_started_total", "counter", "Room recordings started (docs/recording.md).", recordings_started.load());
   metric("splatcast_bus_frames_out_total", "counter", "Frames published to other nodes.", bus_frames_out.load());
   metric("splatcast_bus_frame_bytes_out_total", "counter", "Payload bytes of the frames published to other nodes.",
@@ -61,6 +64,7 @@ std::string Metrics::render(int64_t rooms, int64_t participants) const {
   metric("splatcast_bus_frames_in_total", "counter", "Frames received from other nodes.", bus_frames_in.load());
   metric("splatcast_bus_events_out_total", "counter", "Room events published to other nodes.", bus_events_out.load());
   metric("process_resident_memory_bytes", "gauge", "Resident set size.", resident_memory_bytes());
+  metric("process_cpu_seconds_total", "counter", "User and system CPU time of the process.", cpu_seconds());
 
   out += "# HELP splatcast_fanout_latency_seconds Server receive of a frame to its write completing on a connection.\n";
   out += "# TYPE splatcast_fanout_latency_seconds histogram\n";
@@ -74,6 +78,13 @@ std::string Metrics::render(int64_t rooms, int64_t participants) const {
   out += fmt::format("splatcast_fanout_latency_seconds_sum {}\n", static_cast<double>(latency_sum_ns_.load()) * 1e-9);
   out += fmt::format("splatcast_fanout_latency_seconds_count {}\n", latency_count_.load());
   return out;
+}
+
+double cpu_seconds() {
+  rusage u{};
+  if (getrusage(RUSAGE_SELF, &u) != 0) return 0;
+  auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_usec) * 1e-6; };
+  return seconds(u.ru_utime) + seconds(u.ru_stime);
 }
 
 uint64_t resident_memory_bytes() {

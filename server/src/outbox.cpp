@@ -73,6 +73,34 @@ SharedMessage Outbox::pop(Clock::time_point now) {
   return next;
 }
 
+void Outbox::pop_batch(Clock::time_point now, size_t max_messages, size_t max_bytes, std::vector<SharedMessage>& out) {
+  out.clear();
+  std::lock_guard lock(mu_);
+  size_t bytes = 0;
+  auto room_for = [&](const SharedMessage& m) {
+    return out.empty() || (out.size() < max_messages && bytes + m->bytes.size() <= max_bytes);
+  };
+  while (!control_.empty() && room_for(control_.front())) {
+    const bool disconnect = control_.front()->message.has_disconnect();
+    if (disconnect && !out.empty()) break;  // alone, next time
+    bytes += control_.front()->bytes.size();
+    control_bytes_ -= control_.front()->bytes.size();
+    out.push_back(std::move(control_.front()));
+    control_.pop_front();
+    if (disconnect) break;
+  }
+  const bool ends_with_disconnect = !out.empty() && out.back()->message.has_disconnect();
+  while (!ends_with_disconnect && control_.empty() && !frames_.empty() && room_for(frames_.front().message)) {
+    bytes += frames_.front().message->bytes.size();
+    out.push_back(std::move(frames_.front().message));
+    frames_.pop_front();
+  }
+  if (!out.empty()) {
+    in_flight_ = true;
+    in_flight_since_ = now;
+  }
+}
+
 void Outbox::completed() {
   std::lock_guard lock(mu_);
   in_flight_ = false;

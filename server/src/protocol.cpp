@@ -158,6 +158,7 @@ std::string_view body_name(const proto::ServerMessage& message) {
     case proto::ServerMessage::kPong: return "pong";
     case proto::ServerMessage::kDisconnect: return "disconnect";
     case proto::ServerMessage::kAvatarsChanged: return "avatars_changed";
+    case proto::ServerMessage::kBatch: return "batch";
     case proto::ServerMessage::BODY_NOT_SET: break;
   }
   return "none";

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <thread>
 
 #include "server/server_process.h"
@@ -569,6 +570,82 @@ TEST(SlowSubscriber, IsDisconnectedWhileOthersKeepReceiving) {
   }
   EXPECT_TRUE((*slow)->closed()) << bytes_paused << " " << (*slow)->bytes_received();
   EXPECT_NE(server->log().find("not reading"), std::string::npos);
+}
+
+// Messages due together go out as one batch to a client that accepts batches, in order and
+// complete (latest-wins per stream as ever); a client that does not ask never gets one.
+namespace {
+
+// One viewer behind three publishers whose frames back up while it does not read; true when every
+// stream's newest frame arrives, each stream's in increasing order. `accept` chooses the join.
+void backed_up_viewer(ServerProcess& server, bool accept) {
+  net::SessionOptions small;
+  small.receive_buffer_bytes = 4096;
+  auto viewer = net::connect_websocket("127.0.0.1", server.http_port, small);
+  ASSERT_TRUE(viewer);
+  if (accept) {
+    ASSERT_TRUE(join(**viewer, "batches", false)->has_welcome());  // this client's joins accept batches
+  } else {
+    proto::ClientMessage j;  // a join as a client from before batches sends it
+    j.mutable_join()->set_room("batches");
+    ASSERT_TRUE((*viewer)->send_raw(j.SerializeAsString()).ok());
+    ASSERT_TRUE(net::receive_until(**viewer, proto::ServerMessage::kWelcome, 10s));
+  }
+  std::vector<std::unique_ptr<net::SessionClient>> pubs;
+  for (int p = 0; p < 3; ++p) {
+    auto c = net::connect_websocket("127.0.0.1", server.http_port, {});
+    ASSERT_TRUE(c);
+    proto::ClientMessage j;  // publishers only: the viewer is the one receiving
+    j.mutable_join()->set_room("batches");
+    j.mutable_join()->set_avatar_id(content_id());
+    j.mutable_join()->set_no_subscribe(true);
+    ASSERT_TRUE((*c)->send(j).ok());
+    ASSERT_TRUE(net::receive_until(**c, proto::ServerMessage::kWelcome, 10s));
+    pubs.push_back(std::move(*c));
+  }
+  (*viewer)->set_reading(false);  // the server's writes back up: several messages become due at once
+  constexpr uint64_t kFrames = 200;
+  for (uint64_t s = 1; s <= kFrames; ++s) {
+    for (auto& p : pubs) ASSERT_TRUE(send_frame(*p, s));
+    std::this_thread::sleep_for(1ms);
+  }
+  std::this_thread::sleep_for(200ms);
+  (*viewer)->set_reading(true);
+  std::map<uint32_t, std::vector<uint64_t>> by_stream;
+  auto done = [&] {
+    if (by_stream.size() < 3) return false;
+    for (const auto& [stream, seqs] : by_stream) {
+      if (seqs.back() != kFrames) return false;
+    }
+    return true;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (!done() && std::chrono::steady_clock::now() < deadline) {
+    auto m = (*viewer)->receive(100ms);
+    if (m && m->has_frame()) by_stream[m->frame().stream_id()].push_back(m->frame().sequence());
+  }
+  ASSERT_TRUE(done()) << "every stream's newest frame arrives";
+  for (const auto& [stream, seqs] : by_stream) {
+    for (size_t i = 1; i < seqs.size(); ++i) EXPECT_GT(seqs[i], seqs[i - 1]) << "stream " << stream;
+  }
+}
+
+}  // namespace
+
+// Messages due together go out as one batch to a client that accepts batches, in order and
+// complete (latest-wins per stream as ever); a client that does not ask never gets one.
+TEST(Batches, DueMessagesCoalesceInOrderForClientsThatAcceptThem) {
+  auto server = ServerProcess::start("batches", {"--ws-send-buffer", "4096", "--rate", "5000"});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  backed_up_viewer(*server, true);
+  const double batched = metric(server->http_port, "splatcast_batched_writes_total");
+  EXPECT_GT(batched, 0) << "the viewer that accepts batches got some";
+  EXPECT_GE(metric(server->http_port, "splatcast_batched_messages_total"), 2 * batched);
+
+  auto plain = ServerProcess::start("batches-plain", {"--ws-send-buffer", "4096", "--rate", "5000"});
+  ASSERT_TRUE(plain && plain->http_port) << plain->log();
+  backed_up_viewer(*plain, false);
+  EXPECT_EQ(metric(plain->http_port, "splatcast_batched_writes_total"), 0.0) << "a client that did not ask got a batch";
 }
 
 TEST(Shutdown, SigtermTellsClientsAndExitsCleanly) {

@@ -35,7 +35,7 @@ check 1 "recording: not a recording" -- "$cli" recording "$data/../fuzz/corpus/v
 check 2 "token: unknown grant" -- env SPLATCAST_TOKEN_SECRET=0123456789abcdef0123 "$cli" token --room r --identity i --grants admin
 
 "$cli" make-demo --gaussians 3000 --components 16 --nodes 150 --kept 300 -o "$work/avatars/small.sca" >/dev/null 2>&1
-start_server open --rooms demo,load-0-2,load-1-5
+start_server open --rooms demo,load-0-2,load-1-5,load-0-r0,load-0-r1
 check 0 "publish over WebSocket for 2 s" -- "$bin/tools/splatcast-publish" --server "ws://127.0.0.1:$http" --room demo --motion wave --rate 30 --duration 2
 check 0 "publish over the gRPC Publish RPC" -- "$bin/tools/splatcast-publish" --server "grpc://127.0.0.1:$grpc" --room demo --source "$data/amass_tiny.npz" --rate 30 --duration 1
 check 1 "publish into a room that does not exist" -- "$bin/tools/splatcast-publish" --server "ws://127.0.0.1:$http" --room nosuch --duration 1
@@ -62,6 +62,14 @@ import json, sys
 phases = json.load(open(sys.argv[1]))["phases"]
 assert [p["subscribers"] for p in phases] == [2, 5], phases
 assert all(p["delivered_frames"] > 0 and p["closed"] == 0 for p in phases), phases
+PY
+check 0 "loadtest: 2 rooms of 3, everyone publishing" -- "$bin/tools/splatcast-loadtest" --server "ws://127.0.0.1:$http" --room load --workload rooms --rooms 2 --participants 3 --duration 1 --warmup 0.5 --json "$work/rooms.json"
+python3 - "$work/rooms.json" <<'PY' && echo "ok:   rooms workload: 6 connections, each seeing the other two" || { echo "FAIL: rooms JSON"; cat "$work/rooms.json"; failures=$((failures + 1)); }
+import json, sys
+p = json.load(open(sys.argv[1]))["phases"][0]
+assert p["connections"] == 6 and p["streams"] == 6, p
+assert p["expected_frames"] == 6 * 2 * 60, p  # 6 participants x 2 other streams x 60 Hz x 1 s
+assert p["delivered_frames"] > 0 and p["closed"] == 0, p
 PY
 stop_server open
 

@@ -45,7 +45,14 @@ usage: splatcast-loadtest --server ws://host:port [flags]
                          cluster: subscribers are spread over them round-robin, publishers join
                          the first; /metrics is read on each
   --grpc URL             grpc://host:port for --grpc-subscribers
-  --subscribers LIST     WebSocket subscribers; a list (1,100,200) runs one phase each (default 100)
+  --workload W           broadcast (default): --publishers streams into one room of --subscribers
+                         viewers; rooms: --rooms R rooms of --participants P, each publishing and
+                         watching the others; mixed: rooms plus --audience-rooms rooms of one
+                         publisher and --audience viewers
+  --subscribers LIST     broadcast: viewers; a list (1,100,200) runs one phase each (default 100)
+  --rooms LIST           rooms and mixed: small rooms per phase, a list runs one phase each
+  --participants P       people per small room (default 4)
+  --audience-rooms A     mixed: large rooms (default 2)   --audience V   viewers in each (default 200)
   --grpc-subscribers K   gRPC subscribers added to every phase (default 0)
   --publishers M         publishers, each its own stream (default 1)
   --rate HZ              frames per second per publisher (default 60)
@@ -55,9 +62,12 @@ usage: splatcast-loadtest --server ws://host:port [flags]
   --token TOKEN          access token for every connection (or $SPLATCAST_TOKEN)
   --p99-ms MS            the latency bound for the verdict line (default 50)
   --threads N            client I/O threads (default 1)
+  --batches on|off       whether the clients accept batched writes (ServerMessage.batch; default on)
   --json FILE            also write the results as JSON
 
-Latency is capture time (the publisher's schedule) to receipt, on this process's clock.
+Latency is capture time (the publisher's schedule) to receipt, on this process's clock. Server
+cores and memory come from /metrics (process_cpu_seconds_total, the RSS the connections added);
+the load generator's own CPU is printed beside them, marked "saturated" at 90% of its threads.
 )";
 
 int64_t now_us() { return server::unix_time_us(); }
@@ -93,6 +103,7 @@ class WsPeer : public std::enable_shared_from_this<WsPeer> {
         self->ws_.binary(true);
         proto::ClientMessage m;
         *m.mutable_join() = self->join_;
+        m.mutable_join()->set_accept_batches(self->batches_);
         self->send(m.SerializeAsString());
         self->read();
       });
@@ -116,9 +127,11 @@ class WsPeer : public std::enable_shared_from_this<WsPeer> {
   }
 
   bool welcomed() const { return welcomed_.load(); }
+  /// Ask for batches in the join (before start()).
+  void accept_batches(bool on) { batches_ = on; }
 
  protected:
-  virtual void on_message(const proto::ServerMessage& m, size_t bytes) = 0;
+  virtual void on_message(const proto::ServerMessage& m, size_t payload, size_t wire) = 0;
   auto executor() { return ws_.get_executor(); }
   PhaseStats& stats_;
 
@@ -135,20 +148,28 @@ class WsPeer : public std::enable_shared_from_this<WsPeer> {
       proto::ServerMessage m;
       const auto data = self->buffer_.cdata();
       if (m.ParseFromArray(data.data(), static_cast<int>(data.size()))) {
-        if (m.has_welcome() && !self->welcomed_.exchange(true)) {
-          std::lock_guard lock(self->stats_.mu);
-          ++self->stats_.welcomed;
+        if (m.has_batch()) {
+          // Each message's share of the write: its bytes, and the envelope's per-message tag and length.
+          for (const auto& inner : m.batch().messages()) self->handle(inner, inner.ByteSizeLong() + 2, 0);
+        } else {
+          self->handle(m, n, ws_header_bytes(n, false));
         }
-        if (m.has_error()) {
-          std::lock_guard lock(self->stats_.mu);
-          ++self->stats_.errors;
-          if (self->stats_.errors <= 3) spdlog::warn("server error: {}", m.error().message());
-        }
-        self->on_message(m, n);
       }
       self->buffer_.consume(self->buffer_.size());
       self->read();
     });
+  }
+  void handle(const proto::ServerMessage& m, size_t bytes, size_t framing) {
+    if (m.has_welcome() && !welcomed_.exchange(true)) {
+      std::lock_guard lock(stats_.mu);
+      ++stats_.welcomed;
+    }
+    if (m.has_error()) {
+      std::lock_guard lock(stats_.mu);
+      ++stats_.errors;
+      if (stats_.errors <= 3) spdlog::warn("server error: {}", m.error().message());
+    }
+    on_message(m, bytes, bytes + framing);
   }
   void write_next() {
     ws_.async_write(asio::buffer(writes_.front()), [self = shared_from_this()](beast::error_code ec, size_t) {
@@ -169,6 +190,7 @@ class WsPeer : public std::enable_shared_from_this<WsPeer> {
   proto::Join join_;
   std::string host_, target_;
   bool closing_ = false;
+  bool batches_ = true;
   std::atomic<bool> welcomed_{false};
 };
 
@@ -197,8 +219,8 @@ class Subscriber final : public WsPeer {
   using WsPeer::WsPeer;
 
  protected:
-  void on_message(const proto::ServerMessage& m, size_t bytes) override {
-    if (m.has_frame()) counter_.count(stats_, m.frame(), bytes, bytes + ws_header_bytes(bytes, false));
+  void on_message(const proto::ServerMessage& m, size_t payload, size_t wire) override {
+    if (m.has_frame()) counter_.count(stats_, m.frame(), payload, wire);
   }
 
  private:
@@ -227,7 +249,10 @@ class Publisher final : public WsPeer {
   uint64_t sent() const { return sent_.load(); }
 
  protected:
-  void on_message(const proto::ServerMessage&, size_t) override {}
+  // A participant that also subscribes counts the others' frames like a viewer.
+  void on_message(const proto::ServerMessage& m, size_t payload, size_t wire) override {
+    if (m.has_frame()) counter_.count(stats_, m.frame(), payload, wire);
+  }
 
  private:
   void tick() {
@@ -259,19 +284,53 @@ class Publisher final : public WsPeer {
   uint64_t k_ = 0;
   std::atomic<uint64_t> sent_{0};
   bool stopped_ = false;
+  FrameCounter counter_;
+};
+
+// One room of a phase: publish-only streams, participants that publish and watch the others,
+// and viewers that only watch.
+struct RoomSpec {
+  std::string name;
+  int publishers = 0, participants = 0, viewers = 0;
+  int streams() const { return publishers + participants; }
+  // (receiver, stream) pairs: what a second at one frame per stream should deliver.
+  int64_t deliveries() const {
+    return static_cast<int64_t>(viewers) * streams() + static_cast<int64_t>(participants) * std::max(0, streams() - 1);
+  }
+  int connections() const { return publishers + participants + viewers; }
+};
+
+struct PhaseSpec {
+  std::string label;  // what the table's first column says of it
+  std::vector<RoomSpec> rooms;
+  int connections() const {
+    int n = 0;
+    for (const auto& r : rooms) n += r.connections();
+    return n;
+  }
 };
 
 struct PhaseResult {
-  int subscribers = 0, grpc_subscribers = 0, publishers = 0;
+  std::string workload, label;
+  int connections = 0, viewers = 0, grpc_subscribers = 0, streams = 0;
   double rate = 0, seconds = 0;
   uint64_t expected = 0, delivered = 0, gaps = 0, errors = 0, closed = 0;
   std::optional<uint64_t> server_drops;  // unknown when /metrics could not be read
   double frames_per_second = 0, p50_ms = 0, p99_ms = 0, p999_ms = 0, max_ms = 0;
   double payload_bytes = 0, wire_bytes = 0;
   double server_rss_mb = 0;
+  std::optional<double> server_cores, kb_per_connection;
+  double loadgen_cores = 0;
+  bool loadgen_saturated = false;
   int nodes = 1;
   double bus_bytes_per_message = 0, bus_messages_in = 0;
 };
+
+double process_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
+}
 
 // A node's /metrics, or nullopt when it cannot be read (a counter then is unknown, never 0).
 std::optional<std::string> scrape(const net::Endpoint& e) {
@@ -308,7 +367,16 @@ int run(int argc, char** argv) {
   const double p99_bound = args.num("p99-ms", 50, 0.1, 1e6);
   const int threads = static_cast<int>(args.num("threads", 1, 1, 64));
   const std::string json_path = args.str("json");
+  const std::string workload = args.str("workload", "broadcast");
+  const std::string batches_flag = args.str("batches", "on");
+  const bool args_has_rooms = args.has("rooms");
+  const std::string rooms_list = args.str("rooms");
+  const int participants = static_cast<int>(args.num("participants", 4, 2, 1000));
+  const int audience_rooms = static_cast<int>(args.num("audience-rooms", 2, 0, 1000));
+  const int audience = static_cast<int>(args.num("audience", 200, 1, 100000));
   args.finish();
+  if (batches_flag != "on" && batches_flag != "off") throw UsageError{"--batches: on or off"};
+  const bool batches = batches_flag == "on";
   if (server_url.empty()) throw UsageError{"--server ws://host:port is required"};
   if (token.empty()) token = tools::env("SPLATCAST_TOKEN");
   std::vector<net::Endpoint> nodes;
@@ -325,12 +393,41 @@ int run(int argc, char** argv) {
     if (!g || g->scheme != "grpc") throw UsageError{"--grpc-subscribers needs --grpc grpc://host:port"};
     grpc_endpoint = *g;
   }
-  std::vector<int> phases;
-  for (const auto& item : tools::split_list(subscriber_list)) {
-    char* end = nullptr;
-    const long v = std::strtol(item.c_str(), &end, 10);
-    if (*end != '\0' || v < 0 || v > 100000) throw UsageError{"--subscribers: '" + item + "' is not a count"};
-    phases.push_back(static_cast<int>(v));
+  auto counts = [](const std::string& flag, const std::string& list) {
+    std::vector<int> out;
+    for (const auto& item : tools::split_list(list)) {
+      char* end = nullptr;
+      const long v = std::strtol(item.c_str(), &end, 10);
+      if (*end != '\0' || v < 0 || v > 100000) throw UsageError{"--" + flag + ": '" + item + "' is not a count"};
+      out.push_back(static_cast<int>(v));
+    }
+    return out;
+  };
+  // The phases of the workload, each a set of rooms.
+  std::vector<PhaseSpec> phases;
+  if (workload == "broadcast") {
+    for (int n : counts("subscribers", subscriber_list)) {
+      PhaseSpec p;
+      p.label = std::to_string(n);
+      p.rooms.push_back(RoomSpec{fmt::format("{}-{}-{}", room_prefix, phases.size(), n), publishers, 0, n});
+      phases.push_back(std::move(p));
+    }
+  } else if (workload == "rooms" || workload == "mixed") {
+    if (!args_has_rooms) throw UsageError{"--workload " + workload + " needs --rooms LIST (rooms per phase)"};
+    for (int r : counts("rooms", rooms_list)) {
+      PhaseSpec p;
+      p.label = fmt::format("{} x {}", r, participants);
+      for (int i = 0; i < r; ++i) p.rooms.push_back(RoomSpec{fmt::format("{}-{}-r{}", room_prefix, phases.size(), i), 0, participants, 0});
+      if (workload == "mixed") {
+        for (int i = 0; i < audience_rooms; ++i) {
+          p.rooms.push_back(RoomSpec{fmt::format("{}-{}-a{}", room_prefix, phases.size(), i), 1, 0, audience});
+        }
+        p.label += fmt::format(" + {} x 1 -> {}", audience_rooms, audience);
+      }
+      phases.push_back(std::move(p));
+    }
+  } else {
+    throw UsageError{"--workload: broadcast, rooms or mixed"};
   }
 
   // Thousands of sockets: lift the descriptor limit to the hard limit.
@@ -351,7 +448,7 @@ int run(int argc, char** argv) {
 
   std::vector<PhaseResult> results;
   for (size_t phase = 0; phase < phases.size(); ++phase) {
-    const int n = phases[phase];
+    const PhaseSpec& spec = phases[phase];
     PhaseStats stats;
     asio::io_context io;
     auto work = asio::make_work_guard(io);
@@ -364,24 +461,7 @@ int run(int argc, char** argv) {
       resolved.push_back(resolver.resolve(node.host, std::to_string(node.port)));
       hosts.push_back(node.host + ":" + std::to_string(node.port));
     }
-    const auto& endpoints = resolved.front();
-    const std::string& host = hosts.front();
     const std::string target = token.empty() ? "/v1/session" : "/v1/session?token=" + token;
-    const std::string room = fmt::format("{}-{}-{}", room_prefix, phase, n);
-
-    // Publishers first, so every subscriber's Welcome lists them.
-    std::vector<std::shared_ptr<Publisher>> pubs;
-    for (int p = 0; p < publishers; ++p) {
-      auto pub = std::make_shared<Publisher>(io, stats, *motion, rate, 0.8f * static_cast<float>(p));
-      proto::Join join;
-      join.set_room(room);
-      join.set_identity(fmt::format("loadtest-publisher-{}", p));
-      join.set_avatar_id(avatar);
-      join.set_no_subscribe(true);
-      pub->start(endpoints, host, target, join);
-      pubs.push_back(pub);
-    }
-    std::vector<std::shared_ptr<Subscriber>> subs;
     auto wait_welcomed = [&](size_t want, double seconds) {
       const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
       while (std::chrono::steady_clock::now() < deadline) {
@@ -392,23 +472,52 @@ int run(int argc, char** argv) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
       }
     };
-    wait_welcomed(static_cast<size_t>(publishers), 10);
-    // Connect in batches so the server's accept backlog is never the bottleneck being measured.
-    for (int s = 0; s < n; ++s) {
-      auto sub = std::make_shared<Subscriber>(io, stats);
-      proto::Join join;
-      join.set_room(room);
-      join.set_identity(fmt::format("loadtest-viewer-{}", s));
-      sub->start(resolved[static_cast<size_t>(s) % nodes.size()], hosts[static_cast<size_t>(s) % nodes.size()], target, join);
-      subs.push_back(sub);
-      if (s % 100 == 99) wait_welcomed(static_cast<size_t>(publishers + s + 1), 10);
-    }
-    wait_welcomed(static_cast<size_t>(publishers + n), 30);
+    std::vector<std::optional<std::string>> idle;
+    for (const auto& node : nodes) idle.push_back(scrape(node));
 
-    // gRPC subscribers: the blocking client, one reader thread each.
+    // Publishers and participants first (spread over the nodes), so every viewer's Welcome lists
+    // them; connections go in batches so the accept backlog is never what is measured.
+    std::vector<std::shared_ptr<Publisher>> pubs;
+    std::vector<std::shared_ptr<Subscriber>> subs;
+    size_t connected = 0;
+    auto node_of = [&](size_t k) { return k % nodes.size(); };
+    for (const auto& room : spec.rooms) {
+      for (int p = 0; p < room.streams(); ++p) {
+        const bool participant = p >= room.publishers;
+        auto pub = std::make_shared<Publisher>(io, stats, *motion, rate, 0.8f * static_cast<float>(p));
+        pub->accept_batches(batches);
+        proto::Join join;
+        join.set_room(room.name);
+        join.set_identity(fmt::format("loadtest-{}-{}", participant ? "participant" : "publisher", p));
+        join.set_avatar_id(avatar);
+        join.set_no_subscribe(!participant);
+        // Broadcast publishers join the first node, as a studio's publisher would.
+        const size_t node = participant ? node_of(connected) : 0;
+        pub->start(resolved[node], hosts[node], target, join);
+        pubs.push_back(pub);
+        if (++connected % 100 == 0) wait_welcomed(connected, 10);
+      }
+    }
+    wait_welcomed(connected, 30);
+    for (const auto& room : spec.rooms) {
+      for (int v = 0; v < room.viewers; ++v) {
+        auto sub = std::make_shared<Subscriber>(io, stats);
+        sub->accept_batches(batches);
+        proto::Join join;
+        join.set_room(room.name);
+        join.set_identity(fmt::format("loadtest-viewer-{}", v));
+        const size_t node = node_of(static_cast<size_t>(v));
+        sub->start(resolved[node], hosts[node], target, join);
+        subs.push_back(sub);
+        if (++connected % 100 == 0) wait_welcomed(connected, 10);
+      }
+    }
+    wait_welcomed(connected, 30);
+
+    // gRPC subscribers (broadcast only): the blocking client, one reader thread each.
     std::atomic<bool> grpc_stop{false};
     std::vector<std::thread> grpc_threads;
-    for (int g = 0; g < grpc_subscribers; ++g) {
+    for (int g = 0; g < grpc_subscribers && !spec.rooms.empty(); ++g) {
       net::SessionOptions options;
       options.token = token;
       auto client = net::connect_grpc(grpc_endpoint->host, grpc_endpoint->port, options);
@@ -417,7 +526,7 @@ int run(int argc, char** argv) {
         continue;
       }
       proto::ClientMessage m;
-      m.mutable_join()->set_room(room);
+      m.mutable_join()->set_room(spec.rooms.front().name);
       m.mutable_join()->set_identity(fmt::format("loadtest-grpc-{}", g));
       (void)(*client)->send(m);
       grpc_threads.emplace_back([&stats, &grpc_stop, c = std::shared_ptr<net::SessionClient>(std::move(*client))] {
@@ -433,37 +542,49 @@ int run(int argc, char** argv) {
       });
     }
 
-    std::vector<std::optional<std::string>> before;
+    std::vector<std::optional<std::string>> joined;
+    for (const auto& node : nodes) joined.push_back(scrape(node));
     const auto start = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
     const int64_t start_unix = now_us() + 100000;
-    for (auto& p : pubs) p->begin(start, start_unix);
+    // Each publisher starts at its own point of the frame period, as independent senders would.
+    for (size_t i = 0; i < pubs.size(); ++i) {
+      const auto phase_offset = std::chrono::duration<double>((static_cast<double>(i % 97) / 97.0) / rate);
+      pubs[i]->begin(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(phase_offset),
+                     start_unix + static_cast<int64_t>(phase_offset.count() * 1e6));
+    }
     std::this_thread::sleep_for(std::chrono::duration<double>(warmup) + std::chrono::milliseconds(100));
-    before.clear();
+    std::vector<std::optional<std::string>> before;
     for (const auto& node : nodes) before.push_back(scrape(node));
+    const double cpu_before = process_cpu_seconds();
+    const auto measured_from = std::chrono::steady_clock::now();
     {
       std::lock_guard lock(stats.mu);
       stats.measuring = true;
     }
     std::this_thread::sleep_for(std::chrono::duration<double>(duration));
+    const double loadgen_cpu = process_cpu_seconds() - cpu_before;
+    const double measured_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - measured_from).count();
+    std::vector<std::optional<std::string>> after;
+    for (const auto& node : nodes) after.push_back(scrape(node));
     for (auto& p : pubs) p->stop();
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // in-flight frames still count
     {
       std::lock_guard lock(stats.mu);
       stats.measuring = false;
     }
-    std::vector<std::optional<std::string>> after;
-    for (const auto& node : nodes) after.push_back(scrape(node));
     // Summed over the nodes of a cluster; unknown when any node's /metrics could not be read
     // (or a counter went backwards: a node restarted).
-    auto delta = [&](const char* name) -> std::optional<double> {
+    auto delta_between = [&](const std::vector<std::optional<std::string>>& from, const std::vector<std::optional<std::string>>& to,
+                             const char* name) -> std::optional<double> {
       double d = 0;
       for (size_t i = 0; i < nodes.size(); ++i) {
-        const auto a = metric_value(after[i], name), b = metric_value(before[i], name);
+        const auto a = metric_value(to[i], name), b = metric_value(from[i], name);
         if (!a || !b || *a < *b) return std::nullopt;
         d += *a - *b;
       }
       return d;
     };
+    auto delta = [&](const char* name) { return delta_between(before, after, name); };
     auto total = [&](const char* name) {
       double t = 0;
       for (const auto& text : after) t += metric_value(text, name).value_or(0);
@@ -479,13 +600,17 @@ int run(int argc, char** argv) {
     for (auto& t : pool) t.join();
 
     PhaseResult r;
-    r.subscribers = n;
+    r.workload = workload;
+    r.label = spec.label;
+    r.connections = spec.connections();
     r.grpc_subscribers = grpc_subscribers;
-    r.publishers = publishers;
+    for (const auto& room : spec.rooms) r.streams += room.streams(), r.viewers += room.viewers;
     r.rate = rate;
     r.seconds = duration;
-    r.expected = static_cast<uint64_t>(std::llround(duration * rate)) * static_cast<uint64_t>(publishers) *
-                 static_cast<uint64_t>(n + grpc_subscribers);
+    int64_t deliveries = 0;
+    for (const auto& room : spec.rooms) deliveries += room.deliveries();
+    if (!spec.rooms.empty()) deliveries += static_cast<int64_t>(grpc_subscribers) * spec.rooms.front().streams();
+    r.expected = static_cast<uint64_t>(std::llround(duration * rate)) * static_cast<uint64_t>(deliveries);
     r.delivered = stats.frames;
     r.gaps = stats.gaps;
     r.errors = stats.errors;
@@ -499,47 +624,73 @@ int run(int argc, char** argv) {
     r.wire_bytes = stats.frames ? static_cast<double>(stats.wire_bytes) / static_cast<double>(stats.frames) : 0;
     if (const auto drops = delta("splatcast_frames_dropped_total")) r.server_drops = static_cast<uint64_t>(*drops);
     r.server_rss_mb = total("process_resident_memory_bytes") / 1e6;
+    if (const auto cpu = delta("process_cpu_seconds_total")) r.server_cores = *cpu / measured_seconds;
+    // Server memory per connection: what the connections added to the idle server, at rest.
+    if (const auto grown = delta_between(idle, joined, "process_resident_memory_bytes"); grown && r.connections > 0) {
+      r.kb_per_connection = *grown / 1024.0 / r.connections;
+    }
+    r.loadgen_cores = loadgen_cpu / measured_seconds;
+    r.loadgen_saturated = r.loadgen_cores >= 0.9 * threads;
     r.nodes = static_cast<int>(nodes.size());
     const double bus_frames = delta("splatcast_bus_frames_out_total").value_or(0);
     r.bus_bytes_per_message = bus_frames > 0 ? delta("splatcast_bus_frame_bytes_out_total").value_or(0) / bus_frames : 0;
     r.bus_messages_in = delta("splatcast_bus_frames_in_total").value_or(0);
-    spdlog::info("phase {}: {} subscribers: {:.0f} frames/s delivered, p99 {:.2f} ms, {} gaps, {} server drops", phase + 1, n,
-                 r.frames_per_second, r.p99_ms, r.gaps, known(r.server_drops));
+    spdlog::info("phase {} ({} {}): {:.0f} of {:.0f} frames/s delivered, p99 {:.2f} ms, {} gaps, {} server drops", phase + 1, workload,
+                 spec.label, r.frames_per_second, static_cast<double>(r.expected) / duration, r.p99_ms, r.gaps, known(r.server_drops));
     results.push_back(r);
   }
 
-  fmt::print("\nsplatcast-loadtest: {} publisher(s) at {} Hz, {} s measured per phase (+{} s warm-up), {} client thread(s)\n\n",
-             publishers, rate, duration, warmup, threads);
-  fmt::print("| nodes | subscribers | delivered frames/s | expected | p50 ms | p99 ms | p99.9 ms | max ms | gaps | server drops | closed | bytes/frame (payload / wire) | server RSS MB | bus bytes/frame | bus frames in |\n");
-  fmt::print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-  int best = -1;
+  auto opt = [](const std::optional<double>& v, const char* format_spec) {
+    return v ? fmt::format(fmt::runtime(format_spec), *v) : std::string("n/a");
+  };
+  fmt::print("\nsplatcast-loadtest: workload {}, {} Hz per stream, {} s measured per phase (+{} s warm-up), {} client thread(s), batches {}\n\n",
+             workload, rate, duration, warmup, threads, batches_flag);
+  fmt::print("| nodes | {} | connections | streams | delivered frames/s | expected | p50 ms | p99 ms | p99.9 ms | max ms | gaps | server drops | closed | bytes/frame (payload / wire) | server RSS MB | KB/connection | server cores | loadgen cores | bus bytes/frame | bus frames in |\n",
+             workload == "broadcast" ? "subscribers" : "rooms x participants");
+  fmt::print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::string best;
+  int best_connections = -1;
+  bool saturated = false;
   for (const auto& r : results) {
-    fmt::print("| {} | {}{} | {:.0f} | {:.0f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {} | {} | {} | {:.0f} / {:.0f} | {:.1f} | {:.0f} | {:.0f} |\n", r.nodes, r.subscribers,
-               r.grpc_subscribers ? fmt::format(" + {} gRPC", r.grpc_subscribers) : "", r.frames_per_second,
-               static_cast<double>(r.expected) / r.seconds, r.p50_ms, r.p99_ms, r.p999_ms, r.max_ms, r.gaps, known(r.server_drops),
-               r.closed, r.payload_bytes, r.wire_bytes, r.server_rss_mb, r.bus_bytes_per_message, r.bus_messages_in);
+    fmt::print("| {} | {}{} | {} | {} | {:.0f} | {:.0f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {} | {} | {} | {:.0f} / {:.0f} | {:.1f} | {} | {} | {:.2f}{} | {:.0f} | {:.0f} |\n",
+               r.nodes, r.label, r.grpc_subscribers ? fmt::format(" + {} gRPC", r.grpc_subscribers) : "", r.connections, r.streams,
+               r.frames_per_second, static_cast<double>(r.expected) / r.seconds, r.p50_ms, r.p99_ms, r.p999_ms, r.max_ms, r.gaps,
+               known(r.server_drops), r.closed, r.payload_bytes, r.wire_bytes, r.server_rss_mb, opt(r.kb_per_connection, "{:.1f}"),
+               opt(r.server_cores, "{:.2f}"), r.loadgen_cores, r.loadgen_saturated ? " (saturated)" : "", r.bus_bytes_per_message,
+               r.bus_messages_in);
+    saturated = saturated || r.loadgen_saturated;
     const bool held = r.p99_ms < p99_bound && r.gaps == 0 && r.server_drops == 0u && r.closed == 0 && r.delivered >= r.expected * 99 / 100;
-    if (held) best = std::max(best, r.subscribers);
+    if (held && r.connections > best_connections) {
+      best_connections = r.connections;
+      best = r.label;
+    }
   }
-  if (best >= 0) {
-    fmt::print("\nlargest phase held (p99 < {} ms, no gaps, no drops, no disconnects): {} subscribers\n", p99_bound, best);
+  if (best_connections >= 0) {
+    fmt::print("\nlargest phase held (p99 < {} ms, no gaps, no drops, no disconnects): {} ({} connections)\n", p99_bound, best,
+               best_connections);
   } else {
     fmt::print("\nno phase held p99 < {} ms without drops\n", p99_bound);
   }
+  if (saturated) fmt::print("the load generator was saturated in a phase marked so: that phase measures it, not only the server\n");
   if (!json_path.empty()) {
     nlohmann::json out = nlohmann::json::array();
     for (const auto& r : results) {
-      out.push_back({{"subscribers", r.subscribers}, {"grpc_subscribers", r.grpc_subscribers}, {"publishers", r.publishers},
+      auto optional_json = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
+      out.push_back({{"workload", r.workload}, {"phase", r.label}, {"connections", r.connections}, {"subscribers", r.viewers},
+                     {"grpc_subscribers", r.grpc_subscribers}, {"streams", r.streams},
                      {"rate_hz", r.rate}, {"seconds", r.seconds}, {"expected_frames", r.expected},
                      {"delivered_frames", r.delivered}, {"frames_per_second", r.frames_per_second}, {"p50_ms", r.p50_ms},
                      {"p99_ms", r.p99_ms}, {"p999_ms", r.p999_ms}, {"max_ms", r.max_ms}, {"gaps", r.gaps},
                      {"server_drops", r.server_drops ? nlohmann::json(*r.server_drops) : nlohmann::json()},
                      {"closed", r.closed}, {"errors", r.errors},
                      {"payload_bytes_per_frame", r.payload_bytes}, {"wire_bytes_per_frame", r.wire_bytes},
-                     {"server_rss_mb", r.server_rss_mb}, {"nodes", r.nodes},
+                     {"server_rss_mb", r.server_rss_mb}, {"kb_per_connection", optional_json(r.kb_per_connection)},
+                     {"server_cores", optional_json(r.server_cores)}, {"loadgen_cores", r.loadgen_cores},
+                     {"loadgen_saturated", r.loadgen_saturated}, {"nodes", r.nodes},
                      {"bus_payload_bytes_per_frame", r.bus_bytes_per_message}, {"bus_frames_in", r.bus_messages_in}});
     }
-    std::ofstream(json_path) << nlohmann::json{{"phases", out}, {"largest_held", best}}.dump(2) << "\n";
+    std::ofstream(json_path) << nlohmann::json{{"workload", workload}, {"phases", out}, {"largest_held", best},
+                                               {"largest_held_connections", best_connections}}.dump(2) << "\n";
   }
   return 0;
 }

@@ -108,7 +108,15 @@ class WsClient final : public SessionClient {
     return core::ok_status();
   }
 
-  core::Status send(const proto::ClientMessage& message) override { return send_raw(message.SerializeAsString(), false); }
+  // This client unpacks batches (below), so its joins say so.
+  core::Status send(const proto::ClientMessage& message) override {
+    if (message.has_join() && !message.join().accept_batches()) {
+      proto::ClientMessage m = message;
+      m.mutable_join()->set_accept_batches(true);
+      return send_raw(m.SerializeAsString(), false);
+    }
+    return send_raw(message.SerializeAsString(), false);
+  }
 
   core::Status send_raw(std::string bytes, bool text) override {
     if (queue_.closed()) return core::make_error("websocket: closed ({})", queue_.reason());
@@ -172,7 +180,13 @@ class WsClient final : public SessionClient {
       bytes_received_ += n;
       proto::ServerMessage m;
       const auto data = buffer_.cdata();
-      if (m.ParseFromArray(data.data(), static_cast<int>(data.size()))) queue_.push(std::move(m));
+      if (m.ParseFromArray(data.data(), static_cast<int>(data.size()))) {
+        if (m.has_batch()) {
+          for (auto& inner : *m.mutable_batch()->mutable_messages()) queue_.push(std::move(inner));
+        } else {
+          queue_.push(std::move(m));
+        }
+      }
       buffer_.consume(buffer_.size());
       read();
     });

@@ -83,6 +83,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
 
   /// The publisher's stream counters (null before it joins with an avatar).
   std::shared_ptr<StreamCounters> stream_counters();
+  /// The client's Join asked for batches (ServerMessage.batch): the transport may coalesce.
+  bool accepts_batches() const { return accepts_batches_.load(std::memory_order_relaxed); }
 
  private:
   friend class Hub;
@@ -91,6 +93,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
   const std::optional<TokenClaims> claims_;
   const uint64_t id_;
   Outbox outbox_;
+  std::atomic<bool> accepts_batches_{false};
 
   // Hub state, guarded by mu_.
   std::mutex mu_;

@@ -33,6 +33,9 @@ class Metrics {
   std::atomic<uint64_t> static_refusals{0};
   std::atomic<uint64_t> model_bytes_served{0};
   std::atomic<uint64_t> recordings_started{0};
+  // Writes that carried several messages (ServerMessage.batch), and the messages they carried.
+  std::atomic<uint64_t> batched_writes{0};
+  std::atomic<uint64_t> batched_messages{0};
   // The avatars directory (set after each load or reload).
   std::atomic<int64_t> avatars_served{0};
   std::atomic<int64_t> avatars_refused{0};
@@ -60,5 +63,7 @@ class Metrics {
 
 /// The process's resident set size in bytes (from /proc/self/statm), 0 where unavailable.
 uint64_t resident_memory_bytes();
+/// User + system CPU seconds of this process so far.
+double cpu_seconds();
 
 }  // namespace splatcast::server

@@ -54,6 +54,10 @@ class Outbox {
   /// The next message to write (control first, then frames in arrival order), or null. Marks a
   /// write as in flight from `now` until completed().
   SharedMessage pop(Clock::time_point now);
+  /// Everything due, in the order pop() would give it, up to `max_messages` and `max_bytes` (at
+  /// least one message): what one write can carry to a client that accepts batches. A Disconnect
+  /// is never batched: it comes alone, as the last write.
+  void pop_batch(Clock::time_point now, size_t max_messages, size_t max_bytes, std::vector<SharedMessage>& out);
   void completed();
   /// True when a write has been in flight since before now - timeout: the peer is not reading.
   bool stalled(Clock::time_point now, Clock::duration timeout) const;
