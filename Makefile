@@ -60,9 +60,10 @@ bench: build
 	@bash bench/bench_cluster.sh
 	@node bench/bench_web.mjs
 
-# Fan-out only: how many 60 Hz subscribers one server holds on this machine.
+# Server load: the broadcast, rooms and mixed workloads (batches on and off) and nats-server as the
+# yardstick, median of 3 rounds (about 12 minutes here); bench/bench_fanout.sh is the quick sweep.
 bench-server: build
-	@bash bench/bench_fanout.sh
+	@bash bench/bench_server.sh
 
 # One room over two NATS-joined nodes vs one node, and the bytes a frame costs on the NATS link.
 bench-cluster: build

@@ -239,6 +239,10 @@ int run(int argc, char** argv) {
   }
   nats_Close();
 
+  // cnats runs a reader thread per connection, so its thread count says nothing: the generator is
+  // the limit when it and the server together use the whole machine.
+  const double cores = static_cast<double>(std::max(1u, std::thread::hardware_concurrency()));
+  auto saturated = [&](const Row& r) { return r.server_cores >= 0 && r.loadgen_cores + r.server_cores >= 0.9 * cores; };
   auto known = [](double v, const char* spec) { return v < 0 ? std::string("n/a") : fmt::format(fmt::runtime(spec), v); };
   fmt::print("\nbench_nats_fanout: nats-server, 1 publisher at {} Hz, {} s measured per phase (+{} s warm-up), cnats with {} delivery thread(s)\n\n",
              rate, duration, warmup, delivery_threads);
@@ -250,17 +254,20 @@ int run(int argc, char** argv) {
     fmt::print("| nats-server | {} | {:.0f} | {:.0f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {} | {:.0f} | {} | {} | {} | {:.2f}{} |\n", r.subscribers, r.delivered,
                r.expected, r.p50, r.p99, r.p999, r.max, r.gaps, r.bytes, known(r.server_rss_mb, "{:.1f}"),
                known(r.kb_per_connection, "{:.1f}"), known(r.server_cores, "{:.2f}"), r.loadgen_cores,
-               r.loadgen_cores >= 0.9 * (1 + delivery_threads) ? " (saturated)" : "");
+               saturated(r) ? " (saturated)" : "");
     if (r.p99 < p99_bound && r.gaps == 0 && r.delivered >= 0.99 * r.expected) best = std::max(best, r.subscribers);
     out.push_back({{"subscribers", r.subscribers}, {"frames_per_second", r.delivered}, {"expected", r.expected}, {"p50_ms", r.p50},
                    {"p99_ms", r.p99}, {"p999_ms", r.p999}, {"max_ms", r.max}, {"gaps", r.gaps}, {"bytes_per_frame", r.bytes},
                    {"server_cores", r.server_cores}, {"server_rss_mb", r.server_rss_mb}, {"kb_per_connection", r.kb_per_connection},
-                   {"loadgen_cores", r.loadgen_cores}});
+                   {"loadgen_cores", r.loadgen_cores}, {"saturated", saturated(r)}});
   }
   if (best >= 0) {
     fmt::print("\nlargest phase held (p99 < {} ms, no gaps): {} subscribers\n", p99_bound, best);
   } else {
     fmt::print("\nno phase held p99 < {} ms without gaps\n", p99_bound);
+  }
+  if (std::any_of(rows.begin(), rows.end(), saturated)) {
+    fmt::print("\"saturated\": the load generator and nats-server together used the whole machine in that phase\n");
   }
   if (!json_path.empty()) std::ofstream(json_path) << nlohmann::json{{"phases", out}, {"largest_held", best}}.dump(2) << "\n";
   return 0;

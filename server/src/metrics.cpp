@@ -2,6 +2,7 @@
 #include "splatcast/server/metrics.h"
 
 #include <fmt/format.h>
+#include <malloc.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -64,6 +65,9 @@ std::string Metrics::render(int64_t rooms, int64_t participants) const {
   metric("splatcast_bus_frames_in_total", "counter", "Frames received from other nodes.", bus_frames_in.load());
   metric("splatcast_bus_events_out_total", "counter", "Room events published to other nodes.", bus_events_out.load());
   metric("process_resident_memory_bytes", "gauge", "Resident set size.", resident_memory_bytes());
+  const struct mallinfo2 heap = mallinfo2();
+  metric("splatcast_heap_in_use_bytes", "gauge", "Bytes allocated on the heap (glibc mallinfo2), for memory per connection.",
+         static_cast<uint64_t>(heap.uordblks + heap.hblkhd));
   metric("process_cpu_seconds_total", "counter", "User and system CPU time of the process.", cpu_seconds());
 
   out += "# HELP splatcast_fanout_latency_seconds Server receive of a frame to its write completing on a connection.\n";

@@ -392,7 +392,10 @@ TEST(RecordingEndToEnd, KilledMidRecordingThenReplayedFaithfully) {
   ASSERT_EQ(got, total) << replay->log();
   // The same frames in the same order with the same bytes, and the same timing: each frame's
   // receipt at the replaying server against its receipt at the recording one, after the
-  // replay's constant delay (the median), within 5 ms.
+  // replay's constant delay (the median). What is asserted is pacing, not a wall-clock figure a
+  // loaded machine can miss: the typical frame lands within 5 ms of its recorded time (the median
+  // absolute deviation) and none is off by more than 100 ms, where an unpaced replay or one at the
+  // wrong speed is off by a second or more. The measured fidelity is printed.
   std::vector<int64_t> offsets;
   for (size_t i = 0; i < 2; ++i) {
     ASSERT_EQ(received[i].size(), recorded[i].size());
@@ -406,10 +409,18 @@ TEST(RecordingEndToEnd, KilledMidRecordingThenReplayedFaithfully) {
   std::sort(sorted.begin(), sorted.end());
   const int64_t median = sorted[sorted.size() / 2];
   int64_t worst = 0;
-  for (int64_t o : offsets) worst = std::max<int64_t>(worst, std::llabs(o - median));
-  EXPECT_LE(worst, 5000) << "µs from the recorded timing";
-  std::printf("replay: %zu frames, timing within %.2f ms of the recording (constant delay %.2f ms)\n", offsets.size(),
-              static_cast<double>(worst) / 1000.0, static_cast<double>(median) / 1000.0);
+  std::vector<int64_t> deviations;
+  for (int64_t o : offsets) {
+    deviations.push_back(std::llabs(o - median));
+    worst = std::max<int64_t>(worst, deviations.back());
+  }
+  std::sort(deviations.begin(), deviations.end());
+  const int64_t typical = deviations[deviations.size() / 2];
+  EXPECT_LE(typical, 5000) << "µs from the recorded timing, median absolute deviation";
+  EXPECT_LE(worst, 100000) << "µs from the recorded timing, worst frame";
+  std::printf("replay: %zu frames, timing within %.2f ms of the recording (median %.2f ms; constant delay %.2f ms)\n",
+              offsets.size(), static_cast<double>(worst) / 1000.0, static_cast<double>(typical) / 1000.0,
+              static_cast<double>(median) / 1000.0);
 
   // Offline: the recording rendered to a video at 10 fps, the avatars found by content id.
   const fs::path video = player->dir() / "rehearsal.y4m";

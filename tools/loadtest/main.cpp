@@ -630,7 +630,10 @@ int run(int argc, char** argv) {
       r.kb_per_connection = *grown / 1024.0 / r.connections;
     }
     r.loadgen_cores = loadgen_cpu / measured_seconds;
-    r.loadgen_saturated = r.loadgen_cores >= 0.9 * threads;
+    // The generator is the limit when its threads are busy, or when it and the server together
+    // use the whole machine (then neither figure is the server's alone).
+    const double cores = static_cast<double>(std::max(1u, std::thread::hardware_concurrency()));
+    r.loadgen_saturated = r.loadgen_cores >= 0.9 * threads || (r.server_cores && r.loadgen_cores + *r.server_cores >= 0.9 * cores);
     r.nodes = static_cast<int>(nodes.size());
     const double bus_frames = delta("splatcast_bus_frames_out_total").value_or(0);
     r.bus_bytes_per_message = bus_frames > 0 ? delta("splatcast_bus_frame_bytes_out_total").value_or(0) / bus_frames : 0;
@@ -671,7 +674,10 @@ int run(int argc, char** argv) {
   } else {
     fmt::print("\nno phase held p99 < {} ms without drops\n", p99_bound);
   }
-  if (saturated) fmt::print("the load generator was saturated in a phase marked so: that phase measures it, not only the server\n");
+  if (saturated) {
+    fmt::print("\"saturated\": the load generator's threads were busy, or it and the server used the whole machine — that phase\n"
+               "measures this machine, not the server alone\n");
+  }
   if (!json_path.empty()) {
     nlohmann::json out = nlohmann::json::array();
     for (const auto& r : results) {
