@@ -73,6 +73,9 @@ usage: splatcast-server [flags]
                           than --max-unread-bytes unread this long (default 2000)
   --max-unread-bytes N    bytes a WebSocket peer may leave sent but unread (default 65536)
   --max-room-participants N                                        (default 4096)
+  --roster-watchers N     watchers (participants publishing nothing) on a room's roster per node;
+                          later ones join silently: no ParticipantJoined/Left to the room and not
+                          in Welcomes, so an audience costs O(N), not O(N^2) (default 32)
   --ws-send-buffer N      SO_SNDBUF of WebSocket sockets in bytes (default: the system's)
   --threads N             I/O threads (default: the number of cores)
   --port-file FILE        write {"http_port": .., "grpc_port": ..} once listening (for scripts)
@@ -138,6 +141,7 @@ int run(int argc, char** argv) {
   const bool strict = args.flag("strict");
   const bool public_metrics = args.flag("public-metrics");
   limits.max_participants_per_room = static_cast<size_t>(args.num("max-room-participants", 4096, 1, 1e6));
+  limits.roster_watchers = static_cast<size_t>(args.num("roster-watchers", 32, 0, 1e6));
   const int send_buffer = static_cast<int>(args.num("ws-send-buffer", 0, 0, 64 << 20));
   const int threads = static_cast<int>(args.num("threads", std::max(1u, std::thread::hardware_concurrency()), 1, 256));
   const std::string demo_room = args.str("demo-room");

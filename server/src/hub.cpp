@@ -272,12 +272,21 @@ Hub::Admission Hub::admit_locked(Room& room, const std::string& room_name, Membe
   }
   const bool subscribe = member.subscribe;
   if (subscribe && room.viewers++ == 0) bus_.watch_frames(room_name, true);
-  room.members[member.info.participant_id()] = std::move(member);
+  // Every publisher is on the roster; watchers only while few, so that a large audience neither
+  // floods every member with joins nor makes each Welcome grow with it.
+  const bool watcher = member.info.stream_id() == 0;
+  member.announced = !watcher || room.announced_watchers < limits_.roster_watchers;
+  if (watcher && member.announced) ++room.announced_watchers;
+  a.announced = member.announced;
+  const uint32_t joiner = member.info.participant_id();
+  room.members[joiner] = std::move(member);
   proto::ServerMessage welcome_message;
   auto& welcome = *welcome_message.mutable_welcome();
   welcome.set_participant_id(a.info.participant_id());
   welcome.set_room(room_name);
-  for (const auto& [pid, m] : room.members) *welcome.add_participants() = m.info;
+  for (const auto& [pid, m] : room.members) {
+    if (m.announced || pid == joiner) *welcome.add_participants() = m.info;
+  }
   for (const auto& [pid, m] : room.remote) *welcome.add_participants() = m.info;
   if (subscribe) {
     for (const auto& [sid, frame] : room.latest) *welcome.add_latest_frames() = frame->message.frame();
@@ -308,6 +317,7 @@ void Hub::finish_admission(Admission a) {
   }
   spdlog::info("{} {}: '{}' joined room '{}' as participant {}{}", c->transport(), c->peer(), a.info.identity(), a.room,
                a.info.participant_id(), a.info.has_avatar() ? fmt::format(" publishing {}", a.info.avatar().name()) : std::string());
+  if (!a.announced) return;  // a watcher past the roster's bound joins silently
   proto::ServerMessage joined;
   *joined.mutable_participant_joined()->mutable_participant() = a.info;
   bus_.publish_event(a.room, encode(std::move(joined)));
@@ -464,6 +474,7 @@ proto::RoomSnapshot Hub::room_snapshot(const std::string& room_name) {
   if (!room) return snapshot;
   std::lock_guard lock(room->mu);
   for (const auto& [pid, member] : room->members) {
+    if (!member.announced) continue;
     *snapshot.add_participants() = member.info;
     const uint32_t stream = member.info.stream_id();
     if (stream == 0) continue;
@@ -519,13 +530,22 @@ void Hub::leave(const std::shared_ptr<Connection>& c, std::string_view reason) {
   }
   auto room = find_room(room_name);
   if (!room) return;
+  bool announced = false;
   {
     std::lock_guard lock(room->mu);
     auto it = room->members.find(participant);
-    if (it != room->members.end() && it->second.subscribe && --room->viewers == 0) bus_.watch_frames(room_name, false);  // no recorder either
-    if (it != room->members.end()) room->members.erase(it);
+    if (it != room->members.end()) {
+      if (it->second.subscribe && --room->viewers == 0) bus_.watch_frames(room_name, false);  // no recorder either
+      announced = it->second.announced;
+      if (announced && it->second.info.stream_id() == 0) --room->announced_watchers;
+      room->members.erase(it);
+    }
   }
   spdlog::info("{} {}: participant {} left room '{}' ({})", c->transport(), c->peer(), participant, room_name, reason);
+  if (!announced) {
+    drop_room_if_empty(room_name);
+    return;
+  }
   proto::ServerMessage left;
   left.mutable_participant_left()->set_participant_id(participant);
   left.mutable_participant_left()->set_stream_id(stream);
@@ -662,7 +682,9 @@ void Hub::attach_recorder_locked(Room& room, const std::string& room_name, const
   if (room.viewers++ == 0) bus_.watch_frames(room_name, true);
   // Who is there now, and where their streams stand: a replay starts from this.
   const int64_t now = unix_time_us();
-  for (const auto& [pid, m] : room.members) writer->append(RecordType::kPresent, now, m.info);
+  for (const auto& [pid, m] : room.members) {
+    if (m.announced) writer->append(RecordType::kPresent, now, m.info);
+  }
   for (const auto& [pid, m] : room.remote) writer->append(RecordType::kPresent, now, m.info);
   for (const auto& [sid, frame] : room.latest) writer->append(RecordType::kFrame, now, frame->message.frame());
 }

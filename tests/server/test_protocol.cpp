@@ -411,5 +411,70 @@ TEST_F(HubTest, StalledSubscriberIsDisconnected) {
   EXPECT_EQ(hub.participant_count(), 1);
 }
 
+// An audience: every publisher is on the roster, watchers only up to the bound; later watchers
+// get every frame and a Welcome naming the publishers, but nobody hears of them joining or leaving.
+TEST(Roster, WatchersPastTheBoundJoinSilently) {
+  auto store = AvatarStore::from_models({std::make_shared<core::Model>(test::small_demo_model())});
+  InProcessBus bus;
+  Metrics metrics;
+  HubLimits limits;
+  limits.roster_watchers = 3;
+  Hub hub(*store, bus, metrics, limits);
+  auto connect = [&] {
+    auto c = std::make_shared<FakeConnection>(std::nullopt, hub.limits());
+    hub.on_open(c);
+    return c;
+  };
+  auto join = [&](const std::shared_ptr<FakeConnection>& c, bool publish) {
+    proto::ClientMessage m;
+    m.mutable_join()->set_room("stage");
+    if (publish) m.mutable_join()->set_avatar_id(store->avatars().front()->info.content_id());
+    hub.on_message(c, m, m.ByteSizeLong());
+  };
+  auto count = [](const std::vector<proto::ServerMessage>& got, proto::ServerMessage::BodyCase kind) {
+    return std::count_if(got.begin(), got.end(), [&](const auto& m) { return m.body_case() == kind; });
+  };
+  auto performer = connect();
+  join(performer, true);
+  ASSERT_TRUE(performer->drain(metrics)[0].has_welcome());
+  std::vector<std::shared_ptr<FakeConnection>> audience;
+  for (int i = 0; i < 10; ++i) {
+    audience.push_back(connect());
+    join(audience.back(), false);
+  }
+  EXPECT_EQ(count(performer->drain(metrics), proto::ServerMessage::kParticipantJoined), 3);
+  auto last = audience.back()->drain(metrics);
+  ASSERT_TRUE(last[0].has_welcome());
+  // The performer, the three announced watchers and the joiner itself.
+  const auto& w = last[0].welcome();
+  ASSERT_EQ(w.participants_size(), 5);
+  EXPECT_EQ(std::count_if(w.participants().begin(), w.participants().end(), [](const auto& p) { return p.stream_id() != 0; }), 1);
+  EXPECT_TRUE(std::any_of(w.participants().begin(), w.participants().end(),
+                          [&](const auto& p) { return p.participant_id() == w.participant_id(); }));
+  for (auto& a : audience) a->drain(metrics);
+
+  // Frames reach every watcher, announced or not.
+  proto::ClientMessage frame;
+  *frame.mutable_frame() = frame_of(core::PoseParams{}, 1);
+  hub.on_message(performer, frame, frame.ByteSizeLong());
+  for (auto& a : audience) {
+    auto got = a->drain(metrics);
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_EQ(got[0].frame().sequence(), 1u);
+  }
+  // A second publisher is announced to everyone.
+  auto guest = connect();
+  join(guest, true);
+  guest->drain(metrics);
+  EXPECT_EQ(count(performer->drain(metrics), proto::ServerMessage::kParticipantJoined), 1);
+  for (auto& a : audience) EXPECT_EQ(count(a->drain(metrics), proto::ServerMessage::kParticipantJoined), 1);
+  // A silent watcher leaves silently; an announced one is seen to leave.
+  hub.on_close(audience.back(), "gone");
+  EXPECT_TRUE(performer->drain(metrics).empty());
+  hub.on_close(audience.front(), "gone");
+  EXPECT_EQ(count(performer->drain(metrics), proto::ServerMessage::kParticipantLeft), 1);
+  EXPECT_EQ(hub.participant_count(), 10);
+}
+
 }  // namespace
 }  // namespace splatcast::server

@@ -319,7 +319,7 @@ struct PhaseResult {
   double frames_per_second = 0, p50_ms = 0, p99_ms = 0, p999_ms = 0, max_ms = 0;
   double payload_bytes = 0, wire_bytes = 0;
   double server_rss_mb = 0;
-  std::optional<double> server_cores, kb_per_connection;
+  std::optional<double> server_cores, kb_per_connection, heap_kb_per_connection;
   double loadgen_cores = 0;
   bool loadgen_saturated = false;
   int nodes = 1;
@@ -629,6 +629,11 @@ int run(int argc, char** argv) {
     if (const auto grown = delta_between(idle, joined, "process_resident_memory_bytes"); grown && r.connections > 0) {
       r.kb_per_connection = *grown / 1024.0 / r.connections;
     }
+    // The heap the connections hold (glibc's in-use bytes): resident memory also keeps what was
+    // freed after the joins (Welcome encodings, arenas grown under the connect burst).
+    if (const auto grown = delta_between(idle, joined, "splatcast_heap_in_use_bytes"); grown && r.connections > 0) {
+      r.heap_kb_per_connection = *grown / 1024.0 / r.connections;
+    }
     r.loadgen_cores = loadgen_cpu / measured_seconds;
     // The generator is the limit when its threads are busy, or when it and the server together
     // use the whole machine (then neither figure is the server's alone).
@@ -648,7 +653,7 @@ int run(int argc, char** argv) {
   };
   fmt::print("\nsplatcast-loadtest: workload {}, {} Hz per stream, {} s measured per phase (+{} s warm-up), {} client thread(s), batches {}\n\n",
              workload, rate, duration, warmup, threads, batches_flag);
-  fmt::print("| nodes | {} | connections | streams | delivered frames/s | expected | p50 ms | p99 ms | p99.9 ms | max ms | gaps | server drops | closed | bytes/frame (payload / wire) | server RSS MB | KB/connection | server cores | loadgen cores | bus bytes/frame | bus frames in |\n",
+  fmt::print("| nodes | {} | connections | streams | delivered frames/s | expected | p50 ms | p99 ms | p99.9 ms | max ms | gaps | server drops | closed | bytes/frame (payload / wire) | server RSS MB | KB/connection (heap / RSS) | server cores | loadgen cores | bus bytes/frame | bus frames in |\n",
              workload == "broadcast" ? "subscribers" : "rooms x participants");
   fmt::print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   std::string best;
@@ -658,7 +663,7 @@ int run(int argc, char** argv) {
     fmt::print("| {} | {}{} | {} | {} | {:.0f} | {:.0f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {} | {} | {} | {:.0f} / {:.0f} | {:.1f} | {} | {} | {:.2f}{} | {:.0f} | {:.0f} |\n",
                r.nodes, r.label, r.grpc_subscribers ? fmt::format(" + {} gRPC", r.grpc_subscribers) : "", r.connections, r.streams,
                r.frames_per_second, static_cast<double>(r.expected) / r.seconds, r.p50_ms, r.p99_ms, r.p999_ms, r.max_ms, r.gaps,
-               known(r.server_drops), r.closed, r.payload_bytes, r.wire_bytes, r.server_rss_mb, opt(r.kb_per_connection, "{:.1f}"),
+               known(r.server_drops), r.closed, r.payload_bytes, r.wire_bytes, r.server_rss_mb, fmt::format("{} / {}", opt(r.heap_kb_per_connection, "{:.1f}"), opt(r.kb_per_connection, "{:.1f}")),
                opt(r.server_cores, "{:.2f}"), r.loadgen_cores, r.loadgen_saturated ? " (saturated)" : "", r.bus_bytes_per_message,
                r.bus_messages_in);
     saturated = saturated || r.loadgen_saturated;
@@ -691,6 +696,7 @@ int run(int argc, char** argv) {
                      {"closed", r.closed}, {"errors", r.errors},
                      {"payload_bytes_per_frame", r.payload_bytes}, {"wire_bytes_per_frame", r.wire_bytes},
                      {"server_rss_mb", r.server_rss_mb}, {"kb_per_connection", optional_json(r.kb_per_connection)},
+                     {"heap_kb_per_connection", optional_json(r.heap_kb_per_connection)},
                      {"server_cores", optional_json(r.server_cores)}, {"loadgen_cores", r.loadgen_cores},
                      {"loadgen_saturated", r.loadgen_saturated}, {"nodes", r.nodes},
                      {"bus_payload_bytes_per_frame", r.bus_bytes_per_message}, {"bus_frames_in", r.bus_messages_in}});

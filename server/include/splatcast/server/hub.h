@@ -40,6 +40,9 @@ struct HubLimits {
   std::chrono::milliseconds slow_timeout{2000};
   size_t max_unread_bytes = 64 * 1024;      // sent but not read by the peer, for slow_timeout: slow
   size_t max_participants_per_room = 4096;
+  // Watchers (participants that publish nothing) announced to the room per node: past this many,
+  // they join silently, so an audience costs O(N) and not O(N^2) roster messages (decisions.md).
+  size_t roster_watchers = 32;
   std::vector<std::string> rooms;           // when non-empty, the only rooms that exist
   uint32_t first_participant_id = 1;        // several nodes: each starts elsewhere (see decisions)
 };
@@ -179,6 +182,7 @@ class Hub final : public BusSink {
     proto::Participant info;
     AvatarRef avatar;  // pins the published model while the participant is here
     bool subscribe = true;
+    bool announced = false;  // on the roster: in Welcomes and room snapshots, its join and leave sent
   };
   struct RemoteMember {
     proto::Participant info;
@@ -195,6 +199,7 @@ class Hub final : public BusSink {
     std::map<uint32_t, RemoteMember> remote;       // by participant id: on other nodes
     std::map<uint32_t, SharedMessage> latest;      // by stream id: the last frame
     size_t viewers = 0;                            // members that subscribe, and a recorder
+    size_t announced_watchers = 0;                 // members on the roster that publish nothing
     std::shared_ptr<RecordingWriter> recorder;     // while the room is recorded
   };
   struct ActiveRecording {
@@ -209,6 +214,7 @@ class Hub final : public BusSink {
     Outbox::Push pushed = Outbox::Push::kAppended;
     std::optional<Refusal> refusal;
     bool gone = false;  // the connection closed while it waited
+    bool announced = false;
   };
 
   Handled dispatch(const std::shared_ptr<Connection>& c, const proto::ClientMessage& message);
