@@ -54,8 +54,10 @@ usage: splatcast-server [flags]
   --allow-origin LIST     WebSocket origins allowed besides same-origin ("*" for any)
   --public-metrics        with a secret: /metrics for every peer (default: loopback peers only)
   --rooms LIST            the only rooms that exist (default: any valid name, created on join)
-  --nats URL              several nodes: share rooms over NATS (nats://host:4222); default: this
-                          process alone (the in-process bus)
+  --nats URL[,URL...]     several nodes: share rooms over NATS (nats://host:4222); default: this
+                          process alone (the in-process bus). With a NATS cluster, list this
+                          node's own NATS server first and the others after it: they are tried
+                          in that order, and on a lost connection the next one takes over
   --node-id NAME          this node's name on the bus (default: host name, pid and a random suffix)
   --recordings DIR        where room recordings (.scr) go (default $XDG_STATE_HOME/splatcast/recordings,
                           else ~/.local/state/splatcast/recordings); created at the first recording

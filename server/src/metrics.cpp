@@ -64,6 +64,8 @@ std::string Metrics::render(int64_t rooms, int64_t participants) const {
          bus_frame_bytes_out.load());
   metric("splatcast_bus_frames_in_total", "counter", "Frames received from other nodes.", bus_frames_in.load());
   metric("splatcast_bus_events_out_total", "counter", "Room events published to other nodes.", bus_events_out.load());
+  metric("splatcast_bus_reconnects_total", "counter", "Times the NATS connection was lost and made again (to the same or another server).",
+         bus_reconnects.load());
   metric("process_resident_memory_bytes", "gauge", "Resident set size.", resident_memory_bytes());
   const struct mallinfo2 heap = mallinfo2();
   metric("splatcast_heap_in_use_bytes", "gauge", "Bytes allocated on the heap (glibc mallinfo2), for memory per connection.",

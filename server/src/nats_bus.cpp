@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <condition_variable>
 #include <list>
 #include <utility>
@@ -103,7 +104,35 @@ core::Result<std::unique_ptr<NatsBus>> NatsBus::connect(NatsOptions options, Met
   auto bus = std::unique_ptr<NatsBus>(new NatsBus(options, metrics));
   natsOptions* opts = nullptr;
   natsStatus s = natsOptions_Create(&opts);
-  if (s == NATS_OK) s = natsOptions_SetURL(opts, options.url.c_str());
+  // One URL, or a cluster's servers in the order to try them (this node's own first): the list
+  // is not shuffled, so each node stays on its own server while it answers.
+  std::vector<std::string> urls;
+  for (size_t at = 0; at <= options.url.size();) {
+    const size_t comma = std::min(options.url.find(',', at), options.url.size());
+    if (comma > at) urls.push_back(options.url.substr(at, comma - at));
+    at = comma + 1;
+  }
+  if (urls.empty()) return core::make_error("nats: no server URL given");
+  std::vector<const char*> url_ptrs;
+  for (const auto& u : urls) url_ptrs.push_back(u.c_str());
+  if (s == NATS_OK) s = natsOptions_SetServers(opts, url_ptrs.data(), static_cast<int>(url_ptrs.size()));
+  if (s == NATS_OK) s = natsOptions_SetNoRandomize(opts, true);
+  if (s == NATS_OK) {
+    s = natsOptions_SetDisconnectedCB(
+        opts, [](natsConnection*, void*) { spdlog::warn("nats: connection lost; reconnecting (frames to other nodes are held meanwhile)"); },
+        nullptr);
+  }
+  if (s == NATS_OK) {
+    s = natsOptions_SetReconnectedCB(
+        opts,
+        [](natsConnection* nc, void* closure) {
+          char url[256] = {};
+          natsConnection_GetConnectedUrl(nc, url, sizeof(url));
+          static_cast<Metrics*>(closure)->bus_reconnects.fetch_add(1);
+          spdlog::info("nats: reconnected to {}", url);
+        },
+        &metrics);
+  }
   if (s == NATS_OK) s = natsOptions_SetName(opts, ("splatcast-server " + options.node_id).c_str());
   if (s == NATS_OK) s = natsOptions_SetNoEcho(opts, true);
   if (s == NATS_OK) s = natsOptions_SetMaxReconnect(opts, -1);  // a NATS restart is survived

@@ -9,6 +9,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <limits>
 #include <thread>
@@ -39,15 +41,20 @@ uint16_t free_port() {
 // nats-server on a free loopback port, stopped with the test.
 class NatsServer {
  public:
-  NatsServer() {
-    port = free_port();
+  // `extra`: more nats-server flags (a cluster's --cluster and --routes).
+  explicit NatsServer(uint16_t port_ = 0, std::vector<std::string> extra = {}) {
+    port = port_ ? port_ : free_port();
     pid_ = fork();
     if (pid_ == 0) {
-      const std::string p = std::to_string(port);
+      std::vector<std::string> args = {"nats-server", "-a", "127.0.0.1", "-p", std::to_string(port)};
+      args.insert(args.end(), extra.begin(), extra.end());
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
       const int devnull = open("/dev/null", O_WRONLY);
       dup2(devnull, 1);
       dup2(devnull, 2);
-      execlp("nats-server", "nats-server", "-a", "127.0.0.1", "-p", p.c_str(), static_cast<char*>(nullptr));
+      execvp("nats-server", argv.data());
       _exit(127);
     }
     for (int i = 0; i < 200; ++i) {  // until it accepts
@@ -70,6 +77,13 @@ class NatsServer {
     }
   }
   std::string url() const { return fmt::format("nats://127.0.0.1:{}", port); }
+  void kill_now() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+      pid_ = -1;
+    }
+  }
   uint16_t port = 0;
 
  private:
@@ -266,6 +280,117 @@ TEST_F(Cluster, ViewersOfAKilledNodeMoveToTheOtherWithOnlyTheGapMissing) {
   ASSERT_TRUE(health);
   EXPECT_EQ(health->status, 200);
   EXPECT_NE(b_->log().find("node-a unheard"), std::string::npos);
+}
+
+// Three nats-servers joined by routes (a NATS cluster), a Splatcast node on each, and one room
+// spanning all three. The NATS server under node C is killed mid-run: C reconnects to another
+// member of the cluster and its viewer's frames resume in order; A and B lose nothing.
+TEST(NatsCluster, ARoomSpansThreeNodesAndOutlivesANatsServer) {
+  struct Member {
+    uint16_t client = free_port(), route = free_port(), monitor = free_port();
+  };
+  std::array<Member, 3> m;
+  std::vector<std::unique_ptr<NatsServer>> nats;
+  for (size_t i = 0; i < 3; ++i) {
+    std::string routes;
+    for (size_t j = 0; j < 3; ++j) {
+      if (j != i) routes += fmt::format("{}nats://127.0.0.1:{}", routes.empty() ? "" : ",", m[j].route);
+    }
+    nats.push_back(std::make_unique<NatsServer>(
+        m[i].client, std::vector<std::string>{"--cluster", fmt::format("nats://127.0.0.1:{}", m[i].route), "--cluster_name",
+                                              "splatcast-test", "--routes", routes, "-m", std::to_string(m[i].monitor)}));
+    ASSERT_NE(nats.back()->port, 0) << "nats-server " << i << " did not start";
+  }
+  // The cluster is formed when every server has a route to both others (its /routez says so).
+  const auto formed_by = std::chrono::steady_clock::now() + 15s;
+  for (size_t i = 0; i < 3; ++i) {
+    bool formed = false;
+    while (!formed && std::chrono::steady_clock::now() < formed_by) {
+      auto r = net::http_request("127.0.0.1", m[i].monitor, "GET", "/routez", {}, 2s);
+      formed = r && r->status == 200 && r->body.find("\"num_routes\": 2") != std::string::npos;
+      if (!formed) std::this_thread::sleep_for(100ms);
+    }
+    ASSERT_TRUE(formed) << "nats-server " << i << " has no routes to the other two";
+  }
+
+  // Each node on its own NATS server first, the other two after it.
+  std::vector<std::unique_ptr<ServerProcess>> nodes;
+  const char* names[] = {"node-a", "node-b", "node-c"};
+  for (size_t i = 0; i < 3; ++i) {
+    std::string urls = nats[i]->url();
+    for (size_t j = 0; j < 3; ++j) {
+      if (j != i) urls += "," + nats[j]->url();
+    }
+    nodes.push_back(ServerProcess::start(names[i], {"--nats", urls, "--node-id", names[i]}));
+    ASSERT_TRUE(nodes.back() && nodes.back()->http_port) << (nodes.back() ? nodes.back()->log() : "");
+  }
+  auto publisher = ws(*nodes[0]);
+  ASSERT_TRUE(join(*publisher, "span3", true));
+  std::vector<std::unique_ptr<net::SessionClient>> viewers;
+  for (size_t i = 0; i < 3; ++i) {
+    viewers.push_back(ws(*nodes[i]));
+    auto w = join(*viewers.back(), "span3", false);
+    ASSERT_TRUE(w);
+    // The publisher on A is on every node's roster: the room spans the cluster.
+    EXPECT_TRUE(std::any_of(w->participants().begin(), w->participants().end(), [](const auto& p) { return p.stream_id() != 0; }))
+        << "viewer on " << names[i];
+  }
+  std::atomic<bool> stop{false};
+  std::atomic<uint64_t> sent{0};
+  std::thread pub([&] {
+    for (uint64_t s = 1; !stop; ++s) {
+      (void)send_frame(*publisher, s);
+      sent = s;
+      std::this_thread::sleep_for(10ms);
+    }
+  });
+  std::array<std::vector<uint64_t>, 3> seen;
+  std::array<bool, 3> left{};
+  auto read_all = [&](size_t i, std::chrono::milliseconds wait) {
+    while (auto msg = viewers[i]->receive(wait)) {
+      if (msg->has_frame()) seen[i].push_back(msg->frame().sequence());
+      if (msg->has_participant_left()) left[i] = true;
+      wait = 0ms;
+    }
+  };
+  const auto until_all = std::chrono::steady_clock::now() + 10s;
+  while (std::chrono::steady_clock::now() < until_all &&
+         std::any_of(seen.begin(), seen.end(), [](const auto& v) { return v.size() < 30; })) {
+    for (size_t i = 0; i < 3; ++i) read_all(i, 10ms);
+  }
+  for (size_t i = 0; i < 3; ++i) ASSERT_GE(seen[i].size(), 30u) << "frames on " << names[i];
+
+  nats[2]->kill_now();
+  const uint64_t at_kill = sent;
+  // C's viewer sees frames again, newer than any sent before the kill, within a few seconds.
+  const auto killed = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - killed < 10s && (seen[2].empty() || seen[2].back() < at_kill + 100)) {
+    for (size_t i = 0; i < 3; ++i) read_all(i, 10ms);
+  }
+  const double resumed_after = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  stop = true;
+  pub.join();
+  for (size_t i = 0; i < 3; ++i) read_all(i, 200ms);
+  ASSERT_FALSE(seen[2].empty());
+  ASSERT_GE(seen[2].back(), at_kill + 100) << "node C's viewer stopped at frame " << seen[2].back() << "\n" << nodes[2]->log();
+  EXPECT_GE(test::metric(nodes[2]->http_port, "splatcast_bus_reconnects_total"), 1.0) << nodes[2]->log();
+  EXPECT_NE(nodes[2]->log().find("nats: reconnected to"), std::string::npos);
+  // In order everywhere; on A and B nothing missing beyond latest-wins replacements they counted.
+  std::array<uint64_t, 3> missing{};
+  for (size_t i = 0; i < 3; ++i) {
+    for (size_t k = 1; k < seen[i].size(); ++k) {
+      ASSERT_GT(seen[i][k], seen[i][k - 1]) << names[i];
+      missing[i] += seen[i][k] - seen[i][k - 1] - 1;
+    }
+    // C was not taken for lost (its heartbeats went on through the other server): nobody left.
+    EXPECT_FALSE(left[i]) << "a participant left on " << names[i];
+  }
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_LE(static_cast<double>(missing[i]), test::metric(nodes[i]->http_port, "splatcast_frames_dropped_total")) << names[i];
+  }
+  std::printf("cluster: 3 nats-servers, 3 nodes; node C's viewer had the 100th frame after the kill %.2f s later (1.00 s at "
+              "100 Hz: no stall), %llu frames missed there\n",
+              resumed_after, static_cast<unsigned long long>(missing[2]));
 }
 
 }  // namespace

@@ -45,6 +45,7 @@ class Metrics {
   std::atomic<uint64_t> bus_frame_bytes_out{0};  // payload bytes of those frames
   std::atomic<uint64_t> bus_frames_in{0};
   std::atomic<uint64_t> bus_events_out{0};
+  std::atomic<uint64_t> bus_reconnects{0};  // the NATS connection was lost and made again
 
   /// Time from the server receiving a frame to its write completing on one connection.
   void observe_fanout_latency(double seconds);
