@@ -378,6 +378,7 @@ int run(int argc, char** argv) {
 
   net::SessionOptions options;
   options.token = token;
+  options.room = room;
   const auto start = std::chrono::steady_clock::now();
   const auto give_up_at = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(duration));
   size_t server_index = 0;

@@ -166,6 +166,7 @@ class Outlet {
   core::Status connect() {
     net::SessionOptions options;
     options.token = target_.token;
+    options.room = join_.room();
     auto s = net::connect_with_backoff(target_.servers, options, index_, SteadyClock::now() + std::chrono::seconds(30));
     if (!s) return s.error();
     session_ = std::move(*s);

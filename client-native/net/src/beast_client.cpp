@@ -91,8 +91,11 @@ class WsClient final : public SessionClient {
       req.set(http::field::user_agent, "splatcast-net");
       if (!origin.empty()) req.set(http::field::origin, origin);
     }));
+    // Room names are [A-Za-z0-9_.-] and tokens base64url with dots: neither needs escaping.
     std::string target = "/v1/session";
-    if (!options.token.empty()) target += "?token=" + options.token;
+    char sep = '?';
+    if (!options.room.empty()) target += std::string(1, sep) + "room=" + options.room, sep = '&';
+    if (!options.token.empty()) target += std::string(1, sep) + "token=" + options.token;
     websocket::response_type response;
     ws_.handshake(response, host + ":" + std::to_string(port), target, ec);
     if (ec) {

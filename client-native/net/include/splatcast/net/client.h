@@ -46,6 +46,7 @@ core::Result<HttpResponse> http_request(const std::string& host, uint16_t port, 
 struct SessionOptions {
   std::string token;                 // sent as ?token= (WebSocket) or authorization metadata (gRPC)
   std::string origin;                // WebSocket Origin header, if any
+  std::string room;                  // sent as ?room= (WebSocket): a load balancer can keep a room on one node
   int receive_buffer_bytes = 0;      // SO_RCVBUF (WebSocket); 0: the system's
   size_t max_queued = 100000;        // received messages kept until receive() takes them
 };
