@@ -52,8 +52,6 @@ export class Session extends EventTarget {
 
   connect() {
     const u = new URL(this.opts.url);
-    // The room in the URL too: a load balancer can hash on it and keep a room on one node.
-    if (this.opts.room) u.searchParams.set('room', this.opts.room);
     if (this.opts.token) u.searchParams.set('token', this.opts.token);
     this.setState(this.attempt ? 'reconnecting' : 'connecting');
     const ws = new WebSocket(u.href);

@@ -101,9 +101,6 @@ core::Result<std::unique_ptr<NatsBus>> NatsBus::connect(NatsOptions options, Met
     std::random_device rd;
     options.node_id = fmt::format("{}-{}-{:04x}", host, getpid(), rd() & 0xffff);
   }
-  auto bus = std::unique_ptr<NatsBus>(new NatsBus(options, metrics));
-  natsOptions* opts = nullptr;
-  natsStatus s = natsOptions_Create(&opts);
   // One URL, or a cluster's servers in the order to try them (this node's own first): the list
   // is not shuffled, so each node stays on its own server while it answers.
   std::vector<std::string> urls;
@@ -115,11 +112,18 @@ core::Result<std::unique_ptr<NatsBus>> NatsBus::connect(NatsOptions options, Met
   if (urls.empty()) return core::make_error("nats: no server URL given");
   std::vector<const char*> url_ptrs;
   for (const auto& u : urls) url_ptrs.push_back(u.c_str());
+  auto bus = std::unique_ptr<NatsBus>(new NatsBus(options, metrics));
+  natsOptions* opts = nullptr;
+  natsStatus s = natsOptions_Create(&opts);
   if (s == NATS_OK) s = natsOptions_SetServers(opts, url_ptrs.data(), static_cast<int>(url_ptrs.size()));
   if (s == NATS_OK) s = natsOptions_SetNoRandomize(opts, true);
   if (s == NATS_OK) {
     s = natsOptions_SetDisconnectedCB(
-        opts, [](natsConnection*, void*) { spdlog::warn("nats: connection lost; reconnecting (frames to other nodes are held meanwhile)"); },
+        opts,
+        [](natsConnection* nc, void*) {
+          if (natsConnection_IsClosed(nc)) return;  // our own close at shutdown
+          spdlog::warn("nats: connection lost; reconnecting (frames to other nodes are held meanwhile)");
+        },
         nullptr);
   }
   if (s == NATS_OK) {
@@ -389,6 +393,13 @@ void NatsBus::watch_frames(const std::string& room, bool watch) {
   }
   // A slow node drops old frames (counted by NATS as slow-consumer drops) rather than queueing.
   natsSubscription_SetPendingLimits(fr->sub, 1024, 1 << 20);
+  // One round trip, so that nats-server has the interest before the first viewer's Welcome goes
+  // out: a frame published after the Welcome then reaches this node. Without it the SUB and a
+  // publisher's next frame raced (a room new to this node missed that frame). Once per room and
+  // node, when its first viewer joins.
+  if (const natsStatus f = natsConnection_FlushTimeout(impl_->connection, 500); f != NATS_OK) {
+    spdlog::warn("nats: subscribing to {} frames not confirmed in 500 ms: {}", room, nats_error(f));
+  }
 }
 
 void NatsBus::publish_frame(const std::string& room, const SharedMessage& frame) {

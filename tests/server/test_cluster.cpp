@@ -117,6 +117,30 @@ core::Status send_frame(net::SessionClient& c, uint64_t seq) {
   return c.send(m);
 }
 
+// Sends frames 1, 2, ... at 100 Hz on a thread of its own until stopped; `sent` is the last.
+class FramePump {
+ public:
+  explicit FramePump(net::SessionClient& c) {
+    thread_ = std::thread([this, &c] {
+      for (uint64_t s = 1; !stop_; ++s) {
+        (void)send_frame(c, s);
+        sent = s;
+        std::this_thread::sleep_for(10ms);
+      }
+    });
+  }
+  ~FramePump() { stop(); }
+  void stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  std::atomic<uint64_t> sent{0};
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
 std::vector<proto::PoseFrame> frames_until(net::SessionClient& c, uint64_t last_sequence, std::chrono::milliseconds timeout) {
   std::vector<proto::PoseFrame> out;
   const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -213,15 +237,7 @@ TEST_F(Cluster, ViewersOfAKilledNodeMoveToTheOtherWithOnlyTheGapMissing) {
   auto wa = join(*on_a, "fail", false);
   ASSERT_TRUE(wa);
   ASSERT_TRUE(join(*on_b, "fail", false));
-  std::atomic<bool> stop{false};
-  std::atomic<uint64_t> sent{0};
-  std::thread pub([&] {
-    for (uint64_t s = 1; !stop; ++s) {
-      (void)send_frame(*publisher, s);
-      sent = s;
-      std::this_thread::sleep_for(10ms);
-    }
-  });
+  FramePump pump(*publisher);
   auto before = frames_until(*on_a, 20, 5s);
   ASSERT_FALSE(before.empty());
 
@@ -274,8 +290,7 @@ TEST_F(Cluster, ViewersOfAKilledNodeMoveToTheOtherWithOnlyTheGapMissing) {
   // loaded machine can trigger) and count.
   const double drops_on_b = test::metric(b_->http_port, "splatcast_frames_dropped_total");
   EXPECT_LE(static_cast<double>(missing_on_b + missing_after_move), drops_on_b);
-  stop = true;
-  pub.join();
+  pump.stop();
   auto health = net::http_request("127.0.0.1", b_->http_port, "GET", "/healthz");
   ASSERT_TRUE(health);
   EXPECT_EQ(health->status, 200);
@@ -335,15 +350,7 @@ TEST(NatsCluster, ARoomSpansThreeNodesAndOutlivesANatsServer) {
     EXPECT_TRUE(std::any_of(w->participants().begin(), w->participants().end(), [](const auto& p) { return p.stream_id() != 0; }))
         << "viewer on " << names[i];
   }
-  std::atomic<bool> stop{false};
-  std::atomic<uint64_t> sent{0};
-  std::thread pub([&] {
-    for (uint64_t s = 1; !stop; ++s) {
-      (void)send_frame(*publisher, s);
-      sent = s;
-      std::this_thread::sleep_for(10ms);
-    }
-  });
+  FramePump pump(*publisher);
   std::array<std::vector<uint64_t>, 3> seen;
   std::array<bool, 3> left{};
   auto read_all = [&](size_t i, std::chrono::milliseconds wait) {
@@ -361,15 +368,14 @@ TEST(NatsCluster, ARoomSpansThreeNodesAndOutlivesANatsServer) {
   for (size_t i = 0; i < 3; ++i) ASSERT_GE(seen[i].size(), 30u) << "frames on " << names[i];
 
   nats[2]->kill_now();
-  const uint64_t at_kill = sent;
+  const uint64_t at_kill = pump.sent;
   // C's viewer sees frames again, newer than any sent before the kill, within a few seconds.
   const auto killed = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - killed < 10s && (seen[2].empty() || seen[2].back() < at_kill + 100)) {
     for (size_t i = 0; i < 3; ++i) read_all(i, 10ms);
   }
   const double resumed_after = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
-  stop = true;
-  pub.join();
+  pump.stop();
   for (size_t i = 0; i < 3; ++i) read_all(i, 200ms);
   ASSERT_FALSE(seen[2].empty());
   ASSERT_GE(seen[2].back(), at_kill + 100) << "node C's viewer stopped at frame " << seen[2].back() << "\n" << nodes[2]->log();

@@ -14,6 +14,70 @@
 namespace splatcast::mocap {
 namespace {
 
+// OSC's layout checked before oscpack sees it: a fuzzed message crashed oscpack 1.1's
+// ReceivedMessage::Init (a read past the datagram), so oscpack only ever parses bytes whose every
+// string, blob and argument lies inside the packet. Returns what is wrong, or nullptr.
+const char* osc_layout_error(const char* data, size_t size) {
+  if (size == 0 || size % 4 != 0) return "size not a positive multiple of 4";
+  // A padded, NUL-terminated string starting at `at`: the offset after it, or 0.
+  auto string_end = [&](size_t at) -> size_t {
+    for (size_t i = at; i < size; ++i) {
+      if (data[i] == '\0') return (i / 4 + 1) * 4 <= size ? (i / 4 + 1) * 4 : 0;
+    }
+    return 0;
+  };
+  auto int32_at = [&](size_t at) {
+    return static_cast<uint32_t>(static_cast<unsigned char>(data[at])) << 24 | static_cast<uint32_t>(static_cast<unsigned char>(data[at + 1])) << 16 |
+           static_cast<uint32_t>(static_cast<unsigned char>(data[at + 2])) << 8 | static_cast<uint32_t>(static_cast<unsigned char>(data[at + 3]));
+  };
+  if (data[0] == '#') {  // "#bundle", a time tag, then elements: a size and that many bytes each
+    if (size < 16 || std::string_view(data, 8) != std::string_view("#bundle\0", 8)) return "bad bundle header";
+    for (size_t at = 16; at < size;) {
+      if (size - at < 4) return "bundle element size cut off";
+      const uint32_t n = int32_at(at);
+      if (n == 0 || n % 4 != 0 || n > size - at - 4) return "bundle element size out of bounds";
+      at += 4 + n;
+    }
+    return nullptr;  // the elements are checked as they are parsed
+  }
+  if (data[0] != '/') return "address does not start with '/'";
+  size_t at = string_end(0);
+  if (at == 0) return "address not terminated";
+  if (at == size) return nullptr;  // no type tags: no arguments
+  if (data[at] != ',') return "type tags do not start with ','";
+  const size_t tags = at + 1;
+  size_t arg = string_end(at);
+  if (arg == 0) return "type tags not terminated";
+  for (size_t t = tags; data[t] != '\0'; ++t) {
+    size_t need = 0;
+    switch (data[t]) {
+      case 'i': case 'f': case 'c': case 'r': case 'm': need = 4; break;
+      case 'h': case 't': case 'd': need = 8; break;
+      case 'T': case 'F': case 'N': case 'I': case '[': case ']': break;
+      case 's': case 'S': {
+        if (arg >= size) return "string argument past the end";
+        const size_t e = string_end(arg);
+        if (e == 0) return "string argument not terminated";
+        arg = e;
+        continue;
+      }
+      case 'b': {
+        if (size - arg < 4) return "blob size past the end";
+        const uint32_t n = int32_at(arg);
+        const size_t padded = (static_cast<size_t>(n) + 3) / 4 * 4;
+        if (n > size || padded > size - arg - 4) return "blob past the end";
+        arg += 4 + padded;
+        continue;
+      }
+      default: return "unknown type tag";
+    }
+    if (need > size - arg) return "argument past the end";
+    arg += need;
+  }
+  return nullptr;
+}
+
+
 using core::Mat3d;
 using core::Vec3d;
 
@@ -234,6 +298,9 @@ void VmcReceiver::feed(std::span<const std::byte> datagram, int64_t receive_time
 
 void VmcReceiver::handle_packet(const char* data, size_t size, int depth, int64_t capture_us, bool from_tag) {
   if (depth > options_.max_bundle_depth) throw osc::MalformedBundleException("bundles nested too deeply");
+  if (const char* error = osc_layout_error(data, size)) {
+    throw osc::MalformedPacketException(error);
+  }
   osc::ReceivedPacket packet(data, size);
   if (!packet.IsBundle()) {
     osc::ReceivedMessage message(packet);
