@@ -52,6 +52,9 @@ export class Session extends EventTarget {
 
   connect() {
     const u = new URL(this.opts.url);
+    // The room in the URL too, as a hint: a load balancer can hash on it and keep a room on one
+    // node. The server checks the room at Join, whose refusal says why.
+    if (this.opts.room) u.searchParams.set('room', this.opts.room);
     if (this.opts.token) u.searchParams.set('token', this.opts.token);
     this.setState(this.attempt ? 'reconnecting' : 'connecting');
     const ws = new WebSocket(u.href);

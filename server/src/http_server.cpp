@@ -422,13 +422,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       send_text(http::status::unauthorized, version, false, verified.message() + "\n");
       return;
     }
+    // `?room=` is a routing hint for load balancers (docs/capacity.md), not checked here: the
+    // room is checked at Join, whose refusal names the problem to every client (a browser cannot
+    // read why a handshake failed).
     std::optional<TokenClaims> claims = std::move(verified).value();
-    const std::string room = query_param(target, "room");
-    if (claims && !room.empty() && !claims->allows_room(room)) {
-      server_.hub.metrics().auth_refusals.fetch_add(1);
-      send_text(http::status::forbidden, version, false, fmt::format("the token is for room '{}', not '{}'\n", claims->room, room));
-      return;
-    }
     auto session = std::make_shared<WsSession>(stream_.release_socket(), server_, std::move(claims), peer_);
     session->run(std::move(request));
   }
