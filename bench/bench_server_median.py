@@ -34,13 +34,15 @@ for name, label in [("broadcast", "Splatcast broadcast, batches on"), ("broadcas
                      med([p["p50_ms"] for p in ps]), med([p["p99_ms"] for p in ps]), med([p["p999_ms"] for p in ps]),
                      med([p["gaps"] for p in ps]), med([p.get("server_cores") for p in ps]), med([p.get("loadgen_cores") for p in ps]),
                      med([p.get("heap_kb_per_connection") or p.get("kb_per_connection") for p in ps]), f"{held}/{len(ps)}",
+                     med([1e6 * p["server_cores"] / p["frames_per_second"] if p.get("server_cores") and p["frames_per_second"] else None
+                          for p in ps]),
                      sum(1 for p in ps if p.get("loadgen_saturated") or p.get("saturated"))))
 
 print(f"\nMedian of {runs} rounds (held: rounds with p99 < 50 ms, no gaps, no drops, >= 99% delivered; saturated: rounds where"
       " the generator and the server together used the machine)\n")
 print("| workload | phase | connections | delivered frames/s | expected | p50 ms | p99 ms | p99.9 ms | gaps | server cores |"
-      " loadgen cores | KB/connection (heap; nats-server: RSS) | held | saturated |")
-print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+      " loadgen cores | server CPU µs per delivered frame | KB/connection (heap; nats-server: RSS) | held | saturated |")
+print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
 for r in rows:
     print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.0f} | {r[4]:.0f} | {r[5]:.2f} | {r[6]:.2f} | {r[7]:.2f} | {r[8]:.0f} | {r[9]:.2f} |"
-          f" {r[10]:.2f} | {r[11]:.1f} | {r[12]} | {r[13]} |")
+          f" {r[10]:.2f} | {r[13]:.1f} | {r[11]:.1f} | {r[12]} | {r[14]} |")
