@@ -396,7 +396,9 @@ void NatsBus::watch_frames(const std::string& room, bool watch) {
   // One round trip, so that nats-server has the interest before the first viewer's Welcome goes
   // out: a frame published after the Welcome then reaches this node. Without it the SUB and a
   // publisher's next frame raced (a room new to this node missed that frame). Once per room and
-  // node, when its first viewer joins.
+  // node, when its first viewer joins. Not while reconnecting: the round trip would only wait out
+  // its timeout on an I/O thread, and the SUB goes out with the reconnect anyway.
+  if (natsConnection_Status(impl_->connection) != NATS_CONN_STATUS_CONNECTED) return;
   if (const natsStatus f = natsConnection_FlushTimeout(impl_->connection, 500); f != NATS_OK) {
     spdlog::warn("nats: subscribing to {} frames not confirmed in 500 ms: {}", room, nats_error(f));
   }
