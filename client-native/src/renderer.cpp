@@ -53,6 +53,55 @@ void compute_barrier(VkCommandBuffer cb, bool indirect = false) {
 
 uint32_t groups_of(uint32_t n) { return (n + kGroup - 1) / kGroup; }
 
+// What both paths record the same way: timestamps, passes, push constants, indirect dispatches,
+// the exclusive scan, and the frame's opening (queries reset, the avatar decoded).
+struct Recorder {
+  VkCommandBuffer cb;
+  VkPipelineLayout layout;
+  const std::vector<VkPipeline>& pipelines;
+  VkBuffer counters;
+  VkQueryPool queries;
+  bool timestamps;
+  uint32_t num_gaussians;
+
+  void stamp(uint32_t query) const {
+    if (timestamps) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, query);
+  }
+  void bind(Pass p) const { vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines[p]); }
+  void push(const Push& p) const { vkCmdPushConstants(cb, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push), &p); }
+  void indirect(Pass p) const {
+    bind(p);
+    vkCmdDispatchIndirect(cb, counters, offsetof(gpu::Counters, dispatch));
+  }
+  // The exclusive scan (1024 elements per workgroup) of the offsets (target 0, direct dispatch) or
+  // of the radix histograms (target 1, indirect: their size is only known on the GPU).
+  void scan(uint32_t target, const Push& base) const {
+    Push p = base;
+    p.target = target;
+    push(p);
+    for (Pass step : {kScanBlocks, kScanSums, kScanAdd}) {
+      bind(step);
+      if (step == kScanSums) {
+        vkCmdDispatch(cb, 1, 1, 1);
+      } else if (target == 0) {
+        vkCmdDispatch(cb, (num_gaussians + kScanBlock - 1) / kScanBlock, 1, 1);
+      } else {
+        vkCmdDispatchIndirect(cb, counters, offsetof(gpu::Counters, scan_dispatch));
+      }
+      compute_barrier(cb);
+    }
+  }
+  void begin(GpuDecoder* decoder) const {
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    vkBeginCommandBuffer(cb, &bi);
+    if (timestamps) vkCmdResetQueryPool(cb, queries, 0, kNumStamps);
+    stamp(kStart);
+    if (decoder) decoder->record(cb);
+    stamp(kDecoded);
+  }
+};
+
 // One attachment, cleared to (0, 0, 0, 0) — no colour, full transmittance — and left ready to be
 // copied out: what a tile-based GPU keeps on chip for the whole pass.
 core::Result<VkRenderPass> make_quad_render_pass(Context& ctx) {
@@ -336,93 +385,54 @@ core::Status Renderer::load_scene(const core::GaussianCloud& cloud) {
 }
 
 void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, uint32_t pixels, bool readback) {
-  auto stamp = [&](Stamp s) {
-    if (timestamps_) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, s);
-  };
-  auto stamp_at = [&](uint32_t q) {
-    if (timestamps_) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, q);
-  };
-  auto bind = [&](Pass p) { vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_[p]); };
-  auto push = [&](const Push& p) {
-    vkCmdPushConstants(cb, bindings_.pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push), &p);
-  };
-  auto indirect = [&](Pass p) {
-    bind(p);
-    vkCmdDispatchIndirect(cb, counters_.buffer, offsetof(gpu::Counters, dispatch));
-  };
+  const Recorder rec{cb, bindings_.pipeline_layout, pipelines_, counters_.buffer, queries_, timestamps_, num_gaussians_};
   const uint32_t gaussian_groups = groups_of(num_gaussians_);
-  const uint32_t gaussian_scan_groups = (num_gaussians_ + kScanBlock - 1) / kScanBlock;
-  // The exclusive scan (1024 elements per workgroup) of the offsets (target 0, direct dispatch) or
-  // of the radix histograms (target 1, indirect: their size is only known on the GPU).
-  auto scan = [&](uint32_t target, const Push& base) {
-    Push p = base;
-    p.target = target;
-    push(p);
-    for (Pass step : {kScanBlocks, kScanSums, kScanAdd}) {
-      bind(step);
-      if (step == kScanSums) {
-        vkCmdDispatch(cb, 1, 1, 1);
-      } else if (target == 0) {
-        vkCmdDispatch(cb, gaussian_scan_groups, 1, 1);
-      } else {
-        vkCmdDispatchIndirect(cb, counters_.buffer, offsetof(gpu::Counters, scan_dispatch));
-      }
-      compute_barrier(cb);
-    }
-  };
-
-  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  vkBeginCommandBuffer(cb, &bi);
-  if (timestamps_) vkCmdResetQueryPool(cb, queries_, 0, kNumStamps);
-  stamp(kStart);
-  if (decoder_) decoder_->record(cb);
-  stamp(kDecoded);
+  rec.begin(decoder_.get());
   vkCmdFillBuffer(cb, ranges_.buffer, 0, uint64_t{tiles_x} * tiles_y * 8, 0);
   vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, bindings_.pipeline_layout, 0, 1, &bindings_.set, 0, nullptr);
   const Push zero{0, 0, 0, 0, 0};
-  push(zero);
-  bind(kProject);
+  rec.push(zero);
+  rec.bind(kProject);
   vkCmdDispatch(cb, gaussian_groups, 1, 1);
   compute_barrier(cb);
-  stamp(kProjected);
-  scan(0, zero);
-  bind(kPairs);
+  rec.stamp(kProjected);
+  rec.scan(0, zero);
+  rec.bind(kPairs);
   vkCmdDispatch(cb, 1, 1, 1);
   compute_barrier(cb, true);
-  stamp(kScanned);
-  bind(kEmit);
+  rec.stamp(kScanned);
+  rec.bind(kEmit);
   vkCmdDispatch(cb, gaussian_groups, 1, 1);
   compute_barrier(cb);
-  stamp(kEmitted);
+  rec.stamp(kEmitted);
   // Stable LSD radix sort: four bytes of depth, then two of the tile id; ping-pong halves.
   for (uint32_t pass = 0; pass < 6; ++pass) {
     const Push p{8 * (pass % 4), pass < 4 ? 0u : 1u, (pass % 2) * cap_pairs_, ((pass + 1) % 2) * cap_pairs_, 1};
-    push(p);
-    indirect(kRadixHist);
+    rec.push(p);
+    rec.indirect(kRadixHist);
     compute_barrier(cb);
-    stamp_at(kSortSteps + 3 * pass);
-    scan(1, p);
-    stamp_at(kSortSteps + 3 * pass + 1);
-    push(p);
-    indirect(kRadixScatter);
+    rec.stamp(kSortSteps + 3 * pass);
+    rec.scan(1, p);
+    rec.stamp(kSortSteps + 3 * pass + 1);
+    rec.push(p);
+    rec.indirect(kRadixScatter);
     compute_barrier(cb);
-    stamp_at(kSortSteps + 3 * pass + 2);
+    rec.stamp(kSortSteps + 3 * pass + 2);
   }
-  stamp(kSorted);
-  push(zero);
-  indirect(kRanges);
+  rec.stamp(kSorted);
+  rec.push(zero);
+  rec.indirect(kRanges);
   compute_barrier(cb);
-  bind(kRaster);
+  rec.bind(kRaster);
   vkCmdDispatch(cb, tiles_x, tiles_y, 1);
-  stamp(kRasterized);
+  rec.stamp(kRasterized);
   memory_barrier(cb, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                  VK_PIPELINE_STAGE_TRANSFER_BIT);
   const VkBufferCopy copy{0, 0, uint64_t{pixels} * 4};
   if (readback) vkCmdCopyBuffer(cb, image_.buffer, readback_.buffer, 1, &copy);
   memory_barrier(cb, VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT,
                  VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT);
-  stamp(kEnd);
+  rec.stamp(kEnd);
   vkEndCommandBuffer(cb);
 }
 
@@ -449,72 +459,39 @@ core::Status Renderer::ensure_quad_target(uint32_t width, uint32_t height) {
 }
 
 void Renderer::record_quads(VkCommandBuffer cb, uint32_t width, uint32_t height, uint32_t sort_passes, bool readback) {
-  auto stamp = [&](Stamp s) {
-    if (timestamps_) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, s);
-  };
-  auto bind = [&](Pass p) { vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_[p]); };
-  auto push = [&](const Push& p) {
-    vkCmdPushConstants(cb, bindings_.pipeline_layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push), &p);
-  };
-  auto indirect = [&](Pass p) {
-    bind(p);
-    vkCmdDispatchIndirect(cb, counters_.buffer, offsetof(gpu::Counters, dispatch));
-  };
+  const Recorder rec{cb, bindings_.pipeline_layout, pipelines_, counters_.buffer, queries_, timestamps_, num_gaussians_};
   const uint32_t gaussian_groups = groups_of(num_gaussians_);
-  const uint32_t gaussian_scan_groups = (num_gaussians_ + kScanBlock - 1) / kScanBlock;
-  auto scan = [&](uint32_t target, const Push& base) {
-    Push p = base;
-    p.target = target;
-    push(p);
-    for (Pass step : {kScanBlocks, kScanSums, kScanAdd}) {
-      bind(step);
-      if (step == kScanSums) {
-        vkCmdDispatch(cb, 1, 1, 1);
-      } else if (target == 0) {
-        vkCmdDispatch(cb, gaussian_scan_groups, 1, 1);
-      } else {
-        vkCmdDispatchIndirect(cb, counters_.buffer, offsetof(gpu::Counters, scan_dispatch));
-      }
-      compute_barrier(cb);
-    }
-  };
-  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  vkBeginCommandBuffer(cb, &bi);
-  if (timestamps_) vkCmdResetQueryPool(cb, queries_, 0, kNumStamps);
-  stamp(kStart);
-  if (decoder_) decoder_->record(cb);
-  stamp(kDecoded);
+  rec.begin(decoder_.get());
   vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, bindings_.pipeline_layout, 0, 1, &bindings_.set, 0, nullptr);
   // One key per visible splat: projection (with the visible depth range), a scan of the 0/1
   // counts, the count and the indirect draw, the keys in index order.
   const Push zero{0, 0, 0, 0, 0};
-  push(zero);
-  bind(kProject);
+  rec.push(zero);
+  rec.bind(kProject);
   vkCmdDispatch(cb, gaussian_groups, 1, 1);
   compute_barrier(cb);
-  stamp(kProjected);
-  scan(0, zero);
-  bind(kPairs);
+  rec.stamp(kProjected);
+  rec.scan(0, zero);
+  rec.bind(kPairs);
   vkCmdDispatch(cb, 1, 1, 1);
   compute_barrier(cb, true);
-  stamp(kScanned);
-  bind(kEmit);
+  rec.stamp(kScanned);
+  rec.bind(kEmit);
   vkCmdDispatch(cb, gaussian_groups, 1, 1);
   compute_barrier(cb);
-  stamp(kEmitted);
+  rec.stamp(kEmitted);
   // As many 8-bit radix passes as the key has bytes, over the depth word only.
   for (uint32_t pass = 0; pass < sort_passes; ++pass) {
     const Push p{8 * pass, 0, (pass % 2) * cap_pairs_, ((pass + 1) % 2) * cap_pairs_, 1};
-    push(p);
-    indirect(kRadixHist);
+    rec.push(p);
+    rec.indirect(kRadixHist);
     compute_barrier(cb);
-    scan(1, p);
-    push(p);
-    indirect(kRadixScatter);
+    rec.scan(1, p);
+    rec.push(p);
+    rec.indirect(kRadixScatter);
     compute_barrier(cb);
   }
-  stamp(kSorted);
+  rec.stamp(kSorted);
   VkClearValue clear{};
   clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
   VkRenderPassBeginInfo rpbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
@@ -538,16 +515,16 @@ void Renderer::record_quads(VkCommandBuffer cb, uint32_t width, uint32_t height,
   region.imageExtent = {width, height, 1};
   vkCmdCopyImageToBuffer(cb, color_.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, hdr_.buffer, 1, &region);
   compute_barrier(cb);
-  bind(kQuadResolve);
+  rec.bind(kQuadResolve);
   vkCmdDispatch(cb, groups_of(width * height), 1, 1);
-  stamp(kRasterized);
+  rec.stamp(kRasterized);
   memory_barrier(cb, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                  VK_PIPELINE_STAGE_TRANSFER_BIT);
   const VkBufferCopy copy{0, 0, uint64_t{width} * height * 4};
   if (readback) vkCmdCopyBuffer(cb, image_.buffer, readback_.buffer, 1, &copy);
   memory_barrier(cb, VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT,
                  VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT);
-  stamp(kEnd);
+  rec.stamp(kEnd);
   vkEndCommandBuffer(cb);
 }
 

@@ -61,6 +61,19 @@ std::string_view mime_type(const std::filesystem::path& path) {
   return "application/octet-stream";
 }
 
+// The headers of a byte download (a model, a recording): ETag, ranges, readable cross-origin.
+template <class Response>
+void set_download_headers(Response& res, const std::string& etag, const char* cache_control, bool keep_alive) {
+  res.set(http::field::server, "splatcast-server");
+  res.set(http::field::content_type, "application/octet-stream");
+  res.set(http::field::etag, etag);
+  res.set(http::field::cache_control, cache_control);
+  res.set(http::field::accept_ranges, "bytes");
+  res.set(http::field::access_control_allow_origin, "*");
+  res.set(http::field::access_control_expose_headers, "ETag, Content-Length, Content-Range");
+  res.keep_alive(keep_alive);
+}
+
 // The value of `key` in a URL query string (no percent-decoding: tokens and room names need none).
 std::string query_param(std::string_view target, std::string_view key) {
   const size_t q = target.find('?');
@@ -617,15 +630,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     const auto mtime = std::filesystem::last_write_time(*path, fec).time_since_epoch().count();
     const std::string etag = fmt::format("\"{}-{}-{:x}\"", id, size, mtime);
     auto set_common = [&](auto& res) {
-      res.set(http::field::server, "splatcast-server");
-      res.set(http::field::content_type, "application/octet-stream");
-      res.set(http::field::etag, etag);
-      res.set(http::field::cache_control, "no-cache");
-      res.set(http::field::accept_ranges, "bytes");
-      res.set(http::field::access_control_allow_origin, "*");
-      res.set(http::field::access_control_expose_headers, "ETag, Content-Length, Content-Range");
+      set_download_headers(res, etag, "no-cache", keep_alive);  // a recording grows while it is made
       res.set(http::field::content_disposition, fmt::format("attachment; filename=\"{}{}\"", id, kRecordingExtension));
-      res.keep_alive(keep_alive);
     };
     const std::string_view if_none = req[http::field::if_none_match];
     if (!if_none.empty() && (if_none == etag || if_none == "*" || if_none.find(etag) != std::string_view::npos)) {
@@ -736,16 +742,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     const std::string etag = "\"" + id + "\"";
     const auto bytes = avatar->model->file_bytes();
     const uint64_t size = bytes.size();
-    auto set_common = [&](auto& res) {
-      res.set(http::field::server, "splatcast-server");
-      res.set(http::field::content_type, "application/octet-stream");
-      res.set(http::field::etag, etag);
-      res.set(http::field::cache_control, "public, max-age=31536000, immutable");
-      res.set(http::field::accept_ranges, "bytes");
-      res.set(http::field::access_control_allow_origin, "*");
-      res.set(http::field::access_control_expose_headers, "ETag, Content-Length, Content-Range");
-      res.keep_alive(keep_alive);
-    };
+    auto set_common = [&](auto& res) { set_download_headers(res, etag, "public, max-age=31536000, immutable", keep_alive); };
     const std::string_view if_none = req[http::field::if_none_match];
     if (!if_none.empty() && (if_none == etag || if_none == "*" || if_none.find(etag) != std::string_view::npos)) {
       http::response<http::empty_body> res{http::status::not_modified, version};
