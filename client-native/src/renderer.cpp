@@ -91,6 +91,25 @@ struct Recorder {
       compute_barrier(cb);
     }
   }
+  // Projection, the scan of its counts, the totals and indirect arguments, then the keys: the
+  // same passes for tiles (pairs per tile) and quads (one key per visible splat).
+  void project_and_emit(const Push& zero) const {
+    const uint32_t groups = groups_of(num_gaussians);
+    push(zero);
+    bind(kProject);
+    vkCmdDispatch(cb, groups, 1, 1);
+    compute_barrier(cb);
+    stamp(kProjected);
+    scan(0, zero);
+    bind(kPairs);
+    vkCmdDispatch(cb, 1, 1, 1);
+    compute_barrier(cb, true);
+    stamp(kScanned);
+    bind(kEmit);
+    vkCmdDispatch(cb, groups, 1, 1);
+    compute_barrier(cb);
+    stamp(kEmitted);
+  }
   void begin(GpuDecoder* decoder) const {
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -386,25 +405,11 @@ core::Status Renderer::load_scene(const core::GaussianCloud& cloud) {
 
 void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, uint32_t pixels, bool readback) {
   const Recorder rec{cb, bindings_.pipeline_layout, pipelines_, counters_.buffer, queries_, timestamps_, num_gaussians_};
-  const uint32_t gaussian_groups = groups_of(num_gaussians_);
   rec.begin(decoder_.get());
   vkCmdFillBuffer(cb, ranges_.buffer, 0, uint64_t{tiles_x} * tiles_y * 8, 0);
   vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, bindings_.pipeline_layout, 0, 1, &bindings_.set, 0, nullptr);
   const Push zero{0, 0, 0, 0, 0};
-  rec.push(zero);
-  rec.bind(kProject);
-  vkCmdDispatch(cb, gaussian_groups, 1, 1);
-  compute_barrier(cb);
-  rec.stamp(kProjected);
-  rec.scan(0, zero);
-  rec.bind(kPairs);
-  vkCmdDispatch(cb, 1, 1, 1);
-  compute_barrier(cb, true);
-  rec.stamp(kScanned);
-  rec.bind(kEmit);
-  vkCmdDispatch(cb, gaussian_groups, 1, 1);
-  compute_barrier(cb);
-  rec.stamp(kEmitted);
+  rec.project_and_emit(zero);
   // Stable LSD radix sort: four bytes of depth, then two of the tile id; ping-pong halves.
   for (uint32_t pass = 0; pass < 6; ++pass) {
     const Push p{8 * (pass % 4), pass < 4 ? 0u : 1u, (pass % 2) * cap_pairs_, ((pass + 1) % 2) * cap_pairs_, 1};
@@ -460,26 +465,12 @@ core::Status Renderer::ensure_quad_target(uint32_t width, uint32_t height) {
 
 void Renderer::record_quads(VkCommandBuffer cb, uint32_t width, uint32_t height, uint32_t sort_passes, bool readback) {
   const Recorder rec{cb, bindings_.pipeline_layout, pipelines_, counters_.buffer, queries_, timestamps_, num_gaussians_};
-  const uint32_t gaussian_groups = groups_of(num_gaussians_);
   rec.begin(decoder_.get());
   vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, bindings_.pipeline_layout, 0, 1, &bindings_.set, 0, nullptr);
   // One key per visible splat: projection (with the visible depth range), a scan of the 0/1
   // counts, the count and the indirect draw, the keys in index order.
   const Push zero{0, 0, 0, 0, 0};
-  rec.push(zero);
-  rec.bind(kProject);
-  vkCmdDispatch(cb, gaussian_groups, 1, 1);
-  compute_barrier(cb);
-  rec.stamp(kProjected);
-  rec.scan(0, zero);
-  rec.bind(kPairs);
-  vkCmdDispatch(cb, 1, 1, 1);
-  compute_barrier(cb, true);
-  rec.stamp(kScanned);
-  rec.bind(kEmit);
-  vkCmdDispatch(cb, gaussian_groups, 1, 1);
-  compute_barrier(cb);
-  rec.stamp(kEmitted);
+  rec.project_and_emit(zero);
   // As many 8-bit radix passes as the key has bytes, over the depth word only.
   for (uint32_t pass = 0; pass < sort_passes; ++pass) {
     const Push p{8 * pass, 0, (pass % 2) * cap_pairs_, ((pass + 1) % 2) * cap_pairs_, 1};
