@@ -8,7 +8,6 @@
 // nats-server's CPU and RSS are read from /proc (--server-pid), this process's CPU from rusage.
 // The table's columns match splatcast-loadtest's, so the two rows sit side by side.
 #include <nats/nats.h>
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <atomic>
@@ -79,12 +78,6 @@ void on_message(natsConnection*, natsSubscription*, natsMsg* msg, void* closure)
   s->stats->latency_us.push_back(latency);
 }
 
-double self_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
-}
-
 // utime + stime of a process, seconds, and its RSS in bytes; nullopt when it cannot be read.
 std::optional<std::pair<double, double>> process_usage(long pid) {
   if (pid <= 0) return std::nullopt;
@@ -126,11 +119,7 @@ int run(int argc, char** argv) {
   std::vector<int> phases;
   for (const auto& item : tools::split_list(list)) phases.push_back(std::stoi(item));
 
-  rlimit limit{};
-  if (getrlimit(RLIMIT_NOFILE, &limit) == 0) {
-    limit.rlim_cur = limit.rlim_max;
-    setrlimit(RLIMIT_NOFILE, &limit);
-  }
+  tools::raise_open_file_limit();
   nats_Open(-1);
   nats_SetMessageDeliveryPoolSize(delivery_threads);
   auto motion = core::procedural_motion("walk", 4.0, 60.0);
@@ -192,7 +181,7 @@ int run(int argc, char** argv) {
     });
     std::this_thread::sleep_for(std::chrono::duration<double>(warmup));
     const auto before = process_usage(server_pid);
-    const double cpu_before = self_cpu_seconds();
+    const double cpu_before = tools::process_cpu_seconds();
     const auto t0 = std::chrono::steady_clock::now();
     {
       std::lock_guard lock(stats.mu);
@@ -201,7 +190,7 @@ int run(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::duration<double>(duration));
     const auto after = process_usage(server_pid);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double loadgen = (self_cpu_seconds() - cpu_before) / seconds;
+    const double loadgen = (tools::process_cpu_seconds() - cpu_before) / seconds;
     stop = true;
     publisher.join();
     std::this_thread::sleep_for(std::chrono::milliseconds(300));

@@ -633,28 +633,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       set_download_headers(res, etag, "no-cache", keep_alive);  // a recording grows while it is made
       res.set(http::field::content_disposition, fmt::format("attachment; filename=\"{}{}\"", id, kRecordingExtension));
     };
-    const std::string_view if_none = req[http::field::if_none_match];
-    if (!if_none.empty() && (if_none == etag || if_none == "*" || if_none.find(etag) != std::string_view::npos)) {
-      http::response<http::empty_body> res{http::status::not_modified, version};
-      set_common(res);
-      send(std::move(res));
-      return;
-    }
-    const std::string_view range = req[http::field::range];
-    const std::string_view if_range = req[http::field::if_range];
-    std::optional<std::pair<uint64_t, uint64_t>> r;
-    if (!range.empty() && (if_range.empty() || if_range == etag)) r = parse_range(range, size);
-    if (r && r->first >= size) {
-      http::response<http::empty_body> res{http::status::range_not_satisfiable, version};
-      set_common(res);
-      res.set(http::field::content_range, fmt::format("bytes */{}", size));
-      res.content_length(0);
-      send(std::move(res));
-      return;
-    }
-    if (r) {
+    const auto span = conditional_span(req, etag, size, set_common);
+    if (!span) return;  // answered: 304 or 416
+    if (span->partial) {
       constexpr uint64_t kMaxRangeBytes = 16u << 20;
-      const uint64_t first = r->first, last = std::min(r->second, first + kMaxRangeBytes - 1);
+      const uint64_t first = span->first, last = std::min(span->last, first + kMaxRangeBytes - 1);
       http::response<http::string_body> res{http::status::partial_content, version};
       set_common(res);
       res.set(http::field::content_range, fmt::format("bytes {}-{}/{}", first, last, size));
@@ -743,32 +726,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     const auto bytes = avatar->model->file_bytes();
     const uint64_t size = bytes.size();
     auto set_common = [&](auto& res) { set_download_headers(res, etag, "public, max-age=31536000, immutable", keep_alive); };
-    const std::string_view if_none = req[http::field::if_none_match];
-    if (!if_none.empty() && (if_none == etag || if_none == "*" || if_none.find(etag) != std::string_view::npos)) {
-      http::response<http::empty_body> res{http::status::not_modified, version};
-      set_common(res);
-      send(std::move(res));
-      return;
-    }
-    uint64_t first = 0, last = size == 0 ? 0 : size - 1;
-    http::status status = http::status::ok;
-    const std::string_view range = req[http::field::range];
-    const std::string_view if_range = req[http::field::if_range];
-    if (!range.empty() && (if_range.empty() || if_range == etag)) {
-      if (auto r = parse_range(range, size)) {
-        if (r->first >= size) {
-          http::response<http::empty_body> res{http::status::range_not_satisfiable, version};
-          set_common(res);
-          res.set(http::field::content_range, fmt::format("bytes */{}", size));
-          res.content_length(0);
-          send(std::move(res));
-          return;
-        }
-        first = r->first;
-        last = r->second;
-        status = http::status::partial_content;
-      }
-    }
+    const auto span = conditional_span(req, etag, size, set_common);
+    if (!span) return;  // answered: 304 or 416
+    const uint64_t first = span->first, last = span->last;
+    const http::status status = span->partial ? http::status::partial_content : http::status::ok;
     const uint64_t length = size == 0 ? 0 : last - first + 1;
     if (req.method() == http::verb::head) {
       http::response<http::empty_body> res{status, version};
@@ -850,6 +811,42 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res.prepare_payload();
     if (head) res.content_length(size);
     send(std::move(res));
+  }
+
+  // The bytes a download sends, as an inclusive range: all of them, or the Range asked for
+  // (honoured unless If-Range names another version).
+  struct ByteSpan {
+    uint64_t first, last;
+    bool partial;
+  };
+  // The conditional part shared by the byte downloads (models, recordings): answers 304 for a
+  // matching If-None-Match and 416 for a range past the end itself (nullopt), else the span.
+  template <class SetHeaders>
+  std::optional<ByteSpan> conditional_span(const http::request<http::string_body>& req, const std::string& etag, uint64_t size,
+                                           const SetHeaders& set_common) {
+    const std::string_view if_none = req[http::field::if_none_match];
+    if (!if_none.empty() && (if_none == etag || if_none == "*" || if_none.find(etag) != std::string_view::npos)) {
+      http::response<http::empty_body> res{http::status::not_modified, req.version()};
+      set_common(res);
+      send(std::move(res));
+      return std::nullopt;
+    }
+    const std::string_view range = req[http::field::range];
+    const std::string_view if_range = req[http::field::if_range];
+    if (!range.empty() && (if_range.empty() || if_range == etag)) {
+      if (auto r = parse_range(range, size)) {
+        if (r->first >= size) {
+          http::response<http::empty_body> res{http::status::range_not_satisfiable, req.version()};
+          set_common(res);
+          res.set(http::field::content_range, fmt::format("bytes */{}", size));
+          res.content_length(0);
+          send(std::move(res));
+          return std::nullopt;
+        }
+        return ByteSpan{r->first, r->second, true};
+      }
+    }
+    return ByteSpan{0, size == 0 ? 0 : size - 1, false};
   }
 
   template <class Body>

@@ -4,7 +4,6 @@
 // capture-to-receipt latency percentiles (one clock: publishers and subscribers share this
 // process), sequence gaps, the server's drop counter, bytes per frame, and the server's RSS.
 #include <spdlog/spdlog.h>
-#include <sys/resource.h>
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
@@ -326,12 +325,6 @@ struct PhaseResult {
   double bus_bytes_per_message = 0, bus_messages_in = 0;
 };
 
-double process_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
-}
-
 // A node's /metrics, or nullopt when it cannot be read (a counter then is unknown, never 0).
 std::optional<std::string> scrape(const net::Endpoint& e) {
   auto res = net::http_request(e.host, e.port, "GET", "/metrics", {}, std::chrono::seconds(10), 1 << 20);
@@ -430,12 +423,7 @@ int run(int argc, char** argv) {
     throw UsageError{"--workload: broadcast, rooms or mixed"};
   }
 
-  // Thousands of sockets: lift the descriptor limit to the hard limit.
-  rlimit limit{};
-  if (getrlimit(RLIMIT_NOFILE, &limit) == 0) {
-    limit.rlim_cur = limit.rlim_max;
-    setrlimit(RLIMIT_NOFILE, &limit);
-  }
+  tools::raise_open_file_limit();
 
   auto avatars = net::list_avatars_http(endpoint->host, endpoint->port, token);
   if (!avatars || avatars->avatars_size() == 0) {
@@ -555,14 +543,14 @@ int run(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::duration<double>(warmup) + std::chrono::milliseconds(100));
     std::vector<std::optional<std::string>> before;
     for (const auto& node : nodes) before.push_back(scrape(node));
-    const double cpu_before = process_cpu_seconds();
+    const double cpu_before = tools::process_cpu_seconds();
     const auto measured_from = std::chrono::steady_clock::now();
     {
       std::lock_guard lock(stats.mu);
       stats.measuring = true;
     }
     std::this_thread::sleep_for(std::chrono::duration<double>(duration));
-    const double loadgen_cpu = process_cpu_seconds() - cpu_before;
+    const double loadgen_cpu = tools::process_cpu_seconds() - cpu_before;
     const double measured_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - measured_from).count();
     std::vector<std::optional<std::string>> after;
     for (const auto& node : nodes) after.push_back(scrape(node));
