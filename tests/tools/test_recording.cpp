@@ -422,6 +422,37 @@ TEST(RecordingEndToEnd, KilledMidRecordingThenReplayedFaithfully) {
               offsets.size(), static_cast<double>(worst) / 1000.0, static_cast<double>(typical) / 1000.0,
               static_cast<double>(median) / 1000.0);
 
+  // At --speed 2 the capture times are mapped like the schedule: alice's frames arrive with half
+  // the recorded spacing between capture times (to the microsecond of rounding), so a viewer's
+  // jitter buffer plays them at 2x too.
+  {
+    auto fast_viewer = net::connect_websocket("127.0.0.1", player->http_port, {});
+    ASSERT_TRUE(fast_viewer.ok()) << fast_viewer.message();
+    proto::ClientMessage join2;
+    join2.mutable_join()->set_room("replay2x");
+    ASSERT_TRUE((*fast_viewer)->send(join2).ok());
+    ASSERT_TRUE(net::receive_until(**fast_viewer, proto::ServerMessage::kWelcome, 10s));
+    const uint32_t alice_stream = recorded[0].front().second.stream_id();
+    auto fast = test::ChildProcess::start({SPLATCAST_PUBLISH_BIN, "--server", fmt::format("ws://127.0.0.1:{}", player->http_port), "--room",
+                                            "replay2x", "--source", files[0].string(), "--stream", std::to_string(alice_stream), "--speed",
+                                            "2"},
+                                           player->dir() / "replay2x.log");
+    std::vector<proto::PoseFrame> got2;
+    const auto until = std::chrono::steady_clock::now() + 20s;
+    while (got2.size() < recorded[0].size() && std::chrono::steady_clock::now() < until) {
+      auto m = (*fast_viewer)->receive(200ms);
+      if (m && m->has_frame()) got2.push_back(m->frame());
+    }
+    EXPECT_EQ(fast->wait(20s), 0) << fast->log();
+    ASSERT_EQ(got2.size(), recorded[0].size()) << fast->log();
+    for (size_t k = 1; k < got2.size(); ++k) {
+      ASSERT_EQ(got2[k].sequence(), recorded[0][k].second.sequence());
+      const int64_t recorded_gap = recorded[0][k].second.capture_time_us() - recorded[0][k - 1].second.capture_time_us();
+      const int64_t replayed_gap = got2[k].capture_time_us() - got2[k - 1].capture_time_us();
+      EXPECT_LE(std::llabs(replayed_gap - recorded_gap / 2), 1) << "frame " << k;
+    }
+  }
+
   // Offline: the recording rendered to a video at 10 fps, the avatars found by content id.
   const fs::path video = player->dir() / "rehearsal.y4m";
   auto render = test::ChildProcess::start({SPLATCAST_CLIENT_BIN, "--recording", files[0].string(), "--avatars",

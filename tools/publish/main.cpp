@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -405,7 +406,7 @@ int replay_recording(const Target& target, const std::string& room, const fs::pa
   spdlog::info("replaying {} (room '{}', recorded on {}) at {}x", path.string(), start_record.room(), start_record.node_id(), speed);
   const int64_t t0 = start_record.start_time_us();
   const auto start = SteadyClock::now();
-  const int64_t shift_us = server::unix_time_us() - t0;  // recorded times → now
+  const int64_t now0_us = server::unix_time_us();  // recorded times → now, at --speed
   struct Replayed {
     std::unique_ptr<Outlet> outlet;
     uint64_t last_sequence = 0;
@@ -463,12 +464,13 @@ int replay_recording(const Target& target, const std::string& room, const fs::pa
           if (!skipped_streams.count(frame.stream_id()) && (only_stream == 0 || frame.stream_id() == only_stream)) ++orphan_frames;
           break;
         }
-        // The same sequence and pose bytes; the capture time moved by the same shift as the schedule.
+        // The same sequence and pose bytes; the capture time mapped like the schedule (shifted to
+        // now and scaled by --speed), so viewers play the replay at the speed it is sent.
         if (frame.sequence() <= it->second.last_sequence) break;  // the snapshot's frame came again
         it->second.last_sequence = frame.sequence();
         proto::PoseFrame out;
         out.set_sequence(frame.sequence());
-        out.set_capture_time_us(frame.capture_time_us() + shift_us);
+        out.set_capture_time_us(now0_us + std::llround(static_cast<double>(frame.capture_time_us() - t0) / speed));
         out.set_pose(frame.pose());
         if (!it->second.outlet->send(out)) {
           code = 1;
