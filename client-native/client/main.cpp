@@ -113,6 +113,13 @@ class RoomView {
   }
 
   std::map<uint32_t, Stream>& streams() { return streams_; }
+  /// A stream (new, or one that came back with another avatar) to be drawn with `model`.
+  void set_stream(uint32_t stream_id, std::shared_ptr<const core::Model> model, std::string name) {
+    auto& s = streams_[stream_id];
+    s.model = std::move(model);
+    s.decoder.reset();
+    s.name = std::move(name);
+  }
   uint64_t rendered() const { return rendered_; }
 
   core::Status render() {
@@ -234,10 +241,7 @@ int render_recording(const fs::path& path, RoomView& view, const fs::path& avata
       if (!m) return m.error();
       models[id] = m->model;
     }
-    auto& s = streams[p.stream_id()];
-    s.model = models[id];
-    s.decoder.reset();
-    s.name = p.display_name();
+    view.set_stream(p.stream_id(), models[id], p.display_name());
     return core::ok_status();
   };
   const double step_us = 1e6 / fps;
@@ -430,10 +434,7 @@ int run(int argc, char** argv) {
       downloaded += m->downloaded_bytes;
       models[id] = m->model;
     }
-    auto& s = streams[p.stream_id()];
-    s.model = models[id];
-    s.decoder.reset();
-    s.name = p.display_name();
+    view.set_stream(p.stream_id(), models[id], p.display_name());
     spdlog::info("participant {} '{}' streams avatar {}", p.participant_id(), p.display_name(), id.substr(0, 12));
     return core::ok_status();
   };
