@@ -36,6 +36,7 @@ find_package(gRPC CONFIG REQUIRED)
 find_package(Boost 1.81 CONFIG REQUIRED COMPONENTS headers)
 
 add_subdirectory(proto)
+add_subdirectory(contract)
 add_subdirectory(core)
 add_subdirectory(shaders)
 add_subdirectory(tools)

@@ -17,12 +17,13 @@ add_library(splatcast_core STATIC
   src/pose_track.cpp
   src/pruning.cpp
   src/rasterizer.cpp
+  src/result.cpp
   src/sha256.cpp
   src/skeleton.cpp
   src/spatial_grid.cpp
   src/thread_pool.cpp)
 target_include_directories(splatcast_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(splatcast_core
-  PUBLIC splatcast::proto Eigen3::Eigen fmt::fmt Threads::Threads
+  PUBLIC splatcast::proto splatcast::contract Eigen3::Eigen fmt::fmt Threads::Threads
   PRIVATE splatcast::warnings PNG::PNG ZLIB::ZLIB OpenSSL::Crypto nlohmann_json::nlohmann_json)
 add_library(splatcast::core ALIAS splatcast_core)

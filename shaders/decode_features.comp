@@ -4,7 +4,7 @@
 // invocation per hidden unit.
 #include "decode_common.glsl"
 
-layout(local_size_x_id = 3) in;
+WORKGROUP_DECODE_FEATURES
 shared float hidden[256];
 
 void main() {

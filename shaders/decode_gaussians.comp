@@ -4,7 +4,7 @@
 // covariance Σ = L R diag(s)² Rᵀ Lᵀ, exactly as the CPU reference orders the arithmetic.
 #include "decode_common.glsl"
 
-layout(local_size_x = 64) in;
+WORKGROUP_DECODE_GAUSSIANS
 
 float skin_at(uint j, uint c) { return frame.skin[12u * j + c]; }
 

@@ -3,7 +3,7 @@
 // Pass 2: node correctives δx_n = Σ_b e_c(n)[b] BS_node[n, b, :].
 #include "decode_common.glsl"
 
-layout(local_size_x = 64) in;
+WORKGROUP_DECODE_NODES
 
 void main() {
   const uint n = gl_GlobalInvocationID.x;

@@ -5,7 +5,7 @@
 // index order, so a stable sort breaks ties by index.
 #include "raster_common.glsl"
 
-layout(local_size_x = 256) in;
+WORKGROUP_EMIT
 
 void main() {
   const uint i = gl_GlobalInvocationID.x;

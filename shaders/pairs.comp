@@ -4,7 +4,7 @@
 // dispatch of the per-key passes (and the quads' indirect draw).
 #include "raster_common.glsl"
 
-layout(local_size_x = 1) in;
+WORKGROUP_PAIRS
 
 void main() {
   const uint last = params.num_gaussians - 1u;

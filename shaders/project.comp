@@ -4,7 +4,7 @@
 // With quads: one key per visible splat, and the visible depth range.
 #include "raster_common.glsl"
 
-layout(local_size_x = 256) in;
+WORKGROUP_PROJECT
 shared uint s_depth_min, s_depth_max;
 
 void project(uint i);
@@ -38,11 +38,11 @@ void project(uint i) {
   offsets[i] = 0u;
   splats[i].tiles = 0u;
   const float opacity = g.opacity;
-  if (!(opacity >= 1.0 / 255.0)) return;
+  if (!(opacity >= MIN_ALPHA)) return;
   const float x = params.rotation[0] * g.mean[0] + params.rotation[1] * g.mean[1] + params.rotation[2] * g.mean[2] + params.translation[0];
   const float y = params.rotation[3] * g.mean[0] + params.rotation[4] * g.mean[1] + params.rotation[5] * g.mean[2] + params.translation[1];
   const float z = params.rotation[6] * g.mean[0] + params.rotation[7] * g.mean[1] + params.rotation[8] * g.mean[2] + params.translation[2];
-  if (!(z >= 0.01)) return;
+  if (!(z >= NEAR_PLANE)) return;
   const float fx = params.fx, fy = params.fy;
   const float tx = clamp(x / z, -params.lim_x, params.lim_x);
   const float ty = clamp(y / z, -params.lim_y, params.lim_y);
@@ -59,9 +59,9 @@ void project(uint i) {
       ts[3 * row + c] = tm[3 * row] * sigma[c] + tm[3 * row + 1] * sigma[3 + c] + tm[3 * row + 2] * sigma[6 + c];
     }
   }
-  const float a = ts[0] * tm[0] + ts[1] * tm[1] + ts[2] * tm[2] + 0.3;
+  const float a = ts[0] * tm[0] + ts[1] * tm[1] + ts[2] * tm[2] + COVARIANCE_BLUR;
   const float b = ts[0] * tm[3] + ts[1] * tm[4] + ts[2] * tm[5];
-  const float c = ts[3] * tm[3] + ts[4] * tm[4] + ts[5] * tm[5] + 0.3;
+  const float c = ts[3] * tm[3] + ts[4] * tm[4] + ts[5] * tm[5] + COVARIANCE_BLUR;
   const float det = a * c - b * b;
   if (!(det > 0.0)) return;
   const float mid = 0.5 * (a + c);

@@ -6,7 +6,7 @@
 // the radius square and the oriented box around the ellipse α = 1/255, and the fragment stage
 // discards what lies outside the square, so the pixels blended are exactly §5's (decisions.md).
 // One non-instanced draw: small instances cost a GPU far more than the same vertices in one list.
-#include "gpu_layouts.glsl"
+#include "contract.glsl"
 
 layout(std430, binding = 0) readonly buffer Params { RasterParams params; };
 layout(std430, binding = 2) readonly buffer Splats { ProjectedSplat splats[]; };

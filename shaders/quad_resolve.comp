@@ -4,7 +4,7 @@
 // A = 1 − T, RGBA16F) over the background, C + (1 − A)·background, to the RGBA8 image.
 #include "raster_common.glsl"
 
-layout(local_size_x = 256) in;
+WORKGROUP_QUAD_RESOLVE
 
 void main() {
   const uint i = gl_GlobalInvocationID.x;

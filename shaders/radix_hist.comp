@@ -5,7 +5,7 @@
 // output base, stable across groups.
 #include "raster_common.glsl"
 
-layout(local_size_x = 256) in;
+WORKGROUP_RADIX_HIST
 shared uint counts[256];
 
 void main() {

@@ -7,7 +7,7 @@
 // is the scanned histogram base of (digit, group) plus that rank.
 #include "raster_common.glsl"
 
-layout(local_size_x = 256) in;
+WORKGROUP_RADIX_SCATTER
 shared uint s_digit[256];
 shared uint s_packed[64];
 

@@ -3,7 +3,7 @@
 // Pass 6: each tile's [begin, end) in the sorted pairs.
 #include "raster_common.glsl"
 
-layout(local_size_x = 256) in;
+WORKGROUP_RANGES
 
 void main() {
   const uint i = gl_GlobalInvocationID.x;

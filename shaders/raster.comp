@@ -6,7 +6,7 @@
 // on real GPUs.
 #include "raster_common.glsl"
 
-layout(local_size_x = 16, local_size_y = 16) in;
+WORKGROUP_RASTER
 shared vec4 s_geom[256];     // mean_x, mean_y, opacity, unused
 shared vec4 s_conic[256];    // a, b, c, unused
 shared vec4 s_color[256];
@@ -22,10 +22,10 @@ void blend(uint g, uint count, int u, int v, float px, float py, inout vec3 colo
   const vec4 conic = s_conic[g];
   const float dx = px - geom.x, dy = py - geom.y;
   const float power = -0.5 * (conic.x * dx * dx + conic.z * dy * dy) - conic.y * dx * dy;
-  const float alpha = min(0.99, geom.z * exp(power));
-  if (alpha < 1.0 / 255.0) return;
+  const float alpha = min(MAX_ALPHA, geom.z * exp(power));
+  if (alpha < MIN_ALPHA) return;
   const float next = transmittance * (1.0 - alpha);
-  if (next < 1e-4) {
+  if (next < MIN_TRANSMITTANCE) {
     done = true;
     return;
   }

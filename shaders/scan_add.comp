@@ -3,7 +3,7 @@
 // Exclusive prefix sum, step 3: add each 1024-element block's offset.
 #include "raster_common.glsl"
 
-layout(local_size_x = 256) in;
+WORKGROUP_SCAN_ADD
 
 void main() {
   const uint n = scan_count();

@@ -4,7 +4,7 @@
 // a serial prefix, then a shared-memory scan of the 256 partial totals) and records its total.
 #include "raster_common.glsl"
 
-layout(local_size_x = 256) in;
+WORKGROUP_SCAN_BLOCKS
 shared uint partial[256];
 
 void main() {

@@ -3,7 +3,7 @@
 // Exclusive prefix sum, step 2: one workgroup scans the 1024-element blocks' totals in place, 256 at a time.
 #include "raster_common.glsl"
 
-layout(local_size_x = 256) in;
+WORKGROUP_SCAN_SUMS
 shared uint partial[256];
 
 void main() {

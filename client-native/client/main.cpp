@@ -349,23 +349,22 @@ int run(int argc, char** argv) {
   // The renderer: Vulkan when asked or available, else the CPU reference.
   std::unique_ptr<vk::Context> vk_context;
   std::unique_ptr<vk::Renderer> vk_renderer;
+  // With auto, only "no device" (kUnavailable) falls back to the CPU: a device that runs out of
+  // memory or refuses a shader is an error to report, not a reason to render 50x slower.
   if (backend != "cpu" && !output.empty()) {
     auto ctx = vk::Context::create({});
-    if (ctx) {
-      auto r = vk::Renderer::create(**ctx);
-      if (r) {
-        vk_context = std::move(*ctx);
-        vk_renderer = std::move(*r);
-        spdlog::info("rendering with Vulkan on {} ({} path)", vk_context->device_name(), vk::raster_path_name(*raster_path));
-      } else if (backend == "vulkan") {
-        spdlog::error("{}", r.message());
-        return 1;
-      }
-    } else if (backend == "vulkan") {
-      spdlog::error("{}", ctx.message());
+    core::Result<std::unique_ptr<vk::Renderer>> r = core::make_error(core::ErrorCode::kUnavailable, "no Vulkan context");
+    if (ctx) r = vk::Renderer::create(**ctx);
+    const core::Error* failure = !ctx ? &ctx.error() : !r ? &r.error() : nullptr;
+    if (!failure) {
+      vk_context = std::move(*ctx);
+      vk_renderer = std::move(*r);
+      spdlog::info("rendering with Vulkan on {} ({} path)", vk_context->device_name(), vk::raster_path_name(*raster_path));
+    } else if (backend == "vulkan" || failure->code != core::ErrorCode::kUnavailable) {
+      spdlog::error("{} ({})", failure->message, core::error_code_name(failure->code));
       return 1;
     } else {
-      spdlog::info("no Vulkan device ({}): rendering with the CPU reference", ctx.message());
+      spdlog::info("no Vulkan device ({}): rendering with the CPU reference", failure->message);
     }
   }
   core::ThreadPool pool(0);

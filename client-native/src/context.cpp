@@ -9,7 +9,22 @@
 
 namespace splatcast::vk {
 
+using core::ErrorCode;
 using core::make_error;
+
+ErrorCode error_code(VkResult r, ErrorCode otherwise) {
+  switch (r) {
+    case VK_ERROR_OUT_OF_HOST_MEMORY:
+    case VK_ERROR_OUT_OF_DEVICE_MEMORY: return ErrorCode::kOutOfMemory;
+    case VK_ERROR_DEVICE_LOST: return ErrorCode::kDeviceLost;
+    case VK_ERROR_INCOMPATIBLE_DRIVER:
+    case VK_ERROR_INITIALIZATION_FAILED:
+    case VK_ERROR_LAYER_NOT_PRESENT:
+    case VK_ERROR_EXTENSION_NOT_PRESENT:
+    case VK_ERROR_FEATURE_NOT_PRESENT: return ErrorCode::kUnavailable;
+    default: return otherwise;
+  }
+}
 
 const char* result_name(VkResult r) {
   switch (r) {
@@ -42,7 +57,7 @@ core::Result<std::unique_ptr<Context>> Context::create(const ContextOptions& opt
   std::unique_ptr<Context> c(new Context());
   uint32_t count = 0;
   if (vkEnumerateInstanceExtensionProperties(nullptr, &count, nullptr) != VK_SUCCESS) {
-    return make_error("vulkan: no usable Vulkan loader or driver (install mesa-vulkan-drivers for lavapipe)");
+    return make_error(ErrorCode::kUnavailable, "vulkan: no usable Vulkan loader or driver (install mesa-vulkan-drivers for lavapipe)");
   }
   std::vector<VkExtensionProperties> exts(count);
   vkEnumerateInstanceExtensionProperties(nullptr, &count, exts.data());
@@ -55,7 +70,7 @@ core::Result<std::unique_ptr<Context>> Context::create(const ContextOptions& opt
     vkEnumerateInstanceLayerProperties(&count, props.data());
     bool found = false;
     for (const auto& l : props) found |= std::strcmp(l.layerName, "VK_LAYER_KHRONOS_validation") == 0;
-    if (!found) return make_error("vulkan: validation requested but VK_LAYER_KHRONOS_validation is not installed (vulkan-validationlayers)");
+    if (!found) return make_error(ErrorCode::kUnavailable, "vulkan: validation requested but VK_LAYER_KHRONOS_validation is not installed (vulkan-validationlayers)");
     layers.push_back("VK_LAYER_KHRONOS_validation");
   }
   if (has_debug_utils) instance_exts.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
@@ -78,9 +93,9 @@ core::Result<std::unique_ptr<Context>> Context::create(const ContextOptions& opt
   if (has_debug_utils && options.validation) ici.pNext = &messenger_info;
   if (const VkResult r = vkCreateInstance(&ici, nullptr, &c->instance_); r != VK_SUCCESS) {
     if (r == VK_ERROR_INCOMPATIBLE_DRIVER) {
-      return make_error("vulkan: no Vulkan driver found (VK_ERROR_INCOMPATIBLE_DRIVER); install mesa-vulkan-drivers for lavapipe");
+      return make_error(ErrorCode::kUnavailable, "vulkan: no Vulkan driver found (VK_ERROR_INCOMPATIBLE_DRIVER); install mesa-vulkan-drivers for lavapipe");
     }
-    return make_error("vulkan: vkCreateInstance failed: {}", result_name(r));
+    return make_error(error_code(r, ErrorCode::kUnavailable), "vulkan: vkCreateInstance failed: {}", result_name(r));
   }
   if (has_debug_utils) {
     if (options.validation) {
@@ -91,7 +106,7 @@ core::Result<std::unique_ptr<Context>> Context::create(const ContextOptions& opt
   }
 
   vkEnumeratePhysicalDevices(c->instance_, &count, nullptr);
-  if (count == 0) return make_error("vulkan: no Vulkan device found (install mesa-vulkan-drivers for the lavapipe CPU device)");
+  if (count == 0) return make_error(ErrorCode::kUnavailable, "vulkan: no Vulkan device found (install mesa-vulkan-drivers for the lavapipe CPU device)");
   std::vector<VkPhysicalDevice> devices(count);
   vkEnumeratePhysicalDevices(c->instance_, &count, devices.data());
   int best = -1, best_score = -1;
@@ -104,7 +119,7 @@ core::Result<std::unique_ptr<Context>> Context::create(const ContextOptions& opt
     if (score > best_score) best = static_cast<int>(i), best_score = score;
   }
   if (best < 0) {
-    return make_error("vulkan: no Vulkan 1.1 device{}", options.device_name.empty() ? "" : " matching '" + options.device_name + "'");
+    return make_error(ErrorCode::kUnavailable, "vulkan: no Vulkan 1.1 device{}", options.device_name.empty() ? "" : " matching '" + options.device_name + "'");
   }
   c->physical_ = devices[static_cast<size_t>(best)];
   vkGetPhysicalDeviceProperties(c->physical_, &c->properties_);
@@ -123,7 +138,7 @@ core::Result<std::unique_ptr<Context>> Context::create(const ContextOptions& opt
       }
     }
   }
-  if (!found_queue) return make_error("vulkan: device '{}' has no compute queue", c->properties_.deviceName);
+  if (!found_queue) return make_error(ErrorCode::kUnavailable, "vulkan: device '{}' has no compute queue", c->properties_.deviceName);
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
   qci.queueFamilyIndex = c->queue_family_;
@@ -186,14 +201,14 @@ core::Result<Buffer> Context::create_buffer(VkDeviceSize size, VkBufferUsageFlag
   const uint32_t type = memory_type(req.memoryTypeBits, flags);
   if (type == UINT32_MAX) {
     vkDestroyBuffer(device_, b.buffer, nullptr);
-    return make_error("vulkan: no memory type for buffer '{}'", buffer_name);
+    return make_error(ErrorCode::kOutOfMemory, "vulkan: no memory type for buffer '{}'", buffer_name);
   }
   VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   mai.allocationSize = req.size;
   mai.memoryTypeIndex = type;
   if (const VkResult r = vkAllocateMemory(device_, &mai, nullptr, &b.memory); r != VK_SUCCESS) {
     vkDestroyBuffer(device_, b.buffer, nullptr);
-    return make_error("vulkan: allocating {} bytes for '{}' failed: {}", size, buffer_name, result_name(r));
+    return make_error(error_code(r, ErrorCode::kOutOfMemory), "vulkan: allocating {} bytes for '{}' failed: {}", size, buffer_name, result_name(r));
   }
   vkBindBufferMemory(device_, b.buffer, b.memory, 0);
   if (host_visible) vkMapMemory(device_, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped);
@@ -228,7 +243,7 @@ core::Result<Image> Context::create_color_target(uint32_t width, uint32_t height
   mai.memoryTypeIndex = type;
   if (type == UINT32_MAX || vkAllocateMemory(device_, &mai, nullptr, &im.memory) != VK_SUCCESS) {
     vkDestroyImage(device_, im.image, nullptr);
-    return make_error("vulkan: no memory for the {}x{} image '{}'", width, height, image_name);
+    return make_error(ErrorCode::kOutOfMemory, "vulkan: no memory for the {}x{} image '{}'", width, height, image_name);
   }
   vkBindImageMemory(device_, im.image, im.memory, 0);
   VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
@@ -238,7 +253,7 @@ core::Result<Image> Context::create_color_target(uint32_t width, uint32_t height
   vci.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
   if (const VkResult r = vkCreateImageView(device_, &vci, nullptr, &im.view); r != VK_SUCCESS) {
     destroy_image(im);
-    return make_error("vulkan: vkCreateImageView for '{}' failed: {}", image_name, result_name(r));
+    return make_error(error_code(r), "vulkan: vkCreateImageView for '{}' failed: {}", image_name, result_name(r));
   }
   name(VK_OBJECT_TYPE_IMAGE, reinterpret_cast<uint64_t>(im.image), image_name);
   name(VK_OBJECT_TYPE_IMAGE_VIEW, reinterpret_cast<uint64_t>(im.view), image_name);
@@ -301,7 +316,7 @@ core::Status Context::submit_and_wait(const std::function<void(VkCommandBuffer)>
   const VkResult r = vkQueueSubmit(queue_, 1, &si, VK_NULL_HANDLE);
   if (r == VK_SUCCESS) vkQueueWaitIdle(queue_);
   vkFreeCommandBuffers(device_, pool_, 1, &cb);
-  if (r != VK_SUCCESS) return make_error("vulkan: vkQueueSubmit failed: {}", result_name(r));
+  if (r != VK_SUCCESS) return make_error(error_code(r), "vulkan: vkQueueSubmit failed: {}", result_name(r));
   return core::ok_status();
 }
 
@@ -406,7 +421,9 @@ core::Result<VkPipeline> Context::create_compute_pipeline(VkPipelineLayout layou
   smci.codeSize = spirv.size_bytes();
   smci.pCode = spirv.data();
   VkShaderModule module;
-  SPLATCAST_VK_TRY(vkCreateShaderModule(device_, &smci, nullptr, &module), "vkCreateShaderModule");
+  if (const VkResult r = vkCreateShaderModule(device_, &smci, nullptr, &module); r != VK_SUCCESS) {
+    return make_error(error_code(r, ErrorCode::kPipeline), "vulkan: vkCreateShaderModule for {} failed: {}", what, result_name(r));
+  }
   name(VK_OBJECT_TYPE_SHADER_MODULE, reinterpret_cast<uint64_t>(module), what);
   VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   cpci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
@@ -418,7 +435,7 @@ core::Result<VkPipeline> Context::create_compute_pipeline(VkPipelineLayout layou
   VkPipeline pipeline = VK_NULL_HANDLE;
   const VkResult r = vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &cpci, nullptr, &pipeline);
   vkDestroyShaderModule(device_, module, nullptr);
-  if (r != VK_SUCCESS) return make_error("vulkan: building the {} pipeline failed: {}", what, result_name(r));
+  if (r != VK_SUCCESS) return make_error(error_code(r, ErrorCode::kPipeline), "vulkan: building the {} pipeline failed: {}", what, result_name(r));
   name(VK_OBJECT_TYPE_PIPELINE, reinterpret_cast<uint64_t>(pipeline), what);
   return pipeline;
 }

@@ -8,7 +8,7 @@
 #include "splatcast/decode_features.spv.h"
 #include "splatcast/decode_gaussians.spv.h"
 #include "splatcast/decode_nodes.spv.h"
-#include "splatcast/gpu_layouts.h"
+#include "splatcast/contract.h"
 #include "vk_check.h"
 
 namespace splatcast::vk {
@@ -16,15 +16,9 @@ namespace {
 
 using core::make_error;
 
-constexpr uint32_t kNoRow = 0xffffffffu;
-constexpr uint32_t kGroupSize = 64;  // the nodes and Gaussians passes' local_size_x
-
-// Specialization constant ids (decode_common.glsl) of the tensors' word offsets, in this order.
-constexpr std::array<const char*, 20> kOffsetTensors = {
-    "position", "rotation", "log_scale", "color", "opacity", "component", "skin_joint", "skin_weight", "node_index",
-    "node_weight", "uses_expression", "mlp_w0", "mlp_b0", "mlp_w1", "mlp_b1", "bs_rotation", "bs_scale", "bs_color",
-    "node_component", "bs_node"};
-
+constexpr uint32_t kNoRow = contract::kNoRow;
+constexpr uint32_t kGroupSize = contract::kDecodeNodesWorkgroup;  // the nodes and Gaussians passes' workgroup
+static_assert(contract::kDecodeGaussiansWorkgroup == kGroupSize);
 
 }  // namespace
 
@@ -63,9 +57,9 @@ core::Status GpuDecoder::build() {
     bool host;
     const char* name;
   };
-  const VkDeviceSize decoded_bytes = size_t{c.num_gaussians} * sizeof(gpu::DecodedGaussian);
+  const VkDeviceSize decoded_bytes = size_t{c.num_gaussians} * sizeof(contract::DecodedGaussian);
   const Alloc allocs[] = {
-      {&frame_, sizeof(gpu::FrameInputs), storage, true, "frame inputs"},
+      {&frame_, sizeof(contract::FrameInputs), storage, true, "frame inputs"},
       {&features_, size_t{c.num_components} * c.feature_size * 4, storage, false, "features"},
       {&nodes_, size_t{c.num_nodes} * 16, storage, false, "node deltas"},
       {&decoded_, decoded_bytes, storage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false, "decoded Gaussians"},
@@ -77,25 +71,33 @@ core::Status GpuDecoder::build() {
     *a.buffer = *b;
   }
 
-  // Descriptor set: six storage buffers.
-  auto bindings = ctx_.create_storage_bindings(6, 0, "decode");
+  // Descriptor set: six storage buffers, in the contract's order.
+  auto bindings = ctx_.create_storage_bindings(contract::kDecodeBindings, 0, "decode");
   if (!bindings) return bindings.error();
   bindings_ = *bindings;
-  const Buffer* bound[6] = {&frame_, &features_, &nodes_, &decoded_, &model_buf_, &rows_};
+  const Buffer* bound[contract::kDecodeBindings] = {&frame_, &features_, &nodes_, &decoded_, &model_buf_, &rows_};
   ctx_.bind_storage_buffers(bindings_.set, bound);
 
-  // Specialization constants: sizes (ids 0-5) and tensor word offsets (ids 10-29).
-  std::vector<uint32_t> values = {c.num_gaussians, c.num_components, c.feature_size, c.hidden_size, c.num_nodes,
-                                  t.node_index32.empty() ? 0u : 1u};
+  // Specialization constants (the contract's ids): the sizes, then every tensor's word offset.
+  std::vector<uint32_t> values;
   std::vector<VkSpecializationMapEntry> entries;
-  for (uint32_t i = 0; i < values.size(); ++i) entries.push_back({i, 4 * i, 4});
-  for (uint32_t i = 0; i < kOffsetTensors.size(); ++i) {
+  auto constant = [&](uint32_t id, uint32_t value) {
+    entries.push_back({id, static_cast<uint32_t>(4 * values.size()), 4});
+    values.push_back(value);
+  };
+  constant(contract::kSpecN, c.num_gaussians);
+  constant(contract::kSpecG, c.num_components);
+  constant(contract::kSpecB, c.feature_size);
+  constant(contract::kSpecH, c.hidden_size);
+  constant(contract::kSpecNs, c.num_nodes);
+  constant(contract::kSpecNodeIndexU32, t.node_index32.empty() ? 0u : 1u);
+  for (const contract::TensorSpec& spec : contract::kTensors) {
+    if (spec.spec_id < 0) continue;
     uint64_t offset = 0;
     for (const core::TensorEntry& e : model_.tensor_table()) {
-      if (e.name == kOffsetTensors[i]) offset = e.offset;
+      if (e.name == spec.name) offset = e.offset;
     }
-    entries.push_back({10 + i, static_cast<uint32_t>(4 * values.size()), 4});
-    values.push_back(static_cast<uint32_t>(offset / 4));
+    constant(static_cast<uint32_t>(spec.spec_id), static_cast<uint32_t>(offset / 4));
   }
   const VkSpecializationInfo spec{static_cast<uint32_t>(entries.size()), entries.data(), values.size() * 4, values.data()};
 
@@ -149,7 +151,7 @@ void GpuDecoder::record(VkCommandBuffer cb) const {
 }
 
 void GpuDecoder::write_frame(std::span<const float> pose) {
-  auto* frame = static_cast<gpu::FrameInputs*>(frame_.mapped);
+  auto* frame = static_cast<contract::FrameInputs*>(frame_.mapped);
   std::array<core::Affine34, core::kNumJoints> skin;
   core::forward_kinematics(pose, model_.parents(), model_.tensors().joint_rest, skin);
   for (int i = 0; i < 73; ++i) frame->theta[i] = pose[static_cast<size_t>(core::kBodyPose + i)];
@@ -167,7 +169,7 @@ core::Status GpuDecoder::decode_to_cloud(std::span<const float> pose, core::Gaus
   if (auto s = ctx_.submit_and_wait(readback_cb_, fence_); !s) return s;
   const size_t n = model_.counts().num_gaussians;
   out.resize(n);
-  const auto* g = static_cast<const gpu::DecodedGaussian*>(readback_.mapped);
+  const auto* g = static_cast<const contract::DecodedGaussian*>(readback_.mapped);
   for (size_t k = 0; k < n; ++k) {
     std::memcpy(&out.mean[3 * k], g[k].mean, 12);
     std::memcpy(&out.cov[6 * k], g[k].cov, 24);

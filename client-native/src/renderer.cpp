@@ -7,7 +7,7 @@
 
 #include "splatcast/core/pose.h"
 #include "splatcast/emit.spv.h"
-#include "splatcast/gpu_layouts.h"
+#include "splatcast/contract.h"
 #include "splatcast/pairs.spv.h"
 #include "splatcast/project.spv.h"
 #include "splatcast/quad_frag.spv.h"
@@ -30,15 +30,17 @@ using core::make_error;
 enum Pass {
   kProject, kScanBlocks, kScanSums, kScanAdd, kPairs, kEmit, kRadixHist, kRadixScatter, kRanges, kRaster, kQuadResolve, kNumPasses
 };
-constexpr uint32_t kBindings = 13;
+constexpr uint32_t kBindings = contract::kRasterBindings;
 constexpr VkFormat kQuadFormat = VK_FORMAT_R16G16B16A16_SFLOAT;  // blendable on every Vulkan device (spec-mandated)
-constexpr uint32_t kTile = 16;
-constexpr uint32_t kGroup = 256;
-constexpr uint32_t kScanBlock = 1024;  // elements one scan workgroup handles
-
-struct Push {
-  uint32_t shift, word, src, dst, target;
-};
+constexpr uint32_t kTile = contract::kTile;
+constexpr uint32_t kScanBlock = contract::kScanBlock;
+// The width of the one-dimensional passes, every one of which the contract gives 256 (but pairs).
+constexpr uint32_t kGroup = contract::kProjectWorkgroup;
+static_assert(contract::kEmitWorkgroup == kGroup && contract::kRangesWorkgroup == kGroup && contract::kScanBlocksWorkgroup == kGroup &&
+              contract::kScanSumsWorkgroup == kGroup && contract::kScanAddWorkgroup == kGroup && contract::kRadixHistWorkgroup == kGroup &&
+              contract::kRadixScatterWorkgroup == kGroup && contract::kQuadResolveWorkgroup == kGroup && contract::kRadixBins == kGroup);
+static_assert(contract::kRasterWorkgroupX == kTile && contract::kRasterWorkgroupY == kTile, "one raster workgroup per tile");
+using contract::Push;
 
 enum Stamp { kStart, kDecoded, kProjected, kScanned, kEmitted, kSorted, kRasterized, kEnd, kSortSteps };
 constexpr uint32_t kNumStamps = kSortSteps + 6 * 3;  // plus, per radix pass: after hist, scan, scatter
@@ -71,13 +73,13 @@ struct Recorder {
   void push(const Push& p) const { vkCmdPushConstants(cb, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push), &p); }
   void indirect(Pass p) const {
     bind(p);
-    vkCmdDispatchIndirect(cb, counters, offsetof(gpu::Counters, dispatch));
+    vkCmdDispatchIndirect(cb, counters, offsetof(contract::Counters, dispatch));
   }
   // The exclusive scan (1024 elements per workgroup) of the offsets (target 0, direct dispatch) or
   // of the radix histograms (target 1, indirect: their size is only known on the GPU).
   void scan(uint32_t target, const Push& base) const {
     Push p = base;
-    p.target = target;
+    p.scan_target = target;
     push(p);
     for (Pass step : {kScanBlocks, kScanSums, kScanAdd}) {
       bind(step);
@@ -86,7 +88,7 @@ struct Recorder {
       } else if (target == 0) {
         vkCmdDispatch(cb, (num_gaussians + kScanBlock - 1) / kScanBlock, 1, 1);
       } else {
-        vkCmdDispatchIndirect(cb, counters, offsetof(gpu::Counters, scan_dispatch));
+        vkCmdDispatchIndirect(cb, counters, offsetof(contract::Counters, scan_dispatch));
       }
       compute_barrier(cb);
     }
@@ -179,7 +181,7 @@ core::Result<VkPipeline> make_quad_pipeline(Context& ctx, VkPipelineLayout layou
     smci.pCode = code[i].data();
     if (vkCreateShaderModule(dev, &smci, nullptr, &modules[i]) != VK_SUCCESS) {
       if (modules[0]) vkDestroyShaderModule(dev, modules[0], nullptr);
-      return make_error("vulkan: the quad shaders do not load");
+      return make_error(core::ErrorCode::kPipeline, "vulkan: the quad shaders do not load");
     }
     ctx.name(VK_OBJECT_TYPE_SHADER_MODULE, reinterpret_cast<uint64_t>(modules[i]), i == 0 ? "quad.vert" : "quad.frag");
   }
@@ -234,7 +236,7 @@ core::Result<VkPipeline> make_quad_pipeline(Context& ctx, VkPipelineLayout layou
   VkPipeline pipeline = VK_NULL_HANDLE;
   const VkResult r = vkCreateGraphicsPipelines(dev, VK_NULL_HANDLE, 1, &gpci, nullptr, &pipeline);
   for (VkShaderModule m : modules) vkDestroyShaderModule(dev, m, nullptr);
-  if (r != VK_SUCCESS) return make_error("vulkan: building the quad pipeline failed: {}", result_name(r));
+  if (r != VK_SUCCESS) return make_error(error_code(r, core::ErrorCode::kPipeline), "vulkan: building the quad pipeline failed: {}", result_name(r));
   ctx.name(VK_OBJECT_TYPE_PIPELINE, reinterpret_cast<uint64_t>(pipeline), "quad splats");
   return pipeline;
 }
@@ -246,7 +248,7 @@ const char* raster_path_name(RasterPath path) { return path == RasterPath::kQuad
 core::Result<RasterPath> parse_raster_path(std::string_view name) {
   if (name == "quads") return RasterPath::kQuads;
   if (name == "tiles") return RasterPath::kTiles;
-  return make_error("raster path '{}': use quads or tiles", name);
+  return make_error(core::ErrorCode::kInvalidArgument, "raster path '{}': use quads or tiles", name);
 }
 
 
@@ -298,10 +300,10 @@ core::Status Renderer::init() {
     SPLATCAST_VK_TRY(vkCreateQueryPool(dev, &qpci, nullptr, &queries_), "vkCreateQueryPool");
     ctx_.name(VK_OBJECT_TYPE_QUERY_POOL, reinterpret_cast<uint64_t>(queries_), "pass timestamps");
   }
-  auto p = ctx_.create_buffer(sizeof(gpu::RasterParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true, "raster params");
+  auto p = ctx_.create_buffer(sizeof(contract::RasterParams), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true, "raster params");
   if (!p) return p.error();
   params_ = *p;
-  auto c = ctx_.create_buffer(sizeof(gpu::Counters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, true,
+  auto c = ctx_.create_buffer(sizeof(contract::Counters), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, true,
                               "counters");
   if (!c) return c.error();
   counters_ = *c;
@@ -323,7 +325,7 @@ core::Status Renderer::ensure_capacity(uint32_t gaussians, uint32_t pairs, uint3
   bool changed = false;
   if (gaussians > cap_gaussians_) {
     cap_gaussians_ = gaussians;
-    if (auto s = grow(splats_, uint64_t{gaussians} * sizeof(gpu::ProjectedSplat), storage, false, "projected splats"); !s) return s;
+    if (auto s = grow(splats_, uint64_t{gaussians} * sizeof(contract::ProjectedSplat), storage, false, "projected splats"); !s) return s;
     if (auto s = grow(offsets_, uint64_t{gaussians} * 4, storage, false, "tile offsets"); !s) return s;
     changed = true;
   }
@@ -383,7 +385,7 @@ core::Status Renderer::load_scene(const core::GaussianCloud& cloud) {
   decoder_.reset();
   ctx_.destroy_buffer(scene_);
   const size_t n = cloud.size();
-  std::vector<gpu::DecodedGaussian> g(n);
+  std::vector<contract::DecodedGaussian> g(n);
   for (size_t k = 0; k < n; ++k) {
     std::memcpy(g[k].mean, &cloud.mean[3 * k], 12);
     g[k].opacity = cloud.opacity[k];
@@ -392,11 +394,11 @@ core::Status Renderer::load_scene(const core::GaussianCloud& cloud) {
     std::memcpy(g[k].color, &cloud.color[3 * k], 12);
     g[k].pad1 = 0;
   }
-  auto b = ctx_.create_buffer(n * sizeof(gpu::DecodedGaussian), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+  auto b = ctx_.create_buffer(n * sizeof(contract::DecodedGaussian), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                               false, "scene Gaussians");
   if (!b) return b.error();
   scene_ = *b;
-  if (auto s = ctx_.upload(scene_, g.data(), n * sizeof(gpu::DecodedGaussian)); !s) return s;
+  if (auto s = ctx_.upload(scene_, g.data(), n * sizeof(contract::DecodedGaussian)); !s) return s;
   num_gaussians_ = static_cast<uint32_t>(n);
   if (auto s = ensure_capacity(num_gaussians_, std::max(cap_pairs_, num_gaussians_ * 4), cap_tiles_, cap_pixels_); !s) return s;
   update_descriptors();
@@ -498,7 +500,7 @@ void Renderer::record_quads(VkCommandBuffer cb, uint32_t width, uint32_t height,
   const VkRect2D scissor{{0, 0}, {width, height}};
   vkCmdSetViewport(cb, 0, 1, &viewport);
   vkCmdSetScissor(cb, 0, 1, &scissor);
-  vkCmdDrawIndirect(cb, counters_.buffer, offsetof(gpu::Counters, draw), 1, sizeof(VkDrawIndirectCommand));
+  vkCmdDrawIndirect(cb, counters_.buffer, offsetof(contract::Counters, draw), 1, sizeof(VkDrawIndirectCommand));
   vkCmdEndRenderPass(cb);
   // The blended target, over the background, to the RGBA8 image.
   VkBufferImageCopy region{};
@@ -534,7 +536,7 @@ core::Status Renderer::draw(const core::Camera& camera, const RenderOptions& opt
     if (auto s = ensure_quad_target(w, h); !s) return s;
   }
   const uint32_t sort_passes = quads ? options.quad_key_bits / 8 : 6;
-  auto* p = static_cast<gpu::RasterParams*>(params_.mapped);
+  auto* p = static_cast<contract::RasterParams*>(params_.mapped);
   for (int i = 0; i < 9; ++i) p->rotation[i] = static_cast<float>(camera.rotation[static_cast<size_t>(i)]);
   for (int i = 0; i < 3; ++i) p->translation[i] = static_cast<float>(camera.translation[static_cast<size_t>(i)]);
   p->fx = static_cast<float>(camera.fx);
@@ -542,8 +544,8 @@ core::Status Renderer::draw(const core::Camera& camera, const RenderOptions& opt
   p->cx = static_cast<float>(camera.cx);
   p->cy = static_cast<float>(camera.cy);
   // The same float arithmetic as the CPU reference.
-  p->lim_x = 1.3f * 0.5f * static_cast<float>(camera.width) / p->fx;
-  p->lim_y = 1.3f * 0.5f * static_cast<float>(camera.height) / p->fy;
+  p->lim_x = contract::kFrustumClamp * 0.5f * static_cast<float>(camera.width) / p->fx;
+  p->lim_y = contract::kFrustumClamp * 0.5f * static_cast<float>(camera.height) / p->fy;
   p->width = w;
   p->height = h;
   p->tiles_x = tiles_x;
@@ -555,7 +557,7 @@ core::Status Renderer::draw(const core::Camera& camera, const RenderOptions& opt
   p->key_bits = quads ? options.quad_key_bits : 32u;
   p->sorted_half = (sort_passes % 2) * cap_pairs_;  // where the last radix pass wrote
   p->pad0[0] = p->pad0[1] = 0;
-  auto* reset = static_cast<gpu::Counters*>(counters_.mapped);
+  auto* reset = static_cast<contract::Counters*>(counters_.mapped);
   reset->depth_min = 0xffffffffu;
   reset->depth_max = 0;
   vkResetCommandBuffer(cb_, 0);
@@ -565,7 +567,7 @@ core::Status Renderer::draw(const core::Camera& camera, const RenderOptions& opt
     record(cb_, tiles_x, tiles_y, w * h, readback);
   }
   if (auto s = ctx_.submit_and_wait(cb_, fence_); !s) return s;
-  const auto* counters = static_cast<const gpu::Counters*>(counters_.mapped);
+  const auto* counters = static_cast<const contract::Counters*>(counters_.mapped);
   overflow = counters->overflow != 0;
   timings_ = GpuTimings{};
   timings_.pairs = counters->num_pairs;

@@ -3,6 +3,7 @@
 // ModelError naming the field, as the C++ reader does.
 import { fromBinary } from '@bufbuild/protobuf';
 import { DType, ModelManifestSchema } from '../gen/splatcast/model_pb.js';
+import { DIMS, TENSORS } from '../gen/contract.js';
 
 export class ModelError extends Error {}
 
@@ -13,22 +14,8 @@ const LIMITS = { num_gaussians: [1, 1 << 24], num_components: [1, 65535], featur
   num_nodes: [1, 1 << 24], num_joints: [55, 55] };
 const BYTES = { [DType.DTYPE_F16]: 2, [DType.DTYPE_F32]: 4, [DType.DTYPE_U8]: 1, [DType.DTYPE_U16]: 2, [DType.DTYPE_U32]: 4, [DType.DTYPE_I32]: 4 };
 
-// name -> [dtypes accepted, shape in counts]
-const SPECS = {
-  position: [[DType.DTYPE_F16], (c) => [c.N, 3]], rotation: [[DType.DTYPE_F16], (c) => [c.N, 4]],
-  log_scale: [[DType.DTYPE_F16], (c) => [c.N, 3]], color: [[DType.DTYPE_F16], (c) => [c.N, 3]],
-  opacity: [[DType.DTYPE_F16], (c) => [c.N]], component: [[DType.DTYPE_U16], (c) => [c.N]],
-  skin_joint: [[DType.DTYPE_U8], (c) => [c.N, 4]], skin_weight: [[DType.DTYPE_F16], (c) => [c.N, 4]],
-  node_index: [[DType.DTYPE_U16, DType.DTYPE_U32], (c) => [c.N, 3]], node_weight: [[DType.DTYPE_F16], (c) => [c.N, 3]],
-  uses_expression: [[DType.DTYPE_U8], (c) => [c.G]], mlp_w0: [[DType.DTYPE_F16], (c) => [c.G, c.H, 73]],
-  mlp_b0: [[DType.DTYPE_F16], (c) => [c.G, c.H]], mlp_w1: [[DType.DTYPE_F16], (c) => [c.G, c.B, c.H]],
-  mlp_b1: [[DType.DTYPE_F16], (c) => [c.G, c.B]],
-  bs_rotation_index: [[DType.DTYPE_U32], (c) => [c.Kr]], bs_rotation: [[DType.DTYPE_F16], (c) => [c.Kr, c.B, 4]],
-  bs_scale_index: [[DType.DTYPE_U32], (c) => [c.Ks]], bs_scale: [[DType.DTYPE_F16], (c) => [c.Ks, c.B, 3]],
-  bs_color_index: [[DType.DTYPE_U32], (c) => [c.Kc]], bs_color: [[DType.DTYPE_F16], (c) => [c.Kc, c.B, 3]],
-  node_component: [[DType.DTYPE_U16], (c) => [c.Ns]], bs_node: [[DType.DTYPE_F16], (c) => [c.Ns, c.B, 3]],
-  joint_rest: [[DType.DTYPE_F32], (c) => [c.J, 3]],
-};
+// name -> [dtypes accepted, shape in counts]: the contract's tensor table (contract/contract.def).
+const SPECS = Object.fromEntries(TENSORS.map((t) => [t.name, [t.dtypes, (c) => t.shape.map((d) => (typeof d === 'number' ? d : c[d]))]]));
 
 function fail(msg) { throw new ModelError(msg); }
 
@@ -58,8 +45,7 @@ export function parseModel(buffer) {
     const v = mc[key];
     if (!(v >= lo && v <= hi)) fail(`counts.${field}: ${v} is outside [${lo}, ${hi}]`);
   }
-  const c = { N: mc.numGaussians, G: mc.numComponents, B: mc.featureSize, H: mc.hiddenSize, Ns: mc.numNodes, J: mc.numJoints,
-    Kr: mc.keptRotation, Ks: mc.keptScale, Kc: mc.keptColor };
+  const c = Object.fromEntries(Object.entries(DIMS).map(([dim, field]) => [dim, mc[field]]));
   for (const k of ['Kr', 'Ks', 'Kc']) if (!(c[k] >= 0 && c[k] <= c.N)) fail(`counts: kept count ${c[k]} is above num_gaussians ${c.N}`);
   if (manifest.parents.length !== c.J) fail(`parents: ${manifest.parents.length} entries, counts.num_joints says ${c.J}`);
   manifest.parents.forEach((p, j) => {

@@ -7,50 +7,37 @@
 // (tile, depth) keys per pair, 6 passes, tile ranges, the compute tile raster — exact to the CPU
 // reference). Several avatars (a room) are decoded into one cloud and sorted together.
 import * as wgsl from '../gen/shaders.js';
+import { Counters, DecodedGaussian, DTYPES, FRUSTUM_CLAMP, FrameInputs, NO_ROW, PASSES, ProjectedSplat, Push, RasterParams, SCAN_BLOCK,
+  TENSORS, THETA_SIZE, TILE, offsetOf, writePush, writeRasterParams } from '../gen/contract.js';
 import { forwardKinematics } from './pose.js';
 
-const TILE = 16;
-const GROUP = 256;
-const SCAN_BLOCK = 1024;
-const DECODED_BYTES = 64;     // DecodedGaussian
-const SPLAT_BYTES = 64;       // ProjectedSplat
-const PARAMS_BYTES = 128;     // RasterParams
-const COUNTERS_BYTES = 80;    // Counters
-const COUNTERS_DRAW = 48;     // Counters.draw: the quads' indirect draw
-const COUNTERS_DEPTH = 64;    // Counters.depth_min, depth_max: reset before every frame
+// Sizes and layouts from the contract (contract/contract.def → gen/contract.js).
+const GROUP = PASSES.project.workgroup[0];  // the one-dimensional passes' width
+const DECODED_BYTES = DecodedGaussian.bytes;
+const SPLAT_BYTES = ProjectedSplat.bytes;
+const PARAMS_BYTES = RasterParams.bytes;
+const COUNTERS_BYTES = Counters.bytes;
+const COUNTERS_DRAW = offsetOf(Counters, 'draw');         // the quads' indirect draw
+const COUNTERS_DEPTH = offsetOf(Counters, 'depth_min');   // depth_min, depth_max: reset before every frame
+const COUNTERS_DISPATCH = offsetOf(Counters, 'dispatch');           // the per-pair passes' indirect dispatch
+const COUNTERS_SCAN_DISPATCH = offsetOf(Counters, 'scan_dispatch'); // the histogram scans'
 const QUAD_KEY_BITS = 16;     // depth quantised over the visible range: 2 radix passes
 // The quads' blend target: RGBA16F on a GPU (half the bytes of RGBA32F in tile memory and in
 // bandwidth: what phones and laptops are built for); RGBA32F where the adapter is the CPU
 // (SwiftShader) and blends it — there no conversion to half is done, which measured 1.5× faster
 // for the donut (docs/decisions.md). `?target=f16|f32` chooses by hand.
 export const QUAD_TARGETS = { f16: 'rgba16float', f32: 'rgba32float' };
-const FRAME_BYTES = (73 + 3 + 660) * 4;
+const FRAME_BYTES = FrameInputs.bytes;
+const FRAME_SKIN = offsetOf(FrameInputs, 'skin') / 4;
 const PUSH_STRIDE = 256;      // minUniformBufferOffsetAlignment
-const OFFSET_TENSORS = ['position', 'rotation', 'log_scale', 'color', 'opacity', 'component', 'skin_joint', 'skin_weight',
-  'node_index', 'node_weight', 'uses_expression', 'mlp_w0', 'mlp_b0', 'mlp_w1', 'mlp_b1', 'bs_rotation', 'bs_scale',
-  'bs_color', 'node_component', 'bs_node'];
-
-// Which buffers each pass binds (binding id -> read-only?), mirroring raster_common.glsl's table.
-// Binding ids: 0 params, 1 cloud, 2 splats, 3 offsets, 4 counters, 5 keys_lo, 6 keys_hi, 7 values,
-// 8 hist, 9 sums, 10 ranges, 11 image.
-const RASTER_PASSES = {
-  project: { bind: { 0: 'r', 1: 'r', 2: 'w', 3: 'w', 4: 'w' } },
-  scan_blocks: { bind: { 0: 'r', 3: 'w', 4: 'r', 8: 'w', 9: 'w' }, push: true },
-  scan_sums: { bind: { 0: 'r', 3: 'w', 4: 'r', 8: 'w', 9: 'w' }, push: true },
-  scan_add: { bind: { 0: 'r', 3: 'w', 4: 'r', 8: 'w', 9: 'w' }, push: true },
-  pairs: { bind: { 0: 'r', 2: 'r', 3: 'r', 4: 'w' } },
-  emit: { bind: { 0: 'r', 2: 'r', 3: 'r', 4: 'r', 5: 'w', 6: 'w', 7: 'w' } },
-  radix_hist: { bind: { 0: 'r', 4: 'r', 5: 'r', 6: 'r', 8: 'w' }, push: true },
-  radix_scatter: { bind: { 0: 'r', 4: 'r', 5: 'w', 6: 'w', 7: 'w', 8: 'r' }, push: true },
-  ranges: { bind: { 0: 'r', 4: 'r', 6: 'r', 10: 'w' } },
-  raster: { bind: { 0: 'r', 2: 'r', 7: 'r', 10: 'r', 11: 'w' } },
-};
-// Decode bindings: 0 frame, 1 features, 2 node deltas, 3 decoded (a slice of the cloud), 4 model, 5 rows.
-const DECODE_PASSES = {
-  decode_features: { 0: 'r', 1: 'w', 4: 'r' },
-  decode_nodes: { 1: 'r', 2: 'w', 4: 'r' },
-  decode_gaussians: { 0: 'r', 1: 'r', 2: 'r', 3: 'w', 4: 'r', 5: 'r' },
-};
+// The decode passes' overridable constants of the tensors' word offsets.
+const OFFSET_TENSORS = TENSORS.filter((t) => t.offsetConstant);
+// Which buffers each compute pass binds (binding id -> 'r' read-only | 'w'), from the contract; the
+// raster set's ids: 0 params, 1 cloud, 2 splats, 3 offsets, 4 counters, 5 keys_lo, 6 keys_hi, 7 values,
+// 8 hist, 9 sums, 10 ranges, 11 image (12, the Vulkan quads' HDR words, has no WebGPU pass).
+const RASTER_PASSES = Object.fromEntries(Object.entries(PASSES).filter(([name, p]) => p.set === 'raster' && wgsl[name]));
+// The decode set's: 0 frame, 1 features, 2 node deltas, 3 decoded (a slice of the cloud), 4 model, 5 rows.
+const DECODE_PASSES = Object.fromEntries(Object.entries(PASSES).filter(([, p]) => p.set === 'decode').map(([name, p]) => [name, p.bind]));
 // Timestamp slots: one pass per stage.
 export const STAGES = ['decode', 'project', 'sort', 'raster'];
 export const RASTER_PATHS = ['quads', 'tiles'];
@@ -154,9 +141,9 @@ export class Renderer {
     // depend only on the pair capacity: written when it changes, not every frame.
     this.push = d.createBuffer({ label: 'push constants', size: PUSH_STRIDE * 9, usage: GPUBufferUsage.UNIFORM | C });
     this.pushCapacity = -1;
-    this.paramsData = new ArrayBuffer(PARAMS_BYTES);
+    this.paramsView = new DataView(new ArrayBuffer(PARAMS_BYTES));
     this.depthReset = new Uint32Array([0xffffffff, 0]);
-    this.pushGroup = d.createBindGroup({ layout: this.pushLayout, entries: [{ binding: 0, resource: { buffer: this.push, size: 20 } }] });
+    this.pushGroup = d.createBindGroup({ layout: this.pushLayout, entries: [{ binding: 0, resource: { buffer: this.push, size: Push.bytes } }] });
     this.countersRead = [0, 1].map((i) => ({ buffer: d.createBuffer({ label: `counters readback ${i}`, size: COUNTERS_BYTES, usage: GPUBufferUsage.MAP_READ | C }), busy: false }));
     if (this.timestamps) {
       this.querySet = d.createQuerySet({ type: 'timestamp', count: 2 * STAGES.length });
@@ -184,15 +171,15 @@ export class Renderer {
     const modelBuf = d.createBuffer({ label: `model ${modelId.slice(0, 12)}`, size: Math.ceil(size / 4) * 4, usage: S | C, mappedAtCreation: true });
     new Uint8Array(modelBuf.getMappedRange()).set(model.bytes);
     modelBuf.unmap();
-    const rows = new Uint32Array(3 * c.N).fill(0xffffffff);
+    const rows = new Uint32Array(3 * c.N).fill(NO_ROW);
     ['bs_rotation_index', 'bs_scale_index', 'bs_color_index'].forEach((name, a) => {
       const kept = model.tensors[name].view;
       for (let r = 0; r < kept.length; r++) rows[a * c.N + kept[r]] = r;
     });
     const rowsBuf = d.createBuffer({ label: `kept rows ${modelId.slice(0, 12)}`, size: rows.byteLength, usage: S | C });
     d.queue.writeBuffer(rowsBuf, 0, rows);
-    const constants = { N: c.N, G: c.G, B: c.B, H: c.H, NS: c.Ns, NODE_INDEX_U32: model.tensors.node_index.dtype === 5 ? 1 : 0 };
-    for (const name of OFFSET_TENSORS) constants[`OFF_${name.toUpperCase()}`] = model.tensors[name].offset / 4;
+    const constants = { N: c.N, G: c.G, B: c.B, H: c.H, NS: c.Ns, NODE_INDEX_U32: model.tensors.node_index.dtype === DTYPES.u32[0] ? 1 : 0 };
+    for (const t of OFFSET_TENSORS) constants[t.offsetConstant] = model.tensors[t.name].offset / 4;
     const pipelines = {};
     for (const name of Object.keys(DECODE_PASSES)) {
       pipelines[name] = d.createComputePipeline({ label: `${name} ${modelId.slice(0, 12)}`,
@@ -241,7 +228,7 @@ export class Renderer {
     if (this.scene) this.scene.buffer.destroy();
     this.scene = null;
     if (!decoded) { this.layoutDirty = true; return; }
-    const n = decoded.length / 16;
+    const n = decoded.length / (DECODED_BYTES / 4);
     const buffer = this.device.createBuffer({ label: 'scene', size: decoded.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST });
     this.device.queue.writeBuffer(buffer, 0, decoded);
     this.scene = { buffer, n };
@@ -346,11 +333,11 @@ export class Renderer {
   writePush() {
     if (this.pushCapacity === this.cap.pairs) return;
     const cap = this.cap.pairs;
-    const push = new Uint32Array(9 * PUSH_STRIDE / 4);
-    const slot = (k, shift, word, src, dst) => push.set([shift, word, src, dst, 1], k * PUSH_STRIDE / 4);
+    const push = new DataView(new ArrayBuffer(9 * PUSH_STRIDE));
+    const slot = (k, shift, word, src, dst) => writePush(push, { shift, word, src, dst, scan_target: 1 }, k * PUSH_STRIDE);
     for (let pass = 0; pass < 6; pass++) slot(pass + 1, 8 * (pass % 4), pass < 4 ? 0 : 1, (pass % 2) * cap, ((pass + 1) % 2) * cap);
     for (let pass = 0; pass < QUAD_KEY_BITS / 8; pass++) slot(7 + pass, 8 * pass, 0, (pass % 2) * cap, ((pass + 1) % 2) * cap);
-    this.device.queue.writeBuffer(this.push, 0, push);
+    this.device.queue.writeBuffer(this.push, 0, push.buffer);
     this.pushCapacity = cap;
   }
 
@@ -390,26 +377,21 @@ export class Renderer {
       if (!a.pose || !a.visible) continue;
       if (a.decodedPose === a.pose && a.shown) continue;
       const f = a.frameData;
-      for (let i = 0; i < 73; i++) f[i] = a.pose[6 + i];
-      forwardKinematics(a.pose, a.parents, a.jointRest, f.subarray(76));
+      for (let i = 0; i < THETA_SIZE; i++) f[i] = a.pose[6 + i];
+      forwardKinematics(a.pose, a.parents, a.jointRest, f.subarray(FRAME_SKIN));
       d.queue.writeBuffer(a.frame, 0, f);
       a.dirty = true;
     }
-    const p = this.paramsData;
-    const pf = new Float32Array(p), pu = new Uint32Array(p);
     const m = camera.worldToCamera;
-    for (let r = 0; r < 3; r++) {
-      for (let c = 0; c < 3; c++) pf[3 * r + c] = m[4 * r + c];
-      pf[9 + r] = m[4 * r + 3];
-    }
-    pf[12] = camera.fx; pf[13] = camera.fy; pf[14] = camera.cx; pf[15] = camera.cy;
-    pf[16] = 1.3 * 0.5 * w / Math.fround(camera.fx);
-    pf[17] = 1.3 * 0.5 * h / Math.fround(camera.fy);
-    pu[18] = w; pu[19] = h; pu[20] = tilesX; pu[21] = tilesY; pu[22] = total; pu[23] = this.cap.pairs;
-    pf[24] = background[0]; pf[25] = background[1]; pf[26] = background[2];
     const sortPasses = quads ? QUAD_KEY_BITS / 8 : 6;
-    pu[27] = quads ? 1 : 0; pu[28] = quads ? QUAD_KEY_BITS : 32; pu[29] = (sortPasses % 2) * this.cap.pairs;
-    d.queue.writeBuffer(this.buffers.params, 0, p);
+    writeRasterParams(this.paramsView, {
+      rotation: [0, 1, 2, 4, 5, 6, 8, 9, 10].map((i) => m[i]), translation: [m[3], m[7], m[11]],
+      fx: camera.fx, fy: camera.fy, cx: camera.cx, cy: camera.cy,
+      lim_x: FRUSTUM_CLAMP * 0.5 * w / Math.fround(camera.fx), lim_y: FRUSTUM_CLAMP * 0.5 * h / Math.fround(camera.fy),
+      width: w, height: h, tiles_x: tilesX, tiles_y: tilesY, num_gaussians: total, pair_capacity: this.cap.pairs,
+      background, quads: quads ? 1 : 0, key_bits: quads ? QUAD_KEY_BITS : 32, sorted_half: (sortPasses % 2) * this.cap.pairs,
+    });
+    d.queue.writeBuffer(this.buffers.params, 0, this.paramsView.buffer);
     d.queue.writeBuffer(this.buffers.counters, COUNTERS_DEPTH, this.depthReset);
     this.writePush();
 
@@ -444,8 +426,8 @@ export class Renderer {
       pp.setPipeline(this.pipelines[name]);
       pp.setBindGroup(0, g[name]);
       if (pushSlot >= 0) pp.setBindGroup(1, this.pushGroup, [pushSlot * PUSH_STRIDE]);
-      if (groups === 'indirect') pp.dispatchWorkgroupsIndirect(this.buffers.counters, 16);
-      else if (groups === 'scan') pp.dispatchWorkgroupsIndirect(this.buffers.counters, 32);
+      if (groups === 'indirect') pp.dispatchWorkgroupsIndirect(this.buffers.counters, COUNTERS_DISPATCH);
+      else if (groups === 'scan') pp.dispatchWorkgroupsIndirect(this.buffers.counters, COUNTERS_SCAN_DISPATCH);
       else pp.dispatchWorkgroups(groups);
     };
     const gaussianGroups = Math.ceil(total / GROUP);
@@ -513,8 +495,8 @@ export class Renderer {
         const cnt = new Uint32Array(slot.buffer.getMappedRange().slice(0));
         slot.buffer.unmap();
         slot.busy = false;
-        this.pairs = cnt[0];
-        if (cnt[1]) this.overflowed = cnt[0];
+        this.pairs = cnt[offsetOf(Counters, 'num_pairs') / 4];
+        if (cnt[offsetOf(Counters, 'overflow') / 4]) this.overflowed = this.pairs;
       }, () => { slot.busy = false; });
     }
     if (measure) {

@@ -1,15 +1,22 @@
 // Dequantizing a Model into ModelData, and densifying kept sets.
 #include "splatcast/core/model_data.h"
 
+#include <type_traits>
+
 #include "splatcast/core/half.h"
 #include "splatcast/model.pb.h"
 
 namespace splatcast::core {
 namespace {
 
-template <typename T>
-std::vector<T> copy(std::span<const T> s) {
-  return std::vector<T>(s.begin(), s.end());
+// One tensor's values as ModelData holds them: f16 bit patterns become floats, the rest is copied.
+template <typename Out, typename In>
+void load(std::vector<Out>& out, std::span<const In> in) {
+  if constexpr (std::is_same_v<Out, float> && std::is_same_v<In, uint16_t>) {
+    out = halves_to_floats(in);
+  } else {
+    out.assign(in.begin(), in.end());
+  }
 }
 
 void densify_attribute(uint32_t n, uint32_t row_width, std::vector<uint32_t>& index, std::vector<float>& rows) {
@@ -36,33 +43,13 @@ ModelData to_model_data(const Model& model) {
   d.hidden_size = c.hidden_size;
   d.num_nodes = c.num_nodes;
   d.parents = model.parents();
-  d.joint_rest = copy(t.joint_rest);
-  d.position = halves_to_floats(t.position);
-  d.rotation = halves_to_floats(t.rotation);
-  d.log_scale = halves_to_floats(t.log_scale);
-  d.color = halves_to_floats(t.color);
-  d.opacity = halves_to_floats(t.opacity);
-  d.component = copy(t.component);
-  d.skin_joint = copy(t.skin_joint);
-  d.skin_weight = halves_to_floats(t.skin_weight);
+#define SPLATCAST_LOAD(name) load(d.name, t.name);
+  SPLATCAST_FIXED_TENSORS(SPLATCAST_LOAD)
+#undef SPLATCAST_LOAD
   d.node_index.resize(size_t{c.num_gaussians} * 3);
   for (size_t k = 0; k < c.num_gaussians; ++k) {
     for (size_t j = 0; j < 3; ++j) d.node_index[3 * k + j] = t.node_of(k, j);
   }
-  d.node_weight = halves_to_floats(t.node_weight);
-  d.uses_expression = copy(t.uses_expression);
-  d.mlp_w0 = halves_to_floats(t.mlp_w0);
-  d.mlp_b0 = halves_to_floats(t.mlp_b0);
-  d.mlp_w1 = halves_to_floats(t.mlp_w1);
-  d.mlp_b1 = halves_to_floats(t.mlp_b1);
-  d.bs_rotation_index = copy(t.bs_rotation_index);
-  d.bs_rotation = halves_to_floats(t.bs_rotation);
-  d.bs_scale_index = copy(t.bs_scale_index);
-  d.bs_scale = halves_to_floats(t.bs_scale);
-  d.bs_color_index = copy(t.bs_color_index);
-  d.bs_color = halves_to_floats(t.bs_color);
-  d.node_component = copy(t.node_component);
-  d.bs_node = halves_to_floats(t.bs_node);
   d.default_camera = model.default_camera();
   d.generator = prov.generator();
   d.training_set = prov.training_set();

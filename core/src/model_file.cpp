@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstring>
 #include <new>
+#include <string_view>
+#include <type_traits>
 
 #include "splatcast/core/file_io.h"
 #include "splatcast/core/half.h"
@@ -31,63 +33,38 @@ constexpr int kMaxRank = 8;
 constexpr size_t kMaxNameBytes = 256;
 constexpr float kWeightSumTolerance = 0.01f;  // f16 weights sum to 1 within this
 
-// Symbolic dimensions of the tensor table.
-enum class Dim : uint8_t { N, G, B, H, Ns, J, Kr, Ks, Kc, Three, Four, Theta };
+// The tensor table is the contract's (contract/contract.def): names, dtypes and symbolic shapes.
+using contract::Dim;
+using contract::TensorSpec;
+constexpr const auto& kSpecs = contract::kTensors;
 
-struct TensorSpec {
-  const char* name;
-  DType dtype;
-  DType alt_dtype;  // a second accepted dtype (node_index may be u32), else == dtype
-  std::initializer_list<Dim> dims;
-};
-
-const std::array<TensorSpec, 24>& tensor_specs() {
-  using D = Dim;
-  static const std::array<TensorSpec, 24> specs = {{
-      {"position", DType::kF16, DType::kF16, {D::N, D::Three}},
-      {"rotation", DType::kF16, DType::kF16, {D::N, D::Four}},
-      {"log_scale", DType::kF16, DType::kF16, {D::N, D::Three}},
-      {"color", DType::kF16, DType::kF16, {D::N, D::Three}},
-      {"opacity", DType::kF16, DType::kF16, {D::N}},
-      {"component", DType::kU16, DType::kU16, {D::N}},
-      {"skin_joint", DType::kU8, DType::kU8, {D::N, D::Four}},
-      {"skin_weight", DType::kF16, DType::kF16, {D::N, D::Four}},
-      {"node_index", DType::kU16, DType::kU32, {D::N, D::Three}},
-      {"node_weight", DType::kF16, DType::kF16, {D::N, D::Three}},
-      {"uses_expression", DType::kU8, DType::kU8, {D::G}},
-      {"mlp_w0", DType::kF16, DType::kF16, {D::G, D::H, D::Theta}},
-      {"mlp_b0", DType::kF16, DType::kF16, {D::G, D::H}},
-      {"mlp_w1", DType::kF16, DType::kF16, {D::G, D::B, D::H}},
-      {"mlp_b1", DType::kF16, DType::kF16, {D::G, D::B}},
-      {"bs_rotation_index", DType::kU32, DType::kU32, {D::Kr}},
-      {"bs_rotation", DType::kF16, DType::kF16, {D::Kr, D::B, D::Four}},
-      {"bs_scale_index", DType::kU32, DType::kU32, {D::Ks}},
-      {"bs_scale", DType::kF16, DType::kF16, {D::Ks, D::B, D::Three}},
-      {"bs_color_index", DType::kU32, DType::kU32, {D::Kc}},
-      {"bs_color", DType::kF16, DType::kF16, {D::Kc, D::B, D::Three}},
-      {"node_component", DType::kU16, DType::kU16, {D::Ns}},
-      {"bs_node", DType::kF16, DType::kF16, {D::Ns, D::B, D::Three}},
-      {"joint_rest", DType::kF32, DType::kF32, {D::J, D::Three}},
-  }};
-  return specs;
-}
-
-uint64_t dim_value(Dim d, const ModelCounts& c) {
-  switch (d) {
-    case Dim::N: return c.num_gaussians;
-    case Dim::G: return c.num_components;
-    case Dim::B: return c.feature_size;
-    case Dim::H: return c.hidden_size;
-    case Dim::Ns: return c.num_nodes;
-    case Dim::J: return c.num_joints;
-    case Dim::Kr: return c.kept_rotation;
-    case Dim::Ks: return c.kept_scale;
-    case Dim::Kc: return c.kept_color;
-    case Dim::Three: return 3;
-    case Dim::Four: return 4;
-    case Dim::Theta: return kThetaSize;
+uint64_t dim_value(contract::Extent e, const ModelCounts& c) {
+  switch (e.dim) {
+    case Dim::kLiteral: return e.value;
+    case Dim::kN: return c.num_gaussians;
+    case Dim::kG: return c.num_components;
+    case Dim::kB: return c.feature_size;
+    case Dim::kH: return c.hidden_size;
+    case Dim::kNs: return c.num_nodes;
+    case Dim::kJ: return c.num_joints;
+    case Dim::kKr: return c.kept_rotation;
+    case Dim::kKs: return c.kept_scale;
+    case Dim::kKc: return c.kept_color;
   }
   return 0;
+}
+
+std::vector<uint64_t> expected_shape(const TensorSpec& spec, const ModelCounts& c) {
+  std::vector<uint64_t> shape;
+  for (uint8_t i = 0; i < spec.rank; ++i) shape.push_back(dim_value(spec.shape[i], c));
+  return shape;
+}
+
+const TensorSpec& spec_of(std::string_view name) {
+  for (const TensorSpec& s : kSpecs) {
+    if (name == s.name) return s;
+  }
+  std::abort();  // a name this file uses that the contract lacks: a build-time inconsistency
 }
 
 std::string shape_string(const std::vector<uint64_t>& shape) {
@@ -319,47 +296,65 @@ const char* dtype_name(DType dtype) {
 
 Result<Model> ModelReader::parse(std::span<const std::byte> bytes, const ModelReadOptions& options) {
   if (bytes.size() > options.max_file_bytes) {
-    return make_error("file: {} bytes exceeds the limit of {} bytes", bytes.size(), options.max_file_bytes);
+    return make_error("file: {} bytes exceeds the limit of {} bytes", bytes.size(), options.max_file_bytes).with(ErrorCode::kLimit, "file");
   }
   return from_storage(std::make_shared<AlignedBuffer>(bytes), options);
 }
 
 Result<Model> ModelReader::open(const std::filesystem::path& path, const ModelReadOptions& options) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return make_error("{}: cannot open: {}", path.string(), std::strerror(errno));
+  if (fd < 0) {
+    const int err = errno;
+    return make_error(err == ENOENT ? ErrorCode::kNotFound : ErrorCode::kIo, "{}: cannot open: {}", path.string(), std::strerror(err));
+  }
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
-    return make_error("{}: not a regular file", path.string());
+    return make_error(ErrorCode::kInvalidArgument, "{}: not a regular file", path.string());
   }
   const auto size = static_cast<uint64_t>(st.st_size);
   if (size > options.max_file_bytes) {
     ::close(fd);
-    return make_error("{}: file: {} bytes exceeds the limit of {} bytes", path.string(), size, options.max_file_bytes);
+    return make_error(ErrorCode::kLimit, "{}: file: {} bytes exceeds the limit of {} bytes", path.string(), size, options.max_file_bytes)
+        .with(ErrorCode::kLimit, "file");
   }
   if (size < 16) {
     ::close(fd);
-    return make_error("{}: header: truncated ({} bytes, a model file needs at least 16)", path.string(), size);
+    return make_error(ErrorCode::kInvalidData, "{}: header: truncated ({} bytes, a model file needs at least 16)", path.string(), size)
+        .with(ErrorCode::kInvalidData, "header");
   }
   void* base = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
   ::close(fd);
-  if (base == MAP_FAILED) return make_error("{}: mmap failed: {}", path.string(), std::strerror(errno));
+  if (base == MAP_FAILED) return make_error(ErrorCode::kIo, "{}: mmap failed: {}", path.string(), std::strerror(errno));
   auto result = from_storage(std::make_shared<MappedFile>(base, size), options);
-  if (!result) return make_error("{}: {}", path.string(), result.message());
+  if (!result) return make_error("{}: {}", path.string(), result.message()).with(result.code(), result.error().field);
   return result;
 }
 
+// Every refusal of the reader is kInvalidData (or kLimit where a configured limit is what refuses),
+// with the field it names first: "tensor 'log_scale'", "counts.num_gaussians", "manifest_length".
 Result<Model> ModelReader::from_storage(std::shared_ptr<const ByteStorage> storage, const ModelReadOptions& options) {
+  auto result = validate(std::move(storage), options);
+  if (result) return result;
+  Error e = result.error();
+  if (e.code == ErrorCode::kUnknown) e.code = ErrorCode::kInvalidData;
+  if (e.field.empty()) e.field = e.message.substr(0, std::min(e.message.find(": "), e.message.size()));
+  return e;
+}
+
+Result<Model> ModelReader::validate(std::shared_ptr<const ByteStorage> storage, const ModelReadOptions& options) {
   const std::span<const std::byte> file = storage->bytes();
   const uint64_t size = file.size();
-  if (size > options.max_file_bytes) return make_error("file: {} bytes exceeds the limit of {} bytes", size, options.max_file_bytes);
+  if (size > options.max_file_bytes) {
+    return make_error(ErrorCode::kLimit, "file: {} bytes exceeds the limit of {} bytes", size, options.max_file_bytes);
+  }
   if (size < 16) return make_error("header: truncated ({} bytes, a model file needs at least 16)", size);
   if (std::memcmp(file.data(), kModelMagic, 8) != 0) return make_error("magic: not a Splatcast model (expected 'SPLATCAV')");
   const uint32_t version = read_u32(file.data() + 8);
   if (version != kModelVersion) return make_error("version: {} is not supported (this reader knows version {})", version, kModelVersion);
   const uint32_t manifest_length = read_u32(file.data() + 12);
   if (manifest_length > kMaxManifestBytes) {
-    return make_error("manifest_length: {} bytes exceeds the limit of {} bytes", manifest_length, kMaxManifestBytes);
+    return make_error(ErrorCode::kLimit, "manifest_length: {} bytes exceeds the limit of {} bytes", manifest_length, kMaxManifestBytes);
   }
   if (16ull + manifest_length > size) {
     return make_error("manifest_length: {} bytes at offset 16 run past the end of the file ({} bytes)", manifest_length, size);
@@ -389,9 +384,9 @@ Result<Model> ModelReader::from_storage(std::shared_ptr<const ByteStorage> stora
   }
 
   // The tensor table: names, dtypes, shapes, byte lengths, then placement.
-  const auto& specs = tensor_specs();
+  const auto& specs = kSpecs;
   if (manifest->tensors_size() > kMaxTensors) return make_error("tensors: {} entries (at most {})", manifest->tensors_size(), kMaxTensors);
-  std::array<int, 24> found;
+  std::array<int, kSpecs.size()> found;
   found.fill(-1);
   uint64_t cursor = 16ull + manifest_length;
   std::string previous = "manifest";
@@ -425,10 +420,8 @@ Result<Model> ModelReader::from_storage(std::shared_ptr<const ByteStorage> stora
       return make_error("tensor '{}': byte_length {} does not match shape {} of {} ({} bytes)", name, info.byte_length(),
                         shape_string(shape), dtype_name(dtype), expected_bytes);
     }
-    std::vector<uint64_t> expected_shape;
-    for (Dim d : spec_it->dims) expected_shape.push_back(dim_value(d, m.counts_));
-    if (shape != expected_shape) {
-      return make_error("tensor '{}': shape {} (the counts require {})", name, shape_string(shape), shape_string(expected_shape));
+    if (const auto expected = expected_shape(*spec_it, m.counts_); shape != expected) {
+      return make_error("tensor '{}': shape {} (the counts require {})", name, shape_string(shape), shape_string(expected));
     }
     if (dtype == DType::kU16 && name == "node_index" && m.counts_.num_nodes > 65536) {
       return make_error("tensor 'node_index': u16 cannot index {} nodes", m.counts_.num_nodes);
@@ -459,34 +452,14 @@ Result<Model> ModelReader::from_storage(std::shared_ptr<const ByteStorage> stora
     return *std::find_if(m.table_.begin(), m.table_.end(), [&](const TensorEntry& e) { return e.name == name; });
   };
   ModelTensors& t = m.tensors_;
-  t.position = view<uint16_t>(file, entry("position"));
-  t.rotation = view<uint16_t>(file, entry("rotation"));
-  t.log_scale = view<uint16_t>(file, entry("log_scale"));
-  t.color = view<uint16_t>(file, entry("color"));
-  t.opacity = view<uint16_t>(file, entry("opacity"));
-  t.component = view<uint16_t>(file, entry("component"));
-  t.skin_joint = view<uint8_t>(file, entry("skin_joint"));
-  t.skin_weight = view<uint16_t>(file, entry("skin_weight"));
+#define SPLATCAST_VIEW(name) t.name = view<std::remove_const_t<decltype(t.name)::element_type>>(file, entry(#name));
+  SPLATCAST_FIXED_TENSORS(SPLATCAST_VIEW)
+#undef SPLATCAST_VIEW
   if (entry("node_index").dtype == DType::kU16) {
     t.node_index16 = view<uint16_t>(file, entry("node_index"));
   } else {
     t.node_index32 = view<uint32_t>(file, entry("node_index"));
   }
-  t.node_weight = view<uint16_t>(file, entry("node_weight"));
-  t.uses_expression = view<uint8_t>(file, entry("uses_expression"));
-  t.mlp_w0 = view<uint16_t>(file, entry("mlp_w0"));
-  t.mlp_b0 = view<uint16_t>(file, entry("mlp_b0"));
-  t.mlp_w1 = view<uint16_t>(file, entry("mlp_w1"));
-  t.mlp_b1 = view<uint16_t>(file, entry("mlp_b1"));
-  t.bs_rotation_index = view<uint32_t>(file, entry("bs_rotation_index"));
-  t.bs_rotation = view<uint16_t>(file, entry("bs_rotation"));
-  t.bs_scale_index = view<uint32_t>(file, entry("bs_scale_index"));
-  t.bs_scale = view<uint16_t>(file, entry("bs_scale"));
-  t.bs_color_index = view<uint32_t>(file, entry("bs_color_index"));
-  t.bs_color = view<uint16_t>(file, entry("bs_color"));
-  t.node_component = view<uint16_t>(file, entry("node_component"));
-  t.bs_node = view<uint16_t>(file, entry("bs_node"));
-  t.joint_rest = view<float>(file, entry("joint_rest"));
   if (auto s = check_contents(m); !s) return s.error();
 
   m.content_id_ = Sha256::hex(file);
@@ -561,43 +534,43 @@ Result<std::vector<std::byte>> serialize_model(const ModelData& d) {
   prov->set_notes(d.notes);
   for (const auto& [k, v] : d.metrics) (*prov->mutable_metrics())[k] = v;
 
-  const bool wide_nodes = d.num_nodes > 65536;
-  std::vector<uint16_t> node_index16;
-  if (!wide_nodes) node_index16.assign(d.node_index.begin(), d.node_index.end());
+  // One blob per tensor of the contract's table, in its order, shaped by the counts.
+  ModelCounts shape_counts;
+  shape_counts.num_gaussians = n;
+  shape_counts.num_components = d.num_components;
+  shape_counts.feature_size = d.feature_size;
+  shape_counts.hidden_size = d.hidden_size;
+  shape_counts.num_nodes = d.num_nodes;
+  shape_counts.num_joints = d.num_joints();
+  shape_counts.kept_rotation = static_cast<uint32_t>(d.bs_rotation_index.size());
+  shape_counts.kept_scale = static_cast<uint32_t>(d.bs_scale_index.size());
+  shape_counts.kept_color = static_cast<uint32_t>(d.bs_color_index.size());
   struct Blob {
     const char* name;
     DType dtype;
     std::vector<uint64_t> shape;
     std::vector<std::byte> bytes;
   };
-  const uint64_t G = d.num_components, B = d.feature_size, H = d.hidden_size, Ns = d.num_nodes, J = d.num_joints();
-  auto half = [](const std::vector<float>& v) { return as_bytes_vector(floats_to_halves(v)); };
-  std::vector<Blob> blobs;
-  blobs.push_back({"position", DType::kF16, {n, 3}, half(d.position)});
-  blobs.push_back({"rotation", DType::kF16, {n, 4}, half(d.rotation)});
-  blobs.push_back({"log_scale", DType::kF16, {n, 3}, half(d.log_scale)});
-  blobs.push_back({"color", DType::kF16, {n, 3}, half(d.color)});
-  blobs.push_back({"opacity", DType::kF16, {n}, half(d.opacity)});
-  blobs.push_back({"component", DType::kU16, {n}, as_bytes_vector(d.component)});
-  blobs.push_back({"skin_joint", DType::kU8, {n, 4}, as_bytes_vector(d.skin_joint)});
-  blobs.push_back({"skin_weight", DType::kF16, {n, 4}, half(d.skin_weight)});
-  blobs.push_back({"node_index", wide_nodes ? DType::kU32 : DType::kU16, {n, 3},
-                   wide_nodes ? as_bytes_vector(d.node_index) : as_bytes_vector(node_index16)});
-  blobs.push_back({"node_weight", DType::kF16, {n, 3}, half(d.node_weight)});
-  blobs.push_back({"uses_expression", DType::kU8, {G}, as_bytes_vector(d.uses_expression)});
-  blobs.push_back({"mlp_w0", DType::kF16, {G, H, kThetaSize}, half(d.mlp_w0)});
-  blobs.push_back({"mlp_b0", DType::kF16, {G, H}, half(d.mlp_b0)});
-  blobs.push_back({"mlp_w1", DType::kF16, {G, B, H}, half(d.mlp_w1)});
-  blobs.push_back({"mlp_b1", DType::kF16, {G, B}, half(d.mlp_b1)});
-  blobs.push_back({"bs_rotation_index", DType::kU32, {d.bs_rotation_index.size()}, as_bytes_vector(d.bs_rotation_index)});
-  blobs.push_back({"bs_rotation", DType::kF16, {d.bs_rotation_index.size(), B, 4}, half(d.bs_rotation)});
-  blobs.push_back({"bs_scale_index", DType::kU32, {d.bs_scale_index.size()}, as_bytes_vector(d.bs_scale_index)});
-  blobs.push_back({"bs_scale", DType::kF16, {d.bs_scale_index.size(), B, 3}, half(d.bs_scale)});
-  blobs.push_back({"bs_color_index", DType::kU32, {d.bs_color_index.size()}, as_bytes_vector(d.bs_color_index)});
-  blobs.push_back({"bs_color", DType::kF16, {d.bs_color_index.size(), B, 3}, half(d.bs_color)});
-  blobs.push_back({"node_component", DType::kU16, {Ns}, as_bytes_vector(d.node_component)});
-  blobs.push_back({"bs_node", DType::kF16, {Ns, B, 3}, half(d.bs_node)});
-  blobs.push_back({"joint_rest", DType::kF32, {J, 3}, as_bytes_vector(d.joint_rest)});
+  std::array<Blob, kSpecs.size()> blobs;
+  auto put = [&](const char* name, DType dtype, std::vector<std::byte> bytes) {
+    const auto index = static_cast<size_t>(&spec_of(name) - kSpecs.data());
+    blobs[index] = Blob{name, dtype, expected_shape(kSpecs[index], shape_counts), std::move(bytes)};
+  };
+  auto encode = [](const TensorSpec& spec, const auto& values) {
+    using T = typename std::decay_t<decltype(values)>::value_type;
+    if constexpr (std::is_same_v<T, float>) {
+      if (spec.dtype == DType::kF16) return as_bytes_vector(floats_to_halves(values));
+    }
+    return as_bytes_vector(values);
+  };
+#define SPLATCAST_BLOB(name) put(#name, spec_of(#name).dtype, encode(spec_of(#name), d.name));
+  SPLATCAST_FIXED_TENSORS(SPLATCAST_BLOB)
+#undef SPLATCAST_BLOB
+  if (d.num_nodes > 65536) {
+    put("node_index", DType::kU32, as_bytes_vector(d.node_index));
+  } else {
+    put("node_index", DType::kU16, as_bytes_vector(std::vector<uint16_t>(d.node_index.begin(), d.node_index.end())));
+  }
 
   for (const Blob& b : blobs) {
     uint64_t elements = 1;

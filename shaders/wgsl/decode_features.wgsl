@@ -2,9 +2,6 @@
 // invocation per hidden unit.
 #include "decode_common.wgsl"
 
-@group(0) @binding(0) var<storage, read> frame: FrameInputs;
-@group(0) @binding(1) var<storage, read_write> features: array<f32>;   // [G, B]
-
 var<workgroup> hidden: array<f32, 256>;
 
 @compute @workgroup_size(H)

@@ -2,18 +2,12 @@
 // covariance Σ = L R diag(s)² Rᵀ Lᵀ, in the order of the CPU reference and decode_gaussians.comp.
 #include "decode_common.wgsl"
 
-@group(0) @binding(0) var<storage, read> frame: FrameInputs;
-@group(0) @binding(1) var<storage, read> features: array<f32>;
-@group(0) @binding(2) var<storage, read> node_delta: array<vec4f>;
-@group(0) @binding(3) var<storage, read_write> decoded: array<DecodedGaussian>;
-@group(0) @binding(5) var<storage, read> rows: array<u32>;   // [3, N] kept row or NO_ROW
-
 fn skin_row(j: u32, r: u32) -> vec4f {
   let o = 12u * j + 4u * r;
   return vec4f(frame.skin[o], frame.skin[o + 1u], frame.skin[o + 2u], frame.skin[o + 3u]);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG_DECODE_GAUSSIANS_X)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
   let k = gid.x;
   if (k >= N) { return; }

@@ -1,10 +1,7 @@
 // Pass 2: node correctives δx_n = Σ_b e_c(n)[b] BS_node[n, b, :].
 #include "decode_common.wgsl"
 
-@group(0) @binding(1) var<storage, read> features: array<f32>;
-@group(0) @binding(2) var<storage, read_write> node_delta: array<vec4f>;   // [Ns]
-
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG_DECODE_NODES_X)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
   let n = gid.x;
   if (n >= NS) { return; }

@@ -1,16 +1,8 @@
 // Pass 5: one key per (tile, Gaussian): tile id and depth bits (depth > 0, so its bits sort as a
 // float), value the Gaussian index — or, for quads, one depth key per visible splat. Emitted in
 // index order, so a stable sort breaks ties by index.
-#include "raster_common.wgsl"
 
-@group(0) @binding(2) var<storage, read> splats: array<ProjectedSplat>;
-@group(0) @binding(3) var<storage, read> offsets: array<u32>;
-@group(0) @binding(4) var<storage, read> counters: Counters;
-@group(0) @binding(5) var<storage, read_write> keys_lo: array<u32>;
-@group(0) @binding(6) var<storage, read_write> keys_hi: array<u32>;
-@group(0) @binding(7) var<storage, read_write> values: array<u32>;
-
-@compute @workgroup_size(256)
+@compute @workgroup_size(WG_EMIT_X)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
   let i = gid.x;
   if (i >= params.num_gaussians) { return; }

@@ -1,12 +1,7 @@
 // The number of keys — (tile, Gaussian) pairs, or visible splats for quads — and the indirect
 // dispatch of the per-key passes (and the quads' indirect draw).
-#include "raster_common.wgsl"
 
-@group(0) @binding(2) var<storage, read> splats: array<ProjectedSplat>;
-@group(0) @binding(3) var<storage, read> offsets: array<u32>;
-@group(0) @binding(4) var<storage, read_write> counters: Counters;
-
-@compute @workgroup_size(1)
+@compute @workgroup_size(WG_PAIRS_X)
 fn main() {
   let last = params.num_gaussians - 1u;
   let last_keys = select(splats[last].tiles, min(splats[last].tiles, 1u), params.quads != 0u);

@@ -1,16 +1,11 @@
 // Pass 4: projection, culling, radius and tiles touched — the CPU's project_gaussian, op for op.
 // With quads: one key per visible splat, and the visible depth range (reduced in the workgroup,
 // then one atomic per workgroup on the counters, viewed as words).
-#include "raster_common.wgsl"
 
-@group(0) @binding(1) var<storage, read> gaussians: array<DecodedGaussian>;
-@group(0) @binding(2) var<storage, read_write> splats: array<ProjectedSplat>;
-@group(0) @binding(3) var<storage, read_write> offsets: array<u32>;
-@group(0) @binding(4) var<storage, read_write> counter_words: array<atomic<u32>>;
 var<workgroup> s_depth_min: atomic<u32>;
 var<workgroup> s_depth_max: atomic<u32>;
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(WG_PROJECT_X)
 fn main(@builtin(global_invocation_id) gid: vec3u, @builtin(local_invocation_index) t: u32) {
   if (t == 0u) {
     atomicStore(&s_depth_min, 0xffffffffu);
@@ -31,12 +26,12 @@ fn project(i: u32) {
   offsets[i] = 0u;
   splats[i].tiles = 0u;
   let opacity = g.opacity;
-  if (!(opacity >= 1.0 / 255.0)) { return; }
+  if (!(opacity >= MIN_ALPHA)) { return; }
   let R = params.rotation;
   let x = R[0] * g.mean[0] + R[1] * g.mean[1] + R[2] * g.mean[2] + params.translation[0];
   let y = R[3] * g.mean[0] + R[4] * g.mean[1] + R[5] * g.mean[2] + params.translation[1];
   let z = R[6] * g.mean[0] + R[7] * g.mean[1] + R[8] * g.mean[2] + params.translation[2];
-  if (!(z >= 0.01)) { return; }
+  if (!(z >= NEAR_PLANE)) { return; }
   let fx = params.fx;
   let fy = params.fy;
   let tx = clamp(x / z, -params.lim_x, params.lim_x);
@@ -57,9 +52,9 @@ fn project(i: u32) {
       ts[3u * row + c] = tm[3u * row] * sigma[c] + tm[3u * row + 1u] * sigma[3u + c] + tm[3u * row + 2u] * sigma[6u + c];
     }
   }
-  let a = ts[0] * tm[0] + ts[1] * tm[1] + ts[2] * tm[2] + 0.3;
+  let a = ts[0] * tm[0] + ts[1] * tm[1] + ts[2] * tm[2] + COVARIANCE_BLUR;
   let b = ts[0] * tm[3] + ts[1] * tm[4] + ts[2] * tm[5];
-  let c = ts[3] * tm[3] + ts[4] * tm[4] + ts[5] * tm[5] + 0.3;
+  let c = ts[3] * tm[3] + ts[4] * tm[4] + ts[5] * tm[5] + COVARIANCE_BLUR;
   let det = a * c - b * b;
   if (!(det > 0.0)) { return; }
   let mid = 0.5 * (a + c);

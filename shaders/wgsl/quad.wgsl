@@ -69,7 +69,7 @@ fn fs(in: Varyings) -> @location(0) vec4f {
   let dx = in.position.x - in.mean.x;
   let dy = in.position.y - in.mean.y;
   let power = -0.5 * (in.conic.x * dx * dx + in.conic.z * dy * dy) - in.conic.y * dx * dy;
-  let alpha = min(0.99, in.color.w * exp(power));
-  if (alpha < 1.0 / 255.0) { discard; }
+  let alpha = min(MAX_ALPHA, in.color.w * exp(power));
+  if (alpha < MIN_ALPHA) { discard; }
   return vec4f(in.color.rgb * alpha, alpha);
 }

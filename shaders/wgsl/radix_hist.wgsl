@@ -1,17 +1,10 @@
 // Radix sort pass, step 1: each workgroup's 256-bin histogram of the current 8-bit digit, stored
 // digit-major (hist[digit × groups + group]) so one exclusive scan gives every (digit, group) its
 // output base, stable across groups.
-#include "raster_common.wgsl"
-
-@group(0) @binding(4) var<storage, read> counters: Counters;
-@group(0) @binding(5) var<storage, read> keys_lo: array<u32>;
-@group(0) @binding(6) var<storage, read> keys_hi: array<u32>;
-@group(0) @binding(8) var<storage, read_write> hist: array<u32>;
-@group(1) @binding(0) var<uniform> pc: Push;
 
 var<workgroup> counts: array<atomic<u32>, 256>;
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(WG_RADIX_HIST_X)
 fn main(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) lid: vec3u, @builtin(global_invocation_id) gid: vec3u) {
   let t = lid.x;
   let i = gid.x;

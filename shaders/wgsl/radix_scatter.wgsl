@@ -2,14 +2,6 @@
 // of earlier elements of its workgroup with the same digit, counted in the group's digits packed
 // four to a word (a zero-byte count of word ^ digit·0x01010101): no subgroup operations (any or no
 // subgroup size works), no atomics, two barriers. Output index = scanned base of (digit, group) + rank.
-#include "raster_common.wgsl"
-
-@group(0) @binding(4) var<storage, read> counters: Counters;
-@group(0) @binding(5) var<storage, read_write> keys_lo: array<u32>;
-@group(0) @binding(6) var<storage, read_write> keys_hi: array<u32>;
-@group(0) @binding(7) var<storage, read_write> values: array<u32>;
-@group(0) @binding(8) var<storage, read> hist: array<u32>;
-@group(1) @binding(0) var<uniform> pc: Push;
 
 var<workgroup> s_digit: array<u32, 256>;
 var<workgroup> s_packed: array<u32, 64>;
@@ -20,7 +12,7 @@ fn zero_bytes(x: u32) -> u32 {
   return countOneBits(~(y | 0x7f7f7f7fu));
 }
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(WG_RADIX_SCATTER_X)
 fn main(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) lid: vec3u, @builtin(global_invocation_id) gid: vec3u) {
   let t = lid.x;
   let i = gid.x;

@@ -1,11 +1,6 @@
 // Pass 6: each tile's [begin, end) in the sorted pairs.
-#include "raster_common.wgsl"
 
-@group(0) @binding(4) var<storage, read> counters: Counters;
-@group(0) @binding(6) var<storage, read> keys_hi: array<u32>;
-@group(0) @binding(10) var<storage, read_write> ranges: array<u32>;
-
-@compute @workgroup_size(256)
+@compute @workgroup_size(WG_RANGES_X)
 fn main(@builtin(global_invocation_id) gid: vec3u) {
   let i = gid.x;
   let n = min(counters.num_pairs, params.pair_capacity);

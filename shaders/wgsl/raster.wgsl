@@ -1,12 +1,6 @@
 // Pass 7: one workgroup per 16x16 tile, one invocation per pixel; the tile's splats are loaded
 // 256 at a time into workgroup memory and blended front to back by the §5 rule. Workgroup memory
 // is packed to 11 KiB so it fits WebGPU's guaranteed 16 KiB.
-#include "raster_common.wgsl"
-
-@group(0) @binding(2) var<storage, read> splats: array<ProjectedSplat>;
-@group(0) @binding(7) var<storage, read> values: array<u32>;
-@group(0) @binding(10) var<storage, read> ranges: array<u32>;
-@group(0) @binding(11) var<storage, read_write> image: array<u32>;   // RGBA8 per pixel
 
 var<workgroup> s_geom: array<vec4f, 256>;    // mean_x, mean_y, opacity, conic a
 var<workgroup> s_conic: array<vec4f, 256>;   // conic b, conic c, red, green
@@ -15,7 +9,7 @@ var<workgroup> s_bounds: array<vec2u, 256>;  // u0 | u1 << 16, v0 | v1 << 16
 var<workgroup> s_done: atomic<u32>;
 var<workgroup> s_range: vec2u;
 
-@compute @workgroup_size(16, 16)
+@compute @workgroup_size(WG_RASTER_X, WG_RASTER_Y)
 fn main(@builtin(workgroup_id) wg: vec3u, @builtin(global_invocation_id) gid: vec3u, @builtin(local_invocation_index) t: u32) {
   let tile = wg.y * params.tiles_x + wg.x;
   let u = gid.x;
@@ -47,10 +41,10 @@ fn main(@builtin(workgroup_id) wg: vec3u, @builtin(global_invocation_id) gid: ve
       let dx = px - geom.x;
       let dy = py - geom.y;
       let power = -0.5 * (geom.w * dx * dx + conic.y * dy * dy) - conic.x * dx * dy;
-      let alpha = min(0.99, geom.z * exp(power));
-      if (alpha < 1.0 / 255.0) { continue; }
+      let alpha = min(MAX_ALPHA, geom.z * exp(power));
+      if (alpha < MIN_ALPHA) { continue; }
       let next = transmittance * (1.0 - alpha);
-      if (next < 1e-4) {
+      if (next < MIN_TRANSMITTANCE) {
         done = true;
         break;
       }

@@ -1,7 +1,7 @@
 // Exclusive prefix sum, step 3: add each 1024-element block's offset.
 #include "scan_common.wgsl"
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(WG_SCAN_ADD_X)
 fn main(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) lid: vec3u) {
   let n = scan_count();
   let base = wg.x * 1024u + lid.x;

@@ -4,7 +4,7 @@
 
 var<workgroup> partial: array<u32, 256>;
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(WG_SCAN_BLOCKS_X)
 fn main(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) lid: vec3u) {
   let t = lid.x;
   let base = wg.x * 1024u + 4u * t;

@@ -3,7 +3,7 @@
 
 var<workgroup> partial: array<u32, 256>;
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(WG_SCAN_SUMS_X)
 fn main(@builtin(local_invocation_id) lid: vec3u) {
   let t = lid.x;
   let blocks = (scan_count() + 1023u) / 1024u;

@@ -108,6 +108,10 @@ void expect_refused(const Bytes& b, const std::string& fragment, const ModelRead
   auto m = ModelReader::parse(b, options);
   ASSERT_FALSE(m.ok()) << "accepted a file that should fail with '" << fragment << "'";
   EXPECT_NE(m.message().find(fragment), std::string::npos) << "error '" << m.message() << "' does not name '" << fragment << "'";
+  // Every refusal has a kind and names its field, which the message starts with.
+  EXPECT_TRUE(m.code() == core::ErrorCode::kInvalidData || m.code() == core::ErrorCode::kLimit) << core::error_code_name(m.code());
+  EXPECT_FALSE(m.error().field.empty()) << m.message();
+  EXPECT_EQ(m.message().rfind(m.error().field, 0), 0u) << "field '" << m.error().field << "' of '" << m.message() << "'";
 }
 
 const Bytes& good() { return test::small_demo_bytes(); }
@@ -326,6 +330,24 @@ TEST(ModelFileMalformed, BadDefaultCamera) {
 }
 
 // ---- contents ------------------------------------------------------------------------------------
+
+TEST(ModelFileMalformed, ErrorKindsAndFields) {
+  ModelReadOptions o;
+  o.max_file_bytes = good().size() - 1;
+  auto capped = ModelReader::parse(good(), o);
+  ASSERT_FALSE(capped);
+  EXPECT_EQ(capped.code(), core::ErrorCode::kLimit);
+  EXPECT_EQ(capped.error().field, "file");
+  Bytes b = good();
+  poke<uint16_t>(b, "skin_weight", 17, 0x7e00);
+  auto nan = ModelReader::parse(b);
+  ASSERT_FALSE(nan);
+  EXPECT_EQ(nan.code(), core::ErrorCode::kInvalidData);
+  EXPECT_EQ(nan.error().field, "tensor 'skin_weight'");
+  auto missing = ModelReader::open("/nonexistent/avatar.sca");
+  ASSERT_FALSE(missing);
+  EXPECT_EQ(missing.code(), core::ErrorCode::kNotFound) << missing.message();
+}
 
 TEST(ModelFileMalformed, NanWeight) {
   Bytes b = good();

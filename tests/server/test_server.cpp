@@ -413,6 +413,7 @@ TEST_F(OpenServer, OriginAllowlist) {
   auto refused = net::connect_websocket("127.0.0.1", server_->http_port, evil);
   ASSERT_FALSE(refused);
   EXPECT_NE(refused.message().find("403"), std::string::npos) << refused.message();
+  EXPECT_EQ(refused.code(), core::ErrorCode::kPermissionDenied) << refused.message();
   net::SessionOptions local;
   local.origin = "http://localhost:5173";
   EXPECT_TRUE(net::connect_websocket("127.0.0.1", server_->http_port, local));
@@ -483,6 +484,7 @@ TEST_F(AuthServer, HandshakeRefusesBadTokens) {
     auto ws = net::connect_websocket("127.0.0.1", server_->http_port, o);
     ASSERT_FALSE(ws) << "accepted: " << why;
     EXPECT_NE(ws.message().find("401"), std::string::npos) << ws.message();
+    EXPECT_EQ(ws.code(), core::ErrorCode::kUnauthenticated) << ws.message();
     EXPECT_NE(ws.message().find(why), std::string::npos) << ws.message();
     // The same token on a gRPC call: UNAUTHENTICATED (16).
     auto g = net::connect_grpc("127.0.0.1", server_->grpc_port, o);

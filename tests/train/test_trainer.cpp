@@ -99,13 +99,11 @@ TEST(DiffDecoder, BackwardMatchesFiniteDifferences) {
     std::vector<float>* param;
     std::vector<float>* grad;
   };
-  core::ModelData& m = p.model;
+  // Every trained tensor of the contract (a tensor added there is checked here without an edit).
   const Group groups[] = {
-      {"position", &m.position, &g.position},   {"rotation", &m.rotation, &g.rotation},  {"log_scale", &m.log_scale, &g.log_scale},
-      {"color", &m.color, &g.color},            {"opacity", &p.opacity_logit, &g.opacity_logit},
-      {"mlp_w0", &m.mlp_w0, &g.mlp_w0},         {"mlp_b0", &m.mlp_b0, &g.mlp_b0},        {"mlp_w1", &m.mlp_w1, &g.mlp_w1},
-      {"mlp_b1", &m.mlp_b1, &g.mlp_b1},         {"bs_rotation", &m.bs_rotation, &g.bs_rotation},
-      {"bs_scale", &m.bs_scale, &g.bs_scale},   {"bs_color", &m.bs_color, &g.bs_color},  {"bs_node", &m.bs_node, &g.bs_node},
+#define SPLATCAST_CHECKED(name, group) {#name, &train::trained(p, p.model.name), &g.name},
+      SPLATCAST_TRAINED_TENSORS(SPLATCAST_CHECKED)
+#undef SPLATCAST_CHECKED
   };
   for (const Group& gr : groups) {
     std::vector<float>& v = *gr.param;

@@ -46,6 +46,16 @@ TEST(VkContext, MissingDeviceIsAClearError) {
   auto c = Context::create(o);
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.message().find("no Vulkan"), std::string::npos) << c.message();
+  // "No device" is the kind a caller may answer with the CPU reference; the others are errors.
+  EXPECT_EQ(c.code(), core::ErrorCode::kUnavailable);
+}
+
+TEST(VkContext, ResultsMapToErrorKinds) {
+  EXPECT_EQ(error_code(VK_ERROR_OUT_OF_DEVICE_MEMORY), core::ErrorCode::kOutOfMemory);
+  EXPECT_EQ(error_code(VK_ERROR_OUT_OF_HOST_MEMORY, core::ErrorCode::kPipeline), core::ErrorCode::kOutOfMemory);
+  EXPECT_EQ(error_code(VK_ERROR_DEVICE_LOST), core::ErrorCode::kDeviceLost);
+  EXPECT_EQ(error_code(VK_ERROR_INCOMPATIBLE_DRIVER), core::ErrorCode::kUnavailable);
+  EXPECT_EQ(error_code(VK_ERROR_INVALID_SHADER_NV, core::ErrorCode::kPipeline), core::ErrorCode::kPipeline);
 }
 
 TEST(VkDecoder, MatchesTheCpuReference) {

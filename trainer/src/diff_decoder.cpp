@@ -30,21 +30,9 @@ void blend_skinning(const core::ModelData& model, std::span<const core::Affine34
 }
 
 void Grads::zero_like(const Params& p) {
-  const core::ModelData& m = p.model;
-  auto z = [](std::vector<float>& g, size_t n) { g.assign(n, 0.0f); };
-  z(position, m.position.size());
-  z(rotation, m.rotation.size());
-  z(log_scale, m.log_scale.size());
-  z(color, m.color.size());
-  z(opacity_logit, p.opacity_logit.size());
-  z(mlp_w0, m.mlp_w0.size());
-  z(mlp_b0, m.mlp_b0.size());
-  z(mlp_w1, m.mlp_w1.size());
-  z(mlp_b1, m.mlp_b1.size());
-  z(bs_rotation, m.bs_rotation.size());
-  z(bs_scale, m.bs_scale.size());
-  z(bs_color, m.bs_color.size());
-  z(bs_node, m.bs_node.size());
+#define SPLATCAST_ZERO(name, group) name.assign(trained(p, p.model.name).size(), 0.0f);
+  SPLATCAST_TRAINED_TENSORS(SPLATCAST_ZERO)
+#undef SPLATCAST_ZERO
 }
 
 void DiffDecoder::forward(const Params& params, std::span<const float> pose, Cloud<float>& cloud) {
@@ -181,7 +169,7 @@ void DiffDecoder::backward(const Params& params, const Cloud<float>& dcloud, Gra
         for (int a = 0; a < 4; ++a) grad.rotation[4 * k + static_cast<size_t>(a)] += dqr[a];
         const float o = dcloud.opacity.empty() ? 0.0f : dcloud.opacity[k];
         const float sig = 1.0f / (1.0f + std::exp(-params.opacity_logit[k]));
-        grad.opacity_logit[k] += o * sig * (1.0f - sig);
+        grad.opacity[k] += o * sig * (1.0f - sig);
         // Blendshapes: δa = Σ_b e[b] BS[r, b, :].
         const size_t c = m.component[k];
         const float* feat = &features_[c * B];

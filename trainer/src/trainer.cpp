@@ -66,23 +66,13 @@ struct Adam {
   }
 };
 
+// One Adam group per trained tensor of the contract, at its group's learning rate (TrainOptions::lr_GROUP).
 void bind_groups(Adam& adam, Params& p, Grads& g, const TrainOptions& o) {
-  core::ModelData& m = p.model;
-  adam.groups = {
-      {"position", &m.position, &g.position, o.lr_position, {}, {}},
-      {"rotation", &m.rotation, &g.rotation, o.lr_rotation, {}, {}},
-      {"log_scale", &m.log_scale, &g.log_scale, o.lr_scale, {}, {}},
-      {"color", &m.color, &g.color, o.lr_color, {}, {}},
-      {"opacity_logit", &p.opacity_logit, &g.opacity_logit, o.lr_opacity, {}, {}},
-      {"mlp_w0", &m.mlp_w0, &g.mlp_w0, o.lr_mlp, {}, {}},
-      {"mlp_b0", &m.mlp_b0, &g.mlp_b0, o.lr_mlp, {}, {}},
-      {"mlp_w1", &m.mlp_w1, &g.mlp_w1, o.lr_mlp, {}, {}},
-      {"mlp_b1", &m.mlp_b1, &g.mlp_b1, o.lr_mlp, {}, {}},
-      {"bs_rotation", &m.bs_rotation, &g.bs_rotation, o.lr_blendshape, {}, {}},
-      {"bs_scale", &m.bs_scale, &g.bs_scale, o.lr_blendshape, {}, {}},
-      {"bs_color", &m.bs_color, &g.bs_color, o.lr_blendshape, {}, {}},
-      {"bs_node", &m.bs_node, &g.bs_node, o.lr_node, {}, {}},
-  };
+  adam.groups.clear();
+#define SPLATCAST_GROUP(name, group) \
+  adam.groups.push_back({#name, &trained(p, p.model.name), &g.name, o.lr_##group, {}, {}});
+  SPLATCAST_TRAINED_TENSORS(SPLATCAST_GROUP)
+#undef SPLATCAST_GROUP
 }
 
 }  // namespace

@@ -24,6 +24,19 @@ namespace http = beast::http;
 namespace websocket = beast::websocket;
 using tcp = asio::ip::tcp;
 
+core::ErrorCode error_code_of_http(int status) {
+  switch (status) {
+    case 400: return core::ErrorCode::kInvalidArgument;
+    case 401: return core::ErrorCode::kUnauthenticated;
+    case 403: return core::ErrorCode::kPermissionDenied;
+    case 404: return core::ErrorCode::kNotFound;
+    case 413:
+    case 429: return core::ErrorCode::kLimit;
+    case 503: return core::ErrorCode::kUnavailable;
+    default: return core::ErrorCode::kNetwork;
+  }
+}
+
 core::Result<HttpResponse> http_request(const std::string& host, uint16_t port, const std::string& method,
                                         const std::string& target,
                                         const std::vector<std::pair<std::string, std::string>>& headers,
@@ -101,7 +114,9 @@ class WsClient final : public SessionClient {
     if (ec) {
       std::string body = response.body();
       while (!body.empty() && body.back() == '\n') body.pop_back();
-      return core::make_error("websocket handshake refused: HTTP {} {}", response.result_int(), body.empty() ? ec.message() : body);
+      const int status = static_cast<int>(response.result_int());
+      return core::make_error(status == 0 ? core::ErrorCode::kNetwork : error_code_of_http(status), "websocket handshake refused: HTTP {} {}",
+                              status, body.empty() ? ec.message() : body);
     }
     socket.expires_never();
     ws_.binary(true);

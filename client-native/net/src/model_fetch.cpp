@@ -43,7 +43,7 @@ core::Result<FetchedModel> fetch_model(const std::string& id, const Endpoint& ht
   auto res = http_request(http.host, http.port, "GET", "/v1/models/" + id, headers, std::chrono::seconds(120),
                           core::kDefaultMaxModelBytes);
   if (!res) return res.error();
-  if (res->status != 200) return core::make_error("GET /v1/models/{}: HTTP {}", id.substr(0, 12), res->status);
+  if (res->status != 200) return core::make_error(error_code_of_http(res->status), "GET /v1/models/{}: HTTP {}", id.substr(0, 12), res->status);
   const auto bytes = std::as_bytes(std::span(res->body.data(), res->body.size()));
   const std::string got = core::Sha256::hex(bytes);
   if (got != id) return core::make_error("model {} failed verification: its bytes hash to {}", id.substr(0, 12), got.substr(0, 12));

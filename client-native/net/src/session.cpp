@@ -62,7 +62,12 @@ core::Result<std::unique_ptr<SessionClient>> connect_with_backoff(const std::vec
       return session;
     }
     last_error = session.message();
-    if (last_error.find("handshake refused: HTTP 4") != std::string::npos) return session.error();  // retrying will not help
+    // The handshake refused the request itself (a bad token, a foreign origin): retrying will not help.
+    using core::ErrorCode;
+    if (const ErrorCode c = session.code(); c == ErrorCode::kUnauthenticated || c == ErrorCode::kPermissionDenied ||
+                                            c == ErrorCode::kInvalidArgument || c == ErrorCode::kNotFound) {
+      return session.error();
+    }
     if (std::chrono::steady_clock::now() + wait > give_up_at) break;
     spdlog::info("{}: {}; trying {} in {} ms", urls[i], last_error, urls[(i + 1) % urls.size()], wait.count());
     std::this_thread::sleep_for(wait + std::chrono::milliseconds(jitter() % 50));
@@ -87,7 +92,7 @@ core::Result<proto::AvatarList> list_avatars_http(const std::string& host, uint1
   if (!token.empty()) headers.emplace_back("Authorization", "Bearer " + token);
   auto res = http_request(host, port, "GET", "/v1/avatars", headers, std::chrono::seconds(10), 1 << 20);
   if (!res) return res.error();
-  if (res->status != 200) return core::make_error("GET /v1/avatars: HTTP {}", res->status);
+  if (res->status != 200) return core::make_error(error_code_of_http(res->status), "GET /v1/avatars: HTTP {}", res->status);
   const auto json = nlohmann::json::parse(res->body, nullptr, false);
   if (!json.is_object() || !json.contains("avatars") || !json["avatars"].is_array()) {
     return core::make_error("GET /v1/avatars: not the expected JSON");

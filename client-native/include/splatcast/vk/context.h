@@ -127,4 +127,10 @@ void memory_barrier(VkCommandBuffer cb, VkAccessFlags src, VkAccessFlags dst, Vk
 /// "VK_ERROR_…" for a VkResult.
 const char* result_name(VkResult result);
 
+/// The kind of a failed VkResult, for callers that branch on it: kOutOfMemory, kDeviceLost,
+/// kUnavailable (no driver, device, layer or feature), else `otherwise` (kPipeline where a
+/// pipeline or shader was being built). Every error of splatcast::vk carries such a code:
+/// kUnavailable is the one a caller may answer by rendering on the CPU instead.
+core::ErrorCode error_code(VkResult result, core::ErrorCode otherwise = core::ErrorCode::kInternal);
+
 }  // namespace splatcast::vk

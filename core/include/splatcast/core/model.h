@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "splatcast/contract.h"
 #include "splatcast/core/camera.h"
 
 namespace splatcast::proto {
@@ -17,12 +18,13 @@ class ModelManifest;
 
 namespace splatcast::core {
 
-enum class DType : uint8_t { kF16 = 1, kF32 = 2, kU8 = 3, kU16 = 4, kU32 = 5, kI32 = 6 };
+/// The file's dtypes, as contract/contract.def lists them (the values of proto DType).
+using DType = contract::DType;
 size_t dtype_size(DType dtype);
 const char* dtype_name(DType dtype);
 
 /// Input size of every component MLP: 63 body-pose values and 10 expression values.
-inline constexpr uint32_t kThetaSize = 73;
+inline constexpr uint32_t kThetaSize = contract::kThetaSize;
 
 struct ModelCounts {
   uint32_t num_gaussians = 0;   // N
@@ -36,7 +38,8 @@ struct ModelCounts {
   uint32_t kept_color = 0;      // K_c
 };
 
-/// Views into the file bytes; f16 tensors are raw binary16 bit patterns.
+/// Views into the file bytes, one per tensor of the contract's table (node_index in the width the
+/// file stores); f16 tensors are raw binary16 bit patterns.
 struct ModelTensors {
   std::span<const uint16_t> position;       // [N, 3] f16, metres, canonical space
   std::span<const uint16_t> rotation;       // [N, 4] f16, quaternion (w, x, y, z), unnormalised

@@ -57,6 +57,9 @@ class ModelReader {
   static Result<Model> open(const std::filesystem::path& path, const ModelReadOptions& options = {});
   /// Validates bytes already held by `storage` (must be at least 8-byte aligned).
   static Result<Model> from_storage(std::shared_ptr<const ByteStorage> storage, const ModelReadOptions& options);
+
+ private:
+  static Result<Model> validate(std::shared_ptr<const ByteStorage> storage, const ModelReadOptions& options);
 };
 
 /// Quantizes `data` to the §6 layout (f16 where the format says so) and returns the file bytes.

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "splatcast/contract.h"
 #include "splatcast/core/camera.h"
 #include "splatcast/core/gaussian_cloud.h"
 #include "splatcast/core/image.h"
@@ -13,13 +14,14 @@
 
 namespace splatcast::core {
 
-inline constexpr int kTileSize = 16;
-inline constexpr float kNearPlane = 0.01f;
-inline constexpr float kCovarianceBlur = 0.3f;
-inline constexpr float kFrustumClamp = 1.3f;
-inline constexpr float kMaxAlpha = 0.99f;
-inline constexpr float kMinAlpha = 1.0f / 255.0f;
-inline constexpr float kMinTransmittance = 1e-4f;
+// DESIGN §5's constants, from the contract the GPU paths share (contract/contract.def).
+inline constexpr int kTileSize = static_cast<int>(contract::kTile);
+inline constexpr float kNearPlane = contract::kNearPlane;
+inline constexpr float kCovarianceBlur = contract::kCovarianceBlur;
+inline constexpr float kFrustumClamp = contract::kFrustumClamp;
+inline constexpr float kMaxAlpha = contract::kMaxAlpha;
+inline constexpr float kMinAlpha = contract::kMinAlpha;
+inline constexpr float kMinTransmittance = contract::kMinTransmittance;
 
 struct RasterOptions {
   std::array<float, 3> background = {1.0f, 1.0f, 1.0f};  // white, as evaluation uses

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <cstdint>
 #include <cstdlib>
 #include <string>
 #include <utility>
@@ -10,14 +11,48 @@
 
 namespace splatcast::core {
 
+/// What kind of failure an Error is, for callers that branch on it (the message is for people).
+enum class ErrorCode : uint8_t {
+  kUnknown = 0,        // not classified
+  kInvalidArgument,    // an option or argument the caller gave is wrong
+  kInvalidData,        // bytes (a file, a message) break their format's rules; `field` names where
+  kLimit,              // a configured limit is exceeded (sizes, counts, rates)
+  kNotFound,           // a file, avatar, room or endpoint does not exist
+  kUnauthenticated,    // no credentials, or they do not verify (HTTP 401, gRPC 16)
+  kPermissionDenied,   // credentials verified but not allowed (HTTP 403, gRPC 7)
+  kIo,                 // the operating system refused a read or write
+  kNetwork,            // a connection could not be made or was lost
+  kUnavailable,        // the device or service is not there (no Vulkan device, server not listening)
+  kOutOfMemory,        // host or device memory ran out
+  kPipeline,           // a shader or pipeline the device refused to build
+  kDeviceLost,         // the GPU device was lost
+  kInternal,           // a broken invariant of this program
+};
+const char* error_code_name(ErrorCode code);
+
 struct Error {
   std::string message;
+  ErrorCode code = ErrorCode::kUnknown;
+  std::string field;  // the field, tensor or stage the error is about, when known
+
+  /// The same error with its code (and field) set: `make_error(...).with(ErrorCode::kLimit)`.
+  Error with(ErrorCode c, std::string f = {}) && {
+    code = c;
+    if (!f.empty()) field = std::move(f);
+    return std::move(*this);
+  }
 };
 
 /// Builds an Error from a fmt format string.
 template <typename... Args>
 Error make_error(fmt::format_string<Args...> format, Args&&... args) {
-  return Error{fmt::format(format, std::forward<Args>(args)...)};
+  return Error{fmt::format(format, std::forward<Args>(args)...), ErrorCode::kUnknown, {}};
+}
+
+/// Builds an Error of a given kind.
+template <typename... Args>
+Error make_error(ErrorCode code, fmt::format_string<Args...> format, Args&&... args) {
+  return Error{fmt::format(format, std::forward<Args>(args)...), code, {}};
 }
 
 /// A value of type T or an Error. Accessing the wrong alternative is a programming error.
@@ -40,6 +75,7 @@ class [[nodiscard]] Result {
 
   const Error& error() const { return std::get<1>(state_); }
   const std::string& message() const { return error().message; }
+  ErrorCode code() const { return error().code; }
 
  private:
   void check() const {

@@ -27,11 +27,22 @@ struct Params {
 void blend_skinning(const core::ModelData& model, std::span<const core::Affine34> skin, size_t k, float out[12]);
 
 /// Gradients, same shapes as Params' tensors.
+/// One vector per trained tensor of the contract (contract.def's train=), in its order; `opacity`
+/// holds dL/d(opacity logit).
 struct Grads {
-  std::vector<float> position, rotation, log_scale, color, opacity_logit;
-  std::vector<float> mlp_w0, mlp_b0, mlp_w1, mlp_b1, bs_rotation, bs_scale, bs_color, bs_node;
+#define SPLATCAST_GRAD(name, group) std::vector<float> name;
+  SPLATCAST_TRAINED_TENSORS(SPLATCAST_GRAD)
+#undef SPLATCAST_GRAD
   void zero_like(const Params& p);
 };
+
+/// The f32 vector the trainer optimises for a trained tensor: the model's, or for opacity the logit.
+inline std::vector<float>& trained(Params& p, std::vector<float>& model_tensor) {
+  return &model_tensor == &p.model.opacity ? p.opacity_logit : model_tensor;
+}
+inline const std::vector<float>& trained(const Params& p, const std::vector<float>& model_tensor) {
+  return &model_tensor == &p.model.opacity ? p.opacity_logit : model_tensor;
+}
 
 /// The per-Gaussian correctives of the last forward (for the stage-1 constraint and pruning).
 struct Correctives {

@@ -36,6 +36,10 @@ struct HttpResponse {
   }
 };
 
+/// The error kind of an HTTP status (401 kUnauthenticated, 403 kPermissionDenied, 404 kNotFound,
+/// 413/429 kLimit, 400 kInvalidArgument, 503 kUnavailable, else kNetwork).
+core::ErrorCode error_code_of_http(int status);
+
 /// One HTTP/1.1 request on a fresh connection; the body is read up to `max_body` bytes.
 core::Result<HttpResponse> http_request(const std::string& host, uint16_t port, const std::string& method,
                                         const std::string& target,
