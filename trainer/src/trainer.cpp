@@ -16,6 +16,7 @@
 
 #include "splatcast/core/decoder.h"
 #include "splatcast/core/demo_avatar.h"
+#include "splatcast/core/file_io.h"
 #include "splatcast/core/model_file.h"
 #include "splatcast/core/pruning.h"
 #include "splatcast/core/rasterizer.h"
@@ -124,11 +125,15 @@ namespace {
 // ---- checkpoints ----
 constexpr char kCheckpointMagic[8] = {'S', 'P', 'L', 'A', 'T', 'C', 'K', 'P'};
 
+void put_bytes(std::vector<std::byte>& out, const void* data, size_t size) {
+  const auto* b = static_cast<const std::byte*>(data);
+  out.insert(out.end(), b, b + size);
+}
 template <class V>
-void put_vec(std::ofstream& out, const V& v) {
+void put_vec(std::vector<std::byte>& out, const V& v) {
   const uint64_t n = v.size();
-  out.write(reinterpret_cast<const char*>(&n), 8);
-  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(typename V::value_type)));
+  put_bytes(out, &n, 8);
+  put_bytes(out, v.data(), n * sizeof(typename V::value_type));
 }
 template <class V>
 bool get_vec(std::ifstream& in, V& v, uint64_t max_count) {
@@ -138,27 +143,23 @@ bool get_vec(std::ifstream& in, V& v, uint64_t max_count) {
   return static_cast<bool>(in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(typename V::value_type))));
 }
 
+// Magic, {version 1, stage, iteration}, Adam's step, per group (param, m, v), the kept sets; written
+// whole and atomically (core::write_file_atomic), so a crash leaves the previous checkpoint.
 core::Status save_checkpoint(const std::filesystem::path& path, int stage, int iteration, const Adam& adam, const Params& p) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return make_error("checkpoint {}: cannot write", path.string());
-    out.write(kCheckpointMagic, 8);
-    const int32_t header[3] = {1, stage, iteration};
-    out.write(reinterpret_cast<const char*>(header), sizeof header);
-    out.write(reinterpret_cast<const char*>(&adam.step), 8);
-    for (const AdamGroup& g : adam.groups) {
-      put_vec(out, *g.param);
-      put_vec(out, g.m);
-      put_vec(out, g.v);
-    }
-    put_vec(out, p.model.bs_rotation_index);
-    put_vec(out, p.model.bs_scale_index);
-    put_vec(out, p.model.bs_color_index);
-    if (!out) return make_error("checkpoint {}: write failed", path.string());
+  std::vector<std::byte> out;
+  put_bytes(out, kCheckpointMagic, 8);
+  const int32_t header[3] = {1, stage, iteration};
+  put_bytes(out, header, sizeof header);
+  put_bytes(out, &adam.step, 8);
+  for (const AdamGroup& g : adam.groups) {
+    put_vec(out, *g.param);
+    put_vec(out, g.m);
+    put_vec(out, g.v);
   }
-  std::filesystem::rename(tmp, path);
-  return core::ok_status();
+  put_vec(out, p.model.bs_rotation_index);
+  put_vec(out, p.model.bs_scale_index);
+  put_vec(out, p.model.bs_color_index);
+  return core::write_file_atomic(path, out, "checkpoint");
 }
 
 core::Status load_checkpoint(const std::filesystem::path& path, int& stage, int& iteration, Adam& adam, Params& p) {
@@ -288,210 +289,273 @@ core::Result<TrainOptions> preset(const std::string& name) {
   return make_error("unknown preset '{}' (tiny, small, paper)", name);
 }
 
-core::Result<TrainResult> train(const Capture& capture, const TrainOptions& o, const std::function<void(const std::string&)>& say_fn) {
-  auto say = [&](const std::string& s) {
-    if (say_fn) say_fn(s);
-  };
-  if (o.components < 1 || o.gaussians < o.components || o.nodes < 1 || o.nodes > o.gaussians) {
-    return make_error("train: need 1 <= components <= gaussians and 1 <= nodes <= gaussians");
+namespace {
+
+using Say = std::function<void(const std::string&)>;
+
+// One training run, stage by stage: what train() used to hold in one 200-line body.
+class TrainingRun {
+ public:
+  TrainingRun(const Capture& capture, const TrainOptions& o, Say say)
+      : capture_(capture), o_(o), say_(std::move(say)), pool_(core::ThreadPool::shared()), decoder_(&pool_), raster_(&pool_) {}
+
+  // Validates the options, builds the initial parameters and loads the training views.
+  core::Status load() {
+    if (o_.components < 1 || o_.gaussians < o_.components || o_.nodes < 1 || o_.nodes > o_.gaussians) {
+      return make_error(core::ErrorCode::kInvalidArgument, "train: need 1 <= components <= gaussians and 1 <= nodes <= gaussians");
+    }
+    if (o_.features < 1 || o_.features > 64 || o_.hidden < 1 || o_.hidden > 256) {
+      return make_error(core::ErrorCode::kInvalidArgument, "train: features must be 1..64 and hidden 1..256");
+    }
+    auto params = initial_params(o_);
+    if (!params) return params.error();
+    p_ = std::move(*params);
+    say(fmt::format("train: {} Gaussians, {} components (B={}, H={}), {} nodes; {} training cameras × {} frames", p_.model.num_gaussians(),
+                    p_.model.num_components, p_.model.feature_size, p_.model.hidden_size, p_.model.num_nodes,
+                    capture_.training_cameras().size(), capture_.training_frames().size()));
+    // Training views, decoded once and kept as 8-bit.
+    for (size_t c : capture_.training_cameras()) {
+      for (size_t f : capture_.training_frames()) {
+        auto img = core::read_png(capture_.image_path(capture_.cameras[c].id, capture_.frames[f].index));
+        if (!img) return img.error();
+        views_.push_back({c, f, std::move(img->pixels)});
+      }
+    }
+    say(fmt::format("train: {} training views loaded in {:.1f} s", views_.size(), seconds_since(t0_)));
+    grads_.zero_like(p_);
+    bind_groups(adam_, p_, grads_, o_);
+    return core::ok_status();
   }
-  if (o.features < 1 || o.features > 64 || o.hidden < 1 || o.hidden > 256) return make_error("train: features must be 1..64 and hidden 1..256");
-  const auto t0 = Clock::now();
-  auto params_or = initial_params(o);
-  if (!params_or) return params_or.error();
-  Params p = std::move(*params_or);
-  say(fmt::format("train: {} Gaussians, {} components (B={}, H={}), {} nodes; {} training cameras × {} frames", p.model.num_gaussians(),
-                  p.model.num_components, p.model.feature_size, p.model.hidden_size, p.model.num_nodes, capture.training_cameras().size(),
-                  capture.training_frames().size()));
-  // Training views, decoded once and kept as 8-bit.
+
+  // Picks up a checkpoint when asked to, and opens the run log (appending on resume).
+  core::Status resume_and_open_log() {
+    if (o_.resume && !o_.checkpoint.empty() && std::filesystem::exists(o_.checkpoint)) {
+      if (auto s = load_checkpoint(o_.checkpoint, stage_, start_, adam_, p_); !s) return s;
+      grads_.zero_like(p_);  // pruned blendshapes come back smaller; the groups point at the same vectors
+      say(fmt::format("train: resumed from {} at stage {}, iteration {}", o_.checkpoint.string(), stage_, start_));
+    }
+    if (!o_.log_csv.empty()) {
+      const bool append = o_.resume && std::filesystem::exists(o_.log_csv);
+      csv_.open(o_.log_csv, append ? std::ios::app : std::ios::trunc);
+      if (!csv_) return make_error(core::ErrorCode::kIo, "train: cannot write the run log {}", o_.log_csv.string());
+      if (!append) csv_ << "stage,iteration,loss,l1,dssim,psnr,seconds\n";
+    }
+    rng_.seed(o_.seed * 7919 + static_cast<uint64_t>(start_) + static_cast<uint64_t>(stage_) * 1000003);
+    total_iterations_ = o_.stage1_iterations + (o_.keep > 0 || o_.stage2_iterations > 0 ? o_.stage2_iterations : 0);
+    first_done_ = stage_ == 1 ? start_ : stage_ == 2 ? o_.stage1_iterations + start_ : total_iterations_;
+    return core::ok_status();
+  }
+
+  // Stage 1 (with the corrective constraint), pruning, stage 2 (fine-tune).
+  core::Status run_stages() {
+    for (; stage_ <= 2; ++stage_, start_ = 0) {
+      const int iterations = stage_ == 1 ? o_.stage1_iterations : o_.stage2_iterations;
+      if (stage_ == 2 && start_ == 0) {
+        if (o_.keep > 0 && o_.keep < p_.model.num_gaussians()) {
+          if (auto s = prune(); !s) return s;
+        }
+        if (iterations > 0) say("train: stage 2 (fine-tune without the corrective constraint)");
+      }
+      const int done_before = stage_ == 1 ? 0 : o_.stage1_iterations;
+      for (int it = start_; it < iterations; ++it) {
+        const ImageLoss l = step(done_before + it);
+        if (auto s = record(l, it, iterations, done_before); !s) return s;
+      }
+    }
+    return core::ok_status();
+  }
+
+  TrainResult finish() {
+    if (!o_.plot_png.empty()) draw_plot(log_, o_.plot_png);
+    TrainResult r;
+    r.model = p_.model;
+    for (size_t k = 0; k < r.model.opacity.size(); ++k) r.model.opacity[k] = 1.0f / (1.0f + std::exp(-p_.opacity_logit[k]));
+    r.model.generator = "splatcast-train";
+    r.model.training_set = capture_.name;
+    r.model.seed = o_.seed;
+    r.model.name = capture_.name;
+    r.seconds = seconds_since(t0_);
+    if (!log_.empty()) {
+      r.final_loss = log_.back().loss;
+      r.final_psnr = log_.back().psnr;
+    }
+    return r;
+  }
+
+ private:
   struct View {
     size_t camera, frame;
     std::vector<uint8_t> rgb;
   };
-  std::vector<View> views;
-  for (size_t c : capture.training_cameras()) {
-    for (size_t f : capture.training_frames()) {
-      auto img = core::read_png(capture.image_path(capture.cameras[c].id, capture.frames[f].index));
-      if (!img) return img.error();
-      views.push_back({c, f, std::move(img->pixels)});
-    }
-  }
-  say(fmt::format("train: {} training views loaded in {:.1f} s", views.size(), seconds_since(t0)));
 
-  core::ThreadPool& pool = core::ThreadPool::shared();
-  DiffDecoder decoder(&pool);
-  DiffRasterizer<float> raster(&pool);
-  Grads grads;
-  grads.zero_like(p);
-  Adam adam;
-  bind_groups(adam, p, grads, o);
-  int stage = 1, start = 0;
-  if (o.resume && !o.checkpoint.empty() && std::filesystem::exists(o.checkpoint)) {
-    if (auto s = load_checkpoint(o.checkpoint, stage, start, adam, p); !s) return s.error();
-    grads.zero_like(p);  // pruned blendshapes come back smaller; the groups point at the same vectors
-    say(fmt::format("train: resumed from {} at stage {}, iteration {}", o.checkpoint.string(), stage, start));
+  void say(const std::string& line) const {
+    if (say_) say_(line);
   }
-  std::vector<LogRow> log;
-  std::ofstream csv;
-  if (!o.log_csv.empty()) {
-    const bool append = o.resume && std::filesystem::exists(o.log_csv);
-    csv.open(o.log_csv, append ? std::ios::app : std::ios::trunc);
-    if (!csv) return make_error("train: cannot write the run log {}", o.log_csv.string());
-    if (!append) csv << "stage,iteration,loss,l1,dssim,psnr,seconds\n";
-  }
-  std::mt19937_64 rng(o.seed * 7919 + static_cast<uint64_t>(start) + static_cast<uint64_t>(stage) * 1000003);
-  const bool tty = isatty(2);
-  Cloud<float> cloud, dcloud;
-  Correctives dcorr;
-  std::vector<float> image, target, gimg;
-  double ema_loss = 0, ema_mse = 0;
-  int ema_count = 0;
-  const int total_iterations = o.stage1_iterations + (o.keep > 0 || o.stage2_iterations > 0 ? o.stage2_iterations : 0);
-  auto training_poses = [&] {
+
+  // Variance pruning: the K Gaussians per attribute whose corrective varies most keep their
+  // blendshapes. A pruned Gaussian loses its corrective, so its mean over the training poses is
+  // folded into the base parameters first: only the pose-dependent part goes.
+  core::Status prune() {
+    core::ModelData snapshot = p_.model;
+    for (size_t k = 0; k < snapshot.opacity.size(); ++k) snapshot.opacity[k] = 1.0f / (1.0f + std::exp(-p_.opacity_logit[k]));
     std::vector<core::PoseParams> poses;
-    for (size_t f : capture.training_frames()) poses.push_back(capture.frames[f].pose);
-    return poses;
-  };
+    for (size_t f : capture_.training_frames()) poses.push_back(capture_.frames[f].pose);
+    const size_t n = p_.model.num_gaussians();
+    std::vector<double> mean_q(4 * n, 0.0), mean_s(3 * n, 0.0), mean_c(3 * n, 0.0);
+    for (const auto& pose : poses) {
+      decoder_.forward(p_, pose, cloud_);
+      const Correctives& corr = decoder_.correctives();
+      for (size_t i = 0; i < 4 * n; ++i) mean_q[i] += corr.dq[i] / static_cast<double>(poses.size());
+      for (size_t i = 0; i < 3 * n; ++i) {
+        mean_s[i] += corr.dlog_s[i] / static_cast<double>(poses.size());
+        mean_c[i] += corr.dc[i] / static_cast<double>(poses.size());
+      }
+    }
+    auto pruned = core::prune_blendshapes(snapshot, poses, {o_.keep, o_.keep, o_.keep});
+    if (!pruned) return pruned.error();
+    core::ModelData& m = p_.model;
+    m.bs_rotation_index = pruned->bs_rotation_index;
+    m.bs_rotation = pruned->bs_rotation;
+    m.bs_scale_index = pruned->bs_scale_index;
+    m.bs_scale = pruned->bs_scale;
+    m.bs_color_index = pruned->bs_color_index;
+    m.bs_color = pruned->bs_color;
+    const std::vector<uint32_t> old_rot = p_.row_rotation, old_scale = p_.row_scale, old_color = p_.row_color;
+    p_.index_rows();
+    for (size_t k = 0; k < n; ++k) {
+      if (old_rot[k] != Params::kNoRow && p_.row_rotation[k] == Params::kNoRow) {
+        for (size_t a = 0; a < 4; ++a) m.rotation[4 * k + a] += static_cast<float>(mean_q[4 * k + a]);
+      }
+      for (size_t a = 0; a < 3; ++a) {
+        if (old_scale[k] != Params::kNoRow && p_.row_scale[k] == Params::kNoRow) m.log_scale[3 * k + a] += static_cast<float>(mean_s[3 * k + a]);
+        if (old_color[k] != Params::kNoRow && p_.row_color[k] == Params::kNoRow) m.color[3 * k + a] += static_cast<float>(mean_c[3 * k + a]);
+      }
+    }
+    grads_.zero_like(p_);
+    for (AdamGroup& g : adam_.groups) {
+      if (std::string_view(g.name).rfind("bs_", 0) == 0 && g.name != std::string_view("bs_node")) g.m.clear(), g.v.clear();
+    }
+    say(fmt::format("train: pruned the blendshapes to {} of {} rows per attribute", o_.keep, p_.model.num_gaussians()));
+    return core::ok_status();
+  }
 
-  const int first_done = stage == 1 ? start : stage == 2 ? o.stage1_iterations + start : total_iterations;
-  for (; stage <= 2; ++stage, start = 0) {
-    const int iterations = stage == 1 ? o.stage1_iterations : o.stage2_iterations;
-    if (stage == 2 && start == 0) {
-      if (o.keep > 0 && o.keep < p.model.num_gaussians()) {
-        // Variance pruning: the K Gaussians per attribute whose corrective varies most.
-        core::ModelData snapshot = p.model;
-        for (size_t k = 0; k < snapshot.opacity.size(); ++k) snapshot.opacity[k] = 1.0f / (1.0f + std::exp(-p.opacity_logit[k]));
-        const auto poses = training_poses();
-        // A pruned Gaussian loses its corrective: fold its mean over the training poses into the
-        // base parameters first, so only the pose-dependent part goes.
-        const size_t n = p.model.num_gaussians();
-        std::vector<double> mean_q(4 * n, 0.0), mean_s(3 * n, 0.0), mean_c(3 * n, 0.0);
-        for (const auto& pose : poses) {
-          decoder.forward(p, pose, cloud);
-          const Correctives& corr = decoder.correctives();
-          for (size_t i = 0; i < 4 * n; ++i) mean_q[i] += corr.dq[i] / static_cast<double>(poses.size());
-          for (size_t i = 0; i < 3 * n; ++i) {
-            mean_s[i] += corr.dlog_s[i] / static_cast<double>(poses.size());
-            mean_c[i] += corr.dc[i] / static_cast<double>(poses.size());
-          }
-        }
-        auto pruned = core::prune_blendshapes(snapshot, poses, {o.keep, o.keep, o.keep});
-        if (!pruned) return pruned.error();
-        p.model.bs_rotation_index = pruned->bs_rotation_index;
-        p.model.bs_rotation = pruned->bs_rotation;
-        p.model.bs_scale_index = pruned->bs_scale_index;
-        p.model.bs_scale = pruned->bs_scale;
-        p.model.bs_color_index = pruned->bs_color_index;
-        p.model.bs_color = pruned->bs_color;
-        const std::vector<uint32_t> old_rot = p.row_rotation, old_scale = p.row_scale, old_color = p.row_color;
-        p.index_rows();
-        for (size_t k = 0; k < n; ++k) {
-          if (old_rot[k] != Params::kNoRow && p.row_rotation[k] == Params::kNoRow) {
-            for (size_t a = 0; a < 4; ++a) p.model.rotation[4 * k + a] += static_cast<float>(mean_q[4 * k + a]);
-          }
-          for (size_t a = 0; a < 3; ++a) {
-            if (old_scale[k] != Params::kNoRow && p.row_scale[k] == Params::kNoRow) p.model.log_scale[3 * k + a] += static_cast<float>(mean_s[3 * k + a]);
-            if (old_color[k] != Params::kNoRow && p.row_color[k] == Params::kNoRow) p.model.color[3 * k + a] += static_cast<float>(mean_c[3 * k + a]);
-          }
-        }
-        grads.zero_like(p);
-        for (AdamGroup& g : adam.groups) {
-          if (std::string_view(g.name).rfind("bs_", 0) == 0 && g.name != std::string_view("bs_node")) g.m.clear(), g.v.clear();
-        }
-        say(fmt::format("train: pruned the blendshapes to {} of {} rows per attribute", o.keep, p.model.num_gaussians()));
+  // One iteration: a random training view, forward, the image loss, backward with the
+  // regularisers, one Adam step at the decayed learning rate.
+  ImageLoss step(int done) {
+    const View& v = views_[rng_() % views_.size()];
+    const core::Camera& camera = capture_.cameras[v.camera].camera;
+    decoder_.forward(p_, capture_.frames[v.frame].pose, cloud_);
+    raster_.forward(cloud_, camera, {capture_.background[0], capture_.background[1], capture_.background[2]}, image_);
+    target_.resize(v.rgb.size());
+    for (size_t i = 0; i < v.rgb.size(); ++i) target_[i] = static_cast<float>(v.rgb[i]) / 255.0f;
+    const ImageLoss l = image_loss(image_, target_, camera.width, camera.height, o_.lambda_ssim, &gimg_);
+    dcloud_.resize(cloud_.size());
+    raster_.backward(gimg_, dcloud_);
+    grads_.zero_like(p_);
+    regularise();
+    decoder_.backward(p_, dcloud_, grads_, &dcorr_);
+    // Learning rates decay exponentially to 10% over the run.
+    const double progress = static_cast<double>(done) / std::max(1, total_iterations_);
+    adam_.step_all(std::pow(0.1, progress), &pool_);
+    return l;
+  }
+
+  // The regularisers' gradients: stage 1's sparsity constraint on the decoded correctives (L1),
+  // and the penalty on decoded scales above max_scale (base and corrective alike).
+  void regularise() {
+    const Correctives& corr = decoder_.correctives();
+    const size_t n = cloud_.size();
+    dcorr_.dq.assign(4 * n, 0.0f);
+    dcorr_.dlog_s.assign(3 * n, 0.0f);
+    dcorr_.dc.assign(3 * n, 0.0f);
+    if (stage_ == 1 && o_.lambda_corrective > 0) {
+      const float w = static_cast<float>(o_.lambda_corrective / static_cast<double>(n));
+      auto sgn = [](float x) { return x > 0 ? 1.0f : (x < 0 ? -1.0f : 0.0f); };
+      for (size_t i = 0; i < 4 * n; ++i) dcorr_.dq[i] = 0.02f * w * sgn(corr.dq[i]);
+      for (size_t i = 0; i < 3 * n; ++i) {
+        dcorr_.dlog_s[i] = w * sgn(corr.dlog_s[i]);
+        dcorr_.dc[i] = 0.002f * w * sgn(corr.dc[i]);
       }
-      if (iterations > 0) say("train: stage 2 (fine-tune without the corrective constraint)");
     }
-    const int done_before = stage == 1 ? 0 : o.stage1_iterations;
-    for (int it = start; it < iterations; ++it) {
-      const View& v = views[rng() % views.size()];
-      const core::Camera& camera = capture.cameras[v.camera].camera;
-      const core::PoseParams& pose = capture.frames[v.frame].pose;
-      decoder.forward(p, pose, cloud);
-      raster.forward(cloud, camera, {capture.background[0], capture.background[1], capture.background[2]}, image);
-      target.resize(v.rgb.size());
-      for (size_t i = 0; i < v.rgb.size(); ++i) target[i] = static_cast<float>(v.rgb[i]) / 255.0f;
-      const ImageLoss l = image_loss(image, target, camera.width, camera.height, o.lambda_ssim, &gimg);
-      dcloud.resize(cloud.size());
-      raster.backward(gimg, dcloud);
-      // Regularisers on the decoded correctives and scales.
-      const Correctives& corr = decoder.correctives();
-      const size_t n = cloud.size();
-      dcorr.dq.assign(4 * n, 0.0f);
-      dcorr.dlog_s.assign(3 * n, 0.0f);
-      dcorr.dc.assign(3 * n, 0.0f);
-      if (stage == 1 && o.lambda_corrective > 0) {
-        const float w = static_cast<float>(o.lambda_corrective / static_cast<double>(n));
-        auto sgn = [](float x) { return x > 0 ? 1.0f : (x < 0 ? -1.0f : 0.0f); };
-        for (size_t i = 0; i < 4 * n; ++i) dcorr.dq[i] = 0.02f * w * sgn(corr.dq[i]);
-        for (size_t i = 0; i < 3 * n; ++i) {
-          dcorr.dlog_s[i] = w * sgn(corr.dlog_s[i]);
-          dcorr.dc[i] = 0.002f * w * sgn(corr.dc[i]);
-        }
-      }
-      grads.zero_like(p);
-      // Scale penalty on the decoded scales (base and corrective alike).
-      if (o.lambda_scale > 0) {
-        const float w = static_cast<float>(o.lambda_scale / static_cast<double>(n));
-        for (size_t k = 0; k < n; ++k) {
-          for (int a = 0; a < 3; ++a) {
-            const size_t i = 3 * k + static_cast<size_t>(a);
-            const float s = std::exp(p.model.log_scale[i] + corr.dlog_s[i]);
-            if (s > o.max_scale) {
-              dcorr.dlog_s[i] += w * s;
-              grads.log_scale[i] += w * s;
-            }
+    if (o_.lambda_scale > 0) {
+      const float w = static_cast<float>(o_.lambda_scale / static_cast<double>(n));
+      for (size_t k = 0; k < n; ++k) {
+        for (size_t a = 0; a < 3; ++a) {
+          const size_t i = 3 * k + a;
+          const float scale = std::exp(p_.model.log_scale[i] + corr.dlog_s[i]);
+          if (scale > o_.max_scale) {
+            dcorr_.dlog_s[i] += w * scale;
+            grads_.log_scale[i] += w * scale;
           }
         }
-      }
-      decoder.backward(p, dcloud, grads, &dcorr);
-      // Learning rates decay exponentially to 10% over the run.
-      const double progress = static_cast<double>(done_before + it) / std::max(1, total_iterations);
-      adam.step_all(std::pow(0.1, progress), &pool);
-      ema_loss += l.total;
-      ema_mse += l.mse;
-      ++ema_count;
-      const bool last = it + 1 == iterations;
-      if ((it + 1) % o.log_every == 0 || last) {
-        const double loss = ema_loss / ema_count, mse = ema_mse / ema_count;
-        const double psnr = 10 * std::log10(1.0 / std::max(mse, 1e-12));
-        ema_loss = ema_mse = 0;
-        ema_count = 0;
-        const double elapsed = seconds_since(t0);
-        log.push_back({stage, it + 1, loss, l.l1, l.dssim, psnr, elapsed});
-        if (csv) csv << fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.3f},{:.1f}\n", stage, it + 1, loss, l.l1, l.dssim, psnr, elapsed) << std::flush;
-        const int done = done_before + it + 1;
-        const double rate = (done - first_done) / std::max(elapsed, 1e-9);  // this process's iterations per second
-        const double eta = (total_iterations - done) / std::max(rate, 1e-9);
-        const std::string line = fmt::format("stage {} [{}] {}/{}  loss {:.4f}  psnr {:.2f} dB  {:.0f} it/s  eta {}", stage,
-                                             bar(static_cast<double>(done) / total_iterations), done, total_iterations, loss, psnr,
-                                             rate, duration(eta));
-        if (o.progress_bar && tty) {
-          fmt::print(stderr, "\r{}\x1b[K", line);
-          if (last) fmt::print(stderr, "\n");
-        } else if (o.progress_bar && ((it + 1) % (o.log_every * 10) == 0 || last)) {
-          say(line);
-        }
-      }
-      if (!o.checkpoint.empty() && ((it + 1) % o.checkpoint_every == 0 || last)) {
-        if (auto s = save_checkpoint(o.checkpoint, last ? stage + 1 : stage, last ? 0 : it + 1, adam, p); !s) return s.error();
       }
     }
   }
-  if (!o.plot_png.empty()) draw_plot(log, o.plot_png);
-  TrainResult r;
-  r.model = p.model;
-  for (size_t k = 0; k < r.model.opacity.size(); ++k) r.model.opacity[k] = 1.0f / (1.0f + std::exp(-p.opacity_logit[k]));
-  r.model.generator = "splatcast-train";
-  r.model.training_set = capture.name;
-  r.model.seed = o.seed;
-  r.model.name = capture.name;
-  r.seconds = seconds_since(t0);
-  if (!log.empty()) {
-    r.final_loss = log.back().loss;
-    r.final_psnr = log.back().psnr;
+
+  // The run log (CSV and curves), the progress line and the checkpoint after iteration `it`.
+  core::Status record(const ImageLoss& l, int it, int iterations, int done_before) {
+    ema_loss_ += l.total;
+    ema_mse_ += l.mse;
+    ++ema_count_;
+    const bool last = it + 1 == iterations;
+    if ((it + 1) % o_.log_every == 0 || last) {
+      const double loss = ema_loss_ / ema_count_, mse = ema_mse_ / ema_count_;
+      const double psnr = 10 * std::log10(1.0 / std::max(mse, 1e-12));
+      ema_loss_ = ema_mse_ = 0;
+      ema_count_ = 0;
+      const double elapsed = seconds_since(t0_);
+      log_.push_back({stage_, it + 1, loss, l.l1, l.dssim, psnr, elapsed});
+      if (csv_) csv_ << fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.3f},{:.1f}\n", stage_, it + 1, loss, l.l1, l.dssim, psnr, elapsed) << std::flush;
+      const int done = done_before + it + 1;
+      const double rate = (done - first_done_) / std::max(elapsed, 1e-9);  // this process's iterations per second
+      const double eta = (total_iterations_ - done) / std::max(rate, 1e-9);
+      const std::string line = fmt::format("stage {} [{}] {}/{}  loss {:.4f}  psnr {:.2f} dB  {:.0f} it/s  eta {}", stage_,
+                                           bar(static_cast<double>(done) / total_iterations_), done, total_iterations_, loss, psnr,
+                                           rate, duration(eta));
+      if (o_.progress_bar && tty_) {
+        fmt::print(stderr, "\r{}\x1b[K", line);
+        if (last) fmt::print(stderr, "\n");
+      } else if (o_.progress_bar && ((it + 1) % (o_.log_every * 10) == 0 || last)) {
+        say(line);
+      }
+    }
+    if (!o_.checkpoint.empty() && ((it + 1) % o_.checkpoint_every == 0 || last)) {
+      return save_checkpoint(o_.checkpoint, last ? stage_ + 1 : stage_, last ? 0 : it + 1, adam_, p_);
+    }
+    return core::ok_status();
   }
-  return r;
+
+  const Capture& capture_;
+  const TrainOptions& o_;
+  Say say_;
+  const Clock::time_point t0_ = Clock::now();
+  const bool tty_ = isatty(2) != 0;
+  core::ThreadPool& pool_;
+  DiffDecoder decoder_;
+  DiffRasterizer<float> raster_;
+  Params p_;
+  Grads grads_;
+  Adam adam_;
+  std::vector<View> views_;
+  int stage_ = 1, start_ = 0, total_iterations_ = 0, first_done_ = 0;
+  std::vector<LogRow> log_;
+  std::ofstream csv_;
+  std::mt19937_64 rng_;
+  Cloud<float> cloud_, dcloud_;
+  Correctives dcorr_;
+  std::vector<float> image_, target_, gimg_;
+  double ema_loss_ = 0, ema_mse_ = 0;
+  int ema_count_ = 0;
+};
+
+}  // namespace
+
+core::Result<TrainResult> train(const Capture& capture, const TrainOptions& o, const std::function<void(const std::string&)>& say_fn) {
+  TrainingRun run(capture, o, say_fn);
+  if (auto s = run.load(); !s) return s.error();
+  if (auto s = run.resume_and_open_log(); !s) return s.error();
+  if (auto s = run.run_stages(); !s) return s.error();
+  return run.finish();
 }
 
 core::Result<EvalResult> evaluate(const Capture& capture, const std::filesystem::path& model_file, const std::filesystem::path& out_dir, int stride) {
