@@ -27,13 +27,13 @@ run: build
 	@mkdir -p $(DEMO_DIR)/avatars
 	@rm -f $(DEMO_DIR)/avatars/*.sca
 	@if [ "$(DEMO)" = procedural ] || [ ! -f assets/demo-avatar.sca ]; then \
-	  test -f $(DEMO_DIR)/demo.sca || build/release/tools/splatcast make-demo -o $(DEMO_DIR)/demo.sca; \
+	  test -f $(DEMO_DIR)/demo.sca || build/release/bin/splatcast make-demo -o $(DEMO_DIR)/demo.sca; \
 	  cp $(DEMO_DIR)/demo.sca $(DEMO_DIR)/avatars/demo.sca; \
 	else cp assets/demo-avatar.sca $(DEMO_DIR)/avatars/demo.sca; fi
-	@build/release/tools/splatcast info $(DEMO_DIR)/avatars/demo.sca | head -4
-	@echo "watch natively:  build/release/client-native/splatcast-client --server ws://127.0.0.1:$(HTTP_PORT) --room demo -o $(DEMO_DIR)/view/frame.png"
-	@echo "publish a BVH:   build/release/tools/splatcast-publish --server ws://127.0.0.1:$(HTTP_PORT) --room demo --source ../shared/data/<file>.bvh --offset 1,0"
-	@exec build/release/server/splatcast-server --avatars $(DEMO_DIR)/avatars --http-port $(HTTP_PORT) --grpc-port $(GRPC_PORT) \
+	@build/release/bin/splatcast info $(DEMO_DIR)/avatars/demo.sca | head -4
+	@echo "watch natively:  build/release/bin/splatcast-client --server ws://127.0.0.1:$(HTTP_PORT) --room demo -o $(DEMO_DIR)/view/frame.png"
+	@echo "publish a BVH:   build/release/bin/splatcast-publish --server ws://127.0.0.1:$(HTTP_PORT) --room demo --source ../shared/data/<file>.bvh --offset 1,0"
+	@exec build/release/bin/splatcast-server --avatars $(DEMO_DIR)/avatars --http-port $(HTTP_PORT) --grpc-port $(GRPC_PORT) \
 	  --demo-room demo --demo-motion walk
 
 build-asan: deps
@@ -82,11 +82,11 @@ bench-ablation: build
 # Retrain the committed demo avatar: the synthetic capture, then the small preset (about 10 minutes here).
 demo-avatar: build
 	@mkdir -p build/demo-avatar assets
-	@test -f build/demo-avatar/capture/capture.json || build/release/trainer/splatcast-train synth -o build/demo-avatar/capture
-	@build/release/trainer/splatcast-train train build/demo-avatar/capture -o assets/demo-avatar.sca --preset small \
+	@test -f build/demo-avatar/capture/capture.json || build/release/bin/splatcast-train synth -o build/demo-avatar/capture
+	@build/release/bin/splatcast-train train build/demo-avatar/capture -o assets/demo-avatar.sca --preset small \
 	  --log build/demo-avatar/run.csv --plot build/demo-avatar/curves.png --checkpoint build/demo-avatar/checkpoint.bin --eval build/demo-avatar/eval
 
-# Regenerate client-web/gen and client-web/vendor after changing proto/, shaders/wgsl/ or layouts.def.
+# Regenerate client-web/gen and client-web/vendor after changing proto/, shaders/wgsl/ or contract/contract.def.
 web-codegen: deps
 	@node scripts/web-codegen.mjs
 

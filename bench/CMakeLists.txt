@@ -13,5 +13,5 @@ target_link_libraries(bench_hash PRIVATE splatcast::core splatcast::protocol spl
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BENCH_NATS REQUIRED IMPORTED_TARGET libnats)
 add_executable(bench_nats_fanout bench_nats_fanout.cpp)
-target_link_libraries(bench_nats_fanout PRIVATE splatcast::protocol splatcast::tools_args PkgConfig::BENCH_NATS nlohmann_json::nlohmann_json
+target_link_libraries(bench_nats_fanout PRIVATE splatcast::protocol splatcast::cli PkgConfig::BENCH_NATS nlohmann_json::nlohmann_json
                       splatcast::warnings)

@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${SPLATCAST_BUILD:-build/release}
-TRAIN="$BUILD/trainer/splatcast-train"
+TRAIN="$BUILD/bin/splatcast-train"
 CAPTURE=${1:-build/ablation/capture}
 ITER1=${2:-3000}
 ITER2=${3:-1000}

@@ -21,7 +21,7 @@ mon_port=$(free_port)
 nats-server -a 127.0.0.1 -p "$nats_port" -m "$mon_port" >"$work/nats.log" 2>&1 &
 pids+=($!)
 start_node() {  # start_node NAME -> prints the HTTP port
-  "$BUILD/server/splatcast-server" --avatars build/demo/avatars --http-port 0 --grpc-port 0 --port-file "$work/$1.json" \
+  "$BUILD/bin/splatcast-server" --avatars build/demo/avatars --http-port 0 --grpc-port 0 --port-file "$work/$1.json" \
     --nats "nats://127.0.0.1:$nats_port" --node-id "$1" --log-level warn >"$work/$1.log" 2>&1 &
   echo $! >>"$work/pids"
   for _ in $(seq 600); do
@@ -43,7 +43,7 @@ for phase in one two; do
   servers="ws://127.0.0.1:$a"
   if [ "$phase" = two ]; then servers="ws://127.0.0.1:$a,ws://127.0.0.1:$b"; fi
   read -r im0 ib0 < <(varz)
-  "$BUILD/tools/splatcast-loadtest" --server "$servers" --subscribers "$N" --rate 60 --duration "$SECS" --warmup 2 \
+  "$BUILD/bin/splatcast-loadtest" --server "$servers" --subscribers "$N" --rate 60 --duration "$SECS" --warmup 2 \
     --room "cluster-$phase" --json "$work/$phase.json" | sed -n '/^| nodes/,/^$/p'
   read -r im1 ib1 < <(varz)
   python3 - "$work/$phase.json" "cluster-$phase-0-$N" "$im0" "$ib0" "$im1" "$ib1" <<'PY'

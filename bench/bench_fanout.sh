@@ -14,12 +14,12 @@ trap 'kill $(cat "$work/pid" 2>/dev/null) 2>/dev/null || true; rm -rf "$work"' E
 mkdir -p build/demo/avatars
 if [ -f build/demo/demo.sca ] && [ ! -f build/demo/avatars/demo.sca ]; then ln -f build/demo/demo.sca build/demo/avatars/demo.sca; fi
 ulimit -n "$(ulimit -Hn)"
-"$BUILD/server/splatcast-server" --avatars build/demo/avatars --http-port 0 --grpc-port 0 --port-file "$work/ports.json" \
+"$BUILD/bin/splatcast-server" --avatars build/demo/avatars --http-port 0 --grpc-port 0 --port-file "$work/ports.json" \
   --log-level warn > "$work/server.log" 2>&1 &
 echo $! > "$work/pid"
 for _ in $(seq 600); do [ -s "$work/ports.json" ] && break; sleep 0.1; done
 [ -s "$work/ports.json" ] || { cat "$work/server.log"; exit 1; }
 port=$(sed 's/.*"http_port":\([0-9]*\).*/\1/' "$work/ports.json")
 echo "bench_fanout: server pid $(cat "$work/pid") on :$port, $(nproc) cores; phases $LIST, ${SECONDS_PER_PHASE} s each"
-"$BUILD/tools/splatcast-loadtest" --server "ws://127.0.0.1:$port" --subscribers "$LIST" --rate 60 \
+"$BUILD/bin/splatcast-loadtest" --server "ws://127.0.0.1:$port" --subscribers "$LIST" --rate 60 \
   --duration "$SECONDS_PER_PHASE" --warmup 2 --json "${JSON_OUT:-build/bench_fanout.json}"

@@ -11,7 +11,7 @@
 #include "bench_common.h"
 #include "portable_sha256.h"
 #include "splatcast/core/sha256.h"
-#include "splatcast/server/token.h"
+#include "splatcast/protocol/token.h"
 
 namespace {
 
@@ -58,23 +58,23 @@ int main() {
     return 1;
   }
   // A token verification: one HMAC over the header and payload (about 200 bytes), plus JSON.
-  server::TokenClaims claims;
+  protocol::TokenClaims claims;
   claims.identity = "studio-1";
   claims.room = "demo";
-  claims.grants = server::kGrantPublish | server::kGrantSubscribe;
+  claims.grants = protocol::kGrantPublish | protocol::kGrantSubscribe;
   claims.issued_at = 1'800'000'000;
   claims.not_before = claims.issued_at;
   claims.expires = claims.issued_at + 3600;
   const std::string secret = "bench-secret-0123456789abcdef0123";
-  const std::string token = server::issue_token(claims, secret);
+  const std::string token = protocol::issue_token(claims, secret);
   constexpr int kTokens = 20000;
   const double verify_ms = median_ms(5, [&] {
     for (int i = 0; i < kTokens; ++i) {
-      if (!server::verify_token(token, secret, claims.issued_at + 10)) std::abort();
+      if (!protocol::verify_token(token, secret, claims.issued_at + 10)) std::abort();
     }
   });
   const double hmac_ms = median_ms(5, [&] {
-    for (int i = 0; i < kTokens; ++i) (void)server::hmac_sha256(secret, token);
+    for (int i = 0; i < kTokens; ++i) (void)protocol::hmac_sha256(secret, token);
   });
 
   fmt::print("bench_hash: median of 9 runs (20 MB) and of 5 runs of {} tokens\n\n", kTokens);

@@ -24,12 +24,12 @@
 #include <vector>
 
 #include "splatcast/core/motion.h"
-#include "splatcast/server/protocol.h"
-#include "splatcast/tools/args.h"
+#include "splatcast/protocol/protocol.h"
+#include "splatcast/cli/args.h"
 
 using namespace splatcast;
-using tools::Args;
-using tools::UsageError;
+using cli::Args;
+using cli::UsageError;
 
 namespace {
 
@@ -68,7 +68,7 @@ void on_message(natsConnection*, natsSubscription*, natsMsg* msg, void* closure)
   const auto bytes = static_cast<uint64_t>(natsMsg_GetDataLength(msg));
   natsMsg_Destroy(msg);
   if (!ok) return;
-  const int64_t latency = server::unix_time_us() - f.capture_time_us();
+  const int64_t latency = protocol::unix_time_us() - f.capture_time_us();
   std::lock_guard lock(s->stats->mu);
   if (s->last != 0 && f.sequence() > s->last + 1 && s->stats->measuring) s->stats->gaps += f.sequence() - s->last - 1;
   s->last = std::max(s->last, f.sequence());
@@ -95,7 +95,7 @@ std::optional<std::pair<double, double>> process_usage(long pid) {
   return std::make_pair(cpu, rss);
 }
 
-double percentile(std::vector<int64_t>& v, double p) { return tools::percentile(v, p) / 1000.0; }
+double percentile(std::vector<int64_t>& v, double p) { return cli::percentile(v, p) / 1000.0; }
 
 }  // namespace
 
@@ -117,9 +117,9 @@ int run(int argc, char** argv) {
   args.finish();
   if (url.empty()) throw UsageError{"--nats nats://host:port is required"};
   std::vector<int> phases;
-  for (const auto& item : tools::split_list(list)) phases.push_back(std::stoi(item));
+  for (const auto& item : cli::split_list(list)) phases.push_back(std::stoi(item));
 
-  tools::raise_open_file_limit();
+  cli::raise_open_file_limit();
   nats_Open(-1);
   nats_SetMessageDeliveryPoolSize(delivery_threads);
   auto motion = core::procedural_motion("walk", 4.0, 60.0);
@@ -164,13 +164,13 @@ int run(int argc, char** argv) {
     std::atomic<bool> stop{false};
     std::thread publisher([&] {
       const auto start = std::chrono::steady_clock::now();
-      const int64_t start_us = server::unix_time_us();
+      const int64_t start_us = protocol::unix_time_us();
       for (uint64_t k = 0; !stop; ++k) {
         const double t = static_cast<double>(k) / rate;
         std::this_thread::sleep_until(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t)));
         const size_t frames = motion->frames.size();
         proto::PoseFrame f;
-        server::encode_pose(motion->frames[static_cast<size_t>(std::fmod(t * motion->fps, static_cast<double>(frames))) % frames], f);
+        protocol::encode_pose(motion->frames[static_cast<size_t>(std::fmod(t * motion->fps, static_cast<double>(frames))) % frames], f);
         f.set_stream_id(1);
         f.set_sequence(k + 1);
         f.set_capture_time_us(start_us + static_cast<int64_t>(t * 1e6));
@@ -181,7 +181,7 @@ int run(int argc, char** argv) {
     });
     std::this_thread::sleep_for(std::chrono::duration<double>(warmup));
     const auto before = process_usage(server_pid);
-    const double cpu_before = tools::process_cpu_seconds();
+    const double cpu_before = cli::process_cpu_seconds();
     const auto t0 = std::chrono::steady_clock::now();
     {
       std::lock_guard lock(stats.mu);
@@ -190,7 +190,7 @@ int run(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::duration<double>(duration));
     const auto after = process_usage(server_pid);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double loadgen = (tools::process_cpu_seconds() - cpu_before) / seconds;
+    const double loadgen = (cli::process_cpu_seconds() - cpu_before) / seconds;
     stop = true;
     publisher.join();
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -262,4 +262,4 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-int main(int argc, char** argv) { return tools::run_program("bench_nats_fanout", [&] { return run(argc, argv); }); }
+int main(int argc, char** argv) { return cli::run_program("bench_nats_fanout", [&] { return run(argc, argv); }); }

@@ -20,7 +20,7 @@ pids=()
 trap 'for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; rm -rf "$work"' EXIT
 mkdir -p build/demo/avatars
 if [ -f build/demo/demo.sca ] && [ ! -f build/demo/avatars/demo.sca ]; then ln -f build/demo/demo.sca build/demo/avatars/demo.sca; fi
-[ -n "$(ls build/demo/avatars/*.sca 2>/dev/null)" ] || "$BUILD/tools/splatcast" make-demo -o build/demo/avatars/demo.sca >/dev/null
+[ -n "$(ls build/demo/avatars/*.sca 2>/dev/null)" ] || "$BUILD/bin/splatcast" make-demo -o build/demo/avatars/demo.sca >/dev/null
 ulimit -n "$(ulimit -Hn)"
 free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
 
@@ -28,14 +28,14 @@ free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",
 splatcast() {  # splatcast OUT.json loadtest-args...
   local out=$1; shift
   rm -f "$work/ports.json"
-  "$BUILD/server/splatcast-server" --avatars build/demo/avatars --http-port 0 --grpc-port 0 --port-file "$work/ports.json" \
+  "$BUILD/bin/splatcast-server" --avatars build/demo/avatars --http-port 0 --grpc-port 0 --port-file "$work/ports.json" \
     --log-level warn >"$work/server.log" 2>&1 &
   local pid=$!
   pids+=("$pid")
   for _ in $(seq 600); do [ -s "$work/ports.json" ] && break; sleep 0.1; done
   local port
   port=$(sed 's/.*"http_port":\([0-9]*\).*/\1/' "$work/ports.json")
-  "$BUILD/tools/splatcast-loadtest" --server "ws://127.0.0.1:$port" --rate 60 --duration "$SECS" --warmup 2 --json "$out" "$@" \
+  "$BUILD/bin/splatcast-loadtest" --server "ws://127.0.0.1:$port" --rate 60 --duration "$SECS" --warmup 2 --json "$out" "$@" \
     >"$out.txt" 2>&1 || { cat "$out.txt"; exit 1; }
   kill "$pid"; wait "$pid" 2>/dev/null || true
 }

@@ -7,5 +7,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_TOTAL="${1:-600}"
 make build-asan > /dev/null
-exec build/asan/tests/splatcast-soak --server build/asan/server/splatcast-server --work build/asan/soak-long \
+exec build/asan/tests/splatcast-soak --server build/asan/bin/splatcast-server --work build/asan/soak-long \
   --seconds "$SECONDS_TOTAL" --warmup 30 --viewers "${VIEWERS:-200}" --rate "${RATE:-30}"

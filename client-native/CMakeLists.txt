@@ -16,6 +16,3 @@ target_link_libraries(splatcast_net PUBLIC splatcast::protocol PRIVATE nlohmann_
 # Public: every user of Beast in one program must see the same configuration (one ODR).
 target_compile_definitions(splatcast_net PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
 add_library(splatcast::net ALIAS splatcast_net)
-
-add_executable(splatcast-client client/main.cpp)
-target_link_libraries(splatcast-client PRIVATE splatcast::net splatcast::vk splatcast::tools_args spdlog::spdlog splatcast::warnings)

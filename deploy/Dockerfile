@@ -7,7 +7,7 @@ COPY . .
 RUN bash deploy/install-deps.sh --build-only \
  && cmake --preset release -DSPLATCAST_BUILD_TESTS=OFF -DSPLATCAST_BUILD_BENCH=OFF \
  && cmake --build --preset release --target splatcast-server splatcast \
- && build/release/tools/splatcast make-demo -o /avatars/demo.sca
+ && build/release/bin/splatcast make-demo -o /avatars/demo.sca
 
 FROM debian:12-slim
 RUN apt-get update -qq \
@@ -15,7 +15,7 @@ RUN apt-get update -qq \
       libgrpc++1.51 libprotobuf32 libspdlog1.10 libfmt9 libnats3.4 libpng16-16 zlib1g ca-certificates \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 splatcast
-COPY --from=build /src/build/release/server/splatcast-server /src/build/release/tools/splatcast /usr/local/bin/
+COPY --from=build /src/build/release/bin/splatcast-server /src/build/release/bin/splatcast /usr/local/bin/
 COPY --from=build /avatars /var/lib/splatcast/avatars
 COPY --from=build /src/deploy/server.json /etc/splatcast/server.json
 COPY --from=build /src/client-web /usr/share/splatcast/web

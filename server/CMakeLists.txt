@@ -1,16 +1,10 @@
-# splatcast::protocol — the wire rules and tokens, without any network stack (clients, fuzzers).
-add_library(splatcast_protocol STATIC src/protocol.cpp src/token.cpp src/outbox.cpp src/recording.cpp)
-target_include_directories(splatcast_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(splatcast_protocol PUBLIC splatcast::core splatcast::proto nlohmann_json::nlohmann_json
-                      PRIVATE OpenSSL::Crypto ZLIB::ZLIB spdlog::spdlog splatcast::warnings)
-add_library(splatcast::protocol ALIAS splatcast_protocol)
-
 # splatcast::server — the room hub, the avatar store, metrics, and the Beast and gRPC transports.
 # Debian ships cnats' CMake config without the static library it names, so pkg-config finds it.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NATS REQUIRED IMPORTED_TARGET libnats)
 add_library(splatcast_server STATIC src/hub.cpp src/avatar_store.cpp src/metrics.cpp src/demo_publisher.cpp src/local_connection.cpp src/static_files.cpp src/tcp_probe.cpp
                                     src/http_server.cpp src/grpc_server.cpp src/nats_bus.cpp)
+target_include_directories(splatcast_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(splatcast_server PUBLIC splatcast::protocol Boost::headers spdlog::spdlog
                       PRIVATE splatcast::proto_grpc gRPC::grpc++_reflection PkgConfig::NATS splatcast::warnings)
 target_compile_definitions(splatcast_server PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
@@ -22,7 +16,3 @@ if(SPLATCAST_IO_URING)
   target_link_libraries(splatcast_server PUBLIC PkgConfig::URING)
 endif()
 add_library(splatcast::server ALIAS splatcast_server)
-
-add_executable(splatcast-server main.cpp)
-target_link_libraries(splatcast-server PRIVATE splatcast::server splatcast::tools_args splatcast::warnings)
-target_compile_definitions(splatcast-server PRIVATE SPLATCAST_WEB_ROOT="${PROJECT_SOURCE_DIR}/client-web")

@@ -79,7 +79,7 @@ set_tests_properties(test_recording PROPERTIES RUN_SERIAL TRUE)
 add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_cli.sh $<TARGET_FILE:splatcast>
                                     ${SPLATCAST_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set_tests_properties(test_cli PROPERTIES TIMEOUT 600)
-add_test(NAME test_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_tools.sh ${PROJECT_BINARY_DIR}
+add_test(NAME test_tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_tools.sh ${PROJECT_BINARY_DIR}/bin
                                       ${CMAKE_CURRENT_BINARY_DIR}/tools-work ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set_tests_properties(test_tools PROPERTIES TIMEOUT 600)
 

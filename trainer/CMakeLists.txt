@@ -1,6 +1,6 @@
 # splatcast::train — the trainer (DESIGN §8): capture format, synthetic captures, the
-# differentiable decoder and rasterizer, losses, the training loop and evaluation; and the
-# splatcast-train program.
+# differentiable decoder and rasterizer, losses, the training loop and evaluation (the program is
+# apps/splatcast-train).
 add_library(splatcast_train STATIC
   src/capture.cpp
   src/covariance.cpp
@@ -12,6 +12,3 @@ add_library(splatcast_train STATIC
 target_include_directories(splatcast_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(splatcast_train PUBLIC splatcast::core PRIVATE splatcast::warnings nlohmann_json::nlohmann_json)
 add_library(splatcast::train ALIAS splatcast_train)
-
-add_executable(splatcast-train main.cpp)
-target_link_libraries(splatcast-train PRIVATE splatcast::train splatcast::tools_args splatcast::warnings)

@@ -9,7 +9,7 @@
 
 #include "splatcast/server/hub.h"
 #include "splatcast/server/local_connection.h"
-#include "splatcast/server/token.h"
+#include "splatcast/protocol/token.h"
 
 namespace srv = splatcast::server;
 

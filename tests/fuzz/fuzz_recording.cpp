@@ -5,18 +5,18 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "splatcast/server/recording.h"
+#include "splatcast/protocol/recording.h"
 
 using namespace splatcast;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  auto reader = server::RecordingReader::from_bytes(std::string_view(reinterpret_cast<const char*>(data), size));
+  auto reader = protocol::RecordingReader::from_bytes(std::string_view(reinterpret_cast<const char*>(data), size));
   if (!reader) return 0;
   uint64_t last = (*reader)->offset();
   while (auto r = (*reader)->next()) {
     if ((*reader)->offset() <= last) std::abort();  // always forward
     last = (*reader)->offset();
-    if (r->type == server::RecordType::kFrame && !proto::PoseFrame().ParseFromString(r->payload)) std::abort();
+    if (r->type == protocol::RecordType::kFrame && !proto::PoseFrame().ParseFromString(r->payload)) std::abort();
   }
   if ((*reader)->offset() > size) std::abort();
   return 0;

@@ -20,7 +20,7 @@
 #include "splatcast/core/file_io.h"
 #include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
-#include "splatcast/server/protocol.h"
+#include "splatcast/protocol/protocol.h"
 
 namespace splatcast::test {
 
@@ -33,9 +33,9 @@ inline proto::PoseFrame make_frame(uint64_t seq, float x = 0) {
   pose[0] = x;
   pose[3 + 5] = 0.001f * static_cast<float>(seq % 500);
   proto::PoseFrame f;
-  server::encode_pose(pose, f);
+  protocol::encode_pose(pose, f);
   f.set_sequence(seq);
-  f.set_capture_time_us(server::unix_time_us());
+  f.set_capture_time_us(protocol::unix_time_us());
   return f;
 }
 

@@ -18,7 +18,7 @@
 #include "server/server_process.h"
 #include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
-#include "splatcast/server/protocol.h"
+#include "splatcast/protocol/protocol.h"
 
 namespace splatcast {
 namespace {
@@ -111,9 +111,9 @@ core::Status send_frame(net::SessionClient& c, uint64_t seq) {
   core::PoseParams pose{};
   pose[0] = 0.001f * static_cast<float>(seq);
   proto::ClientMessage m;
-  server::encode_pose(pose, *m.mutable_frame());
+  protocol::encode_pose(pose, *m.mutable_frame());
   m.mutable_frame()->set_sequence(seq);
-  m.mutable_frame()->set_capture_time_us(server::unix_time_us());
+  m.mutable_frame()->set_capture_time_us(protocol::unix_time_us());
   return c.send(m);
 }
 

@@ -15,8 +15,8 @@
 #include "splatcast/core/model_file.h"
 #include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
-#include "splatcast/server/protocol.h"
-#include "splatcast/server/token.h"
+#include "splatcast/protocol/protocol.h"
+#include "splatcast/protocol/token.h"
 
 namespace splatcast {
 namespace {
@@ -53,16 +53,16 @@ std::optional<proto::ServerMessage> join(net::SessionClient& c, const std::strin
   }
 }
 
-std::string token(uint32_t grants = server::kGrantPublish | server::kGrantSubscribe) {
+std::string token(uint32_t grants = protocol::kGrantPublish | protocol::kGrantSubscribe) {
   const int64_t now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-  server::TokenClaims c;
+  protocol::TokenClaims c;
   c.identity = "tester";
   c.room = "*";
   c.grants = grants;
   c.issued_at = now;
   c.not_before = now;
   c.expires = now + 600;
-  return server::issue_token(c, kSecret);
+  return protocol::issue_token(c, kSecret);
 }
 
 void write_bytes(const fs::path& path, std::span<const std::byte> bytes) {
@@ -118,7 +118,7 @@ TEST(Hardening, TokenModeServesThePageButNotTheAvatarsWithoutAToken) {
   EXPECT_EQ(get("/v1/avatars"), 401);
   EXPECT_EQ(get(model), 401);
   EXPECT_EQ(get(model, {{"Authorization", "Bearer not-a-token"}}), 401);
-  const std::string t = token(server::kGrantSubscribe);
+  const std::string t = token(protocol::kGrantSubscribe);
   EXPECT_EQ(get("/v1/avatars", {{"Authorization", "Bearer " + t}}), 200);
   EXPECT_EQ(get(model, {{"Authorization", "Bearer " + t}}), 200);
   EXPECT_EQ(get(model + "?token=" + t), 200);

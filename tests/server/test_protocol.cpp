@@ -7,8 +7,8 @@
 #include "core/test_support.h"
 #include "splatcast/server/hub.h"
 #include "splatcast/server/http_server.h"
-#include "splatcast/server/protocol.h"
-#include "splatcast/server/token.h"
+#include "splatcast/protocol/protocol.h"
+#include "splatcast/protocol/token.h"
 
 namespace splatcast::server {
 namespace {

@@ -14,8 +14,8 @@
 #include "server/server_process.h"
 #include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
-#include "splatcast/server/protocol.h"
-#include "splatcast/server/token.h"
+#include "splatcast/protocol/protocol.h"
+#include "splatcast/protocol/token.h"
 
 namespace splatcast {
 namespace {
@@ -29,7 +29,7 @@ constexpr char kSecret[] = "integration-secret-0123456789abcdef";
 using test::content_id;
 float root_x(const proto::PoseFrame& f) {
   core::PoseParams pose{};
-  return server::decode_pose(f, pose) ? std::numeric_limits<float>::quiet_NaN() : pose[0];
+  return protocol::decode_pose(f, pose) ? std::numeric_limits<float>::quiet_NaN() : pose[0];
 }
 
 using test::make_frame;
@@ -309,13 +309,13 @@ TEST_F(OpenServer, BadInputIsAnsweredWhileTheRoomGoesOn) {
   core::PoseParams nan_pose{};
   nan_pose[1] = std::numeric_limits<float>::quiet_NaN();
   *f.mutable_frame() = make_frame(2);
-  server::encode_pose(nan_pose, *f.mutable_frame());
+  protocol::encode_pose(nan_pose, *f.mutable_frame());
   ASSERT_TRUE(bad->send(f));
   expect_error(proto::ERROR_INVALID_FRAME, "pose[1]: not finite");
   core::PoseParams twisted{};
   twisted[6] = 7.0f;  // joint 1's axis-angle beyond 2π
   *f.mutable_frame() = make_frame(3);
-  server::encode_pose(twisted, *f.mutable_frame());
+  protocol::encode_pose(twisted, *f.mutable_frame());
   ASSERT_TRUE(bad->send(f));
   expect_error(proto::ERROR_INVALID_FRAME, "axis-angle");
 
@@ -436,20 +436,20 @@ class AuthServer : public ::testing::Test {
 
   static std::string token(const std::string& room, uint32_t grants, int64_t nbf_offset = 0, int64_t exp_offset = 600) {
     const int64_t now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-    server::TokenClaims c;
+    protocol::TokenClaims c;
     c.identity = "tester";
     c.room = room;
     c.grants = grants;
     c.issued_at = now;
     c.not_before = now + nbf_offset;
     c.expires = now + exp_offset;
-    return server::issue_token(c, kSecret);
+    return protocol::issue_token(c, kSecret);
   }
   static ServerProcess* server_;
 };
 ServerProcess* AuthServer::server_ = nullptr;
 
-constexpr uint32_t kBoth = server::kGrantPublish | server::kGrantSubscribe;
+constexpr uint32_t kBoth = protocol::kGrantPublish | protocol::kGrantSubscribe;
 
 TEST_F(AuthServer, ValidTokensWorkOnBothTransports) {
   net::SessionOptions o;
@@ -469,7 +469,7 @@ TEST_F(AuthServer, HandshakeRefusesBadTokens) {
   altered[altered.find('.') + 3] ^= 1;
   const std::string good = token("a", kBoth);
   const std::string payload = good.substr(good.find('.') + 1, good.rfind('.') - good.find('.') - 1);
-  const std::string none = server::base64url_encode(R"({"alg":"none"})") + "." + payload + ".";
+  const std::string none = protocol::base64url_encode(R"({"alg":"none"})") + "." + payload + ".";
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"", "missing"},
       {token("a", kBoth, 0, -3600), "expired"},
@@ -498,7 +498,7 @@ TEST_F(AuthServer, HandshakeRefusesBadTokens) {
 
 TEST_F(AuthServer, RoomAndGrantsAreEnforced) {
   net::SessionOptions o;
-  o.token = token("a", server::kGrantSubscribe);
+  o.token = token("a", protocol::kGrantSubscribe);
   auto ws = net::connect_websocket("127.0.0.1", server_->http_port, o);
   ASSERT_TRUE(ws) << ws.message();
   auto wrong_room = join(**ws, "b", false);

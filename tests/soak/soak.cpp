@@ -31,7 +31,7 @@
 #include "splatcast/core/model_file.h"
 #include "splatcast/core/motion.h"
 #include "splatcast/net/client.h"
-#include "splatcast/server/protocol.h"
+#include "splatcast/protocol/protocol.h"
 
 namespace {
 
@@ -186,9 +186,9 @@ proto::PoseFrame frame_at(const core::PoseSequence& motion, uint64_t seq, double
   const double t = static_cast<double>(seq) / rate;
   const size_t n = motion.frames.size();
   proto::PoseFrame f;
-  server::encode_pose(motion.frames[static_cast<size_t>(t * motion.fps) % n], f);
+  protocol::encode_pose(motion.frames[static_cast<size_t>(t * motion.fps) % n], f);
   f.set_sequence(seq);
-  f.set_capture_time_us(server::unix_time_us());
+  f.set_capture_time_us(protocol::unix_time_us());
   return f;
 }
 

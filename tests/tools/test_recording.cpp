@@ -14,8 +14,8 @@
 #include "server/server_process.h"
 #include "splatcast/session.grpc.pb.h"
 #include "splatcast/core/motion.h"
-#include "splatcast/server/recording.h"
-#include "splatcast/server/token.h"
+#include "splatcast/protocol/recording.h"
+#include "splatcast/protocol/token.h"
 
 using namespace splatcast;
 using namespace std::chrono_literals;
@@ -27,7 +27,7 @@ constexpr const char* kSecret = "recording-test-secret-0123456789";
 
 proto::RecordingStart start_record(const std::string& room) {
   proto::RecordingStart s;
-  s.set_format_version(server::kRecordingVersion);
+  s.set_format_version(protocol::kRecordingVersion);
   s.set_room(room);
   s.set_node_id("test");
   s.set_start_time_us(1'000'000);
@@ -42,12 +42,12 @@ std::string read_all(const fs::path& p) {
 }
 
 struct ReadBack {
-  std::vector<server::Record> records;
+  std::vector<protocol::Record> records;
   std::string stopped;
 };
 ReadBack read_back(std::string_view bytes) {
   ReadBack out;
-  auto r = server::RecordingReader::from_bytes(bytes);
+  auto r = protocol::RecordingReader::from_bytes(bytes);
   if (!r) {
     out.stopped = "open: " + r.message();
     return out;
@@ -59,14 +59,14 @@ ReadBack read_back(std::string_view bytes) {
 
 std::string token(uint32_t grants, const std::string& room = "*") {
   const int64_t now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-  server::TokenClaims c;
+  protocol::TokenClaims c;
   c.identity = "operator";
   c.room = room;
   c.grants = grants;
   c.issued_at = now;
   c.not_before = now;
   c.expires = now + 600;
-  return server::issue_token(c, kSecret);
+  return protocol::issue_token(c, kSecret);
 }
 
 }  // namespace
@@ -77,43 +77,43 @@ TEST(RecordingFormat, WriterAndReaderRoundTripAndEveryTruncationStopsCleanly) {
   const fs::path path = test::temp_dir("rec-format") / "a.scr";
   fs::remove(path);
   {
-    auto w = server::RecordingWriter::create(path, start_record("lobby"), {});
+    auto w = protocol::RecordingWriter::create(path, start_record("lobby"), {});
     ASSERT_TRUE(w.ok()) << w.message();
     proto::Participant p;
     p.set_participant_id(7);
     p.set_stream_id(7);
     p.set_identity("alice");
-    (*w)->append(server::RecordType::kJoined, 1'000'100, p);
+    (*w)->append(protocol::RecordType::kJoined, 1'000'100, p);
     for (uint64_t k = 1; k <= 50; ++k) {
       proto::PoseFrame f = test::make_frame(k, 0.01f * static_cast<float>(k));
       f.set_stream_id(7);
-      (*w)->append(server::RecordType::kFrame, 1'000'100 + static_cast<int64_t>(k) * 1000, f);
+      (*w)->append(protocol::RecordType::kFrame, 1'000'100 + static_cast<int64_t>(k) * 1000, f);
     }
     (*w)->close("done");
     EXPECT_EQ((*w)->frames(), 50u);
   }
   // A recording never overwrites.
-  EXPECT_FALSE(server::RecordingWriter::create(path, start_record("lobby"), {}).ok());
+  EXPECT_FALSE(protocol::RecordingWriter::create(path, start_record("lobby"), {}).ok());
   const std::string bytes = read_all(path);
   auto whole = read_back(bytes);
   EXPECT_EQ(whole.stopped, "");
   ASSERT_EQ(whole.records.size(), 52u);  // joined, 50 frames, end
-  EXPECT_EQ(whole.records.front().type, server::RecordType::kJoined);
-  EXPECT_EQ(whole.records.back().type, server::RecordType::kEnd);
+  EXPECT_EQ(whole.records.front().type, protocol::RecordType::kJoined);
+  EXPECT_EQ(whole.records.back().type, protocol::RecordType::kEnd);
   proto::PoseFrame f;
   ASSERT_TRUE(f.ParseFromString(whole.records[10].payload));
   EXPECT_EQ(f.sequence(), 10u);
   EXPECT_EQ(f.pose(), test::make_frame(10, 0.01f * 10.0f).pose());
 
   // Cut anywhere after the start record: the reader gives the intact prefix and says why it stopped.
-  auto info = server::summarize_recording(path);
+  auto info = protocol::summarize_recording(path);
   ASSERT_TRUE(info.ok()) << info.message();
   EXPECT_TRUE(info->complete());
   EXPECT_EQ(info->frames(), 50u);
   const size_t first_record = 16 + 8 + 9 + start_record("lobby").ByteSizeLong();
   std::set<uint64_t> boundaries;  // where each record ends
   {
-    auto r = server::RecordingReader::from_bytes(bytes);
+    auto r = protocol::RecordingReader::from_bytes(bytes);
     ASSERT_TRUE(r.ok());
     boundaries.insert((*r)->offset());
     while ((*r)->next()) boundaries.insert((*r)->offset());
@@ -146,7 +146,7 @@ TEST(RecordingFormat, WriterAndReaderRoundTripAndEveryTruncationStopsCleanly) {
   v2[8] = 2;
   EXPECT_NE(read_back(v2).stopped.find("version 2"), std::string::npos);
   // A record of a type this build does not know is skipped, not an error.
-  std::string extra = bytes + server::frame_record(static_cast<server::RecordType>(42), 5, "future");
+  std::string extra = bytes + protocol::frame_record(static_cast<protocol::RecordType>(42), 5, "future");
   auto e = read_back(extra);
   EXPECT_EQ(e.stopped, "");
   EXPECT_EQ(e.records.size(), whole.records.size());
@@ -155,22 +155,22 @@ TEST(RecordingFormat, WriterAndReaderRoundTripAndEveryTruncationStopsCleanly) {
 TEST(RecordingFormat, AFullBufferDropsFramesButNeverEvents) {
   const fs::path path = test::temp_dir("rec-bounded") / "b.scr";
   fs::remove(path);
-  server::RecordingWriterOptions o;
+  protocol::RecordingWriterOptions o;
   o.buffer_bytes = 64 * 1024;
   o.flush_interval = std::chrono::milliseconds(60'000);  // nothing drains while the test fills it
-  auto w = server::RecordingWriter::create(path, start_record("lobby"), o);
+  auto w = protocol::RecordingWriter::create(path, start_record("lobby"), o);
   ASSERT_TRUE(w.ok()) << w.message();
-  for (uint64_t k = 1; k <= 2000; ++k) (*w)->append(server::RecordType::kFrame, static_cast<int64_t>(k), test::make_frame(k));
+  for (uint64_t k = 1; k <= 2000; ++k) (*w)->append(protocol::RecordType::kFrame, static_cast<int64_t>(k), test::make_frame(k));
   proto::ParticipantLeft left;
   left.set_participant_id(3);
-  (*w)->append(server::RecordType::kLeft, 3000, left);
+  (*w)->append(protocol::RecordType::kLeft, 3000, left);
   EXPECT_GT((*w)->frames_dropped(), 0u);
   EXPECT_LT((*w)->frames(), 2000u);
   (*w)->close("done");
   auto back = read_back(read_all(path));
   EXPECT_EQ(back.stopped, "");
   ASSERT_GE(back.records.size(), 2u);
-  EXPECT_EQ(back.records[back.records.size() - 2].type, server::RecordType::kLeft);
+  EXPECT_EQ(back.records[back.records.size() - 2].type, protocol::RecordType::kLeft);
   proto::RecordingEnd end;
   ASSERT_TRUE(end.ParseFromString(back.records.back().payload));
   EXPECT_EQ(end.frames_dropped(), (*w)->frames_dropped());
@@ -191,9 +191,9 @@ TEST(RecordingControl, HttpNeedsTheRecordGrantAndServesTheFileWithRanges) {
     EXPECT_TRUE(r) << method << " " << target << ": " << r.message();
     return r ? *r : net::HttpResponse{};
   };
-  const std::string recorder = token(server::kGrantRecord, "studio");
+  const std::string recorder = token(protocol::kGrantRecord, "studio");
   EXPECT_EQ(call("POST", "/v1/rooms/studio/recording", "").status, 401);
-  EXPECT_EQ(call("POST", "/v1/rooms/studio/recording", token(server::kGrantPublish | server::kGrantSubscribe)).status, 403);
+  EXPECT_EQ(call("POST", "/v1/rooms/studio/recording", token(protocol::kGrantPublish | protocol::kGrantSubscribe)).status, 403);
   EXPECT_EQ(call("POST", "/v1/rooms/other/recording", recorder).status, 403) << "a token for another room";
   EXPECT_EQ(call("GET", "/v1/rooms/studio/recording", recorder).status, 405);
   auto started = call("POST", "/v1/rooms/studio/recording", recorder);
@@ -205,7 +205,7 @@ TEST(RecordingControl, HttpNeedsTheRecordGrantAndServesTheFileWithRanges) {
 
   // A publisher in the recorded room (tokens: publish into "studio").
   net::SessionOptions publisher_options;
-  publisher_options.token = token(server::kGrantPublish, "studio");
+  publisher_options.token = token(protocol::kGrantPublish, "studio");
   auto pub = net::connect_websocket("127.0.0.1", port, publisher_options);
   ASSERT_TRUE(pub.ok()) << pub.message();
   proto::ClientMessage join;
@@ -234,8 +234,8 @@ TEST(RecordingControl, HttpNeedsTheRecordGrantAndServesTheFileWithRanges) {
   EXPECT_EQ(listed[0]["frames"], 20);
   EXPECT_EQ(listed[0]["streams"], 1);
   EXPECT_TRUE(listed[0]["complete"].get<bool>());
-  EXPECT_EQ(call("GET", "/v1/recordings", token(server::kGrantSubscribe)).status, 403);
-  EXPECT_EQ(nlohmann::json::parse(call("GET", "/v1/recordings", token(server::kGrantRecord, "elsewhere")).body)["recordings"].size(), 0u)
+  EXPECT_EQ(call("GET", "/v1/recordings", token(protocol::kGrantSubscribe)).status, 403);
+  EXPECT_EQ(nlohmann::json::parse(call("GET", "/v1/recordings", token(protocol::kGrantRecord, "elsewhere")).body)["recordings"].size(), 0u)
       << "a token for another room lists nothing of this one";
 
   const std::string file = read_all(server->dir() / "recordings" / (id + ".scr"));
@@ -253,7 +253,7 @@ TEST(RecordingControl, HttpNeedsTheRecordGrantAndServesTheFileWithRanges) {
   EXPECT_EQ(tail.status, 206);
   EXPECT_EQ(tail.body, file.substr(100));
   EXPECT_EQ(call("GET", "/v1/recordings/" + id, recorder, {{"Range", fmt::format("bytes={}-", file.size())}}).status, 416);
-  EXPECT_EQ(call("GET", "/v1/recordings/" + id, token(server::kGrantRecord, "elsewhere")).status, 403);
+  EXPECT_EQ(call("GET", "/v1/recordings/" + id, token(protocol::kGrantRecord, "elsewhere")).status, 403);
   EXPECT_EQ(call("GET", "/v1/recordings/..%2f..%2fsecret", recorder).status, 404);
   EXPECT_EQ(call("GET", "/v1/recordings/nope", recorder).status, 404);
 }
@@ -298,9 +298,9 @@ TEST(RecordingEndToEnd, KilledMidRecordingThenReplayedFaithfully) {
       core::PoseParams pose = (i == 0 ? *walk : *wave).frames[(k - 1) % 60];
       pose[0] += i == 0 ? -0.6f : 0.6f;
       proto::PoseFrame f;
-      server::encode_pose(pose, f);
+      protocol::encode_pose(pose, f);
       f.set_sequence(k);
-      f.set_capture_time_us(server::unix_time_us() - 1500);  // captured a little before it was sent
+      f.set_capture_time_us(protocol::unix_time_us() - 1500);  // captured a little before it was sent
       proto::ClientMessage m;
       *m.mutable_frame() = f;
       ASSERT_TRUE(pubs[i]->send(m).ok());
@@ -316,23 +316,23 @@ TEST(RecordingEndToEnd, KilledMidRecordingThenReplayedFaithfully) {
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(recorder->dir() / "recordings")) files.push_back(e.path());
   ASSERT_EQ(files.size(), 1u);
-  auto reader = server::RecordingReader::open(files[0]);
+  auto reader = protocol::RecordingReader::open(files[0]);
   ASSERT_TRUE(reader.ok()) << reader.message();
   EXPECT_EQ((*reader)->start().room(), "rehearsal");
   std::map<uint32_t, size_t> publisher_of_stream;
   std::map<size_t, std::vector<std::pair<int64_t, proto::PoseFrame>>> recorded;  // by publisher
   bool ended = false;
   while (auto r = (*reader)->next()) {
-    if (r->type == server::RecordType::kJoined) {
+    if (r->type == protocol::RecordType::kJoined) {
       proto::Participant p;
       ASSERT_TRUE(p.ParseFromString(r->payload));
       publisher_of_stream[p.stream_id()] = p.identity() == "alice" ? 0 : 1;
-    } else if (r->type == server::RecordType::kFrame) {
+    } else if (r->type == protocol::RecordType::kFrame) {
       proto::PoseFrame f;
       ASSERT_TRUE(f.ParseFromString(r->payload));
       ASSERT_TRUE(publisher_of_stream.count(f.stream_id())) << "a frame of a stream that never joined";
       recorded[publisher_of_stream[f.stream_id()]].emplace_back(r->time_us, f);
-    } else if (r->type == server::RecordType::kEnd) {
+    } else if (r->type == protocol::RecordType::kEnd) {
       ended = true;
     }
   }
@@ -498,7 +498,7 @@ TEST(RecordingControl, TheRecordRpcStartsAndStops) {
   EXPECT_EQ(info.id(), id);
   EXPECT_EQ(call("booth", true, info).error_code(), grpc::StatusCode::NOT_FOUND);
   EXPECT_EQ(call("bad/room", false, info).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-  auto summary = server::summarize_recording(server->dir() / "recordings" / (id + ".scr"));
+  auto summary = protocol::summarize_recording(server->dir() / "recordings" / (id + ".scr"));
   ASSERT_TRUE(summary.ok()) << summary.message();
   EXPECT_TRUE(summary->complete());
   EXPECT_EQ(summary->frames(), 0u);

@@ -293,7 +293,7 @@ TEST(VmcEndToEnd, ViewerReceivesTheSendersMotionWithinTwoDegrees) {
   // which frame it holds. Garbage and unknown addresses go in between, as on a real network.
   auto motion = core::procedural_motion("wave", 2.0, 30.0);
   ASSERT_TRUE(motion.ok());
-  const int64_t base = server::unix_time_us();
+  const int64_t base = protocol::unix_time_us();
   double worst = 0;
   size_t matched = 0;
   for (size_t k = 0; k < motion->frames.size(); ++k) {
@@ -310,7 +310,7 @@ TEST(VmcEndToEnd, ViewerReceivesTheSendersMotionWithinTwoDegrees) {
       if (!m || !m->has_frame()) continue;
       if (std::llabs(m->frame().capture_time_us() - capture) > 2) continue;  // an earlier frame, already matched
       core::PoseParams got{};
-      ASSERT_FALSE(server::decode_pose(m->frame(), got).has_value());
+      ASSERT_FALSE(protocol::decode_pose(m->frame(), got).has_value());
       worst = std::max(worst, test::max_joint_error_degrees(got, motion->frames[k]));
       found = true;
       ++matched;
@@ -323,7 +323,7 @@ TEST(VmcEndToEnd, ViewerReceivesTheSendersMotionWithinTwoDegrees) {
   EXPECT_TRUE(publisher->log_contains("more than 2000 datagrams this second", 5s)) << publisher->log();
   std::this_thread::sleep_for(1100ms);
   {
-    const int64_t capture = server::unix_time_us();
+    const int64_t capture = protocol::unix_time_us();
     test::VmcSendOptions o;
     o.time_tag = test::osc_time_tag(capture);
     send_datagram(test::vmc_bundle(motion->frames[0], o));

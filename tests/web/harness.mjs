@@ -11,8 +11,8 @@ export const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '
 export const build = process.env.SPLATCAST_BUILD || path.join(root, 'build/release');
 export const sharedData = process.env.SPLATCAST_SHARED_DATA || path.join(root, '../shared/data');
 export const bin = {
-  splatcast: path.join(build, 'tools/splatcast'),
-  server: path.join(build, 'server/splatcast-server'),
+  splatcast: path.join(build, 'bin/splatcast'),
+  server: path.join(build, 'bin/splatcast-server'),
 };
 export const chromiumPath = process.env.CHROMIUM || '/usr/bin/chromium';
 

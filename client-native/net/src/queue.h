@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "splatcast/server/protocol.h"
+#include "splatcast/protocol/protocol.h"
 #include "splatcast/session.pb.h"
 
 namespace splatcast::net {
@@ -21,7 +21,7 @@ class MessageQueue {
     {
       std::lock_guard lock(mu_);
       if (queue_.size() >= max_) queue_.pop_front();  // the oldest goes: a test that never reads
-      queue_.push_back({std::move(message), server::unix_time_us()});
+      queue_.push_back({std::move(message), protocol::unix_time_us()});
     }
     cv_.notify_all();
   }

@@ -10,7 +10,12 @@
 #include <utility>
 #include <vector>
 
-#include "splatcast/server/outbox.h"
+#include "splatcast/protocol/outbox.h"
+
+namespace splatcast::server {
+// The server is built on the wire protocol (splatcast::protocol): its names are used unqualified here.
+using namespace ::splatcast::protocol;
+}  // namespace splatcast::server
 
 namespace splatcast::server {
 

@@ -25,10 +25,15 @@
 #include "splatcast/server/avatar_store.h"
 #include "splatcast/server/bus.h"
 #include "splatcast/server/metrics.h"
-#include "splatcast/server/outbox.h"
-#include "splatcast/server/protocol.h"
-#include "splatcast/server/recording.h"
-#include "splatcast/server/token.h"
+#include "splatcast/protocol/outbox.h"
+#include "splatcast/protocol/protocol.h"
+#include "splatcast/protocol/recording.h"
+#include "splatcast/protocol/token.h"
+
+namespace splatcast::server {
+// The server is built on the wire protocol (splatcast::protocol): its names are used unqualified here.
+using namespace ::splatcast::protocol;
+}  // namespace splatcast::server
 
 namespace splatcast::server {
 

@@ -20,15 +20,15 @@
 #include "splatcast/core/rasterizer.h"
 #include "splatcast/net/client.h"
 #include "splatcast/net/model_fetch.h"
-#include "splatcast/server/protocol.h"
-#include "splatcast/server/recording.h"
-#include "splatcast/tools/args.h"
+#include "splatcast/protocol/protocol.h"
+#include "splatcast/protocol/recording.h"
+#include "splatcast/cli/args.h"
 #include "splatcast/vk/renderer.h"
 
 namespace fs = std::filesystem;
 using namespace splatcast;
-using tools::Args;
-using tools::UsageError;
+using cli::Args;
+using cli::UsageError;
 
 namespace {
 
@@ -216,7 +216,7 @@ core::Result<std::map<std::string, std::shared_ptr<const core::Model>>> models_i
 // Offline: the recording's streams through a RoomView, sampled at `fps` over its time line.
 int render_recording(const fs::path& path, RoomView& view, const fs::path& avatars_dir, const std::optional<net::Endpoint>& http,
                      const std::string& token, const fs::path& cache, double fps, uint64_t max_frames) {
-  auto reader = server::RecordingReader::open(path);
+  auto reader = protocol::RecordingReader::open(path);
   if (!reader) {
     spdlog::error("{}", reader.message());
     return 1;
@@ -264,17 +264,17 @@ int render_recording(const fs::path& path, RoomView& view, const fs::path& avata
       return 1;
     }
     if (max_frames != 0 && view.rendered() >= max_frames) break;
-    if ((r->type == server::RecordType::kPresent || r->type == server::RecordType::kJoined) && participant.ParseFromString(r->payload)) {
+    if ((r->type == protocol::RecordType::kPresent || r->type == protocol::RecordType::kJoined) && participant.ParseFromString(r->payload)) {
       if (auto st = add(participant); !st) {
         spdlog::error("{}", st.message());
         return 1;
       }
-    } else if (r->type == server::RecordType::kLeft && left.ParseFromString(r->payload)) {
+    } else if (r->type == protocol::RecordType::kLeft && left.ParseFromString(r->payload)) {
       streams.erase(left.stream_id());
-    } else if (r->type == server::RecordType::kFrame && frame.ParseFromString(r->payload)) {
+    } else if (r->type == protocol::RecordType::kFrame && frame.ParseFromString(r->payload)) {
       auto it = streams.find(frame.stream_id());
       if (it == streams.end()) continue;
-      if (auto refusal = server::decode_pose(frame, it->second.pose)) continue;
+      if (auto refusal = protocol::decode_pose(frame, it->second.pose)) continue;
       it->second.has_pose = true;
       ++frames;
       if (!first_frame_us) {
@@ -330,8 +330,8 @@ int run(int argc, char** argv) {
   if (!raster_path) throw UsageError{"--raster: " + raster_path.message()};
   vk::RenderOptions vk_options;
   vk_options.raster = *raster_path;
-  if (token.empty()) token = tools::env("SPLATCAST_TOKEN");
-  const std::vector<std::string> servers = tools::split_list(server_url);
+  if (token.empty()) token = cli::env("SPLATCAST_TOKEN");
+  const std::vector<std::string> servers = cli::split_list(server_url);
   for (const auto& url : servers) {
     if (auto e = net::parse_url(url); !e) throw UsageError{"--server: " + e.message()};
   }
@@ -452,7 +452,7 @@ int run(int argc, char** argv) {
     if (welcomed && now - last_ping > std::chrono::seconds(1)) {
       last_ping = now;
       proto::ClientMessage ping;
-      ping.mutable_ping()->set_client_time_us(server::unix_time_us());
+      ping.mutable_ping()->set_client_time_us(protocol::unix_time_us());
       (void)session->send(ping);
     }
     // Everything that has arrived is taken first; a render shows only the newest poses, so a
@@ -524,7 +524,7 @@ int run(int argc, char** argv) {
       auto it = streams.find(f.stream_id());
       if (it == streams.end()) continue;
       Stream& s = it->second;
-      if (auto refusal = server::decode_pose(f, s.pose)) {
+      if (auto refusal = protocol::decode_pose(f, s.pose)) {
         spdlog::warn("stream {}: {}", f.stream_id(), refusal->message);
         continue;
       }
@@ -547,8 +547,8 @@ int run(int argc, char** argv) {
              frames, seconds, static_cast<double>(frames) / seconds, view.rendered(),
              output.empty() ? "" : fmt::format(" to {}", output), gaps);
   fmt::print("  capture->receipt latency: p50 {:.2f} ms, p99 {:.2f} ms; server->receipt (offset {:.2f} ms): p50 {:.2f} ms, p99 {:.2f} ms\n",
-             tools::percentile(capture_latency_ms, 0.5), tools::percentile(capture_latency_ms, 0.99), clock_offset_us / 1000.0,
-             tools::percentile(server_latency_ms, 0.5), tools::percentile(server_latency_ms, 0.99));
+             cli::percentile(capture_latency_ms, 0.5), cli::percentile(capture_latency_ms, 0.99), clock_offset_us / 1000.0,
+             cli::percentile(server_latency_ms, 0.5), cli::percentile(server_latency_ms, 0.99));
   fmt::print("  session bytes received {} ({:.0f} per frame, control messages included); model bytes downloaded {}; {} reconnects\n",
              session_bytes, frames ? static_cast<double>(session_bytes) / static_cast<double>(frames) : 0.0, downloaded, reconnects);
   if (exit_code == 0 && welcomed && frames == 0) spdlog::warn("no frames arrived (is anyone publishing in '{}'?)", room);
@@ -557,5 +557,5 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] %v");
-  return tools::run_program("splatcast-client", [&] { return run(argc, argv); });
+  return cli::run_program("splatcast-client", [&] { return run(argc, argv); });
 }

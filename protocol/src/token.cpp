@@ -1,5 +1,5 @@
 // HS256 JWT issue and verification: the JWT rules here, HMAC-SHA256 from OpenSSL.
-#include "splatcast/server/token.h"
+#include "splatcast/protocol/token.h"
 
 #include <nlohmann/json.hpp>
 #include <openssl/crypto.h>
@@ -12,7 +12,7 @@
 
 #include "splatcast/core/file_io.h"
 
-namespace splatcast::server {
+namespace splatcast::protocol {
 namespace {
 
 constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
@@ -212,4 +212,4 @@ core::Result<TokenClaims> verify_token(std::string_view token, std::string_view 
   return claims;
 }
 
-}  // namespace splatcast::server
+}  // namespace splatcast::protocol

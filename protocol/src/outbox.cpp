@@ -1,9 +1,9 @@
 // Latest-wins per stream, reliable control, stall detection.
-#include "splatcast/server/outbox.h"
+#include "splatcast/protocol/outbox.h"
 
 #include <algorithm>
 
-namespace splatcast::server {
+namespace splatcast::protocol {
 
 SharedMessage encode(proto::ServerMessage message, std::shared_ptr<StreamCounters> counters) {
   auto encoded = std::make_shared<Encoded>();
@@ -126,4 +126,4 @@ uint64_t Outbox::dropped() const {
   return dropped_;
 }
 
-}  // namespace splatcast::server
+}  // namespace splatcast::protocol

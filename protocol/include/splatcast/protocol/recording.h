@@ -25,7 +25,7 @@
 #include "splatcast/core/result.h"
 #include "splatcast/session.pb.h"
 
-namespace splatcast::server {
+namespace splatcast::protocol {
 
 inline constexpr char kRecordingMagic[8] = {'S', 'P', 'L', 'A', 'T', 'R', 'E', 'C'};
 inline constexpr uint32_t kRecordingVersion = 1;
@@ -132,4 +132,4 @@ std::string frame_record(RecordType type, int64_t time_us, std::string_view payl
 /// A recording id is safe as a file stem: [A-Za-z0-9._-], 1..128 characters, not starting with '.'.
 bool valid_recording_id(std::string_view id);
 
-}  // namespace splatcast::server
+}  // namespace splatcast::protocol

@@ -28,16 +28,16 @@
 #include "splatcast/core/skeleton.h"
 #include "splatcast/core/file_io.h"
 #include "splatcast/model.pb.h"
-#include "splatcast/server/protocol.h"
-#include "splatcast/server/recording.h"
-#include "splatcast/server/token.h"
-#include "splatcast/tools/args.h"
+#include "splatcast/protocol/protocol.h"
+#include "splatcast/protocol/recording.h"
+#include "splatcast/protocol/token.h"
+#include "splatcast/cli/args.h"
 #include "splatcast/vk/renderer.h"
 
 namespace fs = std::filesystem;
 using namespace splatcast::core;
-using splatcast::tools::Args;
-using splatcast::tools::UsageError;
+using splatcast::cli::Args;
+using splatcast::cli::UsageError;
 
 namespace {
 
@@ -551,7 +551,7 @@ int cmd_token(Args& a) {
     fmt::print("{}", kTokenHelp);
     return kExitOk;
   }
-  namespace srv = splatcast::server;
+  namespace srv = splatcast::protocol;
   srv::TokenClaims claims;
   claims.room = a.str("room");
   claims.identity = a.str("identity");
@@ -587,7 +587,7 @@ int cmd_recording(Args& a) {
   }
   a.finish();
   if (a.positional.size() != 1) throw UsageError{"recording needs one FILE.scr"};
-  namespace srv = splatcast::server;
+  namespace srv = splatcast::protocol;
   auto reader = srv::RecordingReader::open(a.positional[0]);
   if (!reader) {
     fmt::print(stderr, "error: {}\n", reader.message());

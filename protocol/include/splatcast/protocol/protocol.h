@@ -13,7 +13,7 @@
 #include "splatcast/core/pose.h"
 #include "splatcast/session.pb.h"
 
-namespace splatcast::server {
+namespace splatcast::protocol {
 
 /// PoseFrame.pose: 3 × f32 root translation, then 76 × f16.
 inline constexpr size_t kPoseBytes = 3 * 4 + 2 * (core::kPoseSize - 3);
@@ -57,4 +57,4 @@ void route_protobuf_logs_to_debug();
 std::string_view body_name(const proto::ClientMessage& message);
 std::string_view body_name(const proto::ServerMessage& message);
 
-}  // namespace splatcast::server
+}  // namespace splatcast::protocol

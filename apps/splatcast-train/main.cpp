@@ -4,14 +4,14 @@
 #include <chrono>
 
 #include "splatcast/core/model_file.h"
-#include "splatcast/tools/args.h"
+#include "splatcast/cli/args.h"
 #include "splatcast/train/capture.h"
 #include "splatcast/train/synth.h"
 #include "splatcast/train/trainer.h"
 
 using namespace splatcast;
-using tools::Args;
-using tools::UsageError;
+using cli::Args;
+using cli::UsageError;
 
 namespace {
 
@@ -212,7 +212,7 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string cmd = argv[1];
-  return tools::run_program("splatcast-train", [&] {
+  return cli::run_program("splatcast-train", [&] {
     if (cmd == "synth") { Args a(argc, argv, 2, {}); return cmd_synth(a); }
     if (cmd == "train") { Args a(argc, argv, 2, {"resume"}); return cmd_train(a); }
     if (cmd == "eval") { Args a(argc, argv, 2, {}); return cmd_eval(a); }

@@ -22,14 +22,14 @@
 #include "splatcast/core/skeleton.h"
 #include "splatcast/mocap/vmc.h"
 #include "splatcast/net/client.h"
-#include "splatcast/server/protocol.h"
-#include "splatcast/server/recording.h"
-#include "splatcast/tools/args.h"
+#include "splatcast/protocol/protocol.h"
+#include "splatcast/protocol/recording.h"
+#include "splatcast/cli/args.h"
 
 namespace fs = std::filesystem;
 using namespace splatcast;
-using tools::Args;
-using tools::UsageError;
+using cli::Args;
+using cli::UsageError;
 using SteadyClock = std::chrono::steady_clock;
 
 namespace {
@@ -208,7 +208,7 @@ void apply_offset(core::PoseParams& pose, const std::vector<double>& offset) {
 int play_sequence(Outlet& out, const core::PoseSequence& motion, double rate, double duration, bool once, const std::vector<double>& offset) {
   const auto period = std::chrono::duration<double>(1.0 / rate);
   const auto start = SteadyClock::now();
-  const int64_t start_us = server::unix_time_us();
+  const int64_t start_us = protocol::unix_time_us();
   const double source_seconds = static_cast<double>(motion.frames.size()) / motion.fps;
   auto last_log = start;
   for (uint64_t k = 0; !g_stop; ++k) {
@@ -221,7 +221,7 @@ int play_sequence(Outlet& out, const core::PoseSequence& motion, double rate, do
     core::PoseParams pose = motion.frames[std::min(index, n - 1)];
     apply_offset(pose, offset);
     proto::PoseFrame frame;
-    server::encode_pose(pose, frame);
+    protocol::encode_pose(pose, frame);
     frame.set_sequence(k + 1);
     frame.set_capture_time_us(start_us + static_cast<int64_t>(t * 1e6));
     if (!out.send(frame)) return 1;
@@ -351,9 +351,9 @@ int play_vmc(Outlet& out, const VmcSettings& s) {
         ++flood_dropped;
         continue;  // cut short by the buffer: not a VMC datagram
       }
-      receiver.feed(std::as_bytes(std::span(buffer, static_cast<size_t>(n))), server::unix_time_us());
+      receiver.feed(std::as_bytes(std::span(buffer, static_cast<size_t>(n))), protocol::unix_time_us());
     }
-    if (auto f = receiver.take_frame(server::unix_time_us())) {
+    if (auto f = receiver.take_frame(protocol::unix_time_us())) {
       if (pending) ++coalesced;
       pending = *f;
       last_frame = now;
@@ -366,7 +366,7 @@ int play_vmc(Outlet& out, const VmcSettings& s) {
     if (pending && now >= next_send) {
       apply_offset(pending->pose, s.offset);
       proto::PoseFrame frame;
-      server::encode_pose(pending->pose, frame);
+      protocol::encode_pose(pending->pose, frame);
       frame.set_sequence(++sequence);
       frame.set_capture_time_us(pending->capture_time_us);
       pending.reset();
@@ -397,7 +397,7 @@ int play_vmc(Outlet& out, const VmcSettings& s) {
 
 int replay_recording(const Target& target, const std::string& room, const fs::path& path, uint32_t only_stream, const std::string& avatar_override, double speed,
                      double duration) {
-  auto reader = server::RecordingReader::open(path);
+  auto reader = protocol::RecordingReader::open(path);
   if (!reader) {
     spdlog::error("{}", reader.message());
     return 1;
@@ -406,7 +406,7 @@ int replay_recording(const Target& target, const std::string& room, const fs::pa
   spdlog::info("replaying {} (room '{}', recorded on {}) at {}x", path.string(), start_record.room(), start_record.node_id(), speed);
   const int64_t t0 = start_record.start_time_us();
   const auto start = SteadyClock::now();
-  const int64_t now0_us = server::unix_time_us();  // recorded times → now, at --speed
+  const int64_t now0_us = protocol::unix_time_us();  // recorded times → now, at --speed
   struct Replayed {
     std::unique_ptr<Outlet> outlet;
     uint64_t last_sequence = 0;
@@ -443,11 +443,11 @@ int replay_recording(const Target& target, const std::string& room, const fs::pa
     if (duration > 0 && at > duration) break;
     std::this_thread::sleep_until(start + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(at)));
     switch (r->type) {
-      case server::RecordType::kPresent:
-      case server::RecordType::kJoined:
+      case protocol::RecordType::kPresent:
+      case protocol::RecordType::kJoined:
         if (participant.ParseFromString(r->payload)) open_stream(participant);
         break;
-      case server::RecordType::kLeft:
+      case protocol::RecordType::kLeft:
         if (left.ParseFromString(r->payload)) {
           auto it = streams.find(left.stream_id());
           if (it != streams.end()) {
@@ -457,7 +457,7 @@ int replay_recording(const Target& target, const std::string& room, const fs::pa
           }
         }
         break;
-      case server::RecordType::kFrame: {
+      case protocol::RecordType::kFrame: {
         if (!frame.ParseFromString(r->payload)) break;
         auto it = streams.find(frame.stream_id());
         if (it == streams.end()) {
@@ -480,8 +480,8 @@ int replay_recording(const Target& target, const std::string& room, const fs::pa
         ++frames;
         break;
       }
-      case server::RecordType::kStart:
-      case server::RecordType::kEnd: break;
+      case protocol::RecordType::kStart:
+      case protocol::RecordType::kEnd: break;
     }
   }
   for (auto& [id, s] : streams) {
@@ -524,9 +524,9 @@ int run(int argc, char** argv) {
   const double speed = args.num("speed", 1, 0.01, 100);
   args.finish();
   if (server.empty() || room.empty()) throw UsageError{"--server and --room are required"};
-  if (token.empty()) token = tools::env("SPLATCAST_TOKEN");
+  if (token.empty()) token = cli::env("SPLATCAST_TOKEN");
   Target target;
-  target.servers = tools::split_list(server);
+  target.servers = cli::split_list(server);
   if (target.servers.empty()) target.servers = {server};
   auto endpoint = net::parse_url(target.servers.front());
   if (!endpoint) throw UsageError{"--server: " + endpoint.message()};
@@ -537,7 +537,7 @@ int run(int argc, char** argv) {
     throw UsageError{"--server: several nodes need WebSocket (or --grpc-session)"};
   }
   const bool vmc = source.rfind("vmc://", 0) == 0;
-  const bool recording = !vmc && fs::path(source).extension() == server::kRecordingExtension;
+  const bool recording = !vmc && fs::path(source).extension() == protocol::kRecordingExtension;
   if (!vmc && (!expression_map.empty() || args.has("idle-after") || args.has("max-datagrams"))) {
     throw UsageError{"--expression-map, --idle-after and --max-datagrams apply to --source vmc://"};
   }
@@ -606,5 +606,5 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] %v");
-  return tools::run_program("splatcast-publish", [&] { return run(argc, argv); });
+  return cli::run_program("splatcast-publish", [&] { return run(argc, argv); });
 }

@@ -15,7 +15,7 @@
 
 #include "splatcast/core/result.h"
 
-namespace splatcast::server {
+namespace splatcast::protocol {
 
 enum Grant : uint32_t {
   kGrantPublish = 1u << 0,
@@ -54,4 +54,4 @@ std::string issue_token(const TokenClaims& claims, std::string_view secret);
 /// Verifies signature, algorithm and times against `now_seconds`; the error says which check failed.
 core::Result<TokenClaims> verify_token(std::string_view token, std::string_view secret, int64_t now_seconds);
 
-}  // namespace splatcast::server
+}  // namespace splatcast::protocol

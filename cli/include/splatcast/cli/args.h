@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-namespace splatcast::tools {
+namespace splatcast::cli {
 
 struct UsageError {
   std::string message;
@@ -156,4 +156,4 @@ inline double process_cpu_seconds() {
   return seconds(u.ru_utime) + seconds(u.ru_stime);
 }
 
-}  // namespace splatcast::tools
+}  // namespace splatcast::cli

@@ -26,13 +26,13 @@
 #include "splatcast/server/grpc_server.h"
 #include "splatcast/server/http_server.h"
 #include "splatcast/server/nats_bus.h"
-#include "splatcast/tools/args.h"
+#include "splatcast/cli/args.h"
 
 namespace fs = std::filesystem;
 namespace asio = boost::asio;
 using namespace splatcast;
-using tools::Args;
-using tools::UsageError;
+using cli::Args;
+using cli::UsageError;
 
 namespace {
 
@@ -122,7 +122,7 @@ int run(int argc, char** argv) {
   const std::string level = args.str("log-level", "info");
   spdlog::set_level(spdlog::level::from_str(level));
   spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ %v");
-  server::route_protobuf_logs_to_debug();
+  protocol::route_protobuf_logs_to_debug();
 
   const fs::path avatars_dir = args.str("avatars", "avatars");
   const std::string bind = args.str("bind", "127.0.0.1");
@@ -132,9 +132,9 @@ int run(int argc, char** argv) {
   std::string web_root = args.str("web-root", SPLATCAST_WEB_ROOT);
   const std::string web_root_asked = web_root;
   const std::string secret_file = args.str("secret-file");
-  const auto origins = tools::split_list(args.str("allow-origin"));
+  const auto origins = cli::split_list(args.str("allow-origin"));
   server::HubLimits limits;
-  limits.rooms = tools::split_list(args.str("rooms"));
+  limits.rooms = cli::split_list(args.str("rooms"));
   limits.max_message_bytes = static_cast<size_t>(args.num("max-message-bytes", 4096, 64, 60000));
   limits.max_messages_per_second = args.num("rate", 240, 1, 1e6);
   limits.burst_messages = 2 * limits.max_messages_per_second;
@@ -160,13 +160,13 @@ int run(int argc, char** argv) {
   }
   server::RecordingConfig recording;
   recording.dir = args.str("recordings", default_recordings.string());
-  const auto record_rooms = tools::split_list(args.str("record-rooms"));
+  const auto record_rooms = cli::split_list(args.str("record-rooms"));
   recording.writer.fsync_interval = std::chrono::milliseconds(static_cast<int64_t>(args.num("record-fsync-ms", 1000, 10, 600000)));
   recording.writer.buffer_bytes = static_cast<size_t>(args.num("record-buffer-bytes", 4 << 20, 64 << 10, 1 << 30));
   args.finish();
   if (!args.positional.empty()) throw UsageError{"unexpected argument '" + args.positional[0] + "'"};
 
-  auto loaded_secret = server::load_token_secret(secret_file);
+  auto loaded_secret = protocol::load_token_secret(secret_file);
   if (!loaded_secret) {
     spdlog::error("{}", loaded_secret.message());
     return 1;
@@ -394,5 +394,5 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return tools::run_program("splatcast-server", [&] { return run(argc, argv); });
+  return cli::run_program("splatcast-server", [&] { return run(argc, argv); });
 }

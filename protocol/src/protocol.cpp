@@ -1,5 +1,5 @@
 // Wire protocol rules: pose packing and the checks of untrusted envelopes.
-#include "splatcast/server/protocol.h"
+#include "splatcast/protocol/protocol.h"
 
 #include <fmt/format.h>
 #include <google/protobuf/stubs/logging.h>
@@ -11,7 +11,7 @@
 
 #include "splatcast/core/half.h"
 
-namespace splatcast::server {
+namespace splatcast::protocol {
 namespace {
 
 Refusal refuse(proto::ErrorCode code, std::string message) { return Refusal{code, std::move(message)}; }
@@ -164,4 +164,4 @@ std::string_view body_name(const proto::ServerMessage& message) {
   return "none";
 }
 
-}  // namespace splatcast::server
+}  // namespace splatcast::protocol

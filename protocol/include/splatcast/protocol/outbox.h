@@ -13,7 +13,7 @@
 
 #include "splatcast/session.pb.h"
 
-namespace splatcast::server {
+namespace splatcast::protocol {
 
 using Clock = std::chrono::steady_clock;
 
@@ -82,4 +82,4 @@ class Outbox {
   uint64_t dropped_ = 0;
 };
 
-}  // namespace splatcast::server
+}  // namespace splatcast::protocol

@@ -23,12 +23,12 @@
 
 #include "splatcast/core/motion.h"
 #include "splatcast/net/client.h"
-#include "splatcast/server/protocol.h"
-#include "splatcast/tools/args.h"
+#include "splatcast/protocol/protocol.h"
+#include "splatcast/cli/args.h"
 
 using namespace splatcast;
-using tools::Args;
-using tools::UsageError;
+using cli::Args;
+using cli::UsageError;
 namespace asio = boost::asio;
 namespace beast = boost::beast;
 namespace websocket = beast::websocket;
@@ -69,7 +69,7 @@ cores and memory come from /metrics (process_cpu_seconds_total, the RSS the conn
 the load generator's own CPU is printed beside them, marked "saturated" at 90% of its threads.
 )";
 
-int64_t now_us() { return server::unix_time_us(); }
+int64_t now_us() { return protocol::unix_time_us(); }
 
 struct PhaseStats {
   std::mutex mu;
@@ -261,7 +261,7 @@ class Publisher final : public WsPeer {
     core::PoseParams pose = motion_.frames[static_cast<size_t>(std::fmod(t * motion_.fps, static_cast<double>(n))) % n];
     pose[0] += offset_;
     proto::ClientMessage m;
-    server::encode_pose(pose, *m.mutable_frame());
+    protocol::encode_pose(pose, *m.mutable_frame());
     m.mutable_frame()->set_sequence(k_ + 1);
     m.mutable_frame()->set_capture_time_us(start_unix_us_ + static_cast<int64_t>(t * 1e6));
     send(m.SerializeAsString());
@@ -371,9 +371,9 @@ int run(int argc, char** argv) {
   if (batches_flag != "on" && batches_flag != "off") throw UsageError{"--batches: on or off"};
   const bool batches = batches_flag == "on";
   if (server_url.empty()) throw UsageError{"--server ws://host:port is required"};
-  if (token.empty()) token = tools::env("SPLATCAST_TOKEN");
+  if (token.empty()) token = cli::env("SPLATCAST_TOKEN");
   std::vector<net::Endpoint> nodes;
-  for (const auto& url : tools::split_list(server_url)) {
+  for (const auto& url : cli::split_list(server_url)) {
     auto e = net::parse_url(url);
     if (!e) throw UsageError{"--server: " + e.message()};
     nodes.push_back(*e);
@@ -388,7 +388,7 @@ int run(int argc, char** argv) {
   }
   auto counts = [](const std::string& flag, const std::string& list) {
     std::vector<int> out;
-    for (const auto& item : tools::split_list(list)) {
+    for (const auto& item : cli::split_list(list)) {
       char* end = nullptr;
       const long v = std::strtol(item.c_str(), &end, 10);
       if (*end != '\0' || v < 0 || v > 100000) throw UsageError{"--" + flag + ": '" + item + "' is not a count"};
@@ -423,7 +423,7 @@ int run(int argc, char** argv) {
     throw UsageError{"--workload: broadcast, rooms or mixed"};
   }
 
-  tools::raise_open_file_limit();
+  cli::raise_open_file_limit();
 
   auto avatars = net::list_avatars_http(endpoint->host, endpoint->port, token);
   if (!avatars || avatars->avatars_size() == 0) {
@@ -543,14 +543,14 @@ int run(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::duration<double>(warmup) + std::chrono::milliseconds(100));
     std::vector<std::optional<std::string>> before;
     for (const auto& node : nodes) before.push_back(scrape(node));
-    const double cpu_before = tools::process_cpu_seconds();
+    const double cpu_before = cli::process_cpu_seconds();
     const auto measured_from = std::chrono::steady_clock::now();
     {
       std::lock_guard lock(stats.mu);
       stats.measuring = true;
     }
     std::this_thread::sleep_for(std::chrono::duration<double>(duration));
-    const double loadgen_cpu = tools::process_cpu_seconds() - cpu_before;
+    const double loadgen_cpu = cli::process_cpu_seconds() - cpu_before;
     const double measured_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - measured_from).count();
     std::vector<std::optional<std::string>> after;
     for (const auto& node : nodes) after.push_back(scrape(node));
@@ -604,9 +604,9 @@ int run(int argc, char** argv) {
     r.errors = stats.errors;
     r.closed = stats.closed;
     r.frames_per_second = static_cast<double>(stats.frames) / duration;
-    r.p50_ms = tools::percentile(stats.latency_us, 0.50) / 1000.0;
-    r.p99_ms = tools::percentile(stats.latency_us, 0.99) / 1000.0;
-    r.p999_ms = tools::percentile(stats.latency_us, 0.999) / 1000.0;
+    r.p50_ms = cli::percentile(stats.latency_us, 0.50) / 1000.0;
+    r.p99_ms = cli::percentile(stats.latency_us, 0.99) / 1000.0;
+    r.p999_ms = cli::percentile(stats.latency_us, 0.999) / 1000.0;
     r.max_ms = stats.latency_us.empty() ? 0 : static_cast<double>(*std::max_element(stats.latency_us.begin(), stats.latency_us.end())) / 1000.0;
     r.payload_bytes = stats.frames ? static_cast<double>(stats.payload_bytes) / static_cast<double>(stats.frames) : 0;
     r.wire_bytes = stats.frames ? static_cast<double>(stats.wire_bytes) / static_cast<double>(stats.frames) : 0;
@@ -697,5 +697,5 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] %v");
-  return tools::run_program("splatcast-loadtest", [&] { return run(argc, argv); });
+  return cli::run_program("splatcast-loadtest", [&] { return run(argc, argv); });
 }

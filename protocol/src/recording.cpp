@@ -1,5 +1,5 @@
 // Room recordings: the record framing, the reader that stops at a torn tail, the writer thread.
-#include "splatcast/server/recording.h"
+#include "splatcast/protocol/recording.h"
 
 #include <fcntl.h>
 #include <spdlog/spdlog.h>
@@ -12,9 +12,9 @@
 #include <set>
 #include <sstream>
 
-#include "splatcast/server/protocol.h"
+#include "splatcast/protocol/protocol.h"
 
-namespace splatcast::server {
+namespace splatcast::protocol {
 namespace {
 
 void put_u32(std::string& out, uint32_t v) {
@@ -311,4 +311,4 @@ void RecordingWriter::close(const std::string& reason) {
   ::close(fd_);
 }
 
-}  // namespace splatcast::server
+}  // namespace splatcast::protocol

@@ -1,0 +1,10 @@
+# splatcast::mocap — live mocap ingest: the VMC protocol (OSC over UDP) through oscpack, which
+# Debian ships without a CMake or pkg-config file.
+find_path(OSCPACK_INCLUDE_DIR osc/OscReceivedElements.h PATH_SUFFIXES oscpack REQUIRED)
+find_library(OSCPACK_LIBRARY oscpack REQUIRED)
+add_library(splatcast_mocap STATIC src/vmc.cpp)
+target_include_directories(splatcast_mocap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(splatcast_mocap SYSTEM PUBLIC ${OSCPACK_INCLUDE_DIR})
+target_link_libraries(splatcast_mocap PUBLIC splatcast::core ${OSCPACK_LIBRARY} PRIVATE spdlog::spdlog nlohmann_json::nlohmann_json
+                      splatcast::warnings)
+add_library(splatcast::mocap ALIAS splatcast_mocap)
