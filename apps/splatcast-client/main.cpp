@@ -94,11 +94,12 @@ struct Stream {
   bool has_pose = false;
   uint64_t last_sequence = 0;
   std::string name;
-  std::unique_ptr<core::Decoder> decoder;  // CPU decoding when several avatars share a frame
+  std::unique_ptr<core::Decoder> decoder;  // CPU decoding, without a Vulkan device
 };
 
-// The streams of a room and their rendering: one avatar all on the GPU, several decoded on the
-// CPU and splatted as one scene; each render is the next PNG of a sequence or frame of a .y4m.
+// The streams of a room and their rendering: on the GPU every avatar decoded into one cloud and
+// sorted together (vk::Renderer::render_room, as the page does), else decoded on the CPU and
+// rasterized as one scene; each render is the next PNG of a sequence or frame of a .y4m.
 class RoomView {
  public:
   RoomView(vk::Renderer* vk_renderer, vk::RenderOptions vk_options, core::ThreadPool& pool, int width, int height, double azimuth,
@@ -134,19 +135,16 @@ class RoomView {
     for (auto& [id, s] : active) spread = std::max(spread, std::hypot(s->pose[0] - target[0], s->pose[2] - target[2]));
     const auto camera = core::Camera::orbit(target, azimuth_, 5, 3.2 + 2.0 * spread, width_, height_, 40);
     core::ImageRGB8 image;
-    if (vk_ && active.size() == 1) {
-      // One avatar: the whole pipeline on the GPU, the model uploaded once.
-      Stream& s = *active[0].second;
-      if (loaded_model_ != s.model->content_id() || loaded_stream_ != active[0].first) {
-        if (auto st = vk_->load(*s.model); !st) return st;
-        loaded_model_ = s.model->content_id();
-        loaded_stream_ = active[0].first;
-      }
-      auto img = vk_->render(s.pose, camera, vk_options_);
+    if (vk_) {
+      // The room on the GPU, the way the page renders it: each avatar decoded into its slice of
+      // one cloud, sorted together; models are uploaded when an avatar first appears.
+      std::vector<vk::RoomAvatar> room;
+      for (auto& [id, s] : active) room.push_back({id, s->model.get(), s->pose});
+      auto img = vk_->render_room(room, camera, vk_options_);
       if (!img) return img.error();
       image = std::move(*img);
     } else {
-      // Several avatars: decode each, render them as one scene.
+      // The CPU reference: decode each avatar, rasterize them as one scene.
       core::GaussianCloud scene, cloud;
       for (auto& [id, s] : active) {
         if (!s->decoder) s->decoder = std::make_unique<core::Decoder>(*s->model, &pool_);
@@ -156,17 +154,9 @@ class RoomView {
         scene.color.insert(scene.color.end(), cloud.color.begin(), cloud.color.end());
         scene.opacity.insert(scene.opacity.end(), cloud.opacity.begin(), cloud.opacity.end());
       }
-      if (vk_) {
-        loaded_model_.clear();
-        if (auto st = vk_->load_scene(scene); !st) return st;
-        auto img = vk_->render({}, camera, vk_options_);
-        if (!img) return img.error();
-        image = std::move(*img);
-      } else {
-        core::ImageF f;
-        rasterizer_.render(scene, camera, {}, f);
-        image = core::to_rgb8(f);
-      }
+      core::ImageF f;
+      rasterizer_.render(scene, camera, {}, f);
+      image = core::to_rgb8(f);
     }
     if (video_) {
       y4m_.frame(image);
@@ -191,8 +181,6 @@ class RoomView {
   Y4mWriter y4m_;
   std::map<uint32_t, Stream> streams_;
   uint64_t rendered_ = 0;
-  uint32_t loaded_stream_ = 0;
-  std::string loaded_model_;
 };
 
 // Every .sca under `dir` by content id.

@@ -415,6 +415,17 @@ void Context::bind_storage_buffers(VkDescriptorSet set, std::span<const Buffer* 
   vkUpdateDescriptorSets(device_, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
 }
 
+void Context::bind_storage_range(VkDescriptorSet set, uint32_t binding, const Buffer& buffer, VkDeviceSize offset, VkDeviceSize range) {
+  const VkDescriptorBufferInfo info{buffer.buffer, offset, range};
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = set;
+  w.dstBinding = binding;
+  w.descriptorCount = 1;
+  w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  w.pBufferInfo = &info;
+  vkUpdateDescriptorSets(device_, 1, &w, 0, nullptr);
+}
+
 core::Result<VkPipeline> Context::create_compute_pipeline(VkPipelineLayout layout, std::span<const uint32_t> spirv, const char* what,
                                                           const VkSpecializationInfo* specialization) {
   VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};

@@ -23,8 +23,8 @@ static_assert(contract::kDecodeGaussiansWorkgroup == kGroupSize);
 }  // namespace
 
 
-core::Result<std::unique_ptr<GpuDecoder>> GpuDecoder::create(Context& context, const core::Model& model) {
-  std::unique_ptr<GpuDecoder> d(new GpuDecoder(context, model));
+core::Result<std::unique_ptr<GpuDecoder>> GpuDecoder::create(Context& context, const core::Model& model, bool own_output) {
+  std::unique_ptr<GpuDecoder> d(new GpuDecoder(context, model, own_output));
   if (auto s = d->build(); !s) return s.error();
   return d;
 }
@@ -66,6 +66,7 @@ core::Status GpuDecoder::build() {
       {&readback_, decoded_bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true, "decoded readback"},
   };
   for (const Alloc& a : allocs) {
+    if (!own_output_ && (a.buffer == &decoded_ || a.buffer == &readback_)) continue;
     auto b = ctx_.create_buffer(a.size, a.usage, a.host, a.name);
     if (!b) return b.error();
     *a.buffer = *b;
@@ -123,13 +124,15 @@ core::Status GpuDecoder::build() {
   readback_cb_ = *readback_cb;
   VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   vkBeginCommandBuffer(decode_cb_, &bi);
-  record(decode_cb_);
+  if (own_output_) record(decode_cb_);  // without an output of its own, binding 3 is set later
   vkEndCommandBuffer(decode_cb_);
   vkBeginCommandBuffer(readback_cb_, &bi);
-  const VkBufferCopy copy{0, 0, decoded_.size};
-  vkCmdCopyBuffer(readback_cb_, decoded_.buffer, readback_.buffer, 1, &copy);
-  memory_barrier(readback_cb_, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
-          VK_PIPELINE_STAGE_HOST_BIT);
+  if (own_output_) {
+    const VkBufferCopy copy{0, 0, decoded_.size};
+    vkCmdCopyBuffer(readback_cb_, decoded_.buffer, readback_.buffer, 1, &copy);
+    memory_barrier(readback_cb_, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                   VK_PIPELINE_STAGE_HOST_BIT);
+  }
   vkEndCommandBuffer(readback_cb_);
   auto fence = ctx_.create_fence("decode done");
   if (!fence) return fence.error();
@@ -137,28 +140,42 @@ core::Status GpuDecoder::build() {
   return core::ok_status();
 }
 
-void GpuDecoder::record(VkCommandBuffer cb) const {
+void GpuDecoder::set_output(const Buffer& buffer, VkDeviceSize offset) {
+  ctx_.bind_storage_range(bindings_.set, 3, buffer, offset, VkDeviceSize{model_.counts().num_gaussians} * sizeof(contract::DecodedGaussian));
+}
+
+void GpuDecoder::record_pass(VkCommandBuffer cb, size_t pass) const {
   const core::ModelCounts& c = model_.counts();
-  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, bindings_.pipeline_layout, 0, 1, &bindings_.set, 0, nullptr);
   const uint32_t groups[3] = {c.num_components, (c.num_nodes + kGroupSize - 1) / kGroupSize,
                               (c.num_gaussians + kGroupSize - 1) / kGroupSize};
-  for (int p = 0; p < 3; ++p) {
-    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_[static_cast<size_t>(p)]);
-    vkCmdDispatch(cb, groups[p], 1, 1);
+  vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, bindings_.pipeline_layout, 0, 1, &bindings_.set, 0, nullptr);
+  vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_[pass]);
+  vkCmdDispatch(cb, groups[pass], 1, 1);
+}
+
+void GpuDecoder::record_all(VkCommandBuffer cb, std::span<const GpuDecoder* const> decoders) {
+  for (size_t p = 0; p < 3; ++p) {
+    for (const GpuDecoder* d : decoders) d->record_pass(cb, p);
     memory_barrier(cb, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
-            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
+                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
   }
+}
+
+void GpuDecoder::record(VkCommandBuffer cb) const {
+  const GpuDecoder* self[1] = {this};
+  record_all(cb, self);
 }
 
 void GpuDecoder::write_frame(std::span<const float> pose) {
   auto* frame = static_cast<contract::FrameInputs*>(frame_.mapped);
   std::array<core::Affine34, core::kNumJoints> skin;
   core::forward_kinematics(pose, model_.parents(), model_.tensors().joint_rest, skin);
-  for (int i = 0; i < 73; ++i) frame->theta[i] = pose[static_cast<size_t>(core::kBodyPose + i)];
+  for (uint32_t i = 0; i < contract::kThetaSize; ++i) frame->theta[i] = pose[static_cast<size_t>(core::kBodyPose + i)];
   for (size_t j = 0; j < skin.size(); ++j) std::memcpy(&frame->skin[12 * j], skin[j].data(), 48);
 }
 
 core::Status GpuDecoder::decode(std::span<const float> pose) {
+  if (!own_output_) return make_error(core::ErrorCode::kInternal, "gpu decode: this decoder writes into a room's cloud (record it)");
   if (pose.size() != core::kPoseSize) return make_error("gpu decode: pose has {} values (need {})", pose.size(), core::kPoseSize);
   write_frame(pose);
   return ctx_.submit_and_wait(decode_cb_, fence_);

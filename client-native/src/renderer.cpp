@@ -112,13 +112,13 @@ struct Recorder {
     compute_barrier(cb);
     stamp(kEmitted);
   }
-  void begin(GpuDecoder* decoder) const {
+  void begin(std::span<const GpuDecoder* const> decoders) const {
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     vkBeginCommandBuffer(cb, &bi);
     if (timestamps) vkCmdResetQueryPool(cb, queries, 0, kNumStamps);
     stamp(kStart);
-    if (decoder) decoder->record(cb);
+    if (!decoders.empty()) GpuDecoder::record_all(cb, decoders);
     stamp(kDecoded);
   }
 };
@@ -359,7 +359,7 @@ core::Status Renderer::ensure_capacity(uint32_t gaussians, uint32_t pairs, uint3
 }
 
 void Renderer::update_descriptors() {
-  const Buffer* cloud = decoder_ ? &decoder_->decoded_buffer() : &scene_;
+  const Buffer* cloud = !room_.empty() ? &room_cloud_ : decoder_ ? &decoder_->decoded_buffer() : &scene_;
   const Buffer* bound[kBindings] = {&params_, cloud, &splats_, &offsets_, &counters_, &keys_lo_, &keys_hi_,
                                     &values_, &hist_, &sums_, &ranges_, &image_, &hdr_};
   ctx_.bind_storage_buffers(bindings_.set, bound);
@@ -367,6 +367,7 @@ void Renderer::update_descriptors() {
 
 core::Status Renderer::load(const core::Model& model) {
   vkDeviceWaitIdle(ctx_.device());
+  clear_room();
   decoder_.reset();
   auto d = GpuDecoder::create(ctx_, model);
   if (!d) return d.error();
@@ -382,6 +383,7 @@ core::Status Renderer::load_scene(const core::GaussianCloud& cloud) {
   if (cloud.size() == 0) return make_error("vulkan renderer: the scene has no Gaussians");
   if (cloud.size() > (1u << 24)) return make_error("vulkan renderer: {} Gaussians is above the limit of 2^24", cloud.size());
   vkDeviceWaitIdle(ctx_.device());
+  clear_room();
   decoder_.reset();
   ctx_.destroy_buffer(scene_);
   const size_t n = cloud.size();
@@ -407,7 +409,7 @@ core::Status Renderer::load_scene(const core::GaussianCloud& cloud) {
 
 void Renderer::record(VkCommandBuffer cb, uint32_t tiles_x, uint32_t tiles_y, uint32_t pixels, bool readback) {
   const Recorder rec{cb, bindings_.pipeline_layout, pipelines_, counters_.buffer, queries_, timestamps_, num_gaussians_};
-  rec.begin(decoder_.get());
+  rec.begin(decoders());
   vkCmdFillBuffer(cb, ranges_.buffer, 0, uint64_t{tiles_x} * tiles_y * 8, 0);
   vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, bindings_.pipeline_layout, 0, 1, &bindings_.set, 0, nullptr);
   const Push zero{0, 0, 0, 0, 0};
@@ -467,7 +469,7 @@ core::Status Renderer::ensure_quad_target(uint32_t width, uint32_t height) {
 
 void Renderer::record_quads(VkCommandBuffer cb, uint32_t width, uint32_t height, uint32_t sort_passes, bool readback) {
   const Recorder rec{cb, bindings_.pipeline_layout, pipelines_, counters_.buffer, queries_, timestamps_, num_gaussians_};
-  rec.begin(decoder_.get());
+  rec.begin(decoders());
   vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, bindings_.pipeline_layout, 0, 1, &bindings_.set, 0, nullptr);
   // One key per visible splat: projection (with the visible depth range), a scan of the 0/1
   // counts, the count and the indirect draw, the keys in index order.
@@ -601,11 +603,90 @@ core::Status Renderer::draw(const core::Camera& camera, const RenderOptions& opt
 
 core::Result<core::ImageRGB8> Renderer::render(std::span<const float> pose, const core::Camera& camera, const RenderOptions& options) {
   if (num_gaussians_ == 0) return make_error("vulkan renderer: nothing loaded (call load or load_scene first)");
+  if (!room_.empty()) return make_error(core::ErrorCode::kInvalidArgument, "vulkan renderer: a room is loaded (render it with render_room)");
   if (auto s = core::validate_camera(camera); !s) return s.error();
   if (decoder_) {
     if (auto s = core::validate_pose(pose); !s) return s.error();
     decoder_->write_frame(pose);
   }
+  return finish_frame(camera, options);
+}
+
+std::vector<const GpuDecoder*> Renderer::decoders() const {
+  std::vector<const GpuDecoder*> out;
+  for (const RoomSlot& s : room_) out.push_back(s.decoder.get());
+  if (decoder_) out.push_back(decoder_.get());
+  return out;
+}
+
+void Renderer::clear_room() {
+  room_.clear();
+  ctx_.destroy_buffer(room_cloud_);
+}
+
+core::Status Renderer::layout_room(std::span<const RoomAvatar> avatars) {
+  vkDeviceWaitIdle(ctx_.device());
+  decoder_.reset();
+  ctx_.destroy_buffer(scene_);
+  // Slices start at records the device's storage offset alignment allows.
+  const VkDeviceSize align = std::max<VkDeviceSize>(ctx_.properties().limits.minStorageBufferOffsetAlignment, 1);
+  const uint64_t record = sizeof(contract::DecodedGaussian);
+  const uint64_t step = align <= record ? 1 : (align + record - 1) / record;
+  std::vector<RoomSlot> next;
+  uint64_t total = 0;
+  for (const RoomAvatar& a : avatars) {
+    total = (total + step - 1) / step * step;
+    RoomSlot slot{a.key, a.model, a.model->content_id(), nullptr, static_cast<uint32_t>(total)};
+    // An avatar that stays (same key, same model) keeps its decoder and its upload.
+    for (RoomSlot& old : room_) {
+      if (old.key == a.key && old.model == a.model && old.content_id == slot.content_id && old.decoder) slot.decoder = std::move(old.decoder);
+    }
+    if (!slot.decoder) {
+      auto d = GpuDecoder::create(ctx_, *a.model, false);
+      if (!d) return d.error();
+      slot.decoder = std::move(*d);
+    }
+    total += a.model->counts().num_gaussians;
+    next.push_back(std::move(slot));
+  }
+  if (total > (1u << 24)) return make_error(core::ErrorCode::kLimit, "vulkan renderer: a room of {} Gaussians is above the limit of 2^24", total);
+  room_ = std::move(next);
+  if (room_cloud_.size < total * record) {
+    ctx_.destroy_buffer(room_cloud_);
+    auto b = ctx_.create_buffer(total * record, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false, "room cloud");
+    if (!b) return b.error();
+    room_cloud_ = *b;
+  }
+  // Zero records (opacity 0) in the gaps between slices: projection culls them.
+  if (auto s = ctx_.submit_and_wait([&](VkCommandBuffer cb) { vkCmdFillBuffer(cb, room_cloud_.buffer, 0, VK_WHOLE_SIZE, 0); }); !s) return s;
+  for (const RoomSlot& s : room_) s.decoder->set_output(room_cloud_, VkDeviceSize{s.base} * record);
+  num_gaussians_ = static_cast<uint32_t>(total);
+  if (auto s = ensure_capacity(num_gaussians_, std::max(cap_pairs_, num_gaussians_ * 4), cap_tiles_, cap_pixels_); !s) return s;
+  update_descriptors();
+  ++room_layouts_;
+  return core::ok_status();
+}
+
+core::Result<core::ImageRGB8> Renderer::render_room(std::span<const RoomAvatar> avatars, const core::Camera& camera,
+                                                    const RenderOptions& options) {
+  if (avatars.empty()) return make_error(core::ErrorCode::kInvalidArgument, "vulkan renderer: a room needs at least one avatar");
+  if (auto s = core::validate_camera(camera); !s) return s.error();
+  for (const RoomAvatar& a : avatars) {
+    if (!a.model) return make_error(core::ErrorCode::kInvalidArgument, "vulkan renderer: room avatar {} has no model", a.key);
+    if (auto s = core::validate_pose(a.pose); !s) return make_error(core::ErrorCode::kInvalidArgument, "room avatar {}: {}", a.key, s.message());
+  }
+  bool same = avatars.size() == room_.size();
+  for (size_t i = 0; same && i < avatars.size(); ++i) {
+    same = avatars[i].key == room_[i].key && avatars[i].model == room_[i].model && avatars[i].model->content_id() == room_[i].content_id;
+  }
+  if (!same) {
+    if (auto s = layout_room(avatars); !s) return s.error();
+  }
+  for (size_t i = 0; i < avatars.size(); ++i) room_[i].decoder->write_frame(avatars[i].pose);
+  return finish_frame(camera, options);
+}
+
+core::Result<core::ImageRGB8> Renderer::finish_frame(const core::Camera& camera, const RenderOptions& options) {
   bool overflow = false;
   for (int attempt = 0; attempt < 3; ++attempt) {
     if (auto s = draw(camera, options, overflow); !s) return s.error();
@@ -642,6 +723,7 @@ Renderer::~Renderer() {
   const VkDevice dev = ctx_.device();
   vkDeviceWaitIdle(dev);
   decoder_.reset();
+  clear_room();
   if (queries_) vkDestroyQueryPool(dev, queries_, nullptr);
   if (fence_) vkDestroyFence(dev, fence_, nullptr);
   if (cb_) vkFreeCommandBuffers(dev, ctx_.command_pool(), 1, &cb_);

@@ -472,6 +472,24 @@ TEST(RecordingEndToEnd, KilledMidRecordingThenReplayedFaithfully) {
   const std::string last = y4m.substr(y4m.size() - image_bytes);
   EXPECT_NE(first, last) << "the avatars move";
   EXPECT_NE(first.find_first_not_of(first[0]), std::string::npos) << "not a blank image";
+
+  // The same room on Vulkan (every avatar decoded on the GPU into one cloud, the exact tile path):
+  // the video matches the CPU reference's frame for frame.
+  const fs::path gpu_video = player->dir() / "rehearsal-vk.y4m";
+  auto gpu_render = test::ChildProcess::start({SPLATCAST_CLIENT_BIN, "--recording", files[0].string(), "--avatars",
+                                               (recorder->dir() / "avatars").string(), "-o", gpu_video.string(), "--fps", "10",
+                                               "--backend", "vulkan", "--raster", "tiles", "--width", "48", "--height", "48"},
+                                              player->dir() / "render-vk.log");
+  ASSERT_EQ(gpu_render->wait(120s), 0) << gpu_render->log();
+  const std::string gpu_y4m = read_all(gpu_video);
+  ASSERT_EQ(gpu_y4m.size(), y4m.size()) << gpu_render->log();
+  double squared = 0;
+  for (size_t i = 0; i < y4m.size(); ++i) {
+    const double d = static_cast<double>(static_cast<uint8_t>(y4m[i])) - static_cast<uint8_t>(gpu_y4m[i]);
+    squared += d * d;
+  }
+  const double psnr = squared == 0 ? 99.0 : 10 * std::log10(255.0 * 255.0 * static_cast<double>(y4m.size()) / squared);
+  EXPECT_GE(psnr, 40.0) << gpu_render->log();
 }
 
 TEST(RecordingControl, TheRecordRpcStartsAndStops) {

@@ -127,6 +127,68 @@ TEST(VkRenderer, AvatarMatchesTheCpuReference) {
   fmt::print("avatar: worst PSNR over 30 images: tiles {:.1f} dB, quads {:.1f} dB\n", worst_tiles, worst_quads);
 }
 
+// A room on the GPU: three avatars (two share a model) decoded into one cloud and sorted together,
+// against the CPU decoding each and rasterizing the concatenation; poses change without a new
+// layout, an avatar that joins or leaves lays the cloud out again.
+TEST(VkRenderer, RoomOfAvatarsMatchesTheCpuReference) {
+  Gpu gpu = make_gpu();
+  ASSERT_TRUE(gpu.renderer);
+  const core::Model& a = test::small_demo_model();
+  static const core::Model b = [] {
+    core::DemoAvatarOptions o;
+    o.num_gaussians = 6000;
+    o.num_components = 32;
+    o.num_nodes = 400;
+    o.kept_per_attribute = 900;
+    o.seed = 11;
+    return *core::ModelReader::parse(*core::serialize_model(*core::make_demo_avatar(o)));
+  }();
+  auto walk = core::procedural_motion("walk", 2.0, 30.0);
+  const core::Camera cam = core::Camera::orbit({0, 0.9, 0}, 20, 5, 5.5, 192, 144, 40);
+  RenderOptions tiles, quads;
+  tiles.raster = RasterPath::kTiles;
+  quads.raster = RasterPath::kQuads;
+  auto check = [&](const std::vector<std::pair<const core::Model*, core::PoseParams>>& members, const char* what) {
+    std::vector<RoomAvatar> room;
+    core::GaussianCloud scene, cloud;
+    for (size_t i = 0; i < members.size(); ++i) {
+      room.push_back({static_cast<uint32_t>(10 + i), members[i].first, members[i].second});
+      core::Decoder(*members[i].first).decode(members[i].second, cloud);
+      scene.mean.insert(scene.mean.end(), cloud.mean.begin(), cloud.mean.end());
+      scene.cov.insert(scene.cov.end(), cloud.cov.begin(), cloud.cov.end());
+      scene.color.insert(scene.color.end(), cloud.color.begin(), cloud.color.end());
+      scene.opacity.insert(scene.opacity.end(), cloud.opacity.begin(), cloud.opacity.end());
+    }
+    const core::ImageRGB8 reference = cpu_image(scene, cam);
+    auto t = gpu.renderer->render_room(room, cam, tiles);
+    ASSERT_TRUE(t.ok()) << t.message();
+    EXPECT_GE(core::psnr(*t, reference), 50.0) << what << ", tiles";
+    auto q = gpu.renderer->render_room(room, cam, quads);
+    ASSERT_TRUE(q.ok()) << q.message();
+    EXPECT_GE(core::psnr(*q, reference), 45.0) << what << ", quads";
+  };
+  auto placed = [&](size_t frame, float x) {
+    core::PoseParams p = walk->frames[frame];
+    p[0] = x;
+    return p;
+  };
+  check({{&a, placed(0, -1.0f)}, {&b, placed(10, 0.0f)}, {&a, placed(20, 1.0f)}}, "three avatars");
+  EXPECT_EQ(gpu.renderer->room_size(), 3u);
+  EXPECT_EQ(gpu.renderer->room_layouts(), 1u);
+  check({{&a, placed(5, -1.2f)}, {&b, placed(15, 0.1f)}, {&a, placed(25, 0.9f)}}, "new poses");
+  EXPECT_EQ(gpu.renderer->room_layouts(), 1u) << "a change of poses must not lay the cloud out again";
+  check({{&a, placed(5, -1.2f)}, {&b, placed(15, 0.1f)}}, "one left");
+  EXPECT_EQ(gpu.renderer->room_layouts(), 2u);
+  EXPECT_EQ(gpu.renderer->room_size(), 2u);
+  // A single-avatar render refuses while a room is loaded; loading a model ends the room.
+  EXPECT_FALSE(gpu.renderer->render(placed(0, 0), cam).ok());
+  ASSERT_TRUE(gpu.renderer->load(a).ok());
+  EXPECT_EQ(gpu.renderer->room_size(), 0u);
+  EXPECT_TRUE(gpu.renderer->render(placed(0, 0), cam).ok());
+  EXPECT_FALSE(gpu.renderer->render_room({}, cam).ok());
+  EXPECT_EQ(gpu.context->validation_messages(), 0u) << gpu.context->last_validation_message();
+}
+
 TEST(VkRenderer, DonutPlyMatchesTheCpuReference) {
   auto scene = core::read_inria_ply(test::shared_data("donut_inria.ply"));
   ASSERT_TRUE(scene.ok()) << scene.message();

@@ -92,6 +92,9 @@ class Context {
   void destroy_storage_bindings(StorageBindings& b);
   /// Points binding i of `set` at the whole of buffers[i] (skipping unallocated ones).
   void bind_storage_buffers(VkDescriptorSet set, std::span<const Buffer* const> buffers);
+  /// Points binding `binding` of `set` at bytes [offset, offset + range) of `buffer` (offset a
+  /// multiple of minStorageBufferOffsetAlignment).
+  void bind_storage_range(VkDescriptorSet set, uint32_t binding, const Buffer& buffer, VkDeviceSize offset, VkDeviceSize range);
   /// A compute pipeline from embedded SPIR-V (the shader module is released once it is built).
   core::Result<VkPipeline> create_compute_pipeline(VkPipelineLayout layout, std::span<const uint32_t> spirv, const char* name,
                                                    const VkSpecializationInfo* specialization = nullptr);

@@ -17,7 +17,9 @@ namespace splatcast::vk {
 class GpuDecoder {
  public:
   /// Uploads `model` (which must outlive the decoder) and builds the pipelines for its sizes.
-  static core::Result<std::unique_ptr<GpuDecoder>> create(Context& context, const core::Model& model);
+  /// With `own_output` false the decoder has no buffer of its own for the decoded Gaussians: the
+  /// caller points it at a slice of one (set_output) — a room's cloud — before recording.
+  static core::Result<std::unique_ptr<GpuDecoder>> create(Context& context, const core::Model& model, bool own_output = true);
   ~GpuDecoder();
   GpuDecoder(const GpuDecoder&) = delete;
   GpuDecoder& operator=(const GpuDecoder&) = delete;
@@ -29,19 +31,28 @@ class GpuDecoder {
   core::Status decode_to_cloud(std::span<const float> pose, core::GaussianCloud& out);
 
   const Buffer& decoded_buffer() const { return decoded_; }
+  /// Decode into `count` = N DecodedGaussian records of `buffer` from byte `offset` on (aligned to
+  /// the device's storage offset alignment); call while the device is idle.
+  void set_output(const Buffer& buffer, VkDeviceSize offset);
 
   /// For renderers that put the decode in their own command buffer: write the frame's inputs
   /// (FK on the CPU, the pose), then record the three passes (ending with a barrier that makes the
   /// decoded Gaussians visible to later compute and transfer work).
   void write_frame(std::span<const float> pose);
   void record(VkCommandBuffer cb) const;
+  /// The three passes of several decoders, pass by pass: one barrier per pass whatever their
+  /// number (what a tile-based GPU pays for), not one per pass and avatar.
+  static void record_all(VkCommandBuffer cb, std::span<const GpuDecoder* const> decoders);
 
  private:
-  explicit GpuDecoder(Context& context, const core::Model& model) : ctx_(context), model_(model) {}
+  explicit GpuDecoder(Context& context, const core::Model& model, bool own_output)
+      : ctx_(context), model_(model), own_output_(own_output) {}
   core::Status build();
+  void record_pass(VkCommandBuffer cb, size_t pass) const;
 
   Context& ctx_;
   const core::Model& model_;
+  bool own_output_;
   Buffer model_buf_, rows_, frame_, features_, nodes_, decoded_, readback_;
   StorageBindings bindings_;
   std::vector<VkPipeline> pipelines_;  // features, nodes, gaussians

@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -52,6 +53,14 @@ struct GpuTimings {
   RasterPath raster = RasterPath::kTiles;
 };
 
+/// One avatar of a room: a key that stays the same while it is in the room, its model (which must
+/// outlive the renderer's use of it) and this frame's pose (79 values).
+struct RoomAvatar {
+  uint32_t key;
+  const core::Model* model;
+  std::span<const float> pose;
+};
+
 class Renderer {
  public:
   static core::Result<std::unique_ptr<Renderer>> create(Context& context);
@@ -67,6 +76,15 @@ class Renderer {
   /// Renders the loaded model in `pose` (79 values), or the loaded scene (pose ignored).
   core::Result<core::ImageRGB8> render(std::span<const float> pose, const core::Camera& camera,
                                        const RenderOptions& options = {});
+  /// A room, the way the browser renders one: every avatar decoded on the GPU into its slice of
+  /// one cloud, then projected, sorted and blended together. A model is uploaded when its key
+  /// first appears (or its model changes); a frame writes each pose and submits one command
+  /// buffer — the cloud is laid out again (device idle) only when the set of avatars changes.
+  core::Result<core::ImageRGB8> render_room(std::span<const RoomAvatar> avatars, const core::Camera& camera,
+                                            const RenderOptions& options = {});
+  /// Avatars the room holds now, and how many times its cloud was laid out (for tests).
+  size_t room_size() const { return room_.size(); }
+  uint64_t room_layouts() const { return room_layouts_; }
   const GpuTimings& timings() const { return timings_; }
   /// The sorted (tile, Gaussian) pairs of the last frame, read back (for tests): tile ids and
   /// Gaussian indices, in order.
@@ -75,8 +93,20 @@ class Renderer {
   const Buffer& image_buffer() const { return image_; }
 
  private:
+  struct RoomSlot {
+    uint32_t key;
+    const core::Model* model;
+    std::string content_id;  // with the key and the address: what lets a decoder be kept
+    std::unique_ptr<GpuDecoder> decoder;
+    uint32_t base;  // first record of its slice of room_cloud_
+  };
+
   explicit Renderer(Context& context) : ctx_(context) {}
   core::Status init();
+  core::Status layout_room(std::span<const RoomAvatar> avatars);
+  void clear_room();
+  std::vector<const GpuDecoder*> decoders() const;
+  core::Result<core::ImageRGB8> finish_frame(const core::Camera& camera, const RenderOptions& options);
   core::Status ensure_capacity(uint32_t gaussians, uint32_t pairs, uint32_t tiles, uint32_t pixels);
   void update_descriptors();
   core::Status ensure_quad_target(uint32_t width, uint32_t height);
@@ -87,6 +117,9 @@ class Renderer {
   Context& ctx_;
   std::unique_ptr<GpuDecoder> decoder_;
   Buffer scene_;  // DecodedGaussian[N] of a static scene
+  std::vector<RoomSlot> room_;  // a room's avatars, in the order of their slices
+  Buffer room_cloud_;           // DecodedGaussian records of every slice (gaps between them are zero: culled)
+  uint64_t room_layouts_ = 0;
   uint32_t num_gaussians_ = 0;
   // Capacities of the buffers below.
   uint32_t cap_gaussians_ = 0, cap_pairs_ = 0, cap_tiles_ = 0, cap_pixels_ = 0;
