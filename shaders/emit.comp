@@ -30,8 +30,8 @@ void main() {
     }
     return;
   }
-  for (int ty = s.v0 / 16; ty <= s.v1 / 16; ++ty) {
-    for (int tx = s.u0 / 16; tx <= s.u1 / 16; ++tx) {
+  for (int ty = s.v0 / int(TILE); ty <= s.v1 / int(TILE); ++ty) {
+    for (int tx = s.u0 / int(TILE); tx <= s.u1 / int(TILE); ++tx) {
       if (o < params.pair_capacity) {
         keys_lo[o] = depth;
         keys_hi[o] = uint(ty) * params.tiles_x + uint(tx);

@@ -17,7 +17,7 @@ void main() {
   counters.dispatch[0] = groups;
   counters.dispatch[1] = 1u;
   counters.dispatch[2] = 1u;
-  counters.scan_dispatch[0] = (256u * groups + 1023u) / 1024u;
+  counters.scan_dispatch[0] = (RADIX_BINS * groups + SCAN_BLOCK - 1u) / SCAN_BLOCK;
   counters.scan_dispatch[1] = 1u;
   counters.scan_dispatch[2] = 1u;
   // Quads: two triangles (six vertices) per visible splat, one instance.

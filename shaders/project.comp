@@ -85,7 +85,7 @@ void project(uint i) {
   s.u1 = int(min(fu1, w1));
   s.v0 = int(max(fv0, 0.0));
   s.v1 = int(min(fv1, h1));
-  s.tiles = uint(s.u1 / 16 - s.u0 / 16 + 1) * uint(s.v1 / 16 - s.v0 / 16 + 1);
+  s.tiles = uint(s.u1 / int(TILE) - s.u0 / int(TILE) + 1) * uint(s.v1 / int(TILE) - s.v0 / int(TILE) + 1);
   splats[i] = s;
   // The keys this splat emits: one per tile touched, or one (quads).
   offsets[i] = params.quads != 0u ? 1u : s.tiles;

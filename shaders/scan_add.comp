@@ -7,7 +7,7 @@ WORKGROUP_SCAN_ADD
 
 void main() {
   const uint n = scan_count();
-  const uint base = gl_WorkGroupID.x * 1024u + gl_LocalInvocationID.x;
+  const uint base = gl_WorkGroupID.x * SCAN_BLOCK + gl_LocalInvocationID.x;
   const uint offset = sums[gl_WorkGroupID.x];
   for (uint k = 0u; k < 4u; ++k) {
     const uint i = base + 256u * k;

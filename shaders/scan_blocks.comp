@@ -9,7 +9,7 @@ shared uint partial[256];
 
 void main() {
   const uint t = gl_LocalInvocationID.x;
-  const uint base = gl_WorkGroupID.x * 1024u + 4u * t;
+  const uint base = gl_WorkGroupID.x * SCAN_BLOCK + 4u * t;
   const uint n = scan_count();
   uint v[4];
   uint sum = 0u;

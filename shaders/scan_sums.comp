@@ -8,7 +8,7 @@ shared uint partial[256];
 
 void main() {
   const uint t = gl_LocalInvocationID.x;
-  const uint blocks = (scan_count() + 1023u) / 1024u;
+  const uint blocks = (scan_count() + SCAN_BLOCK - 1u) / SCAN_BLOCK;
   uint carry = 0u;
   for (uint base = 0u; base < blocks; base += 256u) {
     const uint v = base + t < blocks ? sums[base + t] : 0u;

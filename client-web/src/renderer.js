@@ -411,7 +411,7 @@ export class Renderer {
       if (!a.dirty) continue;
       a.dirty = false;
       a.decodedPose = a.pose;
-      const dispatch = [c.G, Math.ceil(c.Ns / 64), Math.ceil(c.N / 64)];
+      const dispatch = [c.G, Math.ceil(c.Ns / PASSES.decode_nodes.workgroup[0]), Math.ceil(c.N / PASSES.decode_gaussians.workgroup[0])];
       Object.keys(DECODE_PASSES).forEach((name, i) => {
         pass.setPipeline(a.pipelines[name]);
         pass.setBindGroup(0, a.groups[name]);

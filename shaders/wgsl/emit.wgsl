@@ -27,8 +27,8 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     }
     return;
   }
-  for (var ty = s.v0 / 16; ty <= s.v1 / 16; ty++) {
-    for (var tx = s.u0 / 16; tx <= s.u1 / 16; tx++) {
+  for (var ty = s.v0 / i32(TILE); ty <= s.v1 / i32(TILE); ty++) {
+    for (var tx = s.u0 / i32(TILE); tx <= s.u1 / i32(TILE); tx++) {
       if (o < params.pair_capacity) {
         keys_lo[o] = depth;
         keys_hi[o] = u32(ty) * params.tiles_x + u32(tx);

@@ -11,7 +11,7 @@ fn main() {
   let groups = (min(pairs, params.pair_capacity) + 255u) / 256u;
   counters.sort_groups = groups;
   counters.dispatch = array<u32, 3>(groups, 1u, 1u);
-  counters.scan_dispatch = array<u32, 3>((256u * groups + 1023u) / 1024u, 1u, 1u);
+  counters.scan_dispatch = array<u32, 3>((RADIX_BINS * groups + SCAN_BLOCK - 1u) / SCAN_BLOCK, 1u, 1u);
   // Quads: two triangles (six vertices) per visible splat, one instance.
   counters.draw = array<u32, 4>(6u * min(pairs, params.pair_capacity), 1u, 0u, 0u);
 }

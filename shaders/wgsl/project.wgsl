@@ -80,7 +80,7 @@ fn project(i: u32) {
   s.u1 = i32(min(fu1, w1));
   s.v0 = i32(max(fv0, 0.0));
   s.v1 = i32(min(fv1, h1));
-  s.tiles = u32(s.u1 / 16 - s.u0 / 16 + 1) * u32(s.v1 / 16 - s.v0 / 16 + 1);
+  s.tiles = u32(s.u1 / i32(TILE) - s.u0 / i32(TILE) + 1) * u32(s.v1 / i32(TILE) - s.v0 / i32(TILE) + 1);
   s.pad0 = 0u;
   splats[i] = s;
   // The keys this splat emits: one per tile touched, or one (quads).

@@ -4,7 +4,7 @@
 @compute @workgroup_size(WG_SCAN_ADD_X)
 fn main(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) lid: vec3u) {
   let n = scan_count();
-  let base = wg.x * 1024u + lid.x;
+  let base = wg.x * SCAN_BLOCK + lid.x;
   let offset = sums[wg.x];
   for (var k = 0u; k < 4u; k++) {
     let i = base + 256u * k;

@@ -7,7 +7,7 @@ var<workgroup> partial: array<u32, 256>;
 @compute @workgroup_size(WG_SCAN_BLOCKS_X)
 fn main(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) lid: vec3u) {
   let t = lid.x;
-  let base = wg.x * 1024u + 4u * t;
+  let base = wg.x * SCAN_BLOCK + 4u * t;
   let n = scan_count();
   var v: array<u32, 4>;
   var sum = 0u;

@@ -6,7 +6,7 @@ var<workgroup> partial: array<u32, 256>;
 @compute @workgroup_size(WG_SCAN_SUMS_X)
 fn main(@builtin(local_invocation_id) lid: vec3u) {
   let t = lid.x;
-  let blocks = (scan_count() + 1023u) / 1024u;
+  let blocks = (scan_count() + SCAN_BLOCK - 1u) / SCAN_BLOCK;
   var carry = 0u;
   for (var base = 0u; base < blocks; base += 256u) {
     let v = select(0u, sums[base + t], base + t < blocks);
