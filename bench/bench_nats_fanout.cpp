@@ -25,10 +25,9 @@
 
 #include "splatcast/core/motion.h"
 #include "splatcast/protocol/protocol.h"
-#include "splatcast/cli/args.h"
+#include "splatcast/cli/command.h"
 
 using namespace splatcast;
-using cli::Args;
 using cli::UsageError;
 
 namespace {
@@ -100,21 +99,21 @@ double percentile(std::vector<int64_t>& v, double p) { return cli::percentile(v,
 }  // namespace
 
 int run(int argc, char** argv) {
-  Args args(argc, argv, 1, {});
-  if (args.help) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
-  const std::string url = args.str("nats");
-  const std::string list = args.str("subscribers", "100");
-  const double rate = args.num("rate", 60, 1, 1000);
-  const double duration = args.num("duration", 10, 0.5, 3600);
-  const double warmup = args.num("warmup", 2, 0, 600);
-  const long server_pid = static_cast<long>(args.num("server-pid", 0, 0, 1e9));
-  const int delivery_threads = static_cast<int>(args.num("delivery-threads", 1, 1, 64));
-  const double p99_bound = args.num("p99-ms", 50, 0.1, 1e6);
-  const std::string json_path = args.str("json");
-  args.finish();
+  cli::Command flags(kHelp);
+  std::string url, list = "100", json_path;
+  double rate = 60, duration = 10, warmup = 2, p99_bound = 50;
+  long server_pid = 0;
+  int delivery_threads = 1;
+  flags.text("--nats", url);
+  flags.text("--subscribers", list);
+  flags.number("--rate", rate, 1, 1000);
+  flags.number("--duration", duration, 0.5, 3600);
+  flags.number("--warmup", warmup, 0, 600);
+  flags.number("--server-pid", server_pid, 0, 1e9);
+  flags.number("--delivery-threads", delivery_threads, 1, 64);
+  flags.number("--p99-ms", p99_bound, 0.1, 1e6);
+  flags.text("--json", json_path);
+  if (!flags.parse(argc, argv)) return 0;
   if (url.empty()) throw UsageError{"--nats nats://host:port is required"};
   std::vector<int> phases;
   for (const auto& item : cli::split_list(list)) phases.push_back(std::stoi(item));

@@ -13,6 +13,8 @@ PACKAGES=(
   # libraries
   libeigen3-dev libspdlog-dev libfmt-dev libprotobuf-dev protobuf-compiler libpng-dev zlib1g-dev
   nlohmann-json3-dev
+  # command lines of the programs (header-only)
+  libcli11-dev
   # live mocap: OSC packets of the VMC protocol
   liboscpack-dev
   # SHA-256 (model content ids) and HMAC-SHA256 (access tokens): OpenSSL 3

@@ -22,12 +22,11 @@
 #include "splatcast/net/model_fetch.h"
 #include "splatcast/protocol/protocol.h"
 #include "splatcast/protocol/recording.h"
-#include "splatcast/cli/args.h"
+#include "splatcast/cli/command.h"
 #include "splatcast/vk/renderer.h"
 
 namespace fs = std::filesystem;
 using namespace splatcast;
-using cli::Args;
 using cli::UsageError;
 
 namespace {
@@ -283,35 +282,36 @@ int render_recording(const fs::path& path, RoomView& view, const fs::path& avata
 }  // namespace
 
 int run(int argc, char** argv) {
-  Args args(argc, argv, 1, {});
-  if (args.help) {
-    fmt::print("{}", kHelp);
-    return 0;
-  }
-  const std::string server_url = args.str("server");
-  const std::string http_url = args.str("http");
-  const std::string room = args.str("room");
-  std::string token = args.str("token");
-  const fs::path cache = args.str("cache", net::default_model_cache().string());
-  const int max_frames = static_cast<int>(args.num("frames", 30, 0, 1e7));
-  const double duration = args.num("duration", 60, 0.1, 1e7);
-  const int every = static_cast<int>(args.num("every", 1, 1, 1e6));
-  const std::string output = args.str("o", args.str("output"));
-  const std::string backend = args.str("backend", "auto");
-  const std::string raster_name = args.str("raster", "quads");
-  const int width = static_cast<int>(args.num("width", 512, 16, 8192));
-  const int height = static_cast<int>(args.num("height", 512, 16, 8192));
-  const double azimuth = args.num("azimuth", 0, -3600, 3600);
-  const std::string recording = args.str("recording");
-  const std::string avatars_dir = args.str("avatars");
-  const double fps = args.num("fps", 30, 0.1, 1000);
-  args.finish();
+  cli::Command flags(kHelp);
+  std::string server_url, http_url, room, token, output, backend = "auto", raster_name = "quads", recording, avatars_dir;
+  std::string cache_flag = net::default_model_cache().string();
+  int max_frames = 30, every = 1, width = 512, height = 512;
+  double duration = 60, azimuth = 0, fps = 30;
+  flags.text("--server", server_url);
+  flags.text("--http", http_url);
+  flags.text("--room", room);
+  flags.text("--token", token);
+  flags.text("--cache", cache_flag);
+  flags.number("--frames", max_frames, 0, 1e7);
+  flags.number("--duration", duration, 0.1, 1e7);
+  flags.number("--every", every, 1, 1e6);
+  flags.text("-o,--output", output);
+  flags.text("--backend", backend);
+  flags.text("--raster", raster_name);
+  flags.number("--width", width, 16, 8192);
+  flags.number("--height", height, 16, 8192);
+  flags.number("--azimuth", azimuth, -3600, 3600);
+  flags.text("--recording", recording);
+  flags.text("--avatars", avatars_dir);
+  flags.number("--fps", fps, 0.1, 1000);
+  if (!flags.parse(argc, argv)) return 0;
+  const fs::path cache = cache_flag;
   if (!recording.empty()) {
     if (output.empty()) throw UsageError{"--recording needs -o OUT (PNGs, or a .y4m video)"};
     if (avatars_dir.empty() && http_url.empty()) throw UsageError{"--recording needs --avatars DIR or --http URL for the models"};
   } else {
     if (server_url.empty() || room.empty()) throw UsageError{"--server and --room are required"};
-    if (!avatars_dir.empty() || args.has("fps")) throw UsageError{"--avatars and --fps apply to --recording"};
+    if (!avatars_dir.empty() || flags.given("fps")) throw UsageError{"--avatars and --fps apply to --recording"};
   }
   if (backend != "auto" && backend != "vulkan" && backend != "cpu") throw UsageError{"--backend: auto, vulkan or cpu"};
   const auto raster_path = vk::parse_raster_path(raster_name);
@@ -364,7 +364,7 @@ int run(int argc, char** argv) {
       spdlog::error("{}", st.message());
       return 1;
     }
-    return render_recording(recording, view, avatars_dir, http_endpoint, token, cache, fps, args.has("frames") ? static_cast<uint64_t>(max_frames) : 0);
+    return render_recording(recording, view, avatars_dir, http_endpoint, token, cache, fps, flags.given("frames") ? static_cast<uint64_t>(max_frames) : 0);
   }
 
   net::SessionOptions options;

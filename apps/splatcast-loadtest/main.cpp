@@ -24,10 +24,9 @@
 #include "splatcast/core/motion.h"
 #include "splatcast/net/client.h"
 #include "splatcast/protocol/protocol.h"
-#include "splatcast/cli/args.h"
+#include "splatcast/cli/command.h"
 
 using namespace splatcast;
-using cli::Args;
 using cli::UsageError;
 namespace asio = boost::asio;
 namespace beast = boost::beast;
@@ -342,32 +341,32 @@ std::string known(const std::optional<uint64_t>& v) { return v ? std::to_string(
 }  // namespace
 
 int run(int argc, char** argv) {
-  Args args(argc, argv, 1, {});
-  if (args.help) {
-    fmt::print("{}", kHelp);
-    return 0;
-  }
-  const std::string server_url = args.str("server");
-  const std::string grpc_url = args.str("grpc");
-  const std::string subscriber_list = args.str("subscribers", "100");
-  const int grpc_subscribers = static_cast<int>(args.num("grpc-subscribers", 0, 0, 1000));
-  const int publishers = static_cast<int>(args.num("publishers", 1, 1, 100));
-  const double rate = args.num("rate", 60, 1, 1000);
-  const double duration = args.num("duration", 10, 0.5, 3600);
-  const double warmup = args.num("warmup", 2, 0, 600);
-  const std::string room_prefix = args.str("room", "loadtest");
-  std::string token = args.str("token");
-  const double p99_bound = args.num("p99-ms", 50, 0.1, 1e6);
-  const int threads = static_cast<int>(args.num("threads", 1, 1, 64));
-  const std::string json_path = args.str("json");
-  const std::string workload = args.str("workload", "broadcast");
-  const std::string batches_flag = args.str("batches", "on");
-  const bool args_has_rooms = args.has("rooms");
-  const std::string rooms_list = args.str("rooms");
-  const int participants = static_cast<int>(args.num("participants", 4, 2, 1000));
-  const int audience_rooms = static_cast<int>(args.num("audience-rooms", 2, 0, 1000));
-  const int audience = static_cast<int>(args.num("audience", 200, 1, 100000));
-  args.finish();
+  cli::Command flags(kHelp);
+  std::string server_url, grpc_url, subscriber_list = "100", room_prefix = "loadtest", token, json_path, workload = "broadcast";
+  std::string batches_flag = "on", rooms_list;
+  int grpc_subscribers = 0, publishers = 1, threads = 1, participants = 4, audience_rooms = 2, audience = 200;
+  double rate = 60, duration = 10, warmup = 2, p99_bound = 50;
+  flags.text("--server", server_url);
+  flags.text("--grpc", grpc_url);
+  flags.text("--subscribers", subscriber_list);
+  flags.number("--grpc-subscribers", grpc_subscribers, 0, 1000);
+  flags.number("--publishers", publishers, 1, 100);
+  flags.number("--rate", rate, 1, 1000);
+  flags.number("--duration", duration, 0.5, 3600);
+  flags.number("--warmup", warmup, 0, 600);
+  flags.text("--room", room_prefix);
+  flags.text("--token", token);
+  flags.number("--p99-ms", p99_bound, 0.1, 1e6);
+  flags.number("--threads", threads, 1, 64);
+  flags.text("--json", json_path);
+  flags.text("--workload", workload);
+  flags.text("--batches", batches_flag);
+  flags.text("--rooms", rooms_list);
+  flags.number("--participants", participants, 2, 1000);
+  flags.number("--audience-rooms", audience_rooms, 0, 1000);
+  flags.number("--audience", audience, 1, 100000);
+  if (!flags.parse(argc, argv)) return 0;
+  const bool args_has_rooms = flags.given("rooms");
   if (batches_flag != "on" && batches_flag != "off") throw UsageError{"--batches: on or off"};
   const bool batches = batches_flag == "on";
   if (server_url.empty()) throw UsageError{"--server ws://host:port is required"};

@@ -24,11 +24,10 @@
 #include "splatcast/net/client.h"
 #include "splatcast/protocol/protocol.h"
 #include "splatcast/protocol/recording.h"
-#include "splatcast/cli/args.h"
+#include "splatcast/cli/command.h"
 
 namespace fs = std::filesystem;
 using namespace splatcast;
-using cli::Args;
 using cli::UsageError;
 using SteadyClock = std::chrono::steady_clock;
 
@@ -496,33 +495,35 @@ int replay_recording(const Target& target, const std::string& room, const fs::pa
 }  // namespace
 
 int run(int argc, char** argv) {
-  Args args(argc, argv, 1, {"once", "grpc-session", "print-expression-map"});
-  if (args.help) {
-    fmt::print("{}", kHelp);
-    return 0;
-  }
-  if (args.flag("print-expression-map")) {
+  cli::Command flags(kHelp);
+  std::string server, room, source, motion_name = "walk", avatar, token, identity = "publisher", expression_map;
+  double rate = 60, duration = 0, idle_after = 0.5, max_datagrams = 10000, speed = 1;
+  bool once = false, grpc_session = false, print_expression_map = false;
+  std::vector<double> offset = {0, 0};
+  uint32_t only_stream = 0;
+  flags.toggle("--print-expression-map", print_expression_map);
+  flags.text("--server", server);
+  flags.text("--room", room);
+  flags.text("--source", source);
+  flags.text("--motion", motion_name);
+  flags.text("--avatar", avatar);
+  flags.number("--rate", rate, 0.1, 1000);
+  flags.number("--duration", duration, 0, 1e7);
+  flags.toggle("--once", once);
+  flags.numbers("--offset", offset, 2);
+  flags.text("--token", token);
+  flags.text("--identity", identity);
+  flags.toggle("--grpc-session", grpc_session);
+  flags.text("--expression-map", expression_map);
+  flags.number("--idle-after", idle_after, 0.01, 3600);
+  flags.number("--max-datagrams", max_datagrams, 1, 1e7);
+  flags.number("--stream", only_stream, 0, 4294967295.0);
+  flags.number("--speed", speed, 0.01, 100);
+  if (!flags.parse(argc, argv)) return 0;
+  if (print_expression_map) {
     fmt::print("{}\n", mocap::expression_map_json(mocap::default_expression_map()));
     return 0;
   }
-  const std::string server = args.str("server");
-  const std::string room = args.str("room");
-  const std::string source = args.str("source");
-  const std::string motion_name = args.str("motion", "walk");
-  std::string avatar = args.str("avatar");
-  const double rate = args.num("rate", 60, 0.1, 1000);
-  const double duration = args.num("duration", 0, 0, 1e7);
-  const bool once = args.flag("once");
-  const auto offset = args.nums("offset", 2, {0, 0});
-  std::string token = args.str("token");
-  const std::string identity = args.str("identity", "publisher");
-  const bool grpc_session = args.flag("grpc-session");
-  const std::string expression_map = args.str("expression-map");
-  const double idle_after = args.num("idle-after", 0.5, 0.01, 3600);
-  const double max_datagrams = args.num("max-datagrams", 10000, 1, 1e7);
-  const auto only_stream = static_cast<uint32_t>(args.num("stream", 0, 0, 4294967295.0));
-  const double speed = args.num("speed", 1, 0.01, 100);
-  args.finish();
   if (server.empty() || room.empty()) throw UsageError{"--server and --room are required"};
   if (token.empty()) token = cli::env("SPLATCAST_TOKEN");
   Target target;
@@ -538,10 +539,10 @@ int run(int argc, char** argv) {
   }
   const bool vmc = source.rfind("vmc://", 0) == 0;
   const bool recording = !vmc && fs::path(source).extension() == protocol::kRecordingExtension;
-  if (!vmc && (!expression_map.empty() || args.has("idle-after") || args.has("max-datagrams"))) {
+  if (!vmc && (!expression_map.empty() || flags.given("idle-after") || flags.given("max-datagrams"))) {
     throw UsageError{"--expression-map, --idle-after and --max-datagrams apply to --source vmc://"};
   }
-  if (!recording && (only_stream != 0 || args.has("speed"))) throw UsageError{"--stream and --speed apply to a recording (.scr)"};
+  if (!recording && (only_stream != 0 || flags.given("speed"))) throw UsageError{"--stream and --speed apply to a recording (.scr)"};
   std::signal(SIGINT, [](int) { g_stop = true; });
   std::signal(SIGTERM, [](int) { g_stop = true; });
 

@@ -26,12 +26,11 @@
 #include "splatcast/server/grpc_server.h"
 #include "splatcast/server/http_server.h"
 #include "splatcast/server/nats_bus.h"
-#include "splatcast/cli/args.h"
+#include "splatcast/cli/command.h"
 
 namespace fs = std::filesystem;
 namespace asio = boost::asio;
 using namespace splatcast;
-using cli::Args;
 using cli::UsageError;
 
 namespace {
@@ -92,66 +91,50 @@ drains: clients are told, then the server exits 0. SIGHUP reloads the avatars di
 
 bool is_loopback(const std::string& address) { return address == "127.0.0.1" || address == "::1" || address == "localhost"; }
 
-void load_config(Args& args, const fs::path& path) {
+// The --config file's flags, as (name, value) defaults the command line overrides.
+std::vector<std::pair<std::string, std::string>> load_config(const fs::path& path) {
   std::ifstream in(path);
   if (!in) throw UsageError{"--config " + path.string() + ": cannot open"};
   const auto json = nlohmann::json::parse(in, nullptr, false);
   if (!json.is_object()) throw UsageError{"--config " + path.string() + ": not a JSON object"};
+  std::vector<std::pair<std::string, std::string>> out;
   for (const auto& [key, value] : json.items()) {
     if (value.is_string()) {
-      args.set_default(key, value.get<std::string>());
+      out.emplace_back(key, value.get<std::string>());
     } else if (value.is_number() || value.is_boolean()) {
-      args.set_default(key, value.dump());
+      out.emplace_back(key, value.dump());
     } else if (value.is_array()) {
       std::string list;
       for (const auto& v : value) list += (list.empty() ? "" : ",") + (v.is_string() ? v.get<std::string>() : v.dump());
-      args.set_default(key, list);
+      out.emplace_back(key, list);
     } else {
       throw UsageError{"--config: '" + key + "' must be a string, number or list"};
     }
   }
+  return out;
+}
+
+// --config FILE (or --config=FILE) on the command line, before the parse that uses the file.
+std::string config_path(int argc, char** argv) {
+  std::string path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--config" && i + 1 < argc) path = argv[i + 1];
+    if (a.rfind("--config=", 0) == 0) path = a.substr(9);
+  }
+  return path;
 }
 
 int run(int argc, char** argv) {
-  Args args(argc, argv, 1, {"strict", "public-metrics"});
-  if (args.help) {
-    fmt::print("{}", kHelp);
-    return 0;
-  }
-  if (args.has("config")) load_config(args, args.str("config"));
-  const std::string level = args.str("log-level", "info");
-  spdlog::set_level(spdlog::level::from_str(level));
-  spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ %v");
-  protocol::route_protobuf_logs_to_debug();
-
-  const fs::path avatars_dir = args.str("avatars", "avatars");
-  const std::string bind = args.str("bind", "127.0.0.1");
-  const auto http_port = static_cast<uint16_t>(args.num("http-port", 8080, 0, 65535));
-  const auto grpc_port = static_cast<int>(args.num("grpc-port", 50051, 0, 65535));
-  const bool args_web_root_given = args.has("web-root");
-  std::string web_root = args.str("web-root", SPLATCAST_WEB_ROOT);
-  const std::string web_root_asked = web_root;
-  const std::string secret_file = args.str("secret-file");
-  const auto origins = cli::split_list(args.str("allow-origin"));
-  server::HubLimits limits;
-  limits.rooms = cli::split_list(args.str("rooms"));
-  limits.max_message_bytes = static_cast<size_t>(args.num("max-message-bytes", 4096, 64, 60000));
-  limits.max_messages_per_second = args.num("rate", 240, 1, 1e6);
-  limits.burst_messages = 2 * limits.max_messages_per_second;
-  limits.slow_timeout = std::chrono::milliseconds(static_cast<int64_t>(args.num("slow-timeout-ms", 2000, 50, 600000)));
-  limits.max_unread_bytes = static_cast<size_t>(args.num("max-unread-bytes", 65536, 4096, 1 << 30));
-  const bool strict = args.flag("strict");
-  const bool public_metrics = args.flag("public-metrics");
-  limits.max_participants_per_room = static_cast<size_t>(args.num("max-room-participants", 4096, 1, 1e6));
-  limits.roster_watchers = static_cast<size_t>(args.num("roster-watchers", 32, 0, 1e6));
-  const int send_buffer = static_cast<int>(args.num("ws-send-buffer", 0, 0, 64 << 20));
-  const int threads = static_cast<int>(args.num("threads", std::max(1u, std::thread::hardware_concurrency()), 1, 256));
-  const std::string demo_room = args.str("demo-room");
-  const std::string demo_motion = args.str("demo-motion", "walk");
-  const double demo_rate = args.num("demo-rate", 30, 1, 240);
-  const std::string port_file = args.str("port-file");
-  const std::string nats_url = args.str("nats");
-  const std::string node_id = args.str("node-id");
+  cli::Command flags(kHelp);
+  std::string config, level = "info", avatars_flag = "avatars", bind = "127.0.0.1", web_root = SPLATCAST_WEB_ROOT, secret_file;
+  std::string allow_origin, rooms, demo_room, demo_motion = "walk", port_file, nats_url, node_id, record_rooms_flag;
+  uint16_t http_port = 8080;
+  int grpc_port = 50051, send_buffer = 0;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bool strict = false, public_metrics = false;
+  double demo_rate = 30, slow_timeout_ms = 2000, record_fsync_ms = 1000;
+  server::HubLimits limits;  // its defaults are the flags' (4096 bytes, 240/s, 64 KiB unread, 4096, 32)
   fs::path default_recordings = "recordings";
   if (const char* state_home = std::getenv("XDG_STATE_HOME"); state_home && *state_home) {
     default_recordings = fs::path(state_home) / "splatcast" / "recordings";
@@ -159,12 +142,56 @@ int run(int argc, char** argv) {
     default_recordings = fs::path(home) / ".local" / "state" / "splatcast" / "recordings";
   }
   server::RecordingConfig recording;
-  recording.dir = args.str("recordings", default_recordings.string());
-  const auto record_rooms = cli::split_list(args.str("record-rooms"));
-  recording.writer.fsync_interval = std::chrono::milliseconds(static_cast<int64_t>(args.num("record-fsync-ms", 1000, 10, 600000)));
-  recording.writer.buffer_bytes = static_cast<size_t>(args.num("record-buffer-bytes", 4 << 20, 64 << 10, 1 << 30));
-  args.finish();
-  if (!args.positional.empty()) throw UsageError{"unexpected argument '" + args.positional[0] + "'"};
+  std::string recordings_dir = default_recordings.string();
+  recording.writer.buffer_bytes = 4 << 20;
+  flags.text("--config", config);
+  flags.text("--log-level", level);
+  flags.text("--avatars", avatars_flag);
+  flags.text("--bind", bind);
+  flags.number("--http-port", http_port, 0, 65535);
+  flags.number("--grpc-port", grpc_port, 0, 65535);
+  flags.text("--web-root", web_root);
+  flags.text("--secret-file", secret_file);
+  flags.text("--allow-origin", allow_origin);
+  flags.text("--rooms", rooms);
+  flags.number("--max-message-bytes", limits.max_message_bytes, 64, 60000);
+  flags.number("--rate", limits.max_messages_per_second, 1, 1e6);
+  flags.number("--slow-timeout-ms", slow_timeout_ms, 50, 600000);
+  flags.number("--max-unread-bytes", limits.max_unread_bytes, 4096, 1 << 30);
+  flags.toggle("--strict", strict);
+  flags.toggle("--public-metrics", public_metrics);
+  flags.number("--max-room-participants", limits.max_participants_per_room, 1, 1e6);
+  flags.number("--roster-watchers", limits.roster_watchers, 0, 1e6);
+  flags.number("--ws-send-buffer", send_buffer, 0, 64 << 20);
+  flags.number("--threads", threads, 1, 256);
+  flags.text("--demo-room", demo_room);
+  flags.text("--demo-motion", demo_motion);
+  flags.number("--demo-rate", demo_rate, 1, 240);
+  flags.text("--port-file", port_file);
+  flags.text("--nats", nats_url);
+  flags.text("--node-id", node_id);
+  flags.text("--recordings", recordings_dir);
+  flags.text("--record-rooms", record_rooms_flag);
+  flags.number("--record-fsync-ms", record_fsync_ms, 10, 600000);
+  flags.number("--record-buffer-bytes", recording.writer.buffer_bytes, 64 << 10, 1 << 30);
+  // The help comes before the config file is read: a missing file must not hide it.
+  const bool help = std::any_of(argv + 1, argv + argc, [](const char* a) { return std::string(a) == "-h" || std::string(a) == "--help"; });
+  if (const std::string path = config_path(argc, argv); !help && !path.empty()) flags.defaults(load_config(path));
+  if (!flags.parse(argc, argv)) return 0;
+  spdlog::set_level(spdlog::level::from_str(level));
+  spdlog::set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ %v");
+  protocol::route_protobuf_logs_to_debug();
+
+  const fs::path avatars_dir = avatars_flag;
+  const bool args_web_root_given = flags.given("web-root");
+  const std::string web_root_asked = web_root;
+  const auto origins = cli::split_list(allow_origin);
+  limits.rooms = cli::split_list(rooms);
+  limits.burst_messages = 2 * limits.max_messages_per_second;
+  limits.slow_timeout = std::chrono::milliseconds(static_cast<int64_t>(slow_timeout_ms));
+  recording.dir = recordings_dir;
+  const auto record_rooms = cli::split_list(record_rooms_flag);
+  recording.writer.fsync_interval = std::chrono::milliseconds(static_cast<int64_t>(record_fsync_ms));
 
   auto loaded_secret = protocol::load_token_secret(secret_file);
   if (!loaded_secret) {

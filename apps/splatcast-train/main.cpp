@@ -4,13 +4,13 @@
 #include <chrono>
 
 #include "splatcast/core/model_file.h"
-#include "splatcast/cli/args.h"
+#include "splatcast/cli/command.h"
 #include "splatcast/train/capture.h"
 #include "splatcast/train/synth.h"
 #include "splatcast/train/trainer.h"
 
 using namespace splatcast;
-using cli::Args;
+using cli::Command;
 using cli::UsageError;
 
 namespace {
@@ -55,23 +55,22 @@ const char* kTrainHelp = R"(usage: splatcast-train train CAPTURE -o OUT.sca [opt
   --seed S                (default 3)
 )";
 
-int cmd_synth(Args& a) {
-  if (a.help) {
-    fmt::print("{}", kSynthHelp);
-    return 0;
-  }
+int cmd_synth(int argc, char** argv) {
+  Command c(kSynthHelp);
   train::SynthOptions o;
-  const std::string out = a.str("o", a.str("output"));
-  o.width = static_cast<int>(a.num("width", o.width, 16, 4096));
-  o.height = static_cast<int>(a.num("height", o.height, 16, 4096));
-  o.ring_cameras = static_cast<int>(a.num("cameras", o.ring_cameras, 8, 64));
-  o.held_out_cameras = static_cast<int>(a.num("held-out-cameras", o.held_out_cameras, 0, 16));
-  o.frames = static_cast<int>(a.num("frames", o.frames, 1, 100000));
-  o.held_out_frames = static_cast<int>(a.num("held-out-frames", o.held_out_frames, 0, 10000));
-  o.gaussians = static_cast<uint32_t>(a.num("gaussians", o.gaussians, 1000, 1 << 24));
-  o.seed = static_cast<uint64_t>(a.num("seed", static_cast<double>(o.seed), 0, 1e15));
-  o.shared_data = a.str("shared-data", "../shared/data");
-  a.finish();
+  std::string out, shared_data = "../shared/data";
+  c.text("-o,--output", out);
+  c.number("--width", o.width, 16, 4096);
+  c.number("--height", o.height, 16, 4096);
+  c.number("--cameras", o.ring_cameras, 8, 64);
+  c.number("--held-out-cameras", o.held_out_cameras, 0, 16);
+  c.number("--frames", o.frames, 1, 100000);
+  c.number("--held-out-frames", o.held_out_frames, 0, 10000);
+  c.number("--gaussians", o.gaussians, 1000, 1 << 24);
+  c.number("--seed", o.seed, 0, 1e15);
+  c.text("--shared-data", shared_data);
+  if (!c.parse(argc, argv, 2)) return 0;
+  o.shared_data = shared_data;
   if (out.empty()) throw UsageError{"synth needs -o DIR"};
   if (!std::filesystem::exists(o.shared_data / "walk_120fps.bvh")) {
     fmt::print(stderr, "synth: {} has no BVH files; using procedural motions only\n", o.shared_data.string());
@@ -86,14 +85,13 @@ int cmd_synth(Args& a) {
   return 0;
 }
 
-int cmd_check(Args& a) {
-  if (a.help) {
-    fmt::print("usage: splatcast-train check CAPTURE\n");
-    return 0;
-  }
-  a.finish();
-  if (a.positional.size() != 1) throw UsageError{"check needs CAPTURE"};
-  auto c = train::load_capture(a.positional[0]);
+int cmd_check(int argc, char** argv) {
+  Command command("usage: splatcast-train check CAPTURE\n");
+  std::vector<std::string> positional;
+  command.positionals(positional);
+  if (!command.parse(argc, argv, 2)) return 0;
+  if (positional.size() != 1) throw UsageError{"check needs CAPTURE"};
+  auto c = train::load_capture(positional[0]);
   if (!c) {
     fmt::print(stderr, "error: {}\n", c.message());
     return 1;
@@ -112,36 +110,59 @@ void print_eval(const train::EvalResult& e) {
   fmt::print("decode: {:.2f} ms per frame (CPU reference)\n", e.decode_ms);
 }
 
-int cmd_train(Args& a) {
-  if (a.help) {
-    fmt::print("{}", kTrainHelp);
-    return 0;
-  }
-  auto o_or = train::preset(a.str("preset", "small"));
+int cmd_train(int argc, char** argv) {
+  Command c(kTrainHelp);
+  std::string preset = "small", out, checkpoint, log_csv, plot_png, eval_dir;
+  std::vector<std::string> positional;
+  // The model's sizes and the schedule override the preset's, so they are applied after it.
+  std::optional<uint32_t> gaussians, components, features, hidden, nodes, keep;
+  std::optional<int> iterations, stage2, checkpoint_every;
+  std::optional<double> lambda_ssim, lambda_corrective;
+  std::optional<uint64_t> seed;
+  bool resume = false;
+  c.text("--preset", preset);
+  c.text("-o,--output", out);
+  c.number("--gaussians", gaussians, 16, 1 << 24);
+  c.number("--components", components, 1, 65535);
+  c.number("--features", features, 1, 64);
+  c.number("--hidden", hidden, 1, 256);
+  c.number("--nodes", nodes, 1, 1 << 24);
+  c.number("--iterations", iterations, 0, 1e8);
+  c.number("--stage2", stage2, 0, 1e8);
+  c.number("--keep", keep, 0, 1 << 24);
+  c.number("--lambda-ssim", lambda_ssim, 0, 1);
+  c.number("--lambda-corrective", lambda_corrective, 0, 1e6);
+  c.number("--seed", seed, 0, 1e15);
+  c.text("--checkpoint", checkpoint);
+  c.number("--checkpoint-every", checkpoint_every, 1, 1e8);
+  c.toggle("--resume", resume);
+  c.text("--log", log_csv);
+  c.text("--plot", plot_png);
+  c.text("--eval", eval_dir);
+  c.positionals(positional);
+  if (!c.parse(argc, argv, 2)) return 0;
+  auto o_or = train::preset(preset);
   if (!o_or) throw UsageError{o_or.message()};
   train::TrainOptions o = *o_or;
-  const std::string out = a.str("o", a.str("output"));
-  o.gaussians = static_cast<uint32_t>(a.num("gaussians", o.gaussians, 16, 1 << 24));
-  o.components = static_cast<uint32_t>(a.num("components", o.components, 1, 65535));
-  o.features = static_cast<uint32_t>(a.num("features", o.features, 1, 64));
-  o.hidden = static_cast<uint32_t>(a.num("hidden", o.hidden, 1, 256));
-  o.nodes = static_cast<uint32_t>(a.num("nodes", o.nodes, 1, 1 << 24));
-  o.stage1_iterations = static_cast<int>(a.num("iterations", o.stage1_iterations, 0, 1e8));
-  o.stage2_iterations = static_cast<int>(a.num("stage2", o.stage2_iterations, 0, 1e8));
-  o.keep = static_cast<uint32_t>(a.num("keep", o.keep, 0, 1 << 24));
-  o.lambda_ssim = a.num("lambda-ssim", o.lambda_ssim, 0, 1);
-  o.lambda_corrective = a.num("lambda-corrective", o.lambda_corrective, 0, 1e6);
-  o.seed = static_cast<uint64_t>(a.num("seed", static_cast<double>(o.seed), 0, 1e15));
-  o.checkpoint = a.str("checkpoint");
-  o.checkpoint_every = static_cast<int>(a.num("checkpoint-every", o.checkpoint_every, 1, 1e8));
-  o.resume = a.flag("resume");
-  o.log_csv = a.str("log");
-  o.plot_png = a.str("plot");
-  const std::string eval_dir = a.str("eval");
-  a.finish();
-  if (a.positional.size() != 1 || out.empty()) throw UsageError{"train needs CAPTURE and -o OUT.sca"};
+  o.gaussians = gaussians.value_or(o.gaussians);
+  o.components = components.value_or(o.components);
+  o.features = features.value_or(o.features);
+  o.hidden = hidden.value_or(o.hidden);
+  o.nodes = nodes.value_or(o.nodes);
+  o.stage1_iterations = iterations.value_or(o.stage1_iterations);
+  o.stage2_iterations = stage2.value_or(o.stage2_iterations);
+  o.keep = keep.value_or(o.keep);
+  o.lambda_ssim = lambda_ssim.value_or(o.lambda_ssim);
+  o.lambda_corrective = lambda_corrective.value_or(o.lambda_corrective);
+  o.seed = seed.value_or(o.seed);
+  o.checkpoint = checkpoint;
+  o.checkpoint_every = checkpoint_every.value_or(o.checkpoint_every);
+  o.resume = resume;
+  o.log_csv = log_csv;
+  o.plot_png = plot_png;
+  if (positional.size() != 1 || out.empty()) throw UsageError{"train needs CAPTURE and -o OUT.sca"};
   if (o.resume && o.checkpoint.empty()) throw UsageError{"--resume needs --checkpoint FILE"};
-  auto capture = train::load_capture(a.positional[0]);
+  auto capture = train::load_capture(positional[0]);
   if (!capture) {
     fmt::print(stderr, "error: {}\n", capture.message());
     return 1;
@@ -181,21 +202,22 @@ int cmd_train(Args& a) {
   return 0;
 }
 
-int cmd_eval(Args& a) {
-  if (a.help) {
-    fmt::print("usage: splatcast-train eval CAPTURE MODEL.sca [--out DIR] [--stride N]\n");
-    return 0;
-  }
-  const std::string out_dir = a.str("out");
-  const int stride = static_cast<int>(a.num("stride", 10, 1, 1e6));
-  a.finish();
-  if (a.positional.size() != 2) throw UsageError{"eval needs CAPTURE and MODEL.sca"};
-  auto capture = train::load_capture(a.positional[0]);
+int cmd_eval(int argc, char** argv) {
+  Command c("usage: splatcast-train eval CAPTURE MODEL.sca [--out DIR] [--stride N]\n");
+  std::string out_dir;
+  int stride = 10;
+  std::vector<std::string> positional;
+  c.text("--out", out_dir);
+  c.number("--stride", stride, 1, 1e6);
+  c.positionals(positional);
+  if (!c.parse(argc, argv, 2)) return 0;
+  if (positional.size() != 2) throw UsageError{"eval needs CAPTURE and MODEL.sca"};
+  auto capture = train::load_capture(positional[0]);
   if (!capture) {
     fmt::print(stderr, "error: {}\n", capture.message());
     return 1;
   }
-  auto e = train::evaluate(*capture, a.positional[1], out_dir, stride);
+  auto e = train::evaluate(*capture, positional[1], out_dir, stride);
   if (!e) {
     fmt::print(stderr, "error: {}\n", e.message());
     return 1;
@@ -213,10 +235,10 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = argv[1];
   return cli::run_program("splatcast-train", [&] {
-    if (cmd == "synth") { Args a(argc, argv, 2, {}); return cmd_synth(a); }
-    if (cmd == "train") { Args a(argc, argv, 2, {"resume"}); return cmd_train(a); }
-    if (cmd == "eval") { Args a(argc, argv, 2, {}); return cmd_eval(a); }
-    if (cmd == "check") { Args a(argc, argv, 2, {}); return cmd_check(a); }
+    if (cmd == "synth") return cmd_synth(argc, argv);
+    if (cmd == "train") return cmd_train(argc, argv);
+    if (cmd == "eval") return cmd_eval(argc, argv);
+    if (cmd == "check") return cmd_check(argc, argv);
     fmt::print(stderr, "error: unknown command '{}'\n\n{}", cmd, kHelp);
     return 2;
   });

@@ -31,12 +31,12 @@
 #include "splatcast/protocol/protocol.h"
 #include "splatcast/protocol/recording.h"
 #include "splatcast/protocol/token.h"
-#include "splatcast/cli/args.h"
+#include "splatcast/cli/command.h"
 #include "splatcast/vk/renderer.h"
 
 namespace fs = std::filesystem;
 using namespace splatcast::core;
-using splatcast::cli::Args;
+using splatcast::cli::Command;
 using splatcast::cli::UsageError;
 
 namespace {
@@ -129,13 +129,24 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-int cmd_info(Args& a) {
-  if (a.help || a.positional.size() != 1) {
-    fmt::print("usage: splatcast info MODEL.sca\n");
-    return a.help ? kExitOk : kExitUsage;
+// The subcommands that take a fixed number of arguments and no flags: the usage, and exit 2, when
+// the count is wrong. False when the command is done (help printed or the count wrong).
+bool only_arguments(Command& flags, int argc, char** argv, std::vector<std::string>& positional, size_t count, const char* usage, int& rc) {
+  flags.positionals(positional);
+  if (!flags.parse(argc, argv, 2)) return rc = kExitOk, false;
+  if (positional.size() != count) {
+    fmt::print("{}", usage);
+    return rc = kExitUsage, false;
   }
-  a.finish();
-  auto model = ModelReader::open(a.positional[0]);
+  return true;
+}
+
+int cmd_info(int argc, char** argv) {
+  const char* usage = "usage: splatcast info MODEL.sca\n";
+  Command flags(usage);
+  std::vector<std::string> positional;
+  if (int rc = 0; !only_arguments(flags, argc, argv, positional, 1, usage, rc)) return rc;
+  auto model = ModelReader::open(positional[0]);
   if (!model) {
     fmt::print(stderr, "error: {}\n", model.message());
     return kExitFailed;
@@ -161,13 +172,12 @@ int cmd_info(Args& a) {
   return kExitOk;
 }
 
-int cmd_validate(Args& a) {
-  if (a.help || a.positional.size() != 1) {
-    fmt::print("usage: splatcast validate FILE\n  exit 0 when FILE is a valid model, 1 (with the reason) when not\n");
-    return a.help ? kExitOk : kExitUsage;
-  }
-  a.finish();
-  auto model = ModelReader::open(a.positional[0]);
+int cmd_validate(int argc, char** argv) {
+  const char* usage = "usage: splatcast validate FILE\n  exit 0 when FILE is a valid model, 1 (with the reason) when not\n";
+  Command flags(usage);
+  std::vector<std::string> positional;
+  if (int rc = 0; !only_arguments(flags, argc, argv, positional, 1, usage, rc)) return rc;
+  auto model = ModelReader::open(positional[0]);
   if (!model) {
     fmt::print(stderr, "invalid: {}\n", model.message());
     return kExitFailed;
@@ -177,20 +187,18 @@ int cmd_validate(Args& a) {
   return kExitOk;
 }
 
-int cmd_make_demo(Args& a) {
-  if (a.help) {
-    fmt::print("{}", kMakeDemoHelp);
-    return kExitOk;
-  }
+int cmd_make_demo(int argc, char** argv) {
+  Command flags(kMakeDemoHelp);
   DemoAvatarOptions o;
-  const std::string out = a.str("o", a.str("output"));
-  o.num_gaussians = static_cast<uint32_t>(a.num("gaussians", o.num_gaussians, 64, 1 << 24));
-  o.num_components = static_cast<uint32_t>(a.num("components", o.num_components, 1, 65535));
-  o.num_nodes = static_cast<uint32_t>(a.num("nodes", o.num_nodes, 3, 1 << 24));
-  o.kept_per_attribute = static_cast<uint32_t>(a.num("kept", o.kept_per_attribute, 0, 1 << 24));
-  o.seed = static_cast<uint64_t>(a.num("seed", static_cast<double>(o.seed), 0, 9.0e15));
-  a.finish();
-  if (out.empty() || !a.positional.empty()) throw UsageError{"make-demo needs -o FILE.sca and no other arguments"};
+  std::string out;
+  flags.text("-o,--output", out);
+  flags.number("--gaussians", o.num_gaussians, 64, 1 << 24);
+  flags.number("--components", o.num_components, 1, 65535);
+  flags.number("--nodes", o.num_nodes, 3, 1 << 24);
+  flags.number("--kept", o.kept_per_attribute, 0, 1 << 24);
+  flags.number("--seed", o.seed, 0, 9.0e15);
+  if (!flags.parse(argc, argv, 2)) return kExitOk;
+  if (out.empty()) throw UsageError{"make-demo needs -o FILE.sca and no other arguments"};
   const auto t0 = std::chrono::steady_clock::now();
   auto data = make_demo_avatar(o, [&](const std::string& line) { spdlog::info("make-demo: {} ({:.1f} s)", line, ms_since(t0) / 1000); });
   if (!data) {
@@ -236,37 +244,43 @@ fs::path sequence_path(const fs::path& out, int index) {
   return out.parent_path() / fmt::format("{}_{:03d}{}", out.stem().string(), index, out.extension().string());
 }
 
-int cmd_render(Args& a) {
-  if (a.help) {
-    fmt::print("{}", kRenderHelp);
-    return kExitOk;
-  }
-  const std::string out = a.str("o", a.str("output"));
-  const std::string backend = a.str("backend", "cpu");
-  const std::string pose_file = a.str("pose-file");
-  const std::string motion = a.str("motion");
-  const int frame = static_cast<int>(a.num("frame", 0, 0, 1e9));
-  const int turntable = static_cast<int>(a.num("turntable", 0, 0, 3600));
-  const std::string camera_file = a.str("camera");
-  const bool orbit_given = a.has("azimuth") || a.has("elevation") || a.has("distance") || a.has("target");
-  const double azimuth = a.num("azimuth", 0, -3600, 3600);
-  const double elevation = a.num("elevation", 5, -89.9, 89.9);
-  const double fov = a.num("fov", 40, 1, 170);
-  const int width = static_cast<int>(a.num("width", 512, 1, 16384));
-  const int height = static_cast<int>(a.num("height", 512, 1, 16384));
-  const bool size_given = a.has("width") || a.has("height") || a.has("fov");
-  const auto bg = a.nums("background", 3, {1, 1, 1});
-  const bool dc_is_rgb = a.flag("dc-is-rgb");
-  const bool fixed_camera = a.flag("fixed-camera");
-  const bool vk_validation = a.flag("vk-validation");
-  const std::string raster_name = a.str("raster", "quads");
-  const auto key_bits = static_cast<uint32_t>(a.num("key-bits", 16, 16, 32));
-  const unsigned threads = static_cast<unsigned>(a.num("threads", 0, 0, 1024));
-  const bool has_distance = a.has("distance");
-  const double distance_flag = a.num("distance", 3.2, 0.01, 1e5);
-  const auto target_flag = a.nums("target", 3, {0, 0.9, 0});
-  a.finish();
-  if (a.positional.size() != 1 || out.empty()) throw UsageError{"render needs INPUT and -o OUT.png"};
+int cmd_render(int argc, char** argv) {
+  Command flags(kRenderHelp);
+  std::string out, backend = "cpu", pose_file, motion, camera_file, raster_name = "quads";
+  int frame = 0, turntable = 0, width = 512, height = 512;
+  double azimuth = 0, elevation = 5, fov = 40, distance_flag = 3.2;
+  std::vector<double> bg = {1, 1, 1}, target_flag = {0, 0.9, 0};
+  bool dc_is_rgb = false, fixed_camera = false, vk_validation = false;
+  uint32_t key_bits = 16;
+  unsigned threads = 0;
+  std::vector<std::string> positional;
+  flags.text("-o,--output", out);
+  flags.text("--backend", backend);
+  flags.text("--pose-file", pose_file);
+  flags.text("--motion", motion);
+  flags.number("--frame", frame, 0, 1e9);
+  flags.number("--turntable", turntable, 0, 3600);
+  flags.text("--camera", camera_file);
+  flags.number("--azimuth", azimuth, -3600, 3600);
+  flags.number("--elevation", elevation, -89.9, 89.9);
+  flags.number("--fov", fov, 1, 170);
+  flags.number("--width", width, 1, 16384);
+  flags.number("--height", height, 1, 16384);
+  flags.numbers("--background", bg, 3);
+  flags.toggle("--dc-is-rgb", dc_is_rgb);
+  flags.toggle("--fixed-camera", fixed_camera);
+  flags.toggle("--vk-validation", vk_validation);
+  flags.text("--raster", raster_name);
+  flags.number("--key-bits", key_bits, 16, 32);
+  flags.number("--threads", threads, 0, 1024);
+  flags.number("--distance", distance_flag, 0.01, 1e5);
+  flags.numbers("--target", target_flag, 3);
+  flags.positionals(positional);
+  if (!flags.parse(argc, argv, 2)) return kExitOk;
+  const bool orbit_given = flags.given("azimuth") || flags.given("elevation") || flags.given("distance") || flags.given("target");
+  const bool size_given = flags.given("width") || flags.given("height") || flags.given("fov");
+  const bool has_distance = flags.given("distance");
+  if (positional.size() != 1 || out.empty()) throw UsageError{"render needs INPUT and -o OUT.png"};
   if (backend != "cpu" && backend != "vulkan") {
     fmt::print(stderr, "error: unknown backend '{}' (cpu or vulkan)\n", backend);
     return kExitUsage;
@@ -278,7 +292,7 @@ int cmd_render(Args& a) {
   for (double c : bg) {
     if (c < 0 || c > 1) throw UsageError{"--background values must be in [0, 1]"};
   }
-  const fs::path input = a.positional[0];
+  const fs::path input = positional[0];
   ThreadPool pool(threads);
   std::optional<Model> model;
   GaussianCloud cloud;
@@ -297,7 +311,7 @@ int cmd_render(Args& a) {
     double radius = 1;
     std::array<double, 3> centre{};
     frame_scene(cloud, centre, radius);
-    if (!a.has("target")) target = centre;
+    if (!flags.given("target")) target = centre;
     if (!has_distance) distance = radius / std::tan(fov * 3.14159265358979 / 360.0) * 1.15;
     spdlog::info("render: {} Gaussians from {} (SH degree {}), framing centre ({:.3f}, {:.3f}, {:.3f}) radius {:.3f}",
                  scene->size(), input.string(), scene->sh_degree, centre[0], centre[1], centre[2], radius);
@@ -418,17 +432,18 @@ int cmd_render(Args& a) {
   return kExitOk;
 }
 
-int cmd_convert(Args& a) {
-  if (a.help) {
-    fmt::print("{}", kConvertHelp);
-    return kExitOk;
-  }
-  const bool dc_is_rgb = a.flag("dc-is-rgb");
-  const bool y_up = a.flag("y-up");
-  std::string name = a.str("name");
-  a.finish();
-  if (a.positional.size() != 2) throw UsageError{"convert needs IN and OUT"};
-  const fs::path in = a.positional[0], out = a.positional[1];
+int cmd_convert(int argc, char** argv) {
+  Command flags(kConvertHelp);
+  bool dc_is_rgb = false, y_up = false;
+  std::string name;
+  std::vector<std::string> positional;
+  flags.toggle("--dc-is-rgb", dc_is_rgb);
+  flags.toggle("--y-up", y_up);
+  flags.text("--name", name);
+  flags.positionals(positional);
+  if (!flags.parse(argc, argv, 2)) return kExitOk;
+  if (positional.size() != 2) throw UsageError{"convert needs IN and OUT"};
+  const fs::path in = positional[0], out = positional[1];
   const std::string ei = ext_of(in), eo = ext_of(out);
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
   auto fail = [](const std::string& m) {
@@ -466,15 +481,15 @@ int cmd_convert(Args& a) {
   throw UsageError{fmt::format("convert: no conversion from '{}' to '{}' (see splatcast convert --help)", ei, eo)};
 }
 
-int cmd_compare(Args& a) {
-  if (a.help || a.positional.size() != 2) {
-    fmt::print("usage: splatcast compare A.png B.png [--min-psnr DB]\n  prints PSNR and SSIM; with --min-psnr, exit 1 below it\n");
-    return a.help ? kExitOk : kExitUsage;
-  }
-  const double min_psnr = a.num("min-psnr", -1, -1, 1000);
-  a.finish();
-  auto x = read_png(a.positional[0]);
-  auto y = read_png(a.positional[1]);
+int cmd_compare(int argc, char** argv) {
+  const char* usage = "usage: splatcast compare A.png B.png [--min-psnr DB]\n  prints PSNR and SSIM; with --min-psnr, exit 1 below it\n";
+  Command flags(usage);
+  double min_psnr = -1;
+  flags.number("--min-psnr", min_psnr, -1, 1000);
+  std::vector<std::string> positional;
+  if (int rc = 0; !only_arguments(flags, argc, argv, positional, 2, usage, rc)) return rc;
+  auto x = read_png(positional[0]);
+  auto y = read_png(positional[1]);
   for (const auto* r : {&x, &y}) {
     if (!*r) {
       fmt::print(stderr, "error: {}\n", r->message());
@@ -490,13 +505,12 @@ int cmd_compare(Args& a) {
   return min_psnr >= 0 && p < min_psnr ? kExitFailed : kExitOk;
 }
 
-int cmd_bvh(Args& a) {
-  if (a.help || a.positional.size() != 1) {
-    fmt::print("usage: splatcast bvh FILE.bvh\n  prints the rig, how its joints map onto SMPL-X, and the retarget scale\n");
-    return a.help ? kExitOk : kExitUsage;
-  }
-  a.finish();
-  auto bvh = read_bvh(a.positional[0]);
+int cmd_bvh(int argc, char** argv) {
+  const char* usage = "usage: splatcast bvh FILE.bvh\n  prints the rig, how its joints map onto SMPL-X, and the retarget scale\n";
+  Command flags(usage);
+  std::vector<std::string> positional;
+  if (int rc = 0; !only_arguments(flags, argc, argv, positional, 1, usage, rc)) return rc;
+  auto bvh = read_bvh(positional[0]);
   if (!bvh) {
     fmt::print(stderr, "error: {}\n", bvh.message());
     return kExitFailed;
@@ -507,7 +521,7 @@ int cmd_bvh(Args& a) {
     fmt::print(stderr, "error: {}\n", seq.message());
     return kExitFailed;
   }
-  fmt::print("{}: {} joints, {} channels, {} frames at {:.2f} fps ({:.2f} s)\n", a.positional[0], bvh->joints.size(),
+  fmt::print("{}: {} joints, {} channels, {} frames at {:.2f} fps ({:.2f} s)\n", positional[0], bvh->joints.size(),
              bvh->channels_per_frame, bvh->frame_count, 1.0 / bvh->frame_time, bvh->frame_count * bvh->frame_time);
   const auto& pelvis = bvh->joints[static_cast<size_t>(report.source_of_joint[0])].name;
   std::string above;
@@ -546,22 +560,23 @@ int64_t parse_duration(const std::string& text) {
   return v * unit;
 }
 
-int cmd_token(Args& a) {
-  if (a.help) {
-    fmt::print("{}", kTokenHelp);
-    return kExitOk;
-  }
+int cmd_token(int argc, char** argv) {
   namespace srv = splatcast::protocol;
+  Command flags(kTokenHelp);
   srv::TokenClaims claims;
-  claims.room = a.str("room");
-  claims.identity = a.str("identity");
-  auto grants = srv::parse_grants(a.str("grants", "subscribe"));
+  std::string grants_text = "subscribe", ttl_text = "10m", secret_file;
+  int64_t not_before = 0;
+  flags.text("--room", claims.room);
+  flags.text("--identity", claims.identity);
+  flags.text("--grants", grants_text);
+  flags.text("--ttl", ttl_text);
+  flags.number("--not-before", not_before, -1e9, 1e9);
+  flags.text("--secret-file", secret_file);
+  if (!flags.parse(argc, argv, 2)) return kExitOk;
+  auto grants = srv::parse_grants(grants_text);
   if (!grants) throw UsageError{"--grants: " + grants.message()};
   claims.grants = *grants;
-  const int64_t ttl = parse_duration(a.str("ttl", "10m"));
-  const auto not_before = static_cast<int64_t>(a.num("not-before", 0, -1e9, 1e9));
-  const std::string secret_file = a.str("secret-file");
-  a.finish();
+  const int64_t ttl = parse_duration(ttl_text);
   if (claims.room.empty() || claims.identity.empty()) throw UsageError{"token needs --room and --identity"};
   if (claims.room != "*") {
     if (auto r = srv::check_room_name(claims.room)) throw UsageError{"--room: " + r->message};
@@ -579,16 +594,15 @@ int cmd_token(Args& a) {
   return kExitOk;
 }
 
-int cmd_recording(Args& a) {
-  if (a.help) {
-    fmt::print("usage: splatcast recording FILE.scr\n\nPrints a room recording's start, its participants and streams (with\n"
-               "their frame counts and times), and how it ends: an end record, or where reading stopped.\n");
-    return kExitOk;
-  }
-  a.finish();
-  if (a.positional.size() != 1) throw UsageError{"recording needs one FILE.scr"};
+int cmd_recording(int argc, char** argv) {
+  Command flags("usage: splatcast recording FILE.scr\n\nPrints a room recording's start, its participants and streams (with\n"
+            "their frame counts and times), and how it ends: an end record, or where reading stopped.\n");
+  std::vector<std::string> positional;
+  flags.positionals(positional);
+  if (!flags.parse(argc, argv, 2)) return kExitOk;
+  if (positional.size() != 1) throw UsageError{"recording needs one FILE.scr"};
   namespace srv = splatcast::protocol;
-  auto reader = srv::RecordingReader::open(a.positional[0]);
+  auto reader = srv::RecordingReader::open(positional[0]);
   if (!reader) {
     fmt::print(stderr, "error: {}\n", reader.message());
     return kExitFailed;
@@ -625,7 +639,7 @@ int cmd_recording(Args& a) {
       (void)end->ParseFromString(r->payload);
     }
   }
-  fmt::print("{}: room '{}', recorded on {} by {} (format {})\n", a.positional[0], start.room(), start.node_id(), start.software(),
+  fmt::print("{}: room '{}', recorded on {} by {} (format {})\n", positional[0], start.room(), start.node_id(), start.software(),
              start.format_version());
   fmt::print("  {:.3f} s, {} joins, {} leaves, {} streams\n", static_cast<double>(last_time - start.start_time_us()) * 1e-6, joins,
              leaves, streams.size());
@@ -652,15 +666,15 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = argv[1];
   try {
-    if (cmd == "info") { Args a(argc, argv, 2, {}); return cmd_info(a); }
-    if (cmd == "validate") { Args a(argc, argv, 2, {}); return cmd_validate(a); }
-    if (cmd == "make-demo") { Args a(argc, argv, 2, {}); return cmd_make_demo(a); }
-    if (cmd == "render") { Args a(argc, argv, 2, {"dc-is-rgb", "fixed-camera", "vk-validation"}); return cmd_render(a); }
-    if (cmd == "convert") { Args a(argc, argv, 2, {"dc-is-rgb", "y-up"}); return cmd_convert(a); }
-    if (cmd == "bvh") { Args a(argc, argv, 2, {}); return cmd_bvh(a); }
-    if (cmd == "compare") { Args a(argc, argv, 2, {}); return cmd_compare(a); }
-    if (cmd == "token") { Args a(argc, argv, 2, {}); return cmd_token(a); }
-    if (cmd == "recording") { Args a(argc, argv, 2, {}); return cmd_recording(a); }
+    if (cmd == "info") return cmd_info(argc, argv);
+    if (cmd == "validate") return cmd_validate(argc, argv);
+    if (cmd == "make-demo") return cmd_make_demo(argc, argv);
+    if (cmd == "render") return cmd_render(argc, argv);
+    if (cmd == "convert") return cmd_convert(argc, argv);
+    if (cmd == "bvh") return cmd_bvh(argc, argv);
+    if (cmd == "compare") return cmd_compare(argc, argv);
+    if (cmd == "token") return cmd_token(argc, argv);
+    if (cmd == "recording") return cmd_recording(argc, argv);
     fmt::print(stderr, "error: unknown command '{}'\n\n{}", cmd, kMainHelp);
     return kExitUsage;
   } catch (const UsageError& e) {
