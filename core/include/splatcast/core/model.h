@@ -38,34 +38,15 @@ struct ModelCounts {
   uint32_t kept_color = 0;      // K_c
 };
 
-/// Views into the file bytes, one per tensor of the contract's table (node_index in the width the
-/// file stores); f16 tensors are raw binary16 bit patterns.
+/// Views into the file bytes, one per tensor of the contract's table (contract/contract.def, where
+/// each tensor's shape, dtype and meaning are written), named as the table names them; f16 tensors
+/// are raw binary16 bit patterns. node_index is in the width the file stores.
 struct ModelTensors {
-  std::span<const uint16_t> position;       // [N, 3] f16, metres, canonical space
-  std::span<const uint16_t> rotation;       // [N, 4] f16, quaternion (w, x, y, z), unnormalised
-  std::span<const uint16_t> log_scale;      // [N, 3] f16, log metres
-  std::span<const uint16_t> color;          // [N, 3] f16, linear RGB
-  std::span<const uint16_t> opacity;        // [N] f16, in [0, 1]
-  std::span<const uint16_t> component;      // [N] u16, ascending, < G
-  std::span<const uint8_t> skin_joint;      // [N, 4] u8, < J
-  std::span<const uint16_t> skin_weight;    // [N, 4] f16, >= 0, sum 1
-  std::span<const uint16_t> node_index16;   // [N, 3] u16, < Ns (when stored as u16)
-  std::span<const uint32_t> node_index32;   // [N, 3] u32, < Ns (when stored as u32)
-  std::span<const uint16_t> node_weight;    // [N, 3] f16, >= 0, sum 1
-  std::span<const uint8_t> uses_expression; // [G] u8, 0 or 1
-  std::span<const uint16_t> mlp_w0;         // [G, H, 73] f16
-  std::span<const uint16_t> mlp_b0;         // [G, H] f16
-  std::span<const uint16_t> mlp_w1;         // [G, B, H] f16
-  std::span<const uint16_t> mlp_b1;         // [G, B] f16
-  std::span<const uint32_t> bs_rotation_index;  // [K_r] u32, strictly ascending, < N
-  std::span<const uint16_t> bs_rotation;        // [K_r, B, 4] f16
-  std::span<const uint32_t> bs_scale_index;     // [K_s] u32
-  std::span<const uint16_t> bs_scale;           // [K_s, B, 3] f16
-  std::span<const uint32_t> bs_color_index;     // [K_c] u32
-  std::span<const uint16_t> bs_color;           // [K_c, B, 3] f16
-  std::span<const uint16_t> node_component;     // [Ns] u16, < G
-  std::span<const uint16_t> bs_node;            // [Ns, B, 3] f16
-  std::span<const float> joint_rest;            // [J, 3] f32, metres, canonical space
+#define SPLATCAST_VIEW_MEMBER(name, view, value) std::span<const view> name;
+  SPLATCAST_FIXED_TENSOR_TYPES(SPLATCAST_VIEW_MEMBER)
+#undef SPLATCAST_VIEW_MEMBER
+  std::span<const uint16_t> node_index16;  // [N, 3] u16, < Ns (when stored as u16)
+  std::span<const uint32_t> node_index32;  // [N, 3] u32, < Ns (when stored as u32)
 
   /// Node j of Gaussian k, whichever width the file stores.
   uint32_t node_of(size_t k, size_t j) const {

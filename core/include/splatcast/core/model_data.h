@@ -21,34 +21,12 @@ struct ModelData {
   uint32_t num_nodes = 0;       // Ns
 
   std::vector<int32_t> parents;    // [J]
-  std::vector<float> joint_rest;   // [J, 3] metres
 
-  std::vector<float> position;     // [N, 3] metres, canonical
-  std::vector<float> rotation;     // [N, 4] (w, x, y, z)
-  std::vector<float> log_scale;    // [N, 3]
-  std::vector<float> color;        // [N, 3] linear RGB
-  std::vector<float> opacity;      // [N] in [0, 1]
-  std::vector<uint16_t> component; // [N] ascending
-  std::vector<uint8_t> skin_joint; // [N, 4]
-  std::vector<float> skin_weight;  // [N, 4]
-  std::vector<uint32_t> node_index;  // [N, 3]
-  std::vector<float> node_weight;    // [N, 3]
-
-  std::vector<uint8_t> uses_expression;  // [G]
-  std::vector<float> mlp_w0;  // [G, H, 73]
-  std::vector<float> mlp_b0;  // [G, H]
-  std::vector<float> mlp_w1;  // [G, B, H]
-  std::vector<float> mlp_b1;  // [G, B]
-
-  std::vector<uint32_t> bs_rotation_index;  // [K_r]
-  std::vector<float> bs_rotation;           // [K_r, B, 4]
-  std::vector<uint32_t> bs_scale_index;     // [K_s]
-  std::vector<float> bs_scale;              // [K_s, B, 3]
-  std::vector<uint32_t> bs_color_index;     // [K_c]
-  std::vector<float> bs_color;              // [K_c, B, 3]
-
-  std::vector<uint16_t> node_component;  // [Ns]
-  std::vector<float> bs_node;            // [Ns, B, 3]
+  // One array per tensor of the contract's table (contract/contract.def), f16 ones as f32.
+#define SPLATCAST_DATA_MEMBER(name, view, value) std::vector<value> name;
+  SPLATCAST_FIXED_TENSOR_TYPES(SPLATCAST_DATA_MEMBER)
+#undef SPLATCAST_DATA_MEMBER
+  std::vector<uint32_t> node_index;  // [N, 3], written as u16 when Ns <= 65536
 
   std::optional<Camera> default_camera;
   std::string generator = "splatcast";
