@@ -56,6 +56,7 @@ bench: build
 	@build/release/bench/bench_decode
 	@build/release/bench/bench_raster
 	@build/release/bench/bench_vk
+	@build/release/bench/bench_vk_room
 	@bash bench/bench_fanout.sh
 	@bash bench/bench_cluster.sh
 	@node bench/bench_web.mjs

@@ -60,6 +60,8 @@ def parse(path):
             for s in shape:
                 if not s.isdigit() and s not in dim_names:
                     fail(path, number, f"shape entry '{s}' is neither a literal nor a dim")
+            if any("=" not in w for w in words[4:]):
+                fail(path, number, f"tensor options are spec=ID and train=GROUP, not {words[4:]}")
             opts = dict(w.split("=", 1) for w in words[4:])
             if set(opts) - {"spec", "train"}:
                 fail(path, number, f"unknown tensor option in {words[4:]}")

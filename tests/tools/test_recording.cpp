@@ -476,7 +476,9 @@ TEST(RecordingEndToEnd, KilledMidRecordingThenReplayedFaithfully) {
   // The same room on Vulkan (every avatar decoded on the GPU into one cloud, the exact tile path):
   // the video matches the CPU reference's frame for frame.
   const fs::path gpu_video = player->dir() / "rehearsal-vk.y4m";
-  auto gpu_render = test::ChildProcess::start({SPLATCAST_CLIENT_BIN, "--recording", files[0].string(), "--avatars",
+  // (Through env: Mesa's lavapipe leaks a few bytes from code unloaded before LeakSanitizer runs,
+  // as the Vulkan test suites note in tests/CMakeLists.txt; ASan itself stays on.)
+  auto gpu_render = test::ChildProcess::start({"/usr/bin/env", "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1", SPLATCAST_CLIENT_BIN, "--recording", files[0].string(), "--avatars",
                                                (recorder->dir() / "avatars").string(), "-o", gpu_video.string(), "--fps", "10",
                                                "--backend", "vulkan", "--raster", "tiles", "--width", "48", "--height", "48"},
                                               player->dir() / "render-vk.log");
