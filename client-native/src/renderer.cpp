@@ -628,6 +628,12 @@ core::Status Renderer::layout_room(std::span<const RoomAvatar> avatars) {
   vkDeviceWaitIdle(ctx_.device());
   decoder_.reset();
   ctx_.destroy_buffer(scene_);
+  // A layout that fails leaves nothing loaded (not a room with some decoders missing).
+  auto fail = [&](core::Error e) -> core::Status {
+    clear_room();
+    num_gaussians_ = 0;
+    return e;
+  };
   // Slices start at records the device's storage offset alignment allows.
   const VkDeviceSize align = std::max<VkDeviceSize>(ctx_.properties().limits.minStorageBufferOffsetAlignment, 1);
   const uint64_t record = sizeof(contract::DecodedGaussian);
@@ -643,25 +649,27 @@ core::Status Renderer::layout_room(std::span<const RoomAvatar> avatars) {
     }
     if (!slot.decoder) {
       auto d = GpuDecoder::create(ctx_, *a.model, false);
-      if (!d) return d.error();
+      if (!d) return fail(d.error());
       slot.decoder = std::move(*d);
     }
     total += a.model->counts().num_gaussians;
     next.push_back(std::move(slot));
   }
-  if (total > (1u << 24)) return make_error(core::ErrorCode::kLimit, "vulkan renderer: a room of {} Gaussians is above the limit of 2^24", total);
+  if (total > (1u << 24)) return fail(make_error(core::ErrorCode::kLimit, "vulkan renderer: a room of {} Gaussians is above the limit of 2^24", total));
   room_ = std::move(next);
   if (room_cloud_.size < total * record) {
     ctx_.destroy_buffer(room_cloud_);
     auto b = ctx_.create_buffer(total * record, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false, "room cloud");
-    if (!b) return b.error();
+    if (!b) return fail(b.error());
     room_cloud_ = *b;
   }
   // Zero records (opacity 0) in the gaps between slices: projection culls them.
-  if (auto s = ctx_.submit_and_wait([&](VkCommandBuffer cb) { vkCmdFillBuffer(cb, room_cloud_.buffer, 0, VK_WHOLE_SIZE, 0); }); !s) return s;
+  if (auto s = ctx_.submit_and_wait([&](VkCommandBuffer cb) { vkCmdFillBuffer(cb, room_cloud_.buffer, 0, VK_WHOLE_SIZE, 0); }); !s) {
+    return fail(s.error());
+  }
   for (const RoomSlot& s : room_) s.decoder->set_output(room_cloud_, VkDeviceSize{s.base} * record);
   num_gaussians_ = static_cast<uint32_t>(total);
-  if (auto s = ensure_capacity(num_gaussians_, std::max(cap_pairs_, num_gaussians_ * 4), cap_tiles_, cap_pixels_); !s) return s;
+  if (auto s = ensure_capacity(num_gaussians_, std::max(cap_pairs_, num_gaussians_ * 4), cap_tiles_, cap_pixels_); !s) return fail(s.error());
   update_descriptors();
   ++room_layouts_;
   return core::ok_status();
