@@ -30,8 +30,12 @@ The capture format is docs/capture-format.md. Exit codes: 0 success, 1 failure, 
 
 const char* kSynthHelp = R"(usage: splatcast-train synth -o DIR [options]
 
+  --preset P              global (default: a directional light on every posed normal, the stress case)
+                          or studio (ambient light, local occlusion, folds, sliding cloth, rigid shoes and
+                          hair, a face driven by the expression; 256 x 342, 2 rings of 8 cameras, 400 frames)
   --width W --height H    image size per camera (default 96 x 128)
   --cameras N             ring cameras around the subject (default 8, at least 8), plus one from above
+  --rings N               1 or 2 rings of cameras (the second at 35°; default 1, studio 2)
   --held-out-cameras N    extra ring cameras for evaluation (default 2)
   --frames N              training frames (default 300), from the BVH files and procedural motions
   --held-out-frames N     frames of a motion never trained on (default 60)
@@ -57,19 +61,35 @@ const char* kTrainHelp = R"(usage: splatcast-train train CAPTURE -o OUT.sca [opt
 
 int cmd_synth(int argc, char** argv) {
   Command c(kSynthHelp);
-  train::SynthOptions o;
-  std::string out, shared_data = "../shared/data";
+  std::string out, preset = "global", shared_data = "../shared/data";
+  // The sizes override the preset's, so they are applied after it.
+  std::optional<int> width, height, cameras, rings, held_out_cameras, frames, held_out_frames;
+  std::optional<uint32_t> gaussians;
+  std::optional<uint64_t> seed;
   c.text("-o,--output", out);
-  c.number("--width", o.width, 16, 4096);
-  c.number("--height", o.height, 16, 4096);
-  c.number("--cameras", o.ring_cameras, 8, 64);
-  c.number("--held-out-cameras", o.held_out_cameras, 0, 16);
-  c.number("--frames", o.frames, 1, 100000);
-  c.number("--held-out-frames", o.held_out_frames, 0, 10000);
-  c.number("--gaussians", o.gaussians, 1000, 1 << 24);
-  c.number("--seed", o.seed, 0, 1e15);
+  c.text("--preset", preset);
+  c.number("--width", width, 16, 4096);
+  c.number("--height", height, 16, 4096);
+  c.number("--cameras", cameras, 8, 64);
+  c.number("--rings", rings, 1, 2);
+  c.number("--held-out-cameras", held_out_cameras, 0, 16);
+  c.number("--frames", frames, 1, 100000);
+  c.number("--held-out-frames", held_out_frames, 0, 10000);
+  c.number("--gaussians", gaussians, 1000, 1 << 24);
+  c.number("--seed", seed, 0, 1e15);
   c.text("--shared-data", shared_data);
   if (!c.parse(argc, argv, 2)) return 0;
+  if (preset != "global" && preset != "studio") throw UsageError{"--preset: global or studio"};
+  train::SynthOptions o = preset == "studio" ? train::studio_synth_options() : train::SynthOptions{};
+  o.width = width.value_or(o.width);
+  o.height = height.value_or(o.height);
+  o.ring_cameras = cameras.value_or(o.ring_cameras);
+  o.ring_heights = rings.value_or(o.ring_heights);
+  o.held_out_cameras = held_out_cameras.value_or(o.held_out_cameras);
+  o.frames = frames.value_or(o.frames);
+  o.held_out_frames = held_out_frames.value_or(o.held_out_frames);
+  o.gaussians = gaussians.value_or(o.gaussians);
+  o.seed = seed.value_or(o.seed);
   o.shared_data = shared_data;
   if (out.empty()) throw UsageError{"synth needs -o DIR"};
   if (!std::filesystem::exists(o.shared_data / "walk_120fps.bvh")) {

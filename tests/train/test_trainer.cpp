@@ -182,6 +182,53 @@ const std::filesystem::path& tiny_capture() {
   return dir;
 }
 
+// The studio preset's capture: two rings and the top camera, expressions driven in every frame,
+// the held-out frames on expressions the training frames never show; deterministic.
+TEST(Capture, StudioCaptureDrivesTheExpressionAndHoldsSomeOut) {
+  const auto dir = test::temp_dir("train-studio");
+  SynthOptions o = studio_synth_options();
+  o.width = 48;
+  o.height = 64;
+  o.frames = 6;
+  o.held_out_frames = 3;
+  o.held_out_cameras = 1;
+  o.gaussians = 20000;
+  ASSERT_TRUE(make_synthetic_capture(dir, o));
+  auto c = load_capture(dir);
+  ASSERT_TRUE(c) << c.message();
+  EXPECT_EQ(c->cameras.size(), 18u);  // 2 rings of 8, the top one, 1 held out
+  EXPECT_NE(c->name.find("studio"), std::string::npos);
+  std::vector<std::array<float, 10>> trained, held;
+  for (size_t f : c->training_frames()) {
+    std::array<float, 10> e{};
+    std::copy_n(c->frames[f].pose.begin() + core::kExpression, 10, e.begin());
+    trained.push_back(e);
+  }
+  for (size_t f : c->held_out_frame_list()) {
+    std::array<float, 10> e{};
+    std::copy_n(c->frames[f].pose.begin() + core::kExpression, 10, e.begin());
+    held.push_back(e);
+  }
+  ASSERT_EQ(trained.size(), 6u);
+  ASSERT_EQ(held.size(), 3u);
+  for (const auto& e : trained) EXPECT_GT(std::abs(e[0]) + std::abs(e[1]) + std::abs(e[2]), 0.05f);
+  for (const auto& h : held) {
+    for (const auto& t : trained) EXPECT_NE(h, t) << "a held-out expression appears in training";
+  }
+  // A shorter capture with the same options renders its first frame to the same pixels.
+  SynthOptions still = o;
+  still.frames = 1;
+  still.held_out_frames = 0;
+  const auto a = test::temp_dir("train-studio-a");
+  ASSERT_TRUE(make_synthetic_capture(a, still));
+  auto ca = load_capture(a);
+  ASSERT_TRUE(ca);
+  auto first = core::read_png(ca->image_path("ring00", 0));
+  auto again = core::read_png(c->image_path("ring00", 0));
+  ASSERT_TRUE(first && again);
+  EXPECT_EQ(first->pixels, again->pixels) << "frame 0 is the same pose and expression in both captures";
+}
+
 TEST(Capture, SyntheticCaptureLoadsAndRefusalsNameTheProblem) {
   auto c = load_capture(tiny_capture());
   ASSERT_TRUE(c) << c.message();

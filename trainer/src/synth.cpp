@@ -1,5 +1,5 @@
-// Synthetic capture generator (see synth.h): ground truth outside the model family, rendered with
-// the CPU reference rasterizer.
+// Synthetic capture generator (see synth.h): ground truth outside the model family (global or
+// studio lighting), rendered with the CPU reference rasterizer.
 #include "splatcast/train/synth.h"
 
 #include <fmt/format.h>
@@ -10,6 +10,7 @@
 #include "splatcast/core/demo_avatar.h"
 #include "splatcast/core/gaussian_cloud.h"
 #include "splatcast/core/motion.h"
+#include "splatcast/core/pose.h"
 #include "splatcast/core/pose_track.h"
 #include "splatcast/core/rasterizer.h"
 #include "splatcast/core/skeleton.h"
@@ -67,7 +68,113 @@ struct Shader {
   }
 };
 
+// The studio ground truth (see synth.h): most of the body is lit the same in every pose, and what
+// changes is local — where parts meet, where a joint bends, where cloth slides, and the face.
+struct StudioShader {
+  const core::ModelData& body;
+
+  float joint_distance(size_t k, int j) const {
+    const float* x = &body.position[3 * k];
+    const float* c = &body.joint_rest[3 * static_cast<size_t>(j)];
+    return std::sqrt((x[0] - c[0]) * (x[0] - c[0]) + (x[1] - c[1]) * (x[1] - c[1]) + (x[2] - c[2]) * (x[2] - c[2]));
+  }
+  float skin_weight(size_t k, int j) const {
+    float w = 0;
+    for (int m = 0; m < 4; ++m) {
+      if (body.skin_joint[4 * k + static_cast<size_t>(m)] == j) w += body.skin_weight[4 * k + static_cast<size_t>(m)];
+    }
+    return w;
+  }
+
+  void shade(const core::PoseParams& pose, size_t k, const float l[9], const float n_canonical[3], float out[3]) const {
+    const float* x = &body.position[3 * k];
+    const float* albedo = &body.color[3 * k];
+    // Rigid parts: shoes, hair and the head's back, a belt buckle — lit the same whatever the pose.
+    const bool shoe = x[1] < 0.11f;
+    const bool hair = x[1] > 1.62f && skin_weight(k, 15) > 0.5f && x[2] < 0.05f;
+    const bool buckle = std::abs(x[0]) < 0.045f && x[1] > 0.93f && x[1] < 0.99f && x[2] > 0.07f;
+    if (shoe || hair || buckle) {
+      for (int c = 0; c < 3; ++c) out[c] = albedo[c] * 0.9f;
+      return;
+    }
+    // Soft light: mostly ambient, a weak key on the posed normal.
+    float n[3];
+    for (int r = 0; r < 3; ++r) n[r] = l[3 * r] * n_canonical[0] + l[3 * r + 1] * n_canonical[1] + l[3 * r + 2] * n_canonical[2];
+    const float nn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) + 1e-12f;
+    const float key = std::max(0.0f, (0.3f * n[0] + 0.8f * n[1] + 0.52f * n[2]) / nn);
+    float f = 0.84f + 0.08f * key;
+    // Occlusion where parts meet: the armpits and the torso's sides with the arm lowered (the rest
+    // pose is a T: a lowered arm is a large shoulder rotation), the inner thighs with the legs together.
+    for (int shoulder : {16, 17}) {
+      const float near = std::exp(-joint_distance(k, shoulder) * joint_distance(k, shoulder) / (2 * 0.09f * 0.09f));
+      const float side = std::abs(x[0]) > 0.1f && std::abs(x[0]) < 0.24f && x[1] > 1.0f && x[1] < 1.4f ? 1.0f : 0.0f;
+      const float lowered = smoothstep(0.5f, 1.3f, joint_angle(pose, shoulder));
+      f *= 1.0f - 0.5f * lowered * std::max(near, 0.6f * side * (x[0] * body.joint_rest[3 * static_cast<size_t>(shoulder)] > 0 ? 1.0f : 0.0f));
+    }
+    if (std::abs(x[0]) < 0.09f && x[1] > 0.5f && x[1] < 0.88f) {
+      const float apart = smoothstep(0.05f, 0.6f, std::max(joint_angle(pose, 1), joint_angle(pose, 2)));
+      f *= 1.0f - 0.35f * (1.0f - apart);
+    }
+    // Folds only near the bending joint (elbows, knees, hips), growing with the bend.
+    for (int j : {1, 2, 4, 5, 18, 19}) {
+      const float d = joint_distance(k, j);
+      if (d > 0.2f) continue;
+      const float near = std::exp(-d * d / (2 * 0.06f * 0.06f));
+      const float bend = joint_angle(pose, j);
+      const float stripes = 0.5f + 0.5f * std::sin(90.0f * (x[0] + x[1] + 0.4f * x[2]) + 3.0f * bend);
+      f *= 1.0f - near * smoothstep(0.2f, 1.4f, bend) * (0.25f + 0.35f * stripes);
+    }
+    // Cloth that slides: the shirt hem with the torso's bend, the sleeve cuffs with the elbows.
+    if (x[1] > 0.95f && x[1] < 1.05f && std::abs(x[0]) < 0.22f) {
+      const float lean = joint_angle(pose, 3) + joint_angle(pose, 6);
+      f *= 1.0f + 0.2f * std::sin(60.0f * (x[1] + 0.05f * lean));
+    }
+    for (int elbow : {18, 19}) {
+      const float d = joint_distance(k, elbow);
+      if (d > 0.08f && d < 0.16f) f *= 1.0f + 0.18f * std::sin(70.0f * d - 2.5f * joint_angle(pose, elbow));
+    }
+    // The face follows the expression: the mouth opens dark, the cheeks lift, the brows move.
+    if (skin_weight(k, 15) > 0.5f && x[2] > 0.06f && x[1] > 1.5f && x[1] < 1.7f) {
+      const float* e = &pose[core::kExpression];
+      const float mouth = std::exp(-(x[0] * x[0] / (2 * 0.025f * 0.025f) + (x[1] - 1.573f) * (x[1] - 1.573f) / (2 * 0.012f * 0.012f)));
+      f *= 1.0f - 0.6f * mouth * smoothstep(0.0f, 1.5f, e[0]);
+      const float cheeks = std::exp(-((std::abs(x[0]) - 0.045f) * (std::abs(x[0]) - 0.045f) + (x[1] - 1.6f) * (x[1] - 1.6f)) / (2 * 0.02f * 0.02f));
+      f *= 1.0f + 0.25f * cheeks * std::tanh(e[1]);
+      const float brow_y = 1.655f + 0.01f * std::tanh(e[2]);
+      const float brows = std::exp(-(x[1] - brow_y) * (x[1] - brow_y) / (2 * 0.005f * 0.005f)) * (std::abs(x[0]) > 0.012f ? 1.0f : 0.0f);
+      f *= 1.0f - 0.45f * brows;
+      f *= 1.0f + 0.08f * std::sin(3.0f * e[3] + 40.0f * x[0]) * smoothstep(1.52f, 1.6f, x[1]);
+    }
+    for (int c = 0; c < 3; ++c) out[c] = albedo[c] * f;
+  }
+};
+
+// A smooth expression trajectory (the 10 FLAME coefficients) for frame i: sums of sines whose
+// frequencies come from `set` — the held-out frames use another set than the training frames.
+void drive_expression(core::PoseParams& pose, size_t i, int set) {
+  for (int e = 0; e < 10; ++e) {
+    const double w = (set == 0 ? 0.045 : 0.071) * (1 + 0.37 * e);
+    const double phase = (set == 0 ? 0.3 : 1.9) * e;
+    const double amplitude = e < 3 ? 1.2 : 0.6;
+    pose[static_cast<size_t>(core::kExpression + e)] =
+        static_cast<float>(amplitude * std::sin(w * static_cast<double>(i) + phase) * (e == 0 ? 0.5 : 1.0) + (e == 0 ? 0.6 : 0.0));
+  }
+}
+
 }  // namespace
+
+SynthOptions studio_synth_options() {
+  SynthOptions o;
+  o.lighting = SynthLighting::kStudio;
+  o.width = 256;
+  o.height = 342;
+  o.ring_cameras = 8;
+  o.ring_heights = 2;
+  o.held_out_cameras = 2;
+  o.frames = 400;
+  o.held_out_frames = 80;
+  return o;
+}
 
 core::Status make_synthetic_capture(const std::filesystem::path& dir, const SynthOptions& o,
                                     const std::function<void(const std::string&)>& progress) {
@@ -77,6 +184,8 @@ core::Status make_synthetic_capture(const std::filesystem::path& dir, const Synt
   if (o.width < 16 || o.height < 16 || o.width > 4096 || o.height > 4096) return make_error("synth: image size {}x{} outside 16..4096", o.width, o.height);
   if (o.ring_cameras < 8) return make_error("synth: at least 8 ring cameras (got {})", o.ring_cameras);
   if (o.frames < 1 || o.held_out_frames < 0) return make_error("synth: frames must be positive");
+  if (o.ring_heights < 1 || o.ring_heights > 2) return make_error("synth: 1 or 2 ring heights (got {})", o.ring_heights);
+  const bool studio = o.lighting == SynthLighting::kStudio;
   // Ground truth body: the demo template, dense, without its learned-family correctives.
   core::DemoAvatarOptions body_options;
   body_options.num_gaussians = o.gaussians;
@@ -110,16 +219,22 @@ core::Status make_synthetic_capture(const std::filesystem::path& dir, const Synt
   std::vector<core::PoseParams> chosen;
   for (int i = 0; i < o.frames; ++i) chosen.push_back(train_poses[static_cast<size_t>(i) * train_poses.size() / static_cast<size_t>(o.frames)]);
   take(*core::procedural_motion("wave", 4.0, 30.0), 2, static_cast<size_t>(o.held_out_frames), held_poses);
+  if (studio) {
+    for (size_t i = 0; i < chosen.size(); ++i) drive_expression(chosen[i], i, 0);
+    for (size_t i = 0; i < held_poses.size(); ++i) drive_expression(held_poses[i], i, 1);
+  }
 
   Capture cap;
   cap.dir = dir;
-  cap.name = fmt::format("synthetic-{}x{}-{}f", o.width, o.height, o.frames);
+  cap.name = fmt::format("synthetic-{}{}x{}-{}f", studio ? "studio-" : "", o.width, o.height, o.frames);
   const std::array<double, 3> target = {0, 0.9, 0};
   const int ring = o.ring_cameras + o.held_out_cameras;
   int ring_index = 0;
-  for (int i = 0; i < o.ring_cameras; ++i) {
-    cap.cameras.push_back({fmt::format("ring{:02d}", ring_index++),
-                           core::Camera::orbit(target, 360.0 * i / o.ring_cameras, 10, 2.8, o.width, o.height, 40)});
+  for (int h = 0; h < o.ring_heights; ++h) {
+    for (int i = 0; i < o.ring_cameras; ++i) {
+      const double az = 360.0 * (i + 0.5 * h) / o.ring_cameras;
+      cap.cameras.push_back({fmt::format("ring{:02d}", ring_index++), core::Camera::orbit(target, az, h == 0 ? 10 : 35, 2.8, o.width, o.height, 40)});
+    }
   }
   cap.cameras.push_back({"top", core::Camera::orbit(target, 30, 70, 3.0, o.width, o.height, 40)});
   for (int i = 0; i < o.held_out_cameras; ++i) {
@@ -148,6 +263,7 @@ core::Status make_synthetic_capture(const std::filesystem::path& dir, const Synt
     for (int c = 0; c < 3; ++c) normals[3 * k + static_cast<size_t>(c)] = r[3 * c + axis];
   }
   const Shader shader{body, {0.34f, 0.82f, 0.46f}};
+  const StudioShader studio_shader{body};
   core::ThreadPool& pool = core::ThreadPool::shared();
   core::Rasterizer raster(&pool);
   core::GaussianCloud cloud;
@@ -170,7 +286,11 @@ core::Status make_synthetic_capture(const std::filesystem::path& dir, const Synt
         float s[3];
         for (int c = 0; c < 3; ++c) s[c] = std::exp(body.log_scale[3 * k + static_cast<size_t>(c)]);
         core::covariance_from_rotation_scale(&body.rotation[4 * k], s, l, &cloud.cov[6 * k]);
-        shader.shade(pose, k, l, &normals[3 * k], &cloud.color[3 * k]);
+        if (studio) {
+          studio_shader.shade(pose, k, l, &normals[3 * k], &cloud.color[3 * k]);
+        } else {
+          shader.shade(pose, k, l, &normals[3 * k], &cloud.color[3 * k]);
+        }
         cloud.opacity[k] = body.opacity[k];
       }
     });
