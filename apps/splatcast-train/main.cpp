@@ -46,7 +46,8 @@ const char* kSynthHelp = R"(usage: splatcast-train synth -o DIR [options]
 
 const char* kTrainHelp = R"(usage: splatcast-train train CAPTURE -o OUT.sca [options]
 
-  --preset P              tiny (seconds), small (default: trains here in minutes), paper (200K/256/10K, K=20K)
+  --preset P              tiny (seconds), small (default: trains here in minutes), medium (60K/256/5K, K=6K,
+                          12,000 iterations: about 40 minutes on the studio capture), paper (200K/256/10K, K=20K)
   --gaussians N --components G --features B --hidden H --nodes NS     override the preset's model
   --iterations N          stage-1 iterations       --stage2 N   stage-2 iterations
   --keep K                blendshape rows kept per attribute by variance pruning (0: no pruning)

@@ -277,6 +277,15 @@ core::Result<TrainOptions> preset(const std::string& name) {
     o.stage2_iterations = 100;
     return o;
   }
+  if (name == "medium") {  // the studio capture at 256x342 on this 2-core machine: about 5 it/s, 40 minutes
+    o.gaussians = 60000;
+    o.components = 256;
+    o.nodes = 5000;
+    o.keep = 6000;
+    o.stage1_iterations = 9000;
+    o.stage2_iterations = 3000;
+    return o;
+  }
   if (name == "paper") {
     o.gaussians = 200000;
     o.components = 256;
@@ -286,7 +295,7 @@ core::Result<TrainOptions> preset(const std::string& name) {
     o.stage2_iterations = 20000;
     return o;
   }
-  return make_error("unknown preset '{}' (tiny, small, paper)", name);
+  return make_error("unknown preset '{}' (tiny, small, medium, paper)", name);
 }
 
 namespace {

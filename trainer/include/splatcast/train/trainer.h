@@ -36,8 +36,10 @@ struct TrainOptions {
   bool progress_bar = true;
 };
 
-/// Presets: "small" (trains here on 2 cores in well under 30 minutes) and "paper" (200K
-/// Gaussians, 256 components, 10K nodes, K = 20K).
+/// Presets: "tiny" (tests), "small" (trains here on 2 cores in well under 30 minutes), "medium"
+/// (60K Gaussians, 256 components, 5K nodes, K = 6K, 9,000 + 3,000 iterations: about 40 minutes
+/// on the studio capture at 256x342 here) and "paper" (200K Gaussians, 256 components, 10K nodes,
+/// K = 20K).
 core::Result<TrainOptions> preset(const std::string& name);
 
 /// The model training starts from: the template's Gaussians, components, nodes and skinning;
