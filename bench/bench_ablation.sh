@@ -5,6 +5,8 @@
 # cameras and held-out poses with the exported f16 model. Prints a Markdown table.
 #
 #   bench/bench_ablation.sh [CAPTURE] [STAGE1_ITERATIONS] [STAGE2_ITERATIONS] [KEEP]
+#   env: PRESET (the training budget's model, default small), SYNTH_PRESET (global or studio, for a
+#   capture this writes), e.g. PRESET=medium SYNTH_PRESET=studio bench/bench_ablation.sh build/studio 9000 3000 6000
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${SPLATCAST_BUILD:-build/release}
@@ -13,11 +15,13 @@ CAPTURE=${1:-build/ablation/capture}
 ITER1=${2:-3000}
 ITER2=${3:-1000}
 KEEP=${4:-2000}
+PRESET=${PRESET:-small}
+SYNTH_PRESET=${SYNTH_PRESET:-global}
 OUT=build/ablation
 mkdir -p "$OUT"
 if [ ! -f "$CAPTURE/capture.json" ]; then
-  echo "bench_ablation: writing the synthetic capture to $CAPTURE" >&2
-  "$TRAIN" synth -o "$CAPTURE" >&2
+  echo "bench_ablation: writing the $SYNTH_PRESET synthetic capture to $CAPTURE" >&2
+  "$TRAIN" synth --preset "$SYNTH_PRESET" -o "$CAPTURE" >&2
 fi
 
 rows=()
@@ -27,7 +31,7 @@ run() {  # name components features keep
   echo "bench_ablation: $name (G=$g, B=$b, keep=$k), $ITER1 + $ITER2 iterations" >&2
   local start end
   start=$(date +%s)
-  "$TRAIN" train "$CAPTURE" -o "$dir/model.sca" --preset small --components "$g" --features "$b" --keep "$k" \
+  "$TRAIN" train "$CAPTURE" -o "$dir/model.sca" --preset "$PRESET" --components "$g" --features "$b" --keep "$k" \
     --iterations "$ITER1" --stage2 "$ITER2" --log "$dir/run.csv" --plot "$dir/curves.png" --eval "$dir/eval" > "$dir/eval.txt" 2> "$dir/train.log"
   end=$(date +%s)
   local cam pose size decode
