@@ -14,17 +14,6 @@
 using namespace splatcast;
 using namespace splatcast::core;
 
-namespace {
-
-void append(GaussianCloud& scene, const GaussianCloud& cloud) {
-  scene.mean.insert(scene.mean.end(), cloud.mean.begin(), cloud.mean.end());
-  scene.cov.insert(scene.cov.end(), cloud.cov.begin(), cloud.cov.end());
-  scene.color.insert(scene.color.end(), cloud.color.begin(), cloud.color.end());
-  scene.opacity.insert(scene.opacity.end(), cloud.opacity.begin(), cloud.opacity.end());
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   const int frames = bench::has_flag(argc, argv, "--quick") ? 2 : 5;
   DemoAvatarOptions o;
@@ -79,7 +68,7 @@ int main(int argc, char** argv) {
       GaussianCloud all, cloud;
       for (int i = 0; i < n; ++i) {
         decoders[static_cast<size_t>(i)]->decode(poses[static_cast<size_t>(i)], cloud);
-        append(all, cloud);
+        all.append(cloud);
       }
       ImageF im;
       raster.render(all, cam, {}, im);
@@ -90,7 +79,7 @@ int main(int argc, char** argv) {
       GaussianCloud scene;
       for (int i = 0; i < n; ++i) {
         decoders[static_cast<size_t>(i)]->decode(poses[static_cast<size_t>(i)], cloud);
-        append(scene, cloud);
+        scene.append(cloud);
       }
       const double t1 = bench::now_ms();
       if (auto s = (*renderer)->load_scene(scene); !s) {

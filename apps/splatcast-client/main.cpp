@@ -148,10 +148,7 @@ class RoomView {
       for (auto& [id, s] : active) {
         if (!s->decoder) s->decoder = std::make_unique<core::Decoder>(*s->model, &pool_);
         s->decoder->decode(s->pose, cloud);
-        scene.mean.insert(scene.mean.end(), cloud.mean.begin(), cloud.mean.end());
-        scene.cov.insert(scene.cov.end(), cloud.cov.begin(), cloud.cov.end());
-        scene.color.insert(scene.color.end(), cloud.color.begin(), cloud.color.end());
-        scene.opacity.insert(scene.opacity.end(), cloud.opacity.begin(), cloud.opacity.end());
+        scene.append(cloud);
       }
       core::ImageF f;
       rasterizer_.render(scene, camera, {}, f);

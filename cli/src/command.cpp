@@ -30,7 +30,6 @@ struct Command::State {
   std::vector<std::unique_ptr<Number>> numbers;
   std::vector<std::unique_ptr<List>> lists;
   std::vector<std::pair<std::string, std::string>> defaults;
-  bool takes_positionals = false;
 };
 
 namespace {
@@ -55,7 +54,7 @@ Command::~Command() = default;
 
 void Command::text(const std::string& names, std::string& value) { state_->app.add_option(names, value); }
 
-void Command::add_number(const std::string& names, double, double lo, double hi, std::function<void(double)> store) {
+void Command::add_number(const std::string& names, double lo, double hi, std::function<void(double)> store) {
   auto n = std::make_unique<State::Number>();
   n->lo = lo;
   n->hi = hi;
@@ -76,7 +75,6 @@ void Command::toggle(const std::string& names, bool& value) { state_->app.add_fl
 
 void Command::positionals(std::vector<std::string>& value) {
   state_->app.add_option("arguments", value)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  state_->takes_positionals = true;
 }
 
 void Command::defaults(std::vector<std::pair<std::string, std::string>> values) { state_->defaults = std::move(values); }

@@ -315,12 +315,12 @@ Result<Model> ModelReader::open(const std::filesystem::path& path, const ModelRe
   const auto size = static_cast<uint64_t>(st.st_size);
   if (size > options.max_file_bytes) {
     ::close(fd);
-    return make_error(ErrorCode::kLimit, "{}: file: {} bytes exceeds the limit of {} bytes", path.string(), size, options.max_file_bytes)
+    return make_error("{}: file: {} bytes exceeds the limit of {} bytes", path.string(), size, options.max_file_bytes)
         .with(ErrorCode::kLimit, "file");
   }
   if (size < 16) {
     ::close(fd);
-    return make_error(ErrorCode::kInvalidData, "{}: header: truncated ({} bytes, a model file needs at least 16)", path.string(), size)
+    return make_error("{}: header: truncated ({} bytes, a model file needs at least 16)", path.string(), size)
         .with(ErrorCode::kInvalidData, "header");
   }
   void* base = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
@@ -552,24 +552,25 @@ Result<std::vector<std::byte>> serialize_model(const ModelData& d) {
     std::vector<std::byte> bytes;
   };
   std::array<Blob, kSpecs.size()> blobs;
-  auto put = [&](const char* name, DType dtype, std::vector<std::byte> bytes) {
-    const auto index = static_cast<size_t>(&spec_of(name) - kSpecs.data());
-    blobs[index] = Blob{name, dtype, expected_shape(kSpecs[index], shape_counts), std::move(bytes)};
+  auto put = [&](const TensorSpec& spec, DType dtype, std::vector<std::byte> bytes) {
+    blobs[static_cast<size_t>(&spec - kSpecs.data())] = Blob{spec.name, dtype, expected_shape(spec, shape_counts), std::move(bytes)};
   };
-  auto encode = [](const TensorSpec& spec, const auto& values) {
+  // A tensor of one dtype: f32 arrays become f16 where the table says so, the rest is copied.
+  auto put_as_specified = [&](const TensorSpec& spec, const auto& values) {
     using T = typename std::decay_t<decltype(values)>::value_type;
     if constexpr (std::is_same_v<T, float>) {
-      if (spec.dtype == DType::kF16) return as_bytes_vector(floats_to_halves(values));
+      if (spec.dtype == DType::kF16) return put(spec, spec.dtype, as_bytes_vector(floats_to_halves(values)));
     }
-    return as_bytes_vector(values);
+    put(spec, spec.dtype, as_bytes_vector(values));
   };
-#define SPLATCAST_BLOB(name) put(#name, spec_of(#name).dtype, encode(spec_of(#name), d.name));
+#define SPLATCAST_BLOB(name) put_as_specified(spec_of(#name), d.name);
   SPLATCAST_FIXED_TENSORS(SPLATCAST_BLOB)
 #undef SPLATCAST_BLOB
+  const TensorSpec& node_index = spec_of("node_index");
   if (d.num_nodes > 65536) {
-    put("node_index", DType::kU32, as_bytes_vector(d.node_index));
+    put(node_index, DType::kU32, as_bytes_vector(d.node_index));
   } else {
-    put("node_index", DType::kU16, as_bytes_vector(std::vector<uint16_t>(d.node_index.begin(), d.node_index.end())));
+    put(node_index, DType::kU16, as_bytes_vector(std::vector<uint16_t>(d.node_index.begin(), d.node_index.end())));
   }
 
   for (const Blob& b : blobs) {

@@ -154,10 +154,7 @@ TEST(VkRenderer, RoomOfAvatarsMatchesTheCpuReference) {
     for (size_t i = 0; i < members.size(); ++i) {
       room.push_back({static_cast<uint32_t>(10 + i), members[i].first, members[i].second});
       core::Decoder(*members[i].first).decode(members[i].second, cloud);
-      scene.mean.insert(scene.mean.end(), cloud.mean.begin(), cloud.mean.end());
-      scene.cov.insert(scene.cov.end(), cloud.cov.begin(), cloud.cov.end());
-      scene.color.insert(scene.color.end(), cloud.color.begin(), cloud.color.end());
-      scene.opacity.insert(scene.opacity.end(), cloud.opacity.begin(), cloud.opacity.end());
+      scene.append(cloud);
     }
     const core::ImageRGB8 reference = cpu_image(scene, cam);
     auto t = gpu.renderer->render_room(room, cam, tiles);

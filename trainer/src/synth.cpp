@@ -32,6 +32,15 @@ float joint_angle(const core::PoseParams& p, int joint) {
   return std::sqrt(p[b] * p[b] + p[b + 1] * p[b + 1] + p[b + 2] * p[b + 2]);
 }
 
+// How much of Gaussian k's skinning goes to joint j.
+float skin_weight(const core::ModelData& body, size_t k, int j) {
+  float w = 0;
+  for (size_t m = 0; m < 4; ++m) {
+    if (body.skin_joint[4 * k + m] == j) w += body.skin_weight[4 * k + m];
+  }
+  return w;
+}
+
 // The pose-dependent shading of Gaussian k (a factor on its albedo), see synth.h.
 struct Shader {
   const core::ModelData& body;
@@ -48,10 +57,7 @@ struct Shader {
     static constexpr int kFoldJoints[] = {1, 2, 4, 5, 16, 17, 18, 19};
     const float* x = &body.position[3 * k];
     for (int j : kFoldJoints) {
-      float w = 0;
-      for (int m = 0; m < 4; ++m) {
-        if (body.skin_joint[4 * k + static_cast<size_t>(m)] == j) w += body.skin_weight[4 * k + static_cast<size_t>(m)];
-      }
+      const float w = skin_weight(body, k, j);
       if (w <= 0.05f) continue;
       const float bend = joint_angle(pose, j);
       f *= 1.0f - 0.45f * w * smoothstep(0.15f, 1.3f, bend);
@@ -78,20 +84,13 @@ struct StudioShader {
     const float* c = &body.joint_rest[3 * static_cast<size_t>(j)];
     return std::sqrt((x[0] - c[0]) * (x[0] - c[0]) + (x[1] - c[1]) * (x[1] - c[1]) + (x[2] - c[2]) * (x[2] - c[2]));
   }
-  float skin_weight(size_t k, int j) const {
-    float w = 0;
-    for (int m = 0; m < 4; ++m) {
-      if (body.skin_joint[4 * k + static_cast<size_t>(m)] == j) w += body.skin_weight[4 * k + static_cast<size_t>(m)];
-    }
-    return w;
-  }
 
   void shade(const core::PoseParams& pose, size_t k, const float l[9], const float n_canonical[3], float out[3]) const {
     const float* x = &body.position[3 * k];
     const float* albedo = &body.color[3 * k];
     // Rigid parts: shoes, hair and the head's back, a belt buckle — lit the same whatever the pose.
     const bool shoe = x[1] < 0.11f;
-    const bool hair = x[1] > 1.62f && skin_weight(k, 15) > 0.5f && x[2] < 0.05f;
+    const bool hair = x[1] > 1.62f && skin_weight(body, k, 15) > 0.5f && x[2] < 0.05f;
     const bool buckle = std::abs(x[0]) < 0.045f && x[1] > 0.93f && x[1] < 0.99f && x[2] > 0.07f;
     if (shoe || hair || buckle) {
       for (int c = 0; c < 3; ++c) out[c] = albedo[c] * 0.9f;
@@ -106,7 +105,8 @@ struct StudioShader {
     // Occlusion where parts meet: the armpits and the torso's sides with the arm lowered (the rest
     // pose is a T: a lowered arm is a large shoulder rotation), the inner thighs with the legs together.
     for (int shoulder : {16, 17}) {
-      const float near = std::exp(-joint_distance(k, shoulder) * joint_distance(k, shoulder) / (2 * 0.09f * 0.09f));
+      const float d = joint_distance(k, shoulder);
+      const float near = std::exp(-d * d / (2 * 0.09f * 0.09f));
       const float side = std::abs(x[0]) > 0.1f && std::abs(x[0]) < 0.24f && x[1] > 1.0f && x[1] < 1.4f ? 1.0f : 0.0f;
       const float lowered = smoothstep(0.5f, 1.3f, joint_angle(pose, shoulder));
       f *= 1.0f - 0.5f * lowered * std::max(near, 0.6f * side * (x[0] * body.joint_rest[3 * static_cast<size_t>(shoulder)] > 0 ? 1.0f : 0.0f));
@@ -134,7 +134,7 @@ struct StudioShader {
       if (d > 0.08f && d < 0.16f) f *= 1.0f + 0.18f * std::sin(70.0f * d - 2.5f * joint_angle(pose, elbow));
     }
     // The face follows the expression: the mouth opens dark, the cheeks lift, the brows move.
-    if (skin_weight(k, 15) > 0.5f && x[2] > 0.06f && x[1] > 1.5f && x[1] < 1.7f) {
+    if (skin_weight(body, k, 15) > 0.5f && x[2] > 0.06f && x[1] > 1.5f && x[1] < 1.7f) {
       const float* e = &pose[core::kExpression];
       const float mouth = std::exp(-(x[0] * x[0] / (2 * 0.025f * 0.025f) + (x[1] - 1.573f) * (x[1] - 1.573f) / (2 * 0.012f * 0.012f)));
       f *= 1.0f - 0.6f * mouth * smoothstep(0.0f, 1.5f, e[0]);

@@ -30,12 +30,12 @@ class Command {
   /// A number in [lo, hi], stored into `value` (any arithmetic type, converted as static_cast).
   template <class T>
   void number(const std::string& names, T& value, double lo, double hi) {
-    add_number(names, static_cast<double>(value), lo, hi, [&value](double v) { value = static_cast<T>(v); });
+    add_number(names, lo, hi, [&value](double v) { value = static_cast<T>(v); });
   }
   /// A number that is only set when given (for defaults known after the parse, e.g. a preset's).
   template <class T>
   void number(const std::string& names, std::optional<T>& value, double lo, double hi) {
-    add_number(names, 0, lo, hi, [&value](double v) { value = static_cast<T>(v); });
+    add_number(names, lo, hi, [&value](double v) { value = static_cast<T>(v); });
   }
   /// `count` comma-separated numbers ("1,0,2").
   void numbers(const std::string& names, std::vector<double>& value, size_t count);
@@ -54,7 +54,7 @@ class Command {
   bool given(const std::string& name) const;
 
  private:
-  void add_number(const std::string& names, double fallback, double lo, double hi, std::function<void(double)> store);
+  void add_number(const std::string& names, double lo, double hi, std::function<void(double)> store);
   struct State;
   std::unique_ptr<State> state_;
 };

@@ -19,6 +19,13 @@ struct GaussianCloud {
     color.resize(3 * n);
     opacity.resize(n);
   }
+  /// Adds `other`'s Gaussians after these (a room's avatars as one scene).
+  void append(const GaussianCloud& other) {
+    mean.insert(mean.end(), other.mean.begin(), other.mean.end());
+    cov.insert(cov.end(), other.cov.begin(), other.cov.end());
+    color.insert(color.end(), other.color.begin(), other.color.end());
+    opacity.insert(opacity.end(), other.opacity.begin(), other.opacity.end());
+  }
 };
 
 /// Σ = R(q) diag(s)² R(q)ᵀ for a unit quaternion q = (w, x, y, z) and linear scales s, optionally
