@@ -6,7 +6,8 @@
 #
 #   bench/bench_ablation.sh [CAPTURE] [STAGE1_ITERATIONS] [STAGE2_ITERATIONS] [KEEP]
 #   env: PRESET (the training budget's model, default small), SYNTH_PRESET (global or studio, for a
-#   capture this writes), e.g. PRESET=medium SYNTH_PRESET=studio bench/bench_ablation.sh build/studio 9000 3000 6000
+#   capture this writes), ROWS (which variants, default all six), OUT (default build/ablation), e.g.
+#   PRESET=medium SYNTH_PRESET=studio bench/bench_ablation.sh build/studio/capture 9000 3000 6000
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${SPLATCAST_BUILD:-build/release}
@@ -17,7 +18,8 @@ ITER2=${3:-1000}
 KEEP=${4:-2000}
 PRESET=${PRESET:-small}
 SYNTH_PRESET=${SYNTH_PRESET:-global}
-OUT=build/ablation
+OUT=${OUT:-build/ablation}
+ROWS=${ROWS:-local-pruned local-unpruned global16-pruned global16-unpruned global64-pruned global64-unpruned}
 mkdir -p "$OUT"
 if [ ! -f "$CAPTURE/capture.json" ]; then
   echo "bench_ablation: writing the $SYNTH_PRESET synthetic capture to $CAPTURE" >&2
@@ -42,15 +44,20 @@ run() {  # name components features keep
   rows+=("| $name | $g | $b | $([ "$k" = 0 ] && echo all || echo "$k") | $cam | $pose | $size | $decode | $((end - start)) |")
 }
 
-run local-pruned 256 16 "$KEEP"
-run local-unpruned 256 16 0
-run global16-pruned 1 16 "$KEEP"
-run global16-unpruned 1 16 0
-run global64-pruned 1 64 "$KEEP"
-run global64-unpruned 1 64 0
+for row in $ROWS; do
+  case $row in
+    local-pruned) run local-pruned 256 16 "$KEEP" ;;
+    local-unpruned) run local-unpruned 256 16 0 ;;
+    global16-pruned) run global16-pruned 1 16 "$KEEP" ;;
+    global16-unpruned) run global16-unpruned 1 16 0 ;;
+    global64-pruned) run global64-pruned 1 64 "$KEEP" ;;
+    global64-unpruned) run global64-unpruned 1 64 0 ;;
+    *) echo "bench_ablation: unknown row '$row'" >&2; exit 2 ;;
+  esac
+done
 
 echo
-echo "Ablation on $(basename "$CAPTURE") ($ITER1 + $ITER2 iterations per row, $(nproc) cores):"
+echo "Ablation on $CAPTURE ($PRESET model, $ITER1 + $ITER2 iterations per row, $(nproc) cores):"
 echo
 echo "| variant | G | B | kept rows | held-out cameras PSNR | SSIM | subject PSNR | held-out poses PSNR | SSIM | subject PSNR | model MB | decode ms | train s |"
 echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"

@@ -6,6 +6,7 @@ add_library(splatcast_train STATIC
   src/covariance.cpp
   src/diff_decoder.cpp
   src/diff_raster.cpp
+  src/figures.cpp
   src/loss.cpp
   src/synth.cpp
   src/trainer.cpp)

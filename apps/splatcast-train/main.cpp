@@ -4,8 +4,10 @@
 #include <chrono>
 
 #include "splatcast/core/model_file.h"
+#include "splatcast/cli/args.h"
 #include "splatcast/cli/command.h"
 #include "splatcast/train/capture.h"
+#include "splatcast/train/figures.h"
 #include "splatcast/train/synth.h"
 #include "splatcast/train/trainer.h"
 
@@ -24,6 +26,9 @@ commands:
   train CAPTURE -o OUT.sca  train an avatar on a capture (stage 1, pruning, stage 2, f16 export)
   eval CAPTURE MODEL.sca    PSNR/SSIM on held-out cameras and poses, side-by-side PNGs
   check CAPTURE             validate a capture folder (capture.json, every image and mask)
+  figure CAPTURE A.sca ...  ground truth | each model on one view, with error maps (one PNG)
+  inspect CAPTURE M.sca     where the pose-dependent colour lives and which components err (PNGs, CSV)
+  plot-sweep SWEEP.csv      plot bench/bench_sweep.sh's table (PSNR and model MB per swept value)
 
 The capture format is docs/capture-format.md. Exit codes: 0 success, 1 failure, 2 bad usage.
 )";
@@ -59,6 +64,19 @@ const char* kTrainHelp = R"(usage: splatcast-train train CAPTURE -o OUT.sca [opt
   --eval DIR              evaluate the exported model afterwards (metrics go into its provenance)
   --seed S                (default 3)
 )";
+
+// What a command could not do: main prints it as "error: …" and exits with 1.
+struct Failure {
+  std::string message;
+};
+template <class T>
+T value_or_fail(core::Result<T> r) {
+  if (!r) throw Failure{r.message()};
+  return std::move(*r);
+}
+void ok_or_fail(const core::Status& s) {
+  if (!s) throw Failure{s.message()};
+}
 
 int cmd_synth(int argc, char** argv) {
   Command c(kSynthHelp);
@@ -98,10 +116,7 @@ int cmd_synth(int argc, char** argv) {
     o.shared_data.clear();
   }
   const auto t0 = std::chrono::steady_clock::now();
-  if (auto s = train::make_synthetic_capture(out, o, [](const std::string& line) { fmt::print(stderr, "{}\n", line); }); !s) {
-    fmt::print(stderr, "error: {}\n", s.message());
-    return 1;
-  }
+  ok_or_fail(train::make_synthetic_capture(out, o, [](const std::string& line) { fmt::print(stderr, "{}\n", line); }));
   fmt::print(stderr, "synth: wrote {} in {:.1f} s\n", out, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return 0;
 }
@@ -112,13 +127,9 @@ int cmd_check(int argc, char** argv) {
   command.positionals(positional);
   if (!command.parse(argc, argv, 2)) return 0;
   if (positional.size() != 1) throw UsageError{"check needs CAPTURE"};
-  auto c = train::load_capture(positional[0]);
-  if (!c) {
-    fmt::print(stderr, "error: {}\n", c.message());
-    return 1;
-  }
-  fmt::print("{}: {} cameras ({} held out), {} frames ({} held out), images and masks present\n", c->name, c->cameras.size(),
-             c->held_out_cameras.size(), c->frames.size(), c->held_out_frames.size());
+  const auto c = value_or_fail(train::load_capture(positional[0]));
+  fmt::print("{}: {} cameras ({} held out), {} frames ({} held out), images and masks present\n", c.name, c.cameras.size(),
+             c.held_out_cameras.size(), c.frames.size(), c.held_out_frames.size());
   return 0;
 }
 
@@ -183,42 +194,24 @@ int cmd_train(int argc, char** argv) {
   o.plot_png = plot_png;
   if (positional.size() != 1 || out.empty()) throw UsageError{"train needs CAPTURE and -o OUT.sca"};
   if (o.resume && o.checkpoint.empty()) throw UsageError{"--resume needs --checkpoint FILE"};
-  auto capture = train::load_capture(positional[0]);
-  if (!capture) {
-    fmt::print(stderr, "error: {}\n", capture.message());
-    return 1;
-  }
+  const auto capture = value_or_fail(train::load_capture(positional[0]));
   auto say = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };
-  auto result = train::train(*capture, o, say);
-  if (!result) {
-    fmt::print(stderr, "error: {}\n", result.message());
-    return 1;
-  }
-  result->model.metrics["train_psnr"] = result->final_psnr;
-  result->model.metrics["train_seconds"] = result->seconds;
-  if (auto s = core::write_model_file(result->model, out); !s) {
-    fmt::print(stderr, "error: {}\n", s.message());
-    return 1;
-  }
+  auto result = value_or_fail(train::train(capture, o, say));
+  result.model.metrics["train_psnr"] = result.final_psnr;
+  result.model.metrics["train_seconds"] = result.seconds;
+  ok_or_fail(core::write_model_file(result.model, out));
   fmt::print(stderr, "train: wrote {} ({:.2f} MB) after {:.0f} s; last training PSNR {:.2f} dB\n", out,
-             static_cast<double>(std::filesystem::file_size(out)) / 1e6, result->seconds, result->final_psnr);
+             static_cast<double>(std::filesystem::file_size(out)) / 1e6, result.seconds, result.final_psnr);
   if (!eval_dir.empty()) {
-    auto e = train::evaluate(*capture, out, eval_dir);
-    if (!e) {
-      fmt::print(stderr, "error: {}\n", e.message());
-      return 1;
-    }
-    print_eval(*e);
-    result->model.metrics["psnr_heldout_camera"] = e->psnr_heldout_camera;
-    result->model.metrics["ssim_heldout_camera"] = e->ssim_heldout_camera;
-    result->model.metrics["psnr_heldout_pose"] = e->psnr_heldout_pose;
-    result->model.metrics["ssim_heldout_pose"] = e->ssim_heldout_pose;
-    result->model.metrics["psnr_subject_heldout_camera"] = e->psnr_subject_camera;
-    result->model.metrics["psnr_subject_heldout_pose"] = e->psnr_subject_pose;
-    if (auto s = core::write_model_file(result->model, out); !s) {
-      fmt::print(stderr, "error: {}\n", s.message());
-      return 1;
-    }
+    const auto e = value_or_fail(train::evaluate(capture, out, eval_dir));
+    print_eval(e);
+    result.model.metrics["psnr_heldout_camera"] = e.psnr_heldout_camera;
+    result.model.metrics["ssim_heldout_camera"] = e.ssim_heldout_camera;
+    result.model.metrics["psnr_heldout_pose"] = e.psnr_heldout_pose;
+    result.model.metrics["ssim_heldout_pose"] = e.ssim_heldout_pose;
+    result.model.metrics["psnr_subject_heldout_camera"] = e.psnr_subject_camera;
+    result.model.metrics["psnr_subject_heldout_pose"] = e.psnr_subject_pose;
+    ok_or_fail(core::write_model_file(result.model, out));
   }
   return 0;
 }
@@ -233,18 +226,93 @@ int cmd_eval(int argc, char** argv) {
   c.positionals(positional);
   if (!c.parse(argc, argv, 2)) return 0;
   if (positional.size() != 2) throw UsageError{"eval needs CAPTURE and MODEL.sca"};
-  auto capture = train::load_capture(positional[0]);
-  if (!capture) {
-    fmt::print(stderr, "error: {}\n", capture.message());
-    return 1;
-  }
-  auto e = train::evaluate(*capture, positional[1], out_dir, stride);
-  if (!e) {
-    fmt::print(stderr, "error: {}\n", e.message());
-    return 1;
-  }
-  print_eval(*e);
+  const auto capture = value_or_fail(train::load_capture(positional[0]));
+  print_eval(value_or_fail(train::evaluate(capture, positional[1], out_dir, stride)));
   return 0;
+}
+
+int cmd_figure(int argc, char** argv) {
+  Command c(R"(usage: splatcast-train figure CAPTURE MODEL.sca [MODEL.sca ...] -o FIG.png [options]
+
+  --camera ID             the view's camera (default: the first training camera)
+  --frame N               the frame index (default: the middle held-out frame, a pose never trained on)
+  --labels A,B,...        column names (default: the models' file names)
+)");
+  std::string out, labels, camera;
+  long frame = -1;
+  std::vector<std::string> positional;
+  c.text("-o,--output", out);
+  c.text("--camera", camera);
+  c.number("--frame", frame, 0, 1e9);
+  c.text("--labels", labels);
+  c.positionals(positional);
+  if (!c.parse(argc, argv, 2)) return 0;
+  if (positional.size() < 2 || out.empty()) throw UsageError{"figure needs CAPTURE, at least one MODEL.sca and -o FIG.png"};
+  train::ComparisonOptions o;
+  o.camera = camera;
+  o.frame = frame;
+  o.labels = cli::split_list(labels);
+  const auto capture = value_or_fail(train::load_capture(positional[0]));
+  const std::vector<std::filesystem::path> models(positional.begin() + 1, positional.end());
+  ok_or_fail(train::write_comparison(capture, models, o, out));
+  fmt::print(stderr, "figure: wrote {}\n", out);
+  return 0;
+}
+
+int cmd_inspect(int argc, char** argv) {
+  Command c(R"(usage: splatcast-train inspect CAPTURE MODEL.sca --out DIR [--frames N] [--views N]
+
+Decodes the model over N training frames (default 48) and prints how concentrated the per-Gaussian
+colour variance over poses is (what variance pruning keeps), then attributes the error on N views
+of held-out poses (default 4) to the local components. Writes DIR/variance.png,
+DIR/component_error.png and DIR/component_error.csv.
+)");
+  std::string out;
+  int frames = 48, views = 4;
+  std::vector<std::string> positional;
+  c.text("--out", out);
+  c.number("--frames", frames, 2, 100000);
+  c.number("--views", views, 1, 64);
+  c.positionals(positional);
+  if (!c.parse(argc, argv, 2)) return 0;
+  if (positional.size() != 2) throw UsageError{"inspect needs CAPTURE and MODEL.sca"};
+  const auto capture = value_or_fail(train::load_capture(positional[0]));
+  const auto r = value_or_fail(train::inspect(capture, positional[1], out, static_cast<size_t>(frames), static_cast<size_t>(views)));
+  fmt::print("colour variance over {} training frames, {} Gaussians: total {:.4g}\n", r.frames, r.gaussians, r.color_variance_total);
+  for (const auto& [fraction, share] : r.variance_share) fmt::print("  top {:>4.0f}% of Gaussians hold {:5.1f}%\n", 100 * fraction, 100 * share);
+  fmt::print("  (the model keeps colour rows for {} Gaussians)\n", r.kept_color);
+  fmt::print("error on {} held-out-pose views by component (worst 8 of {}):\n", r.views, r.components.size());
+  for (size_t i = 0; i < std::min<size_t>(8, r.components.size()); ++i) {
+    const auto& ce = r.components[i];
+    fmt::print("  component {:>4}: RMSE {:6.2f} over {:9.0f} pixel-weights, {:5} Gaussians, centre ({:+.2f}, {:+.2f}, {:+.2f}) m\n", ce.component,
+               std::sqrt(ce.mse), ce.weight, ce.gaussians, ce.centre[0], ce.centre[1], ce.centre[2]);
+  }
+  return 0;
+}
+
+int cmd_plot_sweep(int argc, char** argv) {
+  Command c("usage: splatcast-train plot-sweep SWEEP.csv -o PLOT.png\n\nSWEEP.csv: the columns sweep, value, psnr_pose, model_mb (bench/bench_sweep.sh writes it).\n");
+  std::string out;
+  std::vector<std::string> positional;
+  c.text("-o,--output", out);
+  c.positionals(positional);
+  if (!c.parse(argc, argv, 2)) return 0;
+  if (positional.size() != 1 || out.empty()) throw UsageError{"plot-sweep needs SWEEP.csv and -o PLOT.png"};
+  ok_or_fail(train::plot_sweeps(positional[0], out));
+  fmt::print(stderr, "plot-sweep: wrote {}\n", out);
+  return 0;
+}
+
+int run_command(const std::string& cmd, int argc, char** argv) {
+  if (cmd == "synth") return cmd_synth(argc, argv);
+  if (cmd == "train") return cmd_train(argc, argv);
+  if (cmd == "eval") return cmd_eval(argc, argv);
+  if (cmd == "check") return cmd_check(argc, argv);
+  if (cmd == "figure") return cmd_figure(argc, argv);
+  if (cmd == "inspect") return cmd_inspect(argc, argv);
+  if (cmd == "plot-sweep") return cmd_plot_sweep(argc, argv);
+  fmt::print(stderr, "error: unknown command '{}'\n\n{}", cmd, kHelp);
+  return 2;
 }
 
 }  // namespace
@@ -256,11 +324,11 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = argv[1];
   return cli::run_program("splatcast-train", [&] {
-    if (cmd == "synth") return cmd_synth(argc, argv);
-    if (cmd == "train") return cmd_train(argc, argv);
-    if (cmd == "eval") return cmd_eval(argc, argv);
-    if (cmd == "check") return cmd_check(argc, argv);
-    fmt::print(stderr, "error: unknown command '{}'\n\n{}", cmd, kHelp);
-    return 2;
+    try {
+      return run_command(cmd, argc, argv);
+    } catch (const Failure& f) {
+      fmt::print(stderr, "error: {}\n", f.message);
+      return 1;
+    }
   });
 }

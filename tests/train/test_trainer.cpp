@@ -13,9 +13,11 @@
 #include "splatcast/core/motion.h"
 #include "splatcast/train/capture.h"
 #include "splatcast/train/diff_decoder.h"
+#include "splatcast/train/figures.h"
 #include "splatcast/train/loss.h"
 #include "splatcast/train/synth.h"
 #include "splatcast/train/trainer.h"
+#include "splatcast/model.pb.h"
 
 using namespace splatcast;
 using namespace splatcast::train;
@@ -295,16 +297,69 @@ TEST(Train, TinyFitLossFallsAndTheExportIsAValidModel) {
   auto m = core::ModelReader::open(file);
   ASSERT_TRUE(m) << m.message();
   EXPECT_EQ(m->counts().kept_rotation, o->keep);
+  EXPECT_EQ(m->manifest().provenance().notes().rfind("Trained by splatcast-train on ", 0), 0u) << m->manifest().provenance().notes();
   auto e = evaluate(*c, file, dir / "eval", 4);
   ASSERT_TRUE(e) << e.message();
   EXPECT_GT(e->psnr_heldout_camera, 20.0);
   EXPECT_GT(e->psnr_heldout_pose, 20.0);
   EXPECT_GT(e->views_camera, 0u);
+  // The report pictures of that model. The comparison of one model with itself: two identical
+  // columns that differ from the ground truth.
+  ASSERT_TRUE(write_comparison(*c, {file, file}, {}, dir / "figure.png"));
+  auto fig = core::read_png(dir / "figure.png");
+  ASSERT_TRUE(fig) << fig.message();
+  const int w = c->cameras[0].camera.width, h = c->cameras[0].camera.height;
+  ASSERT_EQ(fig->width, 3 * (w + 4) + 4);
+  ASSERT_EQ(fig->height, 16 + 2 * (h + 4) + 4 + 18);
+  auto tile = [&](int column) {
+    std::vector<uint8_t> px;
+    for (int y = 16; y < 16 + h; ++y) {
+      const auto* row = &fig->pixels[(static_cast<size_t>(y) * static_cast<size_t>(fig->width) + static_cast<size_t>(4 + column * (w + 4))) * 3];
+      px.insert(px.end(), row, row + 3 * w);
+    }
+    return px;
+  };
+  EXPECT_EQ(tile(1), tile(2));
+  EXPECT_NE(tile(0), tile(1));
+  ComparisonOptions unknown_camera;
+  unknown_camera.camera = "nope";
+  EXPECT_NE(write_comparison(*c, {file}, unknown_camera, dir / "x.png").message().find("camera 'nope'"), std::string::npos);
+  auto ins = inspect(*c, file, dir / "inspect", 8, 2);
+  ASSERT_TRUE(ins) << ins.message();
+  EXPECT_EQ(ins->components.size(), o->components);
+  EXPECT_GT(ins->color_variance_total, 0.0) << "the colour correctives change with the pose";
+  ASSERT_FALSE(ins->variance_share.empty());
+  for (size_t i = 1; i < ins->variance_share.size(); ++i) EXPECT_GE(ins->variance_share[i].second, ins->variance_share[i - 1].second);
+  // Pruned to 400 of 2,000 rows: the other Gaussians' colours do not change, so the top 20% hold it all.
+  const auto at20 = std::find_if(ins->variance_share.begin(), ins->variance_share.end(), [](auto p) { return p.first > 0.19; });
+  ASSERT_NE(at20, ins->variance_share.end());
+  EXPECT_GT(at20->second, 0.999);
+  EXPECT_LT(ins->variance_share.front().second, 0.999) << "the top 1% do not hold all of it";
+  double weight = 0;
+  for (const auto& ce : ins->components) weight += ce.weight;
+  EXPECT_GT(weight, 0.0);
+  for (size_t i = 1; i < ins->components.size(); ++i) EXPECT_GE(ins->components[i - 1].mse, ins->components[i].mse);
+  EXPECT_TRUE(std::filesystem::exists(dir / "inspect" / "variance.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "inspect" / "component_error.csv"));
   // Resume from the checkpoint written at the end: nothing left to do, same model size.
   o->resume = true;
   auto again = train::train(*c, *o);
   ASSERT_TRUE(again) << again.message();
   EXPECT_EQ(again->model.bs_rotation_index, r->model.bs_rotation_index);
+}
+
+TEST(Figures, SweepPlotReadsTheBenchTableAndNamesWhatIsMissing) {
+  const auto dir = test::temp_dir("train-sweep-plot");
+  std::ofstream(dir / "sweep.csv") << "sweep,value,psnr_pose,model_mb\nK,1,27.1,1.5\nK,10,27.8,2.4\nG,64,27.0,2.0\nG,256,27.8,2.4\nB,8,27.2,1.9\n";
+  ASSERT_TRUE(plot_sweeps(dir / "sweep.csv", dir / "sweep.png"));
+  auto png = core::read_png(dir / "sweep.png");
+  ASSERT_TRUE(png) << png.message();
+  EXPECT_EQ(png->width, 3 * 400) << "one panel per sweep";
+  std::ofstream(dir / "bad.csv") << "sweep,value,psnr\nK,1,27\n";
+  EXPECT_NE(plot_sweeps(dir / "bad.csv", dir / "bad.png").message().find("model_mb"), std::string::npos);
+  std::ofstream(dir / "nan.csv") << "sweep,value,psnr_pose,model_mb\nK,1,x,1\n";
+  EXPECT_NE(plot_sweeps(dir / "nan.csv", dir / "bad.png").message().find(":2:"), std::string::npos);
+  EXPECT_EQ(plot_sweeps(dir / "none.csv", dir / "bad.png").error().code, core::ErrorCode::kNotFound);
 }
 
 }  // namespace

@@ -172,7 +172,7 @@ SynthOptions studio_synth_options() {
   o.ring_heights = 2;
   o.held_out_cameras = 2;
   o.frames = 400;
-  o.held_out_frames = 80;
+  o.held_out_frames = 60;  // all the held-out wave has at every 2nd frame
   return o;
 }
 
@@ -273,6 +273,8 @@ core::Status make_synthetic_capture(const std::filesystem::path& dir, const Synt
     std::filesystem::create_directories(cap.image_path(cam.id, 0).parent_path());
     std::filesystem::create_directories(cap.mask_path(cam.id, 0).parent_path());
   }
+  std::vector<core::ImageRGB8> images(cap.cameras.size()), masks(cap.cameras.size());
+  std::vector<core::Status> written(cap.cameras.size(), core::ok_status());
   for (size_t f = 0; f < cap.frames.size(); ++f) {
     const core::PoseParams& pose = cap.frames[f].pose;
     core::forward_kinematics(pose, body.parents, body.joint_rest, skin);
@@ -294,11 +296,13 @@ core::Status make_synthetic_capture(const std::filesystem::path& dir, const Synt
         cloud.opacity[k] = body.opacity[k];
       }
     });
-    for (const auto& cam : cap.cameras) {
+    // Render the cameras one after another (the rasterizer uses every core), then compress and
+    // write their PNGs in parallel: zlib is the serial part otherwise.
+    for (size_t c = 0; c < cap.cameras.size(); ++c) {
       core::ImageF white, black;
-      raster.render(cloud, cam.camera, {{1, 1, 1}}, white);
-      raster.render(cloud, cam.camera, {{0, 0, 0}}, black);
-      core::ImageRGB8 mask;
+      raster.render(cloud, cap.cameras[c].camera, {{1, 1, 1}}, white);
+      raster.render(cloud, cap.cameras[c].camera, {{0, 0, 0}}, black);
+      core::ImageRGB8& mask = masks[c];
       mask.width = white.width;
       mask.height = white.height;
       mask.pixels.resize(white.rgb.size());
@@ -307,8 +311,17 @@ core::Status make_synthetic_capture(const std::filesystem::path& dir, const Synt
         const uint8_t m = core::to_u8(1.0f - t);
         mask.pixels[3 * p] = mask.pixels[3 * p + 1] = mask.pixels[3 * p + 2] = m;
       }
-      if (auto s = core::write_png(cap.image_path(cam.id, cap.frames[f].index), core::to_rgb8(white)); !s) return s;
-      if (auto s = core::write_png(cap.mask_path(cam.id, cap.frames[f].index), mask); !s) return s;
+      images[c] = core::to_rgb8(white);
+    }
+    core::run_parallel(&pool, cap.cameras.size(), 1, [&](size_t b, size_t e) {
+      for (size_t c = b; c < e; ++c) {
+        const auto& id = cap.cameras[c].id;
+        written[c] = core::write_png(cap.image_path(id, cap.frames[f].index), images[c]);
+        if (written[c]) written[c] = core::write_png(cap.mask_path(id, cap.frames[f].index), masks[c]);
+      }
+    });
+    for (const auto& s : written) {
+      if (!s) return s;
     }
     if (f % 30 == 0 || f + 1 == cap.frames.size()) say(fmt::format("synth: frame {}/{} ({} cameras)", f + 1, cap.frames.size(), cap.cameras.size()));
   }

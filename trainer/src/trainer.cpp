@@ -383,6 +383,10 @@ class TrainingRun {
     r.model.training_set = capture_.name;
     r.model.seed = o_.seed;
     r.model.name = capture_.name;
+    // The template's notes describe the procedural avatar, not this one.
+    r.model.notes = fmt::format("Trained by splatcast-train on {}: {} Gaussians, G = {}, B = {}, H = {}, {} nodes, {} kept rows, {} + {} iterations.",
+                                capture_.name, r.model.num_gaussians(), o_.components, o_.features, o_.hidden, o_.nodes,
+                                o_.keep ? std::to_string(o_.keep) : std::string("all"), o_.stage1_iterations, o_.stage2_iterations);
     r.seconds = seconds_since(t0_);
     if (!log_.empty()) {
       r.final_loss = log_.back().loss;

@@ -45,7 +45,7 @@ core::Status make_synthetic_capture(const std::filesystem::path& dir, const Synt
                                     const std::function<void(const std::string&)>& progress = {});
 
 /// The studio preset: kStudio, 256x342 images, two rings of 8 cameras and one above (17 training
-/// views), 2 held-out cameras, 400 training and 80 held-out frames.
+/// views), 2 held-out cameras, 400 training and 60 held-out frames (the held-out wave at every 2nd frame).
 SynthOptions studio_synth_options();
 
 }  // namespace splatcast::train
