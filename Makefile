@@ -80,10 +80,10 @@ bench-web: build
 bench-ablation: build
 	@bash bench/bench_ablation.sh
 
-# The same at the medium model on the studio capture (3 rows of about 15 minutes; the capture, if
+# The same at the medium model on the studio capture (5 rows of about 15 minutes; the capture, if
 # not there, 32 more).
 bench-ablation-studio: build
-	@PRESET=medium SYNTH_PRESET=studio ROWS="local-pruned global16-pruned local-unpruned" OUT=build/ablation-studio \
+	@PRESET=medium SYNTH_PRESET=studio ROWS="local-pruned local-pose-pruned global16-pruned local-unpruned local-pose-unpruned" OUT=build/ablation-studio \
 	  bash bench/bench_ablation.sh build/studio/capture 3000 1000 6000
 
 # The sensitivity sweeps of K, G and B on the small model (the studio capture at 128x171), with the
@@ -92,14 +92,14 @@ bench-sweep: build
 	@bash bench/bench_sweep.sh
 
 # Retrain the committed demo avatar: the studio synthetic capture at 256x342 (32 minutes
-# here), then the medium model (60K/256/5K, K = 6K) for DEMO_ITERATIONS + DEMO_STAGE2 iterations
+# here), then the medium model (60K/256/5K, K = 6K) with local pose inputs for DEMO_ITERATIONS + DEMO_STAGE2 iterations
 # (the committed one: 3,000 + 1,000, about 15 minutes; the medium preset's full 9,000 + 3,000: 40).
 DEMO_ITERATIONS ?= 3000
 DEMO_STAGE2 ?= 1000
 demo-avatar: build
 	@mkdir -p build/demo-avatar assets
 	@test -f build/studio/capture/capture.json || build/release/bin/splatcast-train synth --preset studio -o build/studio/capture
-	@build/release/bin/splatcast-train train build/studio/capture -o assets/demo-avatar.sca --preset medium \
+	@build/release/bin/splatcast-train train build/studio/capture -o assets/demo-avatar.sca --preset medium --local-pose \
 	  --iterations $(DEMO_ITERATIONS) --stage2 $(DEMO_STAGE2) \
 	  --log build/demo-avatar/run.csv --plot build/demo-avatar/curves.png --checkpoint build/demo-avatar/checkpoint.bin --eval build/demo-avatar/eval
 

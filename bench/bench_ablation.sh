@@ -6,7 +6,8 @@
 #
 #   bench/bench_ablation.sh [CAPTURE] [STAGE1_ITERATIONS] [STAGE2_ITERATIONS] [KEEP]
 #   env: PRESET (the training budget's model, default small), SYNTH_PRESET (global or studio, for a
-#   capture this writes), ROWS (which variants, default all six), OUT (default build/ablation), e.g.
+#   capture this writes), ROWS (which variants, default the six above; local-pose-pruned and -unpruned
+#   are the local rows with --local-pose), OUT (default build/ablation), e.g.
 #   PRESET=medium SYNTH_PRESET=studio bench/bench_ablation.sh build/studio/capture 9000 3000 6000
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,14 +28,15 @@ if [ ! -f "$CAPTURE/capture.json" ]; then
 fi
 
 rows=()
-run() {  # name components features keep
+run() {  # name components features keep [extra train flags]
   local name=$1 g=$2 b=$3 k=$4 dir="$OUT/$1"
+  shift 4
   mkdir -p "$dir"
   echo "bench_ablation: $name (G=$g, B=$b, keep=$k), $ITER1 + $ITER2 iterations" >&2
   local start end
   start=$(date +%s)
   "$TRAIN" train "$CAPTURE" -o "$dir/model.sca" --preset "$PRESET" --components "$g" --features "$b" --keep "$k" \
-    --iterations "$ITER1" --stage2 "$ITER2" --log "$dir/run.csv" --plot "$dir/curves.png" --eval "$dir/eval" > "$dir/eval.txt" 2> "$dir/train.log"
+    --iterations "$ITER1" --stage2 "$ITER2" "$@" --log "$dir/run.csv" --plot "$dir/curves.png" --eval "$dir/eval" > "$dir/eval.txt" 2> "$dir/train.log"
   end=$(date +%s)
   local cam pose size decode
   cam=$(grep 'held-out cameras' "$dir/eval.txt" | awk '{print $4 " | " $7 " | " $10}')
@@ -48,6 +50,8 @@ for row in $ROWS; do
   case $row in
     local-pruned) run local-pruned 256 16 "$KEEP" ;;
     local-unpruned) run local-unpruned 256 16 0 ;;
+    local-pose-pruned) run local-pose-pruned 256 16 "$KEEP" --local-pose ;;
+    local-pose-unpruned) run local-pose-unpruned 256 16 0 --local-pose ;;
     global16-pruned) run global16-pruned 1 16 "$KEEP" ;;
     global16-unpruned) run global16-unpruned 1 16 0 ;;
     global64-pruned) run global64-pruned 1 64 "$KEEP" ;;

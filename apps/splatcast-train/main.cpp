@@ -57,6 +57,8 @@ const char* kTrainHelp = R"(usage: splatcast-train train CAPTURE -o OUT.sca [opt
   --iterations N          stage-1 iterations       --stage2 N   stage-2 iterations
   --keep K                blendshape rows kept per attribute by variance pruning (0: no pruning)
   --lambda-ssim X         D-SSIM weight (default 0.2)     --lambda-corrective X (default 1)
+  --local-pose            each component's MLP sees only the pose angles of the joints its Gaussians
+                          are skinned to and their neighbours (default: the whole 63-D body pose)
   --checkpoint FILE       save every --checkpoint-every iterations (default 1000) and after each stage
   --resume                continue from --checkpoint if it exists
   --log FILE.csv          the run log (stage, iteration, loss, l1, dssim, psnr, seconds)
@@ -151,8 +153,9 @@ int cmd_train(int argc, char** argv) {
   std::optional<int> iterations, stage2, checkpoint_every;
   std::optional<double> lambda_ssim, lambda_corrective;
   std::optional<uint64_t> seed;
-  bool resume = false;
+  bool resume = false, local_pose = false;
   c.text("--preset", preset);
+  c.toggle("--local-pose", local_pose);
   c.text("-o,--output", out);
   c.number("--gaussians", gaussians, 16, 1 << 24);
   c.number("--components", components, 1, 65535);
@@ -190,6 +193,7 @@ int cmd_train(int argc, char** argv) {
   o.checkpoint = checkpoint;
   o.checkpoint_every = checkpoint_every.value_or(o.checkpoint_every);
   o.resume = resume;
+  o.local_pose = local_pose || o.local_pose;
   o.log_csv = log_csv;
   o.plot_png = plot_png;
   if (positional.size() != 1 || out.empty()) throw UsageError{"train needs CAPTURE and -o OUT.sca"};

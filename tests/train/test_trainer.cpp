@@ -348,6 +348,56 @@ TEST(Train, TinyFitLossFallsAndTheExportIsAValidModel) {
   EXPECT_EQ(again->model.bs_rotation_index, r->model.bs_rotation_index);
 }
 
+TEST(Train, LocalPoseKeepsEachComponentToItsJoints) {
+  auto o = preset("tiny");
+  ASSERT_TRUE(o);
+  auto p = initial_params(*o);
+  ASSERT_TRUE(p) << p.message();
+  const core::ModelData& m = p->model;
+  const auto mask = local_pose_mask(m);
+  ASSERT_EQ(mask.size(), size_t{m.num_components} * 73);
+  // Every posed joint a Gaussian is skinned to is an input of its component.
+  for (size_t k = 0; k < m.num_gaussians(); ++k) {
+    for (size_t i = 0; i < 4; ++i) {
+      const size_t j = m.skin_joint[4 * k + i];
+      if (m.skin_weight[4 * k + i] > 0.05f && j >= 1 && j <= 21) {
+        EXPECT_EQ(mask[m.component[k] * 73 + 3 * (j - 1)], 1) << "Gaussian " << k;
+      }
+    }
+  }
+  size_t open = 0;
+  for (size_t g = 0; g < m.num_components; ++g) {
+    for (size_t c = 63; c < 73; ++c) EXPECT_EQ(mask[g * 73 + c], 1) << "expression columns stay";
+    for (size_t c = 0; c < 63; ++c) open += mask[g * 73 + c];
+  }
+  EXPECT_LT(open, size_t{m.num_components} * 63 / 2) << "a component sees a part of the body, not all of it";
+  // Trained with it: the excluded weights are exactly zero in the exported file.
+  auto c = load_capture(tiny_capture());
+  ASSERT_TRUE(c) << c.message();
+  o->progress_bar = false;
+  o->local_pose = true;
+  o->stage1_iterations = 30;
+  o->stage2_iterations = 10;
+  auto r = train::train(*c, *o);
+  ASSERT_TRUE(r) << r.message();
+  const auto& w0 = r->model.mlp_w0;
+  const size_t H = r->model.hidden_size;
+  size_t nonzero_open = 0;
+  for (size_t g = 0; g < r->model.num_components; ++g) {
+    for (size_t h = 0; h < H; ++h) {
+      for (size_t col = 0; col < 73; ++col) {
+        const float w = w0[(g * H + h) * 73 + col];
+        if (!mask[g * 73 + col]) {
+          EXPECT_EQ(w, 0.0f);
+        }
+        nonzero_open += mask[g * 73 + col] && w != 0.0f;
+      }
+    }
+  }
+  EXPECT_GT(nonzero_open, 0u);
+  EXPECT_NE(r->model.notes.find("local pose inputs"), std::string::npos);
+}
+
 TEST(Figures, SweepPlotReadsTheBenchTableAndNamesWhatIsMissing) {
   const auto dir = test::temp_dir("train-sweep-plot");
   std::ofstream(dir / "sweep.csv") << "sweep,value,psnr_pose,model_mb\nK,1,27.1,1.5\nK,10,27.8,2.4\nG,64,27.0,2.0\nG,256,27.8,2.4\nB,8,27.2,1.9\n";

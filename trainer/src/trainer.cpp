@@ -120,6 +120,37 @@ core::Result<Params> initial_params(const TrainOptions& o) {
   return p;
 }
 
+std::vector<uint8_t> local_pose_mask(const core::ModelData& m) {
+  const size_t G = m.num_components, n = m.num_gaussians(), J = m.parents.size();
+  constexpr size_t kPoseJoints = 21;  // body_pose covers joints 1..21 (DESIGN §4)
+  std::vector<uint8_t> mask(G * 73, 0);
+  // A joint without pose parameters (pelvis excepted) stands for its nearest ancestor that has them.
+  auto posed = [&](size_t j) {
+    while (j > kPoseJoints && m.parents[j] >= 0) j = static_cast<size_t>(m.parents[j]);
+    return j;
+  };
+  std::vector<std::vector<uint8_t>> uses(G, std::vector<uint8_t>(J, 0));
+  for (size_t k = 0; k < n; ++k) {
+    for (size_t i = 0; i < 4; ++i) {
+      if (m.skin_weight[4 * k + i] > 0.05f) uses[m.component[k]][posed(m.skin_joint[4 * k + i])] = 1;
+    }
+  }
+  for (size_t g = 0; g < G; ++g) {
+    std::vector<uint8_t> ring = uses[g];
+    for (size_t j = 1; j < J; ++j) {  // one ring: parents and children of the joints used
+      const auto parent = static_cast<size_t>(m.parents[j]);
+      if (uses[g][j] && m.parents[j] >= 0) ring[parent] = 1;
+      if (m.parents[j] >= 0 && uses[g][parent]) ring[j] = 1;
+    }
+    for (size_t j = 1; j <= kPoseJoints && j < J; ++j) {
+      if (!ring[j]) continue;
+      for (size_t a = 0; a < 3; ++a) mask[g * 73 + 3 * (j - 1) + a] = 1;
+    }
+    for (size_t e = 63; e < 73; ++e) mask[g * 73 + e] = 1;
+  }
+  return mask;
+}
+
 namespace {
 
 // ---- checkpoints ----
@@ -319,6 +350,13 @@ class TrainingRun {
     auto params = initial_params(o_);
     if (!params) return params.error();
     p_ = std::move(*params);
+    if (o_.local_pose) {
+      pose_mask_ = local_pose_mask(p_.model);
+      mask_w0(p_.model.mlp_w0);
+      const size_t open = static_cast<size_t>(std::count(pose_mask_.begin(), pose_mask_.end(), uint8_t{1}));
+      say(fmt::format("train: local pose inputs: {:.1f} of 63 body-pose angles per component on average",
+                      static_cast<double>(open) / static_cast<double>(p_.model.num_components) - 10.0));
+    }
     say(fmt::format("train: {} Gaussians, {} components (B={}, H={}), {} nodes; {} training cameras × {} frames", p_.model.num_gaussians(),
                     p_.model.num_components, p_.model.feature_size, p_.model.hidden_size, p_.model.num_nodes,
                     capture_.training_cameras().size(), capture_.training_frames().size()));
@@ -384,9 +422,10 @@ class TrainingRun {
     r.model.seed = o_.seed;
     r.model.name = capture_.name;
     // The template's notes describe the procedural avatar, not this one.
-    r.model.notes = fmt::format("Trained by splatcast-train on {}: {} Gaussians, G = {}, B = {}, H = {}, {} nodes, {} kept rows, {} + {} iterations.",
+    r.model.notes = fmt::format("Trained by splatcast-train on {}: {} Gaussians, G = {}, B = {}, H = {}, {} nodes, {} kept rows, {} + {} iterations{}.",
                                 capture_.name, r.model.num_gaussians(), o_.components, o_.features, o_.hidden, o_.nodes,
-                                o_.keep ? std::to_string(o_.keep) : std::string("all"), o_.stage1_iterations, o_.stage2_iterations);
+                                o_.keep ? std::to_string(o_.keep) : std::string("all"), o_.stage1_iterations, o_.stage2_iterations,
+                                o_.local_pose ? ", local pose inputs" : "");
     r.seconds = seconds_since(t0_);
     if (!log_.empty()) {
       r.final_loss = log_.back().loss;
@@ -467,10 +506,22 @@ class TrainingRun {
     grads_.zero_like(p_);
     regularise();
     decoder_.backward(p_, dcloud_, grads_, &dcorr_);
+    if (!pose_mask_.empty()) mask_w0(grads_.mlp_w0);
     // Learning rates decay exponentially to 10% over the run.
     const double progress = static_cast<double>(done) / std::max(1, total_iterations_);
     adam_.step_all(std::pow(0.1, progress), &pool_);
     return l;
+  }
+
+  // Zeroes the W0 entries the local-pose mask excludes (weights at the start, gradients after).
+  void mask_w0(std::vector<float>& w0) const {
+    const size_t G = p_.model.num_components, H = p_.model.hidden_size;
+    for (size_t g = 0; g < G; ++g) {
+      for (size_t h = 0; h < H; ++h) {
+        float* row = &w0[(g * H + h) * 73];
+        for (size_t c = 0; c < 73; ++c) row[c] = pose_mask_[g * 73 + c] ? row[c] : 0.0f;
+      }
+    }
   }
 
   // The regularisers' gradients: stage 1's sparsity constraint on the decoded correctives (L1),
@@ -549,6 +600,7 @@ class TrainingRun {
   Params p_;
   Grads grads_;
   Adam adam_;
+  std::vector<uint8_t> pose_mask_;  // [G, 73] with TrainOptions::local_pose, else empty
   std::vector<View> views_;
   int stage_ = 1, start_ = 0, total_iterations_ = 0, first_done_ = 0;
   std::vector<LogRow> log_;

@@ -20,6 +20,11 @@ struct TrainOptions {
   int stage1_iterations = 6000, stage2_iterations = 2000;
   uint32_t keep = 2000;             // kept blendshape rows per attribute after pruning; 0 = no pruning
   double lambda_ssim = 0.2;
+  // Each component's MLP sees only the body-pose angles of the joints its Gaussians are skinned to
+  // (hand and face joints count as their wrist, neck or head ancestor) and of their parents and
+  // children; the other columns of its W0 stay zero. The file format is unchanged (W0 is stored
+  // dense). Off: every component sees the whole 63-D pose, as DESIGN §4 allows.
+  bool local_pose = false;
   double lambda_corrective = 1.0;   // weight of 0.02‖δq‖₁ + ‖δlog_s‖₁ + 0.002‖δc‖₁ (mean over Gaussians), stage 1
   double lambda_scale = 0.01;       // penalty on scales above max_scale
   double max_scale = 0.05;          // metres
@@ -41,6 +46,10 @@ struct TrainOptions {
 /// on the studio capture at 256x342 here) and "paper" (200K Gaussians, 256 components, 10K nodes,
 /// K = 20K).
 core::Result<TrainOptions> preset(const std::string& name);
+
+/// The local-pose mask: [G, 73], 1 where component g's W0 may be non-zero (TrainOptions::local_pose);
+/// the 10 expression columns are always 1.
+std::vector<uint8_t> local_pose_mask(const core::ModelData& model);
 
 /// The model training starts from: the template's Gaussians, components, nodes and skinning;
 /// grey colours, zero blendshapes (every Gaussian kept), small random MLPs.
