@@ -626,7 +626,7 @@ void backed_up_viewer(ServerProcess& server, bool accept) {
     auto m = (*viewer)->receive(100ms);
     if (m && m->has_frame()) by_stream[m->frame().stream_id()].push_back(m->frame().sequence());
   }
-  ASSERT_TRUE(done()) << "every stream's newest frame arrives";
+  ASSERT_TRUE(done()) << "every stream's newest frame arrives\n" << server.log();
   for (const auto& [stream, seqs] : by_stream) {
     for (size_t i = 1; i < seqs.size(); ++i) EXPECT_GT(seqs[i], seqs[i - 1]) << "stream " << stream;
   }
@@ -637,14 +637,16 @@ void backed_up_viewer(ServerProcess& server, bool accept) {
 // Messages due together go out as one batch to a client that accepts batches, in order and
 // complete (latest-wins per stream as ever); a client that does not ask never gets one.
 TEST(Batches, DueMessagesCoalesceInOrderForClientsThatAcceptThem) {
-  auto server = ServerProcess::start("batches", {"--ws-send-buffer", "4096", "--rate", "5000"});
+  // The viewer stops reading while 600 frames are sent: on a loaded machine that can pass the
+  // 2-second slow-consumer timeout, which is not what this test is about.
+  auto server = ServerProcess::start("batches", {"--ws-send-buffer", "4096", "--rate", "5000", "--slow-timeout-ms", "60000"});
   ASSERT_TRUE(server && server->http_port) << server->log();
   backed_up_viewer(*server, true);
   const double batched = metric(server->http_port, "splatcast_batched_writes_total");
   EXPECT_GT(batched, 0) << "the viewer that accepts batches got some";
   EXPECT_GE(metric(server->http_port, "splatcast_batched_messages_total"), 2 * batched);
 
-  auto plain = ServerProcess::start("batches-plain", {"--ws-send-buffer", "4096", "--rate", "5000"});
+  auto plain = ServerProcess::start("batches-plain", {"--ws-send-buffer", "4096", "--rate", "5000", "--slow-timeout-ms", "60000"});
   ASSERT_TRUE(plain && plain->http_port) << plain->log();
   backed_up_viewer(*plain, false);
   EXPECT_EQ(metric(plain->http_port, "splatcast_batched_writes_total"), 0.0) << "a client that did not ask got a batch";
