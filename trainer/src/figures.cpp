@@ -17,6 +17,55 @@
 #include "splatcast/core/rasterizer.h"
 
 namespace splatcast::train {
+
+void set_pixel(core::ImageRGB8& img, int x, int y, std::array<uint8_t, 3> c) {
+  if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
+  uint8_t* p = &img.pixels[(static_cast<size_t>(y) * static_cast<size_t>(img.width) + static_cast<size_t>(x)) * 3];
+  p[0] = c[0];
+  p[1] = c[1];
+  p[2] = c[2];
+}
+
+void draw_line(core::ImageRGB8& img, int x0, int y0, int x1, int y1, std::array<uint8_t, 3> c) {
+  const int steps = std::max(std::abs(x1 - x0), std::abs(y1 - y0)) + 1;
+  for (int s = 0; s <= steps; ++s) set_pixel(img, x0 + (x1 - x0) * s / steps, y0 + (y1 - y0) * s / steps, c);
+}
+
+core::ImageRGB8 blank_image(int w, int h, std::array<uint8_t, 3> c) {
+  core::ImageRGB8 img;
+  img.width = w;
+  img.height = h;
+  img.pixels.resize(static_cast<size_t>(w) * static_cast<size_t>(h) * 3);
+  for (size_t i = 0; i < img.pixels.size(); i += 3) {
+    img.pixels[i] = c[0];
+    img.pixels[i + 1] = c[1];
+    img.pixels[i + 2] = c[2];
+  }
+  return img;
+}
+
+core::ImageRGB8 error_x4(const core::ImageRGB8& gt, const core::ImageRGB8& out) {
+  core::ImageRGB8 err = out;
+  for (size_t i = 0; i < err.pixels.size(); ++i) err.pixels[i] = static_cast<uint8_t>(std::min(255, 4 * std::abs(int{gt.pixels[i]} - int{out.pixels[i]})));
+  return err;
+}
+
+double subject_psnr(const core::ImageRGB8& gt, const core::ImageRGB8& out, const core::ImageRGB8& mask) {
+  double se = 0;
+  size_t covered = 0;
+  for (size_t p = 0; p < mask.pixels.size() / 3; ++p) {
+    if (mask.pixels[3 * p] <= 127) continue;
+    ++covered;
+    for (size_t ch = 0; ch < 3; ++ch) {
+      const double d = static_cast<double>(gt.pixels[3 * p + ch]) - static_cast<double>(out.pixels[3 * p + ch]);
+      se += d * d;
+    }
+  }
+  if (covered == 0) return 0;
+  const double mse = se / (3.0 * static_cast<double>(covered));
+  return mse > 0 ? std::min(10 * std::log10(255.0 * 255.0 / mse), 99.0) : 99.0;
+}
+
 namespace {
 
 using core::make_error;
@@ -41,43 +90,17 @@ const std::map<char, const char*>& glyphs() {
   return g;
 }
 
-void put(core::ImageRGB8& img, int x, int y, Rgb c) {
-  if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
-  uint8_t* p = &img.pixels[(static_cast<size_t>(y) * static_cast<size_t>(img.width) + static_cast<size_t>(x)) * 3];
-  p[0] = c[0];
-  p[1] = c[1];
-  p[2] = c[2];
-}
-
-void draw_line(core::ImageRGB8& img, int x0, int y0, int x1, int y1, Rgb c) {
-  const int steps = std::max(std::abs(x1 - x0), std::abs(y1 - y0)) + 1;
-  for (int s = 0; s <= steps; ++s) put(img, x0 + (x1 - x0) * s / steps, y0 + (y1 - y0) * s / steps, c);
-}
-
 void fill_rect(core::ImageRGB8& img, int x, int y, int w, int h, Rgb c) {
   for (int j = y; j < y + h; ++j) {
-    for (int i = x; i < x + w; ++i) put(img, i, j, c);
+    for (int i = x; i < x + w; ++i) set_pixel(img, i, j, c);
   }
-}
-
-core::ImageRGB8 blank(int w, int h, Rgb c = {255, 255, 255}) {
-  core::ImageRGB8 img;
-  img.width = w;
-  img.height = h;
-  img.pixels.resize(static_cast<size_t>(w) * static_cast<size_t>(h) * 3);
-  for (size_t i = 0; i < img.pixels.size(); i += 3) {
-    img.pixels[i] = c[0];
-    img.pixels[i + 1] = c[1];
-    img.pixels[i + 2] = c[2];
-  }
-  return img;
 }
 
 void paste(core::ImageRGB8& dst, const core::ImageRGB8& src, int x, int y) {
   for (int j = 0; j < src.height; ++j) {
     for (int i = 0; i < src.width; ++i) {
       const uint8_t* p = &src.pixels[(static_cast<size_t>(j) * static_cast<size_t>(src.width) + static_cast<size_t>(i)) * 3];
-      put(dst, x + i, y + j, {p[0], p[1], p[2]});
+      set_pixel(dst, x + i, y + j, {p[0], p[1], p[2]});
     }
   }
 }
@@ -94,20 +117,14 @@ std::array<float, 3> heat(double t) {
 
 // A heat bar with its range written under it.
 core::ImageRGB8 heat_legend(int width, const std::string& low, const std::string& high) {
-  core::ImageRGB8 img = blank(width, 24);
+  core::ImageRGB8 img = blank_image(width, 24);
   for (int x = 0; x < width; ++x) {
     const auto c = heat(static_cast<double>(x) / std::max(1, width - 1));
-    for (int y = 0; y < 8; ++y) put(img, x, y, {core::to_u8(c[0]), core::to_u8(c[1]), core::to_u8(c[2])});
+    for (int y = 0; y < 8; ++y) set_pixel(img, x, y, {core::to_u8(c[0]), core::to_u8(c[1]), core::to_u8(c[2])});
   }
   draw_text(img, 0, 12, low, {0, 0, 0});
   draw_text(img, width - text_width(high), 12, high, {0, 0, 0});
   return img;
-}
-
-core::ImageRGB8 abs_error_x4(const core::ImageRGB8& gt, const core::ImageRGB8& out) {
-  core::ImageRGB8 err = out;
-  for (size_t i = 0; i < err.pixels.size(); ++i) err.pixels[i] = static_cast<uint8_t>(std::min(255, 4 * std::abs(int{gt.pixels[i]} - int{out.pixels[i]})));
-  return err;
 }
 
 // Rows of tiles side by side, a label over each column; each row as tall as its tallest tile.
@@ -128,7 +145,7 @@ core::ImageRGB8 grid(const std::vector<std::vector<const core::ImageRGB8*>>& row
   const int w = static_cast<int>(cols) * (tw + pad) + pad;
   int h = label_h + pad;
   for (int rh : heights) h += rh + pad;
-  core::ImageRGB8 img = blank(w, h);
+  core::ImageRGB8 img = blank_image(w, h);
   int scale = 2;  // 1 when a label does not fit over its column
   for (const auto& l : labels) scale = text_width(l, 2) > tw + pad ? 1 : scale;
   for (size_t c = 0; c < labels.size() && c < cols; ++c) draw_text(img, pad + static_cast<int>(c) * (tw + pad), 4, labels[c], {0, 0, 0}, scale);
@@ -140,22 +157,6 @@ core::ImageRGB8 grid(const std::vector<std::vector<const core::ImageRGB8*>>& row
     y += heights[r] + pad;
   }
   return img;
-}
-
-double subject_psnr(const core::ImageRGB8& gt, const core::ImageRGB8& out, const core::ImageRGB8& mask) {
-  double se = 0;
-  size_t covered = 0;
-  for (size_t p = 0; p < mask.pixels.size() / 3; ++p) {
-    if (mask.pixels[3 * p] <= 127) continue;
-    ++covered;
-    for (size_t ch = 0; ch < 3; ++ch) {
-      const double d = static_cast<double>(gt.pixels[3 * p + ch]) - static_cast<double>(out.pixels[3 * p + ch]);
-      se += d * d;
-    }
-  }
-  if (covered == 0) return 0;
-  const double mse = se / (3.0 * static_cast<double>(covered));
-  return mse > 0 ? std::min(10 * std::log10(255.0 * 255.0 / mse), 99.0) : 99.0;
 }
 
 core::Result<size_t> camera_index(const Capture& capture, const std::string& id) {
@@ -228,7 +229,7 @@ core::Status write_comparison(const Capture& capture, const std::vector<std::fil
     core::ImageF img;
     raster.render(cloud, cam.camera, {capture.background}, img);
     renders.push_back(core::to_rgb8(img));
-    errors.push_back(abs_error_x4(*gt, renders.back()));
+    errors.push_back(error_x4(*gt, renders.back()));
     const std::string name = m < options.labels.size() ? options.labels[m] : models[m].stem().string();
     labels.push_back(fmt::format("{} {} / {} DB", name, fixed(core::psnr(*gt, renders.back()), 2), fixed(subject_psnr(*gt, renders.back(), *mask), 2)));
   }
@@ -239,7 +240,7 @@ core::Status write_comparison(const Capture& capture, const std::vector<std::fil
   }
   core::ImageRGB8 fig = grid({top, bottom}, labels);
   // The footer says what the numbers and the bottom row are.
-  core::ImageRGB8 out = blank(fig.width, fig.height + 18);
+  core::ImageRGB8 out = blank_image(fig.width, fig.height + 18);
   paste(out, fig, 0, 0);
   const std::string footer = fmt::format("CAMERA {} FRAME {}. PSNR: FULL IMAGE / SUBJECT. BOTTOM: MASK, ERROR X 4", cam.id, frame.index);
   draw_text(out, 4, fig.height + 2, footer, {60, 60, 60}, text_width(footer, 2) + 8 > out.width ? 1 : 2);
@@ -303,6 +304,7 @@ core::Result<InspectResult> inspect(const Capture& capture, const std::filesyste
   std::vector<double> weight(G, 0.0), werr(G, 0.0);
   core::GaussianCloud tinted;
   core::ImageRGB8 first_error, first_render, first_gt;
+  core::GaussianCloud first_cloud;  // the maps are drawn on the first view's pose
   for (const auto& [c, f] : views) {
     const auto& cam = capture.cameras[c];
     auto gt = core::read_png(capture.image_path(cam.id, capture.frames[f].index));
@@ -321,9 +323,10 @@ core::Result<InspectResult> inspect(const Capture& capture, const std::filesyste
       sq[p] = s / 3.0;
     }
     if (r.views == 0) {
-      first_error = abs_error_x4(*gt, out);
+      first_error = error_x4(*gt, out);
       first_render = out;
       first_gt = *gt;
+      first_cloud = cloud;
     }
     ++r.views;
     tinted = cloud;
@@ -365,14 +368,12 @@ core::Result<InspectResult> inspect(const Capture& capture, const std::filesyste
 
   if (out_dir.empty() || views.empty()) return r;
   std::filesystem::create_directories(out_dir);
-  const auto& [c0, f0] = views.front();
-  const auto& cam0 = capture.cameras[c0];
-  decoder.decode(capture.frames[f0].pose, cloud);
+  const auto& cam0 = capture.cameras[views.front().first];
   core::ImageF img;
   // Colour standard deviation as heat, scaled to the 99th percentile so that a few outliers do not
   // wash the map out.
   const double top = std::sqrt(std::max(1e-12, sorted[std::min(n - 1, n / 100)]));
-  tinted = cloud;
+  tinted = first_cloud;
   for (size_t k = 0; k < n; ++k) {
     const auto h = heat(std::sqrt(var[k]) / top);
     for (size_t ch = 0; ch < 3; ++ch) tinted.color[3 * k + ch] = h[ch];
@@ -456,7 +457,7 @@ core::Status plot_sweeps(const std::filesystem::path& csv_path, const std::files
   if (sweeps.empty()) return make_error(core::ErrorCode::kInvalidArgument, "{}: no rows", csv_path.string());
   const std::map<std::string, std::string> titles = {{"K", "KEPT ROWS K (% OF GAUSSIANS)"}, {"G", "COMPONENTS G"}, {"B", "BLENDSHAPE SIZE B"}};
   const int pw = 400, ph = 300;
-  core::ImageRGB8 img = blank(pw * static_cast<int>(sweeps.size()), ph + 24);
+  core::ImageRGB8 img = blank_image(pw * static_cast<int>(sweeps.size()), ph + 24);
   const Rgb blue = {40, 90, 200}, red = {200, 40, 40}, black = {0, 0, 0}, grey = {200, 200, 200};
   for (size_t s = 0; s < sweeps.size(); ++s) {
     const auto& pts = sweeps[s].second;
@@ -473,13 +474,13 @@ core::Status plot_sweeps(const std::filesystem::path& csv_path, const std::files
     phi += 0.1;
     mhi *= 1.1;
     for (int y = top; y <= bottom; ++y) {
-      put(img, left, y, black);
-      put(img, right, y, black);
+      set_pixel(img, left, y, black);
+      set_pixel(img, right, y, black);
     }
     draw_line(img, left, bottom, right, bottom, black);
     for (int k = 0; k <= 4; ++k) {  // grid and tick labels: PSNR left (blue), MB right (red)
       const int y = bottom - (bottom - top) * k / 4;
-      for (int x = left + 2; x < right; x += 4) put(img, x, y, grey);
+      for (int x = left + 2; x < right; x += 4) set_pixel(img, x, y, grey);
       const std::string pl = fixed(plo + (phi - plo) * k / 4, 2), ml = fixed(mhi * k / 4, 1);
       draw_text(img, left - 4 - text_width(pl), y - 5, pl, blue);
       draw_text(img, right + 4, y - 5, ml, red);

@@ -20,6 +20,7 @@
 #include "splatcast/core/model_file.h"
 #include "splatcast/core/pruning.h"
 #include "splatcast/core/rasterizer.h"
+#include "splatcast/train/figures.h"
 #include "splatcast/train/loss.h"
 
 namespace splatcast::train {
@@ -122,8 +123,9 @@ core::Result<Params> initial_params(const TrainOptions& o) {
 
 std::vector<uint8_t> local_pose_mask(const core::ModelData& m) {
   const size_t G = m.num_components, n = m.num_gaussians(), J = m.parents.size();
-  constexpr size_t kPoseJoints = 21;  // body_pose covers joints 1..21 (DESIGN §4)
-  std::vector<uint8_t> mask(G * 73, 0);
+  constexpr size_t kPoseJoints = core::kNumBodyPoseJoints;  // body_pose covers joints 1..21 (DESIGN §4)
+  constexpr size_t kTheta = core::kThetaSize, kBodyAngles = 3 * kPoseJoints;  // θ: body angles, then expression
+  std::vector<uint8_t> mask(G * kTheta, 0);
   // A joint without pose parameters (pelvis excepted) stands for its nearest ancestor that has them.
   auto posed = [&](size_t j) {
     while (j > kPoseJoints && m.parents[j] >= 0) j = static_cast<size_t>(m.parents[j]);
@@ -138,15 +140,16 @@ std::vector<uint8_t> local_pose_mask(const core::ModelData& m) {
   for (size_t g = 0; g < G; ++g) {
     std::vector<uint8_t> ring = uses[g];
     for (size_t j = 1; j < J; ++j) {  // one ring: parents and children of the joints used
+      if (m.parents[j] < 0) continue;
       const auto parent = static_cast<size_t>(m.parents[j]);
-      if (uses[g][j] && m.parents[j] >= 0) ring[parent] = 1;
-      if (m.parents[j] >= 0 && uses[g][parent]) ring[j] = 1;
+      if (uses[g][j]) ring[parent] = 1;
+      if (uses[g][parent]) ring[j] = 1;
     }
     for (size_t j = 1; j <= kPoseJoints && j < J; ++j) {
       if (!ring[j]) continue;
-      for (size_t a = 0; a < 3; ++a) mask[g * 73 + 3 * (j - 1) + a] = 1;
+      for (size_t a = 0; a < 3; ++a) mask[g * kTheta + 3 * (j - 1) + a] = 1;
     }
-    for (size_t e = 63; e < 73; ++e) mask[g * 73 + e] = 1;
+    for (size_t e = kBodyAngles; e < kTheta; ++e) mask[g * kTheta + e] = 1;
   }
   return mask;
 }
@@ -233,14 +236,8 @@ struct LogRow {
 
 void draw_plot(const std::vector<LogRow>& rows, const std::filesystem::path& path) {
   if (rows.size() < 2) return;
-  core::ImageRGB8 img;
-  img.width = 720;
-  img.height = 360;
-  img.pixels.assign(static_cast<size_t>(img.width * img.height * 3), 255);
-  auto put = [&](int x, int y, std::array<uint8_t, 3> c) {
-    if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
-    for (int k = 0; k < 3; ++k) img.pixels[static_cast<size_t>((y * img.width + x) * 3 + k)] = c[static_cast<size_t>(k)];
-  };
+  core::ImageRGB8 img = blank_image(720, 360);
+  auto put = [&](int x, int y, std::array<uint8_t, 3> c) { set_pixel(img, x, y, c); };
   const int left = 40, right = img.width - 40, top = 20, bottom = img.height - 30;
   for (int x = left; x <= right; ++x) put(x, bottom, {0, 0, 0});
   for (int y = top; y <= bottom; ++y) {
@@ -261,10 +258,7 @@ void draw_plot(const std::vector<LogRow>& rows, const std::filesystem::path& pat
       const int x = left + static_cast<int>((right - left) * i / total);
       const double t = vmax > vmin ? (value(rows[i]) - vmin) / (vmax - vmin) : 0.5;
       const int y = bottom - static_cast<int>((bottom - top) * t);
-      if (px >= 0) {
-        const int steps = std::max(std::abs(x - px), std::abs(y - py)) + 1;
-        for (int s = 0; s <= steps; ++s) put(px + (x - px) * s / steps, py + (y - py) * s / steps, color);
-      }
+      if (px >= 0) draw_line(img, px, py, x, y, color);
       px = x;
       py = y;
     }
@@ -354,8 +348,9 @@ class TrainingRun {
       pose_mask_ = local_pose_mask(p_.model);
       mask_w0(p_.model.mlp_w0);
       const size_t open = static_cast<size_t>(std::count(pose_mask_.begin(), pose_mask_.end(), uint8_t{1}));
-      say(fmt::format("train: local pose inputs: {:.1f} of 63 body-pose angles per component on average",
-                      static_cast<double>(open) / static_cast<double>(p_.model.num_components) - 10.0));
+      say(fmt::format("train: local pose inputs: {:.1f} of {} body-pose angles per component on average",
+                      static_cast<double>(open) / static_cast<double>(p_.model.num_components) - static_cast<double>(core::kThetaSize - 3 * core::kNumBodyPoseJoints),
+                      3 * core::kNumBodyPoseJoints));
     }
     say(fmt::format("train: {} Gaussians, {} components (B={}, H={}), {} nodes; {} training cameras × {} frames", p_.model.num_gaussians(),
                     p_.model.num_components, p_.model.feature_size, p_.model.hidden_size, p_.model.num_nodes,
@@ -517,9 +512,10 @@ class TrainingRun {
   void mask_w0(std::vector<float>& w0) const {
     const size_t G = p_.model.num_components, H = p_.model.hidden_size;
     for (size_t g = 0; g < G; ++g) {
+      const uint8_t* keep = &pose_mask_[g * core::kThetaSize];
       for (size_t h = 0; h < H; ++h) {
-        float* row = &w0[(g * H + h) * 73];
-        for (size_t c = 0; c < 73; ++c) row[c] = pose_mask_[g * 73 + c] ? row[c] : 0.0f;
+        float* row = &w0[(g * H + h) * core::kThetaSize];
+        for (size_t c = 0; c < core::kThetaSize; ++c) row[c] = keep[c] ? row[c] : 0.0f;
       }
     }
   }
@@ -655,20 +651,10 @@ core::Result<EvalResult> evaluate(const Capture& capture, const std::filesystem:
     const core::ImageRGB8 out = core::to_rgb8(img);
     psnr_sum += std::min(core::psnr(*gt, out), 99.0);
     ssim_sum += core::ssim(*gt, out);
-    double se = 0;
-    for (size_t p = 0; p < mask->pixels.size() / 3; ++p) {
-      if (mask->pixels[3 * p] <= 127) continue;
-      for (size_t ch = 0; ch < 3; ++ch) {
-        const double d = static_cast<double>(gt->pixels[3 * p + ch]) - static_cast<double>(out.pixels[3 * p + ch]);
-        se += d * d;
-      }
-    }
-    const double mse = se / (3.0 * static_cast<double>(covered));
-    subject_sum += mse > 0 ? std::min(10 * std::log10(255.0 * 255.0 / mse), 99.0) : 99.0;
+    subject_sum += subject_psnr(*gt, out, *mask);
     ++count;
     if (!out_dir.empty() && written[split] < 8 && count % 3 == 1) {
-      core::ImageRGB8 err = out;
-      for (size_t i = 0; i < err.pixels.size(); ++i) err.pixels[i] = static_cast<uint8_t>(std::min(255, 4 * std::abs(int{gt->pixels[i]} - int{out.pixels[i]})));
+      const core::ImageRGB8 err = error_x4(*gt, out);
       const core::ImageRGB8 side = core::hstack({&*gt, &out, &err});
       if (auto s = core::write_png(out_dir / fmt::format("{}_{}_{:05d}.png", split, cam.id, capture.frames[f].index), side); !s) return s;
       ++written[split];

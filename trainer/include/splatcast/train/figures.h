@@ -3,6 +3,8 @@
 // the error attributed to each local component, and the plot of the sensitivity sweeps.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -12,6 +14,16 @@
 #include "splatcast/train/capture.h"
 
 namespace splatcast::train {
+
+/// Drawing primitives for the report images (clipped at the edges).
+void set_pixel(core::ImageRGB8& image, int x, int y, std::array<uint8_t, 3> color);
+void draw_line(core::ImageRGB8& image, int x0, int y0, int x1, int y1, std::array<uint8_t, 3> color);
+core::ImageRGB8 blank_image(int width, int height, std::array<uint8_t, 3> color = {255, 255, 255});
+
+/// |ground truth − render| × 4 per channel, clamped at 255: the error maps of eval and figure.
+core::ImageRGB8 error_x4(const core::ImageRGB8& truth, const core::ImageRGB8& render);
+/// PSNR over the pixels whose mask is above 127 (8-bit units, capped at 99 dB; 0 when none is).
+double subject_psnr(const core::ImageRGB8& truth, const core::ImageRGB8& render, const core::ImageRGB8& mask);
 
 /// A 3x5-pixel bitmap font, scaled: upper-case letters, digits and " .,:;-+=%()/|" (lower case is
 /// drawn as upper case; other characters as blanks). Text is clipped at the image's edges.
