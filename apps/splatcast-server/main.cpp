@@ -78,6 +78,10 @@ usage: splatcast-server [flags]
                           later ones join silently: no ParticipantJoined/Left to the room and not
                           in Welcomes, so an audience costs O(N), not O(N^2) (default 32)
   --ws-send-buffer N      SO_SNDBUF of WebSocket sockets in bytes (default: the system's)
+  --max-idle-per-peer N   idle HTTP connections (no request yet, or between requests) one peer
+                          address may hold; past it, its oldest idle one is closed (default 64;
+                          0: no cap). Out of descriptors, the oldest idle connections of all
+                          peers are closed first and accept() backs off (10 ms to 1 s)
   --threads N             I/O threads (default: the number of cores)
   --port-file FILE        write {"http_port": .., "grpc_port": ..} once listening (for scripts)
   --config FILE           JSON object of these flags ({"http-port": 8080, ...}); flags win
@@ -131,6 +135,7 @@ int run(int argc, char** argv) {
   std::string allow_origin, rooms, demo_room, demo_motion = "walk", port_file, nats_url, node_id, record_rooms_flag;
   uint16_t http_port = 8080;
   int grpc_port = 50051, send_buffer = 0;
+  size_t max_idle_per_peer = 64;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool strict = false, public_metrics = false;
   double demo_rate = 30, slow_timeout_ms = 2000, record_fsync_ms = 1000;
@@ -163,6 +168,7 @@ int run(int argc, char** argv) {
   flags.number("--max-room-participants", limits.max_participants_per_room, 1, 1e6);
   flags.number("--roster-watchers", limits.roster_watchers, 0, 1e6);
   flags.number("--ws-send-buffer", send_buffer, 0, 64 << 20);
+  flags.number("--max-idle-per-peer", max_idle_per_peer, 0, 1 << 20);
   flags.number("--threads", threads, 1, 256);
   flags.text("--demo-room", demo_room);
   flags.text("--demo-motion", demo_motion);
@@ -214,7 +220,7 @@ int run(int argc, char** argv) {
   }
 
   // Only the counts of the first load are kept: its report's avatar references would pin them.
-  size_t served = 0, refused = 0;
+  size_t served = 0, refused = 0, files = 0, duplicates = 0;
   std::unique_ptr<server::AvatarStore> store;
   {
     server::AvatarReload loaded;
@@ -226,9 +232,15 @@ int run(int argc, char** argv) {
     store = std::move(opened).value();
     served = loaded.served;
     refused = loaded.refused_total;
+    files = loaded.files;
+    duplicates = loaded.duplicates.size();
+  }
+  if (duplicates > 0) {
+    spdlog::warn("{} of {} avatar files hold the same bytes as another and are served once (listed in /v1/avatars under \"duplicates\")",
+                 duplicates, files);
   }
   if (refused > 0) {
-    spdlog::warn("{} of {} avatar files refused (listed in /v1/avatars under \"refused\")", refused, refused + served);
+    spdlog::warn("{} of {} avatar files refused (listed in /v1/avatars under \"refused\")", refused, files);
     if (strict) {
       spdlog::error("--strict: refusing to start with refused avatar files");
       return 1;
@@ -284,6 +296,7 @@ int run(int argc, char** argv) {
   http_options.secret = secret;
   http_options.allowed_origins = origins;
   http_options.ws_send_buffer_bytes = send_buffer;
+  http_options.max_idle_per_peer = max_idle_per_peer;
   http_options.public_metrics = public_metrics;
   auto http = server::HttpServer::start(io, hub, state, http_options);
   if (!http) {

@@ -75,11 +75,15 @@ std::string shape_string(const std::vector<uint64_t>& shape) {
 
 class AlignedBuffer final : public ByteStorage {
  public:
-  explicit AlignedBuffer(std::span<const std::byte> src)
-      : size_(src.size()),
-        data_(static_cast<std::byte*>(::operator new(std::max<size_t>(size_, 1), std::align_val_t{kTensorAlignment}))) {
+  explicit AlignedBuffer(std::span<const std::byte> src) : AlignedBuffer(src.size()) {
     if (size_ > 0) std::memcpy(data_, src.data(), size_);
   }
+  // `size` bytes, uninitialised: the caller fills them through data().
+  explicit AlignedBuffer(size_t size)
+      : size_(size),
+        data_(static_cast<std::byte*>(::operator new(std::max<size_t>(size_, 1), std::align_val_t{kTensorAlignment}))) {}
+  std::byte* data() { return data_; }
+  void shrink(size_t size) { size_ = std::min(size_, size); }
   ~AlignedBuffer() override { ::operator delete(data_, std::align_val_t{kTensorAlignment}); }
   AlignedBuffer(const AlignedBuffer&) = delete;
   AlignedBuffer& operator=(const AlignedBuffer&) = delete;
@@ -327,6 +331,49 @@ Result<Model> ModelReader::open(const std::filesystem::path& path, const ModelRe
   ::close(fd);
   if (base == MAP_FAILED) return make_error(ErrorCode::kIo, "{}: mmap failed: {}", path.string(), std::strerror(errno));
   auto result = from_storage(std::make_shared<MappedFile>(base, size), options);
+  if (!result) return make_error("{}: {}", path.string(), result.message()).with(result.code(), result.error().field);
+  return result;
+}
+
+Result<Model> ModelReader::load(const std::filesystem::path& path, const ModelReadOptions& options) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    const int err = errno;
+    return make_error(err == ENOENT ? ErrorCode::kNotFound : ErrorCode::kIo, "{}: cannot open: {}", path.string(), std::strerror(err));
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return make_error(ErrorCode::kInvalidArgument, "{}: not a regular file", path.string());
+  }
+  const auto size = static_cast<uint64_t>(st.st_size);
+  if (size > options.max_file_bytes) {
+    ::close(fd);
+    return make_error("{}: file: {} bytes exceeds the limit of {} bytes", path.string(), size, options.max_file_bytes)
+        .with(ErrorCode::kLimit, "file");
+  }
+  // One byte more than fstat said is asked for: a file that grows while it is read is seen to.
+  auto buffer = std::make_shared<AlignedBuffer>(static_cast<size_t>(size) + 1);
+  size_t got = 0;
+  while (got < size + 1) {
+    const ssize_t n = ::read(fd, buffer->data() + got, size + 1 - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      return make_error(ErrorCode::kIo, "{}: read failed: {}", path.string(), std::strerror(err));
+    }
+    if (n == 0) break;
+    got += static_cast<size_t>(n);
+  }
+  ::close(fd);
+  if (got != size) {
+    return make_error("{}: file: changed while it was read ({} bytes, then {}{})", path.string(), size, got > size ? "more than " : "",
+                      got > size ? size : got)
+        .with(ErrorCode::kIo, "file");
+  }
+  buffer->shrink(got);
+  auto result = from_storage(std::move(buffer), options);
   if (!result) return make_error("{}: {}", path.string(), result.message()).with(result.code(), result.error().field);
   return result;
 }

@@ -1,7 +1,10 @@
 // Loading, validating and reloading the hosted avatars.
 #include "splatcast/server/avatar_store.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <cstring>
 #include <set>
 #include <system_error>
 
@@ -84,14 +87,26 @@ core::Result<AvatarStore::Scan> AvatarStore::scan(const Scan& previous, std::vec
   for (const auto& path : paths) {
     const std::string file = path.filename().string();
     Entry e;
-    e.size = fs::file_size(path, ec);
-    if (!ec) e.mtime = fs::last_write_time(path, ec);
-    if (ec || !fs::is_regular_file(path)) {
-      e.reason = ec ? ec.message() : "not a regular file";
-    } else if (auto it = previous.find(file); it != previous.end() && it->second.size == e.size && it->second.mtime == e.mtime) {
+    struct stat st {};
+    const bool stat_ok = ::stat(path.c_str(), &st) == 0;
+    if (stat_ok) {
+      e.size = static_cast<uintmax_t>(st.st_size);
+      e.mtime_ns = static_cast<int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec;
+      e.ctime_ns = static_cast<int64_t>(st.st_ctim.tv_sec) * 1'000'000'000 + st.st_ctim.tv_nsec;
+      e.inode = static_cast<uint64_t>(st.st_ino);
+      e.device = static_cast<uint64_t>(st.st_dev);
+    }
+    auto same_version = [&](const Entry& p) {
+      return p.size == e.size && p.mtime_ns == e.mtime_ns && p.ctime_ns == e.ctime_ns && p.inode == e.inode && p.device == e.device;
+    };
+    if (!stat_ok || !S_ISREG(st.st_mode)) {
+      e.reason = !stat_ok ? std::string(std::strerror(errno)) : "not a regular file";
+    } else if (auto it = previous.find(file); it != previous.end() && same_version(it->second)) {
       next[file] = it->second;  // unchanged: neither validated nor logged again
       continue;
-    } else if (auto model = core::ModelReader::open(path)) {
+    } else if (auto model = core::ModelReader::load(path)) {
+      // A private copy, not a mapping: an operator rewriting the file in place (cp over it, an
+      // editor) cannot change the bytes served under this content id, nor truncate them (SIGBUS).
       e.avatar = make_hosted(std::make_shared<const core::Model>(std::move(model).value()), path.stem().string(), path);
     } else {
       // The reader prefixes its errors with the path; the listing names the file once.
@@ -108,9 +123,19 @@ core::Result<AvatarStore::Scan> AvatarStore::scan(const Scan& previous, std::vec
 void AvatarStore::install(Scan scan, AvatarReload& report) {
   std::lock_guard lock(mu_);
   std::map<std::string, AvatarRef> by_id;
+  std::map<std::string, std::string> first_file;  // by content id
+  duplicates_.clear();
   for (const auto& [file, e] : scan) {
-    if (e.avatar) by_id.emplace(e.avatar->info.content_id(), e.avatar);  // the same bytes twice: served once
+    if (!e.avatar) continue;
+    // The same bytes twice: served once, under the first file by name; the others are listed.
+    auto [it, inserted] = first_file.emplace(e.avatar->info.content_id(), file);
+    if (inserted) {
+      by_id.emplace(e.avatar->info.content_id(), e.avatar);
+    } else {
+      duplicates_.push_back(DuplicateAvatar{file, it->second});
+    }
   }
+  report.duplicates = duplicates_;
   for (const auto& [id, avatar] : by_id) {
     if (!by_id_.count(id)) report.added.push_back(avatar);
     retired_.erase(id);
@@ -125,6 +150,7 @@ void AvatarStore::install(Scan scan, AvatarReload& report) {
   by_id_ = std::move(by_id);
   files_ = std::move(scan);
   report.served = by_id_.size();
+  report.files = files_.size();
   report.refused_total = static_cast<size_t>(std::count_if(files_.begin(), files_.end(), [](const auto& kv) { return !kv.second.avatar; }));
 }
 
@@ -145,6 +171,9 @@ core::Result<AvatarReload> AvatarStore::reload() {
     for (const auto& a : report.added) {
       log_(fmt::format("avatar {} ({} Gaussians, {:.2f} MB) served as {}", a->file.string(), a->info.num_gaussians(),
                        static_cast<double>(a->info.size_bytes()) / 1e6, a->info.content_id()));
+    }
+    for (const auto& d : report.duplicates) {
+      log_(fmt::format("avatar {} has the same content as {}: served once, as {}", (dir_ / d.file).string(), d.same_as, d.same_as));
     }
     for (const auto& a : report.removed) {
       log_(fmt::format("avatar {} ({}) is no longer listed; rooms that use it keep it", a->info.name(), a->info.content_id()));
@@ -183,6 +212,11 @@ std::vector<RefusedAvatar> AvatarStore::refused() const {
     if (!e.avatar) out.push_back(RefusedAvatar{file, e.reason});
   }
   return out;
+}
+
+std::vector<DuplicateAvatar> AvatarStore::duplicates() const {
+  std::lock_guard lock(mu_);
+  return duplicates_;
 }
 
 proto::AvatarList AvatarStore::list() const {

@@ -99,7 +99,11 @@ class SessionReactor final : public grpc::ServerBidiReactor<proto::ClientMessage
     SharedMessage next;
     {
       std::lock_guard lock(mu_);
-      if (writing_ || done_ || finish_called_) return;
+      if (writing_ || finish_called_) return;
+      if (cancelled_) {  // nothing more can be written: end the call now
+        if (finish_pending_) finish_locked();
+        return;
+      }
       next = connection_->outbox().pop(Clock::now());
       if (!next) {
         if (finish_pending_) finish_locked();
@@ -117,11 +121,15 @@ class SessionReactor final : public grpc::ServerBidiReactor<proto::ClientMessage
       std::lock_guard lock(mu_);
       writing_ = false;
       done = std::move(current_);
-    }
-    if (!ok) {
-      connection_->outbox().completed();
-      finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "write failed"));
-      return;
+      if (!ok) {
+        // The call is broken or cancelled: no write will succeed, so the call ends now, with the
+        // status asked for before (a cancel that came while this write was in flight) or this one.
+        connection_->outbox().completed();
+        if (!finish_pending_) status_ = grpc::Status(grpc::StatusCode::UNAVAILABLE, "write failed");
+        finish_pending_ = true;
+        finish_locked();
+        return;
+      }
     }
     connection_->written(*done, hub_.metrics());
     if (done->message.has_disconnect()) {
@@ -136,7 +144,15 @@ class SessionReactor final : public grpc::ServerBidiReactor<proto::ClientMessage
 
   void cancel() { context_->TryCancel(); }
 
-  void OnCancel() override { finish(grpc::Status::CANCELLED); }
+  // The client cancelled, its deadline passed or the server is shutting down: whatever is being
+  // written fails (OnWriteDone(false) ends the call), else the call ends here.
+  void OnCancel() override {
+    {
+      std::lock_guard lock(mu_);
+      cancelled_ = true;
+    }
+    finish(grpc::Status::CANCELLED);
+  }
 
   void OnDone() override {
     connection_->attach(nullptr);
@@ -167,7 +183,7 @@ class SessionReactor final : public grpc::ServerBidiReactor<proto::ClientMessage
   proto::ClientMessage in_;
   std::mutex mu_;
   SharedMessage current_;
-  bool writing_ = false, done_ = false, finish_pending_ = false, finish_called_ = false;
+  bool writing_ = false, cancelled_ = false, finish_pending_ = false, finish_called_ = false;
   grpc::Status status_;
 };
 
@@ -255,6 +271,16 @@ class PublishReactor final : public grpc::ServerReadReactor<proto::PublishReques
     StartRead(&in_);
   }
 
+  // A call cancelled while its join waits for the hub has no read in flight to fail: it ends here.
+  void OnCancel() override {
+    bool joining = false;
+    {
+      std::lock_guard lock(mu_);
+      joining = state_ == State::kJoining;
+    }
+    if (joining) end(grpc::Status::CANCELLED);
+  }
+
   void OnDone() override {
     connection_->set_on_answer(nullptr);
     {
@@ -273,7 +299,7 @@ class PublishReactor final : public grpc::ServerReadReactor<proto::PublishReques
   void on_answer() {
     {
       std::lock_guard lock(mu_);
-      if (state_ != State::kJoining) return;
+      if (state_ != State::kJoining || ended_) return;
       if (connection_->welcomed()) {
         state_ = State::kJoined;
       } else if (connection_->errors() > 0 || connection_->disconnected()) {

@@ -12,7 +12,10 @@
 #include <boost/beast/websocket.hpp>
 #include <nlohmann/json.hpp>
 
+#include <sys/resource.h>
+
 #include <fstream>
+#include <list>
 
 #include "splatcast/server/static_files.h"
 #include "splatcast/server/tcp_probe.h"
@@ -150,6 +153,59 @@ bool origin_allowed(std::string_view origin, std::string_view host, const std::v
   return false;
 }
 
+namespace {
+class HttpSession;
+}  // namespace
+
+// The HTTP connections waiting for a request (no request in progress, not upgraded): what a peer
+// can hold open without a token, so what is shed first when descriptors run short. Oldest first.
+class IdleConnections {
+ public:
+  struct Entry {
+    std::weak_ptr<HttpSession> session;
+    Clock::time_point since;
+    std::string peer;  // the peer's address, without the port
+  };
+  using Handle = std::list<Entry>::iterator;
+
+  Handle add(std::weak_ptr<HttpSession> session, std::string peer) {
+    std::lock_guard lock(mu_);
+    ++per_peer_[peer];
+    return list_.insert(list_.end(), Entry{std::move(session), Clock::now(), std::move(peer)});
+  }
+  void remove(Handle h) {
+    std::lock_guard lock(mu_);
+    if (auto it = per_peer_.find(h->peer); it != per_peer_.end() && --it->second == 0) per_peer_.erase(it);
+    list_.erase(h);
+  }
+  size_t size() const {
+    std::lock_guard lock(mu_);
+    return list_.size();
+  }
+  size_t of_peer(const std::string& peer) const {
+    std::lock_guard lock(mu_);
+    auto it = per_peer_.find(peer);
+    return it == per_peer_.end() ? 0 : it->second;
+  }
+  /// Up to `n` of the oldest, idle at least `min_idle` (of `peer` only, when given).
+  std::vector<std::shared_ptr<HttpSession>> oldest(size_t n, std::chrono::milliseconds min_idle, const std::string* peer = nullptr) const {
+    std::vector<std::shared_ptr<HttpSession>> out;
+    const auto before = Clock::now() - min_idle;
+    std::lock_guard lock(mu_);
+    for (const auto& e : list_) {
+      if (out.size() >= n || e.since > before) break;
+      if (peer && e.peer != *peer) continue;
+      if (auto s = e.session.lock()) out.push_back(std::move(s));
+    }
+    return out;
+  }
+
+ private:
+  mutable std::mutex mu_;
+  std::list<Entry> list_;
+  std::map<std::string, size_t> per_peer_;
+};
+
 struct HttpServer::Impl {
   asio::io_context& io;
   Hub& hub;
@@ -158,10 +214,23 @@ struct HttpServer::Impl {
   std::optional<StaticFiles> static_files;  // the web root, canonical; none: static files answer 404
   tcp::acceptor acceptor;
   uint16_t port = 0;
+  IdleConnections idle;
+  // Accept failures (out of descriptors): retried after a backoff, reported once a second.
+  asio::steady_timer accept_retry;
+  std::chrono::milliseconds accept_backoff{0};
+  Clock::time_point last_accept_report{};
+  uint64_t accept_errors_unreported = 0;
+  uint64_t descriptor_limit = 0;  // RLIMIT_NOFILE's soft limit at start; 0: unlimited or unknown
 
   Impl(asio::io_context& context, Hub& h, ServerState& s, HttpOptions o)
-      : io(context), hub(h), state(s), options(std::move(o)), acceptor(asio::make_strand(context)) {}
+      : io(context), hub(h), state(s), options(std::move(o)), acceptor(asio::make_strand(context)),
+        accept_retry(acceptor.get_executor()) {}
   void accept();
+  void on_accepted(tcp::socket socket);
+  void on_accept_error(const beast::error_code& ec);
+  /// Closes up to `n` of the oldest idle HTTP connections (idle at least `min_idle`; of `peer` only
+  /// when given); how many were asked to close.
+  size_t shed_idle(size_t n, std::chrono::milliseconds min_idle, const std::string* peer, const char* why);
 };
 
 namespace {
@@ -373,15 +442,44 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     boost::system::error_code ec;
     const auto ep = stream_.socket().remote_endpoint(ec);
     peer_ = ec ? "?" : fmt::format("{}:{}", ep.address().to_string(), ep.port());
+    peer_address_ = ec ? "?" : ep.address().to_string();
     loopback_peer_ = !ec && ep.address().is_loopback();
   }
+
+  ~HttpSession() { set_busy(); }
 
   void run() {
     asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->read(); });
   }
 
+  /// Closes the connection if it is still waiting for a request (descriptors are short, or its
+  /// peer holds too many idle ones). Thread-safe.
+  void shed() {
+    asio::post(stream_.get_executor(), [self = shared_from_this()] {
+      if (!self->idle_) return;  // a request arrived meanwhile: it is served
+      self->shed_ = true;
+      beast::error_code ec;
+      self->stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
+      self->stream_.socket().close(ec);
+    });
+  }
+
+  const std::string& peer_address() const { return peer_address_; }
+
  private:
+  void set_idle() {
+    if (idle_) return;
+    idle_handle_ = server_.idle.add(weak_from_this(), peer_address_);
+    idle_ = true;
+  }
+  void set_busy() {
+    if (!idle_) return;
+    server_.idle.remove(*idle_handle_);
+    idle_ = false;
+  }
+
   void read() {
+    set_idle();
     parser_.emplace();
     parser_->header_limit(kMaxRequestHeaderBytes);
     parser_->body_limit(kMaxRequestBodyBytes);
@@ -391,6 +489,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void on_read(beast::error_code ec) {
+    set_busy();
+    if (shed_) {
+      server_.hub.metrics().idle_connections_shed.fetch_add(1, std::memory_order_relaxed);
+      return;  // closed by shed(): nothing more to say
+    }
     if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == asio::error::connection_reset) {
       close();
       return;
@@ -485,7 +588,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       }
       nlohmann::json refused = nlohmann::json::array();
       for (const auto& r : server_.hub.avatars().refused()) refused.push_back({{"file", r.file}, {"reason", r.reason}});
-      send_text(http::status::ok, version, keep_alive, nlohmann::json{{"avatars", list}, {"refused", refused}}.dump(2) + "\n",
+      nlohmann::json duplicates = nlohmann::json::array();
+      for (const auto& d : server_.hub.avatars().duplicates()) duplicates.push_back({{"file", d.file}, {"same_as", d.same_as}});
+      send_text(http::status::ok, version, keep_alive,
+                nlohmann::json{{"avatars", list}, {"refused", refused}, {"duplicates", duplicates}}.dump(2) + "\n",
                 head, "application/json");
     } else if (path.rfind("/v1/models/", 0) == 0) {
       if (!authorised(req)) return;
@@ -872,7 +978,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::string peer_;
+  std::string peer_address_;
   bool loopback_peer_ = false;
+  bool idle_ = false, shed_ = false;  // waiting for a request (in server_.idle); closed by shed()
+  std::optional<IdleConnections::Handle> idle_handle_;
 };
 
 }  // namespace
@@ -880,13 +989,61 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 void HttpServer::Impl::accept() {
   acceptor.async_accept(asio::make_strand(io), [this](beast::error_code ec, tcp::socket socket) {
     if (ec == asio::error::operation_aborted || !acceptor.is_open()) return;
-    if (!ec) {
-      std::make_shared<HttpSession>(std::move(socket), *this)->run();
-    } else {
-      spdlog::warn("http: accept failed: {}", ec.message());
+    if (ec) {
+      on_accept_error(ec);
+      return;
     }
+    on_accepted(std::move(socket));
     accept();
   });
+}
+
+void HttpServer::Impl::on_accepted(tcp::socket socket) {
+  accept_backoff = std::chrono::milliseconds(0);
+  // Linux gives the lowest free descriptor, so a new socket's number is about how many are open:
+  // past 90% of the limit, the oldest idle connections make room before accept starts failing.
+  const auto fd = static_cast<uint64_t>(socket.native_handle());
+  if (descriptor_limit > 0 && fd * 10 >= descriptor_limit * 9) {
+    shed_idle(4, std::chrono::milliseconds(0), nullptr, "descriptors near the limit");
+  }
+  auto session = std::make_shared<HttpSession>(std::move(socket), *this);
+  // A peer past its idle cap loses its oldest idle connection (one that has waited a second:
+  // a burst of honest connects is not an idle hoard).
+  if (options.max_idle_per_peer > 0 && idle.of_peer(session->peer_address()) >= options.max_idle_per_peer) {
+    shed_idle(1, std::chrono::milliseconds(1000), &session->peer_address(), "idle connections per peer");
+  }
+  session->run();
+}
+
+void HttpServer::Impl::on_accept_error(const beast::error_code& ec) {
+  hub.metrics().accept_errors.fetch_add(1, std::memory_order_relaxed);
+  ++accept_errors_unreported;
+  const bool out_of_descriptors = ec == asio::error::no_descriptors || ec.value() == ENFILE || ec == asio::error::no_buffer_space ||
+                                  ec == asio::error::no_memory;
+  // The pending connection stays in the backlog, so retrying at once fails at once: back off
+  // (10 ms doubling to 1 s) and make room by closing idle connections meanwhile.
+  accept_backoff = std::clamp(accept_backoff * 2, std::chrono::milliseconds(10), std::chrono::milliseconds(1000));
+  size_t shed = 0;
+  if (out_of_descriptors) shed = shed_idle(16, std::chrono::milliseconds(0), nullptr, "out of descriptors");
+  const auto now = Clock::now();
+  if (now - last_accept_report >= std::chrono::seconds(1)) {
+    spdlog::warn("http: accept failed: {} ({} times since the last report); {} idle connections closed, retrying in {} ms",
+                 ec.message(), accept_errors_unreported, shed, accept_backoff.count());
+    last_accept_report = now;
+    accept_errors_unreported = 0;
+  }
+  accept_retry.expires_after(accept_backoff);
+  accept_retry.async_wait([this](beast::error_code wait_ec) {
+    if (wait_ec || !acceptor.is_open()) return;
+    accept();
+  });
+}
+
+size_t HttpServer::Impl::shed_idle(size_t n, std::chrono::milliseconds min_idle, const std::string* peer, const char* why) {
+  auto victims = idle.oldest(n, min_idle, peer);
+  for (auto& v : victims) v->shed();
+  if (!victims.empty()) spdlog::debug("http: closing {} idle connections ({})", victims.size(), why);
+  return victims.size();
 }
 
 core::Result<std::unique_ptr<HttpServer>> HttpServer::start(asio::io_context& io, Hub& hub, ServerState& state,
@@ -907,6 +1064,10 @@ core::Result<std::unique_ptr<HttpServer>> HttpServer::start(asio::io_context& io
   if (!ec) impl->acceptor.listen(asio::socket_base::max_listen_connections, ec);
   if (ec) return core::make_error("http: cannot listen on {}:{}: {}", impl->options.bind, impl->options.port, ec.message());
   impl->port = impl->acceptor.local_endpoint().port();
+  if (rlimit limit{}; ::getrlimit(RLIMIT_NOFILE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
+    impl->descriptor_limit = static_cast<uint64_t>(limit.rlim_cur);
+  }
+  impl->hub.metrics().idle_connections_gauge = [impl = impl.get()] { return static_cast<int64_t>(impl->idle.size()); };
   impl->accept();
   return std::unique_ptr<HttpServer>(new HttpServer(std::move(impl)));
 }
@@ -919,6 +1080,7 @@ void HttpServer::stop_accepting() {
   asio::post(impl_->acceptor.get_executor(), [impl = impl_.get()] {
     beast::error_code ec;
     impl->acceptor.close(ec);
+    impl->accept_retry.cancel();
   });
 }
 

@@ -66,6 +66,12 @@ std::string Metrics::render(int64_t rooms, int64_t participants) const {
   metric("splatcast_bus_events_out_total", "counter", "Room events published to other nodes.", bus_events_out.load());
   metric("splatcast_bus_reconnects_total", "counter", "Times the NATS connection was lost and made again (to the same or another server).",
          bus_reconnects.load());
+  metric("splatcast_accept_errors_total", "counter", "Connections the HTTP port failed to accept (out of descriptors, mostly).",
+         accept_errors.load());
+  metric("splatcast_idle_connections_shed_total", "counter",
+         "Idle HTTP connections closed to make room for new ones, or past their peer's idle cap.", idle_connections_shed.load());
+  metric("splatcast_http_idle_connections", "gauge", "HTTP connections waiting for a request.",
+         idle_connections_gauge ? idle_connections_gauge() : 0);
   metric("process_resident_memory_bytes", "gauge", "Resident set size.", resident_memory_bytes());
   const struct mallinfo2 heap = mallinfo2();
   metric("splatcast_heap_in_use_bytes", "gauge", "Bytes allocated on the heap (glibc mallinfo2), for memory per connection.",

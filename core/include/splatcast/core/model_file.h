@@ -53,8 +53,13 @@ class ModelReader {
   /// Validates `bytes` (every rule of DESIGN.md §6) and returns a Model viewing them. The bytes are
   /// copied once into 256-byte-aligned storage.
   static Result<Model> parse(std::span<const std::byte> bytes, const ModelReadOptions& options = {});
-  /// Memory-maps `path` and validates it; the Model views the mapping.
+  /// Memory-maps `path` and validates it; the Model views the mapping. A file rewritten in place
+  /// (truncated, or edited) changes under the mapping: use load() where that can happen.
   static Result<Model> open(const std::filesystem::path& path, const ModelReadOptions& options = {});
+  /// Reads `path` into private memory and validates it: the Model's bytes never change or vanish
+  /// when the file is later rewritten, truncated or edited in place (a server serving a content id).
+  /// A file that changes size while it is read is refused (kIo, field "file").
+  static Result<Model> load(const std::filesystem::path& path, const ModelReadOptions& options = {});
   /// Validates bytes already held by `storage` (must be at least 8-byte aligned).
   static Result<Model> from_storage(std::shared_ptr<const ByteStorage> storage, const ModelReadOptions& options);
 

@@ -30,13 +30,21 @@ struct RefusedAvatar {
   std::string reason;  // the validator's error, naming the field
 };
 
+/// A file whose bytes equal an earlier file's (by name): served once, under the earlier one.
+struct DuplicateAvatar {
+  std::string file;     // name inside the directory
+  std::string same_as;  // the file that is served
+};
+
 /// What a (re)load changed, for the log, the metrics and the announcement to sessions.
 struct AvatarReload {
   std::vector<AvatarRef> added;
   std::vector<AvatarRef> removed;  // no longer listed; still served to rooms that use them
   std::vector<RefusedAvatar> refused;  // refused by this (re)load: new or changed files
-  size_t served = 0;
-  size_t refused_total = 0;           // every refused file in the directory now               // listed after the reload
+  std::vector<DuplicateAvatar> duplicates;  // every file now served as another's (same bytes)
+  size_t files = 0;                    // .sca files in the directory now
+  size_t served = 0;                   // distinct avatars listed after the reload
+  size_t refused_total = 0;            // every refused file in the directory now
   bool changed() const { return !added.empty() || !removed.empty(); }
 };
 
@@ -64,19 +72,23 @@ class AvatarStore {
   /// Listed avatars, sorted by file name.
   std::vector<AvatarRef> avatars() const;
   std::vector<RefusedAvatar> refused() const;
+  /// Files whose content equals an earlier file's, served once under that one.
+  std::vector<DuplicateAvatar> duplicates() const;
   proto::AvatarList list() const;
 
  private:
   AvatarStore() = default;
-  // One file of the directory as last seen: its size and mtime, and the avatar or the refusal.
+  // One file of the directory as last seen: what identifies its version (size, mtime, inode and
+  // status-change time, which an edit in place cannot set back), and the avatar or the refusal.
   struct Entry {
     uintmax_t size = 0;
-    std::filesystem::file_time_type mtime{};
+    int64_t mtime_ns = 0, ctime_ns = 0;
+    uint64_t inode = 0, device = 0;
     AvatarRef avatar;    // null when refused
     std::string reason;  // why it was refused
   };
   using Scan = std::map<std::string, Entry>;  // by file name
-  // Validates the directory's files, reusing `previous` for those whose size and mtime are unchanged.
+  // Validates the directory's files, reusing `previous` for those whose version is unchanged.
   core::Result<Scan> scan(const Scan& previous, std::vector<RefusedAvatar>& newly_refused) const;
   void install(Scan scan, AvatarReload& report);
 
@@ -87,6 +99,7 @@ class AvatarStore {
   Scan files_;
   std::map<std::string, AvatarRef> by_id_;                            // listed, by content id
   std::map<std::string, std::weak_ptr<const HostedAvatar>> retired_;  // removed, by content id
+  std::vector<DuplicateAvatar> duplicates_;
 };
 
 }  // namespace splatcast::server

@@ -38,6 +38,9 @@ struct HttpOptions {
   int ws_send_buffer_bytes = 0;            // SO_SNDBUF for WebSocket sockets; 0: the system's
   std::chrono::seconds idle_timeout{30};   // WebSocket keep-alive pings after this much silence
   bool public_metrics = false;  // with a secret: /metrics for every peer, not loopback only
+  // Idle HTTP connections (waiting for a request) one peer address may hold; past it, its
+  // oldest idle one (idle at least 1 s) is closed. 0: no cap.
+  size_t max_idle_per_peer = 64;
 };
 
 /// Readiness and draining, shared with the gRPC side and main.

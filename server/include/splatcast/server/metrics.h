@@ -46,6 +46,11 @@ class Metrics {
   std::atomic<uint64_t> bus_frames_in{0};
   std::atomic<uint64_t> bus_events_out{0};
   std::atomic<uint64_t> bus_reconnects{0};  // the NATS connection was lost and made again
+  // Descriptors: accept() failures (out of descriptors, mostly) and idle HTTP connections closed
+  // to make room or past a peer's idle cap; the idle ones now, read at render time.
+  std::atomic<uint64_t> accept_errors{0};
+  std::atomic<uint64_t> idle_connections_shed{0};
+  std::function<int64_t()> idle_connections_gauge;
 
   /// Time from the server receiving a frame to its write completing on one connection.
   void observe_fanout_latency(double seconds);
