@@ -165,6 +165,7 @@ class IdleConnections {
     std::weak_ptr<HttpSession> session;
     Clock::time_point since;
     std::string peer;  // the peer's address, without the port
+    bool shedding = false;  // picked by take_oldest(): no longer counted, not picked again
   };
   using Handle = std::list<Entry>::iterator;
 
@@ -175,35 +176,49 @@ class IdleConnections {
   }
   void remove(Handle h) {
     std::lock_guard lock(mu_);
-    if (auto it = per_peer_.find(h->peer); it != per_peer_.end() && --it->second == 0) per_peer_.erase(it);
+    if (h->shedding) {
+      --shedding_;
+    } else {
+      uncount(h->peer);
+    }
     list_.erase(h);
   }
   size_t size() const {
     std::lock_guard lock(mu_);
-    return list_.size();
+    return list_.size() - shedding_;
   }
   size_t of_peer(const std::string& peer) const {
     std::lock_guard lock(mu_);
     auto it = per_peer_.find(peer);
     return it == per_peer_.end() ? 0 : it->second;
   }
-  /// Up to `n` of the oldest, idle at least `min_idle` (of `peer` only, when given).
-  std::vector<std::shared_ptr<HttpSession>> oldest(size_t n, std::chrono::milliseconds min_idle, const std::string* peer = nullptr) const {
+  /// Up to `n` of the oldest, idle at least `min_idle` (of `peer` only, when given), to be shed:
+  /// from now on they are not counted nor picked again.
+  std::vector<std::shared_ptr<HttpSession>> take_oldest(size_t n, std::chrono::milliseconds min_idle, const std::string* peer = nullptr) {
     std::vector<std::shared_ptr<HttpSession>> out;
     const auto before = Clock::now() - min_idle;
     std::lock_guard lock(mu_);
-    for (const auto& e : list_) {
+    for (auto& e : list_) {
       if (out.size() >= n || e.since > before) break;
-      if (peer && e.peer != *peer) continue;
-      if (auto s = e.session.lock()) out.push_back(std::move(s));
+      if (e.shedding || (peer && e.peer != *peer)) continue;
+      if (auto s = e.session.lock()) {
+        e.shedding = true;
+        ++shedding_;
+        uncount(e.peer);
+        out.push_back(std::move(s));
+      }
     }
     return out;
   }
 
  private:
+  void uncount(const std::string& peer) {
+    if (auto it = per_peer_.find(peer); it != per_peer_.end() && --it->second == 0) per_peer_.erase(it);
+  }
   mutable std::mutex mu_;
   std::list<Entry> list_;
   std::map<std::string, size_t> per_peer_;
+  size_t shedding_ = 0;
 };
 
 struct HttpServer::Impl {
@@ -1040,7 +1055,7 @@ void HttpServer::Impl::on_accept_error(const beast::error_code& ec) {
 }
 
 size_t HttpServer::Impl::shed_idle(size_t n, std::chrono::milliseconds min_idle, const std::string* peer, const char* why) {
-  auto victims = idle.oldest(n, min_idle, peer);
+  auto victims = idle.take_oldest(n, min_idle, peer);
   for (auto& v : victims) v->shed();
   if (!victims.empty()) spdlog::debug("http: closing {} idle connections ({})", victims.size(), why);
   return victims.size();

@@ -197,5 +197,206 @@ TEST(Reliability, CancelledPublishCallsLeave) {
   EXPECT_EQ(server->terminate(15s), 0);
 }
 
+
+// ---- 2. out of descriptors -----------------------------------------------------------------------
+
+// A plain TCP connection to the HTTP port that sends nothing; -1 if connect failed.
+int idle_connection(uint16_t port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return -1;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(port);
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// Whether the server closed `fd` (a read returns 0 or an error within `timeout`).
+bool closed_by_server(int fd, std::chrono::milliseconds timeout) {
+  timeval tv{};
+  tv.tv_sec = static_cast<long>(timeout.count() / 1000);
+  tv.tv_usec = static_cast<long>(timeout.count() % 1000) * 1000;
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  char c;
+  const ssize_t n = ::recv(fd, &c, 1, 0);
+  return n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK);
+}
+
+// The server started with a descriptor limit of `limit` (set around the fork: the child keeps it).
+std::unique_ptr<ServerProcess> start_with_fd_limit(const std::string& tag, rlim_t limit, std::vector<std::string> args) {
+  rlimit saved{};
+  ::getrlimit(RLIMIT_NOFILE, &saved);
+  rlimit low = saved;
+  low.rlim_cur = std::min<rlim_t>(limit, saved.rlim_max);
+  ::setrlimit(RLIMIT_NOFILE, &low);
+  auto server = ServerProcess::start(tag, std::move(args));
+  ::setrlimit(RLIMIT_NOFILE, &saved);
+  return server;
+}
+
+size_t count_lines(const std::string& text, const std::string& needle) {
+  size_t n = 0;
+  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
+TEST(Reliability, OutOfDescriptorsTheServerBacksOffShedsIdleConnectionsAndServes) {
+  auto server = start_with_fd_limit("fd-limit", 160, {"--max-idle-per-peer", "0"});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  Publisher pub(server->http_port, "fds", 60);
+  ASSERT_TRUE(pub.ok());
+  auto viewer = net::connect_websocket("127.0.0.1", server->http_port, {});
+  ASSERT_TRUE(viewer);
+  ASSERT_TRUE(join(**viewer, "fds")->has_welcome());
+
+  // Far more idle connections than the server has descriptors for, held for 3 s.
+  std::vector<int> idle;
+  for (int i = 0; i < 400; ++i) {
+    const int fd = idle_connection(server->http_port);
+    if (fd >= 0) idle.push_back(fd);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  uint64_t frames = 0;
+  while (std::chrono::steady_clock::now() - t0 < 3s) {
+    if (auto m = (*viewer)->receive(100ms); m && (m->has_frame() || m->has_batch())) ++frames;
+  }
+  // The viewer it had kept receiving; a newcomer still gets in (idle connections made room).
+  EXPECT_GT(frames, 60u);
+  EXPECT_FALSE((*viewer)->closed());
+  auto newcomer = net::connect_websocket("127.0.0.1", server->http_port, {});
+  ASSERT_TRUE(newcomer) << newcomer.message();
+  auto welcome = join(**newcomer, "fds");
+  ASSERT_TRUE(welcome && welcome->has_welcome());
+  EXPECT_GT(metric(server->http_port, "splatcast_accept_errors_total"), 0);
+  EXPECT_GT(metric(server->http_port, "splatcast_idle_connections_shed_total"), 0);
+  // Reported about once a second with a count, not once per failure (it was ~140,000 lines a second).
+  const std::string log = server->log();
+  const size_t reports = count_lines(log, "accept failed");
+  EXPECT_GE(reports, 1u);
+  EXPECT_LE(reports, 8u) << log.substr(0, 3000);
+  size_t closed = 0;
+  for (int fd : idle) {
+    if (closed_by_server(fd, 1ms)) ++closed;
+    ::close(fd);
+  }
+  EXPECT_GT(closed, 0u);
+  EXPECT_EQ(server->terminate(15s), 0);
+}
+
+TEST(Reliability, OnePeerHoldsAtMostItsIdleCap) {
+  auto server = ServerProcess::start("idle-cap", {"--max-idle-per-peer", "8"});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  std::vector<int> first;
+  for (int i = 0; i < 8; ++i) first.push_back(idle_connection(server->http_port));
+  std::this_thread::sleep_for(1200ms);  // idle long enough to count as a hoard
+  std::vector<int> second;
+  for (int i = 0; i < 8; ++i) second.push_back(idle_connection(server->http_port));
+  size_t first_closed = 0, second_closed = 0;
+  for (int fd : first) first_closed += closed_by_server(fd, 500ms) ? 1 : 0;
+  for (int fd : second) second_closed += closed_by_server(fd, 50ms) ? 1 : 0;
+  EXPECT_EQ(first_closed, 8u) << "each newcomer past the cap closes the oldest idle connection";
+  EXPECT_EQ(second_closed, 0u);
+  EXPECT_LE(metric(server->http_port, "splatcast_http_idle_connections"), 9);  // the metrics request itself may count
+  EXPECT_EQ(metric(server->http_port, "splatcast_idle_connections_shed_total"), 8);
+  for (int fd : first) ::close(fd);
+  for (int fd : second) ::close(fd);
+}
+
+// ---- 3. a model replaced under its content id ---------------------------------------------------
+
+// GET the whole model: status, ETag and whether the body hashes to `id`.
+struct Download {
+  int status = 0;
+  std::string etag;
+  bool hashes_to_id = false;
+  size_t size = 0;
+};
+Download download(uint16_t port, const std::string& id) {
+  Download d;
+  auto res = net::http_request("127.0.0.1", port, "GET", "/v1/models/" + id, {}, 10s, 64 << 20);
+  if (!res) return d;
+  d.status = res->status;
+  d.etag = res->headers["etag"];
+  d.size = res->body.size();
+  d.hashes_to_id = core::Sha256::hex(std::as_bytes(std::span(res->body))) == id;
+  return d;
+}
+
+// Each way an operator rewrites a served file: the old content id serves exactly its own bytes,
+// and after SIGHUP the new content is served under its own id.
+void replace_and_check(const std::string& how) {
+  auto server = ServerProcess::start("replace-" + how, {});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  const fs::path file = server->dir() / "avatars" / "small.sca";
+  const std::string old_id = content_id();
+  ASSERT_TRUE(download(server->http_port, old_id).hashes_to_id);
+
+  core::ModelData d = test::small_demo();
+  d.name = "changed";
+  auto other = core::serialize_model(d).value();
+  const std::string new_id = core::Sha256::hex(other);
+  if (how == "cp") {  // truncate and rewrite the same inode, like cp over an existing file
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(other.data()), static_cast<std::streamsize>(other.size() / 2));
+    out.flush();
+    // Half-written: the old id must still serve the old bytes whole (a mapping would SIGBUS or
+    // send the new bytes short).
+    auto mid = download(server->http_port, old_id);
+    EXPECT_EQ(mid.status, 200);
+    EXPECT_TRUE(mid.hashes_to_id) << how << ": served " << mid.size << " bytes that do not hash to their id";
+    out.write(reinterpret_cast<const char*>(other.data()) + other.size() / 2,
+              static_cast<std::streamsize>(other.size() - other.size() / 2));
+  } else if (how == "mv") {
+    const fs::path tmp = server->dir() / "new.sca.tmp";
+    std::ofstream(tmp, std::ios::binary).write(reinterpret_cast<const char*>(other.data()), static_cast<std::streamsize>(other.size()));
+    fs::rename(tmp, file);
+  } else {  // edit in place: a few bytes of the same file overwritten, size unchanged
+    std::fstream io(file, std::ios::binary | std::ios::in | std::ios::out);
+    io.seekp(static_cast<std::streamoff>(fs::file_size(file) - 64));
+    io.write("edited in place by a careless operator, sixty-four bytes long....", 64);
+  }
+  auto after = download(server->http_port, old_id);
+  EXPECT_EQ(after.status, 200) << how;
+  EXPECT_TRUE(after.hashes_to_id) << how << ": the old id served bytes that do not hash to it";
+  EXPECT_EQ(after.etag, "\"" + old_id + "\"") << how;
+
+  server->signal(SIGHUP);
+  ASSERT_TRUE(server->log_contains("SIGHUP: reloading")) << how;
+  std::this_thread::sleep_for(300ms);
+  if (how == "edit") {
+    // The edited bytes break the file's checks (or its tensors): refused, and listed as such.
+    EXPECT_TRUE(server->log_contains("refused")) << server->log();
+  } else {
+    auto fresh = download(server->http_port, new_id);
+    EXPECT_EQ(fresh.status, 200) << how << server->log();
+    EXPECT_TRUE(fresh.hashes_to_id) << how;
+  }
+  EXPECT_EQ(server->terminate(15s), 0);
+}
+
+TEST(Reliability, ModelCopiedOverServesItsOwnBytesUnderItsId) { replace_and_check("cp"); }
+TEST(Reliability, ModelMovedOverServesItsOwnBytesUnderItsId) { replace_and_check("mv"); }
+TEST(Reliability, ModelEditedInPlaceServesItsOwnBytesUnderItsId) { replace_and_check("edit"); }
+
+// Two files with the same bytes: served once, and both the log and /v1/avatars say so.
+TEST(Reliability, DuplicateAvatarFilesAreListed) {
+  auto server = ServerProcess::start("dupes", {});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  fs::copy_file(server->dir() / "avatars" / "small.sca", server->dir() / "avatars" / "twin.sca");
+  server->signal(SIGHUP);
+  ASSERT_TRUE(server->log_contains("has the same content as small.sca")) << server->log();
+  auto res = net::http_request("127.0.0.1", server->http_port, "GET", "/v1/avatars", {}, 10s, 1 << 20);
+  ASSERT_TRUE(res);
+  const auto json = nlohmann::json::parse(res->body);
+  EXPECT_EQ(json["avatars"].size(), 1u);
+  ASSERT_EQ(json["duplicates"].size(), 1u);
+  EXPECT_EQ(json["duplicates"][0]["file"], "twin.sca");
+  EXPECT_EQ(json["duplicates"][0]["same_as"], "small.sca");
+}
+
 }  // namespace
 }  // namespace splatcast
