@@ -355,10 +355,10 @@ int run(int argc, char** argv) {
   }
   state.ready = true;
 
-  // Stalled subscribers are found even when no frame arrives to find them.
+  // Stalled subscribers are found even when no frame arrives to find them, and read checks sent.
   asio::steady_timer sweep_timer(io);
   std::function<void()> arm_sweep = [&] {
-    sweep_timer.expires_after(std::chrono::milliseconds(250));
+    sweep_timer.expires_after(std::chrono::milliseconds(100));
     sweep_timer.async_wait([&](boost::system::error_code ec) {
       if (ec) return;
       hub.sweep();

@@ -85,7 +85,14 @@ export class Renderer {
     this.lost = null;
     this.device.lost.then((info) => { this.lost = info.message || 'the GPU device was lost'; });
     this.device.onuncapturederror = (e) => { this.lastError = e.error.message; console.error('webgpu:', e.error.message); };
+    // Setup inside error scopes: a pipeline or buffer the device refuses is named now (the
+    // scope's error is logged like an uncaptured one), not found later as a black canvas.
+    this.device.pushErrorScope('out-of-memory');
+    this.device.pushErrorScope('validation');
     this.init();
+    this.setupChecked = Promise.all([this.device.popErrorScope(), this.device.popErrorScope()]).then((errors) => {
+      for (const e of errors.filter(Boolean)) { this.lastError = e.message; console.error('webgpu (setup):', e.message); }
+    });
   }
 
   init() {
@@ -136,7 +143,8 @@ export class Renderer {
     this.quadTarget = null;
     const S = GPUBufferUsage.STORAGE, C = GPUBufferUsage.COPY_DST;
     this.buffers.params = d.createBuffer({ label: 'raster params', size: PARAMS_BYTES, usage: S | C });
-    this.buffers.counters = d.createBuffer({ label: 'counters', size: COUNTERS_BYTES, usage: S | GPUBufferUsage.INDIRECT | GPUBufferUsage.COPY_SRC });
+    // COPY_DST: the depth range is reset from the CPU every frame (queue.writeBuffer below).
+    this.buffers.counters = d.createBuffer({ label: 'counters', size: COUNTERS_BYTES, usage: S | GPUBufferUsage.INDIRECT | GPUBufferUsage.COPY_SRC | GPUBufferUsage.COPY_DST });
     // Push slots: 0 = scans of offsets, 1..6 = the tile path's radix passes, 7..8 the quads'. They
     // depend only on the pair capacity: written when it changes, not every frame.
     this.push = d.createBuffer({ label: 'push constants', size: PUSH_STRIDE * 9, usage: GPUBufferUsage.UNIFORM | C });

@@ -100,7 +100,7 @@ std::optional<Refusal> decode_client_message(std::span<const std::byte> bytes, s
 std::optional<Refusal> check_client_message(const proto::ClientMessage& message) {
   switch (message.body_case()) {
     case proto::ClientMessage::BODY_NOT_SET:
-      return refuse(proto::ERROR_BAD_MESSAGE, "ClientMessage without a body (join, leave, frame or ping)");
+      return refuse(proto::ERROR_BAD_MESSAGE, "ClientMessage without a body (join, leave, frame, ping or read_check_answer)");
     case proto::ClientMessage::kJoin: {
       const auto& join = message.join();
       if (auto r = check_room_name(join.room())) return r;
@@ -122,6 +122,7 @@ std::optional<Refusal> check_client_message(const proto::ClientMessage& message)
     }
     case proto::ClientMessage::kLeave:
     case proto::ClientMessage::kPing:
+    case proto::ClientMessage::kReadCheckAnswer:
       return std::nullopt;
   }
   return refuse(proto::ERROR_BAD_MESSAGE, "unknown message body");
@@ -143,6 +144,7 @@ std::string_view body_name(const proto::ClientMessage& message) {
     case proto::ClientMessage::kLeave: return "leave";
     case proto::ClientMessage::kFrame: return "frame";
     case proto::ClientMessage::kPing: return "ping";
+    case proto::ClientMessage::kReadCheckAnswer: return "read_check_answer";
     case proto::ClientMessage::BODY_NOT_SET: break;
   }
   return "none";
@@ -159,6 +161,7 @@ std::string_view body_name(const proto::ServerMessage& message) {
     case proto::ServerMessage::kDisconnect: return "disconnect";
     case proto::ServerMessage::kAvatarsChanged: return "avatars_changed";
     case proto::ServerMessage::kBatch: return "batch";
+    case proto::ServerMessage::kReadCheck: return "read_check";
     case proto::ServerMessage::BODY_NOT_SET: break;
   }
   return "none";

@@ -66,6 +66,16 @@ class GrpcConnection final : public Connection {
   }
   void wake() override;
   void abort() override;
+  // A ServerMessage.read_check, queued behind what is due (clients that asked for them, by Join).
+  void send_read_check(uint64_t sequence) override {
+    proto::ServerMessage m;
+    m.mutable_read_check()->set_sequence(sequence);
+    if (outbox().push_control(encode(std::move(m))) == Outbox::Push::kOverflow) {
+      read_probe().withdraw(sequence);
+      return;
+    }
+    wake();
+  }
 
  private:
   std::mutex mu_;
@@ -112,6 +122,7 @@ class SessionReactor final : public grpc::ServerBidiReactor<proto::ClientMessage
       writing_ = true;
       current_ = next;
     }
+    connection_->read_probe().on_write(Clock::now());
     StartWrite(&next->message);
   }
 

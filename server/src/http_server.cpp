@@ -14,6 +14,7 @@
 
 #include <sys/resource.h>
 
+#include <charconv>
 #include <fstream>
 #include <list>
 
@@ -229,7 +230,8 @@ struct HttpServer::Impl {
   std::optional<StaticFiles> static_files;  // the web root, canonical; none: static files answer 404
   tcp::acceptor acceptor;
   uint16_t port = 0;
-  IdleConnections idle;
+  // Shared with the sessions, which may outlive this (their handlers die with the io_context).
+  std::shared_ptr<IdleConnections> idle = std::make_shared<IdleConnections>();
   // Accept failures (out of descriptors): retried after a backoff, reported once a second.
   asio::steady_timer accept_retry;
   std::chrono::milliseconds accept_backoff{0};
@@ -281,8 +283,18 @@ class WsSession final : public Connection {
     // Beast answers pings by itself; each one is charged to the message rate here, and a flood
     // past it ends the connection (a ping cannot be refused one by one). Runs inside a read,
     // which holds the session alive, so `this` is safe.
-    ws_.control_callback([this](websocket::frame_type kind, beast::string_view) {
-      if (kind == websocket::frame_type::ping) server_.hub.on_control_frame(self());
+    // A pong answering our read check (payload "sc:" + its sequence) confirms the peer read all
+    // that was written before that ping.
+    ws_.control_callback([this](websocket::frame_type kind, beast::string_view payload) {
+      if (kind == websocket::frame_type::ping) {
+        server_.hub.on_control_frame(self());
+      } else if (kind == websocket::frame_type::pong && payload.substr(0, 3) == "sc:") {
+        uint64_t sequence = 0;
+        const auto digits = payload.substr(3);
+        if (std::from_chars(digits.data(), digits.data() + digits.size(), sequence).ec == std::errc()) {
+          read_probe().answered(sequence);
+        }
+      }
     });
     ws_.async_accept(request, [self = self()](beast::error_code error) { self->on_accept(error); });
   }
@@ -299,6 +311,22 @@ class WsSession final : public Connection {
     });
   }
 
+  // A read check is a WebSocket ping: browsers and every WebSocket library answer it as they
+  // read up to it. One at a time (Beast allows one ping in flight).
+  void send_read_check(uint64_t sequence) override {
+    asio::post(ws_.get_executor(), [self = self(), sequence] {
+      if (self->finished_ || self->closing_ || self->ping_in_flight_) {
+        self->read_probe().withdraw(sequence);
+        return;
+      }
+      self->ping_in_flight_ = true;
+      self->ws_.async_ping(websocket::ping_data(fmt::format("sc:{}", sequence)), [self](beast::error_code) {
+        self->ping_in_flight_ = false;
+        if (self->close_wanted_) self->start_close();
+      });
+    });
+  }
+
  private:
   std::shared_ptr<WsSession> self() { return std::static_pointer_cast<WsSession>(shared_from_this()); }
 
@@ -308,6 +336,7 @@ class WsSession final : public Connection {
       return;
     }
     opened_ = true;
+    read_probe().enable();
     server_.hub.metrics().ws_connections.fetch_add(1);
     server_.hub.on_open(self());
     spdlog::debug("websocket {}: connected", peer());
@@ -354,6 +383,7 @@ class WsSession final : public Connection {
     }
     if (batch_.empty()) return;
     writing_ = true;
+    read_probe().on_write(Clock::now());
     auto done = [self = self()](beast::error_code ec, size_t) { self->on_write(ec); };
     if (batch_.size() == 1) {
       ws_.async_write(asio::buffer(batch_.front()->bytes), std::move(done));
@@ -407,11 +437,24 @@ class WsSession final : public Connection {
       }
       const auto code = d.reason() == proto::DISCONNECT_SHUTTING_DOWN ? websocket::close_code::going_away
                                                                        : websocket::close_code::try_again_later;
-      ws_.async_close(websocket::close_reason(code, d.message().substr(0, 120)),
-                      [self = self()](beast::error_code) { /* the read loop ends the session */ });
+      close_reason_ = websocket::close_reason(code, d.message().substr(0, 120));
+      close_wanted_ = true;
+      if (!ping_in_flight_) start_close();  // else once the ping is out: one control op at a time
       return;
     }
     pump();
+  }
+
+  // The close handshake, given a second: a peer that does not read never answers it.
+  void start_close() {
+    close_wanted_ = false;
+    ws_.async_close(close_reason_, [self = self()](beast::error_code) { /* the read loop ends the session */ });
+    linger_.expires_after(std::chrono::seconds(1));
+    linger_.async_wait([self = self()](beast::error_code ec) {
+      if (ec || self->finished_) return;
+      boost::system::error_code e;
+      beast::get_lowest_layer(self->ws_).socket().close(e);
+    });
   }
 
   // How much the peer leaves unread: what its shrunken receive window holds, plus what our
@@ -443,6 +486,8 @@ class WsSession final : public Connection {
   std::vector<SharedMessage> batch_;  // the write in flight: one message, or a batch of them
   std::string envelope_;              // a batch's bytes
   bool opened_ = false, writing_ = false, closing_ = false, finished_ = false;
+  bool ping_in_flight_ = false, close_wanted_ = false;  // a read check's ping; a close waiting for it
+  websocket::close_reason close_reason_;
   asio::steady_timer linger_{ws_.get_executor()};
   Clock::time_point last_probe_{};
   uint64_t max_window_ = 0;  // the largest receive window the peer advertised
@@ -453,7 +498,7 @@ class WsSession final : public Connection {
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket&& socket, HttpServer::Impl& server) : server_(server), stream_(std::move(socket)) {
+  HttpSession(tcp::socket&& socket, HttpServer::Impl& server) : server_(server), idle_(server.idle), stream_(std::move(socket)) {
     boost::system::error_code ec;
     const auto ep = stream_.socket().remote_endpoint(ec);
     peer_ = ec ? "?" : fmt::format("{}:{}", ep.address().to_string(), ep.port());
@@ -471,7 +516,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   /// peer holds too many idle ones). Thread-safe.
   void shed() {
     asio::post(stream_.get_executor(), [self = shared_from_this()] {
-      if (!self->idle_) return;  // a request arrived meanwhile: it is served
+      if (!self->waiting_) return;  // a request arrived meanwhile: it is served
       self->shed_ = true;
       beast::error_code ec;
       self->stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
@@ -483,14 +528,14 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
  private:
   void set_idle() {
-    if (idle_) return;
-    idle_handle_ = server_.idle.add(weak_from_this(), peer_address_);
-    idle_ = true;
+    if (waiting_) return;
+    idle_handle_ = idle_->add(weak_from_this(), peer_address_);
+    waiting_ = true;
   }
   void set_busy() {
-    if (!idle_) return;
-    server_.idle.remove(*idle_handle_);
-    idle_ = false;
+    if (!waiting_) return;
+    idle_->remove(*idle_handle_);
+    waiting_ = false;
   }
 
   void read() {
@@ -989,13 +1034,14 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   HttpServer::Impl& server_;
+  std::shared_ptr<IdleConnections> idle_;
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::string peer_;
   std::string peer_address_;
   bool loopback_peer_ = false;
-  bool idle_ = false, shed_ = false;  // waiting for a request (in server_.idle); closed by shed()
+  bool waiting_ = false, shed_ = false;  // waiting for a request (in idle_); closed by shed()
   std::optional<IdleConnections::Handle> idle_handle_;
 };
 
@@ -1024,7 +1070,7 @@ void HttpServer::Impl::on_accepted(tcp::socket socket) {
   auto session = std::make_shared<HttpSession>(std::move(socket), *this);
   // A peer past its idle cap loses its oldest idle connection (one that has waited a second:
   // a burst of honest connects is not an idle hoard).
-  if (options.max_idle_per_peer > 0 && idle.of_peer(session->peer_address()) >= options.max_idle_per_peer) {
+  if (options.max_idle_per_peer > 0 && idle->of_peer(session->peer_address()) >= options.max_idle_per_peer) {
     shed_idle(1, std::chrono::milliseconds(1000), &session->peer_address(), "idle connections per peer");
   }
   session->run();
@@ -1055,7 +1101,7 @@ void HttpServer::Impl::on_accept_error(const beast::error_code& ec) {
 }
 
 size_t HttpServer::Impl::shed_idle(size_t n, std::chrono::milliseconds min_idle, const std::string* peer, const char* why) {
-  auto victims = idle.take_oldest(n, min_idle, peer);
+  auto victims = idle->take_oldest(n, min_idle, peer);
   for (auto& v : victims) v->shed();
   if (!victims.empty()) spdlog::debug("http: closing {} idle connections ({})", victims.size(), why);
   return victims.size();
@@ -1082,7 +1128,10 @@ core::Result<std::unique_ptr<HttpServer>> HttpServer::start(asio::io_context& io
   if (rlimit limit{}; ::getrlimit(RLIMIT_NOFILE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
     impl->descriptor_limit = static_cast<uint64_t>(limit.rlim_cur);
   }
-  impl->hub.metrics().idle_connections_gauge = [impl = impl.get()] { return static_cast<int64_t>(impl->idle.size()); };
+  impl->hub.metrics().idle_connections_gauge = [idle = std::weak_ptr<IdleConnections>(impl->idle)] {
+    auto i = idle.lock();
+    return i ? static_cast<int64_t>(i->size()) : int64_t{0};
+  };
   impl->accept();
   return std::unique_ptr<HttpServer>(new HttpServer(std::move(impl)));
 }

@@ -94,6 +94,9 @@ Handled Hub::dispatch(const std::shared_ptr<Connection>& c, const proto::ClientM
     case proto::ClientMessage::kJoin: return handle_join(c, message.join());
     case proto::ClientMessage::kFrame: return handle_frame(c, message.frame());
     case proto::ClientMessage::kPing: handle_ping(c, message.ping()); return Handled::kAccepted;
+    case proto::ClientMessage::kReadCheckAnswer:
+      c->read_probe().answered(message.read_check_answer().sequence());
+      return Handled::kAccepted;
     case proto::ClientMessage::kLeave: {
       bool joined;
       {
@@ -178,6 +181,7 @@ Handled Hub::handle_join(const std::shared_ptr<Connection>& c, const proto::Join
   const bool publish = !join.avatar_id().empty();
   const bool subscribe = !join.no_subscribe();
   if (join.accept_batches()) c->accepts_batches_.store(true, std::memory_order_relaxed);
+  if (join.answers_read_checks()) c->read_probe().enable();
   if (c->claims_) {
     const TokenClaims& claims = *c->claims_;
     if (!claims.allows_room(room_name)) {
@@ -661,11 +665,91 @@ void Hub::announce_avatars(const proto::AvatarList& avatars) {
 
 void Hub::sweep() {
   const auto now = Clock::now();
-  std::vector<std::shared_ptr<Connection>> slow;
+  // Draining, a peer that does not read is not waited for: its Disconnect is already queued.
+  const auto bound = shutting_down_ ? std::min<Clock::duration>(limits_.slow_timeout, std::chrono::milliseconds(500))
+                                    : Clock::duration(limits_.slow_timeout);
+  const auto check_interval = std::max<Clock::duration>(limits_.slow_timeout / 4, std::chrono::milliseconds(20));
+  std::vector<std::shared_ptr<Connection>> stalled;
+  std::vector<std::pair<std::shared_ptr<Connection>, Clock::duration>> behind;
   for (auto& c : all_connections()) {
-    if (c->outbox().stalled(now, limits_.slow_timeout)) slow.push_back(std::move(c));
+    if (c->outbox().stalled(now, bound)) {
+      stalled.push_back(std::move(c));
+      continue;
+    }
+    ReadProbe& probe = c->read_probe();
+    if (!probe.enabled()) continue;
+    if (const auto b = probe.behind(now); b > bound) {
+      behind.emplace_back(std::move(c), b);
+    } else if (auto sequence = probe.start(now, check_interval)) {
+      c->send_read_check(*sequence);
+    }
   }
-  for (auto& c : slow) disconnect_stalled(c);
+  for (auto& c : stalled) {
+    bool closed;
+    {
+      std::lock_guard lock(c->mu_);
+      closed = c->closed_;
+    }
+    if (closed) {
+      c->abort();  // its Disconnect cannot be written either
+    } else {
+      disconnect_stalled(c);
+    }
+  }
+  for (auto& [c, b] : behind) {
+    bool closed;
+    {
+      std::lock_guard lock(c->mu_);
+      closed = c->closed_;
+    }
+    if (closed) {
+      c->abort();
+      continue;
+    }
+    // The socket still takes writes: the Disconnect goes out ahead of the close.
+    disconnect(c, proto::DISCONNECT_SLOW_CONSUMER,
+               fmt::format("nothing sent in the last {} ms was read (limit {} ms): the connection is not reading",
+                           std::chrono::duration_cast<std::chrono::milliseconds>(b).count(), limits_.slow_timeout.count()),
+               false);
+  }
+}
+
+void ReadProbe::on_write(Clock::time_point now) {
+  if (!enabled()) return;
+  std::lock_guard lock(mu_);
+  if (!oldest_) oldest_ = now;
+  if (out_ && !after_check_) after_check_ = now;
+}
+
+std::optional<uint64_t> ReadProbe::start(Clock::time_point now, Clock::duration interval) {
+  std::lock_guard lock(mu_);
+  if (out_ || !oldest_ || now - sent_ < interval) return std::nullopt;
+  out_ = true;
+  after_check_.reset();
+  sent_ = now;
+  return ++sequence_;
+}
+
+bool ReadProbe::answered(uint64_t sequence) {
+  std::lock_guard lock(mu_);
+  if (!out_ || sequence != sequence_) return false;
+  out_ = false;
+  oldest_ = after_check_;
+  after_check_.reset();
+  return true;
+}
+
+void ReadProbe::withdraw(uint64_t sequence) {
+  std::lock_guard lock(mu_);
+  if (!out_ || sequence != sequence_) return;
+  out_ = false;
+  after_check_.reset();
+  sent_ = {};
+}
+
+Clock::duration ReadProbe::behind(Clock::time_point now) const {
+  std::lock_guard lock(mu_);
+  return oldest_ ? now - *oldest_ : Clock::duration::zero();
 }
 
 // ---- recordings ----------------------------------------------------------------------------------

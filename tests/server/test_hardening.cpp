@@ -337,7 +337,7 @@ TEST(Hardening, SubscriberThatNeverReadsIsFoundByItsUnreadBytes) {
   reader.join();
   ASSERT_TRUE(detected) << server->log();
   EXPECT_LT(seconds, 20.0) << "the ping timeout (30 s) would have found it first";
-  EXPECT_TRUE(server->log_contains("sent but not read")) << server->log();
+  EXPECT_TRUE(server->log_contains("is not reading")) << server->log();
   EXPECT_FALSE((*good)->closed());
   // The Disconnect went out ahead of the close: the reader finds it behind the frames it left.
   (*idle)->set_reading(true);

@@ -398,5 +398,101 @@ TEST(Reliability, DuplicateAvatarFilesAreListed) {
   EXPECT_EQ(json["duplicates"][0]["same_as"], "small.sca");
 }
 
+
+// ---- 4. viewers that stop reading, cut by time ---------------------------------------------------
+
+// A viewer over `transport` joins, reads for a second, stops reading while a 30 Hz publisher goes on:
+// the Disconnect(SLOW_CONSUMER) it finds when it reads again, and the seconds the cut took.
+std::pair<std::optional<proto::ServerMessage>, double> stop_reading_at_30hz(const std::string& transport) {
+  auto server = ServerProcess::start("stall-" + transport, {});
+  if (!server || !server->http_port) return {std::nullopt, -1};
+  Publisher pub(server->http_port, "stall", 30);
+  auto viewer = transport == "grpc" ? net::connect_grpc("127.0.0.1", server->grpc_port, {})
+                                    : net::connect_websocket("127.0.0.1", server->http_port, {});
+  auto other = net::connect_websocket("127.0.0.1", server->http_port, {});
+  if (!viewer || !other || !join(**viewer, "stall") || !join(**other, "stall")) return {std::nullopt, -1};
+  std::atomic<bool> stop{false};
+  std::thread reader([&] {
+    while (!stop) (void)(*other)->receive(50ms);
+  });
+  const auto until = std::chrono::steady_clock::now() + 1s;
+  while (std::chrono::steady_clock::now() < until) (void)(*viewer)->receive(50ms);
+  (*viewer)->set_reading(false);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (metric(server->http_port, "splatcast_slow_disconnects_total") < 1 && std::chrono::steady_clock::now() - t0 < 20s) {
+    std::this_thread::sleep_for(20ms);
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stop = true;
+  reader.join();
+  EXPECT_FALSE((*other)->closed()) << "the reading viewer was cut too";
+  EXPECT_TRUE(server->log_contains("is not reading")) << server->log().substr(0, 3000);
+  (*viewer)->set_reading(true);
+  return {net::receive_until(**viewer, proto::ServerMessage::kDisconnect, 10s), seconds};
+}
+
+TEST(Reliability, WebSocketViewerThatStopsReadingAt30HzIsCutWithin2Seconds) {
+  auto [d, seconds] = stop_reading_at_30hz("websocket");
+  ASSERT_GE(seconds, 0);
+  EXPECT_LT(seconds, 2.6) << "cut by time behind (2 s) plus the sweep, not by 64 KiB of bytes (14 s at 30 Hz)";
+  EXPECT_GT(seconds, 1.0) << "a viewer that read a second ago is not behind";
+  ASSERT_TRUE(d) << "the Disconnect went out ahead of the close";
+  EXPECT_EQ(d->disconnect().reason(), proto::DISCONNECT_SLOW_CONSUMER);
+  std::printf("websocket viewer that stopped reading at 30 Hz: cut after %.2f s\n", seconds);
+}
+
+TEST(Reliability, GrpcViewerThatStopsReadingAt30HzGetsTheDisconnect) {
+  auto [d, seconds] = stop_reading_at_30hz("grpc");
+  ASSERT_GE(seconds, 0);
+  EXPECT_LT(seconds, 2.6);
+  ASSERT_TRUE(d) << "a Disconnect message, not only a CANCELLED status";
+  EXPECT_EQ(d->disconnect().reason(), proto::DISCONNECT_SLOW_CONSUMER);
+  std::printf("grpc viewer that stopped reading at 30 Hz: cut after %.2f s\n", seconds);
+}
+
+// A viewer that reads slowly but keeps up (a 300 ms stall now and then) is not behind.
+TEST(Reliability, ViewerWithShortStallsIsNotCut) {
+  auto server = ServerProcess::start("short-stalls", {});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  Publisher pub(server->http_port, "stalls", 60);
+  auto viewer = net::connect_websocket("127.0.0.1", server->http_port, {});
+  ASSERT_TRUE(viewer);
+  ASSERT_TRUE(join(**viewer, "stalls")->has_welcome());
+  for (int i = 0; i < 8; ++i) {
+    (*viewer)->set_reading(false);
+    std::this_thread::sleep_for(300ms);
+    (*viewer)->set_reading(true);
+    const auto until = std::chrono::steady_clock::now() + 200ms;
+    while (std::chrono::steady_clock::now() < until) (void)(*viewer)->receive(20ms);
+  }
+  EXPECT_FALSE((*viewer)->closed()) << (*viewer)->close_reason();
+  EXPECT_EQ(metric(server->http_port, "splatcast_slow_disconnects_total"), 0);
+}
+
+// SIGTERM does not wait the whole drain for a viewer that does not read.
+TEST(Reliability, ShutdownDoesNotWaitForAViewerThatDoesNotRead) {
+  auto server = ServerProcess::start("drain-stalled", {"--slow-timeout-ms", "60000"});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  Publisher pub(server->http_port, "drain", 60);
+  auto reader = net::connect_websocket("127.0.0.1", server->http_port, {});
+  auto stalled = net::connect_websocket("127.0.0.1", server->http_port, {});
+  ASSERT_TRUE(reader && stalled);
+  ASSERT_TRUE(join(**reader, "drain")->has_welcome());
+  ASSERT_TRUE(join(**stalled, "drain")->has_welcome());
+  (*stalled)->set_reading(false);
+  std::atomic<bool> stop{false};
+  std::thread t([&] {
+    while (!stop) (void)(*reader)->receive(50ms);
+  });
+  std::this_thread::sleep_for(1500ms);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(server->terminate(15s), 0);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stop = true;
+  t.join();
+  EXPECT_LT(seconds, 2.5) << "the drain waited for the stalled viewer (it waited 5 s)";
+  std::printf("SIGTERM with a viewer that does not read: exited after %.2f s\n", seconds);
+}
+
 }  // namespace
 }  // namespace splatcast

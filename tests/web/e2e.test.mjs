@@ -256,3 +256,19 @@ test('without WebGPU the page says so', async () => {
     await plain.close();
   }
 });
+
+// Last: no page of this file logged a WebGPU validation or out-of-memory error (uncaptured, or in
+// the setup's error scopes) or an error the tests above did not provoke on purpose.
+test('no page logged a WebGPU error or an unexpected console error', () => {
+  const expected = [
+    /model .* (hash|SHA-256)|does not hash|integrity/i,   // (d): the model damaged in transit
+    /token|401|403|unauthori[sz]ed|not allowed|another room|for room/i,  // the refused tokens
+    /WebSocket connection to .* failed|ERR_CONNECTION_REFUSED|reconnect/i,  // (e): the restart
+    /Failed to load resource: the server responded with a status of (401|403|404)/i,
+  ];
+  const errors = logs.filter((l) => l.startsWith('[console.error]') || l.startsWith('[pageerror]'));
+  const webgpu = errors.filter((l) => /webgpu/i.test(l));
+  assert.deepEqual(webgpu, [], `WebGPU errors:\n${webgpu.join('\n')}`);
+  const unexpected = errors.filter((l) => !expected.some((re) => re.test(l)));
+  assert.deepEqual(unexpected, [], `unexpected console errors:\n${unexpected.join('\n')}`);
+});

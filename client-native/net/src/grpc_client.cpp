@@ -45,7 +45,17 @@ class GrpcClient final : public SessionClient {
   core::Status send(const proto::ClientMessage& message) override {
     std::lock_guard lock(write_mu_);
     if (half_closed_ || queue_.closed()) return core::make_error("grpc: closed ({})", queue_.reason());
-    if (!stream_->Write(message)) return core::make_error("grpc: the server ended the call");
+    bool written;
+    if (message.has_join() && !message.join().answers_read_checks()) {
+      // This client answers read checks as it reads them (read_loop): the server can then tell
+      // by time, at any frame rate, when it stops reading.
+      proto::ClientMessage join = message;
+      join.mutable_join()->set_answers_read_checks(true);
+      written = stream_->Write(join);
+    } else {
+      written = stream_->Write(message);
+    }
+    if (!written) return core::make_error("grpc: the server ended the call");
     return core::ok_status();
   }
 
@@ -87,6 +97,13 @@ class GrpcClient final : public SessionClient {
       }
       if (!stream_->Read(&m)) break;
       bytes_received_ += m.ByteSizeLong();
+      if (m.has_read_check()) {  // answered here, as it is read; not handed to the caller
+        proto::ClientMessage answer;
+        answer.mutable_read_check_answer()->set_sequence(m.read_check().sequence());
+        std::lock_guard lock(write_mu_);
+        if (!half_closed_) stream_->Write(answer);
+        continue;
+      }
       queue_.push(m);
     }
     const grpc::Status status = stream_->Finish();

@@ -68,6 +68,39 @@ enum class Handled {
 
 class Hub;
 
+// Whether a peer reads what it is sent, in time (DESIGN §7: "a subscriber that stays behind past a
+// bound is disconnected"). A transport that can make its peer confirm a read — a WebSocket ping,
+// answered by a pong once the peer's WebSocket has read up to it; a ServerMessage.read_check on
+// gRPC — notes each write it starts, sends a check now and then, and notes the answer: whatever was
+// written before an answered check has been read. The hub's sweep cuts a connection whose oldest
+// unconfirmed write has waited past the slow timeout, at any frame rate (bytes unread would take
+// 14 s to pile up at 30 Hz). Thread-safe.
+class ReadProbe {
+ public:
+  void enable() { enabled_.store(true, std::memory_order_relaxed); }
+  bool enabled() const { return enabled_.load(std::memory_order_relaxed); }
+  /// A write starts now.
+  void on_write(Clock::time_point now);
+  /// The sequence of a check to send now: writes wait for confirmation, no check is out, and the
+  /// last went out at least `interval` ago.
+  std::optional<uint64_t> start(Clock::time_point now, Clock::duration interval);
+  /// The peer answered check `sequence`; false (ignored) for anything but the check that is out.
+  bool answered(uint64_t sequence);
+  /// Check `sequence` could not be sent: none is out, and the next may start at once.
+  void withdraw(uint64_t sequence);
+  /// How long the oldest write not yet confirmed has waited; zero when all are.
+  Clock::duration behind(Clock::time_point now) const;
+
+ private:
+  std::atomic<bool> enabled_{false};
+  mutable std::mutex mu_;
+  std::optional<Clock::time_point> oldest_;       // the oldest unconfirmed write
+  std::optional<Clock::time_point> after_check_;  // the first write after the check that is out
+  bool out_ = false;
+  uint64_t sequence_ = 0;
+  Clock::time_point sent_{};
+};
+
 class Connection : public std::enable_shared_from_this<Connection> {
  public:
   /// `claims` is empty in the open (tokenless, loopback-only) mode.
@@ -85,6 +118,12 @@ class Connection : public std::enable_shared_from_this<Connection> {
   virtual void wake() = 0;
   /// Close now without draining the outbox (a peer that does not read). Thread-safe.
   virtual void abort() = 0;
+  /// Sends read check `sequence` (see ReadProbe) if the transport has one. Thread-safe; must not
+  /// call into the hub synchronously.
+  virtual void send_read_check(uint64_t sequence) { (void)sequence; }
+
+  /// Read confirmation: enabled by transports (or a Join) that can ask the peer to confirm.
+  ReadProbe& read_probe() { return read_probe_; }
 
   /// After each completed write: progress for stall detection, counters, latency.
   void written(const Encoded& message, Metrics& metrics);
@@ -102,6 +141,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
   const uint64_t id_;
   Outbox outbox_;
   std::atomic<bool> accepts_batches_{false};
+  ReadProbe read_probe_;
 
   // Hub state, guarded by mu_.
   std::mutex mu_;
@@ -146,7 +186,9 @@ class Hub final : public BusSink {
 
   /// Sends every connection a Disconnect(SHUTTING_DOWN); transports close after writing it.
   void shutdown(std::string_view message);
-  /// Disconnects connections whose write has been stuck past the slow timeout. Call periodically.
+  /// Disconnects connections whose write has been stuck past the slow timeout, or whose peer has
+  /// not confirmed reading for that long, and sends read checks that are due. Call periodically
+  /// (every 100 ms: the cut comes within slow_timeout plus that).
   void sweep();
   /// A transport measured that its peer leaves `unread` bytes unread (sent, not taken off its
   /// socket) at `now`; past max_unread_bytes for slow_timeout the connection is a slow consumer.
