@@ -298,14 +298,59 @@ export function retargetBvh(bvh, targetRest) {
   let leftRaw = sub(restOf(1), restOf(2));
   if (len(upRaw) < 1e-9 || len(leftRaw) < 1e-9 || !upRaw.every(Number.isFinite)) throw new BvhError('bvh retarget: degenerate rest pose (the legs, feet and head coincide)');
   const up = snapToAxis(upRaw);
-  const upS = up.axis;
+  let upS = up.axis;
   leftRaw = sub(leftRaw, scaled(upS, dot(leftRaw, upS)));
   if (len(leftRaw) < 1e-9) throw new BvhError('bvh retarget: degenerate rest pose (the upper legs lie along the up axis)');
   const left = snapToAxis(leftRaw);
-  const leftS = left.snapped && Math.abs(dot(left.axis, upS)) <= 1e-9 ? left.axis : unit(leftRaw);
+  let leftS = left.snapped && Math.abs(dot(left.axis, upS)) <= 1e-9 ? left.axis : unit(leftRaw);
   if (!up.snapped || !left.snapped) {
     const u = unit(upRaw);
     warnings.push(`low confidence: the rig's up (${u.map((x) => x.toFixed(2)).join(', ')}) or left is more than 30° from every axis`);
+  }
+
+  // The source world's rotations and positions at frame f (every joint).
+  const global = new Array(nj), position = new Array(nj);
+  const forwardKinematics = (f) => {
+    const base = f * bvh.channelsPerFrame;
+    for (let i = 0; i < nj; i++) {
+      const j = bvh.joints[i];
+      let local = I3();
+      const t = [...j.offset];
+      j.channels.forEach((ch, c) => {
+        const v = bvh.motion[base + j.first + c];
+        if (ch < 3) t[ch] = v;
+        else local = mul(local, axisRot(ch - 3, v));
+      });
+      if (j.parent < 0) {
+        global[i] = local;
+        position[i] = t;
+      } else {
+        global[i] = mul(global[j.parent], local);
+        position[i] = add(position[j.parent], mv(global[j.parent], t));
+      }
+    }
+  };
+  // Up as the body moves (feet to head over up to 200 frames, snapped): where it disagrees with
+  // the rest pose's, the rest lies and the motion decides; left from the hips at the first frame.
+  if (bvh.frames > 0) {
+    let upSum = [0, 0, 0], leftFirst = [0, 0, 0];
+    const at = (s) => position[src[s]];
+    const step = Math.max(1, Math.floor(bvh.frames / 200));
+    for (let f = 0; f < bvh.frames; f += step) {
+      forwardKinematics(f);
+      const bottomNow = haveFeet ? scaled(add(at(7), at(8)), 0.5) : at(0);
+      const u = sub(at(15), bottomNow);
+      if (len(u) > 1e-9 && u.every(Number.isFinite)) upSum = add(upSum, unit(u));
+      if (f === 0) leftFirst = sub(at(1), at(2));
+    }
+    const moving = len(upSum) > 1e-9 ? snapToAxis(upSum) : { axis: upS, snapped: false };
+    const leftFlat = sub(leftFirst, scaled(moving.axis, dot(leftFirst, moving.axis)));
+    if (moving.snapped && dot(moving.axis, upS) < 0.5 && leftFlat.every(Number.isFinite) && len(leftFlat) > 1e-9) {
+      warnings.push(`the rest pose lies along ${axisName(upS)} but the motion stands along ${axisName(moving.axis)}: up and facing taken from the motion (feet lowest, head highest over the clip; the hips at the first frame)`);
+      upS = moving.axis;
+      const l = snapToAxis(leftFlat);
+      leftS = l.snapped && Math.abs(dot(l.axis, upS)) <= 1e-9 ? l.axis : unit(leftFlat);
+    }
   }
   const fwd = cross(leftS, upS);
   // w maps the source basis (columns left, up, forward) onto +X, +Y, +Z: its rows are those vectors.
@@ -358,29 +403,11 @@ export function retargetBvh(bvh, targetRest) {
   if (unmapped.length) warnings.push(`joints unmapped (they follow their parent): ${unmapped.join(', ')}`);
 
   const frames = [];
-  const global = new Array(nj), position = new Array(nj);
   let firstRoot = [0, 0, 0];
   let absoluteHeight = true;
   const pelvisHeight = tgt(0)[1];
   for (let f = 0; f < bvh.frames; f++) {
-    const base = f * bvh.channelsPerFrame;
-    for (let i = 0; i < nj; i++) {
-      const j = bvh.joints[i];
-      let local = I3();
-      const t = [...j.offset];
-      j.channels.forEach((ch, c) => {
-        const v = bvh.motion[base + j.first + c];
-        if (ch < 3) t[ch] = v;
-        else local = mul(local, axisRot(ch - 3, v));
-      });
-      if (j.parent < 0) {
-        global[i] = local;
-        position[i] = t;
-      } else {
-        global[i] = mul(global[j.parent], local);
-        position[i] = add(position[j.parent], mv(global[j.parent], t));
-      }
-    }
+    forwardKinematics(f);
     const rootPos = scaled(mv(w, position[pelvis]), scale);
     if (f === 0) {
       firstRoot = rootPos;

@@ -369,7 +369,8 @@ Mat3d align_frames(const Vec3d& from_primary, const Vec3d& from_secondary, const
 
 }  // namespace
 
-Result<RigRetarget> RigRetarget::create(std::span<const BvhJoint> joints, std::span<const float> target_rest, BvhRetargetReport* report) {
+Result<RigRetarget> RigRetarget::create(std::span<const BvhJoint> joints, std::span<const float> target_rest, BvhRetargetReport* report,
+                                        const std::optional<World>& world) {
   if (target_rest.size() != 3 * kNumJoints) return make_error("bvh retarget: target skeleton needs {} joints", kNumJoints);
   const size_t nj = joints.size();
   std::vector<NameInfo> names(nj);
@@ -476,7 +477,11 @@ Result<RigRetarget> RigRetarget::create(std::span<const BvhJoint> joints, std::s
     return make_error("bvh retarget: degenerate rest pose (the legs, feet and head coincide)");
   }
   bool up_snapped = false, left_snapped = false;
-  const Vec3d up_s = snap_to_axis(up_raw, up_snapped);
+  const Vec3d up_s = world ? world->up : snap_to_axis(up_raw, up_snapped);
+  if (world) {
+    up_snapped = true;
+    left_raw = world->left;
+  }
   left_raw -= left_raw.dot(up_s) * up_s;
   if (left_raw.norm() < 1e-9) return make_error("bvh retarget: degenerate rest pose (the upper legs lie along the up axis)");
   Vec3d left_s = snap_to_axis(left_raw, left_snapped);
@@ -641,9 +646,9 @@ Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> tar
   seq.frames.resize(bvh.frame_count);
   std::vector<Mat3d> rotation(nj);
   std::vector<Vec3d> translation(nj);
-  for (size_t f = 0; f < bvh.frame_count; ++f) {
+  // A joint's translation is its offset, or the values of its position channels where it has them.
+  auto read_frame = [&](size_t f) {
     const float* values = &bvh.motion[f * bvh.channels_per_frame];
-    // A joint's translation is its offset, or the values of its position channels where it has them.
     for (size_t i = 0; i < nj; ++i) {
       const auto& j = bvh.joints[i];
       rotation[i] = Mat3d::Identity();
@@ -658,6 +663,62 @@ Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> tar
         }
       }
     }
+  };
+
+  // Up as the body moves: from the feet (or the pelvis) to the head, over up to 200 frames spread
+  // over the clip, snapped to an axis. Where it disagrees with the rest pose's up, the rest pose
+  // lies (some exporters' zero-rotation rest has every bone along a joint axis) and the motion
+  // decides; left then comes from the hips at the first frame.
+  if (bvh.frame_count > 0) {
+    std::vector<Vec3d> world(nj);
+    std::vector<Mat3d> global(nj);
+    auto forward_kinematics = [&] {
+      for (size_t i = 0; i < nj; ++i) {
+        const int p = bvh.joints[i].parent;
+        if (p < 0) {
+          global[i] = rotation[i];
+          world[i] = translation[i];
+        } else {
+          global[i] = global[static_cast<size_t>(p)] * rotation[i];
+          world[i] = world[static_cast<size_t>(p)] + global[static_cast<size_t>(p)] * translation[i];
+        }
+      }
+    };
+    auto at = [&](int smplx) { return world[static_cast<size_t>(rig->source_of(smplx))]; };
+    const bool have_feet = rig->source_of(7) >= 0 && rig->source_of(8) >= 0;
+    Vec3d up_sum = Vec3d::Zero(), left_first = Vec3d::Zero();
+    const size_t step = std::max<size_t>(1, bvh.frame_count / 200);
+    for (size_t f = 0; f < bvh.frame_count; f += step) {
+      read_frame(f);
+      forward_kinematics();
+      const Vec3d bottom = have_feet ? Vec3d(0.5 * (at(7) + at(8))) : at(0);
+      const Vec3d up = at(15) - bottom;
+      if (up.norm() > 1e-9 && up.allFinite()) up_sum += up.normalized();
+      if (f == 0) left_first = at(1) - at(2);
+    }
+    bool snapped = false;
+    const Vec3d moving_up = up_sum.norm() > 1e-9 ? snap_to_axis(up_sum, snapped) : rig->source_up();
+
+    if (snapped && moving_up.dot(rig->source_up()) < 0.5 && left_first.allFinite() &&
+        (left_first - left_first.dot(moving_up) * moving_up).norm() > 1e-9) {
+      bool left_snapped = false;
+      Vec3d left = left_first - left_first.dot(moving_up) * moving_up;
+      const Vec3d left_s = snap_to_axis(left, left_snapped);
+      if (left_snapped && std::fabs(left_s.dot(moving_up)) < 1e-9) left = left_s;
+      const std::string rest_up = axis_name(rig->source_up());
+      auto upright = RigRetarget::create(bvh.joints, target_rest, report, RigRetarget::World{moving_up, left.normalized()});
+      if (!upright) return upright.error();
+      rig = std::move(upright);
+      if (report) {
+        report->warnings.push_back(fmt::format("the rest pose lies along {} but the motion stands along {}: up and facing taken from the "
+                                               "motion (feet lowest, head highest over the clip; the hips at the first frame)",
+                                               rest_up, axis_name(moving_up)));
+      }
+    }
+  }
+
+  for (size_t f = 0; f < bvh.frame_count; ++f) {
+    read_frame(f);
     auto pose = rig->pose(rotation, translation);
     if (!pose) return make_error("bvh retarget: frame {}: {}", f, pose.message());
     seq.frames[f] = *pose;

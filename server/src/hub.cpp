@@ -684,26 +684,27 @@ void Hub::sweep() {
       c->send_read_check(*sequence);
     }
   }
+  // A connection already told to go (its Disconnect queued) gets one more slow timeout to take
+  // it (none while draining), then is closed without it.
+  const auto grace = shutting_down_ ? Clock::duration::zero() : Clock::duration(limits_.slow_timeout);
+  auto closed_long_enough = [&](Connection& c, Clock::duration waited) {
+    std::lock_guard lock(c.mu_);
+    return c.closed_ && waited > bound + grace;
+  };
+  auto is_closed = [](Connection& c) {
+    std::lock_guard lock(c.mu_);
+    return c.closed_;
+  };
   for (auto& c : stalled) {
-    bool closed;
-    {
-      std::lock_guard lock(c->mu_);
-      closed = c->closed_;
-    }
-    if (closed) {
-      c->abort();  // its Disconnect cannot be written either
-    } else {
+    if (!is_closed(*c)) {
       disconnect_stalled(c);
+    } else if (c->outbox().stalled(now, bound + grace)) {
+      c->abort();  // its Disconnect cannot be written either
     }
   }
   for (auto& [c, b] : behind) {
-    bool closed;
-    {
-      std::lock_guard lock(c->mu_);
-      closed = c->closed_;
-    }
-    if (closed) {
-      c->abort();
+    if (is_closed(*c)) {
+      if (closed_long_enough(*c, b)) c->abort();
       continue;
     }
     // The socket still takes writes: the Disconnect goes out ahead of the close.

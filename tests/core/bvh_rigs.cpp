@@ -73,6 +73,8 @@ std::vector<RigVariant> rig_variants() {
                RigTrajectory::kWithHeading, RigRest::kArmsDownBent, 0, "YXZ"});
   v.push_back({"Thigh.L_arms-down-bent_tilted-pelvis_Z-up_m", RigNaming::kBlender, "", true, 1.0, RigTrajectory::kNone,
                RigRest::kArmsDownBent, 15, "ZXY"});
+  v.push_back({"lying-rest_legs-along-X_trajectory-heading_6-channels_cm", RigNaming::kMixamo, "", false, 100.0,
+               RigTrajectory::kWithHeading, RigRest::kTPose, 0, "ZXY", true, true});
   return v;
 }
 
@@ -123,12 +125,19 @@ BuiltRig build_rig(const RigVariant& v, const core::PoseSequence& motion, std::s
     direction[19] = Vec3d(-0.15, -0.55, 0.82).normalized();
   }
   std::array<Mat3d, 22> rest_rotation;
+  // A lying rest: up the body becomes +X (−90° about Z).
+  const Mat3d lie = v.lying_rest ? axis_rotation('Z', -kPi / 2) : Mat3d::Identity();
   for (int j = 0; j < 22; ++j) {
     const int parent = parents[static_cast<size_t>(j)];
     const Mat3d inherited = parent < 0 ? Mat3d::Identity() : rest_rotation[static_cast<size_t>(parent)];
     const int child = kChild[j];
     if (j == 0) {
-      rest_rotation[0] = axis_rotation('X', v.pelvis_tilt_degrees * kPi / 180.0);  // tilted forward
+      rest_rotation[0] = lie * axis_rotation('X', v.pelvis_tilt_degrees * kPi / 180.0);  // tilted forward
+    } else if (parent == 0 && v.lying_rest) {
+      // The spine turned onto +X; the legs, pointing down, onto +X as well. Their children follow.
+      const Vec3d bone = (joint(child) - joint(j)).normalized();
+      const Mat3d onto = j == 3 ? lie : Mat3d(lie * axis_rotation('Z', kPi));
+      rest_rotation[static_cast<size_t>(j)] = Eigen::Quaterniond::FromTwoVectors(bone, onto * bone).toRotationMatrix();
     } else if (parent == 0) {
       rest_rotation[static_cast<size_t>(j)] = Mat3d::Identity();  // only the pelvis leans: legs and spine stand upright
     } else if (j == 9 || child < 0) {
@@ -163,7 +172,7 @@ BuiltRig build_rig(const RigVariant& v, const core::PoseSequence& motion, std::s
     text += in + (root_like && !trajectory ? "ROOT " : "JOINT ") + name(j) + "\n" + in + "{\n";
     const Vec3d off = j == 0 ? (trajectory ? Vec3d(units * (world * Vec3d(0, joint(0).y(), 0))) : Vec3d::Zero()) : offset(j);
     text += in + "  OFFSET " + fmt3(off) + "\n";
-    text += in + (root_like ? "  CHANNELS 6 Xposition Yposition Zposition " : "  CHANNELS 3 ") + rot_channels + "\n";
+    text += in + (root_like || v.six_channels ? "  CHANNELS 6 Xposition Yposition Zposition " : "  CHANNELS 3 ") + rot_channels + "\n";
     bool leaf = true;
     for (int c = 1; c < 22; ++c) {
       if (parents[static_cast<size_t>(c)] == j) {
@@ -214,7 +223,9 @@ BuiltRig build_rig(const RigVariant& v, const core::PoseSequence& motion, std::s
     std::function<void(int)> rotations = [&](int j) {
       for (int c = 1; c < 22; ++c) {
         if (parents[static_cast<size_t>(c)] != j) continue;
-        line += " " + fmt3(euler_degrees(gs[static_cast<size_t>(j)].transpose() * gs[static_cast<size_t>(c)], v.rotation_order));
+        line += " ";
+        if (v.six_channels) line += fmt3(offset(c)) + " ";  // the position channels hold the offset
+        line += fmt3(euler_degrees(gs[static_cast<size_t>(j)].transpose() * gs[static_cast<size_t>(c)], v.rotation_order));
         rotations(c);
       }
     };

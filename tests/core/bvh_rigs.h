@@ -27,6 +27,10 @@ struct RigVariant {
   RigRest rest = RigRest::kTPose;
   double pelvis_tilt_degrees = 0;      // the rest pelvis tilted forward about its left axis
   std::string rotation_order = "ZXY";  // channel order, as in the file
+  // The zero-rotation rest lies: every bone from the hips up along +X, the legs along +X too (as
+  // some Maya and MotionBuilder exports), while the hips' offset and the rotations stand it up.
+  bool lying_rest = false;
+  bool six_channels = false;           // every joint carries position channels (its offset)
 };
 
 /// For test names: the label.

@@ -52,7 +52,10 @@ TEST_P(RigVariants, GiveBackTheKnownMotion) {
   // What the report says of the rig.
   EXPECT_EQ(bvh->joints[static_cast<size_t>(report.source_of_joint[0])].name.find("Trajectory"), std::string::npos);
   EXPECT_EQ(report.above_pelvis.size(), variant.trajectory == test::RigTrajectory::kNone ? 0u : 1u);
-  const bool t_pose = variant.rest == test::RigRest::kTPose && variant.pelvis_tilt_degrees == 0;
+  const bool t_pose = variant.rest == test::RigRest::kTPose && variant.pelvis_tilt_degrees == 0 && !variant.lying_rest;
+  bool warned_lying = false;
+  for (const auto& w : report.warnings) warned_lying = warned_lying || w.find("the rest pose lies along") != std::string::npos;
+  EXPECT_EQ(warned_lying, variant.lying_rest);
   bool warned_rest = false;
   for (const auto& w : report.warnings) warned_rest = warned_rest || w.find("not a T-pose") != std::string::npos;
   EXPECT_EQ(warned_rest, !t_pose);

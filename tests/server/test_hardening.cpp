@@ -306,9 +306,9 @@ TEST(Hardening, PublishSummaryCountsEveryFrameOnce) {
 
 // ---- consumers that never read -----------------------------------------------------------------
 
-TEST(Hardening, SubscriberThatNeverReadsIsFoundByItsUnreadBytes) {
+TEST(Hardening, SubscriberThatNeverReadsIsFoundBeforeItsWritesStall) {
   // Default socket buffers on both sides: the kernel would absorb hundreds of kilobytes before a
-  // write stalls; the unread bytes give it away first.
+  // write stalls; the unanswered read checks (and the unread bytes) give it away first.
   auto server = ServerProcess::start("never-reads", {"--rate", "5000"});
   ASSERT_TRUE(server && server->http_port) << server->log();
   auto idle = net::connect_websocket("127.0.0.1", server->http_port, {});

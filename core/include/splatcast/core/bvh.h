@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <cstdint>
 #include <filesystem>
 #include <span>
@@ -65,8 +66,18 @@ class RigRetarget {
  public:
   /// `joints`: parents before children, their offsets the rest pose (every rotation zero);
   /// channels are not read. Refuses what retarget_bvh refuses.
+  /// `world`: the source world's up and left (unit vectors, found from the motion), when the rest
+  /// offsets do not give them (a rig whose rest pose lies down); else they come from the rest.
+  struct World {
+    Vec3d up, left;
+  };
   static Result<RigRetarget> create(std::span<const BvhJoint> joints, std::span<const float> target_rest,
-                                    BvhRetargetReport* report = nullptr);
+                                    BvhRetargetReport* report = nullptr, const std::optional<World>& world = std::nullopt);
+
+  /// The source world's up as the rest pose gives it (the basis's second axis).
+  Vec3d source_up() const { return w_.row(1).transpose(); }
+  /// The BVH joint read as SMPL-X joint `smplx` (0..21), -1 when none.
+  int source_of(int smplx) const { return src_[static_cast<size_t>(smplx)]; }
 
   /// One frame from each source joint's local rotation and its translation from its parent
   /// (the rest offset, or where a moving joint is). The first frame fixes the floor origin
@@ -101,6 +112,9 @@ class RigRetarget {
 /// is the composed translation of every joint above and including it, up and forward come from
 /// the skeleton (head above the feet, left from the legs' sides), snapped to the nearest axis,
 /// and rest-pose differences (an A-pose, arms down, a tilted pelvis) are corrected per bone.
+/// Where the motion disagrees with the rest pose about up (a rig whose zero-rotation rest lies
+/// along a joint axis while its hierarchy and rotations stand it upright), the motion decides:
+/// up from the feet to the head over the clip, left from the hips at the first frame.
 /// Refuses a rig whose legs (both upper legs), head or spine cannot be found.
 Result<PoseSequence> retarget_bvh(const BvhFile& bvh, std::span<const float> target_rest,
                                   BvhRetargetReport* report = nullptr);
