@@ -70,8 +70,9 @@ usage: splatcast-server [flags]
   --demo-rate HZ          demo frames per second (default 30)
   --max-message-bytes N   largest client message (default 4096)
   --rate N                client messages per second per connection (default 240; burst 2x)
-  --slow-timeout-ms N     disconnect a subscriber whose write waits this long, or that leaves more
-                          than --max-unread-bytes unread this long (default 2000)
+  --slow-timeout-ms N     disconnect a subscriber that has not read what it was sent for this long:
+                          told by read checks (WebSocket pings; gRPC clients that answer them), a
+                          write that waits, or more than --max-unread-bytes unread (default 2000)
   --max-unread-bytes N    bytes a WebSocket peer may leave sent but unread (default 65536)
   --max-room-participants N                                        (default 4096)
   --roster-watchers N     watchers (participants publishing nothing) on a room's roster per node;

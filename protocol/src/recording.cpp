@@ -255,8 +255,14 @@ void RecordingWriter::append(RecordType type, int64_t time_us, const google::pro
       return;
     }
     frames_.fetch_add(1);
+    if (const auto* frame = dynamic_cast<const proto::PoseFrame*>(&message)) streams_.insert(frame->stream_id());
   }
   queue_ += record;
+}
+
+uint32_t RecordingWriter::streams() const {
+  std::lock_guard lock(mu_);
+  return static_cast<uint32_t>(streams_.size());
 }
 
 void RecordingWriter::run() {

@@ -30,7 +30,7 @@ CallAuth authenticate(grpc::CallbackServerContext* context, const std::optional<
   std::string token;
   if (it != md.end()) {
     const std::string_view value(it->second.data(), it->second.size());
-    if (value.substr(0, 7) == "Bearer ") token = std::string(value.substr(7));
+    token = std::string(bearer_token(value));
   }
   const auto now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch());
   auto verified = verify_token(token, *secret, now.count());
@@ -416,6 +416,10 @@ class Service final : public proto::Splatcast::CallbackService {
       hub_.metrics().auth_refusals.fetch_add(1);
       reactor->Finish(grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
                                    fmt::format("the token is for room '{}', not '{}'", auth.claims->room, request->room())));
+      return reactor;
+    }
+    if (auto refusal = check_room_name(request->room())) {
+      reactor->Finish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, refusal->message));
       return reactor;
     }
     const std::string by = auth.claims ? auth.claims->identity : "grpc " + context->peer();

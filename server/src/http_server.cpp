@@ -12,7 +12,9 @@
 #include <boost/beast/websocket.hpp>
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <charconv>
 #include <fstream>
@@ -238,6 +240,23 @@ struct HttpServer::Impl {
   Clock::time_point last_accept_report{};
   uint64_t accept_errors_unreported = 0;
   uint64_t descriptor_limit = 0;  // RLIMIT_NOFILE's soft limit at start; 0: unlimited or unknown
+  // Descriptors held in reserve (on /dev/null) and let go when accept runs out: the process keeps
+  // a few for everything else it does meanwhile (its own pipes and eventfds, a sanitizer's checks)
+  // while idle connections are shed; taken back before accept is tried again. Acceptor strand only.
+  static constexpr size_t kSpareDescriptors = 8;
+  std::vector<int> spare_descriptors;
+  void hold_spare_descriptors() {
+    while (spare_descriptors.size() < kSpareDescriptors) {
+      const int fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+      if (fd < 0) break;
+      spare_descriptors.push_back(fd);
+    }
+  }
+  void release_spare_descriptors() {
+    for (int fd : spare_descriptors) ::close(fd);
+    spare_descriptors.clear();
+  }
+  ~Impl() { release_spare_descriptors(); }
 
   Impl(asio::io_context& context, Hub& h, ServerState& s, HttpOptions o)
       : io(context), hub(h), state(s), options(std::move(o)), acceptor(asio::make_strand(context)),
@@ -678,7 +697,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (!server_.options.secret) return std::optional<TokenClaims>();
     std::string token = query_param(req.target(), "token");
     const std::string_view auth = req[http::field::authorization];
-    if (token.empty() && auth.substr(0, 7) == "Bearer ") token = std::string(auth.substr(7));
+    if (token.empty()) token = std::string(bearer_token(auth));
     const auto now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch());
     auto verified = verify_token(token, *server_.options.secret, now.count());
     if (!verified) {
@@ -936,12 +955,18 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     }
     StaticFile& file = std::get<StaticFile>(resolved);
     const std::string_view type = mime_type(file.path());
-    if (req.method() == http::verb::head) {
-      http::response<http::empty_body> res{http::status::ok, version};
+    // HEAD answers with GET's headers.
+    auto set_headers = [&](auto& res, uint64_t size) {
       res.set(http::field::server, "splatcast-server");
       res.set(http::field::content_type, type);
-      res.content_length(file.size());
+      res.set(http::field::cache_control, "no-cache");
+      res.set("X-Content-Type-Options", "nosniff");
+      res.content_length(size);
       res.keep_alive(keep_alive);
+    };
+    if (req.method() == http::verb::head) {
+      http::response<http::empty_body> res{http::status::ok, version};
+      set_headers(res, file.size());
       send(std::move(res));
       return;
     }
@@ -957,12 +982,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     const uint64_t size = body.size();
     http::response<http::file_body> res{std::piecewise_construct, std::make_tuple(std::move(body)),
                                         std::make_tuple(http::status::ok, version)};
-    res.set(http::field::server, "splatcast-server");
-    res.set(http::field::content_type, type);
-    res.set(http::field::cache_control, "no-cache");
-    res.set("X-Content-Type-Options", "nosniff");
-    res.content_length(size);
-    res.keep_alive(keep_alive);
+    set_headers(res, size);
     send(std::move(res));
   }
 
@@ -1085,7 +1105,10 @@ void HttpServer::Impl::on_accept_error(const beast::error_code& ec) {
   // (10 ms doubling to 1 s) and make room by closing idle connections meanwhile.
   accept_backoff = std::clamp(accept_backoff * 2, std::chrono::milliseconds(10), std::chrono::milliseconds(1000));
   size_t shed = 0;
-  if (out_of_descriptors) shed = shed_idle(16, std::chrono::milliseconds(0), nullptr, "out of descriptors");
+  if (out_of_descriptors) {
+    release_spare_descriptors();
+    shed = shed_idle(16, std::chrono::milliseconds(0), nullptr, "out of descriptors");
+  }
   const auto now = Clock::now();
   if (now - last_accept_report >= std::chrono::seconds(1)) {
     spdlog::warn("http: accept failed: {} ({} times since the last report); {} idle connections closed, retrying in {} ms",
@@ -1096,6 +1119,7 @@ void HttpServer::Impl::on_accept_error(const beast::error_code& ec) {
   accept_retry.expires_after(accept_backoff);
   accept_retry.async_wait([this](beast::error_code wait_ec) {
     if (wait_ec || !acceptor.is_open()) return;
+    hold_spare_descriptors();
     accept();
   });
 }
@@ -1128,6 +1152,7 @@ core::Result<std::unique_ptr<HttpServer>> HttpServer::start(asio::io_context& io
   if (rlimit limit{}; ::getrlimit(RLIMIT_NOFILE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
     impl->descriptor_limit = static_cast<uint64_t>(limit.rlim_cur);
   }
+  impl->hold_spare_descriptors();
   impl->hub.metrics().idle_connections_gauge = [idle = std::weak_ptr<IdleConnections>(impl->idle)] {
     auto i = idle.lock();
     return i ? static_cast<int64_t>(i->size()) : int64_t{0};

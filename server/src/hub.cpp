@@ -778,6 +778,7 @@ proto::RecordingInfo Hub::live_info(const ActiveRecording& r) const {
   proto::RecordingInfo info = r.info;
   info.set_frames(r.writer->frames());
   info.set_frames_dropped(r.writer->frames_dropped());
+  info.set_streams(r.writer->streams());
   info.set_size_bytes(r.writer->bytes_written());
   info.set_end_time_us(unix_time_us());
   info.set_active(r.writer->error().empty());
@@ -787,6 +788,17 @@ proto::RecordingInfo Hub::live_info(const ActiveRecording& r) const {
 
 core::Result<proto::RecordingInfo> Hub::start_recording(const std::string& room_name, const std::string& by) {
   if (auto refusal = check_room_name(room_name)) return core::make_error("{}", refusal->message);
+  // A recording that stopped on a write error (a full disk) records nothing more: it is ended
+  // (its file keeps what it has) and a new one starts, rather than answering with the dead one.
+  std::string dead;
+  {
+    std::lock_guard lock(recordings_mu_);
+    if (auto it = recordings_.find(room_name); it != recordings_.end()) dead = it->second.writer->error();
+  }
+  if (!dead.empty()) {
+    spdlog::warn("room '{}': its recording had stopped ({}); starting a new one", room_name, dead);
+    (void)stop_recording(room_name, fmt::format("{} (after a write error: {})", by, dead));
+  }
   std::shared_ptr<RecordingWriter> writer;
   proto::RecordingInfo info;
   {

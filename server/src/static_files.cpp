@@ -89,11 +89,15 @@ core::Result<std::string> decode_path_segment(std::string_view raw) {
   if (out.size() > StaticFiles::kMaxSegmentBytes) return core::make_error("segment longer than {} bytes", StaticFiles::kMaxSegmentBytes);
   if (out == "." || out == "..") return core::make_error("dot segment");
   if (out[0] == '.') return core::make_error("hidden file");
-  for (char ch : out) {
-    const auto c = static_cast<uint8_t>(ch);
+  for (size_t k = 0; k < out.size(); ++k) {
+    const auto c = static_cast<uint8_t>(out[k]);
     if (c == '/') return core::make_error("encoded slash");
     if (c == '\\') return core::make_error("backslash");
-    if (c == '%') return core::make_error("percent sign after decoding (double encoding)");
+    // A '%' of the name itself ("100%.txt", asked as "100%25.txt") is only a character: names are
+    // opened as they are, never decoded again. One that starts another escape is double encoding.
+    if (c == '%' && k + 2 < out.size() && hex(out[k + 1]) >= 0 && hex(out[k + 2]) >= 0) {
+      return core::make_error("percent-escape after decoding (double encoding)");
+    }
     if (c < 0x20 || c == 0x7f) return core::make_error("control character 0x{:02x}", c);
   }
   if (!valid_utf8(out)) return core::make_error("not valid UTF-8");

@@ -18,6 +18,7 @@
 #include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
 #include "splatcast/protocol/protocol.h"
+#include "splatcast/protocol/token.h"
 #include "splatcast/session.grpc.pb.h"
 
 namespace splatcast {
@@ -492,6 +493,79 @@ TEST(Reliability, ShutdownDoesNotWaitForAViewerThatDoesNotRead) {
   t.join();
   EXPECT_LT(seconds, 4.0) << "the drain waited for the stalled viewer (it waited 5 s)";
   std::printf("SIGTERM with a viewer that does not read: exited after %.2f s\n", seconds);
+}
+
+
+// ---- the should-fix list -----------------------------------------------------------------------
+
+// A recording stopped by a full disk does not block the next one: once space is back, POST starts
+// a new recording (it answered 201 with the dead one and recorded nothing).
+TEST(Reliability, RecordingStoppedByAFullDiskDoesNotBlockANewOne) {
+  const fs::path small = test::temp_dir("small-disk");
+  if (std::system(fmt::format("mount -t tmpfs -o size=256k tmpfs {} 2>/dev/null", small.string()).c_str()) != 0) {
+    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  }
+  struct Unmount {
+    fs::path dir;
+    ~Unmount() { (void)std::system(fmt::format("umount {}", dir.string()).c_str()); }
+  } unmount{small};
+  auto server = ServerProcess::start("full-disk", {"--recordings", small.string(), "--record-fsync-ms", "50", "--rate", "5000"});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  auto post = [&] { return net::http_request("127.0.0.1", server->http_port, "POST", "/v1/rooms/full/recording", {}, 10s, 1 << 20); };
+  auto first = post();
+  ASSERT_TRUE(first && first->status == 201) << (first ? first->body : first.message());
+  const std::string first_id = nlohmann::json::parse(first->body)["id"];
+  {
+    Publisher pub(server->http_port, "full", 2000);
+    ASSERT_TRUE(pub.ok());
+    const auto t0 = std::chrono::steady_clock::now();
+    bool dead = false;
+    std::string last;
+    while (!dead && std::chrono::steady_clock::now() - t0 < 20s) {
+      std::this_thread::sleep_for(200ms);
+      auto list = net::http_request("127.0.0.1", server->http_port, "GET", "/v1/recordings", {}, 10s, 1 << 20);
+      last = list->body;
+      const auto listed = nlohmann::json::parse(list->body);
+      for (const auto& r : listed["recordings"]) {
+        if (r["id"] == first_id && !r["active"].get<bool>() && !r["stopped"].get<std::string>().empty()) dead = true;
+      }
+    }
+    ASSERT_TRUE(dead) << "the 256 KiB disk never filled: " << last;
+  }
+  fs::remove(small / (first_id + ".scr"));  // the operator makes room
+  auto second = post();
+  ASSERT_TRUE(second) << second.message();
+  EXPECT_EQ(second->status, 201) << second->body;
+  const auto info = nlohmann::json::parse(second->body);
+  EXPECT_NE(info["id"], first_id) << "answered with the dead recording";
+  EXPECT_TRUE(info["active"].get<bool>());
+  EXPECT_TRUE(server->log_contains("its recording had stopped"));
+}
+
+// "Authorization: bearer …" (any case) is a bearer token (RFC 9110 §11.1); HEAD on a static file
+// carries GET's headers; a file named with '%' is served by its encoding.
+TEST(Reliability, BearerInAnyCaseHeadHeadersAndPercentNames) {
+  EXPECT_EQ(protocol::bearer_token("Bearer abc"), "abc");
+  EXPECT_EQ(protocol::bearer_token("bearer abc"), "abc");
+  EXPECT_EQ(protocol::bearer_token("BEARER \t abc "), "abc");
+  EXPECT_EQ(protocol::bearer_token("Basic abc"), "");
+  EXPECT_EQ(protocol::bearer_token("Bearerabc"), "");
+  EXPECT_EQ(protocol::bearer_token("Bearer"), "");
+
+  auto server = ServerProcess::start("headers", {});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  std::ofstream(server->dir() / "100%.txt") << "one hundred percent";
+  auto get = net::http_request("127.0.0.1", server->http_port, "GET", "/100%25.txt", {}, 10s, 1 << 20);
+  ASSERT_TRUE(get);
+  EXPECT_EQ(get->status, 200);
+  EXPECT_EQ(get->body, "one hundred percent");
+  auto head = net::http_request("127.0.0.1", server->http_port, "HEAD", "/100%25.txt", {}, 10s, 1 << 20);
+  ASSERT_TRUE(head);
+  EXPECT_EQ(head->status, 200);
+  for (const char* h : {"content-type", "cache-control", "x-content-type-options", "content-length"}) {
+    EXPECT_EQ(head->headers[h], get->headers[h]) << h;
+  }
+  EXPECT_EQ(net::http_request("127.0.0.1", server->http_port, "GET", "/%252e%252e/x", {}, 10s, 1 << 20)->status, 400);
 }
 
 }  // namespace

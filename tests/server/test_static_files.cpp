@@ -29,6 +29,8 @@ struct WebRoot {
     std::ofstream(root / "src" / "index.html") << "src index";
     std::ofstream(root / "src" / "mod.js") << "mod";
     std::ofstream(root / "ünïcode" / "fïle.txt") << "utf8";
+    std::ofstream(root / "100%.txt") << "percent";
+    std::ofstream(root / "%2e%2e") << "looks encoded";
     std::ofstream(root / ".env") << "SECRET=1";
     std::ofstream(base / "secret.txt") << "the token secret";
     fs::create_symlink(base / "secret.txt", root / "leak.txt");
@@ -63,6 +65,7 @@ TEST(StaticFiles, ServesFilesUnderTheRoot) {
       {"/src/", "src index"},        {"/src", "src index"},                   {"/src/mod.js", "mod"},
       {"/%73rc/mod.js", "mod"},      {"/alias.js", "app"},  // a symlink that stays inside
       {"/%C3%BCn%C3%AFcode/f%C3%AFle.txt", "utf8"},
+      {"/100%25.txt", "percent"},  // a '%' of the name, asked by its encoding
   };
   for (const auto& [path, content] : cases) {
     auto r = f.resolve(path);
@@ -104,6 +107,7 @@ TEST(StaticFiles, RefusesHostilePaths) {
       {"/%2fetc%2fpasswd", 400},
       {"/%252e%252e/secret.txt", 400},       // double encoding
       {"/%25%32%65%25%32%65/secret.txt", 400},
+      {"/%252e%252e", 400},                  // a file named like an escape is not reached by one more encoding
       {"/index.html%00.js", 400},            // NUL
       {std::string("/index.html\0.js", 15), 400},
       {"/..\\secret.txt", 400},              // backslash

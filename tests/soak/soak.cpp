@@ -1,11 +1,18 @@
 // splatcast-soak: mixed load on one splatcast-server for a while (60 s under ctest, 10 min in
 // bench/soak.sh), with the server under ASan+UBSan: publishers on both transports, a pool of
 // well-behaved viewers, joins and leaves, stalled readers, a client sending garbage, a model
-// request flood and SIGHUP reloads, the server's RSS sampled every second. It fails (exit 1)
-// on a sanitizer report, RSS that keeps growing after warm-up, a viewer losing frames that
-// latest-wins did not drop (and count), or a server that does not drain cleanly.
+// request flood and SIGHUP reloads, gRPC sessions cancelled at every stage, and bursts of idle
+// connections past the server's descriptor limit (1024 here), the server's RSS sampled every
+// second. It fails (exit 1) on a sanitizer report, RSS that keeps growing after warm-up, a viewer
+// losing frames that latest-wins did not drop (and count), cancelled gRPC sessions left behind,
+// an accept loop that spins (logs every failure), or a server that does not drain cleanly.
+#include <arpa/inet.h>
 #include <fmt/format.h>
+#include <grpcpp/grpcpp.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <fcntl.h>
@@ -32,6 +39,7 @@
 #include "splatcast/core/motion.h"
 #include "splatcast/net/client.h"
 #include "splatcast/protocol/protocol.h"
+#include "splatcast/session.grpc.pb.h"
 
 namespace {
 
@@ -45,6 +53,46 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 constexpr const char* kRoom = "soak";
+constexpr rlim_t kServerDescriptors = 1024;
+
+// A plain TCP connection that sends nothing (an idle HTTP connection); -1 if it failed.
+int idle_connection(uint16_t port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return -1;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(port);
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// A raw gRPC Session cancelled by its client at `stage`: 0 before the join, 1 after the Welcome,
+// 2 after some frames (a write may be in flight), 3 by a 300 ms deadline.
+void cancelled_session(proto::Splatcast::Stub& stub, int stage) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + (stage == 3 ? 300ms : 10s));
+  auto stream = stub.Session(&context);
+  if (stage != 0) {
+    proto::ClientMessage join;
+    join.mutable_join()->set_room(kRoom);
+    stream->Write(join);
+    proto::ServerMessage m;
+    while (stream->Read(&m) && !m.has_welcome()) {
+    }
+    for (int i = 0; stage >= 2 && i < 3 && stream->Read(&m); ++i) {
+    }
+    if (stage == 3) {
+      while (stream->Read(&m)) {
+      }
+    }
+  }
+  context.TryCancel();
+  (void)stream->Finish();
+}
 
 struct Options {
   std::string server_bin;
@@ -71,6 +119,11 @@ struct Server {
       const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       dup2(fd, 1);
       dup2(fd, 2);
+      // A descriptor limit the idle-connection bursts go past (the viewers and the rest need ~300).
+      rlimit limit{};
+      ::getrlimit(RLIMIT_NOFILE, &limit);
+      limit.rlim_cur = std::min<rlim_t>(kServerDescriptors, limit.rlim_max);
+      ::setrlimit(RLIMIT_NOFILE, &limit);
       // A small quarantine, so that ASan's own memory stops growing early in the run.
       setenv("ASAN_OPTIONS", "detect_leaks=1:quarantine_size_mb=16:malloc_context_size=8", 1);
       execl(o.server_bin.c_str(), o.server_bin.c_str(), "--avatars", avatars.c_str(), "--http-port", "0", "--grpc-port", "0",
@@ -179,7 +232,8 @@ class Viewer : public std::enable_shared_from_this<Viewer> {
 
 struct Counts {
   std::atomic<uint64_t> published{0}, churn_cycles{0}, churn_failures{0}, stalled_started{0}, garbage_sent{0},
-      garbage_answered{0}, http_requests{0}, http_failures{0}, reloads{0}, publish_rpc_calls{0}, publish_rpc_mismatch{0};
+      garbage_answered{0}, http_requests{0}, http_failures{0}, reloads{0}, publish_rpc_calls{0}, publish_rpc_mismatch{0},
+      grpc_cancelled{0}, idle_bursts{0}, idle_opened{0};
 };
 
 proto::PoseFrame frame_at(const core::PoseSequence& motion, uint64_t seq, double rate) {
@@ -227,6 +281,11 @@ void run_session_publisher(std::unique_ptr<net::SessionClient> c, const std::str
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The idle-connection bursts need more descriptors than a shell's default 1024.
+  if (rlimit limit{}; ::getrlimit(RLIMIT_NOFILE, &limit) == 0) {
+    limit.rlim_cur = limit.rlim_max;
+    ::setrlimit(RLIMIT_NOFILE, &limit);
+  }
   Options o;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
@@ -392,6 +451,33 @@ int main(int argc, char** argv) {
     }
   });
 
+  // gRPC sessions cancelled at every stage, one after the other.
+  actors.emplace_back([&] {
+    auto channel = grpc::CreateChannel(fmt::format("127.0.0.1:{}", server.grpc), grpc::InsecureChannelCredentials());
+    auto stub = proto::Splatcast::NewStub(channel);
+    for (int i = 0; !stop; ++i) {
+      cancelled_session(*stub, i % 4);
+      ++counts.grpc_cancelled;
+      std::this_thread::sleep_for(50ms);
+    }
+  });
+  // Bursts of idle connections past the server's descriptor limit, every 6 s: held 2 s, closed.
+  actors.emplace_back([&] {
+    while (!stop) {
+      for (int k = 0; k < 40 && !stop; ++k) std::this_thread::sleep_for(100ms);
+      if (stop) break;
+      std::vector<int> idle;
+      for (rlim_t i = 0; i < kServerDescriptors && !stop; ++i) {
+        const int fd = idle_connection(server.http);
+        if (fd >= 0) idle.push_back(fd);
+      }
+      ++counts.idle_bursts;
+      counts.idle_opened += idle.size();
+      for (int k = 0; k < 20 && !stop; ++k) std::this_thread::sleep_for(100ms);
+      for (int fd : idle) ::close(fd);
+    }
+  });
+
   // RSS every second.
   std::vector<std::pair<double, double>> rss;  // (seconds, MB)
   const auto t0 = Clock::now();
@@ -407,6 +493,15 @@ int main(int argc, char** argv) {
   const double slow = server.metric("splatcast_slow_disconnects_total");
   const double refused = server.metric("splatcast_messages_refused_total");
   const double reloads = server.metric("splatcast_avatar_reloads_total");
+  const double accept_errors = server.metric("splatcast_accept_errors_total");
+  const double idle_shed = server.metric("splatcast_idle_connections_shed_total");
+  // Every cancelled gRPC session has left: the gRPC gauge counts only the session publisher
+  // (its actor has ended by now, so it drains to 0 within a moment).
+  double grpc_left = server.metric("splatcast_connections{transport=\"grpc\"}");
+  for (int i = 0; i < 50 && grpc_left > 0; ++i) {
+    std::this_thread::sleep_for(100ms);
+    grpc_left = server.metric("splatcast_connections{transport=\"grpc\"}");
+  }
   for (auto& v : pool) v->close();
   work.reset();
   io.stop();
@@ -425,6 +520,8 @@ int main(int argc, char** argv) {
     if (t >= o.seconds - 10) late = std::max(late, mb);
   }
   const bool rss_flat = warm > 0 && late <= warm * 1.10 + 8.0;
+  size_t accept_reports = 0;
+  for (size_t at = log.find("accept failed"); at != std::string::npos; at = log.find("accept failed", at + 1)) ++accept_reports;
   const bool frames_complete = viewers.lost == 0 && static_cast<double>(viewers.gaps.load()) <= dropped;
 
   fmt::print("\n| what | value |\n|---|---:|\n");
@@ -439,6 +536,9 @@ int main(int argc, char** argv) {
   fmt::print("| model and static requests (failed) | {} ({}) |\n", counts.http_requests.load(), counts.http_failures.load());
   fmt::print("| SIGHUP reloads sent / done | {} / {:.0f} |\n", counts.reloads.load(), reloads);
   fmt::print("| Publish calls (summary mismatches) | {} ({}) |\n", counts.publish_rpc_calls.load(), counts.publish_rpc_mismatch.load());
+  fmt::print("| gRPC sessions cancelled / gRPC connections left after | {} / {:.0f} |\n", counts.grpc_cancelled.load(), grpc_left);
+  fmt::print("| idle bursts (connections) / accept errors / log lines / idle shed | {} ({}) / {:.0f} / {} / {:.0f} |\n",
+             counts.idle_bursts.load(), counts.idle_opened.load(), accept_errors, accept_reports, idle_shed);
   fmt::print("| server RSS after warm-up / at the end, MB | {:.1f} / {:.1f} |\n", warm, late);
   fmt::print("| server exit status after SIGTERM | {} |\n", exit_status);
   fmt::print("| sanitizer reports | {} |\n\n", sanitizer ? "YES" : "none");
@@ -456,6 +556,10 @@ int main(int argc, char** argv) {
   if (counts.churn_failures > counts.churn_cycles / 20) failures.push_back("joins failed under load");
   if (counts.publish_rpc_mismatch > 0) failures.push_back("a Publish summary did not account for every frame");
   if (counts.reloads > 0 && reloads < 1) failures.push_back("no reload was done");
+  if (grpc_left != 0) failures.push_back(fmt::format("{:.0f} cancelled gRPC sessions stayed on the server", grpc_left));
+  if (static_cast<double>(accept_reports) > 2 * o.seconds + 5) {
+    failures.push_back(fmt::format("the accept loop logged {} failures in {:.0f} s (it reports once a second)", accept_reports, o.seconds));
+  }
   for (const auto& f : failures) fmt::print("FAIL: {}\n", f);
   if (failures.empty()) fmt::print("soak: passed\n");
   return failures.empty() ? 0 : 1;

@@ -221,6 +221,11 @@ TEST(RecordingControl, HttpNeedsTheRecordGrantAndServesTheFileWithRanges) {
     std::this_thread::sleep_for(5ms);
   }
   std::this_thread::sleep_for(300ms);
+  // While it records, the listing counts its streams too.
+  const auto active = nlohmann::json::parse(call("GET", "/v1/recordings", recorder).body)["recordings"];
+  ASSERT_EQ(active.size(), 1u);
+  EXPECT_TRUE(active[0]["active"].get<bool>());
+  EXPECT_EQ(active[0]["streams"], 1);
   auto stopped = call("DELETE", "/v1/rooms/studio/recording", recorder);
   ASSERT_EQ(stopped.status, 200) << stopped.body;
   EXPECT_EQ(nlohmann::json::parse(stopped.body)["frames"], 20);
@@ -517,7 +522,7 @@ TEST(RecordingControl, TheRecordRpcStartsAndStops) {
   EXPECT_TRUE(info.complete());
   EXPECT_EQ(info.id(), id);
   EXPECT_EQ(call("booth", true, info).error_code(), grpc::StatusCode::NOT_FOUND);
-  EXPECT_EQ(call("bad/room", false, info).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(call("bad/room", false, info).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   auto summary = protocol::summarize_recording(server->dir() / "recordings" / (id + ".scr"));
   ASSERT_TRUE(summary.ok()) << summary.message();
   EXPECT_TRUE(summary->complete());

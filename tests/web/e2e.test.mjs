@@ -194,6 +194,9 @@ test('on a phone (390x844, DPR 3, touch) the canvas fills the width, the panel f
     assert.match(s.size, /dpr 3 × scale 0.35/);
     // The walking avatar shows on the phone.
     await p.waitForTimeout(2000);
+    // The stats overlay wraps inside the screen instead of running off its right edge.
+    const overlay = await p.locator('#stats').boundingBox();
+    assert.ok(overlay && overlay.x + overlay.width <= 390 + 0.5, `the stats overlay ends at ${overlay?.x + overlay?.width} CSS px on a 390 px screen`);
     const shot = path.join(work, 'phone.png');
     await p.screenshot({ path: shot, clip: box });
     const img = readPng(shot);

@@ -19,6 +19,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -106,6 +107,8 @@ class RecordingWriter {
   uint64_t frames() const { return frames_.load(); }
   uint64_t frames_dropped() const { return frames_dropped_.load(); }
   uint64_t bytes_written() const { return bytes_written_.load(); }
+  /// Distinct pose streams among the frames queued so far.
+  uint32_t streams() const;
   /// The first write error, after which nothing more is written; empty while healthy.
   std::string error() const;
 
@@ -123,6 +126,7 @@ class RecordingWriter {
   bool closing_ = false;
   bool closed_ = false;
   std::string error_;
+  std::set<uint32_t> streams_;  // stream ids of the frames queued (guarded by mu_)
   std::atomic<uint64_t> frames_{0}, frames_dropped_{0}, bytes_written_{0};
   std::thread thread_;
 };

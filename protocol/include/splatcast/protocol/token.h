@@ -54,4 +54,8 @@ std::string issue_token(const TokenClaims& claims, std::string_view secret);
 /// Verifies signature, algorithm and times against `now_seconds`; the error says which check failed.
 core::Result<TokenClaims> verify_token(std::string_view token, std::string_view secret, int64_t now_seconds);
 
+/// The token of an `Authorization` header value: "Bearer <token>", the scheme in any case (RFC 9110
+/// §11.1), spaces or tabs after it; empty when the header names another scheme or no token.
+std::string_view bearer_token(std::string_view authorization);
+
 }  // namespace splatcast::protocol
