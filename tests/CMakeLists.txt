@@ -62,7 +62,7 @@ target_link_libraries(test_reliability PRIVATE splatcast::net gRPC::grpc++ nlohm
 target_compile_definitions(test_reliability PRIVATE SPLATCAST_SERVER_BIN="$<TARGET_FILE:splatcast-server>")
 add_dependencies(test_reliability splatcast-server)
 splatcast_test(test_cluster server/test_cluster.cpp)
-target_link_libraries(test_cluster PRIVATE splatcast::net nlohmann_json::nlohmann_json)
+target_link_libraries(test_cluster PRIVATE splatcast::net gRPC::grpc++ nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cluster PRIVATE SPLATCAST_SERVER_BIN="$<TARGET_FILE:splatcast-server>")
 add_dependencies(test_cluster splatcast-server)
 

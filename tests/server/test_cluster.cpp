@@ -1,5 +1,6 @@
 // Two server nodes on one NATS server, all real processes on loopback: rooms that span nodes,
 // late joiners on either node, and a node killed with SIGKILL.
+#include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -19,6 +20,7 @@
 #include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
 #include "splatcast/protocol/protocol.h"
+#include "splatcast/session.grpc.pb.h"
 
 namespace splatcast {
 namespace {
@@ -227,6 +229,76 @@ TEST_F(Cluster, RoomsSpanNodesAndLateJoinersGetTheLatestFrame) {
   auto left = net::receive_until(*first_on_b, proto::ServerMessage::kParticipantLeft, 5s);
   ASSERT_TRUE(left);
   EXPECT_EQ(left->participant_left().stream_id(), fw->latest_frames(0).stream_id());
+}
+
+// gRPC sessions on B cancelled at every stage — before the join, while B syncs a room it has
+// never seen from A, after the Welcome, while frames are written, by a deadline — all leave, on B
+// and in the room A sees; both nodes then drain and exit 0 (issue 22).
+TEST_F(Cluster, CancelledGrpcSessionsLeaveRoomsThatSpanNodes) {
+  // Two publishers on A, ~230 frames a second each: writes to B's sessions are often in flight.
+  auto publisher = ws(*a_);
+  auto publisher2 = ws(*a_);
+  ASSERT_TRUE(join(*publisher, "cancel", true));
+  ASSERT_TRUE(join(*publisher2, "cancel", true));
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> pumps;
+  for (auto* p : {publisher.get(), publisher2.get()}) {
+    pumps.emplace_back([&stop, p] {
+      for (uint64_t s = 1; !stop; ++s) {
+        (void)send_frame(*p, s);
+        std::this_thread::sleep_for(std::chrono::microseconds(4300));
+      }
+    });
+  }
+  auto channel = grpc::CreateChannel(fmt::format("127.0.0.1:{}", b_->grpc_port), grpc::InsecureChannelCredentials());
+  auto stub = proto::Splatcast::NewStub(channel);
+  for (int i = 0; i < 50; ++i) {
+    const int stage = i % 5;
+    const std::string room = stage == 1 ? fmt::format("fresh-{}", i) : "cancel";  // B must ask A for a fresh one
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + (stage == 4 ? 300ms : 10s));
+    auto stream = stub->Session(&context);
+    if (stage != 0) {
+      proto::ClientMessage m;
+      m.mutable_join()->set_room(room);
+      stream->Write(m);
+      proto::ServerMessage in;
+      if (stage >= 2) {
+        while (stream->Read(&in) && !in.has_welcome()) {
+        }
+      }
+      for (int k = 0; stage >= 3 && k < 3 && stream->Read(&in); ++k) {
+      }
+      if (stage == 3) std::this_thread::sleep_for(100ms);  // frames pile up unread
+      if (stage == 4) {
+        while (stream->Read(&in)) {
+        }
+      }
+    }
+    context.TryCancel();
+    (void)stream->Finish();
+  }
+  // A newcomer on B finds the publishers and itself only; B counts no gRPC connection.
+  auto late = ws(*b_);
+  std::optional<proto::Welcome> w;
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    w = join(*late, "cancel", false);
+    ASSERT_TRUE(w);
+    if (w->participants_size() == 3) break;
+    late = ws(*b_);  // not yet: try again with a new connection
+    std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(w->participants_size(), 3) << "cancelled sessions are still listed";
+  double grpc_left = test::metric(b_->http_port, "splatcast_connections{transport=\"grpc\"}");
+  for (int i = 0; i < 50 && grpc_left != 0; ++i) {
+    std::this_thread::sleep_for(100ms);
+    grpc_left = test::metric(b_->http_port, "splatcast_connections{transport=\"grpc\"}");
+  }
+  EXPECT_EQ(grpc_left, 0);
+  stop = true;
+  for (auto& t : pumps) t.join();
+  EXPECT_EQ(b_->terminate(15s), 0) << b_->log().substr(0, 3000);
+  EXPECT_EQ(a_->terminate(15s), 0);
 }
 
 TEST_F(Cluster, ViewersOfAKilledNodeMoveToTheOtherWithOnlyTheGapMissing) {
