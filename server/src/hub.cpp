@@ -687,10 +687,6 @@ void Hub::sweep() {
   // A connection already told to go (its Disconnect queued) gets one more slow timeout to take
   // it (none while draining), then is closed without it.
   const auto grace = shutting_down_ ? Clock::duration::zero() : Clock::duration(limits_.slow_timeout);
-  auto closed_long_enough = [&](Connection& c, Clock::duration waited) {
-    std::lock_guard lock(c.mu_);
-    return c.closed_ && waited > bound + grace;
-  };
   auto is_closed = [](Connection& c) {
     std::lock_guard lock(c.mu_);
     return c.closed_;
@@ -704,7 +700,7 @@ void Hub::sweep() {
   }
   for (auto& [c, b] : behind) {
     if (is_closed(*c)) {
-      if (closed_long_enough(*c, b)) c->abort();
+      if (b > bound + grace) c->abort();
       continue;
     }
     // The socket still takes writes: the Disconnect goes out ahead of the close.
