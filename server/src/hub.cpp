@@ -668,7 +668,9 @@ void Hub::sweep() {
   // Draining, a peer that does not read is not waited for: its Disconnect is already queued.
   const auto bound = shutting_down_ ? std::min<Clock::duration>(limits_.slow_timeout, std::chrono::milliseconds(500))
                                     : Clock::duration(limits_.slow_timeout);
-  const auto check_interval = std::max<Clock::duration>(limits_.slow_timeout / 4, std::chrono::milliseconds(20));
+  // Every half of the slow timeout: a reading peer's oldest unconfirmed write is then at most that
+  // old plus a round trip, and a check costs a ping and a pong per connection a second at 2 s.
+  const auto check_interval = std::max<Clock::duration>(limits_.slow_timeout / 2, std::chrono::milliseconds(20));
   std::vector<std::shared_ptr<Connection>> stalled;
   std::vector<std::pair<std::shared_ptr<Connection>, Clock::duration>> behind;
   for (auto& c : all_connections()) {
@@ -678,7 +680,9 @@ void Hub::sweep() {
     }
     ReadProbe& probe = c->read_probe();
     if (!probe.enabled()) continue;
-    if (const auto b = probe.behind(now); b > bound) {
+    // Cut once something sent has waited past the bound unconfirmed, and the peer has had half
+    // the bound to answer the check that is out (a check that could not be sent is sent first).
+    if (const auto b = probe.behind(now); b > bound && probe.unanswered(now) >= bound / 2) {
       behind.emplace_back(std::move(c), b);
     } else if (auto sequence = probe.start(now, check_interval)) {
       c->send_read_check(*sequence);
@@ -742,6 +746,11 @@ void ReadProbe::withdraw(uint64_t sequence) {
   out_ = false;
   after_check_.reset();
   sent_ = {};
+}
+
+Clock::duration ReadProbe::unanswered(Clock::time_point now) const {
+  std::lock_guard lock(mu_);
+  return out_ ? now - sent_ : Clock::duration::zero();
 }
 
 Clock::duration ReadProbe::behind(Clock::time_point now) const {

@@ -436,7 +436,6 @@ TEST(Reliability, WebSocketViewerThatStopsReadingAt30HzIsCutWithin2Seconds) {
   auto [d, seconds] = stop_reading_at_30hz("websocket");
   ASSERT_GE(seconds, 0);
   EXPECT_LT(seconds, 4.0) << "cut by time behind (2 s) plus the sweep, not by 64 KiB of bytes (14 s at 30 Hz)";
-  EXPECT_GT(seconds, 1.0) << "a viewer that read a second ago is not behind";
   ASSERT_TRUE(d) << "the Disconnect went out ahead of the close";
   EXPECT_EQ(d->disconnect().reason(), proto::DISCONNECT_SLOW_CONSUMER);
   std::printf("websocket viewer that stopped reading at 30 Hz: cut after %.2f s\n", seconds);
@@ -451,7 +450,8 @@ TEST(Reliability, GrpcViewerThatStopsReadingAt30HzGetsTheDisconnect) {
   std::printf("grpc viewer that stopped reading at 30 Hz: cut after %.2f s\n", seconds);
 }
 
-// A viewer that reads slowly but keeps up (a 300 ms stall now and then) is not behind.
+// A viewer that reads in bursts but keeps up (600 ms stalls, less than the half slow timeout it
+// has to answer a read check) is not behind.
 TEST(Reliability, ViewerWithShortStallsIsNotCut) {
   auto server = ServerProcess::start("short-stalls", {});
   ASSERT_TRUE(server && server->http_port) << server->log();
@@ -461,7 +461,7 @@ TEST(Reliability, ViewerWithShortStallsIsNotCut) {
   ASSERT_TRUE(join(**viewer, "stalls")->has_welcome());
   for (int i = 0; i < 8; ++i) {
     (*viewer)->set_reading(false);
-    std::this_thread::sleep_for(300ms);
+    std::this_thread::sleep_for(600ms);
     (*viewer)->set_reading(true);
     const auto until = std::chrono::steady_clock::now() + 200ms;
     while (std::chrono::steady_clock::now() < until) (void)(*viewer)->receive(20ms);

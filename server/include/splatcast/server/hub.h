@@ -90,6 +90,8 @@ class ReadProbe {
   void withdraw(uint64_t sequence);
   /// How long the oldest write not yet confirmed has waited; zero when all are.
   Clock::duration behind(Clock::time_point now) const;
+  /// How long the check that is out has waited for its answer; zero when none is out.
+  Clock::duration unanswered(Clock::time_point now) const;
 
  private:
   std::atomic<bool> enabled_{false};
