@@ -7,6 +7,8 @@ add_executable(bench_vk bench_vk.cpp)
 target_link_libraries(bench_vk PRIVATE splatcast::core splatcast::vk splatcast::warnings)
 add_executable(bench_vk_room bench_vk_room.cpp)
 target_link_libraries(bench_vk_room PRIVATE splatcast::core splatcast::vk splatcast::warnings)
+add_executable(bench_landmarks bench_landmarks.cpp)
+target_link_libraries(bench_landmarks PRIVATE splatcast::core splatcast::mocap splatcast::warnings)
 add_executable(bench_hash bench_hash.cpp)
 target_link_libraries(bench_hash PRIVATE splatcast::core splatcast::protocol splatcast::warnings)
 

@@ -2,7 +2,7 @@
 # Debian ships without a CMake or pkg-config file.
 find_path(OSCPACK_INCLUDE_DIR osc/OscReceivedElements.h PATH_SUFFIXES oscpack REQUIRED)
 find_library(OSCPACK_LIBRARY oscpack REQUIRED)
-add_library(splatcast_mocap STATIC src/vmc.cpp)
+add_library(splatcast_mocap STATIC src/vmc.cpp src/landmarks.cpp)
 target_include_directories(splatcast_mocap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(splatcast_mocap SYSTEM PUBLIC ${OSCPACK_INCLUDE_DIR})
 target_link_libraries(splatcast_mocap PUBLIC splatcast::core ${OSCPACK_LIBRARY} PRIVATE spdlog::spdlog nlohmann_json::nlohmann_json

@@ -66,6 +66,8 @@ target_link_libraries(test_cluster PRIVATE splatcast::net gRPC::grpc++ nlohmann_
 target_compile_definitions(test_cluster PRIVATE SPLATCAST_SERVER_BIN="$<TARGET_FILE:splatcast-server>")
 add_dependencies(test_cluster splatcast-server)
 
+splatcast_test(test_landmarks tools/test_landmarks.cpp)
+target_link_libraries(test_landmarks PRIVATE splatcast::mocap)
 splatcast_test(test_vmc tools/test_vmc.cpp)
 target_link_libraries(test_vmc PRIVATE splatcast::mocap splatcast::net nlohmann_json::nlohmann_json)
 target_compile_definitions(test_vmc PRIVATE SPLATCAST_SERVER_BIN="$<TARGET_FILE:splatcast-server>"
