@@ -114,8 +114,12 @@ if(NOT SPLATCAST_SANITIZE)
     # The BVH rigs of tests/core/bvh_rigs.h as files, for the browser's retarget tests.
     add_executable(make_bvh_rigs core/make_bvh_rigs.cpp)
     target_link_libraries(make_bvh_rigs PRIVATE splatcast_test_support splatcast::warnings)
+    # The landmark solver's shared fixtures, for its browser twin.
+    add_executable(make_landmark_fixtures tools/make_landmark_fixtures.cpp)
+    target_link_libraries(make_landmark_fixtures PRIVATE splatcast::mocap nlohmann_json::nlohmann_json splatcast::warnings)
     set(web_env "SPLATCAST_BUILD=${PROJECT_BINARY_DIR}" "SPLATCAST_SHARED_DATA=${SPLATCAST_SHARED_DATA}"
-                "SPLATCAST_MAKE_BVH_RIGS=$<TARGET_FILE:make_bvh_rigs>")
+                "SPLATCAST_MAKE_BVH_RIGS=$<TARGET_FILE:make_bvh_rigs>"
+                "SPLATCAST_MAKE_LANDMARK_FIXTURES=$<TARGET_FILE:make_landmark_fixtures>")
     add_test(NAME web_codegen COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/web-codegen.mjs --check)
     add_test(NAME web_unit COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/unit.test.mjs)
     add_test(NAME web_e2e COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/e2e.test.mjs)

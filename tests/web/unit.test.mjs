@@ -7,6 +7,7 @@ import path from 'node:path';
 import { test } from 'node:test';
 import { parseBvh, retargetBvh, BvhError } from '../../client-web/src/bvh.js';
 import { JitterBuffer } from '../../client-web/src/jitter.js';
+import { LandmarkSolver, POSE_LANDMARKS } from '../../client-web/src/landmarks.js';
 import { ModelError, parseModel } from '../../client-web/src/model.js';
 import { motionPose } from '../../client-web/src/motion.js';
 import { decodePose, encodePose, floatToHalf, halfToFloat, interpolatePose, rodrigues } from '../../client-web/src/pose.js';
@@ -171,4 +172,27 @@ test('jitter buffer: plays out behind real time, interpolates, drops late frames
   jb.push(13n, 12 * 33000, pose(12), 12 * 33000 + 10000);
   assert.equal(jb.gaps, 2);
   assert.equal(jb.sample(10e6)[0], 12);
+});
+
+// The browser's landmark solver is the C++ one's twin: the same sequence (a walk and a wave with
+// landmark noise, hidden, missing and far-off landmarks, the person gone for a while), through the
+// filter, gives the same parameters frame by frame (tests/tools/make_landmark_fixtures.cpp).
+test('landmark solver: the browser twin gives what the C++ solver gives on the shared fixtures', () => {
+  const file = path.join(work, 'landmarks.json');
+  run(process.env.SPLATCAST_MAKE_LANDMARK_FIXTURES, [file]);
+  const fixtures = JSON.parse(fs.readFileSync(file, 'utf8'));
+  const solver = new LandmarkSolver(fixtures.rest);
+  let worst = 0, worstFrame = -1;
+  for (const [f, frame] of fixtures.frames.entries()) {
+    assert.equal(frame.landmarks.length, POSE_LANDMARKS);
+    const marks = frame.landmarks.map(([x, y, z, visibility]) => ({ x: x ?? NaN, y: y ?? NaN, z: z ?? NaN, visibility }));
+    const pose = solver.solve(marks, frame.dt);
+    for (let i = 0; i < 79; i++) {
+      assert.ok(Number.isFinite(pose[i]), `frame ${f}: value ${i} is not finite`);
+      const e = Math.abs(pose[i] - frame.pose[i]);
+      if (e > worst) { worst = e; worstFrame = f; }
+    }
+  }
+  assert.ok(worst < 1e-4, `the twins differ by ${worst} (frame ${worstFrame})`);
+  assert.ok(fixtures.frames.length >= 180);
 });
