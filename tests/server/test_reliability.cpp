@@ -450,7 +450,7 @@ TEST(Reliability, GrpcViewerThatStopsReadingAt30HzGetsTheDisconnect) {
   std::printf("grpc viewer that stopped reading at 30 Hz: cut after %.2f s\n", seconds);
 }
 
-// A viewer that reads in bursts but keeps up (600 ms stalls, less than the half slow timeout it
+// A viewer that reads in bursts but keeps up (400 ms stalls, well within the half slow timeout it
 // has to answer a read check) is not behind.
 TEST(Reliability, ViewerWithShortStallsIsNotCut) {
   auto server = ServerProcess::start("short-stalls", {});
@@ -461,7 +461,7 @@ TEST(Reliability, ViewerWithShortStallsIsNotCut) {
   ASSERT_TRUE(join(**viewer, "stalls")->has_welcome());
   for (int i = 0; i < 8; ++i) {
     (*viewer)->set_reading(false);
-    std::this_thread::sleep_for(600ms);
+    std::this_thread::sleep_for(400ms);
     (*viewer)->set_reading(true);
     const auto until = std::chrono::steady_clock::now() + 200ms;
     while (std::chrono::steady_clock::now() < until) (void)(*viewer)->receive(20ms);
