@@ -267,7 +267,7 @@ test('no page logged a WebGPU error or an unexpected console error', () => {
     /model .* (hash|SHA-256)|does not hash|integrity/i,   // (d): the model damaged in transit
     /token|401|403|unauthori[sz]ed|not allowed|another room|for room/i,  // the refused tokens
     /WebSocket connection to .* failed|ERR_CONNECTION_REFUSED|reconnect/i,  // (e): the restart
-    /Failed to load resource: the server responded with a status of (401|403|404)/i,
+    /Failed to load resource: the server responded with a status of (401|403)/i,  // the refused tokens
   ];
   const errors = logs.filter((l) => l.startsWith('[console.error]') || l.startsWith('[pageerror]'));
   const webgpu = errors.filter((l) => /webgpu/i.test(l));
