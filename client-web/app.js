@@ -12,6 +12,7 @@ import { frameScene, parsePly } from './src/ply.js';
 import { decodePose, encodePose } from './src/pose.js';
 import { Renderer, requestDevice } from './src/renderer.js';
 import { Session, clientTimeUs } from './src/session.js';
+import { CameraTracker } from './src/tracker.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -165,6 +166,7 @@ function startSession() {
     }
     const now = clientTimeUs();
     entry.jitter.push(f.sequence, Number(f.captureTimeUs), pose, now);
+    entry.lastPose = pose;
     const ms = (now + session.offsetUs - Number(f.captureTimeUs)) / 1000;
     latency.push(ms);
     if (latency.length > 120) latency.shift();
@@ -179,6 +181,10 @@ async function startPublishing(source) {
   const avatarId = $('avatar-select').value;
   if (!avatarId) {
     showError('publish: the server hosts no avatar to publish as');
+    return;
+  }
+  if (source.motion === 'camera') {
+    await startCameraPublishing(avatarId);
     return;
   }
   let frameAt;
@@ -219,7 +225,48 @@ async function startPublishing(source) {
   $('publish-status').textContent = `joining to publish ${label}…`;
 }
 
+// Your camera drives your avatar: tracked on this device, only the pose parameters are sent.
+let tracker = null;
+let trackerStatus = null;
+async function startCameraPublishing(avatarId) {
+  const avatar = avatarList.find((a) => a.contentId === avatarId);
+  $('camera-panel').hidden = false;
+  $('publish-status').textContent = 'starting the camera…';
+  try {
+    const model = await loadModel(avatar);
+    tracker = new CameraTracker({ jointRest: model.tensors.joint_rest.view, video: $('camera-video'), overlay: $('camera-overlay'),
+      maxRate: config.rate, model: params.get('tracker') || 'auto' });
+    await tracker.start();
+  } catch (e) {
+    tracker?.stop();
+    tracker = null;
+    $('camera-panel').hidden = true;
+    showError(`camera: ${e.message}`);
+    $('publish-status').textContent = 'camera off';
+    return;
+  }
+  publisher = new Session({ url: `${config.server}/v1/session`, room: config.room, token: config.token, identity: `${config.identity}-pub`,
+    displayName: config.name || config.identity, avatarId, noSubscribe: true });
+  let sent = 0;
+  tracker.addEventListener('pose', (e) => {
+    if (publisher?.state === 'live' && publisher.publish(encodePose(e.detail.pose), e.detail.captureUs)) sent++;
+    $('publish-status').textContent = `publishing your camera: ${sent} frames`;
+  });
+  tracker.addEventListener('status', (e) => { trackerStatus = e.detail; });
+  tracker.addEventListener('problem', (e) => { showError(`camera: ${e.detail.message}`); stopPublishing(); });
+  publisher.addEventListener('state', (e) => { if (e.detail.state === 'refused') showError(`publish: ${e.detail.why}`); });
+  publisher.addEventListener('problem', (e) => showError(`publish: ${e.detail.message}`));
+  publisher.start();
+  $('stop-button').disabled = false;
+}
+
 function stopPublishing() {
+  if (tracker) {
+    tracker.stop();
+    tracker = null;
+    trackerStatus = null;
+    $('camera-panel').hidden = true;
+  }
   if (!publisher) return;
   clearInterval(publisher.timer);
   publisher.stop();
@@ -306,6 +353,7 @@ function stats() {
     participants: participants.size,
     models: { ...fetchStats },
     errors: [...errors],
+    tracker: trackerStatus && { ...trackerStatus },
   };
 }
 
@@ -319,6 +367,7 @@ function drawStats() {
     `frames in ${f(s.framesPerSecond, 0)}/s · ${f(s.bytesPerSecond / 1024, 1)} KiB/s · drops ${s.drops} · late ${s.late}`,
     `latency ${f(s.latencyMs)} ms (p95 ${f(s.latencyP95Ms)}) · playout +${s.playoutDelayMs} ms · rtt ${f(s.rttMs)} ms`,
     `models: ${s.models.downloads} downloaded (${f(s.models.downloadedBytes / 1e6)} MB), ${s.models.cacheHits} from cache · reconnects ${s.reconnects}`,
+    ...(s.tracker ? [`camera: ${s.tracker.person ? 'tracking' : 'no person'} · ${s.tracker.model} model · ${f(s.tracker.fps)} fps (${f(s.tracker.ms, 0)} ms) · confidence ${f(s.tracker.confidence, 2)}`] : []),
   ].join('\n');
 }
 
@@ -457,7 +506,7 @@ const hooks = {
   defaultCamera: async (contentId) => defaultCamera(await loadModel(avatarList.find((a) => a.contentId === contentId))),
   avatars: () => avatarList.map((a) => ({ contentId: a.contentId, name: a.name, sizeBytes: Number(a.sizeBytes) })),
   participants: () => [...participants.values()].map((e) => ({ id: e.participant.participantId, identity: e.participant.identity,
-    streamId: e.participant.streamId, status: e.status, frames: e.jitter.received })),
+    streamId: e.participant.streamId, status: e.status, frames: e.jitter.received, lastPose: e.lastPose ? [...e.lastPose] : null })),
   publishMotion: (motion) => startPublishing({ motion }),
   camera: () => controller && { distance: controller.distance, azimuth: controller.azimuth, elevation: controller.elevation, target: [...controller.target] },
   bvhWarnings: () => bvhWarnings,
@@ -526,6 +575,8 @@ async function main() {
     else startPublishing({ motion: $('motion-select').value });
   };
   $('stop-button').onclick = stopPublishing;
+  $('camera-button').onclick = () => startPublishing({ motion: 'camera' });
+  $('camera-stop').onclick = stopPublishing;
   $('ply-input').onchange = async () => {
     const file = $('ply-input').files[0];
     if (file) await showScene(await file.arrayBuffer(), file.name, $('dc-rgb').checked);

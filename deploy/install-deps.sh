@@ -61,14 +61,36 @@ npm_install() {
     echo "install-deps: Node.js $(node --version) is too old (the browser tests need >= 18)" >&2
     exit 1
   fi
-  echo "install-deps: npm ci (playwright-core, pngjs, protobuf-es; no browser download)"
+  echo "install-deps: npm ci (playwright-core, pngjs, protobuf-es, MediaPipe Pose; no browser download)"
   (cd "$root" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
   echo "$lock" > "$stamp"
+}
+
+# The browser's body tracker (MediaPipe Pose: its wasm, graph and models ship in the npm package)
+# is served by splatcast-server from the web root, never fetched from a CDN: copied from
+# node_modules into client-web/vendor/mediapipe-pose/ (not committed) when missing or outdated.
+web_assets() {
+  [ "$BUILD_ONLY" -eq 1 ] && return
+  local root src dst
+  root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+  src="$root/node_modules/@mediapipe/pose"
+  dst="$root/client-web/vendor/mediapipe-pose"
+  [ -f "$src/package.json" ] || { echo "install-deps: $src is missing (npm ci failed?)" >&2; exit 1; }
+  if [ -f "$dst/package.json" ] && cmp -s "$src/package.json" "$dst/package.json"; then
+    return
+  fi
+  echo "install-deps: copying MediaPipe Pose into client-web/vendor/mediapipe-pose (served by the server)"
+  rm -rf "$dst.tmp" && mkdir -p "$dst.tmp"
+  # The heavy model (27 MB) is left out: the page uses lite and full.
+  cp "$src"/package.json "$src"/README.md "$src"/pose.js "$src"/pose_web.binarypb "$src"/pose_solution_* \
+     "$src"/pose_landmark_lite.tflite "$src"/pose_landmark_full.tflite "$dst.tmp/"
+  rm -rf "$dst" && mv "$dst.tmp" "$dst"
 }
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#PACKAGES[@]} packages already installed"
   npm_install
+  web_assets
   exit 0
 fi
 
@@ -82,4 +104,5 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 npm_install
+web_assets
 echo "install-deps: done"

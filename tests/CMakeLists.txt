@@ -123,9 +123,11 @@ if(NOT SPLATCAST_SANITIZE)
     add_test(NAME web_codegen COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/web-codegen.mjs --check)
     add_test(NAME web_unit COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/unit.test.mjs)
     add_test(NAME web_e2e COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/e2e.test.mjs)
-    set_tests_properties(web_unit web_e2e PROPERTIES ENVIRONMENT "${web_env}" TIMEOUT 900)
-    # The browser test starts its own server and Chromium: keep it off the other process tests' cores.
-    set_tests_properties(web_e2e PROPERTIES RUN_SERIAL TRUE)
+    # Camera presence: Chromium's fake camera plays a rendered video to MediaPipe Pose in the page.
+    add_test(NAME web_camera COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/camera.test.mjs)
+    set_tests_properties(web_unit web_e2e web_camera PROPERTIES ENVIRONMENT "${web_env}" TIMEOUT 900)
+    # The browser tests start their own server and Chromium: keep them off the other process tests' cores.
+    set_tests_properties(web_e2e web_camera PROPERTIES RUN_SERIAL TRUE)
   else()
     message(FATAL_ERROR "node not found: the browser client's tests need Node.js (run deploy/install-deps.sh)")
   endif()

@@ -1,0 +1,167 @@
+// The camera drives the avatar: MediaPipe Pose (its wasm, graph and models copied from the npm
+// package into vendor/mediapipe-pose/ and served by splatcast-server — nothing from a CDN) finds
+// the person's 33 body landmarks in each camera frame on this device, the landmark solver
+// (landmarks.js, the twin of mocap/landmarks.h) turns them into the 79 pose parameters, and only
+// those leave the device. Events: 'pose' { pose, captureUs, confidence }, 'status' { fps, ms,
+// model, confidence, person }, 'problem' { message }.
+import { LandmarkSolver, POSE_LANDMARKS } from './landmarks.js';
+
+const ASSETS = 'vendor/mediapipe-pose/';
+// The skeleton drawn over the preview (MediaPipe landmark indices).
+const BONES = [[11, 12], [11, 13], [13, 15], [12, 14], [14, 16], [11, 23], [12, 24], [23, 24], [23, 25], [25, 27], [24, 26], [26, 28],
+  [27, 29], [29, 31], [27, 31], [28, 30], [30, 32], [28, 32], [15, 19], [15, 17], [17, 19], [16, 20], [16, 18], [18, 20], [0, 7], [0, 8]];
+
+export class TrackerError extends Error {}
+
+let scriptLoading = null;
+function loadMediaPipe() {
+  if (globalThis.Pose) return Promise.resolve();
+  scriptLoading ??= new Promise((resolve, reject) => {
+    const s = document.createElement('script');
+    s.src = `${ASSETS}pose.js`;
+    s.onload = () => (globalThis.Pose ? resolve() : reject(new TrackerError('the body tracker did not load (vendor/mediapipe-pose/pose.js defines no Pose)')));
+    s.onerror = () => reject(new TrackerError(`the body tracker could not be loaded from ${ASSETS} (is MediaPipe Pose installed on the server? deploy/install-deps.sh copies it)`));
+    document.head.appendChild(s);
+  });
+  return scriptLoading;
+}
+
+// MediaPipe's world landmarks (metres, origin between the hips, x to the image's right, y down,
+// z away from the camera) in our frame (+Y up; a person facing the camera faces +Z).
+export function toOurFrame(world) {
+  const out = new Array(POSE_LANDMARKS);
+  for (let i = 0; i < POSE_LANDMARKS; i++) {
+    const l = world?.[i];
+    out[i] = l ? { x: l.x, y: -l.y, z: -l.z, visibility: l.visibility ?? 0 } : { x: NaN, y: NaN, z: NaN, visibility: 0 };
+  }
+  return out;
+}
+
+export class CameraTracker extends EventTarget {
+  // jointRest: the published avatar's rest joints; video: the preview element; overlay: a canvas
+  // over it for the skeleton. maxRate: frames per second at most; model: 'auto', 'lite' or 'full'.
+  constructor({ jointRest, video, overlay, maxRate = 30, model = 'auto' }) {
+    super();
+    Object.assign(this, { video, overlay, maxRate, modelChoice: model });
+    this.solver = new LandmarkSolver(jointRest, { translate: false });
+    this.running = false;
+    this.model = model === 'full' ? 'full' : 'lite';
+    this.times = [];
+    this.frames = 0;
+  }
+
+  async start() {
+    if (!navigator.mediaDevices?.getUserMedia) throw new TrackerError('this browser gives the page no camera (navigator.mediaDevices is missing; the page needs https or localhost)');
+    try {
+      this.stream = await navigator.mediaDevices.getUserMedia({ video: { facingMode: 'user', width: { ideal: 640 }, height: { ideal: 480 } }, audio: false });
+    } catch (e) {
+      if (e.name === 'NotAllowedError') throw new TrackerError('the camera was denied: allow it for this page to drive your avatar');
+      if (e.name === 'NotFoundError' || e.name === 'OverconstrainedError') throw new TrackerError('no camera was found on this device');
+      throw new TrackerError(`the camera could not be opened: ${e.message}`);
+    }
+    this.video.srcObject = this.stream;
+    this.video.muted = true;
+    this.video.playsInline = true;
+    await this.video.play();
+    await loadMediaPipe();
+    this.pose = new globalThis.Pose({ locateFile: (file) => `${ASSETS}${file}` });
+    this.configure();
+    this.pose.onResults((r) => { this.results = r; });
+    await this.pose.initialize();
+    this.running = true;
+    this.loop();
+  }
+
+  configure() {
+    this.pose.setOptions({ modelComplexity: this.model === 'full' ? 1 : 0, smoothLandmarks: false, enableSegmentation: false,
+      minDetectionConfidence: 0.5, minTrackingConfidence: 0.5, selfieMode: false });
+  }
+
+  async loop() {
+    let last = 0;
+    while (this.running) {
+      const began = performance.now();
+      if (this.video.readyState >= 2) {
+        // The frame's time is its capture time: capture-to-render latency includes tracking.
+        const captureUs = Math.round((performance.timeOrigin + began) * 1000);
+        this.results = null;
+        try {
+          await this.pose.send({ image: this.video });
+        } catch (e) {
+          this.dispatchEvent(new CustomEvent('problem', { detail: { message: `the body tracker failed: ${e.message}` } }));
+          this.stop();
+          return;
+        }
+        if (!this.running) return;
+        const ms = performance.now() - began;
+        this.times.push(ms);
+        if (this.times.length > 10) this.times.shift();
+        this.adapt();
+        const dt = last ? (began - last) / 1000 : 0;
+        last = began;
+        const world = this.results?.poseWorldLandmarks;
+        const pose = this.solver.solve(toOurFrame(world), dt);
+        const report = this.solver.report;
+        this.frames++;
+        this.draw(this.results?.poseLandmarks);
+        this.dispatchEvent(new CustomEvent('pose', { detail: { pose, captureUs, confidence: report.confidence, person: report.bodyFound } }));
+        this.dispatchEvent(new CustomEvent('status', { detail: this.status(report) }));
+      }
+      const wait = Math.max(0, 1000 / this.maxRate - (performance.now() - began));
+      await new Promise((r) => setTimeout(r, wait));
+    }
+  }
+
+  // Weak devices: a tracker slower than ~8 frames a second takes the lite model; the rate is
+  // whatever the device gives (one frame tracked at a time, never queued).
+  adapt() {
+    if (this.modelChoice !== 'auto' || this.times.length < 5) return;
+    const mean = this.times.reduce((a, b) => a + b, 0) / this.times.length;
+    const want = mean > 120 ? 'lite' : this.model;
+    if (want !== this.model) {
+      this.model = want;
+      this.configure();
+      this.times = [];
+    }
+  }
+
+  status(report) {
+    const mean = this.times.length ? this.times.reduce((a, b) => a + b, 0) / this.times.length : 0;
+    return { fps: mean ? Math.min(this.maxRate, 1000 / mean) : 0, ms: mean, model: this.model, confidence: report.confidence,
+      person: report.bodyFound, frames: this.frames };
+  }
+
+  draw(landmarks) {
+    const c = this.overlay;
+    if (!c) return;
+    const w = this.video.videoWidth || 320, h = this.video.videoHeight || 240;
+    if (c.width !== w || c.height !== h) { c.width = w; c.height = h; }
+    const g = c.getContext('2d');
+    g.clearRect(0, 0, w, h);
+    if (!landmarks) return;
+    g.lineWidth = Math.max(2, w / 160);
+    g.strokeStyle = '#4cf58b';
+    for (const [a, b] of BONES) {
+      const p = landmarks[a], q = landmarks[b];
+      if (!p || !q || (p.visibility ?? 1) < 0.5 || (q.visibility ?? 1) < 0.5) continue;
+      g.beginPath();
+      g.moveTo(p.x * w, p.y * h);
+      g.lineTo(q.x * w, q.y * h);
+      g.stroke();
+    }
+    g.fillStyle = '#ffd24c';
+    for (const p of landmarks) {
+      if ((p.visibility ?? 1) < 0.5) continue;
+      g.fillRect(p.x * w - 2, p.y * h - 2, 4, 4);
+    }
+  }
+
+  stop() {
+    this.running = false;
+    for (const t of this.stream?.getTracks() ?? []) t.stop();
+    this.stream = null;
+    if (this.video) this.video.srcObject = null;
+    this.pose?.close?.();
+    this.pose = null;
+  }
+}
