@@ -4,7 +4,7 @@ SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= build/demo
 
-.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster bench-web bench-ablation bench-ablation-studio bench-sweep demo-avatar web-codegen clean
+.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster bench-web bench-camera bench-ablation bench-ablation-studio bench-sweep demo-avatar web-codegen clean
 
 deps:
 	@bash deploy/install-deps.sh
@@ -75,6 +75,12 @@ bench-cluster: build
 # the CPU reference and Vulkan (lavapipe) baselines. About 15 minutes here (--no-tiles: 5).
 bench-web: build
 	@node bench/bench_web.mjs --rounds 3 --frames 2
+
+# Camera presence: the tracker's ms per frame, the page's solver µs and capture → viewer latency for
+# MediaPipe's lite and full models beside a built-in motion publisher, on Chromium's fake camera (about 2 minutes).
+bench-camera: build
+	@node bench/bench_camera.mjs --seconds 15
+	@build/release/bench/bench_landmarks
 
 # The paper's ablation (local vs global-16 vs global-64, pruned vs unpruned) on the synthetic capture.
 bench-ablation: build

@@ -100,7 +100,9 @@ export class CameraTracker extends EventTarget {
         const dt = last ? (began - last) / 1000 : 0;
         last = began;
         const world = this.results?.poseWorldLandmarks;
+        const solveStart = performance.now();
         const pose = this.solver.solve(toOurFrame(world), dt);
+        this.solveUs = (performance.now() - solveStart) * 1000;
         const report = this.solver.report;
         this.frames++;
         this.draw(this.results?.poseLandmarks);
@@ -128,7 +130,7 @@ export class CameraTracker extends EventTarget {
   status(report) {
     const mean = this.times.length ? this.times.reduce((a, b) => a + b, 0) / this.times.length : 0;
     return { fps: mean ? Math.min(this.maxRate, 1000 / mean) : 0, ms: mean, model: this.model, confidence: report.confidence,
-      person: report.bodyFound, frames: this.frames };
+      person: report.bodyFound, frames: this.frames, solveUs: this.solveUs };
   }
 
   draw(landmarks) {

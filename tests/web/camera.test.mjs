@@ -8,43 +8,15 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, test } from 'node:test';
 import { chromium } from 'playwright-core';
-import { PNG } from 'pngjs';
 import { parseModel } from '../../client-web/src/model.js';
 import { forwardKinematics, halfToFloat } from '../../client-web/src/pose.js';
-import { bin, chromiumArgs, chromiumPath, openPage, readPoseTrack, root, run, sharedData, startServer, waitFor, workDir } from './harness.mjs';
+import { bin, chromiumArgs, chromiumPath, openPage, pngToY4m, readPoseTrack, root, run, sharedData, startServer, waitFor, workDir } from './harness.mjs';
 
 const work = workDir('camera');
 const avatars = path.join(work, 'avatars');
 const logs = [];
 let server, browser, context;
 let truth, jointRest;
-
-// A PNG as a Y4M video of `frames` identical frames (4:2:0, what Chromium's fake camera plays).
-function pngToY4m(pngFile, y4mFile, frames) {
-  const img = PNG.sync.read(fs.readFileSync(pngFile));
-  const { width: w, height: h, data } = img;
-  const Y = Buffer.alloc(w * h), U = Buffer.alloc((w / 2) * (h / 2)), V = Buffer.alloc((w / 2) * (h / 2));
-  for (let y = 0; y < h; y++) {
-    for (let x = 0; x < w; x++) {
-      const i = 4 * (y * w + x);
-      Y[y * w + x] = Math.round(0.299 * data[i] + 0.587 * data[i + 1] + 0.114 * data[i + 2]);
-    }
-  }
-  for (let y = 0; y < h / 2; y++) {
-    for (let x = 0; x < w / 2; x++) {
-      let r = 0, g = 0, b = 0;
-      for (const [dx, dy] of [[0, 0], [1, 0], [0, 1], [1, 1]]) {
-        const i = 4 * ((2 * y + dy) * w + 2 * x + dx);
-        r += data[i] / 4; g += data[i + 1] / 4; b += data[i + 2] / 4;
-      }
-      U[y * (w / 2) + x] = Math.round(128 - 0.168736 * r - 0.331264 * g + 0.5 * b);
-      V[y * (w / 2) + x] = Math.round(128 + 0.5 * r - 0.418688 * g - 0.081312 * b);
-    }
-  }
-  const parts = [Buffer.from(`YUV4MPEG2 W${w} H${h} F10:1 Ip A1:1 C420jpeg\n`)];
-  for (let f = 0; f < frames; f++) parts.push(Buffer.from('FRAME\n'), Y, U, V);
-  fs.writeFileSync(y4mFile, Buffer.concat(parts));
-}
 
 const BONES = { left_upper_arm: [16, 18], right_upper_arm: [17, 19], left_forearm: [18, 20], right_forearm: [19, 21],
   left_thigh: [1, 4], right_thigh: [2, 5], left_shin: [4, 7], right_shin: [5, 8] };

@@ -132,3 +132,29 @@ export function readPoseTrack(file, halfToFloat) {
   return { fps: b.readFloatLE(20), frames: out };
 }
 
+// A PNG as a Y4M video of `frames` identical frames (4:2:0, what Chromium's fake camera plays).
+export function pngToY4m(pngFile, y4mFile, frames) {
+  const img = PNG.sync.read(fs.readFileSync(pngFile));
+  const { width: w, height: h, data } = img;
+  const Y = Buffer.alloc(w * h), U = Buffer.alloc((w / 2) * (h / 2)), V = Buffer.alloc((w / 2) * (h / 2));
+  for (let y = 0; y < h; y++) {
+    for (let x = 0; x < w; x++) {
+      const i = 4 * (y * w + x);
+      Y[y * w + x] = Math.round(0.299 * data[i] + 0.587 * data[i + 1] + 0.114 * data[i + 2]);
+    }
+  }
+  for (let y = 0; y < h / 2; y++) {
+    for (let x = 0; x < w / 2; x++) {
+      let r = 0, g = 0, b = 0;
+      for (const [dx, dy] of [[0, 0], [1, 0], [0, 1], [1, 1]]) {
+        const i = 4 * ((2 * y + dy) * w + 2 * x + dx);
+        r += data[i] / 4; g += data[i + 1] / 4; b += data[i + 2] / 4;
+      }
+      U[y * (w / 2) + x] = Math.round(128 - 0.168736 * r - 0.331264 * g + 0.5 * b);
+      V[y * (w / 2) + x] = Math.round(128 + 0.5 * r - 0.418688 * g - 0.081312 * b);
+    }
+  }
+  const parts = [Buffer.from(`YUV4MPEG2 W${w} H${h} F10:1 Ip A1:1 C420jpeg\n`)];
+  for (let f = 0; f < frames; f++) parts.push(Buffer.from('FRAME\n'), Y, U, V);
+  fs.writeFileSync(y4mFile, Buffer.concat(parts));
+}
