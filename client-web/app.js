@@ -236,6 +236,9 @@ async function startCameraPublishing(avatarId) {
     const model = await loadModel(avatar);
     tracker = new CameraTracker({ jointRest: model.tensors.joint_rest.view, video: $('camera-video'), overlay: $('camera-overlay'),
       maxRate: config.rate, model: params.get('tracker') || 'auto' });
+    tracker.holdOnTheSpot = $('camera-hold').checked || params.get('hold') === '1';
+    $('camera-hold').checked = tracker.holdOnTheSpot;
+    $('camera-hold').onchange = () => { if (tracker) tracker.holdOnTheSpot = $('camera-hold').checked; };
     await tracker.start();
   } catch (e) {
     tracker?.stop();

@@ -4,7 +4,7 @@
 // (landmarks.js, the twin of mocap/landmarks.h) turns them into the 79 pose parameters, and only
 // those leave the device. Events: 'pose' { pose, captureUs, confidence }, 'status' { fps, ms,
 // model, confidence, person }, 'problem' { message }.
-import { LandmarkSolver, POSE_LANDMARKS } from './landmarks.js';
+import { LandmarkSolver, OneEuroFilter, POSE_LANDMARKS } from './landmarks.js';
 
 const ASSETS = 'vendor/mediapipe-pose/';
 // The skeleton drawn over the preview (MediaPipe landmark indices).
@@ -37,6 +37,25 @@ export function toOurFrame(world) {
   return out;
 }
 
+// Where the person stands, from the picture: the world landmarks are centred on the hips, so the
+// root comes from the image. A pinhole camera with a vertical field of view of FOV_DEG (a
+// webcam's; the page cannot know the lens): the torso's length in metres over its length in
+// pixels gives the distance, the hips' offset from the image centre the sideways position.
+const FOV_DEG = 50;
+export function rootFromImage(image, world, width, height) {
+  const ok = (l) => l && Number.isFinite(l.x) && Number.isFinite(l.y) && (l.visibility ?? 1) >= 0.5;
+  if (!image || !world || ![11, 12, 23, 24].every((i) => ok(image[i]) && ok(world[i]))) return null;
+  const mid = (a, b, w, h) => [((a.x + b.x) / 2) * w, ((a.y + b.y) / 2) * h, ((a.z + b.z) / 2)];
+  const sImg = mid(image[11], image[12], width, height), hImg = mid(image[23], image[24], width, height);
+  const sW = mid(world[11], world[12], 1, 1), hW = mid(world[23], world[24], 1, 1);
+  const pixels = Math.hypot(sImg[0] - hImg[0], sImg[1] - hImg[1]);
+  const metres = Math.hypot(sW[0] - hW[0], sW[1] - hW[1], sW[2] - hW[2]);
+  if (!(pixels > 4) || !(metres > 0.1)) return null;
+  const focal = (height / 2) / Math.tan((FOV_DEG * Math.PI / 180) / 2);
+  const distance = focal * metres / pixels;
+  return { x: (hImg[0] - width / 2) * distance / focal, distance };
+}
+
 export class CameraTracker extends EventTarget {
   // jointRest: the published avatar's rest joints; video: the preview element; overlay: a canvas
   // over it for the skeleton. maxRate: frames per second at most; model: 'auto', 'lite' or 'full'.
@@ -48,6 +67,9 @@ export class CameraTracker extends EventTarget {
     this.model = model === 'full' ? 'full' : 'lite';
     this.times = [];
     this.frames = 0;
+    this.holdOnTheSpot = false;  // a toggle: the avatar turns and bends but stays where it is
+    this.rootFilters = [new OneEuroFilter(0.5, 1.0, 1.0), new OneEuroFilter(0.5, 1.0, 1.0)];
+    this.rootOrigin = null;      // the first frame's position: the avatar starts where it stands
   }
 
   async start() {
@@ -103,6 +125,17 @@ export class CameraTracker extends EventTarget {
         const solveStart = performance.now();
         const pose = this.solver.solve(toOurFrame(world), dt);
         this.solveUs = (performance.now() - solveStart) * 1000;
+        // Stepping sideways (x) and towards the camera (+z) moves the avatar.
+        const at = rootFromImage(this.results?.poseLandmarks, world, this.video.videoWidth, this.video.videoHeight);
+        if (at && !this.holdOnTheSpot) {
+          const x = this.rootFilters[0].filter(at.x, dt), d = this.rootFilters[1].filter(at.distance, dt);
+          this.rootOrigin ??= { x, d };
+          this.root = [x - this.rootOrigin.x, 0, this.rootOrigin.d - d];
+        }
+        if (this.root && !this.holdOnTheSpot) {
+          pose[0] = Math.fround(this.root[0]);
+          pose[2] = Math.fround(this.root[2]);
+        }
         const report = this.solver.report;
         this.frames++;
         this.draw(this.results?.poseLandmarks);

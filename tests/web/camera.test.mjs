@@ -10,13 +10,13 @@ import { after, before, test } from 'node:test';
 import { chromium } from 'playwright-core';
 import { parseModel } from '../../client-web/src/model.js';
 import { forwardKinematics, halfToFloat } from '../../client-web/src/pose.js';
-import { bin, chromiumArgs, chromiumPath, openPage, pngToY4m, readPoseTrack, root, run, sharedData, startServer, waitFor, workDir } from './harness.mjs';
+import { bin, chromiumArgs, chromiumPath, openPage, pngToY4m, readPoseTrack, root, run, sharedData, shiftPng, startServer, waitFor, workDir } from './harness.mjs';
 
 const work = workDir('camera');
 const avatars = path.join(work, 'avatars');
 const logs = [];
 let server, browser, context;
-let truth, jointRest;
+let truth, jointRest, png;
 
 const BONES = { left_upper_arm: [16, 18], right_upper_arm: [17, 19], left_forearm: [18, 20], right_forearm: [19, 21],
   left_thigh: [1, 4], right_thigh: [2, 5], left_shin: [4, 7], right_shin: [5, 8] };
@@ -59,7 +59,7 @@ before(async () => {
   const spt = path.join(work, 'walk.spt');
   run(bin.splatcast, ['convert', path.join(sharedData, 'walk_120fps.bvh'), spt]);
   truth = [...readPoseTrack(spt, halfToFloat).frames[40]];
-  const png = path.join(work, 'person.png');
+  png = path.join(work, 'person.png');
   run(bin.splatcast, ['render', model, '-o', png, '--pose-file', spt, '--frame', '40', '--width', '360', '--height', '480', '--distance', '3.2']);
   const y4m = path.join(work, 'person.y4m');
   pngToY4m(png, y4m, 10);
@@ -124,6 +124,42 @@ test('a camera page tracks the person in its camera and a viewer in the room rec
   await camPage.click('#camera-stop');
   assert.equal(await camPage.evaluate(() => window.splatcast.stats().tracker), null);
   await waitFor(viewer, () => !window.splatcast.participants().some((p) => p.identity === 'me-pub'), null, { what: 'the camera publisher to leave' });
+});
+
+// The person steps sideways (the video alternates between the picture and the same picture 60
+// pixels to the right, 2 s each): the avatar's root moves with them, and holds when asked to.
+test('stepping sideways in front of the camera moves the avatar; "hold on the spot" keeps it still', async () => {
+  const shifted = path.join(work, 'person-right.png');
+  shiftPng(png, shifted, 60);
+  const y4m = path.join(work, 'sideways.y4m');
+  pngToY4m([png, shifted], y4m, 20);
+  const side = await chromium.launch({ executablePath: chromiumPath, headless: true,
+    args: [...chromiumArgs, '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${y4m}`] });
+  try {
+    const ctx = await side.newContext();
+    const viewer = await openPage(ctx, `${server.url}/?room=side&width=160&height=120&identity=viewer`, logs);
+    const range = async (query, identity) => {
+      const cam = await openPage(ctx, `${server.url}/?room=side&width=160&height=120&identity=${identity}&publish=camera${query}`, logs);
+      await waitFor(viewer, (id) => window.splatcast.participants().some((p) => p.identity === id && p.frames >= 2), `${identity}-pub`,
+        { timeout: 150000, what: `frames from ${identity}` });
+      const xs = [];
+      const until = Date.now() + 12000;
+      while (Date.now() < until) {
+        const p = (await viewer.evaluate(() => window.splatcast.participants())).find((q) => q.identity === `${identity}-pub`);
+        if (p?.lastPose) xs.push(p.lastPose[0]);
+        await viewer.waitForTimeout(200);
+      }
+      await cam.close();
+      return Math.max(...xs) - Math.min(...xs);
+    };
+    const moving = await range('', 'stepper');
+    const held = await range('&hold=1', 'holder');
+    console.log(`a 60-pixel step sideways (about 0.37 m at 3.2 m): the root moved ${moving.toFixed(2)} m; held on the spot: ${held.toFixed(3)} m`);
+    assert.ok(moving > 0.15, `the root moved ${moving.toFixed(3)} m across a 60-pixel step`);
+    assert.ok(held < 1e-6, `held on the spot, the root moved ${held} m`);
+  } finally {
+    await side.close();
+  }
 });
 
 test('without a camera the page says so and publishes nothing', async () => {

@@ -132,29 +132,49 @@ export function readPoseTrack(file, halfToFloat) {
   return { fps: b.readFloatLE(20), frames: out };
 }
 
-// A PNG as a Y4M video of `frames` identical frames (4:2:0, what Chromium's fake camera plays).
-export function pngToY4m(pngFile, y4mFile, frames) {
-  const img = PNG.sync.read(fs.readFileSync(pngFile));
-  const { width: w, height: h, data } = img;
-  const Y = Buffer.alloc(w * h), U = Buffer.alloc((w / 2) * (h / 2)), V = Buffer.alloc((w / 2) * (h / 2));
-  for (let y = 0; y < h; y++) {
-    for (let x = 0; x < w; x++) {
-      const i = 4 * (y * w + x);
-      Y[y * w + x] = Math.round(0.299 * data[i] + 0.587 * data[i + 1] + 0.114 * data[i + 2]);
-    }
-  }
-  for (let y = 0; y < h / 2; y++) {
-    for (let x = 0; x < w / 2; x++) {
-      let r = 0, g = 0, b = 0;
-      for (const [dx, dy] of [[0, 0], [1, 0], [0, 1], [1, 1]]) {
-        const i = 4 * ((2 * y + dy) * w + 2 * x + dx);
-        r += data[i] / 4; g += data[i + 1] / 4; b += data[i + 2] / 4;
+// PNG pictures as a Y4M video (4:2:0, what Chromium's fake camera plays): `input` one file or a
+// list of them, each shown for `frames` frames at 10 fps.
+export function pngToY4m(input, y4mFile, frames) {
+  const files = Array.isArray(input) ? input : [input];
+  let header = null;
+  const parts = [];
+  for (const file of files) {
+    const { width: w, height: h, data } = PNG.sync.read(fs.readFileSync(file));
+    header ??= Buffer.from(`YUV4MPEG2 W${w} H${h} F10:1 Ip A1:1 C420jpeg\n`);
+    const Y = Buffer.alloc(w * h), U = Buffer.alloc((w / 2) * (h / 2)), V = Buffer.alloc((w / 2) * (h / 2));
+    for (let y = 0; y < h; y++) {
+      for (let x = 0; x < w; x++) {
+        const i = 4 * (y * w + x);
+        Y[y * w + x] = Math.round(0.299 * data[i] + 0.587 * data[i + 1] + 0.114 * data[i + 2]);
       }
-      U[y * (w / 2) + x] = Math.round(128 - 0.168736 * r - 0.331264 * g + 0.5 * b);
-      V[y * (w / 2) + x] = Math.round(128 + 0.5 * r - 0.418688 * g - 0.081312 * b);
+    }
+    for (let y = 0; y < h / 2; y++) {
+      for (let x = 0; x < w / 2; x++) {
+        let r = 0, g = 0, b = 0;
+        for (const [dx, dy] of [[0, 0], [1, 0], [0, 1], [1, 1]]) {
+          const i = 4 * ((2 * y + dy) * w + 2 * x + dx);
+          r += data[i] / 4; g += data[i + 1] / 4; b += data[i + 2] / 4;
+        }
+        U[y * (w / 2) + x] = Math.round(128 - 0.168736 * r - 0.331264 * g + 0.5 * b);
+        V[y * (w / 2) + x] = Math.round(128 + 0.5 * r - 0.418688 * g - 0.081312 * b);
+      }
+    }
+    for (let f = 0; f < frames; f++) parts.push(Buffer.from('FRAME\n'), Y, U, V);
+  }
+  fs.writeFileSync(y4mFile, Buffer.concat([header, ...parts]));
+}
+
+// A PNG shifted `dx` pixels to the right, the uncovered strip white.
+export function shiftPng(inFile, outFile, dx) {
+  const src = PNG.sync.read(fs.readFileSync(inFile));
+  const out = new PNG({ width: src.width, height: src.height });
+  out.data.fill(255);
+  for (let y = 0; y < src.height; y++) {
+    for (let x = 0; x < src.width; x++) {
+      const sx = x - dx;
+      if (sx < 0 || sx >= src.width) continue;
+      src.data.copy(out.data, 4 * (y * src.width + x), 4 * (y * src.width + sx), 4 * (y * src.width + sx) + 4);
     }
   }
-  const parts = [Buffer.from(`YUV4MPEG2 W${w} H${h} F10:1 Ip A1:1 C420jpeg\n`)];
-  for (let f = 0; f < frames; f++) parts.push(Buffer.from('FRAME\n'), Y, U, V);
-  fs.writeFileSync(y4mFile, Buffer.concat(parts));
+  fs.writeFileSync(outFile, PNG.sync.write(out));
 }
