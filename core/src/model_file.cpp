@@ -305,7 +305,15 @@ Result<Model> ModelReader::parse(std::span<const std::byte> bytes, const ModelRe
   return from_storage(std::make_shared<AlignedBuffer>(bytes), options);
 }
 
-Result<Model> ModelReader::open(const std::filesystem::path& path, const ModelReadOptions& options) {
+namespace {
+
+// `path` opened for reading: a regular file within the size limit. The descriptor is the
+// caller's to close.
+struct OpenedFile {
+  int fd;
+  uint64_t size;
+};
+Result<OpenedFile> open_model_file(const std::filesystem::path& path, const ModelReadOptions& options) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     const int err = errno;
@@ -322,6 +330,21 @@ Result<Model> ModelReader::open(const std::filesystem::path& path, const ModelRe
     return make_error("{}: file: {} bytes exceeds the limit of {} bytes", path.string(), size, options.max_file_bytes)
         .with(ErrorCode::kLimit, "file");
   }
+  return OpenedFile{fd, size};
+}
+
+// The reader's verdict on the bytes of `path`, its errors prefixed with the path.
+Result<Model> with_path(const std::filesystem::path& path, Result<Model> result) {
+  if (!result) return make_error("{}: {}", path.string(), result.message()).with(result.code(), result.error().field);
+  return result;
+}
+
+}  // namespace
+
+Result<Model> ModelReader::open(const std::filesystem::path& path, const ModelReadOptions& options) {
+  auto opened = open_model_file(path, options);
+  if (!opened) return opened.error();
+  const auto [fd, size] = *opened;
   if (size < 16) {
     ::close(fd);
     return make_error("{}: header: truncated ({} bytes, a model file needs at least 16)", path.string(), size)
@@ -330,28 +353,13 @@ Result<Model> ModelReader::open(const std::filesystem::path& path, const ModelRe
   void* base = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
   ::close(fd);
   if (base == MAP_FAILED) return make_error(ErrorCode::kIo, "{}: mmap failed: {}", path.string(), std::strerror(errno));
-  auto result = from_storage(std::make_shared<MappedFile>(base, size), options);
-  if (!result) return make_error("{}: {}", path.string(), result.message()).with(result.code(), result.error().field);
-  return result;
+  return with_path(path, from_storage(std::make_shared<MappedFile>(base, size), options));
 }
 
 Result<Model> ModelReader::load(const std::filesystem::path& path, const ModelReadOptions& options) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    const int err = errno;
-    return make_error(err == ENOENT ? ErrorCode::kNotFound : ErrorCode::kIo, "{}: cannot open: {}", path.string(), std::strerror(err));
-  }
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    return make_error(ErrorCode::kInvalidArgument, "{}: not a regular file", path.string());
-  }
-  const auto size = static_cast<uint64_t>(st.st_size);
-  if (size > options.max_file_bytes) {
-    ::close(fd);
-    return make_error("{}: file: {} bytes exceeds the limit of {} bytes", path.string(), size, options.max_file_bytes)
-        .with(ErrorCode::kLimit, "file");
-  }
+  auto opened = open_model_file(path, options);
+  if (!opened) return opened.error();
+  const auto [fd, size] = *opened;
   // One byte more than fstat said is asked for: a file that grows while it is read is seen to.
   auto buffer = std::make_shared<AlignedBuffer>(static_cast<size_t>(size) + 1);
   size_t got = 0;
@@ -373,9 +381,7 @@ Result<Model> ModelReader::load(const std::filesystem::path& path, const ModelRe
         .with(ErrorCode::kIo, "file");
   }
   buffer->shrink(got);
-  auto result = from_storage(std::move(buffer), options);
-  if (!result) return make_error("{}: {}", path.string(), result.message()).with(result.code(), result.error().field);
-  return result;
+  return with_path(path, from_storage(std::move(buffer), options));
 }
 
 // Every refusal of the reader is kInvalidData (or kLimit where a configured limit is what refuses),
