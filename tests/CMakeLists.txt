@@ -93,6 +93,7 @@ set_tests_properties(test_tools PROPERTIES TIMEOUT 600)
 # build, for 60 s (bench/soak.sh runs it for 10 minutes).
 add_executable(splatcast-soak soak/soak.cpp)
 target_link_libraries(splatcast-soak PRIVATE splatcast::net splatcast::core gRPC::grpc++ nlohmann_json::nlohmann_json splatcast::warnings)
+target_include_directories(splatcast-soak PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(splatcast-soak splatcast-server)
 if(SPLATCAST_SANITIZE)
   add_test(NAME soak COMMAND splatcast-soak --server $<TARGET_FILE:splatcast-server> --work ${CMAKE_CURRENT_BINARY_DIR}/soak

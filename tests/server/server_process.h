@@ -39,6 +39,20 @@ inline proto::PoseFrame make_frame(uint64_t seq, float x = 0) {
   return f;
 }
 
+/// Joins `room` (publishing `avatar` when given): the Welcome or the Error that answered, nullopt
+/// when none came within 10 s.
+inline std::optional<proto::ServerMessage> join(net::SessionClient& c, const std::string& room, const std::string& avatar = {}) {
+  proto::ClientMessage m;
+  m.mutable_join()->set_room(room);
+  m.mutable_join()->set_avatar_id(avatar);
+  if (!c.send(m)) return std::nullopt;
+  for (;;) {
+    auto r = c.receive(std::chrono::seconds(10));
+    if (!r) return std::nullopt;
+    if (r->has_welcome() || r->has_error()) return r;
+  }
+}
+
 /// A sample of a server's /metrics, or -1 when it cannot be read.
 inline double metric(uint16_t http_port, const std::string& name) {
   auto res = net::http_request("127.0.0.1", http_port, "GET", "/metrics");

@@ -16,6 +16,7 @@
 #include <limits>
 #include <thread>
 
+#include "server/hostile_clients.h"
 #include "server/server_process.h"
 #include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
@@ -253,30 +254,9 @@ TEST_F(Cluster, CancelledGrpcSessionsLeaveRoomsThatSpanNodes) {
   auto channel = grpc::CreateChannel(fmt::format("127.0.0.1:{}", b_->grpc_port), grpc::InsecureChannelCredentials());
   auto stub = proto::Splatcast::NewStub(channel);
   for (int i = 0; i < 50; ++i) {
-    const int stage = i % 5;
-    const std::string room = stage == 1 ? fmt::format("fresh-{}", i) : "cancel";  // B must ask A for a fresh one
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() + (stage == 4 ? 300ms : 10s));
-    auto stream = stub->Session(&context);
-    if (stage != 0) {
-      proto::ClientMessage m;
-      m.mutable_join()->set_room(room);
-      stream->Write(m);
-      proto::ServerMessage in;
-      if (stage >= 2) {
-        while (stream->Read(&in) && !in.has_welcome()) {
-        }
-      }
-      for (int k = 0; stage >= 3 && k < 3 && stream->Read(&in); ++k) {
-      }
-      if (stage == 3) std::this_thread::sleep_for(100ms);  // frames pile up unread
-      if (stage == 4) {
-        while (stream->Read(&in)) {
-        }
-      }
-    }
-    context.TryCancel();
-    (void)stream->Finish();
+    const auto at = static_cast<test::CancelAt>(i % 5);
+    // A fresh room for the sessions that leave while B asks A for it.
+    test::cancelled_session(*stub, at == test::CancelAt::kJoinSent ? fmt::format("fresh-{}", i) : "cancel", at);
   }
   // A newcomer on B finds the publishers and itself only; B counts no gRPC connection.
   auto late = ws(*b_);

@@ -41,17 +41,7 @@ const std::vector<std::byte>& other_avatar_bytes() {
 
 using test::make_frame;
 
-std::optional<proto::ServerMessage> join(net::SessionClient& c, const std::string& room, const std::string& avatar = {}) {
-  proto::ClientMessage m;
-  m.mutable_join()->set_room(room);
-  m.mutable_join()->set_avatar_id(avatar);
-  if (!c.send(m)) return std::nullopt;
-  for (;;) {
-    auto r = c.receive(10s);
-    if (!r) return std::nullopt;
-    if (r->has_welcome() || r->has_error()) return r;
-  }
-}
+using test::join;
 
 std::string token(uint32_t grants = protocol::kGrantPublish | protocol::kGrantSubscribe) {
   const int64_t now = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch()).count();

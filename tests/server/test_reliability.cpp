@@ -5,15 +5,13 @@
 #include <grpcpp/grpcpp.h>
 #include <signal.h>
 #include <sys/resource.h>
-#include <sys/socket.h>
-#include <netinet/in.h>
-#include <arpa/inet.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <fstream>
 #include <thread>
 
+#include "server/hostile_clients.h"
 #include "server/server_process.h"
 #include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
@@ -26,22 +24,12 @@ namespace {
 
 using namespace std::chrono_literals;
 using test::content_id;
+using test::idle_connection;
+using test::join;
 using test::make_frame;
 using test::metric;
 using test::ServerProcess;
 namespace fs = std::filesystem;
-
-std::optional<proto::ServerMessage> join(net::SessionClient& c, const std::string& room, const std::string& avatar = {}) {
-  proto::ClientMessage m;
-  m.mutable_join()->set_room(room);
-  m.mutable_join()->set_avatar_id(avatar);
-  if (!c.send(m)) return std::nullopt;
-  for (;;) {
-    auto r = c.receive(10s);
-    if (!r) return std::nullopt;
-    if (r->has_welcome() || r->has_error()) return r;
-  }
-}
 
 // Waits until `name` reads `value` on the server's /metrics; the last value read.
 double wait_metric(uint16_t port, const std::string& name, double value, std::chrono::milliseconds timeout) {
@@ -86,43 +74,7 @@ class Publisher {
   std::atomic<uint64_t> sent_{0};
 };
 
-proto::ClientMessage join_message(const std::string& room) {
-  proto::ClientMessage m;
-  m.mutable_join()->set_room(room);
-  return m;
-}
-
 // ---- 1. cancelled gRPC sessions ------------------------------------------------------------------
-
-// One raw gRPC Session cancelled by its client at `stage`: 0 before the join, 1 right after the
-// Welcome, 2 while frames are being written to it (it stopped reading), 3 by a client deadline.
-void cancelled_session(const std::shared_ptr<grpc::Channel>& channel, int stage) {
-  auto stub = proto::Splatcast::NewStub(channel);
-  grpc::ClientContext context;
-  if (stage == 3) context.set_deadline(std::chrono::system_clock::now() + 400ms);
-  auto stream = stub->Session(&context);
-  if (stage == 0) {
-    context.TryCancel();
-    stream->Finish();
-    return;
-  }
-  stream->Write(join_message("cancel"));
-  proto::ServerMessage m;
-  while (stream->Read(&m) && !m.has_welcome()) {
-  }
-  if (stage == 1) {
-    context.TryCancel();
-  } else if (stage == 2) {
-    for (int i = 0; i < 5 && stream->Read(&m); ++i) {
-    }
-    std::this_thread::sleep_for(100ms);  // frames pile up in the call unread
-    context.TryCancel();
-  } else {
-    while (stream->Read(&m)) {  // until the deadline ends it
-    }
-  }
-  stream->Finish();
-}
 
 TEST(Reliability, CancelledGrpcSessionsLeaveAndShutdownEnds) {
   auto server = ServerProcess::start("grpc-cancel", {"--rate", "2000"});
@@ -146,7 +98,10 @@ TEST(Reliability, CancelledGrpcSessionsLeaveAndShutdownEnds) {
       args.SetInt("grpc.channel_id", t);  // a channel (connection) of its own
       auto channel = grpc::CreateCustomChannel(fmt::format("127.0.0.1:{}", server->grpc_port),
                                                grpc::InsecureChannelCredentials(), args);
-      for (int i = 0; i < 40; ++i) cancelled_session(channel, (i + t) % 4);
+      auto stub = proto::Splatcast::NewStub(channel);
+      constexpr test::CancelAt kStages[] = {test::CancelAt::kBeforeJoin, test::CancelAt::kAfterWelcome, test::CancelAt::kMidWrite,
+                                            test::CancelAt::kDeadline};
+      for (int i = 0; i < 40; ++i) test::cancelled_session(*stub, "cancel", kStages[(i + t) % 4]);
     });
   }
   for (auto& c : clients) c.join();
@@ -200,21 +155,6 @@ TEST(Reliability, CancelledPublishCallsLeave) {
 
 
 // ---- 2. out of descriptors -----------------------------------------------------------------------
-
-// A plain TCP connection to the HTTP port that sends nothing; -1 if connect failed.
-int idle_connection(uint16_t port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) return -1;
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(port);
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
 
 // Whether the server closed `fd` (a read returns 0 or an error within `timeout`).
 bool closed_by_server(int fd, std::chrono::milliseconds timeout) {

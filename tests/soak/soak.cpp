@@ -6,13 +6,9 @@
 // second. It fails (exit 1) on a sanitizer report, RSS that keeps growing after warm-up, a viewer
 // losing frames that latest-wins did not drop (and count), cancelled gRPC sessions left behind,
 // an accept loop that spins (logs every failure), or a server that does not drain cleanly.
-#include <arpa/inet.h>
 #include <fmt/format.h>
-#include <grpcpp/grpcpp.h>
-#include <netinet/in.h>
 #include <signal.h>
 #include <sys/resource.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <fcntl.h>
@@ -40,6 +36,7 @@
 #include "splatcast/net/client.h"
 #include "splatcast/protocol/protocol.h"
 #include "splatcast/session.grpc.pb.h"
+#include "server/hostile_clients.h"
 
 namespace {
 
@@ -54,45 +51,6 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char* kRoom = "soak";
 constexpr rlim_t kServerDescriptors = 1024;
-
-// A plain TCP connection that sends nothing (an idle HTTP connection); -1 if it failed.
-int idle_connection(uint16_t port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) return -1;
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(port);
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
-
-// A raw gRPC Session cancelled by its client at `stage`: 0 before the join, 1 after the Welcome,
-// 2 after some frames (a write may be in flight), 3 by a 300 ms deadline.
-void cancelled_session(proto::Splatcast::Stub& stub, int stage) {
-  grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + (stage == 3 ? 300ms : 10s));
-  auto stream = stub.Session(&context);
-  if (stage != 0) {
-    proto::ClientMessage join;
-    join.mutable_join()->set_room(kRoom);
-    stream->Write(join);
-    proto::ServerMessage m;
-    while (stream->Read(&m) && !m.has_welcome()) {
-    }
-    for (int i = 0; stage >= 2 && i < 3 && stream->Read(&m); ++i) {
-    }
-    if (stage == 3) {
-      while (stream->Read(&m)) {
-      }
-    }
-  }
-  context.TryCancel();
-  (void)stream->Finish();
-}
 
 struct Options {
   std::string server_bin;
@@ -456,7 +414,9 @@ int main(int argc, char** argv) {
     auto channel = grpc::CreateChannel(fmt::format("127.0.0.1:{}", server.grpc), grpc::InsecureChannelCredentials());
     auto stub = proto::Splatcast::NewStub(channel);
     for (int i = 0; !stop; ++i) {
-      cancelled_session(*stub, i % 4);
+      constexpr test::CancelAt kStages[] = {test::CancelAt::kBeforeJoin, test::CancelAt::kAfterWelcome, test::CancelAt::kMidWrite,
+                                            test::CancelAt::kDeadline};
+      test::cancelled_session(*stub, kRoom, kStages[i % 4]);
       ++counts.grpc_cancelled;
       std::this_thread::sleep_for(50ms);
     }
@@ -468,7 +428,7 @@ int main(int argc, char** argv) {
       if (stop) break;
       std::vector<int> idle;
       for (rlim_t i = 0; i < kServerDescriptors && !stop; ++i) {
-        const int fd = idle_connection(server.http);
+        const int fd = test::idle_connection(server.http);
         if (fd >= 0) idle.push_back(fd);
       }
       ++counts.idle_bursts;
