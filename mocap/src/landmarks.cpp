@@ -137,35 +137,6 @@ Landmarks landmarks_of_pose(const core::PoseParams& pose, std::span<const float>
   return out;
 }
 
-std::vector<int> joints_of_landmark(int landmark) {
-  switch (landmark) {
-    case kLeftHip:
-    case kRightHip: return {0, 1, 2, 3, 6, 9};
-    case kLeftShoulder:
-    case kRightShoulder: return {0, 3, 6, 9, 16, 17};
-    case kLeftElbow: return {16, 18};
-    case kRightElbow: return {17, 19};
-    case kLeftWrist: return {16, 18, 20};
-    case kRightWrist: return {17, 19, 21};
-    case kLeftIndex:
-    case kLeftPinky: return {20};
-    case kRightIndex:
-    case kRightPinky: return {21};
-    case kLeftKnee: return {1, 4};
-    case kRightKnee: return {2, 5};
-    case kLeftAnkle: return {1, 4, 7};
-    case kRightAnkle: return {2, 5, 8};
-    case kLeftHeel:
-    case kLeftFootIndex: return {7};
-    case kRightHeel:
-    case kRightFootIndex: return {8};
-    case kNose:
-    case kLeftEar:
-    case kRightEar: return {12, 15};
-    default: return {};
-  }
-}
-
 double OneEuroFilter::filter(double value, double dt) {
   if (!have_ || !(dt > 0)) {
     have_ = true;
@@ -302,22 +273,19 @@ core::PoseParams LandmarkSolver::solve(const Landmarks& input, double dt, SolveR
       }
     }
     // Hands: index and pinky about the wrist. Feet: heel, toe and ankle.
-    if (all({kLeftWrist, kLeftIndex, kLeftPinky})) {
-      target_global[20] = align(0.5 * (R0(kLeftIndex) + R0(kLeftPinky)) - R0(kLeftWrist), R0(kLeftIndex) - R0(kLeftPinky),
-                                0.5 * (P(kLeftIndex) + P(kLeftPinky)) - P(kLeftWrist), P(kLeftIndex) - P(kLeftPinky));
-    }
-    if (all({kRightWrist, kRightIndex, kRightPinky})) {
-      target_global[21] = align(0.5 * (R0(kRightIndex) + R0(kRightPinky)) - R0(kRightWrist), R0(kRightIndex) - R0(kRightPinky),
-                                0.5 * (P(kRightIndex) + P(kRightPinky)) - P(kRightWrist), P(kRightIndex) - P(kRightPinky));
-    }
-    if (all({kLeftAnkle, kLeftHeel, kLeftFootIndex})) {
-      target_global[7] = align(R0(kLeftFootIndex) - R0(kLeftHeel), R0(kLeftAnkle) - R0(kLeftHeel), P(kLeftFootIndex) - P(kLeftHeel),
-                               P(kLeftAnkle) - P(kLeftHeel));
-    }
-    if (all({kRightAnkle, kRightHeel, kRightFootIndex})) {
-      target_global[8] = align(R0(kRightFootIndex) - R0(kRightHeel), R0(kRightAnkle) - R0(kRightHeel), P(kRightFootIndex) - P(kRightHeel),
-                               P(kRightAnkle) - P(kRightHeel));
-    }
+    auto hand = [&](int joint, int wrist, int index, int pinky) {
+      if (!all({wrist, index, pinky})) return;
+      target_global[static_cast<size_t>(joint)] = align(0.5 * (R0(index) + R0(pinky)) - R0(wrist), R0(index) - R0(pinky),
+                                                        0.5 * (P(index) + P(pinky)) - P(wrist), P(index) - P(pinky));
+    };
+    auto foot = [&](int joint, int ankle, int heel, int toe) {
+      if (!all({ankle, heel, toe})) return;
+      target_global[static_cast<size_t>(joint)] = align(R0(toe) - R0(heel), R0(ankle) - R0(heel), P(toe) - P(heel), P(ankle) - P(heel));
+    };
+    hand(20, kLeftWrist, kLeftIndex, kLeftPinky);
+    hand(21, kRightWrist, kRightIndex, kRightPinky);
+    foot(7, kLeftAnkle, kLeftHeel, kLeftFootIndex);
+    foot(8, kRightAnkle, kRightHeel, kRightFootIndex);
   }
 
   // Locals in hierarchy order, each against its parent's final rotation; what is not decided

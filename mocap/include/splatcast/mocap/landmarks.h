@@ -54,9 +54,6 @@ using Landmarks = std::array<Landmark, kNumPoseLandmarks>;
 /// landmark model the solver inverts.
 Landmarks landmarks_of_pose(const core::PoseParams& pose, std::span<const float> joint_rest);
 
-/// The body joints a landmark decides (for gating: a hidden landmark holds these joints).
-std::vector<int> joints_of_landmark(int landmark);
-
 /// A One Euro filter on one value (Casiez et al. 2012): a cutoff frequency that rises with the
 /// speed, so a still value is smoothed hard and a moving one follows with little lag.
 class OneEuroFilter {
