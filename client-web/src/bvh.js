@@ -154,7 +154,7 @@ function axisRot(axis, deg) {
   return [c, -s, 0, s, c, 0, 0, 0, 1];
 }
 // Minimal-arc rotation taking unit a onto unit b.
-function between(a, b) {
+export function between(a, b) {
   const c = dot(a, b);
   if (c < -1 + 1e-12) {
     // 180°: any axis orthogonal to a
@@ -228,7 +228,7 @@ function frameOf(p, s) {
   return [a[0], b[0], c[0], a[1], b[1], c[1], a[2], b[2], c[2]];
 }
 // The rotation taking the frame (primary, secondary) `from` onto `to` (as core/src/bvh.cpp).
-const alignFrames = (fp, fs, tp, ts) => mul(frameOf(tp, ts), tr(frameOf(fp, fs)));
+export const alignFrames = (fp, fs, tp, ts) => mul(frameOf(tp, ts), tr(frameOf(fp, fs)));
 const rotationAngle = (m) => Math.acos(Math.max(-1, Math.min(1, (m[0] + m[4] + m[8] - 1) / 2)));
 
 // BVH -> { fps, frames: Float64Array(79)[], mapping, scale, report } on a target rest skeleton

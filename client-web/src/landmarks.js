@@ -3,7 +3,7 @@
 // C++ solver on one shared fixture set (tests/web/unit.test.mjs, written by make_landmark_fixtures).
 // Landmarks: MediaPipe Pose's 33, in our world frame (metres, +Y up, facing +Z), each
 // { x, y, z, visibility }.
-import { axisAngle } from './bvh.js';
+import { alignFrames as align, axisAngle, between as betweenUnits } from './bvh.js';
 import { rodrigues } from './pose.js';
 
 export const POSE_LANDMARKS = 33;
@@ -54,27 +54,9 @@ const axisRotation = (axis, angle) => { const u = unit(axis); return fromAa(scal
 const fraction = (m, f) => fromAa(scale(axisAngle(m), f));
 const capped = (m, max) => { const w = axisAngle(m); const a = len(w); return a > max ? fromAa(scale(w, max / a)) : m; };
 const angleBetween = (a, b) => Math.atan2(len(cross(a, b)), dot(a, b));
-function frameOf(p, s) {
-  const a = unit(p);
-  const b = unit(sub(s, scale(a, dot(s, a))));
-  const c = cross(a, b);
-  return [a[0], b[0], c[0], a[1], b[1], c[1], a[2], b[2], c[2]];
-}
-const align = (a0, b0, a, b) => mul(frameOf(a, b), tr(frameOf(a0, b0)));
 const pairOk = (a, b) => { const na = len(a), nb = len(b); return na > 1e-6 && nb > 1e-6 && len(cross(a, b)) > 0.05 * na * nb; };
-// The minimal-arc rotation taking a onto b.
-function between(a, b) {
-  const u = unit(a), v = unit(b);
-  const axis = cross(u, v);
-  const s = len(axis), c = dot(u, v);
-  if (s < 1e-12) {
-    if (c > 0) return I3();
-    let ortho = cross(u, [1, 0, 0]);
-    if (len(ortho) < 1e-6) ortho = cross(u, [0, 1, 0]);
-    return axisRotation(ortho, Math.PI);
-  }
-  return axisRotation(axis, Math.atan2(s, c));
-}
+// The minimal-arc rotation taking a onto b (any lengths).
+const between = (a, b) => betweenUnits(unit(a), unit(b));
 // Re-orthonormalises a rotation (through its axis-angle).
 const clean = (m) => fromAa(axisAngle(m));
 
