@@ -199,8 +199,7 @@ async function startPublishing(source) {
     frameAt = (t) => motionPose(source.motion, t);
     label = `motion ${source.motion}`;
   }
-  publisher = new Session({ url: `${config.server}/v1/session`, room: config.room, token: config.token, identity: `${config.identity}-pub`,
-    displayName: config.name || config.identity, avatarId, noSubscribe: true });
+  publisher = newPublisher(avatarId);
   const t0 = performance.now();
   let sent = 0;
   publisher.addEventListener('welcome', (e) => {
@@ -215,14 +214,19 @@ async function startPublishing(source) {
       $('publish-status').textContent = `publishing ${label}: ${sent} frames`;
     }, 1000 / fps);
   });
-  publisher.addEventListener('state', (e) => {
-    if (e.detail.state === 'refused') showError(`publish: ${e.detail.why}`);
-    if (e.detail.state !== 'live') clearInterval(publisher?.timer);
-  });
-  publisher.addEventListener('problem', (e) => showError(`publish: ${e.detail.message}`));
+  publisher.addEventListener('state', (e) => { if (e.detail.state !== 'live') clearInterval(publisher?.timer); });
   publisher.start();
   $('stop-button').disabled = false;
   $('publish-status').textContent = `joining to publish ${label}…`;
+}
+
+// The session a page publishes through (one avatar, nothing subscribed); its refusals and problems shown.
+function newPublisher(avatarId) {
+  const p = new Session({ url: `${config.server}/v1/session`, room: config.room, token: config.token, identity: `${config.identity}-pub`,
+    displayName: config.name || config.identity, avatarId, noSubscribe: true });
+  p.addEventListener('state', (e) => { if (e.detail.state === 'refused') showError(`publish: ${e.detail.why}`); });
+  p.addEventListener('problem', (e) => showError(`publish: ${e.detail.message}`));
+  return p;
 }
 
 // Your camera drives your avatar: tracked on this device, only the pose parameters are sent.
@@ -248,8 +252,7 @@ async function startCameraPublishing(avatarId) {
     $('publish-status').textContent = 'camera off';
     return;
   }
-  publisher = new Session({ url: `${config.server}/v1/session`, room: config.room, token: config.token, identity: `${config.identity}-pub`,
-    displayName: config.name || config.identity, avatarId, noSubscribe: true });
+  publisher = newPublisher(avatarId);
   let sent = 0;
   tracker.addEventListener('pose', (e) => {
     if (publisher?.state === 'live' && publisher.publish(encodePose(e.detail.pose), e.detail.captureUs)) sent++;
@@ -257,8 +260,6 @@ async function startCameraPublishing(avatarId) {
   });
   tracker.addEventListener('status', (e) => { trackerStatus = e.detail; });
   tracker.addEventListener('problem', (e) => { showError(`camera: ${e.detail.message}`); stopPublishing(); });
-  publisher.addEventListener('state', (e) => { if (e.detail.state === 'refused') showError(`publish: ${e.detail.why}`); });
-  publisher.addEventListener('problem', (e) => showError(`publish: ${e.detail.message}`));
   publisher.start();
   $('stop-button').disabled = false;
 }
