@@ -163,6 +163,7 @@ core::Result<AvatarReload> AvatarStore::reload() {
     previous = files_;
   }
   AvatarReload report;
+  const std::vector<DuplicateAvatar> duplicates_before = duplicates();
   auto next = scan(previous, report.refused);
   if (!next) return next.error();
   install(std::move(next).value(), report);
@@ -173,6 +174,9 @@ core::Result<AvatarReload> AvatarStore::reload() {
                        static_cast<double>(a->info.size_bytes()) / 1e6, a->info.content_id()));
     }
     for (const auto& d : report.duplicates) {
+      const bool known = std::any_of(duplicates_before.begin(), duplicates_before.end(),
+                                     [&](const DuplicateAvatar& b) { return b.file == d.file && b.same_as == d.same_as; });
+      if (known) continue;  // said at an earlier load
       log_(fmt::format("avatar {} has the same content as {}: served once, as {}", (dir_ / d.file).string(), d.same_as, d.same_as));
     }
     for (const auto& a : report.removed) {
