@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <ctime>
+#include <random>
 
 namespace splatcast::server {
 namespace {
@@ -728,7 +729,10 @@ std::optional<uint64_t> ReadProbe::start(Clock::time_point now, Clock::duration 
   out_ = true;
   after_check_.reset();
   sent_ = now;
-  return ++sequence_;
+  // Unpredictable, so a peer that does not read cannot answer checks it never saw.
+  thread_local std::mt19937_64 rng{std::random_device{}()};
+  sequence_ = rng();
+  return sequence_;
 }
 
 bool ReadProbe::answered(uint64_t sequence) {

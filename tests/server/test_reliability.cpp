@@ -390,6 +390,43 @@ TEST(Reliability, GrpcViewerThatStopsReadingAt30HzGetsTheDisconnect) {
   std::printf("grpc viewer that stopped reading at 30 Hz: cut after %.2f s\n", seconds);
 }
 
+// A gRPC viewer that stops reading but keeps sending read-check answers it guesses (the small
+// sequences a counter would give) is cut all the same: the checks' sequences cannot be guessed.
+TEST(Reliability, ForgedReadCheckAnswersDoNotHideAViewerThatStoppedReading) {
+  auto server = ServerProcess::start("forged-answers", {"--rate", "2000"});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  Publisher pub(server->http_port, "forged", 30);
+  auto stub = proto::Splatcast::NewStub(
+      grpc::CreateChannel(fmt::format("127.0.0.1:{}", server->grpc_port), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  auto stream = stub->Session(&context);
+  proto::ClientMessage join_message;
+  join_message.mutable_join()->set_room("forged");
+  join_message.mutable_join()->set_answers_read_checks(true);
+  ASSERT_TRUE(stream->Write(join_message));
+  proto::ServerMessage m;
+  while (stream->Read(&m) && !m.has_welcome()) {
+  }
+  // From here nothing is read; every 20 ms, answers for the checks 1 to 16 go out (what a counter
+  // from 1 would have reached by now).
+  const auto t0 = std::chrono::steady_clock::now();
+  bool writing = true;
+  while (writing && metric(server->http_port, "splatcast_slow_disconnects_total") < 1 && std::chrono::steady_clock::now() - t0 < 15s) {
+    for (int k = 0; writing && k < 5; ++k) {
+      for (uint64_t guess = 1; writing && guess <= 16; ++guess) {
+        proto::ClientMessage answer;
+        answer.mutable_read_check_answer()->set_sequence(guess);
+        writing = stream->Write(answer);
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(seconds, 4.0) << "forged answers kept a viewer that does not read connected";
+  context.TryCancel();
+  (void)stream->Finish();
+}
+
 // A viewer that reads in bursts but keeps up (400 ms stalls, well within the half slow timeout it
 // has to answer a read check) is not behind.
 TEST(Reliability, ViewerWithShortStallsIsNotCut) {

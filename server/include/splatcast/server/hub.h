@@ -81,8 +81,8 @@ class ReadProbe {
   bool enabled() const { return enabled_.load(std::memory_order_relaxed); }
   /// A write starts now.
   void on_write(Clock::time_point now);
-  /// The sequence of a check to send now: writes wait for confirmation, no check is out, and the
-  /// last went out at least `interval` ago.
+  /// The sequence (random) of a check to send now: writes wait for confirmation, no check is out,
+  /// and the last went out at least `interval` ago.
   std::optional<uint64_t> start(Clock::time_point now, Clock::duration interval);
   /// The peer answered check `sequence`; false (ignored) for anything but the check that is out.
   bool answered(uint64_t sequence);
