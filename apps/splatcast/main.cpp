@@ -89,6 +89,8 @@ camera (default: the model's default camera, or an orbit framing a PLY scene):
   --camera FILE.json  {"width","height","fx","fy","cx","cy","world_to_camera":[12 or 16 numbers]}
 output:
   --turntable N       N views around the avatar, OUT_000.png ...; the pose advances one frame per view
+  --frames N          a clip: N frames of the pose source from --frame, OUT_000.png ..., one view
+  --step S            --frames: pose frames advanced per image (default 1)
   --background R,G,B  background colour in [0,1] (default 1,1,1)
   --backend B         cpu (the reference, default) or vulkan (the GPU pipeline; Mesa lavapipe without a GPU)
   --raster P          vulkan: quads (the sorted-quad raster pipeline, default) or tiles (compute tile
@@ -106,7 +108,9 @@ const char* kConvertHelp = R"(usage: splatcast convert IN OUT [options]
   motion.bvh -> track.spt   retargeted onto the standard SMPL-X skeleton
   motion.npz -> track.spt   AMASS poses/trans/mocap_framerate (Z-up turned to Y-up)
   track.spt  -> track.spt   re-encode (validates)
+  --motion NAME OUT.spt     a procedural motion (walk, wave, squat, idle; 4 s at 30 fps) as a track
 options:
+  --motion NAME  the input is that procedural motion (then OUT is the only argument)
   --dc-is-rgb   PLY input: f_dc_* are already RGB
   --y-up        npz input: the file is already +Y up
   --name NAME   model name for PLY -> model (default: the input's stem)
@@ -247,7 +251,7 @@ fs::path sequence_path(const fs::path& out, int index) {
 int cmd_render(int argc, char** argv) {
   Command flags(kRenderHelp);
   std::string out, backend = "cpu", pose_file, motion, camera_file, raster_name = "quads";
-  int frame = 0, turntable = 0, width = 512, height = 512;
+  int frame = 0, turntable = 0, clip_frames = 0, step = 1, width = 512, height = 512;
   double azimuth = 0, elevation = 5, fov = 40, distance_flag = 3.2;
   std::vector<double> bg = {1, 1, 1}, target_flag = {0, 0.9, 0};
   bool dc_is_rgb = false, fixed_camera = false, vk_validation = false;
@@ -260,6 +264,8 @@ int cmd_render(int argc, char** argv) {
   flags.text("--motion", motion);
   flags.number("--frame", frame, 0, 1e9);
   flags.number("--turntable", turntable, 0, 3600);
+  flags.number("--frames", clip_frames, 0, 100000);
+  flags.number("--step", step, 1, 100000);
   flags.text("--camera", camera_file);
   flags.number("--azimuth", azimuth, -3600, 3600);
   flags.number("--elevation", elevation, -89.9, 89.9);
@@ -289,6 +295,7 @@ int cmd_render(int argc, char** argv) {
   if (!raster_path) throw UsageError{"--raster: " + raster_path.message()};
   if (key_bits != 16 && key_bits != 24 && key_bits != 32) throw UsageError{"--key-bits: 16, 24 or 32"};
   if (!pose_file.empty() && !motion.empty()) throw UsageError{"give --pose-file or --motion, not both"};
+  if (turntable > 0 && clip_frames > 0) throw UsageError{"give --turntable or --frames, not both"};
   for (double c : bg) {
     if (c < 0 || c > 1) throw UsageError{"--background values must be in [0, 1]"};
   }
@@ -384,10 +391,10 @@ int cmd_render(int argc, char** argv) {
     }
     spdlog::info("render: Vulkan device {}", vk_context->device_name());
   }
-  const int views = std::max(1, turntable);
+  const int views = std::max({1, turntable, clip_frames});
   ImageF image;
   for (int v = 0; v < views; ++v) {
-    const size_t f = static_cast<size_t>(frame + v) % poses.frames.size();
+    const size_t f = (static_cast<size_t>(frame) + static_cast<size_t>(v) * static_cast<size_t>(clip_frames > 0 ? step : 1)) % poses.frames.size();
     DecodeTimings dt;
     if (decoder) decoder->decode(poses.frames[f], cloud, &dt);
     Camera cam;
@@ -397,9 +404,9 @@ int cmd_render(int argc, char** argv) {
       // The orbit follows the avatar over the floor unless --fixed-camera.
       std::array<double, 3> t = target;
       if (!fixed_camera && model) t[0] += poses.frames[f][0], t[2] += poses.frames[f][2];
-      cam = Camera::orbit(t, azimuth + 360.0 * v / views, elevation, distance, width, height, fov);
+      cam = Camera::orbit(t, azimuth + (turntable > 0 ? 360.0 * v / views : 0.0), elevation, distance, width, height, fov);
     }
-    const fs::path path = turntable > 0 ? sequence_path(out, v) : fs::path(out);
+    const fs::path path = turntable > 0 || clip_frames > 0 ? sequence_path(out, v) : fs::path(out);
     if (vk_renderer) {
       splatcast::vk::RenderOptions vo;
       vo.background = ro.background;
@@ -435,13 +442,30 @@ int cmd_render(int argc, char** argv) {
 int cmd_convert(int argc, char** argv) {
   Command flags(kConvertHelp);
   bool dc_is_rgb = false, y_up = false;
-  std::string name;
+  std::string name, motion;
   std::vector<std::string> positional;
   flags.toggle("--dc-is-rgb", dc_is_rgb);
   flags.toggle("--y-up", y_up);
   flags.text("--name", name);
+  flags.text("--motion", motion);
   flags.positionals(positional);
   if (!flags.parse(argc, argv, 2)) return kExitOk;
+  if (!motion.empty()) {
+    if (positional.size() != 1 || ext_of(positional[0]) != ".spt") throw UsageError{"convert --motion NAME needs one OUT.spt"};
+    auto seq = procedural_motion(motion, 4.0, 30.0);
+    if (!seq) {
+      fmt::print(stderr, "error: {}\n", seq.message());
+      return kExitFailed;
+    }
+    const fs::path out = positional[0];
+    if (out.has_parent_path()) fs::create_directories(out.parent_path());
+    if (auto s = write_pose_track(track_from_sequence(*seq), out); !s) {
+      fmt::print(stderr, "error: {}\n", s.message());
+      return kExitFailed;
+    }
+    spdlog::info("convert: procedural motion '{}', {} frames at {:.2f} fps -> {}", motion, seq->frames.size(), seq->fps, out.string());
+    return kExitOk;
+  }
   if (positional.size() != 2) throw UsageError{"convert needs IN and OUT"};
   const fs::path in = positional[0], out = positional[1];
   const std::string ei = ext_of(in), eo = ext_of(out);

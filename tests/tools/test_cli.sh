@@ -28,6 +28,12 @@ test -s "$work/rest.png" || { echo "FAIL: no rest.png"; failures=$((failures + 1
 check 0 "render a turntable with a motion" -- "$bin" render "$work/m.sca" --motion wave --turntable 3 -o "$work/tt.png" --width 64 --height 64
 test -s "$work/tt_002.png" || { echo "FAIL: no tt_002.png"; failures=$((failures + 1)); }
 check 0 "turntable views differ" -- bash -c "! cmp -s '$work/tt_000.png' '$work/tt_001.png'"
+check 0 "convert a procedural motion to a track" -- "$bin" convert --motion squat "$work/squat.spt"
+check 0 "render a clip of it" -- "$bin" render "$work/m.sca" --pose-file "$work/squat.spt" --frames 3 --step 20 -o "$work/clip.png" --width 64 --height 64 --azimuth 45
+test -s "$work/clip_002.png" || { echo "FAIL: no clip_002.png"; failures=$((failures + 1)); }
+check 0 "clip frames differ (the pose moves)" -- bash -c "! cmp -s '$work/clip_000.png' '$work/clip_002.png'"
+check 2 "a clip and a turntable at once is a usage error" -- "$bin" render "$work/m.sca" --frames 2 --turntable 2 -o "$work/x.png"
+check 1 "convert --motion: an unknown motion" -- "$bin" convert --motion moonwalk "$work/x.spt"
 check 0 "turntable with the model's size" -- "$bin" render "$work/m.sca" --turntable 2 -o "$work/tm.png"
 check 0 "turntable views of the default size differ" -- bash -c "! cmp -s '$work/tm_000.png' '$work/tm_001.png'"
 check 2 "render: unknown backend" -- "$bin" render "$work/m.sca" -o "$work/x.png" --backend metal
