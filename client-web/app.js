@@ -167,6 +167,7 @@ function startSession() {
     const now = clientTimeUs();
     entry.jitter.push(f.sequence, Number(f.captureTimeUs), pose, now);
     entry.lastPose = pose;
+    entry.lastCaptureUs = Number(f.captureTimeUs);
     const ms = (now + session.offsetUs - Number(f.captureTimeUs)) / 1000;
     latency.push(ms);
     if (latency.length > 120) latency.shift();
@@ -239,7 +240,7 @@ async function startCameraPublishing(avatarId) {
   try {
     const model = await loadModel(avatar);
     tracker = new CameraTracker({ jointRest: model.tensors.joint_rest.view, video: $('camera-video'), overlay: $('camera-overlay'),
-      maxRate: config.rate, model: params.get('tracker') || 'auto' });
+      maxRate: config.rate, model: params.get('tracker') || 'auto', face: params.get('face') !== '0' });
     tracker.holdOnTheSpot = $('camera-hold').checked || params.get('hold') === '1';
     $('camera-hold').checked = tracker.holdOnTheSpot;
     $('camera-hold').onchange = () => { if (tracker) tracker.holdOnTheSpot = $('camera-hold').checked; };
@@ -252,6 +253,8 @@ async function startCameraPublishing(avatarId) {
     $('publish-status').textContent = 'camera off';
     return;
   }
+  if (tracker.faceProblem) showError(`camera: ${tracker.faceProblem}`);
+  $('camera-badge').hidden = false;
   publisher = newPublisher(avatarId);
   let sent = 0;
   tracker.addEventListener('pose', (e) => {
@@ -260,6 +263,7 @@ async function startCameraPublishing(avatarId) {
   });
   tracker.addEventListener('status', (e) => { trackerStatus = e.detail; });
   tracker.addEventListener('problem', (e) => { showError(`camera: ${e.detail.message}`); stopPublishing(); });
+  tracker.addEventListener('warning', (e) => showError(`camera: ${e.detail.message}`));
   publisher.start();
   $('stop-button').disabled = false;
 }
@@ -270,6 +274,7 @@ function stopPublishing() {
     tracker = null;
     trackerStatus = null;
     $('camera-panel').hidden = true;
+    $('camera-badge').hidden = true;
   }
   if (!publisher) return;
   clearInterval(publisher.timer);
@@ -371,7 +376,9 @@ function drawStats() {
     `frames in ${f(s.framesPerSecond, 0)}/s · ${f(s.bytesPerSecond / 1024, 1)} KiB/s · drops ${s.drops} · late ${s.late}`,
     `latency ${f(s.latencyMs)} ms (p95 ${f(s.latencyP95Ms)}) · playout +${s.playoutDelayMs} ms · rtt ${f(s.rttMs)} ms`,
     `models: ${s.models.downloads} downloaded (${f(s.models.downloadedBytes / 1e6)} MB), ${s.models.cacheHits} from cache · reconnects ${s.reconnects}`,
-    ...(s.tracker ? [`camera: ${s.tracker.person ? 'tracking' : 'no person'} · ${s.tracker.model} model · ${f(s.tracker.fps)} fps (${f(s.tracker.ms, 0)} ms) · confidence ${f(s.tracker.confidence, 2)}`] : []),
+    ...(s.tracker ? [`camera: ${s.tracker.person ? 'tracking' : 'no person'} · ${s.tracker.model} model · ${f(s.tracker.fps)} fps (${f(s.tracker.ms, 0)} ms) · confidence ${f(s.tracker.confidence, 2)}`,
+      s.tracker.face ? `face: ${s.tracker.face.found ? 'tracking' : 'not found'}${s.tracker.face.every > 1 ? ` every ${s.tracker.face.every} frames` : ''} (${f(s.tracker.face.ms, 0)} ms) · jaw ${f(s.tracker.face.values.jawOpen, 2)} · smile ${f((s.tracker.face.values.mouthSmileLeft + s.tracker.face.values.mouthSmileRight) / 2, 2)} · blink ${f((s.tracker.face.values.eyeBlinkLeft + s.tracker.face.values.eyeBlinkRight) / 2, 2)} · brows ${f(s.tracker.face.values.browInnerUp, 2)}`
+        : 'face: off'] : []),
   ].join('\n');
 }
 
@@ -510,7 +517,8 @@ const hooks = {
   defaultCamera: async (contentId) => defaultCamera(await loadModel(avatarList.find((a) => a.contentId === contentId))),
   avatars: () => avatarList.map((a) => ({ contentId: a.contentId, name: a.name, sizeBytes: Number(a.sizeBytes) })),
   participants: () => [...participants.values()].map((e) => ({ id: e.participant.participantId, identity: e.participant.identity,
-    streamId: e.participant.streamId, status: e.status, frames: e.jitter.received, lastPose: e.lastPose ? [...e.lastPose] : null })),
+    streamId: e.participant.streamId, status: e.status, frames: e.jitter.received, lastPose: e.lastPose ? [...e.lastPose] : null,
+    lastCaptureUs: e.lastCaptureUs ?? null })),
   publishMotion: (motion) => startPublishing({ motion }),
   camera: () => controller && { distance: controller.distance, azimuth: controller.azimuth, elevation: controller.elevation, target: [...controller.target] },
   bvhWarnings: () => bvhWarnings,
@@ -550,6 +558,8 @@ async function main() {
   const fold = (folded) => { panel.classList.toggle('folded', folded); toggle.setAttribute('aria-expanded', String(!folded)); };
   fold(window.matchMedia('(max-width: 700px)').matches);
   toggle.onclick = () => { fold(!panel.classList.contains('folded')); fitCanvas(); };
+  // While the camera is on a header badge says so; on a phone it unfolds the panel with the preview.
+  $('camera-badge').onclick = () => { if (panel.classList.contains('folded')) { fold(false); fitCanvas(); } $('camera-panel').scrollIntoView({ block: 'nearest' }); };
   let gpu;
   try {
     gpu = await requestDevice({ quadTarget: config.target });

@@ -61,30 +61,37 @@ npm_install() {
     echo "install-deps: Node.js $(node --version) is too old (the browser tests need >= 18)" >&2
     exit 1
   fi
-  echo "install-deps: npm ci (playwright-core, pngjs, protobuf-es, MediaPipe Pose; no browser download)"
+  echo "install-deps: npm ci (playwright-core, pngjs, protobuf-es, MediaPipe Pose and Face Mesh; no browser download)"
   (cd "$root" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
   echo "$lock" > "$stamp"
 }
 
-# The browser's body tracker (MediaPipe Pose: its wasm, graph and models ship in the npm package)
-# is served by splatcast-server from the web root, never fetched from a CDN: copied from
-# node_modules into client-web/vendor/mediapipe-pose/ (not committed) when missing or outdated.
-web_assets() {
-  [ "$BUILD_ONLY" -eq 1 ] && return
+# The browser's body and face trackers (MediaPipe Pose and Face Mesh: their wasm, graphs and models
+# ship in the npm packages) are served by splatcast-server from the web root, never fetched from a
+# CDN: copied from node_modules into client-web/vendor/mediapipe-{pose,face}/ (not committed) when
+# missing or outdated.
+copy_package() {  # copy_package PACKAGE DEST FILE_GLOB...
   local root src dst
   root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-  src="$root/node_modules/@mediapipe/pose"
-  dst="$root/client-web/vendor/mediapipe-pose"
+  src="$root/node_modules/@mediapipe/$1"
+  dst="$root/client-web/vendor/$2"
+  shift 2
   [ -f "$src/package.json" ] || { echo "install-deps: $src is missing (npm ci failed?)" >&2; exit 1; }
   if [ -f "$dst/package.json" ] && cmp -s "$src/package.json" "$dst/package.json"; then
     return
   fi
-  echo "install-deps: copying MediaPipe Pose into client-web/vendor/mediapipe-pose (served by the server)"
+  echo "install-deps: copying $src into client-web/vendor/${dst##*/} (served by the server)"
   rm -rf "$dst.tmp" && mkdir -p "$dst.tmp"
-  # The heavy model (27 MB) is left out: the page uses lite and full.
-  cp "$src"/package.json "$src"/README.md "$src"/pose.js "$src"/pose_web.binarypb "$src"/pose_solution_* \
-     "$src"/pose_landmark_lite.tflite "$src"/pose_landmark_full.tflite "$dst.tmp/"
+  local f
+  for f in "$@"; do cp "$src"/$f "$dst.tmp/"; done
   rm -rf "$dst" && mv "$dst.tmp" "$dst"
+}
+web_assets() {
+  [ "$BUILD_ONLY" -eq 1 ] && return
+  # Pose's heavy model (27 MB) is left out: the page uses lite and full.
+  copy_package pose mediapipe-pose package.json README.md pose.js pose_web.binarypb 'pose_solution_*' \
+    pose_landmark_lite.tflite pose_landmark_full.tflite
+  copy_package face_mesh mediapipe-face package.json README.md face_mesh.js face_mesh.binarypb 'face_mesh_solution_*'
 }
 
 if [ ${#missing[@]} -eq 0 ]; then

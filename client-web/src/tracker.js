@@ -2,28 +2,40 @@
 // package into vendor/mediapipe-pose/ and served by splatcast-server — nothing from a CDN) finds
 // the person's 33 body landmarks in each camera frame on this device, the landmark solver
 // (landmarks.js, the twin of mocap/landmarks.h) turns them into the 79 pose parameters, and only
-// those leave the device. Events: 'pose' { pose, captureUs, confidence }, 'status' { fps, ms,
-// model, confidence, person }, 'problem' { message }.
+// those leave the device. MediaPipe Face Mesh (vendor/mediapipe-face/) reads the face on a crop
+// around the head the body tracker found; face.js turns it into the 10 expression parameters.
+// Events: 'pose' { pose, captureUs, confidence }, 'status' { fps, ms, model, confidence, person,
+// face }, 'problem' { message } (tracking stopped), 'warning' { message } (the face tracker failed;
+// the body goes on).
 import { LandmarkSolver, OneEuroFilter, POSE_LANDMARKS } from './landmarks.js';
+import { FaceSolver, F, headCrop } from './face.js';
 
 const ASSETS = 'vendor/mediapipe-pose/';
+const FACE_ASSETS = 'vendor/mediapipe-face/';
+const FACE_CROP = 256;  // the head crop handed to Face Mesh, in pixels
+// The face points drawn over the preview: eyes, brows, lips.
+const FACE_DOTS = [F.rightEyeOuter, F.rightEyeInner, ...F.rightLidUpper, ...F.rightLidLower, F.leftEyeOuter, F.leftEyeInner,
+  ...F.leftLidUpper, ...F.leftLidLower, ...F.rightBrow, ...F.leftBrow, F.lipUpperInner, F.lipLowerInner, F.mouthLeft, F.mouthRight,
+  0, 17, 37, 267, 84, 314];
 // The skeleton drawn over the preview (MediaPipe landmark indices).
 const BONES = [[11, 12], [11, 13], [13, 15], [12, 14], [14, 16], [11, 23], [12, 24], [23, 24], [23, 25], [25, 27], [24, 26], [26, 28],
   [27, 29], [29, 31], [27, 31], [28, 30], [30, 32], [28, 32], [15, 19], [15, 17], [17, 19], [16, 20], [16, 18], [18, 20], [0, 7], [0, 8]];
 
 export class TrackerError extends Error {}
 
-let scriptLoading = null;
-function loadMediaPipe() {
-  if (globalThis.Pose) return Promise.resolve();
-  scriptLoading ??= new Promise((resolve, reject) => {
-    const s = document.createElement('script');
-    s.src = `${ASSETS}pose.js`;
-    s.onload = () => (globalThis.Pose ? resolve() : reject(new TrackerError('the body tracker did not load (vendor/mediapipe-pose/pose.js defines no Pose)')));
-    s.onerror = () => reject(new TrackerError(`the body tracker could not be loaded from ${ASSETS} (is MediaPipe Pose installed on the server? deploy/install-deps.sh copies it)`));
-    document.head.appendChild(s);
-  });
-  return scriptLoading;
+const scriptsLoading = new Map();
+function loadScript(src, global, what) {
+  if (globalThis[global]) return Promise.resolve();
+  if (!scriptsLoading.has(src)) {
+    scriptsLoading.set(src, new Promise((resolve, reject) => {
+      const s = document.createElement('script');
+      s.src = src;
+      s.onload = () => (globalThis[global] ? resolve() : reject(new TrackerError(`the ${what} did not load (${src} defines no ${global})`)));
+      s.onerror = () => reject(new TrackerError(`the ${what} could not be loaded from ${src} (is MediaPipe installed on the server? deploy/install-deps.sh copies it)`));
+      document.head.appendChild(s);
+    }));
+  }
+  return scriptsLoading.get(src);
 }
 
 // MediaPipe's world landmarks (metres, origin between the hips, x to the image's right, y down,
@@ -59,17 +71,23 @@ export function rootFromImage(image, world, width, height) {
 export class CameraTracker extends EventTarget {
   // jointRest: the published avatar's rest joints; video: the preview element; overlay: a canvas
   // over it for the skeleton. maxRate: frames per second at most; model: 'auto', 'lite' or 'full'.
-  constructor({ jointRest, video, overlay, maxRate = 30, model = 'auto' }) {
+  // face: read the expression from the face (Face Mesh) too.
+  constructor({ jointRest, video, overlay, maxRate = 30, model = 'auto', face = true }) {
     super();
-    Object.assign(this, { video, overlay, maxRate, modelChoice: model });
+    Object.assign(this, { video, overlay, maxRate, modelChoice: model, faceWanted: face });
     this.solver = new LandmarkSolver(jointRest, { translate: false });
     this.running = false;
     this.model = model === 'full' ? 'full' : 'lite';
-    this.times = [];
+    this.times = [];             // body tracking ms of the last frames
+    this.starts = [];            // when the last frames began (the rate, face included)
     this.frames = 0;
     this.holdOnTheSpot = false;  // a toggle: the avatar turns and bends but stays where it is
     this.rootFilters = [new OneEuroFilter(0.5, 1.0, 1.0), new OneEuroFilter(0.5, 1.0, 1.0)];
     this.rootOrigin = null;      // the first frame's position: the avatar starts where it stands
+    this.faceSolver = new FaceSolver();
+    this.expression = new Array(10).fill(0);
+    this.faceEvery = 1;          // the face is read every this many frames (2 on a slow device)
+    this.faceTimes = [];
   }
 
   async start() {
@@ -85,11 +103,27 @@ export class CameraTracker extends EventTarget {
     this.video.muted = true;
     this.video.playsInline = true;
     await this.video.play();
-    await loadMediaPipe();
+    await loadScript(`${ASSETS}pose.js`, 'Pose', 'body tracker');
     this.pose = new globalThis.Pose({ locateFile: (file) => `${ASSETS}${file}` });
     this.configure();
     this.pose.onResults((r) => { this.results = r; });
     await this.pose.initialize();
+    // Face Mesh after Pose is up, never both at once: two MediaPipe solutions loading together
+    // can take each other's wasm. Without it the body still drives the avatar.
+    if (this.faceWanted) {
+      try {
+        await loadScript(`${FACE_ASSETS}face_mesh.js`, 'FaceMesh', 'face tracker');
+        this.face = new globalThis.FaceMesh({ locateFile: (file) => `${FACE_ASSETS}${file}` });
+        this.face.setOptions({ maxNumFaces: 1, refineLandmarks: false, minDetectionConfidence: 0.5, minTrackingConfidence: 0.5, selfieMode: false });
+        this.face.onResults((r) => { this.faceResults = r; });
+        await this.face.initialize();
+        this.crop = document.createElement('canvas');
+        this.crop.width = this.crop.height = FACE_CROP;
+      } catch (e) {
+        this.face = null;
+        this.faceProblem = `the face tracker failed to load (${e.message}); the body still drives the avatar, the face stays neutral`;
+      }
+    }
     this.running = true;
     this.loop();
   }
@@ -104,11 +138,13 @@ export class CameraTracker extends EventTarget {
     while (this.running) {
       const began = performance.now();
       if (this.video.readyState >= 2) {
-        // The frame's time is its capture time: capture-to-render latency includes tracking.
+        // The frame's time is its capture time: capture-to-render latency includes tracking. The
+        // frame is copied once, so that the body and the face are read from the same picture.
         const captureUs = Math.round((performance.timeOrigin + began) * 1000);
+        const frame = this.grab();
         this.results = null;
         try {
-          await this.pose.send({ image: this.video });
+          await this.pose.send({ image: frame });
         } catch (e) {
           this.dispatchEvent(new CustomEvent('problem', { detail: { message: `the body tracker failed: ${e.message}` } }));
           this.stop();
@@ -118,6 +154,8 @@ export class CameraTracker extends EventTarget {
         const ms = performance.now() - began;
         this.times.push(ms);
         if (this.times.length > 10) this.times.shift();
+        this.starts.push(began);
+        if (this.starts.length > 11) this.starts.shift();
         this.adapt();
         const dt = last ? (began - last) / 1000 : 0;
         last = began;
@@ -136,6 +174,17 @@ export class CameraTracker extends EventTarget {
           pose[0] = Math.fround(this.root[0]);
           pose[2] = Math.fround(this.root[2]);
         }
+        if (this.face && this.frames % this.faceEvery === 0) {
+          const faceStart = performance.now();
+          await this.readFace(this.results?.poseLandmarks, this.lastFace ? (faceStart - this.lastFace) / 1000 : 0);
+          if (!this.running) return;
+          this.lastFace = faceStart;
+          this.faceTimes.push(performance.now() - faceStart);
+          if (this.faceTimes.length > 10) this.faceTimes.shift();
+        } else if (!this.face) {
+          this.expression = this.faceSolver.solve(null, dt);   // off or failed: neutral (eased)
+        }
+        for (let k = 0; k < 10; k++) pose[69 + k] = this.expression[k];
         const report = this.solver.report;
         this.frames++;
         this.draw(this.results?.poseLandmarks);
@@ -147,11 +196,50 @@ export class CameraTracker extends EventTarget {
     }
   }
 
-  // Weak devices: a tracker slower than ~8 frames a second takes the lite model; the rate is
-  // whatever the device gives (one frame tracked at a time, never queued).
+  // The camera's current picture, copied into this.frame (a canvas of the video's size).
+  grab() {
+    const w = this.video.videoWidth, h = this.video.videoHeight;
+    this.frame ??= document.createElement('canvas');
+    if (this.frame.width !== w || this.frame.height !== h) { this.frame.width = w; this.frame.height = h; }
+    this.frame.getContext('2d', { willReadFrequently: false }).drawImage(this.video, 0, 0, w, h);
+    return this.frame;
+  }
+
+  // The face of this frame: Face Mesh on the head's crop (the body tracker's head landmarks say
+  // where, else the centred square).
+  async readFace(image, dt) {
+    const w = this.video.videoWidth, h = this.video.videoHeight;
+    const box = headCrop(image, w, h);
+    this.faceBox = box;
+    let landmarks = null;
+    if (box) {
+      const g = this.crop.getContext('2d');
+      g.fillStyle = '#000';
+      g.fillRect(0, 0, FACE_CROP, FACE_CROP);
+      g.drawImage(this.frame, box.x, box.y, box.size, box.size, 0, 0, FACE_CROP, FACE_CROP);
+      this.faceResults = null;
+      try {
+        await this.face.send({ image: this.crop });
+      } catch (e) {
+        // The body goes on; the face eases to neutral.
+        this.face = null;
+        this.faceProblem = `the face tracker failed (${e.message}); the body still drives the avatar, the face stays neutral`;
+        this.dispatchEvent(new CustomEvent('warning', { detail: { message: this.faceProblem } }));
+      }
+      landmarks = this.faceResults?.multiFaceLandmarks?.[0] ?? null;
+    }
+    this.faceLandmarks = landmarks;
+    this.expression = this.faceSolver.solve(landmarks, dt);
+  }
+
+  // Weak devices: a tracker slower than ~8 frames a second takes the lite model, and past 4 a
+  // second reads the face every other frame; the rate is whatever the device gives (one frame
+  // tracked at a time, never queued).
   adapt() {
-    if (this.modelChoice !== 'auto' || this.times.length < 5) return;
+    if (this.times.length < 5) return;
     const mean = this.times.reduce((a, b) => a + b, 0) / this.times.length;
+    if (this.face) this.faceEvery = mean > 250 ? 2 : 1;
+    if (this.modelChoice !== 'auto') return;
     const want = mean > 120 ? 'lite' : this.model;
     if (want !== this.model) {
       this.model = want;
@@ -162,8 +250,13 @@ export class CameraTracker extends EventTarget {
 
   status(report) {
     const mean = this.times.length ? this.times.reduce((a, b) => a + b, 0) / this.times.length : 0;
-    return { fps: mean ? Math.min(this.maxRate, 1000 / mean) : 0, ms: mean, model: this.model, confidence: report.confidence,
-      person: report.bodyFound, frames: this.frames, solveUs: this.solveUs };
+    const faceMs = this.faceTimes.length ? this.faceTimes.reduce((a, b) => a + b, 0) / this.faceTimes.length : 0;
+    const n = this.starts.length;
+    const fps = n >= 2 ? (n - 1) * 1000 / (this.starts[n - 1] - this.starts[0]) : mean ? Math.min(this.maxRate, 1000 / mean) : 0;
+    return { fps, ms: mean, model: this.model, confidence: report.confidence,
+      person: report.bodyFound, frames: this.frames, solveUs: this.solveUs,
+      face: this.face ? { found: this.faceSolver.found, every: this.faceEvery, ms: faceMs, values: { ...this.faceSolver.values } } : null,
+      faceProblem: this.faceProblem ?? null };
   }
 
   draw(landmarks) {
@@ -189,6 +282,12 @@ export class CameraTracker extends EventTarget {
       if ((p.visibility ?? 1) < 0.5) continue;
       g.fillRect(p.x * w - 2, p.y * h - 2, 4, 4);
     }
+    const box = this.faceBox, face = this.faceLandmarks;
+    if (box && face) {
+      g.fillStyle = '#ff7ad9';
+      const d = Math.max(1.5, w / 400);
+      for (const i of FACE_DOTS) g.fillRect(box.x + face[i].x * box.size - d / 2, box.y + face[i].y * box.size - d / 2, d, d);
+    }
   }
 
   stop() {
@@ -198,5 +297,7 @@ export class CameraTracker extends EventTarget {
     if (this.video) this.video.srcObject = null;
     this.pose?.close?.();
     this.pose = null;
+    this.face?.close?.();
+    this.face = null;
   }
 }

@@ -93,13 +93,18 @@ test('a camera page tracks the person in its camera and a viewer in the room rec
   const remote = (await viewer.evaluate(() => window.splatcast.participants())).find((p) => p.identity === 'me-pub');
   const tracker = (await camPage.evaluate(() => window.splatcast.stats())).tracker;
   assert.ok(tracker && tracker.person, `the tracker found no person: ${JSON.stringify(tracker)}`);
+  // The face, read on a crop around the head Pose found (a 40-pixel face in this picture): found,
+  // and the still, neutral face reads neutral (the neutral face is learnt from it).
+  assert.ok(tracker.face?.found, `the face tracker found no face: ${JSON.stringify(tracker.face)}`);
+  assert.ok(remote.lastPose.slice(69).every((v) => Math.abs(v) < 0.5), `a neutral face published ${remote.lastPose.slice(69)}`);
   await camPage.screenshot({ path: path.join(work, 'camera-page.png') });
   const errors = compare(remote.lastPose, truth);
   const headings = errors.headings;
   delete errors.headings;
   console.log(`camera → viewer, a still walk pose from the front: ${Object.entries(errors).map(([k, v]) => `${k} ${v.toFixed(1)}°`).join(', ')} ` +
     `(heading tracked ${headings[0].toFixed(1)}°, rendered ${headings[1].toFixed(1)}°); ` +
-    `tracker ${tracker.model}, ${tracker.fps.toFixed(1)} fps (${tracker.ms.toFixed(0)} ms), confidence ${tracker.confidence.toFixed(2)}`);
+    `tracker ${tracker.model}, ${tracker.fps.toFixed(1)} fps (body ${tracker.ms.toFixed(0)} ms, face ${tracker.face.ms.toFixed(0)} ms every ${tracker.face.every} frames), confidence ${tracker.confidence.toFixed(2)}; ` +
+    `expression published ${remote.lastPose.slice(69, 75).map((v) => v.toFixed(2)).join(' ')}`);
   const limbs = Object.keys(BONES).map((k) => errors[k]).sort((a, b) => a - b);
   const median = (limbs[3] + limbs[4]) / 2;
   // Guards, looser than issue 23's targets (median 15°, heading 10°), which this frame meets for
@@ -116,14 +121,18 @@ test('a camera page tracks the person in its camera and a viewer in the room rec
     assert.equal(new URL(r.url).origin, origin, `the camera page requested ${r.url}`);
     assert.ok(r.method === 'GET' || r.method === 'HEAD', `the camera page sent ${r.method} ${r.url}`);
   }
-  assert.ok(requests.some((r) => r.url.includes('/vendor/mediapipe-pose/')), 'the tracker came from the server');
+  assert.ok(requests.some((r) => r.url.includes('/vendor/mediapipe-pose/')), 'the body tracker came from the server');
+  assert.ok(requests.some((r) => r.url.includes('/vendor/mediapipe-face/')), 'the face tracker came from the server');
   assert.ok(sent.length >= 3);
   assert.ok(Math.max(...sent) < 1024, `a session message of ${Math.max(...sent)} bytes left the camera page`);
 
-  // Stop: the camera is released and the publisher leaves.
-  await camPage.click('#camera-stop');
+  // Stop: the camera is released and the publisher leaves. (The tracker holds the page's main
+  // thread for most of each frame here, and a click takes several round trips to it.)
+  await camPage.click('#camera-stop', { timeout: 120000 });
   assert.equal(await camPage.evaluate(() => window.splatcast.stats().tracker), null);
   await waitFor(viewer, () => !window.splatcast.participants().some((p) => p.identity === 'me-pub'), null, { what: 'the camera publisher to leave' });
+  await camPage.close();
+  await viewer.close();
 });
 
 // The person steps sideways (the video alternates between the picture and the same picture 60
@@ -159,6 +168,56 @@ test('stepping sideways in front of the camera moves the avatar; "hold on the sp
     assert.ok(held < 1e-6, `held on the spot, the root moved ${held} m`);
   } finally {
     await side.close();
+  }
+});
+
+// A phone held upright: a narrow portrait screen, touch, the front camera (asked for by
+// facingMode 'user'), a portrait picture (the 360x480 video). The panel, and the preview in it,
+// start folded behind the header button, the avatar view takes the screen, tracking goes on
+// behind the fold, and the header badge says the camera is on and unfolds the preview.
+test('on a phone in portrait: the front camera, the preview folded with the panel, tracking goes on', async () => {
+  for (const p of context.pages()) await p.close();   // anything an earlier failure left tracking
+  const phone = await browser.newContext({ viewport: { width: 390, height: 844 }, isMobile: true, hasTouch: true, deviceScaleFactor: 2 });
+  try {
+    await phone.addInitScript(() => {
+      const open = navigator.mediaDevices.getUserMedia.bind(navigator.mediaDevices);
+      window.__constraints = [];
+      navigator.mediaDevices.getUserMedia = (c) => { window.__constraints.push(JSON.parse(JSON.stringify(c))); return open(c); };
+    });
+    const viewer = await openPage(context, `${server.url}/?room=phone&width=160&height=120&identity=viewer`, logs);
+    // The view fills the screen, rendered at 0.35 of its 780x1688 device pixels (SwiftShader here).
+    const cam = await openPage(phone, `${server.url}/?room=phone&identity=phone&publish=camera&scale=0.35`, logs);
+    await waitFor(viewer, () => window.splatcast.participants().some((p) => p.identity === 'phone-pub' && p.frames >= 3), null,
+      { timeout: 150000, what: 'frames from the phone' });
+    const constraints = await cam.evaluate(() => window.__constraints);
+    assert.equal(constraints.length, 1);
+    assert.equal(constraints[0].video.facingMode, 'user', 'the front camera is asked for');
+    assert.equal(constraints[0].audio, false, 'no microphone');
+    const layout = await cam.evaluate(() => {
+      const box = (id) => { const r = document.getElementById(id).getBoundingClientRect(); return { w: r.width, h: r.height }; };
+      const video = document.getElementById('camera-video');
+      return { panelFolded: document.getElementById('panel').classList.contains('folded'), previewShown: box('camera-preview').h > 0,
+        view: box('view'), badge: !document.getElementById('camera-badge').hidden, picture: [video.videoWidth, video.videoHeight],
+        tracker: window.splatcast.stats().tracker };
+    });
+    assert.ok(layout.panelFolded && !layout.previewShown, `the panel and the preview start folded on a phone: ${JSON.stringify(layout)}`);
+    assert.ok(layout.view.w >= 380 && layout.view.h > 400, `the avatar view takes the screen: ${JSON.stringify(layout.view)}`);
+    assert.ok(layout.badge, 'the header says the camera is on');
+    assert.ok(layout.picture[1] > layout.picture[0], `a portrait picture: ${layout.picture}`);
+    assert.ok(layout.tracker?.person, `tracking goes on behind the fold: ${JSON.stringify(layout.tracker)}`);
+    const before = (await viewer.evaluate(() => window.splatcast.participants())).find((p) => p.identity === 'phone-pub').frames;
+    await cam.screenshot({ path: path.join(work, 'phone-folded.png'), timeout: 120000 });
+    // The badge unfolds the panel: the preview shows, no wider than the screen.
+    await cam.locator('#camera-badge').tap({ timeout: 120000 });
+    const unfolded = await cam.evaluate(() => { const r = document.getElementById('camera-preview').getBoundingClientRect(); return { w: r.width, h: r.height, right: r.right }; });
+    assert.ok(unfolded.h > 50 && unfolded.right <= 390, `the preview unfolds inside the screen: ${JSON.stringify(unfolded)}`);
+    await cam.screenshot({ path: path.join(work, 'phone-preview.png'), timeout: 120000 });
+    await waitFor(viewer, (n) => window.splatcast.participants().find((p) => p.identity === 'phone-pub').frames > n + 2, before,
+      { timeout: 60000, what: 'more frames with the preview shown' });
+    await cam.close();
+    await viewer.close();
+  } finally {
+    await phone.close();
   }
 });
 

@@ -6,6 +6,8 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
 import { parseBvh, retargetBvh, BvhError } from '../../client-web/src/bvh.js';
+import { DEFAULT_EXPRESSION_MAP } from '../../client-web/src/expression_map.js';
+import { BLENDSHAPE_NAMES, F, FaceSolver, blendshapesOf, expressionOf, faceMeasures, headCrop } from '../../client-web/src/face.js';
 import { JitterBuffer } from '../../client-web/src/jitter.js';
 import { LandmarkSolver, POSE_LANDMARKS } from '../../client-web/src/landmarks.js';
 import { ModelError, parseModel } from '../../client-web/src/model.js';
@@ -195,4 +197,87 @@ test('landmark solver: the browser twin gives what the C++ solver gives on the s
   }
   assert.ok(worst < 1e-4, `the twins differ by ${worst} (frame ${worstFrame})`);
   assert.ok(fixtures.frames.length >= 180);
+});
+
+test('expressions: the page\'s face table is the VMC input\'s (splatcast-publish --print-expression-map)', () => {
+  const printed = JSON.parse(run(path.join(path.dirname(bin.splatcast), 'splatcast-publish'), ['--print-expression-map']));
+  const norm = (m) => Object.fromEntries(Object.entries(m.map).map(([k, v]) => [k.toLowerCase(),
+    Object.fromEntries(Object.entries(v).map(([i, w]) => [i, Math.fround(w)]))]));
+  assert.equal(printed.version, DEFAULT_EXPRESSION_MAP.version);
+  assert.deepEqual(norm(DEFAULT_EXPRESSION_MAP), norm(printed));
+  // Applied as the C++ receiver applies it: summed, clamped to ±10, unknown names ignored.
+  const e = expressionOf({ jawOpen: 1, eyeBlinkLeft: 1, eyeBlinkRight: 0.5, mouthSmileLeft: 0.5, mouthSmileRight: 0.5, notAShape: 1, browInnerUp: NaN });
+  assert.deepEqual([...e], [2, 1, 0, 0, 0, Math.fround(1.125), 0, 0, 0, 0]);
+  assert.equal(expressionOf({ jawOpen: 100 })[0], 10);
+});
+
+// Face Mesh's landmarks of a real run (the trained demo avatar's neutral face), then moved as a
+// face moves: the measures read the change, each blendshape on its own.
+test('face: neutral reads neutral, each expression reads as itself, bad landmarks are refused', () => {
+  const neutral = JSON.parse(fs.readFileSync(path.join(import.meta.dirname, 'face_neutral.json'), 'utf8')).landmarks.map(([x, y, z]) => ({ x, y, z }));
+  assert.equal(neutral.length, 468);
+  const base = faceMeasures(neutral);
+  assert.ok(base, 'the recorded face measures');
+  const span = Math.hypot(neutral[F.leftEyeOuter].x - neutral[F.rightEyeOuter].x, neutral[F.leftEyeOuter].y - neutral[F.rightEyeOuter].y);
+  const moved = (moves) => {
+    const lm = neutral.map((p) => ({ ...p }));
+    for (const [ids, dx, dy] of moves) for (const i of [ids].flat()) { lm[i].x += dx * span; lm[i].y += dy * span; }
+    return blendshapesOf(faceMeasures(lm), base);
+  };
+  const still = blendshapesOf(base, base);
+  for (const n of BLENDSHAPE_NAMES) assert.equal(still[n], 0, n);
+  const only = (values, name, atLeast) => {
+    for (const n of BLENDSHAPE_NAMES) {
+      if (n === name || (Array.isArray(name) && name.includes(n))) assert.ok(values[n] >= atLeast, `${n} ${values[n]}`);
+      else assert.ok(values[n] < 0.1, `${n} ${values[n]} moved with ${name}`);
+    }
+  };
+  only(moved([[F.lipLowerInner, 0, 0.3]]), 'jawOpen', 0.8);                                          // image y grows downwards
+  // Closing: each upper lid point 85% of its way down to the lower one.
+  only(moved(F.rightLidUpper.map((u, k) => [u, 0.85 * (neutral[F.rightLidLower[k]].x - neutral[u].x) / span,
+    0.85 * (neutral[F.rightLidLower[k]].y - neutral[u].y) / span])), 'eyeBlinkRight', 0.9);
+  only(moved([[F.mouthLeft, 0.05, -0.02], [F.mouthRight, -0.05, -0.02]]), ['mouthSmileLeft', 'mouthSmileRight'], 0.8);
+  only(moved([[[F.leftBrowInner, F.rightBrowInner], 0, -0.08]]), 'browInnerUp', 0.9);
+  only(moved([[[F.leftBrowInner, F.rightBrowInner], 0, 0.05]]), ['browDownLeft', 'browDownRight'], 0.9);
+  // The same face four times larger and shifted reads the same.
+  const big = blendshapesOf(faceMeasures(neutral.map((p) => ({ x: 4 * p.x + 7, y: 4 * p.y - 3, z: 4 * p.z }))), base);
+  for (const n of BLENDSHAPE_NAMES) assert.ok(big[n] < 1e-6, `${n} ${big[n]} at another scale`);
+  // Missing, short, NaN and collapsed faces are refused.
+  assert.equal(faceMeasures(null), null);
+  assert.equal(faceMeasures(neutral.slice(0, 400)), null);
+  const hole = neutral.map((p) => ({ ...p })); hole[F.lipUpperInner] = { x: NaN, y: 0, z: 0 };
+  assert.equal(faceMeasures(hole), null);
+  assert.equal(faceMeasures(neutral.map(() => ({ x: 0.5, y: 0.5, z: 0 }))), null);
+});
+
+test('face solver: still face still, learns the neutral face, eases to neutral when the face is lost', () => {
+  const neutral = JSON.parse(fs.readFileSync(path.join(import.meta.dirname, 'face_neutral.json'), 'utf8')).landmarks.map(([x, y, z]) => ({ x, y, z }));
+  const span = Math.hypot(neutral[F.leftEyeOuter].x - neutral[F.rightEyeOuter].x, neutral[F.leftEyeOuter].y - neutral[F.rightEyeOuter].y);
+  const open = neutral.map((p, i) => (i === F.lipLowerInner ? { ...p, y: p.y + 0.3 * span } : p));
+  const solver = new FaceSolver();
+  let e;
+  for (let i = 0; i < 30; i++) e = solver.solve(neutral, 1 / 30);
+  assert.ok(e.every((v) => v === 0), `a still neutral face: ${e}`);
+  for (let i = 0; i < 15; i++) e = solver.solve(open, 1 / 30);
+  assert.ok(e[0] > 1.5, `mouth open half a second: e0 ${e[0]}`);
+  // Lost: eases back (1 s time constant), never jumps.
+  let last = e[0];
+  for (let i = 0; i < 90; i++) {
+    e = solver.solve(null, 1 / 30);
+    assert.ok(e[0] <= last + 1e-9 && last - e[0] < 0.2, `eased ${last} -> ${e[0]}`);
+    last = e[0];
+  }
+  assert.ok(e[0] < 0.2 && !solver.found);
+  // Someone who starts with the mouth open reads neutral at first, then right within two seconds of closing it.
+  const late = new FaceSolver();
+  for (let i = 0; i < 10; i++) late.solve(open, 1 / 30);
+  for (let i = 0; i < 60; i++) e = late.solve(neutral, 1 / 30);
+  for (let i = 0; i < 15; i++) e = late.solve(open, 1 / 30);
+  assert.ok(e[0] > 1.0, `after relearning the neutral face, an open mouth reads open: e0 ${e[0]}`);
+  // A head crop from the body's head landmarks; the whole centred square without them.
+  assert.deepEqual(headCrop(null, 640, 480), { x: 80, y: 0, size: 480 });
+  const image = Array.from({ length: 33 }, () => ({ x: 0.5, y: 0.2, visibility: 0.9 }));
+  image[7] = { x: 0.45, y: 0.2, visibility: 0.9 }; image[8] = { x: 0.55, y: 0.2, visibility: 0.9 };
+  const crop = headCrop(image, 640, 480);
+  assert.ok(crop.size >= 64 && crop.size < 240 && Math.abs(crop.x + crop.size / 2 - 320) < 2, JSON.stringify(crop));
 });
