@@ -4,7 +4,7 @@ SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= build/demo
 
-.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster bench-web bench-camera bench-ablation bench-ablation-studio bench-sweep demo-avatar web-codegen clean
+.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster bench-web bench-camera bench-camera-motion bench-ablation bench-ablation-studio bench-sweep demo-avatar web-codegen clean
 
 deps:
 	@bash deploy/install-deps.sh
@@ -81,6 +81,12 @@ bench-web: build
 bench-camera: build
 	@node bench/bench_camera.mjs --seconds 15
 	@build/release/bench/bench_landmarks
+
+# Camera presence over whole clips: walk, wave and squat rendered from the front and three-quarter,
+# played by the fake camera, tracked, received by a viewer and compared per joint with the truth,
+# time-aligned by a bar code in each frame (about 8 minutes here).
+bench-camera-motion: build
+	@node bench/bench_camera_motion.mjs --seconds 40
 
 # The paper's ablation (local vs global-16 vs global-64, pruned vs unpruned) on the synthetic capture.
 bench-ablation: build

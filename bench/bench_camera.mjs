@@ -2,9 +2,10 @@
 // Camera presence, measured (issue 23): one headless Chromium whose fake camera plays a rendered
 // video of the trained demo avatar (as tests/web/camera.test.mjs), a viewer page in the room, and
 // in turn: a page publishing the built-in walk (the baseline: no camera, no tracking) and camera
-// pages with MediaPipe's lite and full models. Per publisher: the tracker's ms per frame and rate,
-// the landmark solver's µs per frame in the page, and the viewer's capture → arrival latency
-// (capture time = the camera frame's time, so tracking is inside it). SwiftShader here: a CPU.
+// pages with MediaPipe's lite and full models (the face read too, as a user gets it), and the lite
+// model without the face. Per publisher: the tracker's ms per frame (body, then face) and rate, the
+// landmark solver's µs per frame in the page, and the viewer's capture → arrival latency (capture
+// time = the camera frame's time, so tracking is inside it) and capture → render. SwiftShader here: a CPU.
 //
 //   node bench/bench_camera.mjs [--seconds 20]
 import fs from 'node:fs';
@@ -33,7 +34,7 @@ const context = await browser.newContext();
 const rows = [];
 try {
   for (const [label, query] of [['built-in walk (baseline)', 'publish=walk'], ['camera, lite model', 'publish=camera&tracker=lite'],
-    ['camera, full model', 'publish=camera&tracker=full']]) {
+    ['camera, full model', 'publish=camera&tracker=full'], ['camera, lite model, no face', 'publish=camera&tracker=lite&face=0']]) {
     const room = `bench${rows.length}`;
     const viewer = await openPage(context, `${server.url}/?room=${room}&width=160&height=120&identity=viewer`);
     const pub = await openPage(context, `${server.url}/?room=${room}&width=160&height=120&identity=pub&${query}`);
@@ -43,7 +44,8 @@ try {
     const v = await viewer.evaluate(() => window.splatcast.stats());
     const t = (await pub.evaluate(() => window.splatcast.stats())).tracker;
     const frames = (await viewer.evaluate(() => window.splatcast.participants())).find((p) => p.identity === 'pub-pub').frames;
-    rows.push({ label, trackerMs: t?.ms, fps: t?.fps, solveUs: t?.solveUs, latencyMs: v.latencyMs, latencyP95Ms: v.latencyP95Ms, frames });
+    rows.push({ label, trackerMs: t?.ms, fps: t?.fps, solveUs: t?.solveUs, faceMs: t?.face?.ms, latencyMs: v.latencyMs, latencyP95Ms: v.latencyP95Ms,
+      playoutMs: v.playoutDelayMs, renderMs: 1000 / (v.fps || Infinity), frames });
     console.error(`bench-camera: ${label}: ${JSON.stringify(rows.at(-1))}`);
     await pub.close();
     await viewer.close();
@@ -53,8 +55,11 @@ try {
   await server.stop();
 }
 const f = (x, d = 1) => (Number.isFinite(x) ? x.toFixed(d) : '–');
-console.log(`\n| publisher (${seconds} s each, SwiftShader) | tracker ms/frame | tracked frames/s | solver µs/frame (page) | capture → viewer arrival, median ms | p95 ms | frames received |`);
-console.log('|---|---:|---:|---:|---:|---:|---:|');
+// Capture → the viewer's render: the arrival latency, the viewer's playout delay (it plays poses
+// that far behind real time, interpolating) and half a viewer frame on average until the next draw.
+console.log(`\n| publisher (${seconds} s each, SwiftShader) | tracker ms/frame (body) | face ms/frame | tracked frames/s | solver µs/frame (page) | capture → viewer arrival, median ms | p95 ms | → viewer render, median ms | frames received |`);
+console.log('|---|---:|---:|---:|---:|---:|---:|---:|---:|');
 for (const r of rows) {
-  console.log(`| ${r.label} | ${f(r.trackerMs, 0)} | ${f(r.fps)} | ${f(r.solveUs, 0)} | ${f(r.latencyMs)} | ${f(r.latencyP95Ms)} | ${r.frames} |`);
+  const render = r.latencyMs + r.playoutMs + r.renderMs / 2;
+  console.log(`| ${r.label} | ${f(r.trackerMs, 0)} | ${f(r.faceMs, 0)} | ${f(r.fps)} | ${f(r.solveUs, 0)} | ${f(r.latencyMs)} | ${f(r.latencyP95Ms)} | ${f(render)} | ${r.frames} |`);
 }
