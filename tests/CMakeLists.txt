@@ -44,6 +44,8 @@ splatcast_test(test_diff_raster train/test_diff_raster.cpp)
 target_link_libraries(test_diff_raster PRIVATE splatcast::train)
 splatcast_test(test_trainer train/test_trainer.cpp)
 target_link_libraries(test_trainer PRIVATE splatcast::train)
+splatcast_test(test_calibration train/test_calibration.cpp)
+target_link_libraries(test_calibration PRIVATE splatcast::train)
 
 splatcast_test(test_protocol server/test_protocol.cpp)
 target_link_libraries(test_protocol PRIVATE splatcast::server)

@@ -2,6 +2,7 @@
 # differentiable decoder and rasterizer, losses, the training loop and evaluation (the program is
 # apps/splatcast-train).
 add_library(splatcast_train STATIC
+  src/calibration.cpp
   src/capture.cpp
   src/covariance.cpp
   src/diff_decoder.cpp
