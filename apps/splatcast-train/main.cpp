@@ -6,6 +6,7 @@
 #include "splatcast/core/model_file.h"
 #include "splatcast/cli/args.h"
 #include "splatcast/cli/command.h"
+#include "splatcast/train/calibration.h"
 #include "splatcast/train/capture.h"
 #include "splatcast/train/figures.h"
 #include "splatcast/train/synth.h"
@@ -26,6 +27,7 @@ commands:
   train CAPTURE -o OUT.sca  train an avatar on a capture (stage 1, pruning, stage 2, f16 export)
   eval CAPTURE MODEL.sca    PSNR/SSIM on held-out cameras and poses, side-by-side PNGs
   check CAPTURE             validate a capture folder (capture.json, every image and mask)
+  calibration FILE          read a camera calibration (Qualisys .qca.txt, OpenCV intri.yml + extri.yml)
   figure CAPTURE A.sca ...  ground truth | each model on one view, with error maps (one PNG)
   inspect CAPTURE M.sca     where the pose-dependent colour lives and which components err (PNGs, CSV)
   plot-sweep SWEEP.csv      plot bench/bench_sweep.sh's table (PSNR and model MB per swept value)
@@ -132,6 +134,52 @@ int cmd_check(int argc, char** argv) {
   const auto c = value_or_fail(train::load_capture(positional[0]));
   fmt::print("{}: {} cameras ({} held out), {} frames ({} held out), images and masks present\n", c.name, c.cameras.size(),
              c.held_out_cameras.size(), c.frames.size(), c.held_out_frames.size());
+  return 0;
+}
+
+int cmd_calibration(int argc, char** argv) {
+  Command command(R"(usage: splatcast-train calibration FILE [--sizes CAMERA=WxH,...]
+
+Reads a camera calibration and prints each camera as the trainer sees it (OpenCV axes, metres,
+the file's own world): image size, focal lengths, principal point, lens distortion, where it
+stands and where it looks. FILE: a Qualisys *.qca.txt, or an OpenCV/EasyMocap intri.yml (its
+extri.yml beside it) or the folder holding both.
+  --sizes LIST  CAMERA=WxH, comma-separated: the image sizes of cameras the file gives none for
+                (EasyMocap's often do not)
+)");
+  std::vector<std::string> positional, size_flags;
+  std::string size_list;
+  command.positionals(positional);
+  command.text("--sizes", size_list);
+  if (!command.parse(argc, argv, 2)) return 0;
+  if (positional.size() != 1) throw UsageError{"calibration needs FILE"};
+  for (size_t start = 0; start < size_list.size();) {
+    const size_t comma = std::min(size_list.find(',', start), size_list.size());
+    if (comma > start) size_flags.push_back(size_list.substr(start, comma - start));
+    start = comma + 1;
+  }
+  train::ImageSizes sizes;
+  for (const auto& f : size_flags) {
+    const size_t eq = f.rfind('='), x = f.rfind('x');
+    int w = 0, h = 0;
+    if (eq == std::string::npos || x == std::string::npos || x < eq || std::sscanf(f.c_str() + eq + 1, "%dx%d", &w, &h) != 2 || w < 1 || h < 1) {
+      throw UsageError{"--sizes wants CAMERA=WxH,..., e.g. 01=1920x1080 (got '" + f + "')"};
+    }
+    sizes[f.substr(0, eq)] = {w, h};
+  }
+  const auto cams = value_or_fail(train::read_calibration(positional[0], sizes));
+  fmt::print("{}: {} cameras\n", positional[0], cams.size());
+  fmt::print("{:<10} {:>11} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8}  {:<24} {:<22}\n", "camera", "size", "fx", "fy", "cx", "cy", "k1",
+             "k2", "k3", "p1", "p2", "centre (m)", "looking along");
+  for (const auto& c : cams) {
+    const auto& k = c.camera;
+    const auto& R = k.rotation;
+    const auto& t = k.translation;
+    const double centre[3] = {-(R[0] * t[0] + R[3] * t[1] + R[6] * t[2]), -(R[1] * t[0] + R[4] * t[1] + R[7] * t[2]), -(R[2] * t[0] + R[5] * t[1] + R[8] * t[2])};
+    fmt::print("{:<10} {:>11} {:>9.2f} {:>9.2f} {:>9.2f} {:>9.2f} {:>8.4f} {:>8.4f} {:>8.4f} {:>8.5f} {:>8.5f}  ({:6.2f}, {:6.2f}, {:6.2f})   ({:5.2f}, {:5.2f}, {:5.2f}){}\n",
+               c.name, fmt::format("{}x{}", k.width, k.height), k.fx, k.fy, k.cx, k.cy, c.distortion.k1, c.distortion.k2, c.distortion.k3, c.distortion.p1,
+               c.distortion.p2, centre[0], centre[1], centre[2], R[6], R[7], R[8], c.active ? "" : "  (inactive)");
+  }
   return 0;
 }
 
@@ -312,6 +360,7 @@ int run_command(const std::string& cmd, int argc, char** argv) {
   if (cmd == "train") return cmd_train(argc, argv);
   if (cmd == "eval") return cmd_eval(argc, argv);
   if (cmd == "check") return cmd_check(argc, argv);
+  if (cmd == "calibration") return cmd_calibration(argc, argv);
   if (cmd == "figure") return cmd_figure(argc, argv);
   if (cmd == "inspect") return cmd_inspect(argc, argv);
   if (cmd == "plot-sweep") return cmd_plot_sweep(argc, argv);

@@ -58,5 +58,14 @@ contains "PlayCanvas" "the refusal names the dialect"
 check 0 "render LAM head with --dc-is-rgb" -- "$bin" render "$data/lam_head_gaussians.ply" --dc-is-rgb -o "$work/lam.png" --width 64 --height 64
 check 2 "convert: unsupported pair" -- "$bin" convert "$work/m.sca" "$work/m.bvh"
 
+# splatcast-train calibration: a real recording's calibration, printed as the trainer reads it.
+train=$(dirname "$bin")/splatcast-train
+check 0 "train calibration: the pose2sim demo" -- "$train" calibration "$data/pose2sim_demo/Calib.qca.txt"
+contains "4 cameras" "the calibration lists its four cameras"
+contains "cam04        1088x1920" "with their portrait size"
+check 1 "train calibration: a file it does not read" -- "$train" calibration "$work/m.sca"
+contains "not a calibration this reads" "the refusal says what it reads"
+check 2 "train calibration: a malformed --sizes" -- "$train" calibration "$data/pose2sim_demo/Calib.qca.txt" --sizes 01=big
+
 if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
 echo "all CLI checks passed"
