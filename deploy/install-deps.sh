@@ -25,6 +25,8 @@ PACKAGES=(
   libnats-dev nats-server
   # Vulkan: headers and loader, Mesa's lavapipe (CPU Vulkan 1.3), the GLSL compiler, validation layers
   libvulkan-dev mesa-vulkan-drivers glslang-tools vulkan-validationlayers
+  # real recordings: video decoding (H.264, VP9, …) for the capture import
+  libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
 )

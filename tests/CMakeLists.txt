@@ -46,6 +46,8 @@ splatcast_test(test_trainer train/test_trainer.cpp)
 target_link_libraries(test_trainer PRIVATE splatcast::train)
 splatcast_test(test_calibration train/test_calibration.cpp)
 target_link_libraries(test_calibration PRIVATE splatcast::train)
+splatcast_test(test_video train/test_video.cpp)
+target_link_libraries(test_video PRIVATE splatcast::train)
 
 splatcast_test(test_protocol server/test_protocol.cpp)
 target_link_libraries(test_protocol PRIVATE splatcast::server)

@@ -10,7 +10,11 @@ add_library(splatcast_train STATIC
   src/figures.cpp
   src/loss.cpp
   src/synth.cpp
-  src/trainer.cpp)
+  src/trainer.cpp
+  src/video.cpp)
 target_include_directories(splatcast_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(splatcast_train PUBLIC splatcast::core PRIVATE splatcast::warnings nlohmann_json::nlohmann_json)
+# Real recordings' videos: Debian's libavformat/libavcodec/libswscale.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
+target_link_libraries(splatcast_train PUBLIC splatcast::core PRIVATE splatcast::warnings nlohmann_json::nlohmann_json PkgConfig::LIBAV)
 add_library(splatcast::train ALIAS splatcast_train)
