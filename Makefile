@@ -84,9 +84,11 @@ bench-camera: build
 
 # Camera presence over whole clips: walk, wave and squat rendered from the front and three-quarter,
 # played by the fake camera, tracked, received by a viewer and compared per joint with the truth,
-# time-aligned by a bar code in each frame (about 8 minutes here).
+# time-aligned by a bar code in each frame; with the lite model, then the full one on walk and
+# wave (about 15 minutes here).
 bench-camera-motion: build
-	@node bench/bench_camera_motion.mjs --seconds 40
+	@node bench/bench_camera_motion.mjs --seconds 40 --tracker lite
+	@node bench/bench_camera_motion.mjs --seconds 40 --tracker full --motions wave,walk --picture none
 
 # The paper's ablation (local vs global-16 vs global-64, pruned vs unpruned) on the synthetic capture.
 bench-ablation: build

@@ -15,7 +15,7 @@
 // its own. Targets (issue 23): median ≤ 15° per joint, ≤ 10° heading, fewer than 5% of frames with
 // any of the eight joints off by more than 45°.
 //
-//   node bench/bench_camera_motion.mjs [--seconds 24] [--tracker lite|full|auto] [--motions walk,wave,squat] [--views front,three-quarter]
+//   node bench/bench_camera_motion.mjs [--seconds 24] [--tracker lite|full|auto (default lite)] [--motions walk,wave,squat] [--views front,three-quarter]
 import fs from 'node:fs';
 import path from 'node:path';
 import { PNG } from 'pngjs';
@@ -28,7 +28,7 @@ import { bin, chromiumArgs, chromiumPath, openPage, pngToY4m, readPoseTrack, roo
 const argv = process.argv.slice(2);
 const opt = (name, fallback) => { const i = argv.indexOf(name); return i >= 0 && argv[i + 1] ? argv[i + 1] : fallback; };
 const seconds = Number(opt('--seconds', 24)) || 24;
-const trackerModel = opt('--tracker', 'auto');
+const trackerModel = opt('--tracker', 'lite');
 const motions = opt('--motions', 'walk,wave,squat').split(',');
 const views = opt('--views', 'front,three-quarter').split(',').map((v) => ({ name: v, azimuth: v === 'front' ? 0 : 45 }));
 const CLIP = 120, FPS = 10, STEP = 3;   // 12 s at 10 fps: every 3rd frame of the 30 fps motion, 3 loops of its 4 s

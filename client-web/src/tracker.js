@@ -77,7 +77,9 @@ export class CameraTracker extends EventTarget {
     Object.assign(this, { video, overlay, maxRate, modelChoice: model, faceWanted: face });
     this.solver = new LandmarkSolver(jointRest, { translate: false });
     this.running = false;
-    this.model = model === 'full' ? 'full' : 'lite';
+    // 'auto' starts with the full model (it reads foreshortened limbs far better: bench-camera-motion)
+    // and drops to lite on a device where it cannot keep ~8 frames a second.
+    this.model = model === 'lite' ? 'lite' : 'full';
     this.times = [];             // body tracking ms of the last frames
     this.starts = [];            // when the last frames began (the rate, face included)
     this.frames = 0;
@@ -232,20 +234,28 @@ export class CameraTracker extends EventTarget {
     this.expression = this.faceSolver.solve(landmarks, dt);
   }
 
-  // Weak devices: a tracker slower than ~8 frames a second takes the lite model, and past 4 a
-  // second reads the face every other frame; the rate is whatever the device gives (one frame
-  // tracked at a time, never queued).
+  // Weak devices: a tracker slower than ~8 frames a second with the full model takes the lite one,
+  // and one slower than 4 a second reads the face every other frame; the rate is whatever the
+  // device gives (one frame tracked at a time, never queued).
+  // The first frame of a model compiles its shaders and is not counted; a second frame of the full
+  // model over 250 ms is enough to know it will not do.
   adapt() {
-    if (this.times.length < 5) return;
-    const mean = this.times.reduce((a, b) => a + b, 0) / this.times.length;
+    const settled = this.times.slice(1);
+    if (this.modelChoice === 'auto' && this.model === 'full' && settled.length >= 1 && settled.at(-1) > 250) {
+      this.switchModel('lite');
+      return;
+    }
+    if (settled.length < 4) return;
+    const mean = settled.reduce((a, b) => a + b, 0) / settled.length;
     if (this.face) this.faceEvery = mean > 250 ? 2 : 1;
     if (this.modelChoice !== 'auto') return;
-    const want = mean > 120 ? 'lite' : this.model;
-    if (want !== this.model) {
-      this.model = want;
-      this.configure();
-      this.times = [];
-    }
+    if (mean > 120 && this.model !== 'lite') this.switchModel('lite');
+  }
+
+  switchModel(model) {
+    this.model = model;
+    this.configure();
+    this.times = [];
   }
 
   status(report) {

@@ -137,6 +137,8 @@ test('a camera page tracks the person in its camera and a viewer in the room rec
 
 // The person steps sideways (the video alternates between the picture and the same picture 60
 // pixels to the right, 2 s each): the avatar's root moves with them, and holds when asked to.
+// The lite model throughout: this is about the root, and the full one is too slow here for a
+// 12 s window to see both positions.
 test('stepping sideways in front of the camera moves the avatar; "hold on the spot" keeps it still', async () => {
   const shifted = path.join(work, 'person-right.png');
   shiftPng(png, shifted, 60);
@@ -148,7 +150,7 @@ test('stepping sideways in front of the camera moves the avatar; "hold on the sp
     const ctx = await side.newContext();
     const viewer = await openPage(ctx, `${server.url}/?room=side&width=160&height=120&identity=viewer`, logs);
     const range = async (query, identity) => {
-      const cam = await openPage(ctx, `${server.url}/?room=side&width=160&height=120&identity=${identity}&publish=camera${query}`, logs);
+      const cam = await openPage(ctx, `${server.url}/?room=side&width=160&height=120&identity=${identity}&publish=camera&tracker=lite${query}`, logs);
       await waitFor(viewer, (id) => window.splatcast.participants().some((p) => p.identity === id && p.frames >= 2), `${identity}-pub`,
         { timeout: 150000, what: `frames from ${identity}` });
       const xs = [];
