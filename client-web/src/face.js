@@ -20,7 +20,7 @@ export const F = {
   leftEyeOuter: 263, leftEyeInner: 362, leftLidUpper: [386, 385, 387], leftLidLower: [374, 380, 373],
   lipUpperInner: 13, lipLowerInner: 14, mouthRight: 61, mouthLeft: 291,
   rightBrowInner: 107, leftBrowInner: 336, rightBrow: [70, 63, 105, 66, 107], leftBrow: [300, 293, 334, 296, 336],
-  noseTip: 1, forehead: 10, chin: 152,
+  noseTip: 1, forehead: 10,
 };
 
 // What each blendshape reads: [the change from neutral that still reads 0, the change that reads 1].
@@ -105,9 +105,15 @@ export function blendshapesOf(m, neutral) {
 // Blendshape values → the 10 expression parameters, as mocap::VmcReceiver applies its table: each
 // name (case-insensitive) drives its targets with their weights, summed, clamped to ±10; a name
 // without an entry is ignored.
+const lowered = new WeakMap();  // map → its names lower-cased, built once per map, not per frame
+function tableOf(map) {
+  if (!lowered.has(map)) lowered.set(map, new Map(Object.entries(map.map).map(([k, v]) => [k.toLowerCase(), v])));
+  return lowered.get(map);
+}
+
 export function expressionOf(values, map = DEFAULT_EXPRESSION_MAP) {
   const e = new Array(10).fill(0);
-  const table = new Map(Object.entries(map.map).map(([k, v]) => [k.toLowerCase(), v]));
+  const table = tableOf(map);
   for (const [name, value] of Object.entries(values)) {
     if (!Number.isFinite(value)) continue;
     for (const [index, weight] of Object.entries(table.get(name.toLowerCase()) ?? {})) e[Number(index)] += weight * value;
@@ -122,11 +128,13 @@ export function expressionOf(values, map = DEFAULT_EXPRESSION_MAP) {
 // again within seconds of relaxing; an expression held much longer than that fades. Each blendshape has a One Euro filter (blinks are
 // quick: a 3 Hz floor and a high β keep them; a still face gives still values); a lost face eases
 // to neutral with the body's 1 s time constant.
+const blendshapeFilter = () => new OneEuroFilter(3.0, 1.5, 1.0);
+
 export class FaceSolver {
   constructor({ map = DEFAULT_EXPRESSION_MAP, restTimeConstant = 1.0 } = {}) {
     this.map = map;
     this.restTimeConstant = restTimeConstant;
-    this.filters = Object.fromEntries(BLENDSHAPE_NAMES.map((n) => [n, new OneEuroFilter(3.0, 1.5, 1.0)]));
+    this.filters = Object.fromEntries(BLENDSHAPE_NAMES.map((n) => [n, blendshapeFilter()]));
     this.values = Object.fromEntries(BLENDSHAPE_NAMES.map((n) => [n, 0]));
     this.neutral = null;
     this.found = false;
@@ -150,7 +158,7 @@ export class FaceSolver {
       const keep = this.restTimeConstant > 0 && dt > 0 ? Math.exp(-dt / this.restTimeConstant) : 0;
       for (const n of BLENDSHAPE_NAMES) {
         this.values[n] *= keep;
-        this.filters[n] = new OneEuroFilter(3.0, 1.5, 1.0);
+        this.filters[n] = blendshapeFilter();
       }
     }
     return expressionOf(this.values, this.map);

@@ -23,6 +23,8 @@ const BONES = [[11, 12], [11, 13], [13, 15], [12, 14], [14, 16], [11, 23], [12, 
 
 export class TrackerError extends Error {}
 
+const mean = (xs) => (xs.length ? xs.reduce((a, b) => a + b, 0) / xs.length : 0);
+
 const scriptsLoading = new Map();
 function loadScript(src, global, what) {
   if (globalThis[global]) return Promise.resolve();
@@ -213,23 +215,20 @@ export class CameraTracker extends EventTarget {
     const w = this.video.videoWidth, h = this.video.videoHeight;
     const box = headCrop(image, w, h);
     this.faceBox = box;
-    let landmarks = null;
-    if (box) {
-      const g = this.crop.getContext('2d');
-      g.fillStyle = '#000';
-      g.fillRect(0, 0, FACE_CROP, FACE_CROP);
-      g.drawImage(this.frame, box.x, box.y, box.size, box.size, 0, 0, FACE_CROP, FACE_CROP);
-      this.faceResults = null;
-      try {
-        await this.face.send({ image: this.crop });
-      } catch (e) {
-        // The body goes on; the face eases to neutral.
-        this.face = null;
-        this.faceProblem = `the face tracker failed (${e.message}); the body still drives the avatar, the face stays neutral`;
-        this.dispatchEvent(new CustomEvent('warning', { detail: { message: this.faceProblem } }));
-      }
-      landmarks = this.faceResults?.multiFaceLandmarks?.[0] ?? null;
+    const g = this.crop.getContext('2d');
+    g.fillStyle = '#000';
+    g.fillRect(0, 0, FACE_CROP, FACE_CROP);
+    g.drawImage(this.frame, box.x, box.y, box.size, box.size, 0, 0, FACE_CROP, FACE_CROP);
+    this.faceResults = null;
+    try {
+      await this.face.send({ image: this.crop });
+    } catch (e) {
+      // The body goes on; the face eases to neutral.
+      this.face = null;
+      this.faceProblem = `the face tracker failed (${e.message}); the body still drives the avatar, the face stays neutral`;
+      this.dispatchEvent(new CustomEvent('warning', { detail: { message: this.faceProblem } }));
     }
+    const landmarks = this.faceResults?.multiFaceLandmarks?.[0] ?? null;
     this.faceLandmarks = landmarks;
     this.expression = this.faceSolver.solve(landmarks, dt);
   }
@@ -246,10 +245,10 @@ export class CameraTracker extends EventTarget {
       return;
     }
     if (settled.length < 4) return;
-    const mean = settled.reduce((a, b) => a + b, 0) / settled.length;
-    if (this.face) this.faceEvery = mean > 250 ? 2 : 1;
+    const ms = mean(settled);
+    if (this.face) this.faceEvery = ms > 250 ? 2 : 1;
     if (this.modelChoice !== 'auto') return;
-    if (mean > 120 && this.model !== 'lite') this.switchModel('lite');
+    if (ms > 120 && this.model !== 'lite') this.switchModel('lite');
   }
 
   switchModel(model) {
@@ -259,13 +258,12 @@ export class CameraTracker extends EventTarget {
   }
 
   status(report) {
-    const mean = this.times.length ? this.times.reduce((a, b) => a + b, 0) / this.times.length : 0;
-    const faceMs = this.faceTimes.length ? this.faceTimes.reduce((a, b) => a + b, 0) / this.faceTimes.length : 0;
+    const ms = mean(this.times);
     const n = this.starts.length;
-    const fps = n >= 2 ? (n - 1) * 1000 / (this.starts[n - 1] - this.starts[0]) : mean ? Math.min(this.maxRate, 1000 / mean) : 0;
-    return { fps, ms: mean, model: this.model, confidence: report.confidence,
+    const fps = n >= 2 ? (n - 1) * 1000 / (this.starts[n - 1] - this.starts[0]) : ms ? Math.min(this.maxRate, 1000 / ms) : 0;
+    return { fps, ms, model: this.model, confidence: report.confidence,
       person: report.bodyFound, frames: this.frames, solveUs: this.solveUs,
-      face: this.face ? { found: this.faceSolver.found, every: this.faceEvery, ms: faceMs, values: { ...this.faceSolver.values } } : null,
+      face: this.face ? { found: this.faceSolver.found, every: this.faceEvery, ms: mean(this.faceTimes), values: { ...this.faceSolver.values } } : null,
       faceProblem: this.faceProblem ?? null };
   }
 

@@ -1,4 +1,5 @@
 // VMC (OSC over UDP) to SMPL-X: parsing with oscpack, the humanoid rig, expressions.
+#include "splatcast/core/text.h"
 #include "splatcast/mocap/vmc.h"
 
 #include <osc/OscReceivedElements.h>
@@ -115,12 +116,7 @@ std::string lower(std::string_view s) {
 }
 
 // Printable, bounded: names from the network go into logs.
-std::string printable(std::string_view s) {
-  std::string out;
-  for (char c : s.substr(0, 64)) out += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
-  if (s.size() > 64) out += "...";
-  return out;
-}
+using core::printable;
 
 // Unity is left-handed (+X right, +Y up, +Z forward); ours is right-handed (+X the body's left).
 // The mirror M = diag(-1, 1, 1) maps positions p → Mp and rotations R → M R M, which for a

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "splatcast/core/file_io.h"
+#include "splatcast/core/text.h"
 
 namespace splatcast::train {
 namespace {
@@ -41,11 +42,7 @@ struct Element {
   }
 };
 
-std::string printable(std::string_view s) {
-  std::string out;
-  for (char c : s.substr(0, 48)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
-  return out;
-}
+using core::printable;
 
 class XmlReader {
  public:
@@ -202,19 +199,23 @@ struct QualisysCamera {
   std::optional<Element> fov, transform, intrinsic;
 };
 
+// The whole of `v` as a finite number (a leading '+' allowed), or nothing: both readers' numbers.
+std::optional<double> finite_number(std::string_view v) {
+  if (!v.empty() && v.front() == '+') v.remove_prefix(1);
+  double x = 0;
+  const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (v.empty() || ec != std::errc() || p != v.data() + v.size() || !std::isfinite(x)) return std::nullopt;
+  return x;
+}
+
 core::Result<double> number(const Element& e, std::string_view key, const std::string& camera) {
   const std::string* v = e.attribute(key);
   if (!v) return make_error("camera {}: <{}> has no {}", camera, e.name, key);
-  double x = 0;
-  const char* b = v->data();
-  const char* end = b + v->size();
-  while (b < end && *b == ' ') ++b;
-  if (b < end && *b == '+') ++b;
-  const auto [p, ec] = std::from_chars(b, end, x);
-  if (ec != std::errc() || p != end || !std::isfinite(x)) {
-    return make_error("camera {}: <{} {}=\"{}\"> is not a finite number", camera, e.name, key, printable(*v));
-  }
-  return x;
+  std::string_view text = *v;
+  while (!text.empty() && text.front() == ' ') text.remove_prefix(1);
+  const auto x = finite_number(text);
+  if (!x) return make_error("camera {}: <{} {}=\"{}\"> is not a finite number", camera, e.name, key, printable(*v));
+  return *x;
 }
 
 core::Result<CalibratedCamera> qualisys_camera(const QualisysCamera& q) {
@@ -323,13 +324,9 @@ std::string unquote(std::string_view v) {
 }
 core::Result<double> yaml_number(std::string_view v, const std::string& where) {
   v = trim(v);
-  if (!v.empty() && v.front() == '+') v.remove_prefix(1);
-  double x = 0;
-  const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-  if (v.empty() || ec != std::errc() || p != v.data() + v.size() || !std::isfinite(x)) {
-    return make_error("{}: '{}' is not a finite number", where, printable(v));
-  }
-  return x;
+  const auto x = finite_number(v);
+  if (!x) return make_error("{}: '{}' is not a finite number", where, printable(v.starts_with('+') ? v.substr(1) : v));
+  return *x;
 }
 // Splits "a, b, c" (the inside of [ … ]) into items.
 std::vector<std::string_view> split_items(std::string_view inside) {
