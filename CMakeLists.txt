@@ -22,6 +22,13 @@ include(SplatcastWarnings)
 if(SPLATCAST_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # The I/O code (Boost.Beast/Asio, gRPC, protobuf and JSON templates: server, network client,
+  # programs, CLI, protocol, the VMC receiver, the trainer's readers and the test programs) is
+  # compiled at -O0 in this build:
+  # optimising sanitizer-instrumented Beast is most of the build's time (http_server.cpp: 200 s at
+  # -O2, 60 s at -O0 with clang 14 here), and those paths wait on sockets, not on the CPU. The
+  # numeric code (core, renderers, trainer, landmark solver) keeps -O2 so its tests stay quick.
+  set(SPLATCAST_SANITIZE_IO_OPTIONS -O0)
 endif()
 
 find_package(Threads REQUIRED)

@@ -4,7 +4,7 @@ SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= build/demo
 
-.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster bench-web bench-camera bench-camera-motion bench-ablation bench-ablation-studio bench-sweep demo-avatar web-codegen clean
+.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster bench-web bench-camera bench-camera-motion bench-ablation bench-ablation-studio bench-sweep demo-avatar real-avatar web-codegen clean
 
 deps:
 	@bash deploy/install-deps.sh
@@ -113,9 +113,15 @@ DEMO_STAGE2 ?= 1000
 demo-avatar: build
 	@mkdir -p build/demo-avatar assets
 	@test -f build/studio/capture/capture.json || build/release/bin/splatcast-train synth --preset studio -o build/studio/capture
-	@build/release/bin/splatcast-train train build/studio/capture -o assets/demo-avatar.sca --preset medium --local-pose \
+	@build/release/bin/splatcast-train train build/studio/capture -o assets/demo-avatar.sca --preset medium \
 	  --iterations $(DEMO_ITERATIONS) --stage2 $(DEMO_STAGE2) \
 	  --log build/demo-avatar/run.csv --plot build/demo-avatar/curves.png --checkpoint build/demo-avatar/checkpoint.bin --eval build/demo-avatar/eval
+
+# A real person: the pose2sim demo recording imported, tracked (MediaPipe Pose, headless), fitted
+# (skeleton and poses) and trained on three cameras and 80 frames, evaluated on the fourth camera and
+# the last 20 frames, each step timed. REAL_PRESET=small trains a better one (tiny: under a minute).
+real-avatar: build
+	@bash scripts/real-avatar.sh
 
 # Regenerate client-web/gen and client-web/vendor after changing proto/, shaders/wgsl/ or contract/contract.def.
 web-codegen: deps

@@ -1,5 +1,6 @@
 # The programs: one folder each under apps/, named as the program, built into <build>/bin/.
 # Libraries hold the work; a program parses its command line (splatcast::cli) and wires them up.
+add_compile_options(${SPLATCAST_SANITIZE_IO_OPTIONS})
 function(splatcast_program name)
   add_executable(${name} ${name}/main.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} splatcast::cli splatcast::warnings)

@@ -7,7 +7,9 @@
 #   bench/bench_ablation.sh [CAPTURE] [STAGE1_ITERATIONS] [STAGE2_ITERATIONS] [KEEP]
 #   env: PRESET (the training budget's model, default small), SYNTH_PRESET (global or studio, for a
 #   capture this writes), ROWS (which variants, default the six above; local-pose-pruned and -unpruned
-#   are the local rows with --local-pose), OUT (default build/ablation), e.g.
+#   are the local rows with --local-pose, the trainer's default since issue 24 — the other rows pass
+#   --global-pose, the whole pose to every MLP, as their published figures had it), OUT (default
+#   build/ablation), e.g.
 #   PRESET=medium SYNTH_PRESET=studio bench/bench_ablation.sh build/studio/capture 9000 3000 6000
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -48,14 +50,14 @@ run() {  # name components features keep [extra train flags]
 
 for row in $ROWS; do
   case $row in
-    local-pruned) run local-pruned 256 16 "$KEEP" ;;
-    local-unpruned) run local-unpruned 256 16 0 ;;
+    local-pruned) run local-pruned 256 16 "$KEEP" --global-pose ;;
+    local-unpruned) run local-unpruned 256 16 0 --global-pose ;;
     local-pose-pruned) run local-pose-pruned 256 16 "$KEEP" --local-pose ;;
     local-pose-unpruned) run local-pose-unpruned 256 16 0 --local-pose ;;
-    global16-pruned) run global16-pruned 1 16 "$KEEP" ;;
-    global16-unpruned) run global16-unpruned 1 16 0 ;;
-    global64-pruned) run global64-pruned 1 64 "$KEEP" ;;
-    global64-unpruned) run global64-unpruned 1 64 0 ;;
+    global16-pruned) run global16-pruned 1 16 "$KEEP" --global-pose ;;
+    global16-unpruned) run global16-unpruned 1 16 0 --global-pose ;;
+    global64-pruned) run global64-pruned 1 64 "$KEEP" --global-pose ;;
+    global64-unpruned) run global64-unpruned 1 64 0 --global-pose ;;
     *) echo "bench_ablation: unknown row '$row'" >&2; exit 2 ;;
   esac
 done

@@ -36,7 +36,7 @@ point() {  # sweep value G B K
     local start end
     start=$(date +%s)
     "$TRAIN" train "$CAPTURE" -o "$dir/model.sca" --preset "$PRESET" --gaussians "$N" --components "$g" --features "$b" --keep "$k" \
-      --iterations "$ITER1" --stage2 "$ITER2" --eval "$dir/eval" > "$dir/eval.txt.part" 2> "$dir/train.log"
+      --iterations "$ITER1" --stage2 "$ITER2" --global-pose --eval "$dir/eval" > "$dir/eval.txt.part" 2> "$dir/train.log"
     end=$(date +%s)
     echo "train_seconds $((end - start))" >> "$dir/eval.txt.part"
     mv "$dir/eval.txt.part" "$dir/eval.txt"

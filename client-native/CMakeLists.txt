@@ -15,4 +15,5 @@ target_include_directories(splatcast_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/net/
 target_link_libraries(splatcast_net PUBLIC splatcast::protocol PRIVATE nlohmann_json::nlohmann_json splatcast::proto_grpc Boost::headers splatcast::warnings)
 # Public: every user of Beast in one program must see the same configuration (one ODR).
 target_compile_definitions(splatcast_net PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
+target_compile_options(splatcast_net PRIVATE ${SPLATCAST_SANITIZE_IO_OPTIONS})
 add_library(splatcast::net ALIAS splatcast_net)

@@ -1,5 +1,6 @@
 # splatcast::proto — C++ code generated from the one schema in this folder: the model manifest
 # (model.proto) and the wire protocol with its gRPC services (session.proto).
+add_compile_options(${SPLATCAST_SANITIZE_IO_OPTIONS})
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${gen_dir}/splatcast)
 set(gen_srcs)

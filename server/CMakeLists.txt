@@ -2,6 +2,7 @@
 # Debian ships cnats' CMake config without the static library it names, so pkg-config finds it.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NATS REQUIRED IMPORTED_TARGET libnats)
+add_compile_options(${SPLATCAST_SANITIZE_IO_OPTIONS})
 add_library(splatcast_server STATIC src/hub.cpp src/avatar_store.cpp src/metrics.cpp src/demo_publisher.cpp src/local_connection.cpp src/static_files.cpp src/tcp_probe.cpp
                                     src/http_server.cpp src/grpc_server.cpp src/nats_bus.cpp)
 target_include_directories(splatcast_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

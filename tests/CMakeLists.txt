@@ -1,4 +1,5 @@
 # GoogleTest suites mirroring the source folders, and the CLI's exit-code checks.
+add_compile_options(${SPLATCAST_SANITIZE_IO_OPTIONS})
 find_package(GTest REQUIRED)
 
 set(SPLATCAST_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Third-party test data (INRIA PLY, BVH)")
@@ -48,6 +49,10 @@ splatcast_test(test_calibration train/test_calibration.cpp)
 target_link_libraries(test_calibration PRIVATE splatcast::train)
 splatcast_test(test_video train/test_video.cpp)
 target_link_libraries(test_video PRIVATE splatcast::train)
+splatcast_test(test_import train/test_import.cpp)
+target_link_libraries(test_import PRIVATE splatcast::train)
+splatcast_test(test_body_fit train/test_body_fit.cpp)
+target_link_libraries(test_body_fit PRIVATE splatcast::train splatcast::mocap)
 
 splatcast_test(test_protocol server/test_protocol.cpp)
 target_link_libraries(test_protocol PRIVATE splatcast::server)

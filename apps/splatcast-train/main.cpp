@@ -6,9 +6,12 @@
 #include "splatcast/core/model_file.h"
 #include "splatcast/cli/args.h"
 #include "splatcast/cli/command.h"
+#include "splatcast/train/body_fit.h"
 #include "splatcast/train/calibration.h"
 #include "splatcast/train/capture.h"
 #include "splatcast/train/figures.h"
+#include "splatcast/train/import.h"
+#include "splatcast/train/multiview.h"
 #include "splatcast/train/synth.h"
 #include "splatcast/train/trainer.h"
 
@@ -28,6 +31,9 @@ commands:
   eval CAPTURE MODEL.sca    PSNR/SSIM on held-out cameras and poses, side-by-side PNGs
   check CAPTURE             validate a capture folder (capture.json, every image and mask)
   calibration FILE          read a camera calibration (Qualisys .qca.txt, OpenCV intri.yml + extri.yml)
+  import -o DIR ...         a real recording's videos + calibration → undistorted, synchronised frames
+  triangulate RECORDING     its tracked landmarks in 3D: reprojection error per camera, frame offsets
+  fit RECORDING             the subject's skeleton and each frame's pose, and how well they fit
   figure CAPTURE A.sca ...  ground truth | each model on one view, with error maps (one PNG)
   inspect CAPTURE M.sca     where the pose-dependent colour lives and which components err (PNGs, CSV)
   plot-sweep SWEEP.csv      plot bench/bench_sweep.sh's table (PSNR and model MB per swept value)
@@ -60,7 +66,8 @@ const char* kTrainHelp = R"(usage: splatcast-train train CAPTURE -o OUT.sca [opt
   --keep K                blendshape rows kept per attribute by variance pruning (0: no pruning)
   --lambda-ssim X         D-SSIM weight (default 0.2)     --lambda-corrective X (default 1)
   --local-pose            each component's MLP sees only the pose angles of the joints its Gaussians
-                          are skinned to and their neighbours (default: the whole 63-D body pose)
+                          are skinned to and their neighbours (the default)
+  --global-pose           every component's MLP sees the whole 63-D body pose (the ablation's baseline)
   --checkpoint FILE       save every --checkpoint-every iterations (default 1000) and after each stage
   --resume                continue from --checkpoint if it exists
   --log FILE.csv          the run log (stage, iteration, loss, l1, dssim, psnr, seconds)
@@ -183,6 +190,218 @@ extri.yml beside it) or the folder holding both.
   return 0;
 }
 
+int cmd_import(int argc, char** argv) {
+  Command c(R"(usage: splatcast-train import --calibration FILE (--videos DIR | CAMERA=PATH ...) -o DIR [options]
+
+Imports a real multi-view recording: each camera's video (anything Debian's libavcodec decodes) or
+folder of images (.png, .jpg, sorted by name) is decoded, undistorted with the calibration's lens
+(radial k1-k3, tangential p1 p2), resized and put on one frame clock; DIR gets recording.json and
+images/<camera>/<frame>.png (docs/capture-format.md, "Recordings"). DIR appears only once complete.
+
+  --calibration FILE  Qualisys *.qca.txt, or OpenCV/EasyMocap intri.yml (extri.yml beside it) or their folder
+  --videos DIR        the folder holding each camera's <camera>.<ext> video or <camera>/ image folder
+  CAMERA=PATH         one camera's video or image folder (instead of, or overriding, --videos)
+  --cameras LIST      import only these cameras, comma-separated (default: every active one)
+  --scale S           the training size over the calibrated size (default 0.5)
+  --frames A:B        clock frames A up to, not including, B (default: all that every camera has)
+  --step N            every N-th frame (default 1)
+  --offset LIST       CAMERA=N,...: the camera's frame N shows the clock's frame 0 (cameras out of sync)
+  --name NAME         the recording's name (default: DIR's)
+  --force             replace DIR if it exists
+)");
+  std::string calibration, videos, out, cameras, frames, offsets, name;
+  std::vector<std::string> positional;
+  train::ImportOptions o;
+  c.text("--calibration", calibration);
+  c.text("--videos", videos);
+  c.text("-o,--output", out);
+  c.text("--cameras", cameras);
+  c.number("--scale", o.scale, 0.02, 1.0);
+  c.text("--frames", frames);
+  c.number("--step", o.step, 1, 10000);
+  c.text("--offset", offsets);
+  c.text("--name", name);
+  c.toggle("--force", o.overwrite);
+  c.positionals(positional);
+  if (!c.parse(argc, argv, 2)) return 0;
+  if (calibration.empty()) throw UsageError{"import needs --calibration FILE"};
+  if (out.empty()) throw UsageError{"import needs -o DIR"};
+  if (videos.empty() && positional.empty()) throw UsageError{"import needs --videos DIR or CAMERA=PATH arguments"};
+  const auto pair = [](const std::string& item, const char* what) {
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size()) throw UsageError{fmt::format("{} wants CAMERA=VALUE (got '{}')", what, item)};
+    return std::pair{item.substr(0, eq), item.substr(eq + 1)};
+  };
+  for (const auto& p : positional) {
+    auto [camera, path] = pair(p, "a source");
+    o.sources[camera] = path;
+  }
+  for (const auto& item : cli::split_list(offsets)) {
+    auto [camera, value] = pair(item, "--offset");
+    char* end = nullptr;
+    const long v = std::strtol(value.c_str(), &end, 10);
+    if (*end || v < 0 || v > 1000000) throw UsageError{fmt::format("--offset {}: a frame count 0..1000000", item)};
+    o.offsets[camera] = static_cast<int>(v);
+  }
+  if (!frames.empty()) {
+    int a = 0, b = 0;
+    char tail = 0;
+    if (std::sscanf(frames.c_str(), "%d:%d%c", &a, &b, &tail) != 2 || a < 0 || b <= a) throw UsageError{"--frames wants A:B with 0 <= A < B (got '" + frames + "')"};
+    o.first = a;
+    o.count = (b - a + o.step - 1) / o.step;
+  }
+  o.calibration = calibration;
+  o.media_dir = videos;
+  o.cameras = cli::split_list(cameras);
+  o.output = out;
+  o.name = name;
+  const auto r = value_or_fail(train::import_recording(o, [](const std::string& line) { fmt::print(stderr, "{}\n", line); }));
+  for (const auto& w : r.warnings) fmt::print(stderr, "warning: {}\n", w);
+  fmt::print("{}: {} cameras, {} frames at {:.2f} fps, imported in {:.1f} s\n", r.output.string(), r.cameras.size(), r.frames.size(), r.fps, r.seconds);
+  return 0;
+}
+
+int cmd_triangulate(int argc, char** argv) {
+  Command c(R"(usage: splatcast-train triangulate RECORDING [options]
+
+Triangulates the body landmarks scripts/track-recording.mjs found in each camera of an imported
+recording: each view weighted by the landmark's visibility, a view dropped while it lies further
+than --max-error from the point the others agree on. First, the arms or legs a view read
+left-for-right are swapped back where the other views agree. Prints each camera's reprojection
+error in source pixels over the 16 body landmarks (shoulders to toes), the limb groups swapped
+back, and the frame offset that brings each camera closest to the others (re-import with --offset
+when one is not 0).
+
+  --max-error PX      source pixels (default 20)
+  --min-visibility V  (default 0.5)
+  --sync-range N      frame offsets tried, -N..N (default 6; 0: no estimate)
+)");
+  std::vector<std::string> positional;
+  train::TriangulationOptions o;
+  int range = 6;
+  c.positionals(positional);
+  c.number("--max-error", o.max_error_px, 0.5, 10000);
+  c.number("--min-visibility", o.min_visibility, 0, 1);
+  c.number("--sync-range", range, 0, 120);
+  if (!c.parse(argc, argv, 2)) return 0;
+  if (positional.size() != 1) throw UsageError{"triangulate needs RECORDING"};
+  const auto rec = value_or_fail(train::load_recording(positional[0]));
+  auto tracks = value_or_fail(train::load_tracks(rec));
+  const auto swaps = train::fix_left_right(rec, tracks, o);
+  const auto t = train::triangulate(rec, tracks, o);
+  fmt::print("{}: {} cameras, {} frames; body landmarks triangulated: {} of {}\n", rec.name, rec.cameras.size(), rec.frames.size(), t.body_points,
+             t.body_points + t.body_points_missing);
+  fmt::print("{:<10} {:>8} {:>9} {:>14} {:>11} {:>13}\n", "camera", "used", "dropped", "median (px)", "p90 (px)", "L/R swapped");
+  for (size_t i = 0; i < t.cameras.size(); ++i) {
+    const auto& cf = t.cameras[i];
+    fmt::print("{:<10} {:>8} {:>9} {:>14.2f} {:>11.2f} {:>13}\n", cf.camera, cf.used, cf.dropped, cf.median, cf.p90, i < swaps.size() ? swaps[i] : 0);
+  }
+  if (range > 0) {
+    const auto offsets = train::estimate_offsets(rec, tracks, range, o);
+    if (offsets.empty()) fmt::print("(offsets need at least three cameras)\n");
+    for (const auto& e : offsets) {
+      fmt::print("offset {:<10} {:+d} frames: {:.2f} px against the others' points ({:.2f} at 0; {} landmarks)\n", e.camera, e.best, e.error_at_best,
+                 e.error_at_zero, e.samples);
+    }
+  }
+  return 0;
+}
+
+int cmd_fit(int argc, char** argv) {
+  Command c(R"(usage: splatcast-train fit RECORDING [options]
+
+Fits the subject's body to a tracked recording: triangulates the landmarks (as triangulate does),
+measures the bones (median over frames, left and right pooled) and builds the subject's rest
+skeleton on them (the built-in one scaled to the legs, the torso, shoulder and hip widths and the
+eight limb bones set to the medians), then solves each frame's pose on it by inverse kinematics
+(mocap::LandmarkSolver: joint limits, hinged knees and elbows, smoothing over time) and refines it
+by Gauss-Newton against the triangulated points. Prints the bones with their spread over frames
+and the fitted body's reprojection error per camera in source pixels over the 16 body landmarks.
+
+  --max-error PX      triangulation: source pixels (default 20)
+  --smooth-cutoff HZ  the One Euro filter's cutoff for a still body (default 1)
+  --smooth-beta B     how fast the cutoff rises with speed, per m/s (default 8)
+  --no-smooth         no smoothing over time
+  --no-joint-limits   joints may take any rotation
+  --no-refine         the landmark solver's poses as they are (default: each refined by Gauss-Newton
+                      on the landmarks' distances to the triangulated points)
+  -o CAPTURE          write the capture the trainer reads (version 2, with the subject's skeleton): the
+                      images composited on white by MediaPipe's person mask, cleared outside the
+                      fitted body's box
+  --scale S           the capture's images over the recording's (default 1)
+  --held-out-cameras L   cameras kept for evaluation, comma-separated
+  --held-out-frames N    the last N frames kept for evaluation (default 0)
+  --force             replace CAPTURE if it exists
+  --draw FRAME:FILE.png   that frame of every camera side by side, 320 pixels high: the tracked
+                      landmarks (green) and the fitted skeleton (red)
+)");
+  std::vector<std::string> positional;
+  train::TriangulationOptions o;
+  train::BodyFitOptions fo;
+  train::FittedCaptureOptions co;
+  std::string out, held_cams, draw;
+  bool no_smooth = false, no_limits = false, no_refine = false;
+  c.positionals(positional);
+  c.toggle("--no-refine", no_refine);
+  c.text("--draw", draw);
+  c.text("-o,--output", out);
+  c.number("--scale", co.scale, 0.02, 1.0);
+  c.text("--held-out-cameras", held_cams);
+  c.number("--held-out-frames", co.held_out_frames, 0, 100000);
+  c.toggle("--force", co.overwrite);
+  c.number("--max-error", o.max_error_px, 0.5, 10000);
+  c.number("--smooth-cutoff", fo.smooth_min_cutoff_hz, 0.01, 1000);
+  c.number("--smooth-beta", fo.smooth_beta, 0, 1000);
+  c.toggle("--no-smooth", no_smooth);
+  c.toggle("--no-joint-limits", no_limits);
+  if (!c.parse(argc, argv, 2)) return 0;
+  if (positional.size() != 1) throw UsageError{"fit needs RECORDING"};
+  fo.smooth = !no_smooth;
+  fo.joint_limits = !no_limits;
+  fo.refine = !no_refine;
+  long draw_frame = -1;
+  if (!draw.empty()) {
+    const size_t colon = draw.find(':');
+    char* end = nullptr;
+    draw_frame = colon == std::string::npos ? -1 : std::strtol(draw.c_str(), &end, 10);
+    if (colon == std::string::npos || end != draw.c_str() + colon || draw_frame < 0 || colon + 1 == draw.size()) {
+      throw UsageError{"--draw wants FRAME:FILE.png (got '" + draw + "')"};
+    }
+  }
+  const auto rec = value_or_fail(train::load_recording(positional[0]));
+  auto tracks = value_or_fail(train::load_tracks(rec));
+  const auto swaps = train::fix_left_right(rec, tracks, o);
+  for (size_t i = 0; i < swaps.size(); ++i) {
+    if (swaps[i]) fmt::print("{}: left and right swapped back in {} limb groups (arms or legs)\n", rec.cameras[i].id, swaps[i]);
+  }
+  const auto t = train::triangulate(rec, tracks, o);
+  const auto to_ours = train::z_up_to_y_up();
+  const auto skeleton = value_or_fail(train::fit_skeleton(t, to_ours));
+  fmt::print("{}: the subject's bones over {} frames (the rest placed by proportion: x{:.3f})\n", rec.name, rec.frames.size(), skeleton.scale);
+  fmt::print("{:<28} {:>10} {:>9} {:>9} {:>13}\n", "bone", "median (m)", "spread", "samples", "built-in (m)");
+  for (const auto& b : skeleton.bones) fmt::print("{:<28} {:>10.3f} {:>8.1f}% {:>9} {:>13.3f}\n", b.name, b.median_m, 100 * b.spread, b.samples, b.template_m);
+  const auto fit = train::fit_poses(rec, tracks, t, skeleton, to_ours, rec.fps, fo);
+  fmt::print("fitted body: landmarks {:.1f} mm from the triangulated points (median); {} frames without hips\n", 1000 * fit.median_distance_m,
+             fit.frames_without_body);
+  fmt::print("{:<10} {:>12} {:>14} {:>11}   {:>24}\n", "camera", "landmarks", "median (px)", "p90 (px)", "triangulated median (px)");
+  for (size_t i = 0; i < fit.cameras.size(); ++i) {
+    const auto& cf = fit.cameras[i];
+    fmt::print("{:<10} {:>12} {:>14.2f} {:>11.2f}   {:>24.2f}\n", cf.camera, cf.errors.size(), cf.median, cf.p90, t.cameras[i].median);
+  }
+  if (!draw.empty()) {
+    ok_or_fail(train::draw_fit(rec, tracks, fit, skeleton, to_ours, static_cast<int>(draw_frame), 320, draw.substr(draw.find(':') + 1)));
+    fmt::print("drew frame {} to {}\n", draw_frame, draw.substr(draw.find(':') + 1));
+  }
+  if (!out.empty()) {
+    co.output = out;
+    co.held_out_cameras = cli::split_list(held_cams);
+    const auto capture = value_or_fail(train::write_fitted_capture(rec, fit, skeleton, to_ours, co));
+    fmt::print("wrote {}: {} cameras ({} held out), {} frames ({} held out)\n", out, capture.cameras.size(), capture.held_out_cameras.size(),
+               capture.frames.size(), capture.held_out_frames.size());
+  }
+  return 0;
+}
+
 void print_eval(const train::EvalResult& e) {
   fmt::print("held-out cameras: PSNR {:.2f} dB  SSIM {:.4f}  subject PSNR {:.2f} dB  ({} views)\n", e.psnr_heldout_camera, e.ssim_heldout_camera,
              e.psnr_subject_camera, e.views_camera);
@@ -201,9 +420,10 @@ int cmd_train(int argc, char** argv) {
   std::optional<int> iterations, stage2, checkpoint_every;
   std::optional<double> lambda_ssim, lambda_corrective;
   std::optional<uint64_t> seed;
-  bool resume = false, local_pose = false;
+  bool resume = false, local_pose = false, global_pose = false;
   c.text("--preset", preset);
   c.toggle("--local-pose", local_pose);
+  c.toggle("--global-pose", global_pose);
   c.text("-o,--output", out);
   c.number("--gaussians", gaussians, 16, 1 << 24);
   c.number("--components", components, 1, 65535);
@@ -241,7 +461,8 @@ int cmd_train(int argc, char** argv) {
   o.checkpoint = checkpoint;
   o.checkpoint_every = checkpoint_every.value_or(o.checkpoint_every);
   o.resume = resume;
-  o.local_pose = local_pose || o.local_pose;
+  if (local_pose && global_pose) throw UsageError{"--local-pose and --global-pose exclude each other"};
+  o.local_pose = !global_pose;
   o.log_csv = log_csv;
   o.plot_png = plot_png;
   if (positional.size() != 1 || out.empty()) throw UsageError{"train needs CAPTURE and -o OUT.sca"};
@@ -361,6 +582,9 @@ int run_command(const std::string& cmd, int argc, char** argv) {
   if (cmd == "eval") return cmd_eval(argc, argv);
   if (cmd == "check") return cmd_check(argc, argv);
   if (cmd == "calibration") return cmd_calibration(argc, argv);
+  if (cmd == "import") return cmd_import(argc, argv);
+  if (cmd == "triangulate") return cmd_triangulate(argc, argv);
+  if (cmd == "fit") return cmd_fit(argc, argv);
   if (cmd == "figure") return cmd_figure(argc, argv);
   if (cmd == "inspect") return cmd_inspect(argc, argv);
   if (cmd == "plot-sweep") return cmd_plot_sweep(argc, argv);

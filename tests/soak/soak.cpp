@@ -22,6 +22,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -479,6 +480,14 @@ int main(int argc, char** argv) {
     if (t >= o.warmup && t < o.warmup + 5) warm = std::max(warm, mb);
     if (t >= o.seconds - 10) late = std::max(late, mb);
   }
+  // A busy server (a sanitizer build at -O0 under this load) can answer /metrics slower than the
+  // 5 s window: then the first sample after warm-up, and the last one, stand for them.
+  const bool no_late_sample = late == 0;
+  for (const auto& [t, mb] : rss) {
+    if (t < o.warmup || !std::isfinite(mb)) continue;
+    if (warm == 0) warm = mb;
+    if (no_late_sample) late = mb;  // ends as the last one
+  }
   const bool rss_flat = warm > 0 && late <= warm * 1.10 + 8.0;
   size_t accept_reports = 0;
   for (size_t at = log.find("accept failed"); at != std::string::npos; at = log.find("accept failed", at + 1)) ++accept_reports;
@@ -499,7 +508,7 @@ int main(int argc, char** argv) {
   fmt::print("| gRPC sessions cancelled / gRPC connections left after | {} / {:.0f} |\n", counts.grpc_cancelled.load(), grpc_left);
   fmt::print("| idle bursts (connections) / accept errors / log lines / idle shed | {} ({}) / {:.0f} / {} / {:.0f} |\n",
              counts.idle_bursts.load(), counts.idle_opened.load(), accept_errors, accept_reports, idle_shed);
-  fmt::print("| server RSS after warm-up / at the end, MB | {:.1f} / {:.1f} |\n", warm, late);
+  fmt::print("| server RSS after warm-up / at the end, MB ({} samples) | {:.1f} / {:.1f} |\n", rss.size(), warm, late);
   fmt::print("| server exit status after SIGTERM | {} |\n", exit_status);
   fmt::print("| sanitizer reports | {} |\n\n", sanitizer ? "YES" : "none");
 

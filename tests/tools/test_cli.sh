@@ -67,5 +67,19 @@ check 1 "train calibration: a file it does not read" -- "$train" calibration "$w
 contains "not a calibration this reads" "the refusal says what it reads"
 check 2 "train calibration: a malformed --sizes" -- "$train" calibration "$data/pose2sim_demo/Calib.qca.txt" --sizes 01=big
 
+# splatcast-train import / triangulate / fit: a real recording in, refusals by name.
+check 0 "train import: two demo cameras, two frames" -- "$train" import --calibration "$data/pose2sim_demo/Calib.qca.txt" \
+  cam01="$data/pose2sim_demo/cam01.mp4" cam02="$data/pose2sim_demo/cam02.mp4" --cameras cam01,cam02 --frames 0:2 --scale 0.1 -o "$work/rec"
+contains "2 cameras, 2 frames at 60.00 fps" "import says what it wrote"
+contains "cropped by 8 column" "and how it read the 1080-wide videos of a 1088-wide calibration"
+check 1 "train import: the folder exists" -- "$train" import --calibration "$data/pose2sim_demo/Calib.qca.txt" --videos "$data/pose2sim_demo" -o "$work/rec"
+contains "already exists" "an existing recording is not replaced unasked"
+check 2 "train import: no calibration" -- "$train" import --videos "$data/pose2sim_demo" -o "$work/rec2"
+check 2 "train import: a malformed --frames" -- "$train" import --calibration "$data/pose2sim_demo/Calib.qca.txt" --videos "$data/pose2sim_demo" --frames 5:2 -o "$work/rec2"
+check 1 "train triangulate: no tracks yet" -- "$train" triangulate "$work/rec"
+contains "track-recording.mjs" "the refusal says which step comes first"
+check 2 "train fit: no recording" -- "$train" fit
+check 2 "train fit: a malformed --draw" -- "$train" fit "$work/rec" --draw fifty
+
 if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
 echo "all CLI checks passed"

@@ -7,20 +7,13 @@
 #include <nlohmann/json.hpp>
 
 #include "splatcast/core/file_io.h"
+#include "splatcast/core/skeleton.h"
 
 namespace splatcast::train {
 namespace {
 
 using core::make_error;
 using json = nlohmann::json;
-
-bool valid_id(const std::string& id) {
-  if (id.empty() || id.size() > 64) return false;
-  for (char c : id) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
-  }
-  return true;
-}
 
 std::string frame_file(uint32_t frame) {
   char name[32];
@@ -44,6 +37,14 @@ core::Result<std::pair<int, int>> png_size(const std::filesystem::path& path) {
 
 // capture.json without the exception net of parse_capture_json.
 core::Result<Capture> parse_capture_checked(std::string_view text, const std::filesystem::path& dir, const CaptureLimits& limits);
+
+bool valid_camera_id(const std::string& id) {
+  if (id.empty() || id.size() > 64) return false;
+  for (char c : id) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  }
+  return true;
+}
 
 std::filesystem::path Capture::image_path(const std::string& camera, uint32_t frame) const {
   return dir / "images" / camera / frame_file(frame);
@@ -97,7 +98,10 @@ core::Result<Capture> parse_capture_checked(std::string_view text, const std::fi
   if (!j.contains("format") || !j["format"].is_string() || j["format"].get<std::string>() != "splatcast-capture") {
     return make_error("{}: 'format' must be \"splatcast-capture\"", file.string());
   }
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int64_t>() != 1) return make_error("{}: 'version' must be 1", file.string());
+  if (!j.contains("version") || !j["version"].is_number_integer() || (j["version"].get<int64_t>() != 1 && j["version"].get<int64_t>() != 2)) {
+    return make_error("{}: 'version' must be 1 or 2", file.string());
+  }
+  const int64_t version = j["version"].get<int64_t>();
   Capture c;
   c.dir = dir;
   c.name = dir.filename().string();
@@ -121,7 +125,7 @@ core::Result<Capture> parse_capture_checked(std::string_view text, const std::fi
     if (!cj.is_object() || !cj.contains("id") || !cj["id"].is_string()) return make_error("cameras[{}]: needs a string 'id'", i);
     CaptureCamera cam;
     cam.id = cj["id"].get<std::string>();
-    if (!valid_id(cam.id)) return make_error("cameras[{}]: id '{}' must be 1-64 of [A-Za-z0-9_-]", i, cam.id.substr(0, 64));
+    if (!valid_camera_id(cam.id)) return make_error("cameras[{}]: id '{}' must be 1-64 of [A-Za-z0-9_-]", i, cam.id.substr(0, 64));
     if (!ids.insert(cam.id).second) return make_error("cameras[{}]: id '{}' is used twice", i, cam.id);
     auto parsed = core::camera_from_json(cj.dump());
     if (!parsed) return make_error("camera '{}': {}", cam.id, parsed.message());
@@ -173,6 +177,33 @@ core::Result<Capture> parse_capture_checked(std::string_view text, const std::fi
       }
     }
   }
+  if (j.contains("skeleton")) {
+    // Version 2: the subject's rest skeleton, 22 body joints (the rest placed by proportion) or all 55.
+    const json& sk = j["skeleton"];
+    if (version < 2) return make_error("{}: 'skeleton' needs version 2", file.string());
+    if (!sk.is_object() || !sk.contains("joint_rest") || !sk["joint_rest"].is_array()) return make_error("{}: 'skeleton' must hold 'joint_rest'", file.string());
+    const json& jr = sk["joint_rest"];
+    if (jr.size() != 22 && jr.size() != static_cast<size_t>(core::kNumJoints)) {
+      return make_error("skeleton.joint_rest: {} joints; give the 22 body joints or all {}", jr.size(), core::kNumJoints);
+    }
+    std::vector<float> rest;
+    for (size_t i = 0; i < jr.size(); ++i) {
+      if (!jr[i].is_array() || jr[i].size() != 3) return make_error("skeleton.joint_rest[{}] ({}): must be [x, y, z] in metres", i, core::joint_name(static_cast<int>(i)));
+      for (size_t a = 0; a < 3; ++a) {
+        if (!jr[i][a].is_number() || !(std::abs(jr[i][a].get<double>()) <= 10)) {
+          return make_error("skeleton.joint_rest[{}] ({}): coordinates must be numbers within 10 m", i, core::joint_name(static_cast<int>(i)));
+        }
+        rest.push_back(jr[i][a].get<float>());
+      }
+    }
+    // A skeleton whose bones vanish cannot carry a body: every body bone at least 1 cm.
+    for (int k = 1; k < core::kNumPosedJoints; ++k) {
+      const int p = core::kSmplxParents[static_cast<size_t>(k)];
+      const double d = std::hypot(rest[3 * size_t(k)] - rest[3 * size_t(p)], rest[3 * size_t(k) + 1] - rest[3 * size_t(p) + 1], rest[3 * size_t(k) + 2] - rest[3 * size_t(p) + 2]);
+      if (!(d >= 0.01)) return make_error("skeleton.joint_rest: the bone from {} to {} is {:.4f} m (at least 0.01)", core::joint_name(p), core::joint_name(k), d);
+    }
+    c.joint_rest = rest.size() == 3 * static_cast<size_t>(core::kNumJoints) ? rest : complete_rest_skeleton(rest);
+  }
   if (c.training_cameras().empty()) return make_error("{}: every camera is held out: nothing to train on", file.string());
   if (c.training_frames().empty()) return make_error("{}: every frame is held out: nothing to train on", file.string());
   return c;
@@ -200,10 +231,33 @@ core::Result<Capture> load_capture(const std::filesystem::path& dir, const Captu
   return parsed;
 }
 
+std::vector<float> complete_rest_skeleton(std::span<const float> body) {
+  const std::vector<float> standard = core::standard_rest_joints();
+  std::vector<float> out(standard.size());
+  std::copy(body.begin(), body.begin() + 3 * core::kNumPosedJoints, out.begin());
+  const auto length = [](std::span<const float> r, int a, int b) {
+    return std::hypot(r[3 * size_t(a)] - r[3 * size_t(b)], r[3 * size_t(a) + 1] - r[3 * size_t(b) + 1], r[3 * size_t(a) + 2] - r[3 * size_t(b) + 2]);
+  };
+  for (int j = core::kNumPosedJoints; j < core::kNumJoints; ++j) {
+    const int p = core::kSmplxParents[static_cast<size_t>(j)];
+    // The head's features scale with the neck–head bone, each hand's fingers with its forearm.
+    int a = 12, b = 15;
+    for (int q = j; q >= 0; q = core::kSmplxParents[static_cast<size_t>(q)]) {
+      if (q == 20 || q == 21) {
+        a = q - 2, b = q;
+        break;
+      }
+    }
+    const float s = static_cast<float>(length(out, a, b) / length(standard, a, b));
+    for (size_t k = 0; k < 3; ++k) out[3 * size_t(j) + k] = out[3 * size_t(p) + k] + s * (standard[3 * size_t(j) + k] - standard[3 * size_t(p) + k]);
+  }
+  return out;
+}
+
 core::Status write_capture_json(const Capture& capture) {
   json j;
   j["format"] = "splatcast-capture";
-  j["version"] = 1;
+  j["version"] = capture.joint_rest.empty() ? 1 : 2;
   j["name"] = capture.name;
   j["background"] = capture.background;
   j["cameras"] = json::array();
@@ -215,6 +269,11 @@ core::Status write_capture_json(const Capture& capture) {
   j["frames"] = json::array();
   for (const auto& f : capture.frames) j["frames"].push_back({{"index", f.index}, {"pose", f.pose}});
   j["held_out"] = {{"cameras", capture.held_out_cameras}, {"frames", capture.held_out_frames}};
+  if (!capture.joint_rest.empty()) {
+    json jr = json::array();
+    for (size_t i = 0; i + 2 < capture.joint_rest.size(); i += 3) jr.push_back({capture.joint_rest[i], capture.joint_rest[i + 1], capture.joint_rest[i + 2]});
+    j["skeleton"] = {{"joint_rest", jr}};
+  }
   const std::string text = j.dump(1);
   return core::write_file_atomic(capture.dir / "capture.json", std::as_bytes(std::span(text)), "capture.json");
 }

@@ -79,7 +79,52 @@ void bind_groups(Adam& adam, Params& p, Grads& g, const TrainOptions& o) {
 
 }  // namespace
 
-core::Result<Params> initial_params(const TrainOptions& o) {
+void retarget_template(core::ModelData& m, std::span<const float> to) {
+  const std::vector<float> from = m.joint_rest;
+  const size_t J = m.parents.size();
+  if (to.size() != from.size() || J * 3 != from.size()) return;
+  const auto at = [](std::span<const float> r, size_t j) { return core::Vec3d(r[3 * j], r[3 * j + 1], r[3 * j + 2]); };
+  // The one child each joint's bone points to (-1: none, or several: the pelvis, the chest).
+  std::vector<int> child(J, -1), children(J, 0);
+  for (size_t j = 1; j < J; ++j) {
+    const auto p = static_cast<size_t>(m.parents[j]);
+    ++children[p];
+    child[p] = static_cast<int>(j);
+  }
+  const double leg0 = (at(from, 1) - at(from, 4)).norm() + (at(from, 4) - at(from, 7)).norm();
+  const double leg = (at(to, 1) - at(to, 4)).norm() + (at(to, 4) - at(to, 7)).norm();
+  const double s = J > 7 && leg0 > 0 ? leg / leg0 : 1.0;
+  const auto moved = [&](size_t j, const core::Vec3d& p) -> core::Vec3d {
+    const core::Vec3d d = p - at(from, j);
+    if (children[j] == 1) {
+      const auto c = static_cast<size_t>(child[j]);
+      const double l0 = (at(from, c) - at(from, j)).norm(), l = (at(to, c) - at(to, j)).norm();
+      if (l0 > 1e-6) {
+        const core::Vec3d a = (at(from, c) - at(from, j)) / l0;
+        return at(to, j) + s * (d - d.dot(a) * a) + (l / l0) * d.dot(a) * a;  // girth with the body, length with the bone
+      }
+    }
+    return at(to, j) + s * d;
+  };
+  const size_t n = m.num_gaussians();
+  for (size_t k = 0; k < n; ++k) {
+    const core::Vec3d p(m.position[3 * k], m.position[3 * k + 1], m.position[3 * k + 2]);
+    core::Vec3d q = core::Vec3d::Zero();
+    double wsum = 0;
+    for (size_t i = 0; i < 4; ++i) {
+      const double w = m.skin_weight[4 * k + i];
+      if (w <= 0) continue;
+      q += w * moved(m.skin_joint[4 * k + i], p);
+      wsum += w;
+    }
+    if (wsum > 0) q /= wsum;
+    for (size_t a = 0; a < 3; ++a) m.position[3 * k + a] = static_cast<float>(q[a]);
+    for (size_t a = 0; a < 3; ++a) m.log_scale[3 * k + a] += static_cast<float>(std::log(s));
+  }
+  m.joint_rest.assign(to.begin(), to.end());
+}
+
+core::Result<Params> initial_params(const TrainOptions& o, std::span<const float> joint_rest) {
   core::DemoAvatarOptions d;
   d.num_gaussians = o.gaussians;
   d.num_components = o.components;
@@ -91,6 +136,10 @@ core::Result<Params> initial_params(const TrainOptions& o) {
   Params p;
   p.model = std::move(*demo);
   core::ModelData& m = p.model;
+  if (!joint_rest.empty()) {
+    if (joint_rest.size() != m.joint_rest.size()) return make_error("train: the capture's skeleton has {} values, the template {}", joint_rest.size(), m.joint_rest.size());
+    retarget_template(m, joint_rest);
+  }
   const size_t n = m.num_gaussians(), G = m.num_components, B = o.features, H = o.hidden, Ns = m.num_nodes;
   m.feature_size = static_cast<uint32_t>(B);
   m.hidden_size = static_cast<uint32_t>(H);
@@ -341,7 +390,8 @@ class TrainingRun {
     if (o_.features < 1 || o_.features > 64 || o_.hidden < 1 || o_.hidden > 256) {
       return make_error(core::ErrorCode::kInvalidArgument, "train: features must be 1..64 and hidden 1..256");
     }
-    auto params = initial_params(o_);
+    auto params = initial_params(o_, capture_.joint_rest);
+    if (!capture_.joint_rest.empty() && say_) say_("train: the template moved onto the capture's skeleton (skeleton.joint_rest)");
     if (!params) return params.error();
     p_ = std::move(*params);
     if (o_.local_pose) {

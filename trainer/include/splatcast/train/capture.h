@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <set>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -15,6 +16,9 @@
 #include "splatcast/core/result.h"
 
 namespace splatcast::train {
+
+/// A camera id is also a folder name: 1-64 of [A-Za-z0-9_-].
+bool valid_camera_id(const std::string& id);
 
 struct CaptureCamera {
   std::string id;  // [A-Za-z0-9_-]{1,64}: also the folder name
@@ -34,6 +38,9 @@ struct Capture {
   std::vector<CaptureFrame> frames;
   std::set<std::string> held_out_cameras;
   std::set<uint32_t> held_out_frames;
+  /// The subject's rest skeleton ([55, 3] metres, DESIGN §3's canonical space; version 2's
+  /// `skeleton.joint_rest`), or empty: the built-in one.
+  std::vector<float> joint_rest;
 
   std::filesystem::path image_path(const std::string& camera, uint32_t frame) const;
   std::filesystem::path mask_path(const std::string& camera, uint32_t frame) const;
@@ -58,7 +65,13 @@ core::Result<Capture> load_capture(const std::filesystem::path& dir, const Captu
 /// The capture.json part alone (no file checks): what load_capture parses, and the fuzz target.
 core::Result<Capture> parse_capture_json(std::string_view text, const std::filesystem::path& dir, const CaptureLimits& limits = {});
 
-/// Writes capture.json for `capture` (images and masks are the caller's).
+/// The 55 rest joints from the 22 body joints a capture may give: the jaw, eyes and fingers placed
+/// by proportion (the built-in skeleton's offsets from their parents, scaled by the head's and the
+/// hands' parent bones).
+std::vector<float> complete_rest_skeleton(std::span<const float> body22);
+
+/// Writes capture.json for `capture` (images and masks are the caller's): version 2 when it carries
+/// a skeleton, else version 1.
 core::Status write_capture_json(const Capture& capture);
 
 /// An image and its mask (0..1 per pixel) of one camera and frame, checked against the camera.

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 
 #include "splatcast/core/model_data.h"
@@ -23,8 +24,9 @@ struct TrainOptions {
   // Each component's MLP sees only the body-pose angles of the joints its Gaussians are skinned to
   // (hand and face joints count as their wrist, neck or head ancestor) and of their parents and
   // children; the other columns of its W0 stay zero. The file format is unchanged (W0 is stored
-  // dense). Off: every component sees the whole 63-D pose, as DESIGN §4 allows.
-  bool local_pose = false;
+  // dense). The default since issue 24 (it gained 1.5 dB on held-out poses of the studio capture);
+  // off (`--global-pose`): every component sees the whole 63-D pose, as DESIGN §4 first had it.
+  bool local_pose = true;
   double lambda_corrective = 1.0;   // weight of 0.02‖δq‖₁ + ‖δlog_s‖₁ + 0.002‖δc‖₁ (mean over Gaussians), stage 1
   double lambda_scale = 0.01;       // penalty on scales above max_scale
   double max_scale = 0.05;          // metres
@@ -52,8 +54,15 @@ core::Result<TrainOptions> preset(const std::string& name);
 std::vector<uint8_t> local_pose_mask(const core::ModelData& model);
 
 /// The model training starts from: the template's Gaussians, components, nodes and skinning;
-/// grey colours, zero blendshapes (every Gaussian kept), small random MLPs.
-core::Result<Params> initial_params(const TrainOptions& options);
+/// grey colours, zero blendshapes (every Gaussian kept), small random MLPs. With a subject's
+/// `joint_rest` ([55, 3]; a capture's skeleton) the template is moved onto it (retarget_template)
+/// and the model carries it.
+core::Result<Params> initial_params(const TrainOptions& options, std::span<const float> joint_rest = {});
+
+/// Moves a template built on one rest skeleton onto another: each Gaussian follows the joints it
+/// is skinned to (weighted), stretched along each limb bone by the ratio of the bones' lengths and
+/// scaled with the body elsewhere; its size scales with the body.
+void retarget_template(core::ModelData& model, std::span<const float> joint_rest);
 
 struct TrainResult {
   core::ModelData model;     // f32, ready to export (opacity filled in)

@@ -1,0 +1,94 @@
+// The subject's body from a triangulated recording (issue 24): the rest skeleton from robust bone
+// lengths (the 22 body joints measured where landmarks are joints, the rest placed by proportion),
+// and each frame's pose by inverse kinematics to the triangulated landmarks (mocap::LandmarkSolver:
+// joint limits, hinged knees and elbows, One Euro smoothing over time), with the fitted skeleton's
+// reprojection error per camera — the figure that says whether the fit is the person.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "splatcast/core/eigen.h"
+#include "splatcast/core/pose.h"
+#include "splatcast/core/result.h"
+#include "splatcast/train/capture.h"
+#include "splatcast/train/multiview.h"
+
+namespace splatcast::train {
+
+/// A recording's world (calibrations are Z up: Qualisys, EasyMocap) turned into ours (+Y up):
+/// (x, y, z) → (x, z, −y).
+core::Mat3d z_up_to_y_up();
+
+struct BoneLength {
+  std::string name;       // "upper arm", "thigh", … (left and right pooled)
+  double median_m = 0;    // over every frame and side where both ends were triangulated
+  double spread = 0;      // (90th − 10th percentile) / 2 / median: how much the tracking's bone wobbles
+  size_t samples = 0;
+  double template_m = 0;  // the built-in skeleton's
+};
+
+struct SubjectSkeleton {
+  std::vector<float> joint_rest;  // [55, 3] metres, our rest frame (+Y up, floor at 0, facing +Z)
+  std::vector<BoneLength> bones;
+  double scale = 1;               // the proportional scale the joints not measured took
+};
+
+/// The subject's skeleton: the built-in one (`core::standard_rest_joints`) scaled to the measured
+/// leg length, then its torso, shoulder and hip widths and the eight limb bones set to the medians.
+/// `to_ours` turns the triangulation's world into ours. Fails when a bone was never measured.
+core::Result<SubjectSkeleton> fit_skeleton(const Triangulation& triangulation, const core::Mat3d& to_ours);
+
+struct FittedCamera {
+  std::string camera;
+  std::vector<double> errors;  // source pixels: the fitted body's landmarks against the tracked ones
+  double median = 0, p90 = 0;
+};
+
+struct BodyFit {
+  std::vector<core::PoseParams> poses;      // one per recording frame, in our world
+  std::vector<FittedCamera> cameras;
+  double median_distance_m = 0;             // fitted body landmarks to the triangulated points
+  size_t frames_without_body = 0;           // no hips triangulated: the pose held/eased
+};
+
+struct BodyFitOptions {
+  bool smooth = true;          // One Euro on the triangulated landmarks over time
+  double smooth_min_cutoff_hz = 1.0, smooth_beta = 8.0;
+  bool joint_limits = true;
+  /// Then each frame refined by Gauss–Newton on the 69 body parameters: the fitted landmarks'
+  /// distances to the triangulated points, with a pull of `refine_prior` (per radian or metre)
+  /// towards the solver's pose for what the points leave free (the forearm's twist, the spine's share).
+  bool refine = true;
+  double refine_prior = 0.03;
+  int refine_iterations = 6;
+};
+
+/// Each frame's pose by the landmark solver on the subject's skeleton; `fps` for the smoothing.
+BodyFit fit_poses(const Recording& recording, const std::vector<CameraTrack>& tracks, const Triangulation& triangulation,
+                  const SubjectSkeleton& skeleton, const core::Mat3d& to_ours, double fps, const BodyFitOptions& options = {});
+
+/// One frame of every camera side by side, each shrunk to `height` pixels: the recording's image,
+/// the tracker's body landmarks (green) and the fitted skeleton's bones projected into it (red).
+core::Status draw_fit(const Recording& recording, const std::vector<CameraTrack>& tracks, const BodyFit& fit, const SubjectSkeleton& skeleton,
+                      const core::Mat3d& to_ours, int frame, int height, const std::filesystem::path& out_png);
+
+struct FittedCaptureOptions {
+  std::filesystem::path output;
+  bool overwrite = false;
+  double scale = 1;                        // of the recording's images
+  std::vector<std::string> held_out_cameras;
+  int held_out_frames = 0;                 // the last N frames
+  double mask_margin = 0.15;               // of the fitted body's box, around it
+};
+
+/// Writes the capture the trainer reads (DESIGN §8, version 2): the recording's cameras in our
+/// world, each frame's fitted pose, the subject's skeleton, and per camera and frame the image
+/// composited on white by its mask and the mask — MediaPipe's segmentation of the tracked person
+/// (person/<camera>/<frame>.png), cleared outside the fitted body's projected box grown by
+/// `mask_margin` (someone else in the picture does not enter it). Temporary folder, then renamed.
+core::Result<Capture> write_fitted_capture(const Recording& recording, const BodyFit& fit, const SubjectSkeleton& skeleton, const core::Mat3d& to_ours,
+                                           const FittedCaptureOptions& options);
+
+}  // namespace splatcast::train

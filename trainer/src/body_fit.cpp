@@ -1,0 +1,410 @@
+// Subject skeleton from bone lengths; per-frame inverse kinematics; the fitted body's reprojection.
+#include "splatcast/train/body_fit.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "splatcast/core/image.h"
+#include "splatcast/core/skeleton.h"
+#include "splatcast/mocap/landmarks.h"
+
+namespace splatcast::train {
+namespace {
+
+using core::make_error;
+using core::Mat3d;
+using core::Vec3d;
+namespace m = mocap;
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(i), v.end());
+  return v[i];
+}
+
+Vec3d joint(const std::vector<float>& r, int j) {
+  return Vec3d(r[static_cast<size_t>(3 * j)], r[static_cast<size_t>(3 * j + 1)], r[static_cast<size_t>(3 * j + 2)]);
+}
+void set_joint(std::vector<float>& r, int j, const Vec3d& p) {
+  for (int a = 0; a < 3; ++a) r[static_cast<size_t>(3 * j + a)] = static_cast<float>(p[a]);
+}
+bool descends_from(int j, int ancestor) {
+  for (; j >= 0; j = core::kSmplxParents[static_cast<size_t>(j)]) {
+    if (j == ancestor) return true;
+  }
+  return false;
+}
+// Moves joint j and everything it carries by `delta`.
+void move_subtree(std::vector<float>& r, int j, const Vec3d& delta) {
+  for (int d = 0; d < core::kNumJoints; ++d) {
+    if (descends_from(d, j)) set_joint(r, d, joint(r, d) + delta);
+  }
+}
+
+// A bone measured between two landmarks on both sides of the body.
+struct Measured {
+  const char* name;
+  int a_left, b_left, a_right, b_right;  // landmarks
+  int joint_a_left, joint_b_left;        // the joints they are (for the template's length)
+};
+constexpr Measured kLimbs[] = {
+    {"upper arm", m::kLeftShoulder, m::kLeftElbow, m::kRightShoulder, m::kRightElbow, 16, 18},
+    {"forearm", m::kLeftElbow, m::kLeftWrist, m::kRightElbow, m::kRightWrist, 18, 20},
+    {"thigh", m::kLeftHip, m::kLeftKnee, m::kRightHip, m::kRightKnee, 1, 4},
+    {"shin", m::kLeftKnee, m::kLeftAnkle, m::kRightKnee, m::kRightAnkle, 4, 7},
+};
+
+// Gauss–Newton on the 69 body parameters (root translation, global orientation, 21 joints): the
+// body landmarks' distances to `targets` (where given), plus prior·(x − start). Numeric Jacobian.
+core::PoseParams refine_pose(const core::PoseParams& start, const m::Landmarks& targets, std::span<const float> rest, double prior, int iterations) {
+  constexpr int kParams = 69;
+  std::vector<int> used;
+  for (int l : kBodyLandmarks) {
+    if (targets[static_cast<size_t>(l)].visibility > 0) used.push_back(l);
+  }
+  if (used.size() < 6) return start;
+  const auto residuals = [&](const core::PoseParams& p) {
+    const m::Landmarks f = m::landmarks_of_pose(p, rest);
+    Eigen::VectorXd r(static_cast<Eigen::Index>(3 * used.size() + kParams));
+    for (size_t i = 0; i < used.size(); ++i) {
+      r.segment<3>(static_cast<Eigen::Index>(3 * i)) = f[static_cast<size_t>(used[i])].position - targets[static_cast<size_t>(used[i])].position;
+    }
+    for (int k = 0; k < kParams; ++k) r[static_cast<Eigen::Index>(3 * used.size()) + k] = prior * (p[static_cast<size_t>(k)] - start[static_cast<size_t>(k)]);
+    return r;
+  };
+  core::PoseParams x = start;
+  Eigen::VectorXd r = residuals(x);
+  for (int it = 0; it < iterations; ++it) {
+    Eigen::MatrixXd jac(r.size(), kParams);
+    constexpr double h = 1e-4;
+    for (int k = 0; k < kParams; ++k) {
+      core::PoseParams xp = x;
+      xp[static_cast<size_t>(k)] += static_cast<float>(h);
+      jac.col(k) = (residuals(xp) - r) / h;
+    }
+    const Eigen::VectorXd step = (jac.transpose() * jac + 1e-6 * Eigen::MatrixXd::Identity(kParams, kParams)).ldlt().solve(-jac.transpose() * r);
+    core::PoseParams next = x;
+    for (int k = 0; k < kParams; ++k) next[static_cast<size_t>(k)] += static_cast<float>(step[k]);
+    if (!core::validate_pose(next)) break;
+    const Eigen::VectorXd rn = residuals(next);
+    if (rn.squaredNorm() >= r.squaredNorm()) break;
+    x = next;
+    r = rn;
+    if (step.norm() < 1e-5) break;
+  }
+  return x;
+}
+
+}  // namespace
+
+Mat3d z_up_to_y_up() {
+  Mat3d r;
+  r << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  return r;
+}
+
+core::Result<SubjectSkeleton> fit_skeleton(const Triangulation& t, const Mat3d& to_ours) {
+  const auto point = [&](const TriangulatedFrame& f, int l) -> std::optional<Vec3d> {
+    const auto& p = f.points[static_cast<size_t>(l)];
+    if (!p) return std::nullopt;
+    return Vec3d(to_ours * Vec3d((*p)[0], (*p)[1], (*p)[2]));
+  };
+  const auto lengths = [&](int a, int b, std::vector<double>& out) {
+    for (const auto& f : t.frames) {
+      const auto pa = point(f, a), pb = point(f, b);
+      if (pa && pb) out.push_back((*pa - *pb).norm());
+    }
+  };
+  const auto mid = [&](const TriangulatedFrame& f, int a, int b) -> std::optional<Vec3d> {
+    const auto pa = point(f, a), pb = point(f, b);
+    if (!pa || !pb) return std::nullopt;
+    return Vec3d(0.5 * (*pa + *pb));
+  };
+  SubjectSkeleton s;
+  std::vector<float> r = core::standard_rest_joints();
+  const auto stat = [&](const char* name, std::vector<double> v, double template_m) -> core::Result<BoneLength> {
+    if (v.size() < 3) return make_error("the {} was triangulated in {} frames: too few to measure (is the person in view of two cameras?)", name, v.size());
+    BoneLength b{name, quantile(v, 0.5), 0, v.size(), template_m};
+    b.spread = (quantile(v, 0.9) - quantile(v, 0.1)) / 2 / b.median_m;
+    return b;
+  };
+  // Measurements.
+  std::vector<BoneLength> limbs;
+  for (const auto& l : kLimbs) {
+    std::vector<double> v;
+    lengths(l.a_left, l.b_left, v);
+    lengths(l.a_right, l.b_right, v);
+    auto b = stat(l.name, v, (joint(r, l.joint_a_left) - joint(r, l.joint_b_left)).norm());
+    if (!b) return b.error();
+    limbs.push_back(*b);
+  }
+  std::vector<double> torso, shoulders, hips;
+  for (const auto& f : t.frames) {
+    const auto sh = mid(f, m::kLeftShoulder, m::kRightShoulder), hp = mid(f, m::kLeftHip, m::kRightHip);
+    if (sh && hp) torso.push_back((*sh - *hp).norm());
+  }
+  lengths(m::kLeftShoulder, m::kRightShoulder, shoulders);
+  lengths(m::kLeftHip, m::kRightHip, hips);
+  const Vec3d mid_shoulder0 = 0.5 * (joint(r, 16) + joint(r, 17)), mid_hip0 = 0.5 * (joint(r, 1) + joint(r, 2));
+  auto torso_b = stat("torso (hips to shoulders)", torso, (mid_shoulder0 - mid_hip0).norm());
+  auto shoulder_b = stat("shoulder width", shoulders, (joint(r, 16) - joint(r, 17)).norm());
+  auto hip_b = stat("hip width", hips, (joint(r, 1) - joint(r, 2)).norm());
+  if (!torso_b) return torso_b.error();
+  if (!shoulder_b) return shoulder_b.error();
+  if (!hip_b) return hip_b.error();
+
+  // 1. Everything in proportion to the legs (the tallest measured chain), about the floor below the pelvis.
+  const double leg0 = limbs[2].template_m + limbs[3].template_m, leg = limbs[2].median_m + limbs[3].median_m;
+  s.scale = leg / leg0;
+  const Vec3d floor0(joint(r, 0)[0], 0, joint(r, 0)[2]);
+  for (int j = 0; j < core::kNumJoints; ++j) set_joint(r, j, floor0 + s.scale * (joint(r, j) - floor0));
+  // 2. The torso: the spine's joints stretched about the mid-hip point; what they carry moves with them.
+  {
+    const Vec3d h = 0.5 * (joint(r, 1) + joint(r, 2));
+    const double f = torso_b->median_m / (0.5 * (joint(r, 16) + joint(r, 17)) - h).norm();
+    std::vector<Vec3d> delta(core::kNumJoints, Vec3d::Zero());
+    for (int j = 1; j < core::kNumJoints; ++j) {  // parents come before children
+      const int p = core::kSmplxParents[static_cast<size_t>(j)];
+      const bool spine = j == 3 || j == 6 || j == 9 || j == 12 || j == 15;
+      if (spine) delta[static_cast<size_t>(j)] = (h + f * (joint(r, j) - h)) - joint(r, j);
+      else if (descends_from(j, 3)) delta[static_cast<size_t>(j)] = delta[static_cast<size_t>(p)];
+    }
+    for (int j = 0; j < core::kNumJoints; ++j) set_joint(r, j, joint(r, j) + delta[static_cast<size_t>(j)]);
+  }
+  // 3. Shoulder and hip widths: each side's subtree slides along the line between them.
+  const auto widen = [&](int left, int right, double target) {
+    const Vec3d across = joint(r, left) - joint(r, right);
+    const Vec3d step = 0.5 * (target - across.norm()) * across.normalized();
+    move_subtree(r, left, step);
+    move_subtree(r, right, -step);
+  };
+  widen(16, 17, shoulder_b->median_m);
+  widen(1, 2, hip_b->median_m);
+  // 4. The eight limb bones, upper before lower: the child and all it carries slide along the bone.
+  const std::pair<int, int> bones[][2] = {{{16, 18}, {17, 19}}, {{18, 20}, {19, 21}}, {{1, 4}, {2, 5}}, {{4, 7}, {5, 8}}};
+  for (size_t b = 0; b < 4; ++b) {
+    for (const auto& [a, c] : bones[b]) {
+      const Vec3d dir = (joint(r, c) - joint(r, a)).normalized();
+      move_subtree(r, c, joint(r, a) + limbs[b].median_m * dir - joint(r, c));
+    }
+  }
+  // The feet back on the floor: the lowest foot joint where the template's was.
+  const std::vector<float> standard = core::standard_rest_joints();
+  const double lift = std::min(joint(standard, 10)[1], joint(standard, 11)[1]) * s.scale - std::min(joint(r, 10)[1], joint(r, 11)[1]);
+  for (int j = 0; j < core::kNumJoints; ++j) set_joint(r, j, joint(r, j) + Vec3d(0, lift, 0));
+  s.joint_rest = std::move(r);
+  s.bones = limbs;
+  s.bones.push_back(*torso_b);
+  s.bones.push_back(*shoulder_b);
+  s.bones.push_back(*hip_b);
+  return s;
+}
+
+BodyFit fit_poses(const Recording& rec, const std::vector<CameraTrack>& tracks, const Triangulation& t, const SubjectSkeleton& skeleton,
+                  const Mat3d& to_ours, double fps, const BodyFitOptions& options) {
+  BodyFit out;
+  m::LandmarkSolverOptions so;
+  so.filter = options.smooth;
+  so.filter_min_cutoff_hz = options.smooth_min_cutoff_hz;
+  so.filter_beta = options.smooth_beta;
+  so.joint_limits = options.joint_limits;
+  m::LandmarkSolver solver(skeleton.joint_rest, so);
+  const double dt = fps > 0 ? 1.0 / fps : 1.0 / 30;
+  const Mat3d to_world = to_ours.transpose();
+  out.cameras.resize(rec.cameras.size());
+  for (size_t c = 0; c < rec.cameras.size(); ++c) out.cameras[c].camera = rec.cameras[c].id;
+  std::vector<double> distances;
+  for (size_t k = 0; k < t.frames.size(); ++k) {
+    m::Landmarks in{};
+    for (int l = 0; l < kTrackedLandmarks; ++l) {
+      const auto& p = t.frames[k].points[static_cast<size_t>(l)];
+      if (p) in[static_cast<size_t>(l)] = {to_ours * Vec3d((*p)[0], (*p)[1], (*p)[2]), 1.0};
+    }
+    m::SolveReport report;
+    core::PoseParams pose = solver.solve(in, k == 0 ? 0 : dt, &report);
+    if (options.refine) pose = refine_pose(pose, in, skeleton.joint_rest, options.refine_prior, options.refine_iterations);
+    if (!report.body_found) ++out.frames_without_body;
+    out.poses.push_back(pose);
+    // The fitted body's landmarks against the triangulated points and every camera's 2D ones.
+    const m::Landmarks fitted = m::landmarks_of_pose(pose, skeleton.joint_rest);
+    for (int l : kBodyLandmarks) {
+      const Vec3d q = fitted[static_cast<size_t>(l)].position;
+      if (in[static_cast<size_t>(l)].visibility > 0) distances.push_back((q - in[static_cast<size_t>(l)].position).norm());
+      const Vec3d w = to_world * q;
+      for (size_t c = 0; c < rec.cameras.size(); ++c) {
+        const auto& f = tracks[c].frames[k];
+        if (!f || (*f)[static_cast<size_t>(l)].visibility < 0.5f) continue;
+        const auto px = project(rec.cameras[c].camera, {w[0], w[1], w[2]});
+        if (!px) continue;
+        out.cameras[c].errors.push_back(std::hypot((*px)[0] - (*f)[static_cast<size_t>(l)].x, (*px)[1] - (*f)[static_cast<size_t>(l)].y) / rec.cameras[c].scale);
+      }
+    }
+  }
+  for (auto& c : out.cameras) {
+    c.median = quantile(c.errors, 0.5);
+    c.p90 = quantile(c.errors, 0.9);
+  }
+  out.median_distance_m = quantile(distances, 0.5);
+  return out;
+}
+
+core::Status draw_fit(const Recording& rec, const std::vector<CameraTrack>& tracks, const BodyFit& fit, const SubjectSkeleton& skeleton,
+                      const Mat3d& to_ours, int frame, int height, const std::filesystem::path& out_png) {
+  if (frame < 0 || static_cast<size_t>(frame) >= fit.poses.size()) return make_error("draw: frame {} is not in the fit", frame);
+  if (height < 16 || height > 4096) return make_error("draw: height {} outside 16..4096", height);
+  // The skeleton's bones between its landmarks (MediaPipe's body lines).
+  static const std::pair<int, int> kBones[] = {{11, 12}, {11, 13}, {13, 15}, {12, 14}, {14, 16}, {11, 23}, {12, 24}, {23, 24}, {23, 25}, {25, 27},
+                                               {24, 26}, {26, 28}, {27, 29}, {29, 31}, {27, 31}, {28, 30}, {30, 32}, {28, 32}};
+  const m::Landmarks body = m::landmarks_of_pose(fit.poses[static_cast<size_t>(frame)], skeleton.joint_rest);
+  const Mat3d to_file = to_ours.transpose();
+  std::vector<core::ImageRGB8> panels;
+  int width = 0;
+  for (size_t c = 0; c < rec.cameras.size(); ++c) {
+    const auto& rc = rec.cameras[c];
+    auto img = core::read_png(rec.image_path(rc.id, frame));
+    if (!img) return img.error();
+    const double s = static_cast<double>(height) / img->height;
+    const core::Camera small = scaled_camera(rc.camera, s);
+    core::ImageRGB8 p = Undistorter(rc.camera, LensDistortion{}, small).apply(*img);
+    const auto plot = [&](double x, double y, int radius, uint8_t r, uint8_t g, uint8_t b) {
+      for (int dy = -radius; dy <= radius; ++dy) {
+        for (int dx = -radius; dx <= radius; ++dx) {
+          const int u = static_cast<int>(std::floor(x)) + dx, v = static_cast<int>(std::floor(y)) + dy;
+          if (u < 0 || v < 0 || u >= p.width || v >= p.height || dx * dx + dy * dy > radius * radius + 1) continue;
+          uint8_t* px = &p.pixels[(static_cast<size_t>(v) * p.width + u) * 3];
+          px[0] = r, px[1] = g, px[2] = b;
+        }
+      }
+    };
+    const auto at = [&](int l) -> std::optional<std::array<double, 2>> {
+      const Vec3d w = to_file * body[static_cast<size_t>(l)].position;
+      auto q = project(small, {w[0], w[1], w[2]});
+      return q;
+    };
+    for (const auto& [a, b] : kBones) {
+      const auto pa = at(a), pb = at(b);
+      if (!pa || !pb) continue;
+      const double len = std::hypot((*pb)[0] - (*pa)[0], (*pb)[1] - (*pa)[1]);
+      for (int i = 0, n = static_cast<int>(len) + 1; i <= n; ++i) {
+        const double t = static_cast<double>(i) / n;
+        plot((*pa)[0] + t * ((*pb)[0] - (*pa)[0]), (*pa)[1] + t * ((*pb)[1] - (*pa)[1]), 1, 230, 30, 30);
+      }
+    }
+    if (const auto& f = tracks[c].frames[static_cast<size_t>(frame)]) {
+      for (int l : kBodyLandmarks) {
+        const auto& lm = (*f)[static_cast<size_t>(l)];
+        if (lm.visibility >= 0.5f) plot(lm.x * s, lm.y * s, 2, 40, 220, 60);
+      }
+    }
+    width += p.width;
+    panels.push_back(std::move(p));
+  }
+  core::ImageRGB8 out{width, height, std::vector<uint8_t>(static_cast<size_t>(width) * height * 3, 255)};
+  int x0 = 0;
+  for (const auto& p : panels) {
+    for (int v = 0; v < std::min(p.height, height); ++v) {
+      std::copy_n(&p.pixels[static_cast<size_t>(v) * p.width * 3], static_cast<size_t>(p.width) * 3, &out.pixels[(static_cast<size_t>(v) * width + x0) * 3]);
+    }
+    x0 += p.width;
+  }
+  return core::write_png(out_png, out);
+}
+
+core::Result<Capture> write_fitted_capture(const Recording& rec, const BodyFit& fit, const SubjectSkeleton& skeleton, const Mat3d& to_ours,
+                                           const FittedCaptureOptions& o) {
+  namespace fs = std::filesystem;
+  if (o.output.empty()) return make_error("capture: no output folder");
+  if (!(o.scale > 0.01 && o.scale <= 1)) return make_error("capture: scale {} is outside (0.01, 1]", o.scale);
+  if (fit.poses.size() != rec.frames.size()) return make_error("capture: {} poses for {} frames", fit.poses.size(), rec.frames.size());
+  if (o.held_out_frames < 0 || o.held_out_frames >= static_cast<int>(rec.frames.size())) {
+    return make_error("capture: {} held-out frames of {} leave none to train on", o.held_out_frames, rec.frames.size());
+  }
+  std::error_code ec;
+  if (fs::exists(o.output, ec) && !o.overwrite) return make_error("{}: already exists (choose another folder, or overwrite it)", o.output.string());
+  Capture c;
+  c.name = rec.name;
+  c.joint_rest = skeleton.joint_rest;
+  for (const auto& id : o.held_out_cameras) {
+    if (std::none_of(rec.cameras.begin(), rec.cameras.end(), [&](const RecordingCamera& rc) { return rc.id == id; })) {
+      return make_error("capture: held-out camera '{}' is not in the recording", id);
+    }
+    c.held_out_cameras.insert(id);
+  }
+  if (c.held_out_cameras.size() >= rec.cameras.size()) return make_error("capture: every camera is held out: nothing to train on");
+  const fs::path tmp = temporary_folder_for(o.output, "writing");
+  TemporaryFolder guard{tmp};
+  c.dir = tmp;
+  // The cameras in our world: x_cam = R·x_file + t = (R·to_oursᵀ)·x_ours + t.
+  const Mat3d to_file = to_ours.transpose();
+  for (const auto& rc : rec.cameras) {
+    core::Camera cam = scaled_camera(rc.camera, o.scale);
+    Mat3d r;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) r(i, j) = rc.camera.rotation[static_cast<size_t>(3 * i + j)];
+    }
+    const Mat3d r2 = r * to_file;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) cam.rotation[static_cast<size_t>(3 * i + j)] = r2(i, j);
+    }
+    c.cameras.push_back({rc.id, cam});
+  }
+  for (size_t k = 0; k < rec.frames.size(); ++k) {
+    CaptureFrame f;
+    f.index = static_cast<uint32_t>(rec.frames[k]);
+    f.pose = fit.poses[k];
+    c.frames.push_back(f);
+    if (static_cast<int>(k) >= static_cast<int>(rec.frames.size()) - o.held_out_frames) c.held_out_frames.insert(f.index);
+  }
+  for (size_t ci = 0; ci < rec.cameras.size(); ++ci) {
+    const auto& rc = rec.cameras[ci];
+    const Undistorter resize(rc.camera, LensDistortion{}, c.cameras[ci].camera);
+    fs::create_directories(tmp / "images" / rc.id, ec);
+    fs::create_directories(tmp / "masks" / rc.id, ec);
+    for (size_t k = 0; k < rec.frames.size(); ++k) {
+      const int frame = rec.frames[k];
+      auto img = core::read_png(rec.image_path(rc.id, frame));
+      if (!img) return make_error("camera '{}', frame {}: {}", rc.id, frame, img.message());
+      const fs::path person = rec.dir / "person" / rc.id / fmt::format("{:05d}.png", frame);
+      auto mask = core::read_png(person);
+      if (!mask) return make_error("camera '{}', frame {}: {} (run scripts/track-recording.mjs on the recording)", rc.id, frame, mask.message());
+      if (mask->width != img->width || mask->height != img->height || img->width != rc.camera.width || img->height != rc.camera.height) {
+        return make_error("camera '{}', frame {}: the image, its person mask and the camera differ in size", rc.id, frame);
+      }
+      // The fitted body's box in this view, grown by the margin: nobody else's pixels.
+      const m::Landmarks body = m::landmarks_of_pose(fit.poses[k], skeleton.joint_rest);
+      double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+      for (const auto& l : body) {
+        const Vec3d w = to_file * l.position;
+        const auto q = project(rc.camera, {w[0], w[1], w[2]});
+        if (!q) continue;
+        x0 = std::min(x0, (*q)[0]), x1 = std::max(x1, (*q)[0]);
+        y0 = std::min(y0, (*q)[1]), y1 = std::max(y1, (*q)[1]);
+      }
+      const double grow = o.mask_margin * std::max(x1 - x0, y1 - y0) + 4;
+      x0 -= grow, x1 += grow, y0 -= grow, y1 += grow;
+      core::ImageRGB8 composite = *img, cleaned = *mask;
+      for (int v = 0; v < img->height; ++v) {
+        for (int u = 0; u < img->width; ++u) {
+          const size_t p = (static_cast<size_t>(v) * img->width + u) * 3;
+          const bool inside = u + 0.5 >= x0 && u + 0.5 <= x1 && v + 0.5 >= y0 && v + 0.5 <= y1;
+          const uint8_t a = inside ? mask->pixels[p] : 0;
+          for (size_t ch = 0; ch < 3; ++ch) {
+            composite.pixels[p + ch] = static_cast<uint8_t>((a * img->pixels[p + ch] + (255 - a) * 255 + 127) / 255);
+            cleaned.pixels[p + ch] = a;
+          }
+        }
+      }
+      if (auto st = core::write_png(c.image_path(rc.id, static_cast<uint32_t>(frame)), resize.apply(composite)); !st) return make_error("camera '{}': {}", rc.id, st.message());
+      if (auto st = core::write_png(c.mask_path(rc.id, static_cast<uint32_t>(frame)), resize.apply(cleaned)); !st) return make_error("camera '{}': {}", rc.id, st.message());
+    }
+  }
+  if (auto st = write_capture_json(c); !st) return st.error();
+  if (auto st = move_folder_into_place(tmp, o.output, o.overwrite); !st) return st.error();
+  guard.release();
+  c.dir = o.output;
+  return c;
+}
+
+}  // namespace splatcast::train
