@@ -157,7 +157,7 @@ TEST(BodyFit, TheFittedCaptureCarriesTheSkeletonAndKeepsOthersOutOfTheMask) {
       core::ImageRGB8 mask = img;
       std::fill(mask.pixels.begin(), mask.pixels.end(), uint8_t{255});  // everyone, everywhere
       ASSERT_TRUE(core::write_png(s.rec.image_path(c.id, k), img));
-      ASSERT_TRUE(core::write_png(s.rec.dir / "person" / c.id / fmt::format("{:05d}.png", k), mask));
+      ASSERT_TRUE(core::write_png(s.rec.person_path(c.id, k), mask));
     }
   }
   FittedCaptureOptions o;

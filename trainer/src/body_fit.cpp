@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "splatcast/cli/args.h"
 #include "splatcast/core/image.h"
 #include "splatcast/core/skeleton.h"
 #include "splatcast/mocap/landmarks.h"
@@ -16,13 +17,6 @@ using core::make_error;
 using core::Mat3d;
 using core::Vec3d;
 namespace m = mocap;
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(i), v.end());
-  return v[i];
-}
 
 Vec3d joint(const std::vector<float>& r, int j) {
   return Vec3d(r[static_cast<size_t>(3 * j)], r[static_cast<size_t>(3 * j + 1)], r[static_cast<size_t>(3 * j + 2)]);
@@ -126,8 +120,8 @@ core::Result<SubjectSkeleton> fit_skeleton(const Triangulation& t, const Mat3d& 
   std::vector<float> r = core::standard_rest_joints();
   const auto stat = [&](const char* name, std::vector<double> v, double template_m) -> core::Result<BoneLength> {
     if (v.size() < 3) return make_error("the {} was triangulated in {} frames: too few to measure (is the person in view of two cameras?)", name, v.size());
-    BoneLength b{name, quantile(v, 0.5), 0, v.size(), template_m};
-    b.spread = (quantile(v, 0.9) - quantile(v, 0.1)) / 2 / b.median_m;
+    BoneLength b{name, cli::percentile(v, 0.5), 0, v.size(), template_m};
+    b.spread = (cli::percentile(v, 0.9) - cli::percentile(v, 0.1)) / 2 / b.median_m;
     return b;
   };
   // Measurements.
@@ -243,10 +237,11 @@ BodyFit fit_poses(const Recording& rec, const std::vector<CameraTrack>& tracks, 
     }
   }
   for (auto& c : out.cameras) {
-    c.median = quantile(c.errors, 0.5);
-    c.p90 = quantile(c.errors, 0.9);
+    std::vector<double> e = c.errors;  // percentile reorders; the errors stay in landmark order
+    c.median = cli::percentile(e, 0.5);
+    c.p90 = cli::percentile(e, 0.9);
   }
-  out.median_distance_m = quantile(distances, 0.5);
+  out.median_distance_m = cli::percentile(distances, 0.5);
   return out;
 }
 
@@ -366,7 +361,7 @@ core::Result<Capture> write_fitted_capture(const Recording& rec, const BodyFit& 
       const int frame = rec.frames[k];
       auto img = core::read_png(rec.image_path(rc.id, frame));
       if (!img) return make_error("camera '{}', frame {}: {}", rc.id, frame, img.message());
-      const fs::path person = rec.dir / "person" / rc.id / fmt::format("{:05d}.png", frame);
+      const fs::path person = rec.person_path(rc.id, frame);
       auto mask = core::read_png(person);
       if (!mask) return make_error("camera '{}', frame {}: {} (run scripts/track-recording.mjs on the recording)", rc.id, frame, mask.message());
       if (mask->width != img->width || mask->height != img->height || img->width != rc.camera.width || img->height != rc.camera.height) {

@@ -15,12 +15,6 @@ namespace {
 using core::make_error;
 using json = nlohmann::json;
 
-std::string frame_file(uint32_t frame) {
-  char name[32];
-  std::snprintf(name, sizeof name, "%05u.png", frame);
-  return name;
-}
-
 // Width and height from a PNG's IHDR (the first 24 bytes), without decoding it.
 core::Result<std::pair<int, int>> png_size(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -38,6 +32,12 @@ core::Result<std::pair<int, int>> png_size(const std::filesystem::path& path) {
 // capture.json without the exception net of parse_capture_json.
 core::Result<Capture> parse_capture_checked(std::string_view text, const std::filesystem::path& dir, const CaptureLimits& limits);
 
+std::string frame_file_name(uint32_t frame) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%05u.png", frame);
+  return name;
+}
+
 bool valid_camera_id(const std::string& id) {
   if (id.empty() || id.size() > 64) return false;
   for (char c : id) {
@@ -47,10 +47,10 @@ bool valid_camera_id(const std::string& id) {
 }
 
 std::filesystem::path Capture::image_path(const std::string& camera, uint32_t frame) const {
-  return dir / "images" / camera / frame_file(frame);
+  return dir / "images" / camera / frame_file_name(frame);
 }
 std::filesystem::path Capture::mask_path(const std::string& camera, uint32_t frame) const {
-  return dir / "masks" / camera / frame_file(frame);
+  return dir / "masks" / camera / frame_file_name(frame);
 }
 
 std::vector<size_t> Capture::training_cameras() const {

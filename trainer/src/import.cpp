@@ -20,11 +20,7 @@ using core::make_error;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
-std::string frame_file(int frame) {
-  char name[32];
-  std::snprintf(name, sizeof name, "%05d.png", frame);
-  return name;
-}
+std::string frame_file(int frame) { return frame_file_name(static_cast<uint32_t>(frame)); }
 
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -138,8 +134,6 @@ core::Result<core::Camera> camera_for_source(const CalibratedCamera& cal, int wi
                     width, height, c.width, c.height, max_difference);
 }
 
-json camera_json(const core::Camera& c) { return json::parse(core::camera_to_json(c)); }
-
 }  // namespace
 
 fs::path temporary_folder_for(const fs::path& output, const char* what) {
@@ -237,6 +231,7 @@ core::ImageRGB8 Undistorter::apply(const core::ImageRGB8& src) const {
 }
 
 std::filesystem::path Recording::image_path(const std::string& camera, int frame) const { return dir / "images" / camera / frame_file(frame); }
+std::filesystem::path Recording::person_path(const std::string& camera, int frame) const { return dir / "person" / camera / frame_file(frame); }
 
 core::Result<ImportReport> import_recording(const ImportOptions& o, const ImportProgress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -421,7 +416,7 @@ core::Result<ImportReport> import_recording(const ImportOptions& o, const Import
   j["clock"] = {{"first", o.first}, {"step", o.step}};
   j["cameras"] = json::array();
   for (const auto& c : report.cameras) {
-    json cj = camera_json(c.camera);
+    json cj = json::parse(core::camera_to_json(c.camera));
     cj["id"] = c.id;
     cj["source"] = {{"file", fs::absolute(c.source).lexically_normal().string()}, {"codec", c.codec}, {"width", c.source_width}, {"height", c.source_height},
                     {"fps", c.fps}, {"frames", c.source_frames}, {"offset", c.offset}, {"scale", c.scale},

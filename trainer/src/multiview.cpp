@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "splatcast/cli/args.h"
 #include "splatcast/core/file_io.h"
 #include "splatcast/core/text.h"
 
@@ -27,13 +28,6 @@ struct PointFit {
   uint32_t used = 0, dropped = 0;
   std::array<double, kMaxTriangulatedCameras> error{};  // source pixels, by camera (where used)
 };
-
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  return v[mid];
-}
 
 // The linear (DLT) point of several views, each row scaled by its weight, on normalised image
 // coordinates (well conditioned without further scaling).
@@ -219,13 +213,9 @@ Triangulation triangulate(const Recording& rec, const std::vector<CameraTrack>& 
     }
   }
   for (auto& cf : out.cameras) {
-    cf.median = median_of(cf.errors);
-    std::vector<double> e = cf.errors;
-    if (!e.empty()) {
-      const size_t i = std::min(e.size() - 1, static_cast<size_t>(0.9 * static_cast<double>(e.size())));
-      std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(i), e.end());
-      cf.p90 = e[i];
-    }
+    std::vector<double> e = cf.errors;  // percentile reorders; the errors stay in landmark order
+    cf.median = cli::percentile(e, 0.5);
+    cf.p90 = cli::percentile(e, 0.9);
   }
   return out;
 }
@@ -249,7 +239,7 @@ std::pair<double, size_t> against_others(const Recording& rec, const std::vector
       if (q) errors.push_back(std::hypot((*q)[0] - l.x, (*q)[1] - l.y) / rec.cameras[c].scale);
     }
   }
-  return {median_of(errors), errors.size()};
+  return {cli::percentile(errors, 0.5), errors.size()};
 }
 
 }  // namespace
@@ -282,7 +272,7 @@ std::vector<size_t> fix_left_right(const Recording& rec, std::vector<CameraTrack
             swapped.push_back((std::hypot((*qa)[0] - lb.x, (*qa)[1] - lb.y) + std::hypot((*qb)[0] - la.x, (*qb)[1] - la.y)) / (2 * s));
           }
           if (as_is.size() < 2) continue;
-          const double e = median_of(as_is), es = median_of(swapped);
+          const double e = cli::percentile(as_is, 0.5), es = cli::percentile(swapped, 0.5);
           if (e > 10 && es < 0.6 * e) {
             for (const auto& [a, b] : group) std::swap((*f)[static_cast<size_t>(a)], (*f)[static_cast<size_t>(b)]);
             ++swaps[c];

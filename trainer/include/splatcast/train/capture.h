@@ -17,6 +17,9 @@
 
 namespace splatcast::train {
 
+/// A frame's file name in captures and recordings: the index in 5 digits, ".png".
+std::string frame_file_name(uint32_t frame);
+
 /// A camera id is also a folder name: 1-64 of [A-Za-z0-9_-].
 bool valid_camera_id(const std::string& id);
 

@@ -125,6 +125,8 @@ struct Recording {
   std::vector<RecordingCamera> cameras;
   std::vector<int> frames;
   std::filesystem::path image_path(const std::string& camera, int frame) const;
+  /// The tracker's segmentation of the person (scripts/track-recording.mjs).
+  std::filesystem::path person_path(const std::string& camera, int frame) const;
 };
 core::Result<Recording> load_recording(const std::filesystem::path& dir);
 /// The recording.json part alone (what load_recording parses, and the fuzz target).
