@@ -1,10 +1,11 @@
 # Splatcast quick start. `make run` and `make test` are the two commands of the README; both set up
 # everything they need first (Debian packages via deploy/install-deps.sh, then CMake presets).
 SHELL := /bin/bash
+, := ,
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= build/demo
 
-.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster bench-web bench-camera bench-camera-motion bench-ablation bench-ablation-studio bench-sweep demo-avatar real-avatar web-codegen clean
+.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster bench-web bench-camera bench-camera-motion bench-ablation bench-ablation-studio bench-sweep bench-real demo-avatar real-avatar web-codegen clean
 
 deps:
 	@bash deploy/install-deps.sh
@@ -30,11 +31,12 @@ run: build
 	  test -f $(DEMO_DIR)/demo.sca || build/release/bin/splatcast make-demo -o $(DEMO_DIR)/demo.sca; \
 	  cp $(DEMO_DIR)/demo.sca $(DEMO_DIR)/avatars/demo.sca; \
 	else cp assets/demo-avatar.sca $(DEMO_DIR)/avatars/demo.sca; fi
+	@if [ -f assets/real-avatar.sca ]; then cp assets/real-avatar.sca $(DEMO_DIR)/avatars/real-avatar.sca; fi
 	@build/release/bin/splatcast info $(DEMO_DIR)/avatars/demo.sca | head -4
 	@echo "watch natively:  build/release/bin/splatcast-client --server ws://127.0.0.1:$(HTTP_PORT) --room demo -o $(DEMO_DIR)/view/frame.png"
 	@echo "publish a BVH:   build/release/bin/splatcast-publish --server ws://127.0.0.1:$(HTTP_PORT) --room demo --source ../shared/data/<file>.bvh --offset 1,0"
 	@exec build/release/bin/splatcast-server --avatars $(DEMO_DIR)/avatars --http-port $(HTTP_PORT) --grpc-port $(GRPC_PORT) \
-	  --demo-room demo --demo-motion walk
+	  --demo-room demo $(if $(wildcard assets/real-avatar.sca),--demo-avatars demo$(,)real-avatar --demo-motion walk$(,)real-avatar=assets/real-avatar-motion.spt,--demo-motion walk)
 
 build-asan: deps
 	@cmake --preset asan > build-configure.log 2>&1 || { cat build-configure.log; exit 1; }
@@ -119,9 +121,17 @@ demo-avatar: build
 
 # A real person: the pose2sim demo recording imported, tracked (MediaPipe Pose, headless), fitted
 # (skeleton and poses) and trained on three cameras and 80 frames, evaluated on the fourth camera and
-# the last 20 frames, each step timed. REAL_PRESET=small trains a better one (tiny: under a minute).
+# the last 20 frames, each step timed; the avatar and the subject's motion go to assets/ (what `make
+# run` serves). About 35 minutes here with the small preset (REAL_PRESET=tiny: 13, a smoke-sized avatar,
+# not installed).
+REAL_PRESET ?= small
 real-avatar: build
-	@bash scripts/real-avatar.sh
+	@REAL_PRESET=$(REAL_PRESET) REAL_INSTALL=$(if $(filter small,$(REAL_PRESET)),1,0) bash scripts/real-avatar.sh
+
+# The real avatar against its baselines in one run (no pose-dependent correctives; global-16), the
+# same capture and budget: bench/bench_real.sh (about an hour here; runs the pipeline first if needed).
+bench-real: build
+	@bash bench/bench_real.sh
 
 # Regenerate client-web/gen and client-web/vendor after changing proto/, shaders/wgsl/ or contract/contract.def.
 web-codegen: deps

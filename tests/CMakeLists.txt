@@ -53,6 +53,8 @@ splatcast_test(test_import train/test_import.cpp)
 target_link_libraries(test_import PRIVATE splatcast::train)
 splatcast_test(test_body_fit train/test_body_fit.cpp)
 target_link_libraries(test_body_fit PRIVATE splatcast::train splatcast::mocap)
+splatcast_test(test_easymocap train/test_easymocap.cpp)
+target_link_libraries(test_easymocap PRIVATE splatcast::train)
 
 splatcast_test(test_protocol server/test_protocol.cpp)
 target_link_libraries(test_protocol PRIVATE splatcast::server)

@@ -9,6 +9,7 @@ add_library(splatcast_train STATIC
   src/diff_decoder.cpp
   src/diff_raster.cpp
   src/figures.cpp
+  src/easymocap.cpp
   src/import.cpp
   src/loss.cpp
   src/multiview.cpp
@@ -21,5 +22,5 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 target_link_libraries(splatcast_train PUBLIC splatcast::core PRIVATE splatcast::mocap splatcast::cli splatcast::warnings nlohmann_json::nlohmann_json PkgConfig::LIBAV)
 # The readers of recordings and captures are JSON and XML parsing (see SPLATCAST_SANITIZE_IO_OPTIONS).
-set_source_files_properties(src/calibration.cpp src/capture.cpp src/import.cpp src/multiview.cpp PROPERTIES COMPILE_OPTIONS "${SPLATCAST_SANITIZE_IO_OPTIONS}")
+set_source_files_properties(src/calibration.cpp src/capture.cpp src/easymocap.cpp src/import.cpp src/multiview.cpp PROPERTIES COMPILE_OPTIONS "${SPLATCAST_SANITIZE_IO_OPTIONS}")
 add_library(splatcast::train ALIAS splatcast_train)

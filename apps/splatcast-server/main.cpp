@@ -8,11 +8,13 @@
 #include <boost/asio/steady_timer.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -22,10 +24,12 @@
 #include "splatcast/core/file_io.h"
 #include "splatcast/core/motion.h"
 #include "splatcast/core/pose_track.h"
+#include "splatcast/core/text.h"
 #include "splatcast/server/demo_publisher.h"
 #include "splatcast/server/grpc_server.h"
 #include "splatcast/server/http_server.h"
 #include "splatcast/server/nats_bus.h"
+#include "splatcast/cli/args.h"
 #include "splatcast/cli/command.h"
 
 namespace fs = std::filesystem;
@@ -65,8 +69,13 @@ usage: splatcast-server [flags]
   --record-fsync-ms N     how often a recording is made durable: a crash loses at most this much
                           (default 1000)
   --record-buffer-bytes N recording bytes queued before frames are dropped (default 4194304)
-  --demo-room NAME        play --demo-motion with the first avatar into room NAME, looping
-  --demo-motion NAME      walk, wave, squat or idle (default walk); or a pose file (.bvh .npz .spt)
+  --demo-room NAME        play --demo-motion with the demo avatars into room NAME, looping
+  --demo-avatars LIST     which avatars (file names without .sca, comma-separated, at most 8) play
+                          there, side by side 1.2 m apart (default: the first avatar by file name)
+  --demo-motion LIST      walk, wave, squat or idle (default walk), or a pose file (.bvh .npz .spt),
+                          for every demo avatar; AVATAR=MOTION items give one avatar its own (e.g.
+                          walk,real-avatar=assets/real-avatar-motion.spt). With several demo
+                          avatars each motion is turned to face the front and centred on its place.
   --demo-rate HZ          demo frames per second (default 30)
   --max-message-bytes N   largest client message (default 4096)
   --rate N                client messages per second per connection (default 240; burst 2x)
@@ -130,10 +139,62 @@ std::string config_path(int argc, char** argv) {
   return path;
 }
 
+// The demo room's players: --demo-avatars (default the first avatar) with --demo-motion's motion
+// each. Several stand side by side along x, 1.2 m apart, each motion turned to the front and
+// centred on its place (place_demo_motion); one alone plays as it was recorded.
+core::Result<std::vector<std::unique_ptr<server::DemoPublisher>>> start_demos(server::Hub& hub, const server::AvatarStore& store, const std::string& room,
+                                                                            const std::string& avatars_flag, const std::string& motion_flag, double rate) {
+  constexpr size_t kMaxDemoAvatars = 8;
+  constexpr float kSpacing = 1.2f;
+  const auto hosted = store.avatars();
+  std::vector<server::AvatarRef> chosen;
+  if (avatars_flag.empty()) {
+    chosen.push_back(hosted.front());
+  } else {
+    for (const auto& name : cli::split_list(avatars_flag)) {
+      auto it = std::find_if(hosted.begin(), hosted.end(), [&](const server::AvatarRef& a) { return a->info.name() == name; });
+      if (it == hosted.end()) return core::make_error("--demo-avatars: no avatar '{}' in the avatars directory", core::printable(name));
+      if (std::find(chosen.begin(), chosen.end(), *it) != chosen.end()) return core::make_error("--demo-avatars: '{}' named twice", core::printable(name));
+      chosen.push_back(*it);
+    }
+    if (chosen.empty() || chosen.size() > kMaxDemoAvatars) return core::make_error("--demo-avatars: 1 to {} avatars (got {})", kMaxDemoAvatars, chosen.size());
+  }
+  std::string fallback = "walk";
+  std::map<std::string, std::string> own;  // avatar name → motion
+  for (const auto& item : cli::split_list(motion_flag)) {
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos) {
+      fallback = item;
+      continue;
+    }
+    const std::string name = item.substr(0, eq);
+    if (std::none_of(chosen.begin(), chosen.end(), [&](const server::AvatarRef& a) { return a->info.name() == name; })) {
+      return core::make_error("--demo-motion {}: '{}' is not a demo avatar (--demo-avatars)", core::printable(item), core::printable(name));
+    }
+    own[name] = item.substr(eq + 1);
+  }
+  std::vector<std::unique_ptr<server::DemoPublisher>> demos;
+  for (size_t i = 0; i < chosen.size(); ++i) {
+    const std::string& name = chosen[i]->info.name();
+    const std::string spec = own.count(name) ? own[name] : fallback;
+    auto motion = fs::path(spec).has_extension() ? core::read_pose_source(spec) : core::procedural_motion(spec, 4.0, 30.0);
+    if (!motion) return core::make_error("--demo-motion {}: {}", core::printable(spec), motion.message());
+    if (motion->frames.empty()) return core::make_error("--demo-motion {}: no frames", core::printable(spec));
+    core::PoseSequence placed = std::move(motion).value();
+    if (chosen.size() > 1) placed = server::place_demo_motion(std::move(placed), kSpacing * (static_cast<float>(i) - 0.5f * static_cast<float>(chosen.size() - 1)));
+    const std::string identity = chosen.size() > 1 ? fmt::format("demo-{}", name) : std::string("demo");
+    auto demo = std::make_unique<server::DemoPublisher>(hub, room, chosen[i]->info.content_id(), std::move(placed), rate, identity);
+    if (auto s = demo->start(); !s) return s.error();
+    spdlog::info("demo: avatar '{}' playing '{}' in room '{}' at {} Hz", name, spec, room, rate);
+    demos.push_back(std::move(demo));
+  }
+  return demos;
+}
+
 int run(int argc, char** argv) {
   cli::Command flags(kHelp);
   std::string config, level = "info", avatars_flag = "avatars", bind = "127.0.0.1", web_root = SPLATCAST_WEB_ROOT, secret_file;
-  std::string allow_origin, rooms, demo_room, demo_motion = "walk", port_file, nats_url, node_id, record_rooms_flag;
+  std::string allow_origin, rooms, demo_room, demo_motion = "walk", demo_avatars, port_file, nats_url, node_id, record_rooms_flag;
   uint16_t http_port = 8080;
   int grpc_port = 50051, send_buffer = 0;
   size_t max_idle_per_peer = 64;
@@ -173,6 +234,7 @@ int run(int argc, char** argv) {
   flags.number("--threads", threads, 1, 256);
   flags.text("--demo-room", demo_room);
   flags.text("--demo-motion", demo_motion);
+  flags.text("--demo-avatars", demo_avatars);
   flags.number("--demo-rate", demo_rate, 1, 240);
   flags.text("--port-file", port_file);
   flags.text("--nats", nats_url);
@@ -313,22 +375,14 @@ int run(int argc, char** argv) {
     return 1;
   }
 
-  std::unique_ptr<server::DemoPublisher> demo;
+  std::vector<std::unique_ptr<server::DemoPublisher>> demos;
   if (!demo_room.empty() && !store->avatars().empty()) {
-    core::Result<core::PoseSequence> motion = fs::path(demo_motion).has_extension()
-                                                  ? core::read_pose_source(demo_motion)
-                                                  : core::procedural_motion(demo_motion, 4.0, 30.0);
-    if (!motion) {
-      spdlog::error("--demo-motion {}: {}", demo_motion, motion.message());
+    auto started = start_demos(hub, *store, demo_room, demo_avatars, demo_motion, demo_rate);
+    if (!started) {
+      spdlog::error("{}", started.message());
       return 1;
     }
-    demo = std::make_unique<server::DemoPublisher>(hub, demo_room, store->avatars().front()->info.content_id(),
-                                                   std::move(motion).value(), demo_rate);
-    if (auto s = demo->start(); !s) {
-      spdlog::error("{}", s.message());
-      return 1;
-    }
-    spdlog::info("demo: '{}' playing in room '{}' at {} Hz", demo_motion, demo_room, demo_rate);
+    demos = std::move(started).value();
   }
 
   const uint16_t http_bound = (*http)->port();
@@ -405,7 +459,7 @@ int run(int argc, char** argv) {
     state.draining = true;
     hangup.cancel();
     (*http)->stop_accepting();
-    if (demo) demo->stop();
+    for (auto& d : demos) d->stop();
     hub.shutdown("the server is shutting down");
     drainer = std::thread([&] {
       const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);

@@ -4,11 +4,13 @@
 #include <chrono>
 
 #include "splatcast/core/model_file.h"
+#include "splatcast/core/pose_track.h"
 #include "splatcast/cli/args.h"
 #include "splatcast/cli/command.h"
 #include "splatcast/train/body_fit.h"
 #include "splatcast/train/calibration.h"
 #include "splatcast/train/capture.h"
+#include "splatcast/train/easymocap.h"
 #include "splatcast/train/figures.h"
 #include "splatcast/train/import.h"
 #include "splatcast/train/multiview.h"
@@ -32,6 +34,7 @@ commands:
   check CAPTURE             validate a capture folder (capture.json, every image and mask)
   calibration FILE          read a camera calibration (Qualisys .qca.txt, OpenCV intri.yml + extri.yml)
   import -o DIR ...         a real recording's videos + calibration → undistorted, synchronised frames
+  import-easymocap DATASET -o CAPTURE   an EasyMocap / ZJU-MoCap dataset (its SMPL fits and masks) → a capture
   triangulate RECORDING     its tracked landmarks in 3D: reprojection error per camera, frame offsets
   fit RECORDING             the subject's skeleton and each frame's pose, and how well they fit
   figure CAPTURE A.sca ...  ground truth | each model on one view, with error maps (one PNG)
@@ -68,6 +71,10 @@ const char* kTrainHelp = R"(usage: splatcast-train train CAPTURE -o OUT.sca [opt
   --local-pose            each component's MLP sees only the pose angles of the joints its Gaussians
                           are skinned to and their neighbours (the default)
   --global-pose           every component's MLP sees the whole 63-D body pose (the ablation's baseline)
+  --rigid                 no pose-dependent correctives: every MLP input weight stays zero, so the
+                          Gaussians are rigidly skinned on a learned canonical shape (a baseline)
+  --no-girths             with a subject's skeleton, keep the template's limbs as thick as the body's
+                          scale makes them (default: as thick as the masks show them)
   --checkpoint FILE       save every --checkpoint-every iterations (default 1000) and after each stage
   --resume                continue from --checkpoint if it exists
   --log FILE.csv          the run log (stage, iteration, loss, l1, dssim, psnr, seconds)
@@ -190,6 +197,84 @@ extri.yml beside it) or the folder holding both.
   return 0;
 }
 
+// --frames A:B (clock frames A up to, not including, B) with --step: the first frame and how many.
+void parse_frame_range(const std::string& frames, int step, int& first, int& count) {
+  if (frames.empty()) return;
+  int a = 0, b = 0;
+  char tail = 0;
+  if (std::sscanf(frames.c_str(), "%d:%d%c", &a, &b, &tail) != 2 || a < 0 || b <= a) throw UsageError{"--frames wants A:B with 0 <= A < B (got '" + frames + "')"};
+  first = a;
+  count = (b - a + step - 1) / step;
+}
+
+int cmd_import_easymocap(int argc, char** argv) {
+  Command c(R"(usage: splatcast-train import-easymocap DATASET -o CAPTURE [options]
+
+Imports a dataset in the EasyMocap / ZJU-MoCap layout as a capture the trainer reads, with no
+tracking: the dataset's SMPL or SMPL-X fits are the poses (SMPL's body joints 0-21 are SMPL-X's and
+ours), its masks the subject. DATASET holds intri.yml and extri.yml, images/<camera>/<frame>.jpg,
+mask/ or mask_cihp/<camera>/<frame>.png, and per-frame parameters output-smpl-3d/smpl/<frame>.json
+([{"id", "Rh", "Th", "poses", "shapes"}]); optional joints/<frame>.json (the SMPL joints in the
+world, EasyMocap's keypoints3d layout) give the subject's own skeleton. Images are undistorted,
+resized and composited on white by their masks. Layout and conversion: docs/capture-format.md.
+
+  -o CAPTURE          the capture folder (appears only once complete)
+  --scale S           the capture's images over the dataset's (default 0.5)
+  --cameras LIST      only these cameras, comma-separated (default: every calibrated one with images)
+  --frames A:B        frames A up to, not including, B, counted in name order (default: all)
+  --step N            every N-th frame (default 1)
+  --params DIR        the per-frame SMPL/SMPL-X parameters (default: the layout's)
+  --masks DIR         the masks, <camera>/<frame>.png (default: mask/ or mask_cihp/)
+  --joints DIR        the per-frame SMPL joints (default: joints/ when there is one)
+  --person ID         the subject's id in the parameters (default: the lowest in the first frame)
+  --up AXIS           the dataset world's up axis: z (default: EasyMocap's and ZJU-MoCap's), y or -y
+  --held-out-cameras L   cameras kept for evaluation, comma-separated
+  --held-out-frames N    the last N frames kept for evaluation (default 0)
+  --name NAME --source TEXT   the capture's name and provenance (its origin and licence)
+  --force             replace CAPTURE if it exists
+)");
+  std::vector<std::string> positional;
+  train::EasyMocapOptions o;
+  o.scale = 0.5;
+  std::string out, cameras, frames, params, masks, joints, held_cams;
+  std::optional<int> person;
+  c.positionals(positional);
+  c.text("-o,--output", out);
+  c.number("--scale", o.scale, 0.02, 1.0);
+  c.text("--cameras", cameras);
+  c.text("--frames", frames);
+  c.number("--step", o.step, 1, 10000);
+  c.text("--params", params);
+  c.text("--masks", masks);
+  c.text("--joints", joints);
+  c.number("--person", person, 0, 1000000);
+  c.text("--up", o.up);
+  c.text("--held-out-cameras", held_cams);
+  c.number("--held-out-frames", o.held_out_frames, 0, 100000);
+  c.text("--name", o.name);
+  c.text("--source", o.source);
+  c.toggle("--force", o.overwrite);
+  if (!c.parse(argc, argv, 2)) return 0;
+  if (positional.size() != 1 || out.empty()) throw UsageError{"import-easymocap needs DATASET and -o CAPTURE"};
+  if (o.source.size() > 1024) throw UsageError{"--source: at most 1024 bytes"};
+  parse_frame_range(frames, o.step, o.first, o.count);
+  o.dataset = positional[0];
+  o.output = out;
+  o.params = params;
+  o.masks = masks;
+  o.joints = joints;
+  o.person = person;
+  o.cameras = cli::split_list(cameras);
+  o.held_out_cameras = cli::split_list(held_cams);
+  const auto r = value_or_fail(train::import_easymocap(o, [](const std::string& line) { fmt::print(stderr, "{}\n", line); }));
+  for (const auto& w : r.warnings) fmt::print(stderr, "warning: {}\n", w);
+  fmt::print("{}: {} cameras, {} frames; skeleton {}; upright {:.2f}; imported in {:.1f} s\n", r.output.string(), r.cameras, r.frames,
+             r.measured_skeleton ? fmt::format("measured from the joints (they land {:.1f} mm from the dataset's, median)", r.joint_error_mm)
+                                 : std::string("built-in (no joints)"),
+             r.upright, r.seconds);
+  return 0;
+}
+
 int cmd_import(int argc, char** argv) {
   Command c(R"(usage: splatcast-train import --calibration FILE (--videos DIR | CAMERA=PATH ...) -o DIR [options]
 
@@ -207,9 +292,11 @@ images/<camera>/<frame>.png (docs/capture-format.md, "Recordings"). DIR appears 
   --step N            every N-th frame (default 1)
   --offset LIST       CAMERA=N,...: the camera's frame N shows the clock's frame 0 (cameras out of sync)
   --name NAME         the recording's name (default: DIR's)
+  --source TEXT       where it comes from and its licence: kept in recording.json, the captures fitted
+                      on it and the notes of every model trained on them (at most 1024 bytes)
   --force             replace DIR if it exists
 )");
-  std::string calibration, videos, out, cameras, frames, offsets, name;
+  std::string calibration, videos, out, cameras, frames, offsets, name, source;
   std::vector<std::string> positional;
   train::ImportOptions o;
   c.text("--calibration", calibration);
@@ -221,6 +308,7 @@ images/<camera>/<frame>.png (docs/capture-format.md, "Recordings"). DIR appears 
   c.number("--step", o.step, 1, 10000);
   c.text("--offset", offsets);
   c.text("--name", name);
+  c.text("--source", source);
   c.toggle("--force", o.overwrite);
   c.positionals(positional);
   if (!c.parse(argc, argv, 2)) return 0;
@@ -243,18 +331,14 @@ images/<camera>/<frame>.png (docs/capture-format.md, "Recordings"). DIR appears 
     if (*end || v < 0 || v > 1000000) throw UsageError{fmt::format("--offset {}: a frame count 0..1000000", item)};
     o.offsets[camera] = static_cast<int>(v);
   }
-  if (!frames.empty()) {
-    int a = 0, b = 0;
-    char tail = 0;
-    if (std::sscanf(frames.c_str(), "%d:%d%c", &a, &b, &tail) != 2 || a < 0 || b <= a) throw UsageError{"--frames wants A:B with 0 <= A < B (got '" + frames + "')"};
-    o.first = a;
-    o.count = (b - a + o.step - 1) / o.step;
-  }
+  parse_frame_range(frames, o.step, o.first, o.count);
   o.calibration = calibration;
   o.media_dir = videos;
   o.cameras = cli::split_list(cameras);
   o.output = out;
   o.name = name;
+  if (source.size() > 1024) throw UsageError{"--source: at most 1024 bytes"};
+  o.source = source;
   const auto r = value_or_fail(train::import_recording(o, [](const std::string& line) { fmt::print(stderr, "{}\n", line); }));
   for (const auto& w : r.warnings) fmt::print(stderr, "warning: {}\n", w);
   fmt::print("{}: {} cameras, {} frames at {:.2f} fps, imported in {:.1f} s\n", r.output.string(), r.cameras.size(), r.frames.size(), r.fps, r.seconds);
@@ -329,21 +413,27 @@ and the fitted body's reprojection error per camera in source pixels over the 16
                       images composited on white by MediaPipe's person mask, cleared outside the
                       fitted body's box
   --scale S           the capture's images over the recording's (default 1)
+  --no-hull           keep each view's mask as it is inside the box (default: cut to the multi-view
+                      agreement: voxels of the body's box, 2 cm, that all views but one see as the person)
   --held-out-cameras L   cameras kept for evaluation, comma-separated
   --held-out-frames N    the last N frames kept for evaluation (default 0)
   --force             replace CAPTURE if it exists
   --draw FRAME:FILE.png   that frame of every camera side by side, 320 pixels high: the tracked
                       landmarks (green) and the fitted skeleton (red)
+  --motion FILE.spt   the fitted poses as a pose track at the recording's rate (what splatcast-server
+                      --demo-motion and splatcast-publish play; on the subject's skeleton)
 )");
   std::vector<std::string> positional;
   train::TriangulationOptions o;
   train::BodyFitOptions fo;
   train::FittedCaptureOptions co;
-  std::string out, held_cams, draw;
-  bool no_smooth = false, no_limits = false, no_refine = false;
+  std::string out, held_cams, draw, motion;
+  bool no_smooth = false, no_limits = false, no_refine = false, no_hull = false;
   c.positionals(positional);
   c.toggle("--no-refine", no_refine);
+  c.toggle("--no-hull", no_hull);
   c.text("--draw", draw);
+  c.text("--motion", motion);
   c.text("-o,--output", out);
   c.number("--scale", co.scale, 0.02, 1.0);
   c.text("--held-out-cameras", held_cams);
@@ -359,6 +449,7 @@ and the fitted body's reprojection error per camera in source pixels over the 16
   fo.smooth = !no_smooth;
   fo.joint_limits = !no_limits;
   fo.refine = !no_refine;
+  co.hull = !no_hull;
   long draw_frame = -1;
   if (!draw.empty()) {
     const size_t colon = draw.find(':');
@@ -392,10 +483,24 @@ and the fitted body's reprojection error per camera in source pixels over the 16
     ok_or_fail(train::draw_fit(rec, tracks, fit, skeleton, to_ours, static_cast<int>(draw_frame), 320, draw.substr(draw.find(':') + 1)));
     fmt::print("drew frame {} to {}\n", draw_frame, draw.substr(draw.find(':') + 1));
   }
+  if (!motion.empty()) {
+    core::PoseSequence sequence;
+    sequence.fps = rec.fps > 0 ? rec.fps : 30.0;
+    sequence.frames = fit.poses;
+    sequence.source = rec.name;
+    ok_or_fail(core::write_pose_track(core::track_from_sequence(sequence), motion));
+    fmt::print("wrote {}: {} frames at {:.2f} fps\n", motion, sequence.frames.size(), sequence.fps);
+  }
   if (!out.empty()) {
     co.output = out;
     co.held_out_cameras = cli::split_list(held_cams);
-    const auto capture = value_or_fail(train::write_fitted_capture(rec, fit, skeleton, to_ours, co));
+    const auto written = value_or_fail(train::write_fitted_capture(rec, fit, skeleton, to_ours, co));
+    const auto& capture = written.capture;
+    if (co.hull) {
+      std::string cut;
+      for (size_t i = 0; i < written.hull_removed.size(); ++i) cut += fmt::format("{}{} {:.2f}%", i ? ", " : "", capture.cameras[i].id, 100 * written.hull_removed[i]);
+      fmt::print("masks: the multi-view hull cut away {} of the person masks\n", cut);
+    }
     fmt::print("wrote {}: {} cameras ({} held out), {} frames ({} held out)\n", out, capture.cameras.size(), capture.held_out_cameras.size(),
                capture.frames.size(), capture.held_out_frames.size());
   }
@@ -403,10 +508,10 @@ and the fitted body's reprojection error per camera in source pixels over the 16
 }
 
 void print_eval(const train::EvalResult& e) {
-  fmt::print("held-out cameras: PSNR {:.2f} dB  SSIM {:.4f}  subject PSNR {:.2f} dB  ({} views)\n", e.psnr_heldout_camera, e.ssim_heldout_camera,
-             e.psnr_subject_camera, e.views_camera);
-  fmt::print("held-out poses:   PSNR {:.2f} dB  SSIM {:.4f}  subject PSNR {:.2f} dB  ({} views)\n", e.psnr_heldout_pose, e.ssim_heldout_pose,
-             e.psnr_subject_pose, e.views_pose);
+  fmt::print("held-out cameras: PSNR {:.2f} dB  SSIM {:.4f}  subject PSNR {:.2f} dB  subject SSIM {:.4f}  ({} views)\n", e.psnr_heldout_camera,
+             e.ssim_heldout_camera, e.psnr_subject_camera, e.ssim_subject_camera, e.views_camera);
+  fmt::print("held-out poses:   PSNR {:.2f} dB  SSIM {:.4f}  subject PSNR {:.2f} dB  subject SSIM {:.4f}  ({} views)\n", e.psnr_heldout_pose,
+             e.ssim_heldout_pose, e.psnr_subject_pose, e.ssim_subject_pose, e.views_pose);
   if (e.empty_views) fmt::print("({} views without the subject in view were skipped)\n", e.empty_views);
   fmt::print("decode: {:.2f} ms per frame (CPU reference)\n", e.decode_ms);
 }
@@ -420,8 +525,10 @@ int cmd_train(int argc, char** argv) {
   std::optional<int> iterations, stage2, checkpoint_every;
   std::optional<double> lambda_ssim, lambda_corrective;
   std::optional<uint64_t> seed;
-  bool resume = false, local_pose = false, global_pose = false;
+  bool resume = false, local_pose = false, global_pose = false, rigid = false, no_girths = false;
   c.text("--preset", preset);
+  c.toggle("--rigid", rigid);
+  c.toggle("--no-girths", no_girths);
   c.toggle("--local-pose", local_pose);
   c.toggle("--global-pose", global_pose);
   c.text("-o,--output", out);
@@ -463,6 +570,9 @@ int cmd_train(int argc, char** argv) {
   o.resume = resume;
   if (local_pose && global_pose) throw UsageError{"--local-pose and --global-pose exclude each other"};
   o.local_pose = !global_pose;
+  if (rigid && (local_pose || global_pose)) throw UsageError{"--rigid has no pose inputs: it excludes --local-pose and --global-pose"};
+  o.rigid = rigid;
+  o.girths_from_masks = !no_girths;
   o.log_csv = log_csv;
   o.plot_png = plot_png;
   if (positional.size() != 1 || out.empty()) throw UsageError{"train needs CAPTURE and -o OUT.sca"};
@@ -484,6 +594,8 @@ int cmd_train(int argc, char** argv) {
     result.model.metrics["ssim_heldout_pose"] = e.ssim_heldout_pose;
     result.model.metrics["psnr_subject_heldout_camera"] = e.psnr_subject_camera;
     result.model.metrics["psnr_subject_heldout_pose"] = e.psnr_subject_pose;
+    result.model.metrics["ssim_subject_heldout_camera"] = e.ssim_subject_camera;
+    result.model.metrics["ssim_subject_heldout_pose"] = e.ssim_subject_pose;
     ok_or_fail(core::write_model_file(result.model, out));
   }
   return 0;
@@ -583,6 +695,7 @@ int run_command(const std::string& cmd, int argc, char** argv) {
   if (cmd == "check") return cmd_check(argc, argv);
   if (cmd == "calibration") return cmd_calibration(argc, argv);
   if (cmd == "import") return cmd_import(argc, argv);
+  if (cmd == "import-easymocap") return cmd_import_easymocap(argc, argv);
   if (cmd == "triangulate") return cmd_triangulate(argc, argv);
   if (cmd == "fit") return cmd_fit(argc, argv);
   if (cmd == "figure") return cmd_figure(argc, argv);

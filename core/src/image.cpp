@@ -115,8 +115,9 @@ double psnr(const ImageRGB8& a, const ImageRGB8& b) {
   return 10.0 * std::log10(255.0 * 255.0 / mse);
 }
 
-double ssim(const ImageRGB8& a, const ImageRGB8& b) {
+double ssim(const ImageRGB8& a, const ImageRGB8& b, const ImageRGB8* mask) {
   if (a.width != b.width || a.height != b.height || a.pixels.size() != b.pixels.size() || a.pixels.empty()) return 0.0;
+  if (mask && mask->pixels.size() != a.pixels.size()) return 0.0;
   constexpr int kRadius = 5;
   constexpr double kSigma = 1.5;
   double kernel[2 * kRadius + 1];
@@ -157,11 +158,15 @@ double ssim(const ImageRGB8& a, const ImageRGB8& b) {
     }
     const auto mx = blur(x), my = blur(y), sxx = blur(xx), syy = blur(yy), sxy = blur(xy);
     double sum = 0;
+    size_t counted = 0;
     for (size_t i = 0; i < n; ++i) {
+      if (mask && mask->pixels[3 * i] <= 127) continue;
       const double vx = sxx[i] - mx[i] * mx[i], vy = syy[i] - my[i] * my[i], cxy = sxy[i] - mx[i] * my[i];
       sum += ((2 * mx[i] * my[i] + c1) * (2 * cxy + c2)) / ((mx[i] * mx[i] + my[i] * my[i] + c1) * (vx + vy + c2));
+      ++counted;
     }
-    total += sum / static_cast<double>(n);
+    if (counted == 0) return 0.0;
+    total += sum / static_cast<double>(counted);
   }
   return total / 3.0;
 }

@@ -3,14 +3,41 @@
 
 #include "splatcast/server/local_connection.h"
 
+#include "splatcast/core/skeleton.h"
+
 #include <spdlog/spdlog.h>
 
 #include <cmath>
 
 namespace splatcast::server {
 
-DemoPublisher::DemoPublisher(Hub& hub, std::string room, std::string avatar_id, core::PoseSequence motion, double rate_hz)
-    : hub_(hub), room_(std::move(room)), avatar_id_(std::move(avatar_id)), motion_(std::move(motion)), rate_hz_(rate_hz) {}
+core::PoseSequence place_demo_motion(core::PoseSequence motion, float x) {
+  if (motion.frames.empty()) return motion;
+  double hx = 0, hz = 0, mx = 0, mz = 0;
+  for (const auto& f : motion.frames) {
+    const core::Mat3d r = core::rodrigues(core::Vec3d(f[3], f[4], f[5]));
+    hx += r(0, 2);  // the pelvis' forward axis (+Z at rest) in the world
+    hz += r(2, 2);
+    mx += f[0];
+    mz += f[2];
+  }
+  const double n = static_cast<double>(motion.frames.size());
+  mx /= n;
+  mz /= n;
+  const double heading = (std::abs(hx) + std::abs(hz) > 1e-9) ? std::atan2(hx, hz) : 0.0;
+  const core::Mat3d turn = core::rodrigues(core::Vec3d(0, -heading, 0));
+  for (auto& f : motion.frames) {
+    const core::Vec3d w = core::axis_angle_from_matrix(turn * core::rodrigues(core::Vec3d(f[3], f[4], f[5])));
+    const core::Vec3d t = turn * core::Vec3d(f[0] - mx, 0, f[2] - mz);
+    f[0] = static_cast<float>(t.x()) + x;
+    f[2] = static_cast<float>(t.z());
+    for (int k = 0; k < 3; ++k) f[3 + static_cast<size_t>(k)] = static_cast<float>(w[k]);
+  }
+  return motion;
+}
+
+DemoPublisher::DemoPublisher(Hub& hub, std::string room, std::string avatar_id, core::PoseSequence motion, double rate_hz, std::string identity)
+    : hub_(hub), room_(std::move(room)), avatar_id_(std::move(avatar_id)), identity_(std::move(identity)), motion_(std::move(motion)), rate_hz_(rate_hz) {}
 
 DemoPublisher::~DemoPublisher() { stop(); }
 
@@ -20,7 +47,7 @@ core::Status DemoPublisher::start() {
   hub_.on_open(sink_);
   proto::ClientMessage join;
   join.mutable_join()->set_room(room_);
-  join.mutable_join()->set_identity("demo");
+  join.mutable_join()->set_identity(identity_);
   join.mutable_join()->set_display_name("demo avatar (" + motion_.source + ")");
   join.mutable_join()->set_avatar_id(avatar_id_);
   join.mutable_join()->set_no_subscribe(true);

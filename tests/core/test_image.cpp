@@ -58,6 +58,25 @@ TEST(Image, PsnrAndSsim) {
   for (size_t i = 0; i < noise.pixels.size(); ++i) noise.pixels[i] = static_cast<uint8_t>((i * 7919) % 256);
   EXPECT_LT(ssim(a, noise), 0.3);
   EXPECT_LT(psnr(a, noise), 15.0);
+  // Over a mask: noise on the left half only, the right half the same — the mean over the right
+  // half's inner pixels is 1, over the left half low, over all in between; an empty mask is 0.
+  ImageRGB8 half = a, right = a, left = a, none = a;
+  for (int y = 0; y < a.height; ++y) {
+    for (int x = 0; x < a.width; ++x) {
+      const size_t p = 3 * (size_t(y) * a.width + x);
+      for (size_t c = 0; c < 3; ++c) {
+        if (x < a.width / 2) half.pixels[p + c] = noise.pixels[p + c];
+        right.pixels[p + c] = x >= a.width / 2 + 6 ? 255 : 0;
+        left.pixels[p + c] = x < a.width / 2 ? 255 : 0;
+        none.pixels[p + c] = 0;
+      }
+    }
+  }
+  EXPECT_NEAR(ssim(a, half, &right), 1.0, 1e-9);
+  EXPECT_LT(ssim(a, half, &left), 0.35);
+  EXPECT_GT(ssim(a, half), ssim(a, half, &left));
+  EXPECT_LT(ssim(a, half), ssim(a, half, &right));
+  EXPECT_EQ(ssim(a, half, &none), 0.0);
 }
 
 TEST(Image, Hstack) {

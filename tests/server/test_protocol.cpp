@@ -5,6 +5,8 @@
 #include <limits>
 
 #include "core/test_support.h"
+#include "splatcast/core/skeleton.h"
+#include "splatcast/server/demo_publisher.h"
 #include "splatcast/server/hub.h"
 #include "splatcast/server/http_server.h"
 #include "splatcast/protocol/protocol.h"
@@ -413,6 +415,44 @@ TEST_F(HubTest, StalledSubscriberIsDisconnected) {
 
 // An audience: every publisher is on the roster, watchers only up to the bound; later watchers
 // get every frame and a Welcome naming the publishers, but nobody hears of them joining or leaving.
+TEST(DemoPlacement, TurnsTheMotionToTheFrontAndCentresItOnItsPlace) {
+  // A subject recorded facing +X (turned 90 degrees about the vertical), standing around (3, 0, -2)
+  // and swaying 0.2 m along its own forward axis; one frame also bends the knee.
+  core::PoseSequence motion;
+  for (int i = 0; i < 20; ++i) {
+    core::PoseParams p{};
+    const float sway = 0.2f * std::sin(0.3f * static_cast<float>(i));
+    p[0] = 3.0f + sway;
+    p[1] = 0.95f;
+    p[2] = -2.0f;
+    p[4] = static_cast<float>(M_PI / 2) + 0.1f * std::sin(0.5f * static_cast<float>(i));  // yaw about +Y, wobbling
+    p[6 + 3 * 4] = 0.5f * static_cast<float>(i == 7);  // a body joint: left as it is
+    motion.frames.push_back(p);
+  }
+  const auto placed = server::place_demo_motion(motion, -0.6f);
+  ASSERT_EQ(placed.frames.size(), motion.frames.size());
+  double mx = 0, mz = 0, fx = 0, fz = 0;
+  for (size_t i = 0; i < placed.frames.size(); ++i) {
+    const auto& p = placed.frames[i];
+    mx += p[0];
+    mz += p[2];
+    const core::Mat3d r = core::rodrigues(core::Vec3d(p[3], p[4], p[5]));
+    fx += r(0, 2);
+    fz += r(2, 2);
+    EXPECT_FLOAT_EQ(p[1], 0.95f);  // height untouched
+    EXPECT_FLOAT_EQ(p[6 + 3 * 4], motion.frames[i][6 + 3 * 4]);
+    // The sway was along +X (the subject's forward); facing +Z now, it is along Z.
+    EXPECT_NEAR(p[0], -0.6f, 0.03f) << i;
+  }
+  const double n = static_cast<double>(placed.frames.size());
+  EXPECT_NEAR(mx / n, -0.6, 1e-4);
+  EXPECT_NEAR(mz / n, 0.0, 1e-4);
+  EXPECT_NEAR(std::atan2(fx, fz), 0.0, 1e-3);  // the mean heading is the front
+  // The motion's shape is kept: distances between frames' roots on the floor are unchanged.
+  const auto dist = [](const core::PoseParams& a, const core::PoseParams& b) { return std::hypot(a[0] - b[0], a[2] - b[2]); };
+  EXPECT_NEAR(dist(placed.frames[3], placed.frames[11]), dist(motion.frames[3], motion.frames[11]), 1e-4);
+}
+
 TEST(Roster, WatchersPastTheBoundJoinSilently) {
   auto store = AvatarStore::from_models({std::make_shared<core::Model>(test::small_demo_model())});
   InProcessBus bus;

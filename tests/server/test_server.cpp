@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "server/server_process.h"
+#include "splatcast/core/model_file.h"
 #include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
 #include "splatcast/protocol/protocol.h"
@@ -650,6 +651,62 @@ TEST(Batches, DueMessagesCoalesceInOrderForClientsThatAcceptThem) {
   ASSERT_TRUE(plain && plain->http_port) << plain->log();
   backed_up_viewer(*plain, false);
   EXPECT_EQ(metric(plain->http_port, "splatcast_batched_writes_total"), 0.0) << "a client that did not ask got a batch";
+}
+
+TEST(DemoRoom, SeveralAvatarsPlaySideBySideAndBadNamesAreRefused) {
+  // Two distinct avatars (the small demo, and the same under another name: other bytes), each
+  // with its own motion: --demo-avatars and --demo-motion's AVATAR=MOTION items.
+  const auto dir = test::temp_dir("demo-room");
+  std::filesystem::create_directories(dir / "avatars");
+  ASSERT_TRUE(core::write_file_atomic(dir / "avatars" / "first.sca", test::small_demo_bytes(), "avatar"));
+  core::ModelData second = test::small_demo();
+  second.name = "second avatar";
+  const auto second_bytes = core::serialize_model(second);
+  ASSERT_TRUE(second_bytes) << second_bytes.message();
+  ASSERT_TRUE(core::write_file_atomic(dir / "avatars" / "second.sca", *second_bytes, "avatar"));
+  auto start = [&](const std::string& tag, std::vector<std::string> extra) {
+    std::vector<std::string> argv = {SPLATCAST_SERVER_BIN, "--avatars", (dir / "avatars").string(), "--http-port", "0", "--grpc-port", "0",
+                                     "--port-file", (dir / (tag + ".json")).string(), "--web-root", dir.string(), "--demo-room", "demo"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return test::ChildProcess::start(argv, dir / (tag + ".log"));
+  };
+  auto server = start("two", {"--demo-avatars", "first,second", "--demo-motion", "walk,second=squat"});
+  std::optional<uint16_t> port;
+  for (int i = 0; i < 3000 && !port; ++i) {
+    std::ifstream in(dir / "two.json");
+    const auto j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_object()) port = j["http_port"].get<uint16_t>();
+    if (!port) std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_TRUE(port) << server->log();
+  auto viewer = net::connect_websocket("127.0.0.1", *port, {});
+  ASSERT_TRUE(viewer) << viewer.message();
+  auto w = join(**viewer, "demo", false);
+  ASSERT_TRUE(w && w->has_welcome()) << server->log();
+  std::map<uint32_t, std::string> avatar_of_stream;  // stream id → content id
+  for (const auto& p : w->welcome().participants()) {
+    if (p.stream_id()) avatar_of_stream[p.stream_id()] = p.avatar().content_id();
+  }
+  ASSERT_EQ(avatar_of_stream.size(), 2u) << server->log();
+  std::map<std::string, std::vector<float>> xs;  // content id → root x of its frames
+  for (const auto& f : frames(**viewer, 60)) xs[avatar_of_stream[f.stream_id()]].push_back(root_x(f));
+  const std::string second_id = core::Sha256::hex(*second_bytes);
+  ASSERT_EQ(xs.size(), 2u);
+  ASSERT_TRUE(xs.count(content_id()) && xs.count(second_id));
+  // Side by side, 1.2 m apart around x = 0: the first on the left, the second on the right.
+  for (float x : xs[content_id()]) EXPECT_LT(x, -0.2f);
+  for (float x : xs[second_id]) EXPECT_GT(x, 0.2f);
+  EXPECT_TRUE(server->log_contains("avatar 'second' playing 'squat'"));
+  EXPECT_EQ(server->terminate(10s), 0);
+
+  // A name that is not an avatar, and a motion for an avatar that does not play: the server says
+  // which and does not start.
+  auto bad = start("bad", {"--demo-avatars", "first,nobody"});
+  EXPECT_EQ(bad->wait(30s), 1);
+  EXPECT_NE(bad->log().find("no avatar 'nobody'"), std::string::npos) << bad->log();
+  auto stray = start("stray", {"--demo-motion", "walk,second=squat"});
+  EXPECT_EQ(stray->wait(30s), 1);
+  EXPECT_NE(stray->log().find("'second' is not a demo avatar"), std::string::npos) << stray->log();
 }
 
 TEST(Shutdown, SigtermTellsClientsAndExitsCleanly) {

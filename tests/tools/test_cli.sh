@@ -80,6 +80,17 @@ check 1 "train triangulate: no tracks yet" -- "$train" triangulate "$work/rec"
 contains "track-recording.mjs" "the refusal says which step comes first"
 check 2 "train fit: no recording" -- "$train" fit
 check 2 "train fit: a malformed --draw" -- "$train" fit "$work/rec" --draw fifty
+check 0 "train import --source: the provenance kept" -- "$train" import --calibration "$data/pose2sim_demo/Calib.qca.txt" \
+  cam01="$data/pose2sim_demo/cam01.mp4" --cameras cam01 --frames 0:1 --scale 0.1 -o "$work/rec-src" --source "pose2sim demo, BSD-3-Clause"
+if grep -q '"source": "pose2sim demo, BSD-3-Clause"' "$work/rec-src/recording.json"; then echo "ok   recording.json names its source"; else echo "FAIL recording.json names its source"; failures=$((failures + 1)); fi
+check 2 "train train: --rigid with --global-pose" -- "$train" train "$work/rec" -o "$work/x.sca" --rigid --global-pose
+contains "excludes --local-pose and --global-pose" "the refusal names both"
+# splatcast-train import-easymocap: the layout's parts are asked for by name (the importer itself: test_easymocap).
+mkdir -p "$work/emc/images/01"
+check 1 "train import-easymocap: no masks" -- "$train" import-easymocap "$work/emc" -o "$work/emc-capture"
+contains "no mask/ or mask_cihp/ folder" "the refusal names the masks it looked for"
+check 2 "train import-easymocap: a malformed --frames" -- "$train" import-easymocap "$work/emc" -o "$work/emc-capture" --frames 3
+check 2 "train import-easymocap: no output" -- "$train" import-easymocap "$work/emc"
 
 if [ "$failures" -ne 0 ]; then echo "$failures CLI check(s) failed"; exit 1; fi
 echo "all CLI checks passed"

@@ -4,6 +4,7 @@
 // tracker swapped the legs is put right.
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <random>
 
 #include "core/test_support.h"
@@ -79,6 +80,19 @@ Scene make_scene() {
   return s;
 }
 
+// The scene triangulated, its skeleton fitted and its poses solved (no smoothing): what the
+// capture writer is given.
+std::optional<std::pair<SubjectSkeleton, BodyFit>> fit_scene(const Scene& s) {
+  const auto t = triangulate(s.rec, s.tracks);
+  auto skeleton = fit_skeleton(t, z_up_to_y_up());
+  EXPECT_TRUE(skeleton) << skeleton.message();
+  if (!skeleton) return std::nullopt;
+  BodyFitOptions bo;
+  bo.smooth = false;
+  auto fit = fit_poses(s.rec, s.tracks, t, *skeleton, z_up_to_y_up(), 60, bo);
+  return std::pair{std::move(*skeleton), std::move(fit)};
+}
+
 double bone(const std::vector<float>& r, int a, int b) {
   return std::hypot(r[size_t(3 * a)] - r[size_t(3 * b)], r[size_t(3 * a + 1)] - r[size_t(3 * b + 1)], r[size_t(3 * a + 2)] - r[size_t(3 * b + 2)]);
 }
@@ -139,12 +153,9 @@ TEST(BodyFit, TooFewViewsOfABoneIsAnErrorThatSaysSo) {
 
 TEST(BodyFit, TheFittedCaptureCarriesTheSkeletonAndKeepsOthersOutOfTheMask) {
   Scene s = make_scene();
-  const auto t = triangulate(s.rec, s.tracks);
-  const auto skeleton = fit_skeleton(t, z_up_to_y_up());
-  ASSERT_TRUE(skeleton);
-  BodyFitOptions bo;
-  bo.smooth = false;
-  const auto fit = fit_poses(s.rec, s.tracks, t, *skeleton, z_up_to_y_up(), 60, bo);
+  const auto fitted = fit_scene(s);
+  ASSERT_TRUE(fitted);
+  const auto& [skeleton, fit] = *fitted;
   // The recording's files: grey pictures, and a person mask that also covers someone at the
   // top-left corner, far from the fitted body.
   const auto dir = test::temp_dir("fitted-capture");
@@ -163,9 +174,10 @@ TEST(BodyFit, TheFittedCaptureCarriesTheSkeletonAndKeepsOthersOutOfTheMask) {
   FittedCaptureOptions o;
   o.output = dir / "capture";
   o.scale = 0.25;
+  o.hull = false;  // the box alone here (the hull has its own test below)
   o.held_out_cameras = {"cam04"};
   o.held_out_frames = 2;
-  const auto written = write_fitted_capture(s.rec, fit, *skeleton, z_up_to_y_up(), o);
+  const auto written = write_fitted_capture(s.rec, fit, skeleton, z_up_to_y_up(), o);
   ASSERT_TRUE(written) << written.message();
   auto c = load_capture(dir / "capture");
   ASSERT_TRUE(c) << c.message();
@@ -174,10 +186,10 @@ TEST(BodyFit, TheFittedCaptureCarriesTheSkeletonAndKeepsOthersOutOfTheMask) {
   EXPECT_EQ(c->held_out_cameras, (std::set<std::string>{"cam04"}));
   EXPECT_EQ(c->held_out_frames, (std::set<uint32_t>{10, 11}));
   ASSERT_EQ(c->joint_rest.size(), 165u);
-  for (size_t i = 0; i < 165; ++i) EXPECT_NEAR(c->joint_rest[i], skeleton->joint_rest[i], 1e-6);
+  for (size_t i = 0; i < 165; ++i) EXPECT_NEAR(c->joint_rest[i], skeleton.joint_rest[i], 1e-6);
   EXPECT_EQ(c->cameras[0].camera.width, 136);
   // The cameras now see our world: the fitted pelvis projects where the recording's camera saw it.
-  const mocap::Landmarks body = mocap::landmarks_of_pose(fit.poses[5], skeleton->joint_rest);
+  const mocap::Landmarks body = mocap::landmarks_of_pose(fit.poses[5], skeleton.joint_rest);
   const core::Vec3d hip = 0.5 * (body[mocap::kLeftHip].position + body[mocap::kRightHip].position);
   const core::Vec3d w = z_up_to_y_up().transpose() * hip;
   const auto in_capture = project(c->cameras[1].camera, {hip[0], hip[1], hip[2]});
@@ -194,7 +206,7 @@ TEST(BodyFit, TheFittedCaptureCarriesTheSkeletonAndKeepsOthersOutOfTheMask) {
   EXPECT_EQ(view->mask[0], 0.0f);
   EXPECT_NEAR(view->image.rgb[0], 1.0, 1e-6);
   // Written whole or not at all: a second write does not replace it unasked.
-  EXPECT_FALSE(write_fitted_capture(s.rec, fit, *skeleton, z_up_to_y_up(), o));
+  EXPECT_FALSE(write_fitted_capture(s.rec, fit, skeleton, z_up_to_y_up(), o));
   for (const auto& e : std::filesystem::directory_iterator(dir)) EXPECT_TRUE(e.path().filename() == "rec" || e.path().filename() == "capture") << e.path();
 }
 
@@ -233,4 +245,81 @@ TEST(BodyFit, CapturesGiveTheirSkeletonAsVersion2AndVersion1StillLoads) {
   std::string collapsed;
   for (int j = 0; j < 22; ++j) collapsed += std::string(j ? "," : "") + "[0,1,0]";
   refused(base(2, R"(,"skeleton":{"joint_rest":[)" + collapsed + "]}"), "at least 0.01");
+}
+
+TEST(BodyFit, TheMultiViewHullCutsSomeoneInsideOneViewsBox) {
+  Scene s = make_scene();
+  auto fitted = fit_scene(s);
+  ASSERT_TRUE(fitted);
+  auto& [skeleton, fit] = *fitted;
+  // Three frames around the one looked at are enough to write (the writer's time is in its PNGs).
+  s.rec.frames = {4, 5, 6};
+  fit.poses = {fit.poses[4], fit.poses[5], fit.poses[6]};
+  // Person masks: a disc of 16 pixels on every landmark (each view sees the same body); in camera
+  // 2 (index 1) also someone else inside the fitted body's box, away from every landmark.
+  const auto dir = test::temp_dir("fitted-hull");
+  s.rec.dir = dir / "rec";
+  std::array<double, 2> stranger{};
+  const int frame = 5;
+  for (size_t ci = 0; ci < s.rec.cameras.size(); ++ci) {
+    const auto& c = s.rec.cameras[ci];
+    std::filesystem::create_directories(s.rec.dir / "images" / c.id);
+    std::filesystem::create_directories(s.rec.dir / "person" / c.id);
+    for (int k : s.rec.frames) {
+      core::ImageRGB8 img{c.camera.width, c.camera.height, std::vector<uint8_t>(size_t(c.camera.width) * c.camera.height * 3, 90)};
+      core::ImageRGB8 mask{c.camera.width, c.camera.height, std::vector<uint8_t>(img.pixels.size(), 0)};
+      std::vector<std::array<double, 2>> marks;
+      for (const auto& l : s.tracks[ci].frames[size_t(k)].value()) marks.push_back({l.x, l.y});
+      auto disc = [&](const std::array<double, 2>& at) {
+        for (int v = std::max(0, int(at[1]) - 17); v < std::min(c.camera.height, int(at[1]) + 17); ++v) {
+          for (int u = std::max(0, int(at[0]) - 17); u < std::min(c.camera.width, int(at[0]) + 17); ++u) {
+            if (std::hypot(u + 0.5 - at[0], v + 0.5 - at[1]) <= 16) std::fill_n(mask.pixels.begin() + (size_t(v) * c.camera.width + u) * 3, 3, uint8_t{255});
+          }
+        }
+      };
+      for (const auto& m : marks) disc(m);
+      if (ci == 1 && k == frame) {
+        // A corner of the landmarks' box, inset: inside the box the capture keeps, far from the body.
+        double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+        for (const auto& m : marks) x0 = std::min(x0, m[0]), x1 = std::max(x1, m[0]), y0 = std::min(y0, m[1]), y1 = std::max(y1, m[1]);
+        double best = 0;
+        for (const auto& cand : {std::array<double, 2>{x0, y0}, {x1, y0}, {x0, y1}, {x1, y1}}) {
+          double nearest = 1e9;
+          for (const auto& m : marks) nearest = std::min(nearest, std::hypot(m[0] - cand[0], m[1] - cand[1]));
+          if (nearest > best) best = nearest, stranger = cand;
+        }
+        ASSERT_GT(best, 40) << "no free corner in the box";
+        disc(stranger);
+      }
+      ASSERT_TRUE(core::write_png(s.rec.image_path(c.id, k), img));
+      ASSERT_TRUE(core::write_png(s.rec.person_path(c.id, k), mask));
+    }
+  }
+  FittedCaptureOptions o;
+  o.output = dir / "capture";
+  o.scale = 0.25;
+  o.hull_voxel_m = 0.04;  // coarser than the default 2 cm: the stranger is a hand's width away from nobody
+  const auto with_hull = write_fitted_capture(s.rec, fit, skeleton, z_up_to_y_up(), o);
+  ASSERT_TRUE(with_hull) << with_hull.message();
+  EXPECT_GT(with_hull->hull_removed[1], with_hull->hull_removed[0]);
+  o.output = dir / "capture-nohull";
+  o.hull = false;
+  const auto without = write_fitted_capture(s.rec, fit, skeleton, z_up_to_y_up(), o);
+  ASSERT_TRUE(without) << without.message();
+  auto mask_at = [&](const Capture& c, size_t cam, std::array<double, 2> source_px) {
+    auto view = load_view(c, cam, 1);  // the capture's second frame: frame 5
+    EXPECT_TRUE(view) << view.message();
+    const int w = c.cameras[cam].camera.width;
+    return view->mask[size_t(source_px[1]) * size_t(w) + size_t(source_px[0])];
+  };
+  // Recording pixels to the capture's (a quarter of the size).
+  auto scaled = [](std::array<double, 2> p) { return std::array<double, 2>{p[0] * 0.25, p[1] * 0.25}; };
+  const auto& hip = s.tracks[1].frames[size_t(frame)].value()[size_t(mocap::kLeftHip)];
+  EXPECT_GT(mask_at(with_hull->capture, 1, scaled({hip.x, hip.y})), 0.99f);  // the subject stays
+  EXPECT_LT(mask_at(with_hull->capture, 1, scaled(stranger)), 0.01f);     // the stranger goes
+  EXPECT_GT(mask_at(without->capture, 1, scaled(stranger)), 0.99f);       // which the box alone keeps
+  for (size_t cam : {0, 2, 3}) {
+    const auto& h = s.tracks[cam].frames[size_t(frame)].value()[size_t(mocap::kLeftHip)];
+    EXPECT_GT(mask_at(with_hull->capture, cam, scaled({h.x, h.y})), 0.99f) << cam;
+  }
 }

@@ -398,6 +398,106 @@ TEST(Train, LocalPoseKeepsEachComponentToItsJoints) {
   EXPECT_NE(r->model.notes.find("local pose inputs"), std::string::npos);
 }
 
+TEST(Train, GirthsAreReadFromTheMasks) {
+  // A synthetic body at 160 x 200: its limbs are some pixels wide in every view.
+  const auto dir = test::temp_dir("girths");
+  SynthOptions so;
+  so.width = 160;
+  so.height = 200;
+  so.frames = 4;
+  so.held_out_frames = 1;
+  so.gaussians = 20000;
+  ASSERT_TRUE(make_synthetic_capture(dir / "capture", so));
+  auto c = load_capture(dir / "capture");
+  ASSERT_TRUE(c) << c.message();
+  auto o = preset("tiny");
+  ASSERT_TRUE(o);
+  o->gaussians = 8000;
+  auto p = initial_params(*o);
+  ASSERT_TRUE(p) << p.message();
+  auto before = measure_girths(*c, p->model, 1);
+  ASSERT_TRUE(before) << before.message();
+  ASSERT_EQ(before->size(), 8u);
+  for (const auto& g : *before) {
+    EXPECT_GT(g.template_m, 0.04) << g.name;
+    if (g.joint == 16 || g.joint == 17) {
+      // The walk keeps the upper arms against the torso in every view: never measured, never scaled.
+      EXPECT_EQ(g.samples, 0u) << g.name;
+      EXPECT_EQ(g.factor(), 1.0);
+      continue;
+    }
+    EXPECT_GT(g.samples, 4u) << g.name;
+    EXPECT_GT(g.factor(), 0.6) << g.name << ": the synthetic body and the template are alike";
+    EXPECT_LT(g.factor(), 1.6) << g.name;
+  }
+  // Masks two pixels wider on each side: every limb reads about four pixels thicker.
+  for (const auto& cam : c->cameras) {
+    for (const auto& f : c->frames) {
+      auto m = core::read_png(c->mask_path(cam.id, f.index));
+      ASSERT_TRUE(m);
+      core::ImageRGB8 grown = *m;
+      for (int v = 0; v < m->height; ++v) {
+        for (int u = 0; u < m->width; ++u) {
+          uint8_t best = 0;
+          for (int dv = -2; dv <= 2; ++dv) {
+            for (int du = -2; du <= 2; ++du) {
+              const int x = std::clamp(u + du, 0, m->width - 1), y = std::clamp(v + dv, 0, m->height - 1);
+              best = std::max(best, m->pixels[(size_t(y) * m->width + x) * 3]);
+            }
+          }
+          std::fill_n(grown.pixels.begin() + (size_t(v) * m->width + u) * 3, 3, best);
+        }
+      }
+      ASSERT_TRUE(core::write_png(c->mask_path(cam.id, f.index), grown));
+    }
+  }
+  auto wider = measure_girths(*c, p->model, 1);
+  ASSERT_TRUE(wider) << wider.message();
+  const double px_at_subject = 3.2 / c->cameras[0].camera.fx;  // metres a pixel at about the cameras' distance
+  for (size_t l = 2; l < 8; ++l) {
+    EXPECT_GT((*wider)[l].subject_m - (*before)[l].subject_m, 2 * px_at_subject) << (*before)[l].name;
+    EXPECT_LT((*wider)[l].subject_m - (*before)[l].subject_m, 8 * px_at_subject) << (*before)[l].name;
+  }
+  // Scaling one limb: its Gaussians spread about its bone by the factor, the other side's stay.
+  std::vector<LimbGirth> only_left_thigh = {{1, "left thigh", 1.25, 1.0, 10}};
+  core::ModelData m = p->model;
+  scale_girths(m, only_left_thigh);
+  auto after = measure_girths(*c, m, 4);
+  ASSERT_TRUE(after);
+  EXPECT_NEAR((*after)[4].template_m / (*before)[4].template_m, 1.25, 0.04);  // the left thigh
+  EXPECT_NEAR((*after)[5].template_m / (*before)[5].template_m, 1.0, 0.005);  // the right one
+  EXPECT_NEAR((*after)[0].template_m / (*before)[0].template_m, 1.0, 0.005);  // an arm
+}
+
+TEST(Train, RigidHasNoPoseDependentCorrectives) {
+  auto o = preset("tiny");
+  ASSERT_TRUE(o);
+  auto c = load_capture(tiny_capture());
+  ASSERT_TRUE(c) << c.message();
+  o->progress_bar = false;
+  o->rigid = true;
+  o->stage1_iterations = 30;
+  o->stage2_iterations = 10;
+  auto r = train::train(*c, *o);
+  ASSERT_TRUE(r) << r.message();
+  for (float w : r->model.mlp_w0) ASSERT_EQ(w, 0.0f);
+  EXPECT_NE(r->model.notes.find("rigid"), std::string::npos);
+  // Decoded at two poses, the canonical Gaussians carry the same correctives: only the skinning moves.
+  Params p;
+  p.model = r->model;
+  p.opacity_logit.assign(p.model.opacity.size(), 0.0f);
+  p.index_rows();
+  DiffDecoder d;
+  Cloud<float> a, b;
+  d.forward(p, c->frames[0].pose, a);
+  const Correctives first = d.correctives();
+  d.forward(p, c->frames.back().pose, b);
+  ASSERT_NE(c->frames[0].pose, c->frames.back().pose);
+  EXPECT_EQ(first.dq, d.correctives().dq);
+  EXPECT_EQ(first.dlog_s, d.correctives().dlog_s);
+  EXPECT_EQ(first.dc, d.correctives().dc);
+}
+
 TEST(Figures, SweepPlotReadsTheBenchTableAndNamesWhatIsMissing) {
   const auto dir = test::temp_dir("train-sweep-plot");
   std::ofstream(dir / "sweep.csv") << "sweep,value,psnr_pose,model_mb\nK,1,27.1,1.5\nK,10,27.8,2.4\nG,64,27.0,2.0\nG,256,27.8,2.4\nB,8,27.2,1.9\n";

@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "splatcast/cli/args.h"
 #include "splatcast/core/image.h"
@@ -97,6 +98,19 @@ Mat3d z_up_to_y_up() {
   Mat3d r;
   r << 1, 0, 0, 0, 0, 1, 0, -1, 0;
   return r;
+}
+
+core::Camera camera_in_our_world(const core::Camera& camera, const Mat3d& to_ours) {
+  Mat3d r;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r(i, j) = camera.rotation[static_cast<size_t>(3 * i + j)];
+  }
+  const Mat3d turned = r * to_ours.transpose();
+  core::Camera out = camera;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) out.rotation[static_cast<size_t>(3 * i + j)] = turned(i, j);
+  }
+  return out;
 }
 
 core::Result<SubjectSkeleton> fit_skeleton(const Triangulation& t, const Mat3d& to_ours) {
@@ -307,8 +321,99 @@ core::Status draw_fit(const Recording& rec, const std::vector<CameraTrack>& trac
   return core::write_png(out_png, out);
 }
 
-core::Result<Capture> write_fitted_capture(const Recording& rec, const BodyFit& fit, const SubjectSkeleton& skeleton, const Mat3d& to_ours,
-                                           const FittedCaptureOptions& o) {
+namespace {
+
+// One frame's visual hull: the voxels (centres at lo + (i + ½)·step) that at least two views, and
+// every view seeing them but `misses`, have inside their masks, grown by one voxel. Views that do
+// not see a voxel (behind, outside the picture) do not vote.
+struct Hull {
+  Vec3d lo, hi;
+  double step = 0;
+  int nx = 0, ny = 0, nz = 0;
+  std::vector<uint8_t> occupied;
+  bool at(const Vec3d& p) const {
+    const int i = static_cast<int>((p[0] - lo[0]) / step), j = static_cast<int>((p[1] - lo[1]) / step), k = static_cast<int>((p[2] - lo[2]) / step);
+    if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) return false;
+    return occupied[(static_cast<size_t>(i) * static_cast<size_t>(ny) + static_cast<size_t>(j)) * static_cast<size_t>(nz) + static_cast<size_t>(k)] != 0;
+  }
+};
+
+Hull carve_hull(const std::vector<const core::Camera*>& cams, const std::vector<core::ImageRGB8>& masks, const Vec3d& lo, const Vec3d& hi, double step,
+                int misses) {
+  Hull h;
+  h.lo = lo;
+  h.hi = hi;
+  h.step = step;
+  h.nx = std::max(1, static_cast<int>(std::ceil((hi[0] - lo[0]) / step)));
+  h.ny = std::max(1, static_cast<int>(std::ceil((hi[1] - lo[1]) / step)));
+  h.nz = std::max(1, static_cast<int>(std::ceil((hi[2] - lo[2]) / step)));
+  const auto index = [&](int i, int j, int k) { return (static_cast<size_t>(i) * static_cast<size_t>(h.ny) + static_cast<size_t>(j)) * static_cast<size_t>(h.nz) + static_cast<size_t>(k); };
+  std::vector<uint8_t> kept(static_cast<size_t>(h.nx) * static_cast<size_t>(h.ny) * static_cast<size_t>(h.nz), 0);
+  for (int i = 0; i < h.nx; ++i) {
+    for (int j = 0; j < h.ny; ++j) {
+      for (int k = 0; k < h.nz; ++k) {
+        const std::array<double, 3> p = {lo[0] + (i + 0.5) * step, lo[1] + (j + 0.5) * step, lo[2] + (k + 0.5) * step};
+        int seen = 0, inside = 0;
+        for (size_t c = 0; c < cams.size(); ++c) {
+          const auto q = project(*cams[c], p);
+          if (!q || (*q)[0] < 0 || (*q)[1] < 0 || (*q)[0] >= cams[c]->width || (*q)[1] >= cams[c]->height) continue;
+          ++seen;
+          const size_t px = static_cast<size_t>((*q)[1]) * static_cast<size_t>(cams[c]->width) + static_cast<size_t>((*q)[0]);
+          inside += masks[c].pixels[3 * px] > 127;
+        }
+        kept[index(i, j, k)] = inside >= 2 && seen - inside <= misses;
+      }
+    }
+  }
+  // Grown by one voxel (each axis in turn): a ray grazing the hull between voxel centres still hits.
+  h.occupied = kept;
+  for (int axis = 0; axis < 3; ++axis) {
+    const std::vector<uint8_t> src = h.occupied;
+    for (int i = 0; i < h.nx; ++i) {
+      for (int j = 0; j < h.ny; ++j) {
+        for (int k = 0; k < h.nz; ++k) {
+          if (src[index(i, j, k)]) continue;
+          const int d[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+          for (int sign : {-1, 1}) {
+            const int a = i + sign * d[axis][0], b = j + sign * d[axis][1], c = k + sign * d[axis][2];
+            if (a >= 0 && b >= 0 && c >= 0 && a < h.nx && b < h.ny && c < h.nz && src[index(a, b, c)]) h.occupied[index(i, j, k)] = 1;
+          }
+        }
+      }
+    }
+  }
+  return h;
+}
+
+// Whether the ray through pixel (u, v) of `cam` meets the hull: marched through the hull's box at
+// half a voxel.
+bool ray_meets(const core::Camera& cam, int u, int v, const Hull& h) {
+  const auto& r = cam.rotation;
+  const auto& t = cam.translation;
+  const Vec3d centre(-(r[0] * t[0] + r[3] * t[1] + r[6] * t[2]), -(r[1] * t[0] + r[4] * t[1] + r[7] * t[2]), -(r[2] * t[0] + r[5] * t[1] + r[8] * t[2]));
+  const double x = (u + 0.5 - cam.cx) / cam.fx, y = (v + 0.5 - cam.cy) / cam.fy;
+  const Vec3d dir = Vec3d(r[0] * x + r[3] * y + r[6], r[1] * x + r[4] * y + r[7], r[2] * x + r[5] * y + r[8]).normalized();
+  double t0 = 0, t1 = 1e9;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(dir[a]) < 1e-12) {
+      if (centre[a] < h.lo[a] || centre[a] > h.hi[a]) return false;
+      continue;
+    }
+    double ta = (h.lo[a] - centre[a]) / dir[a], tb = (h.hi[a] - centre[a]) / dir[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  for (double s = t0; s <= t1; s += 0.5 * h.step) {
+    if (h.at(centre + s * dir)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+core::Result<FittedCapture> write_fitted_capture(const Recording& rec, const BodyFit& fit, const SubjectSkeleton& skeleton, const Mat3d& to_ours,
+                                                 const FittedCaptureOptions& o) {
   namespace fs = std::filesystem;
   if (o.output.empty()) return make_error("capture: no output folder");
   if (!(o.scale > 0.01 && o.scale <= 1)) return make_error("capture: scale {} is outside (0.01, 1]", o.scale);
@@ -316,10 +421,15 @@ core::Result<Capture> write_fitted_capture(const Recording& rec, const BodyFit& 
   if (o.held_out_frames < 0 || o.held_out_frames >= static_cast<int>(rec.frames.size())) {
     return make_error("capture: {} held-out frames of {} leave none to train on", o.held_out_frames, rec.frames.size());
   }
+  if (o.hull && !(o.hull_voxel_m >= 0.005 && o.hull_voxel_m <= 0.5 && o.hull_margin_m >= 0 && o.hull_margin_m <= 2 && o.hull_misses >= 0)) {
+    return make_error("capture: the hull's voxel must be 5 mm to 0.5 m, its margin 0 to 2 m, its misses at least 0");
+  }
   std::error_code ec;
   if (fs::exists(o.output, ec) && !o.overwrite) return make_error("{}: already exists (choose another folder, or overwrite it)", o.output.string());
-  Capture c;
+  FittedCapture out;
+  Capture& c = out.capture;
   c.name = rec.name;
+  c.source = rec.source;
   c.joint_rest = skeleton.joint_rest;
   for (const auto& id : o.held_out_cameras) {
     if (std::none_of(rec.cameras.begin(), rec.cameras.end(), [&](const RecordingCamera& rc) { return rc.id == id; })) {
@@ -331,20 +441,8 @@ core::Result<Capture> write_fitted_capture(const Recording& rec, const BodyFit& 
   const fs::path tmp = temporary_folder_for(o.output, "writing");
   TemporaryFolder guard{tmp};
   c.dir = tmp;
-  // The cameras in our world: x_cam = R·x_file + t = (R·to_oursᵀ)·x_ours + t.
+  for (const auto& rc : rec.cameras) c.cameras.push_back({rc.id, camera_in_our_world(scaled_camera(rc.camera, o.scale), to_ours)});
   const Mat3d to_file = to_ours.transpose();
-  for (const auto& rc : rec.cameras) {
-    core::Camera cam = scaled_camera(rc.camera, o.scale);
-    Mat3d r;
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) r(i, j) = rc.camera.rotation[static_cast<size_t>(3 * i + j)];
-    }
-    const Mat3d r2 = r * to_file;
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) cam.rotation[static_cast<size_t>(3 * i + j)] = r2(i, j);
-    }
-    c.cameras.push_back({rc.id, cam});
-  }
   for (size_t k = 0; k < rec.frames.size(); ++k) {
     CaptureFrame f;
     f.index = static_cast<uint32_t>(rec.frames[k]);
@@ -352,23 +450,28 @@ core::Result<Capture> write_fitted_capture(const Recording& rec, const BodyFit& 
     c.frames.push_back(f);
     if (static_cast<int>(k) >= static_cast<int>(rec.frames.size()) - o.held_out_frames) c.held_out_frames.insert(f.index);
   }
+  std::vector<Undistorter> resize;
+  std::vector<const core::Camera*> cams;
   for (size_t ci = 0; ci < rec.cameras.size(); ++ci) {
-    const auto& rc = rec.cameras[ci];
-    const Undistorter resize(rc.camera, LensDistortion{}, c.cameras[ci].camera);
-    fs::create_directories(tmp / "images" / rc.id, ec);
-    fs::create_directories(tmp / "masks" / rc.id, ec);
-    for (size_t k = 0; k < rec.frames.size(); ++k) {
-      const int frame = rec.frames[k];
+    resize.emplace_back(rec.cameras[ci].camera, LensDistortion{}, c.cameras[ci].camera);
+    cams.push_back(&rec.cameras[ci].camera);
+    fs::create_directories(tmp / "images" / rec.cameras[ci].id, ec);
+    fs::create_directories(tmp / "masks" / rec.cameras[ci].id, ec);
+  }
+  std::vector<double> in_box(rec.cameras.size(), 0), cut(rec.cameras.size(), 0);
+  for (size_t k = 0; k < rec.frames.size(); ++k) {
+    const int frame = rec.frames[k];
+    const m::Landmarks body = m::landmarks_of_pose(fit.poses[k], skeleton.joint_rest);
+    std::vector<core::ImageRGB8> images, masks;
+    for (const auto& rc : rec.cameras) {
       auto img = core::read_png(rec.image_path(rc.id, frame));
       if (!img) return make_error("camera '{}', frame {}: {}", rc.id, frame, img.message());
-      const fs::path person = rec.person_path(rc.id, frame);
-      auto mask = core::read_png(person);
+      auto mask = core::read_png(rec.person_path(rc.id, frame));
       if (!mask) return make_error("camera '{}', frame {}: {} (run scripts/track-recording.mjs on the recording)", rc.id, frame, mask.message());
       if (mask->width != img->width || mask->height != img->height || img->width != rc.camera.width || img->height != rc.camera.height) {
         return make_error("camera '{}', frame {}: the image, its person mask and the camera differ in size", rc.id, frame);
       }
       // The fitted body's box in this view, grown by the margin: nobody else's pixels.
-      const m::Landmarks body = m::landmarks_of_pose(fit.poses[k], skeleton.joint_rest);
       double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
       for (const auto& l : body) {
         const Vec3d w = to_file * l.position;
@@ -379,27 +482,54 @@ core::Result<Capture> write_fitted_capture(const Recording& rec, const BodyFit& 
       }
       const double grow = o.mask_margin * std::max(x1 - x0, y1 - y0) + 4;
       x0 -= grow, x1 += grow, y0 -= grow, y1 += grow;
-      core::ImageRGB8 composite = *img, cleaned = *mask;
-      for (int v = 0; v < img->height; ++v) {
-        for (int u = 0; u < img->width; ++u) {
-          const size_t p = (static_cast<size_t>(v) * img->width + u) * 3;
-          const bool inside = u + 0.5 >= x0 && u + 0.5 <= x1 && v + 0.5 >= y0 && v + 0.5 <= y1;
-          const uint8_t a = inside ? mask->pixels[p] : 0;
-          for (size_t ch = 0; ch < 3; ++ch) {
-            composite.pixels[p + ch] = static_cast<uint8_t>((a * img->pixels[p + ch] + (255 - a) * 255 + 127) / 255);
-            cleaned.pixels[p + ch] = a;
-          }
+      for (int v = 0; v < mask->height; ++v) {
+        for (int u = 0; u < mask->width; ++u) {
+          if (u + 0.5 >= x0 && u + 0.5 <= x1 && v + 0.5 >= y0 && v + 0.5 <= y1) continue;
+          const size_t p = (static_cast<size_t>(v) * static_cast<size_t>(mask->width) + static_cast<size_t>(u)) * 3;
+          mask->pixels[p] = mask->pixels[p + 1] = mask->pixels[p + 2] = 0;
         }
       }
-      if (auto st = core::write_png(c.image_path(rc.id, static_cast<uint32_t>(frame)), resize.apply(composite)); !st) return make_error("camera '{}': {}", rc.id, st.message());
-      if (auto st = core::write_png(c.mask_path(rc.id, static_cast<uint32_t>(frame)), resize.apply(cleaned)); !st) return make_error("camera '{}': {}", rc.id, st.message());
+      images.push_back(std::move(*img));
+      masks.push_back(std::move(*mask));
+    }
+    std::optional<Hull> hull;
+    if (o.hull && rec.cameras.size() >= 2) {
+      Vec3d lo = Vec3d::Constant(1e9), hi = Vec3d::Constant(-1e9);
+      for (const auto& l : body) {
+        const Vec3d w = to_file * l.position;
+        lo = lo.cwiseMin(w);
+        hi = hi.cwiseMax(w);
+      }
+      lo -= Vec3d::Constant(o.hull_margin_m);
+      hi += Vec3d::Constant(o.hull_margin_m);
+      hull = carve_hull(cams, masks, lo, hi, o.hull_voxel_m, o.hull_misses);
+    }
+    for (size_t ci = 0; ci < rec.cameras.size(); ++ci) {
+      const auto& rc = rec.cameras[ci];
+      core::ImageRGB8 composite = images[ci], cleaned = masks[ci];
+      for (size_t px = 0; px < cleaned.pixels.size() / 3; ++px) {
+        const size_t p = 3 * px;
+        uint8_t a = masks[ci].pixels[p];
+        if (a > 127) in_box[ci] += 1;
+        if (a > 0 && hull && !ray_meets(rc.camera, static_cast<int>(px % static_cast<size_t>(cleaned.width)), static_cast<int>(px / static_cast<size_t>(cleaned.width)), *hull)) {
+          if (a > 127) cut[ci] += 1;
+          a = 0;
+        }
+        for (size_t ch = 0; ch < 3; ++ch) {
+          composite.pixels[p + ch] = static_cast<uint8_t>((a * images[ci].pixels[p + ch] + (255 - a) * 255 + 127) / 255);
+          cleaned.pixels[p + ch] = a;
+        }
+      }
+      if (auto st = core::write_png(c.image_path(rc.id, static_cast<uint32_t>(frame)), resize[ci].apply(composite)); !st) return make_error("camera '{}': {}", rc.id, st.message());
+      if (auto st = core::write_png(c.mask_path(rc.id, static_cast<uint32_t>(frame)), resize[ci].apply(cleaned)); !st) return make_error("camera '{}': {}", rc.id, st.message());
     }
   }
+  for (size_t ci = 0; ci < rec.cameras.size(); ++ci) out.hull_removed.push_back(in_box[ci] > 0 ? cut[ci] / in_box[ci] : 0.0);
   if (auto st = write_capture_json(c); !st) return st.error();
   if (auto st = move_folder_into_place(tmp, o.output, o.overwrite); !st) return st.error();
   guard.release();
   c.dir = o.output;
-  return c;
+  return out;
 }
 
 }  // namespace splatcast::train

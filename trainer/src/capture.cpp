@@ -109,6 +109,10 @@ core::Result<Capture> parse_capture_checked(std::string_view text, const std::fi
     if (!j["name"].is_string() || j["name"].get<std::string>().size() > 256) return make_error("{}: 'name' must be a string of at most 256 bytes", file.string());
     c.name = j["name"].get<std::string>();
   }
+  if (j.contains("source")) {
+    if (!j["source"].is_string() || j["source"].get<std::string>().size() > 1024) return make_error("{}: 'source' must be a string of at most 1024 bytes", file.string());
+    c.source = j["source"].get<std::string>();
+  }
   if (j.contains("background")) {
     const auto& b = j["background"];
     if (!b.is_array() || b.size() != 3) return make_error("{}: 'background' must be 3 numbers", file.string());
@@ -259,6 +263,7 @@ core::Status write_capture_json(const Capture& capture) {
   j["format"] = "splatcast-capture";
   j["version"] = capture.joint_rest.empty() ? 1 : 2;
   j["name"] = capture.name;
+  if (!capture.source.empty()) j["source"] = capture.source;
   j["background"] = capture.background;
   j["cameras"] = json::array();
   for (const auto& cam : capture.cameras) {

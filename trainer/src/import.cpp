@@ -90,12 +90,11 @@ class FrameSource {
  private:
   // One image through libavformat's image reader (PNG, JPEG): its codec name.
   static core::Result<std::string> read_image(const fs::path& file, core::ImageRGB8& out) {
-    auto v = VideoReader::open(file);
-    if (!v) return v.error();
-    auto r = v->next(out);
-    if (!r) return make_error("{}: {}", file.string(), r.message());
-    if (!*r) return make_error("{}: holds no picture", file.string());
-    return v->info().codec;
+    std::string codec;
+    auto img = read_image_file(file, &codec);
+    if (!img) return img.error();
+    out = std::move(img).value();
+    return codec;
   }
   fs::path path_;
   VideoInfo info_;
@@ -410,6 +409,7 @@ core::Result<ImportReport> import_recording(const ImportOptions& o, const Import
   j["format"] = "splatcast-recording";
   j["version"] = 1;
   j["name"] = o.name.empty() ? o.output.filename().string() : o.name;
+  if (!o.source.empty()) j["source"] = o.source;
   j["fps"] = report.fps;
   j["frames"] = n;
   j["calibration"] = fs::absolute(o.calibration).lexically_normal().string();
@@ -450,6 +450,10 @@ core::Result<Recording> parse_recording_json(std::string_view text, const std::f
   r.dir = dir;
   r.name = j.value("name", dir.filename().string());
   r.fps = j.value("fps", 0.0);
+  if (j.contains("source")) {
+    if (!j["source"].is_string() || j["source"].get<std::string>().size() > 1024) return make_error("{}: 'source' must be a string of at most 1024 bytes", file.string());
+    r.source = j["source"].get<std::string>();
+  }
   const int n = j.value("frames", 0);
   if (n < 1 || n > 100000) return make_error("{}: 'frames' must be 1..100000", file.string());
   for (int k = 0; k < n; ++k) r.frames.push_back(k);

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,12 +15,14 @@
 #include <numeric>
 #include <random>
 
+#include "splatcast/cli/args.h"
 #include "splatcast/core/decoder.h"
 #include "splatcast/core/demo_avatar.h"
 #include "splatcast/core/file_io.h"
 #include "splatcast/core/model_file.h"
 #include "splatcast/core/pruning.h"
 #include "splatcast/core/rasterizer.h"
+#include "splatcast/core/skeleton.h"
 #include "splatcast/train/figures.h"
 #include "splatcast/train/loss.h"
 
@@ -122,6 +125,164 @@ void retarget_template(core::ModelData& m, std::span<const float> to) {
     for (size_t a = 0; a < 3; ++a) m.log_scale[3 * k + a] += static_cast<float>(std::log(s));
   }
   m.joint_rest.assign(to.begin(), to.end());
+}
+
+namespace {
+
+constexpr std::pair<int, int> kLimbs[] = {{16, 18}, {17, 19}, {18, 20}, {19, 21}, {1, 4}, {2, 5}, {4, 7}, {5, 8}};
+const char* const kLimbNames[] = {"left upper arm", "right upper arm", "left forearm", "right forearm", "left thigh", "right thigh", "left shin", "right shin"};
+
+core::Vec3d joint_at(std::span<const float> r, size_t j) { return core::Vec3d(r[3 * j], r[3 * j + 1], r[3 * j + 2]); }
+
+// The template's limb: twice the 80th percentile of the distances from the bone of the Gaussians
+// mostly skinned to it in the middle 60 % of its length, plus their typical size.
+double template_girth(const core::ModelData& m, int joint, int child) {
+  const core::Vec3d a = joint_at(m.joint_rest, static_cast<size_t>(joint)), b = joint_at(m.joint_rest, static_cast<size_t>(child));
+  const double len = (b - a).norm();
+  if (len < 1e-6) return 0;
+  const core::Vec3d axis = (b - a) / len;
+  std::vector<double> r;
+  for (size_t k = 0; k < m.num_gaussians(); ++k) {
+    size_t best = 0;
+    for (size_t i = 1; i < 4; ++i) best = m.skin_weight[4 * k + i] > m.skin_weight[4 * k + best] ? i : best;
+    if (static_cast<int>(m.skin_joint[4 * k + best]) != joint || m.skin_weight[4 * k + best] < 0.5f) continue;
+    const core::Vec3d d = core::Vec3d(m.position[3 * k], m.position[3 * k + 1], m.position[3 * k + 2]) - a;
+    const double along = d.dot(axis) / len;
+    if (along < 0.2 || along > 0.8) continue;
+    const double size = std::exp((m.log_scale[3 * k] + m.log_scale[3 * k + 1] + m.log_scale[3 * k + 2]) / 3.0);
+    r.push_back((d - d.dot(axis) * axis).norm() + size);
+  }
+  if (r.size() < 5) return 0;
+  return 2 * cli::percentile(r, 0.8);
+}
+
+}  // namespace
+
+core::Result<std::vector<LimbGirth>> measure_girths(const Capture& capture, const core::ModelData& m, int frame_stride) {
+  std::vector<LimbGirth> out;
+  if (m.joint_rest.size() != 3 * core::kNumJoints) return make_error("girths: the model is not on the 55-joint skeleton");
+  for (size_t l = 0; l < std::size(kLimbs); ++l) {
+    out.push_back({kLimbs[l].first, kLimbNames[l], 0, template_girth(m, kLimbs[l].first, kLimbs[l].second), 0});
+  }
+  std::vector<std::vector<double>> widths(std::size(kLimbs));
+  std::vector<core::Affine34> skin(core::kNumJoints);
+  std::vector<core::Mat34d> global(core::kNumJoints);
+  const auto frames = capture.training_frames();
+  for (size_t fi = 0; fi < frames.size(); fi += static_cast<size_t>(std::max(1, frame_stride))) {
+    const auto& frame = capture.frames[frames[fi]];
+    core::forward_kinematics(frame.pose, m.parents, m.joint_rest, skin, global);
+    for (size_t c : capture.training_cameras()) {
+      const core::Camera& cam = capture.cameras[c].camera;
+      auto mask = core::read_png(capture.mask_path(capture.cameras[c].id, frame.index));
+      if (!mask) return mask.error();
+      if (mask->width != cam.width || mask->height != cam.height) return make_error("girths: camera '{}': the mask is not the camera's size", capture.cameras[c].id);
+      const auto inside = [&](double u, double v) {
+        if (u < 0 || v < 0 || u >= cam.width || v >= cam.height) return false;
+        return mask->pixels[3 * (static_cast<size_t>(v) * static_cast<size_t>(cam.width) + static_cast<size_t>(u))] > 127;
+      };
+      const auto to_camera = [&](const core::Vec3d& p) {
+        const auto& r = cam.rotation;
+        return core::Vec3d(r[0] * p[0] + r[1] * p[1] + r[2] * p[2] + cam.translation[0], r[3] * p[0] + r[4] * p[1] + r[5] * p[2] + cam.translation[1],
+                           r[6] * p[0] + r[7] * p[1] + r[8] * p[2] + cam.translation[2]);
+      };
+      // Every body bone in this view (behind the camera: left out), to tell a limb's own width
+      // from a run that crossed into another part (an arm against the torso, two thighs together).
+      std::array<std::array<double, 4>, core::kNumPosedJoints> bones{};
+      std::array<bool, core::kNumPosedJoints> shown_bone{};
+      std::array<core::Vec3d, core::kNumPosedJoints> cam_joint;
+      for (int j = 0; j < core::kNumPosedJoints; ++j) cam_joint[static_cast<size_t>(j)] = to_camera(global[static_cast<size_t>(j)].col(3));
+      const auto pixel = [&](const core::Vec3d& q) { return std::array<double, 2>{cam.fx * q[0] / q[2] + cam.cx, cam.fy * q[1] / q[2] + cam.cy}; };
+      for (int j = 1; j < core::kNumPosedJoints; ++j) {
+        const auto& a = cam_joint[static_cast<size_t>(m.parents[static_cast<size_t>(j)])];
+        const auto& b = cam_joint[static_cast<size_t>(j)];
+        shown_bone[static_cast<size_t>(j)] = a[2] > 0.1 && b[2] > 0.1;
+        if (!shown_bone[static_cast<size_t>(j)]) continue;
+        const auto pa = pixel(a), pb = pixel(b);
+        bones[static_cast<size_t>(j)] = {pa[0], pa[1], pb[0], pb[1]};
+      }
+      const auto crosses = [](const std::array<double, 4>& s, const std::array<double, 4>& t) {
+        const auto side = [](double ax, double ay, double bx, double by, double px, double py) { return (bx - ax) * (py - ay) - (by - ay) * (px - ax); };
+        const double d1 = side(s[0], s[1], s[2], s[3], t[0], t[1]), d2 = side(s[0], s[1], s[2], s[3], t[2], t[3]);
+        const double d3 = side(t[0], t[1], t[2], t[3], s[0], s[1]), d4 = side(t[0], t[1], t[2], t[3], s[2], s[3]);
+        return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0));
+      };
+      for (size_t l = 0; l < std::size(kLimbs); ++l) {
+        const core::Vec3d& a = cam_joint[static_cast<size_t>(kLimbs[l].first)];
+        const core::Vec3d& b = cam_joint[static_cast<size_t>(kLimbs[l].second)];
+        if (a[2] < 0.1 || b[2] < 0.1) continue;
+        const double ua = cam.fx * a[0] / a[2] + cam.cx, va = cam.fy * a[1] / a[2] + cam.cy;
+        const double ub = cam.fx * b[0] / b[2] + cam.cx, vb = cam.fy * b[1] / b[2] + cam.cy;
+        const double zm = 0.5 * (a[2] + b[2]);
+        const double shown = std::hypot(ub - ua, vb - va), full = cam.fx * (b - a).norm() / zm;
+        if (shown < 0.6 * full || shown < 4) continue;  // foreshortened: its width is not across it
+        const double um = 0.5 * (ua + ub), vm = 0.5 * (va + vb);
+        if (!inside(um, vm)) continue;
+        const double nu = -(vb - va) / shown, nv = (ub - ua) / shown;  // across the bone
+        const double limit = cam.fx * 0.4 / zm;                          // no limb is 80 cm across
+        double run[2] = {0, 0};
+        bool clipped = false;
+        for (int side = 0; side < 2; ++side) {
+          const double sgn = side ? -1.0 : 1.0;
+          double t = 0;
+          while (t < limit && inside(um + sgn * t * nu, vm + sgn * t * nv)) t += 0.5;
+          clipped = clipped || t >= limit;
+          run[side] = t;
+        }
+        if (clipped) continue;
+        const std::array<double, 4> across = {um + run[0] * nu, vm + run[0] * nv, um - run[1] * nu, vm - run[1] * nv};
+        bool merged = false;
+        for (int j = 1; j < core::kNumPosedJoints && !merged; ++j) {
+          if (j != kLimbs[l].second && shown_bone[static_cast<size_t>(j)]) merged = crosses(across, bones[static_cast<size_t>(j)]);
+        }
+        if (merged) continue;
+        widths[l].push_back((run[0] + run[1]) * zm / cam.fx);
+      }
+    }
+  }
+  for (size_t l = 0; l < std::size(kLimbs); ++l) {
+    out[l].samples = widths[l].size();
+    if (!widths[l].empty()) out[l].subject_m = cli::percentile(widths[l], 0.3);
+  }
+  return out;
+}
+
+void scale_girths(core::ModelData& m, const std::vector<LimbGirth>& girths) {
+  std::vector<double> factor(m.parents.size(), 1.0);
+  std::vector<int> child(m.parents.size(), -1);
+  for (const auto& g : girths) {
+    if (g.joint < 0 || static_cast<size_t>(g.joint) >= m.parents.size()) continue;
+    factor[static_cast<size_t>(g.joint)] = std::clamp(g.factor(), 0.7, 1.5);
+    for (const auto& [a, b] : kLimbs) {
+      if (a == g.joint) child[static_cast<size_t>(a)] = b;
+    }
+  }
+  for (size_t k = 0; k < m.num_gaussians(); ++k) {
+    const core::Vec3d p(m.position[3 * k], m.position[3 * k + 1], m.position[3 * k + 2]);
+    core::Vec3d q = core::Vec3d::Zero();
+    double wsum = 0, log_f = 0;
+    for (size_t i = 0; i < 4; ++i) {
+      const double w = m.skin_weight[4 * k + i];
+      if (w <= 0) continue;
+      const size_t j = m.skin_joint[4 * k + i];
+      core::Vec3d moved = p;
+      if (factor[j] != 1.0 && child[j] >= 0) {
+        const core::Vec3d a = joint_at(m.joint_rest, j), b = joint_at(m.joint_rest, static_cast<size_t>(child[j]));
+        const core::Vec3d axis = (b - a).normalized();
+        const core::Vec3d d = p - a;
+        const core::Vec3d on_axis = a + d.dot(axis) * axis;
+        moved = on_axis + factor[j] * (p - on_axis);
+      }
+      q += w * moved;
+      log_f += w * std::log(factor[j]);
+      wsum += w;
+    }
+    if (wsum <= 0) continue;
+    q /= wsum;
+    for (size_t a = 0; a < 3; ++a) {
+      m.position[3 * k + a] = static_cast<float>(q[a]);
+      m.log_scale[3 * k + a] += static_cast<float>(log_f / wsum);
+    }
+  }
 }
 
 core::Result<Params> initial_params(const TrainOptions& o, std::span<const float> joint_rest) {
@@ -394,7 +555,21 @@ class TrainingRun {
     if (!capture_.joint_rest.empty() && say_) say_("train: the template moved onto the capture's skeleton (skeleton.joint_rest)");
     if (!params) return params.error();
     p_ = std::move(*params);
-    if (o_.local_pose) {
+    if (!capture_.joint_rest.empty() && o_.girths_from_masks) {
+      auto girths = measure_girths(capture_, p_.model);
+      if (!girths) return girths.error();
+      std::string line = "train: limb girths from the masks (subject / template):";
+      for (const auto& g : *girths) {
+        line += g.samples ? fmt::format(" {} {:.3f}/{:.3f} m", g.name, g.subject_m, g.template_m) : fmt::format(" {} (not seen side-on)", g.name);
+      }
+      say(line);
+      scale_girths(p_.model, *girths);
+    }
+    if (o_.rigid) {
+      pose_mask_.assign(p_.model.num_components * core::kThetaSize, 0);
+      mask_w0(p_.model.mlp_w0);
+      say("train: rigid: no pose-dependent correctives (every MLP input weight held at zero)");
+    } else if (o_.local_pose) {
       pose_mask_ = local_pose_mask(p_.model);
       mask_w0(p_.model.mlp_w0);
       const size_t open = static_cast<size_t>(std::count(pose_mask_.begin(), pose_mask_.end(), uint8_t{1}));
@@ -470,7 +645,8 @@ class TrainingRun {
     r.model.notes = fmt::format("Trained by splatcast-train on {}: {} Gaussians, G = {}, B = {}, H = {}, {} nodes, {} kept rows, {} + {} iterations{}.",
                                 capture_.name, r.model.num_gaussians(), o_.components, o_.features, o_.hidden, o_.nodes,
                                 o_.keep ? std::to_string(o_.keep) : std::string("all"), o_.stage1_iterations, o_.stage2_iterations,
-                                o_.local_pose ? ", local pose inputs" : "");
+                                o_.rigid ? ", rigid (no pose-dependent correctives)" : (o_.local_pose ? ", local pose inputs" : ""));
+    if (!capture_.source.empty()) r.model.notes += " Source: " + capture_.source;
     r.seconds = seconds_since(t0_);
     if (!log_.empty()) {
       r.final_loss = log_.back().loss;
@@ -680,7 +856,12 @@ core::Result<EvalResult> evaluate(const Capture& capture, const std::filesystem:
   double decode_ms = 0;
   size_t decodes = 0;
   std::map<std::string, size_t> written;  // side-by-sides per split
-  auto view = [&](size_t c, size_t f, double& psnr_sum, double& ssim_sum, double& subject_sum, size_t& count, const char* split) -> core::Status {
+  struct Sums {
+    double psnr = 0, ssim = 0, subject_psnr = 0, subject_ssim = 0;
+    size_t views = 0;
+  };
+  Sums camera_sums, pose_sums;
+  auto view = [&](size_t c, size_t f, Sums& sums, const char* split) -> core::Status {
     const auto& cam = capture.cameras[c];
     auto gt = core::read_png(capture.image_path(cam.id, capture.frames[f].index));
     if (!gt) return gt.error();
@@ -699,11 +880,12 @@ core::Result<EvalResult> evaluate(const Capture& capture, const std::filesystem:
     core::ImageF img;
     raster.render(cloud, cam.camera, {capture.background}, img);
     const core::ImageRGB8 out = core::to_rgb8(img);
-    psnr_sum += std::min(core::psnr(*gt, out), 99.0);
-    ssim_sum += core::ssim(*gt, out);
-    subject_sum += subject_psnr(*gt, out, *mask);
-    ++count;
-    if (!out_dir.empty() && written[split] < 8 && count % 3 == 1) {
+    sums.psnr += std::min(core::psnr(*gt, out), 99.0);
+    sums.ssim += core::ssim(*gt, out);
+    sums.subject_psnr += subject_psnr(*gt, out, *mask);
+    sums.subject_ssim += core::ssim(*gt, out, &*mask);
+    ++sums.views;
+    if (!out_dir.empty() && written[split] < 8 && sums.views % 3 == 1) {
       const core::ImageRGB8 err = error_x4(*gt, out);
       const core::ImageRGB8 side = core::hstack({&*gt, &out, &err});
       if (auto s = core::write_png(out_dir / fmt::format("{}_{}_{:05d}.png", split, cam.id, capture.frames[f].index), side); !s) return s;
@@ -714,29 +896,26 @@ core::Result<EvalResult> evaluate(const Capture& capture, const std::filesystem:
   const auto train_frames = capture.training_frames();
   for (size_t c : capture.held_out_camera_list()) {
     for (size_t i = 0; i < train_frames.size(); i += static_cast<size_t>(std::max(1, stride))) {
-      if (auto s = view(c, train_frames[i], r.psnr_heldout_camera, r.ssim_heldout_camera, r.psnr_subject_camera, r.views_camera, "camera"); !s) {
-        return s.error();
-      }
+      if (auto s = view(c, train_frames[i], camera_sums, "camera"); !s) return s.error();
     }
   }
   const auto held_frames = capture.held_out_frame_list();
   for (size_t c : capture.training_cameras()) {
     for (size_t i = 0; i < held_frames.size(); i += static_cast<size_t>(std::max(1, stride / 2))) {
-      if (auto s = view(c, held_frames[i], r.psnr_heldout_pose, r.ssim_heldout_pose, r.psnr_subject_pose, r.views_pose, "pose"); !s) {
-        return s.error();
-      }
+      if (auto s = view(c, held_frames[i], pose_sums, "pose"); !s) return s.error();
     }
   }
-  if (r.views_camera) {
-    r.psnr_heldout_camera /= static_cast<double>(r.views_camera);
-    r.ssim_heldout_camera /= static_cast<double>(r.views_camera);
-    r.psnr_subject_camera /= static_cast<double>(r.views_camera);
-  }
-  if (r.views_pose) {
-    r.psnr_heldout_pose /= static_cast<double>(r.views_pose);
-    r.ssim_heldout_pose /= static_cast<double>(r.views_pose);
-    r.psnr_subject_pose /= static_cast<double>(r.views_pose);
-  }
+  auto mean = [](const Sums& s, double Sums::*field) { return s.views ? s.*field / static_cast<double>(s.views) : 0.0; };
+  r.views_camera = camera_sums.views;
+  r.psnr_heldout_camera = mean(camera_sums, &Sums::psnr);
+  r.ssim_heldout_camera = mean(camera_sums, &Sums::ssim);
+  r.psnr_subject_camera = mean(camera_sums, &Sums::subject_psnr);
+  r.ssim_subject_camera = mean(camera_sums, &Sums::subject_ssim);
+  r.views_pose = pose_sums.views;
+  r.psnr_heldout_pose = mean(pose_sums, &Sums::psnr);
+  r.ssim_heldout_pose = mean(pose_sums, &Sums::ssim);
+  r.psnr_subject_pose = mean(pose_sums, &Sums::subject_psnr);
+  r.ssim_subject_pose = mean(pose_sums, &Sums::subject_ssim);
   r.decode_ms = decodes ? decode_ms / static_cast<double>(decodes) : 0;
   return r;
 }

@@ -8,8 +8,13 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <span>
+#include <vector>
+
+#include "splatcast/core/file_io.h"
 
 namespace splatcast::train {
 
@@ -20,6 +25,37 @@ std::string av_error(int code) {
   char buf[AV_ERROR_MAX_STRING_SIZE] = {};
   av_strerror(code, buf, sizeof buf);
   return buf;
+}
+
+// JPEG's full-range ("J") YUV formats are deprecated in libswscale (it warns on every context): the
+// plain format with the full range set on the context instead.
+AVPixelFormat plain_format(AVPixelFormat f, bool& full_range) {
+  full_range = true;
+  switch (f) {
+    case AV_PIX_FMT_YUVJ420P: return AV_PIX_FMT_YUV420P;
+    case AV_PIX_FMT_YUVJ422P: return AV_PIX_FMT_YUV422P;
+    case AV_PIX_FMT_YUVJ444P: return AV_PIX_FMT_YUV444P;
+    case AV_PIX_FMT_YUVJ440P: return AV_PIX_FMT_YUV440P;
+    case AV_PIX_FMT_YUVJ411P: return AV_PIX_FMT_YUV411P;
+    default: full_range = false; return f;
+  }
+}
+
+// A YUV ↔ RGB context for `from` → `to` with the full range where a J format asked for it.
+SwsContext* rgb_context(SwsContext* cached, int w, int h, AVPixelFormat from, AVPixelFormat to) {
+  bool from_full = false, to_full = false;
+  from = plain_format(from, from_full);
+  to = plain_format(to, to_full);
+  SwsContext* c = sws_getCachedContext(cached, w, h, from, w, h, to, SWS_BILINEAR, nullptr, nullptr, nullptr);
+  if (c && (from_full || to_full)) {
+    int* inv = nullptr;
+    int* table = nullptr;
+    int src_range = 0, dst_range = 0, brightness = 0, contrast = 0, saturation = 0;
+    if (sws_getColorspaceDetails(c, &inv, &src_range, &table, &dst_range, &brightness, &contrast, &saturation) >= 0) {
+      sws_setColorspaceDetails(c, inv, from_full ? 1 : src_range, table, to_full ? 1 : dst_range, brightness, contrast, saturation);
+    }
+  }
+  return c;
 }
 }  // namespace
 
@@ -111,8 +147,7 @@ core::Result<bool> VideoReader::next(core::ImageRGB8& out) {
         return make_error("{}: frame {} is {}x{}, the video {}x{} (a size change mid-stream is not supported)", s.path, s.decoded, s.frame->width,
                           s.frame->height, s.info.width, s.info.height);
       }
-      s.sws = sws_getCachedContext(s.sws, s.frame->width, s.frame->height, static_cast<AVPixelFormat>(s.frame->format), s.frame->width,
-                                   s.frame->height, AV_PIX_FMT_RGB24, SWS_BILINEAR, nullptr, nullptr, nullptr);
+      s.sws = rgb_context(s.sws, s.frame->width, s.frame->height, static_cast<AVPixelFormat>(s.frame->format), AV_PIX_FMT_RGB24);
       if (!s.sws) return make_error("{}: frame {}: no conversion from pixel format {} to RGB", s.path, s.decoded, s.frame->format);
       // libswscale writes whole SIMD blocks: into its own aligned, padded buffer, then row by row out.
       if (!s.rgb[0]) {
@@ -157,6 +192,69 @@ core::Result<bool> VideoReader::next(core::ImageRGB8& out) {
     }
   }
   return false;
+}
+
+core::Result<core::ImageRGB8> read_image_file(const std::filesystem::path& path, std::string* codec) {
+  auto v = VideoReader::open(path);
+  if (!v) return v.error();
+  core::ImageRGB8 out;
+  auto r = v->next(out);
+  if (!r) return make_error("{}: {}", path.string(), r.message());
+  if (!*r) return make_error("{}: holds no picture", path.string());
+  if (codec) *codec = v->info().codec;
+  return out;
+}
+
+core::Status write_jpeg(const core::ImageRGB8& image, const std::filesystem::path& path, int quality) {
+  if (image.width < 1 || image.height < 1 || image.pixels.size() != static_cast<size_t>(image.width) * static_cast<size_t>(image.height) * 3) {
+    return make_error("{}: not an RGB image", path.string());
+  }
+  const AVCodec* codec = avcodec_find_encoder(AV_CODEC_ID_MJPEG);
+  if (!codec) return make_error("{}: this libavcodec has no MJPEG encoder", path.string());
+  AVCodecContext* ctx = avcodec_alloc_context3(codec);
+  AVFrame* frame = av_frame_alloc();
+  AVPacket* packet = av_packet_alloc();
+  SwsContext* sws = nullptr;
+  auto cleanup = [&] {
+    sws_freeContext(sws);
+    av_packet_free(&packet);
+    av_frame_free(&frame);
+    avcodec_free_context(&ctx);
+  };
+  auto fail = [&](const std::string& what, int code) {
+    cleanup();
+    return make_error("{}: {}: {}", path.string(), what, av_error(code));
+  };
+  if (!ctx || !frame || !packet) {
+    cleanup();
+    return make_error("{}: out of memory", path.string());
+  }
+  ctx->width = image.width;
+  ctx->height = image.height;
+  ctx->pix_fmt = AV_PIX_FMT_YUVJ420P;
+  ctx->time_base = AVRational{1, 25};
+  ctx->flags |= AV_CODEC_FLAG_QSCALE;
+  ctx->global_quality = FF_QP2LAMBDA * std::clamp(quality, 1, 31);
+  if (int e = avcodec_open2(ctx, codec, nullptr); e < 0) return fail("cannot open the MJPEG encoder", e);
+  frame->format = ctx->pix_fmt;
+  frame->width = image.width;
+  frame->height = image.height;
+  frame->quality = ctx->global_quality;
+  if (int e = av_frame_get_buffer(frame, 0); e < 0) return fail("cannot allocate a frame", e);
+  sws = rgb_context(nullptr, image.width, image.height, AV_PIX_FMT_RGB24, AV_PIX_FMT_YUVJ420P);
+  if (!sws) {
+    cleanup();
+    return make_error("{}: no RGB to YUV conversion", path.string());
+  }
+  const uint8_t* src[1] = {image.pixels.data()};
+  const int src_stride[1] = {3 * image.width};
+  sws_scale(sws, src, src_stride, 0, image.height, frame->data, frame->linesize);
+  if (int e = avcodec_send_frame(ctx, frame); e < 0) return fail("encoding", e);
+  if (int e = avcodec_receive_packet(ctx, packet); e < 0) return fail("encoding", e);
+  const auto bytes = std::as_bytes(std::span(packet->data, static_cast<size_t>(packet->size)));
+  const std::vector<std::byte> copy(bytes.begin(), bytes.end());
+  cleanup();
+  return core::write_file_atomic(path, copy, "JPEG");
 }
 
 }  // namespace splatcast::train

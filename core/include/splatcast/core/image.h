@@ -35,8 +35,9 @@ Result<ImageRGB8> read_png(const std::filesystem::path& path);
 
 /// PSNR in dB over all channels of two same-sized 8-bit images (infinity when identical).
 double psnr(const ImageRGB8& a, const ImageRGB8& b);
-/// Mean SSIM (11x11 Gaussian window, sigma 1.5, K1 0.01, K2 0.03) averaged over the channels.
-double ssim(const ImageRGB8& a, const ImageRGB8& b);
+/// Mean SSIM (11x11 Gaussian window, sigma 1.5, K1 0.01, K2 0.03) averaged over the channels; with
+/// a `mask` of the same size, the mean of the SSIM map over its pixels above 127 only (0 when none).
+double ssim(const ImageRGB8& a, const ImageRGB8& b, const ImageRGB8* mask = nullptr);
 
 /// Side-by-side composite of images with equal heights (for reports).
 ImageRGB8 hstack(const std::vector<const ImageRGB8*>& images);

@@ -17,9 +17,15 @@ namespace splatcast::server {
 
 class LocalConnection;
 
+/// A motion made ready to stand beside others in a demo room: turned about the vertical so that
+/// its mean heading (the pelvis' forward direction, averaged over the frames) faces +Z, the
+/// clients' front, and moved so that its mean root position on the floor is (x, 0).
+core::PoseSequence place_demo_motion(core::PoseSequence motion, float x);
+
 class DemoPublisher {
  public:
-  DemoPublisher(Hub& hub, std::string room, std::string avatar_id, core::PoseSequence motion, double rate_hz);
+  /// `identity` names the participant (one per demo avatar in a room).
+  DemoPublisher(Hub& hub, std::string room, std::string avatar_id, core::PoseSequence motion, double rate_hz, std::string identity = "demo");
   ~DemoPublisher();
   DemoPublisher(const DemoPublisher&) = delete;
   DemoPublisher& operator=(const DemoPublisher&) = delete;
@@ -32,7 +38,7 @@ class DemoPublisher {
   void run();
 
   Hub& hub_;
-  std::string room_, avatar_id_;
+  std::string room_, avatar_id_, identity_;
   core::PoseSequence motion_;
   double rate_hz_;
   std::shared_ptr<LocalConnection> sink_;

@@ -20,6 +20,8 @@ namespace splatcast::train {
 /// A recording's world (calibrations are Z up: Qualisys, EasyMocap) turned into ours (+Y up):
 /// (x, y, z) → (x, z, −y).
 core::Mat3d z_up_to_y_up();
+/// A camera of the file's world seen from ours: x_cam = R·x_file + t = (R·to_oursᵀ)·x_ours + t.
+core::Camera camera_in_our_world(const core::Camera& camera, const core::Mat3d& to_ours);
 
 struct BoneLength {
   std::string name;       // "upper arm", "thigh", … (left and right pooled)
@@ -81,14 +83,27 @@ struct FittedCaptureOptions {
   std::vector<std::string> held_out_cameras;
   int held_out_frames = 0;                 // the last N frames
   double mask_margin = 0.15;               // of the fitted body's box, around it
+  // Multi-view agreement of the masks (a visual hull): voxels of the fitted body's 3D box, grown by
+  // `hull_margin_m`, that every view seeing them but `hull_misses` has inside its mask; each
+  // view's mask keeps only the pixels near the hull's projection. Someone else inside a view's box
+  // stands at another depth and falls outside the other views' masks there.
+  bool hull = true;
+  double hull_voxel_m = 0.02, hull_margin_m = 0.25;
+  int hull_misses = 1;
+};
+
+struct FittedCapture {
+  Capture capture;
+  std::vector<double> hull_removed;  // per camera: the share of the person mask (inside the box) the hull cut away
 };
 
 /// Writes the capture the trainer reads (DESIGN §8, version 2): the recording's cameras in our
 /// world, each frame's fitted pose, the subject's skeleton, and per camera and frame the image
 /// composited on white by its mask and the mask — MediaPipe's segmentation of the tracked person
 /// (person/<camera>/<frame>.png), cleared outside the fitted body's projected box grown by
-/// `mask_margin` (someone else in the picture does not enter it). Temporary folder, then renamed.
-core::Result<Capture> write_fitted_capture(const Recording& recording, const BodyFit& fit, const SubjectSkeleton& skeleton, const core::Mat3d& to_ours,
+/// `mask_margin` and cut to the multi-view hull (someone else in the picture does not enter it).
+/// Temporary folder, then renamed.
+core::Result<FittedCapture> write_fitted_capture(const Recording& recording, const BodyFit& fit, const SubjectSkeleton& skeleton, const core::Mat3d& to_ours,
                                            const FittedCaptureOptions& options);
 
 }  // namespace splatcast::train

@@ -36,6 +36,7 @@ struct CaptureFrame {
 struct Capture {
   std::filesystem::path dir;
   std::string name;
+  std::string source;  // the recording's origin and licence (optional; the trained model's notes quote it)
   std::array<float, 3> background = {1, 1, 1};
   std::vector<CaptureCamera> cameras;
   std::vector<CaptureFrame> frames;

@@ -41,6 +41,7 @@ struct ImportOptions {
   std::map<std::string, int> offsets;  // camera → its frame that shows the clock's frame 0
   int max_size_difference = 16;      // pixels a video may lack against its calibration (codec padding)
   std::string name;                  // the recording's name (default: the output folder's)
+  std::string source;                // its origin and licence, carried into captures and models' provenance
 };
 
 struct ImportedCamera {
@@ -121,6 +122,7 @@ struct RecordingCamera {
 struct Recording {
   std::filesystem::path dir;
   std::string name;
+  std::string source;  // where the recording comes from and its licence (free text, may be empty)
   double fps = 0;
   std::vector<RecordingCamera> cameras;
   std::vector<int> frames;

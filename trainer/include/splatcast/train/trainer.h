@@ -27,6 +27,13 @@ struct TrainOptions {
   // dense). The default since issue 24 (it gained 1.5 dB on held-out poses of the studio capture);
   // off (`--global-pose`): every component sees the whole 63-D pose, as DESIGN §4 first had it.
   bool local_pose = true;
+  // No pose-dependent correctives (`--rigid`, the baseline of issue 24): every W0 entry is held at
+  // zero, so the MLP features, the blendshapes and the node correctives are the same in every pose —
+  // the rigid skinned Gaussians on a learned canonical shape. The file format is unchanged.
+  bool rigid = false;
+  // With a capture skeleton (a real subject): the template's eight limbs made as thick as the
+  // masks show them (measure_girths, scale_girths). Off: girth scaled with the body only.
+  bool girths_from_masks = true;
   double lambda_corrective = 1.0;   // weight of 0.02‖δq‖₁ + ‖δlog_s‖₁ + 0.002‖δc‖₁ (mean over Gaussians), stage 1
   double lambda_scale = 0.01;       // penalty on scales above max_scale
   double max_scale = 0.05;          // metres
@@ -64,6 +71,26 @@ core::Result<Params> initial_params(const TrainOptions& options, std::span<const
 /// scaled with the body elsewhere; its size scales with the body.
 void retarget_template(core::ModelData& model, std::span<const float> joint_rest);
 
+/// One limb's thickness: the subject's silhouette width across the bone's middle in the capture's
+/// masks (a roughly round limb shows its diameter from any side), against the template's.
+struct LimbGirth {
+  int joint = 0;              // the bone's parent joint (16/17 upper arms, 18/19 forearms, 1/2 thighs, 4/5 shins)
+  std::string name;
+  double subject_m = 0;       // the 30th percentile over views and frames (what still merged with another part only widens it)
+  double template_m = 0;      // the template's: twice the 80th percentile of its Gaussians' distances from the bone
+  size_t samples = 0;         // views where the bone is seen side-on (at least 60 % of its length), its middle is in the
+                              // mask and the run across it crosses no other bone (not an arm against the torso)
+  double factor() const { return samples && template_m > 0 ? subject_m / template_m : 1.0; }
+};
+
+/// The eight limbs' girths of `model` (a template on the capture's skeleton) against the capture's
+/// masks, over its training cameras and every `frame_stride`-th training frame.
+core::Result<std::vector<LimbGirth>> measure_girths(const Capture& capture, const core::ModelData& model, int frame_stride = 4);
+
+/// Scales each limb's Gaussians radially about its bone by its factor (clamped to [0.7, 1.5]),
+/// blended by their skinning weights, so joints stay continuous; sizes follow.
+void scale_girths(core::ModelData& model, const std::vector<LimbGirth>& girths);
+
 struct TrainResult {
   core::ModelData model;     // f32, ready to export (opacity filled in)
   double seconds = 0;
@@ -78,6 +105,7 @@ struct EvalResult {
   double psnr_heldout_camera = 0, ssim_heldout_camera = 0;
   double psnr_heldout_pose = 0, ssim_heldout_pose = 0;
   double psnr_subject_camera = 0, psnr_subject_pose = 0;  // over the mask's pixels only
+  double ssim_subject_camera = 0, ssim_subject_pose = 0;  // the SSIM map's mean over the mask's pixels
   size_t views_camera = 0, views_pose = 0;
   size_t empty_views = 0;  // ground truth without the subject in view: not counted
   double decode_ms = 0;  // mean CPU-reference decode time of the model per frame

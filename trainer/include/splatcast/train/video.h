@@ -47,4 +47,12 @@ class VideoReader {
   std::unique_ptr<State> state_;
 };
 
+/// One picture file (PNG, JPEG, anything libavformat's image reader opens) as RGB8; `codec`
+/// (optional) gets libav's name for it ("png", "mjpeg", …). Errors name the file.
+core::Result<core::ImageRGB8> read_image_file(const std::filesystem::path& path, std::string* codec = nullptr);
+
+/// Writes `image` as a baseline JPEG (libavcodec's MJPEG encoder, 4:2:0) at `quality` 1..31
+/// (libav's qscale: lower is better). For datasets in layouts that keep JPEGs (the tests' EasyMocap fixture).
+core::Status write_jpeg(const core::ImageRGB8& image, const std::filesystem::path& path, int quality = 2);
+
 }  // namespace splatcast::train
