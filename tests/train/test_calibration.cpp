@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "core/test_support.h"
+#include "train/opencv_yml.h"
 #include "splatcast/train/calibration.h"
 
 using namespace splatcast;
@@ -170,14 +171,7 @@ TEST(Calibration, RefusalsNameTheCameraAndTheAttribute) {
 
 namespace {
 
-std::string yml_matrix(const std::string& key, int rows, int cols, const std::vector<double>& data) {
-  std::string s = key + ": !!opencv-matrix\n   rows: " + std::to_string(rows) + "\n   cols: " + std::to_string(cols) + "\n   dt: d\n   data: [ ";
-  for (size_t i = 0; i < data.size(); ++i) {
-    s += fmt::format("{:.17g}", data[i]);
-    s += i + 1 < data.size() ? (i % 4 == 3 ? ",\n       " : ", ") : " ]\n";
-  }
-  return s;
-}
+using test::yml_matrix;
 
 }  // namespace
 

@@ -12,6 +12,7 @@
 #include <random>
 
 #include "core/test_support.h"
+#include "train/opencv_yml.h"
 #include "splatcast/core/skeleton.h"
 #include "splatcast/train/body_fit.h"
 #include "splatcast/train/calibration.h"
@@ -28,11 +29,7 @@ namespace {
 
 constexpr int kFrames = 5, kWidth = 96, kHeight = 128;
 
-std::string yml_matrix(const std::string& key, int rows, int cols, const std::vector<double>& data) {
-  std::string s = key + ": !!opencv-matrix\n   rows: " + std::to_string(rows) + "\n   cols: " + std::to_string(cols) + "\n   dt: d\n   data: [ ";
-  for (size_t i = 0; i < data.size(); ++i) s += fmt::format("{:.17g}{}", data[i], i + 1 < data.size() ? ", " : " ]\n");
-  return s;
-}
+using test::yml_matrix;
 
 std::string list(const double* v, size_t n) {
   std::string s = "[[";

@@ -100,6 +100,18 @@ Mat3d z_up_to_y_up() {
   return r;
 }
 
+double leg_length(std::span<const float> r) {
+  const auto at = [&](size_t j) { return Vec3d(r[3 * j], r[3 * j + 1], r[3 * j + 2]); };
+  return (at(1) - at(4)).norm() + (at(4) - at(7)).norm();
+}
+
+void stand_on_floor(std::span<float> r, double scale) {
+  const std::vector<float> standard = core::standard_rest_joints();
+  const auto foot = [](std::span<const float> joints) { return std::min(joints[3 * 10 + 1], joints[3 * 11 + 1]); };
+  const double lift = foot(standard) * scale - foot(r);
+  for (size_t j = 0; j < r.size() / 3; ++j) r[3 * j + 1] = static_cast<float>(r[3 * j + 1] + lift);
+}
+
 core::Camera camera_in_our_world(const core::Camera& camera, const Mat3d& to_ours) {
   Mat3d r;
   for (int i = 0; i < 3; ++i) {
@@ -198,10 +210,7 @@ core::Result<SubjectSkeleton> fit_skeleton(const Triangulation& t, const Mat3d& 
       move_subtree(r, c, joint(r, a) + limbs[b].median_m * dir - joint(r, c));
     }
   }
-  // The feet back on the floor: the lowest foot joint where the template's was.
-  const std::vector<float> standard = core::standard_rest_joints();
-  const double lift = std::min(joint(standard, 10)[1], joint(standard, 11)[1]) * s.scale - std::min(joint(r, 10)[1], joint(r, 11)[1]);
-  for (int j = 0; j < core::kNumJoints; ++j) set_joint(r, j, joint(r, j) + Vec3d(0, lift, 0));
+  stand_on_floor(r, s.scale);  // the feet back on the floor
   s.joint_rest = std::move(r);
   s.bones = limbs;
   s.bones.push_back(*torso_b);
@@ -385,12 +394,17 @@ Hull carve_hull(const std::vector<const core::Camera*>& cams, const std::vector<
   return h;
 }
 
-// Whether the ray through pixel (u, v) of `cam` meets the hull: marched through the hull's box at
-// half a voxel.
-bool ray_meets(const core::Camera& cam, int u, int v, const Hull& h) {
+// Where a camera is in the world: −Rᵀt.
+Vec3d camera_centre(const core::Camera& cam) {
   const auto& r = cam.rotation;
   const auto& t = cam.translation;
-  const Vec3d centre(-(r[0] * t[0] + r[3] * t[1] + r[6] * t[2]), -(r[1] * t[0] + r[4] * t[1] + r[7] * t[2]), -(r[2] * t[0] + r[5] * t[1] + r[8] * t[2]));
+  return Vec3d(-(r[0] * t[0] + r[3] * t[1] + r[6] * t[2]), -(r[1] * t[0] + r[4] * t[1] + r[7] * t[2]), -(r[2] * t[0] + r[5] * t[1] + r[8] * t[2]));
+}
+
+// Whether the ray through pixel (u, v) of `cam` (at `centre`) meets the hull: marched through the
+// hull's box at half a voxel.
+bool ray_meets(const core::Camera& cam, const Vec3d& centre, int u, int v, const Hull& h) {
+  const auto& r = cam.rotation;
   const double x = (u + 0.5 - cam.cx) / cam.fx, y = (v + 0.5 - cam.cy) / cam.fy;
   const Vec3d dir = Vec3d(r[0] * x + r[3] * y + r[6], r[1] * x + r[4] * y + r[7], r[2] * x + r[5] * y + r[8]).normalized();
   double t0 = 0, t1 = 1e9;
@@ -506,12 +520,13 @@ core::Result<FittedCapture> write_fitted_capture(const Recording& rec, const Bod
     }
     for (size_t ci = 0; ci < rec.cameras.size(); ++ci) {
       const auto& rc = rec.cameras[ci];
+      const Vec3d centre = camera_centre(rc.camera);
       core::ImageRGB8 composite = images[ci], cleaned = masks[ci];
       for (size_t px = 0; px < cleaned.pixels.size() / 3; ++px) {
         const size_t p = 3 * px;
         uint8_t a = masks[ci].pixels[p];
         if (a > 127) in_box[ci] += 1;
-        if (a > 0 && hull && !ray_meets(rc.camera, static_cast<int>(px % static_cast<size_t>(cleaned.width)), static_cast<int>(px / static_cast<size_t>(cleaned.width)), *hull)) {
+        if (a > 0 && hull && !ray_meets(rc.camera, centre, static_cast<int>(px % static_cast<size_t>(cleaned.width)), static_cast<int>(px / static_cast<size_t>(cleaned.width)), *hull)) {
           if (a > 127) cut[ci] += 1;
           a = 0;
         }

@@ -393,15 +393,7 @@ core::Result<EasyMocapReport> import_easymocap(const EasyMocapOptions& o, const 
         body22[static_cast<size_t>(3 * j + k)] = body22[static_cast<size_t>(3 * parent + k)] + static_cast<float>(cli::percentile(offsets[static_cast<size_t>(3 * j + k)], 0.5));
       }
     }
-    // On the floor: the lowest foot joint where the built-in skeleton's is, scaled by the legs.
-    auto y = [](const std::vector<float>& r, int j) { return static_cast<double>(r[static_cast<size_t>(3 * j + 1)]); };
-    auto leg = [](const std::vector<float>& r) {
-      auto at = [&](int j) { return Vec3d(r[static_cast<size_t>(3 * j)], r[static_cast<size_t>(3 * j + 1)], r[static_cast<size_t>(3 * j + 2)]); };
-      return (at(1) - at(4)).norm() + (at(4) - at(7)).norm();
-    };
-    const double scale = leg(body22) / leg(standard);
-    const double lift = std::min(y(standard, 10), y(standard, 11)) * scale - std::min(y(body22, 10), y(body22, 11));
-    for (int j = 0; j < kBodyJoints; ++j) body22[static_cast<size_t>(3 * j + 1)] += static_cast<float>(lift);
+    stand_on_floor(body22, leg_length(body22) / leg_length(standard));  // scaled by the legs
     joint_rest = complete_rest_skeleton(body22);
     report.measured_skeleton = true;
     if (with_joints < body.size()) report.warnings.push_back(fmt::format("{} of {} frames give joints: the skeleton is measured on those", with_joints, body.size()));

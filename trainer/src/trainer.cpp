@@ -23,6 +23,7 @@
 #include "splatcast/core/pruning.h"
 #include "splatcast/core/rasterizer.h"
 #include "splatcast/core/skeleton.h"
+#include "splatcast/train/body_fit.h"
 #include "splatcast/train/figures.h"
 #include "splatcast/train/loss.h"
 
@@ -94,9 +95,8 @@ void retarget_template(core::ModelData& m, std::span<const float> to) {
     ++children[p];
     child[p] = static_cast<int>(j);
   }
-  const double leg0 = (at(from, 1) - at(from, 4)).norm() + (at(from, 4) - at(from, 7)).norm();
-  const double leg = (at(to, 1) - at(to, 4)).norm() + (at(to, 4) - at(to, 7)).norm();
-  const double s = J > 7 && leg0 > 0 ? leg / leg0 : 1.0;
+  const double leg0 = J > 7 ? leg_length(from) : 0.0;
+  const double s = leg0 > 0 ? leg_length(to) / leg0 : 1.0;
   const auto moved = [&](size_t j, const core::Vec3d& p) -> core::Vec3d {
     const core::Vec3d d = p - at(from, j);
     if (children[j] == 1) {
@@ -207,11 +207,12 @@ core::Result<std::vector<LimbGirth>> measure_girths(const Capture& capture, cons
         return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0));
       };
       for (size_t l = 0; l < std::size(kLimbs); ++l) {
+        // The limb is the bone from its child's parent: projected above with the others.
+        const auto limb = static_cast<size_t>(kLimbs[l].second);
+        if (!shown_bone[limb]) continue;
         const core::Vec3d& a = cam_joint[static_cast<size_t>(kLimbs[l].first)];
-        const core::Vec3d& b = cam_joint[static_cast<size_t>(kLimbs[l].second)];
-        if (a[2] < 0.1 || b[2] < 0.1) continue;
-        const double ua = cam.fx * a[0] / a[2] + cam.cx, va = cam.fy * a[1] / a[2] + cam.cy;
-        const double ub = cam.fx * b[0] / b[2] + cam.cx, vb = cam.fy * b[1] / b[2] + cam.cy;
+        const core::Vec3d& b = cam_joint[limb];
+        const auto [ua, va, ub, vb] = bones[limb];
         const double zm = 0.5 * (a[2] + b[2]);
         const double shown = std::hypot(ub - ua, vb - va), full = cam.fx * (b - a).norm() / zm;
         if (shown < 0.6 * full || shown < 4) continue;  // foreshortened: its width is not across it

@@ -20,6 +20,12 @@ namespace splatcast::train {
 /// A recording's world (calibrations are Z up: Qualisys, EasyMocap) turned into ours (+Y up):
 /// (x, y, z) → (x, z, −y).
 core::Mat3d z_up_to_y_up();
+/// The left leg's length, hip to knee to ankle, of a rest skeleton ([J, 3] metres, J ≥ 8): the
+/// measure a subject's skeleton is scaled by.
+double leg_length(std::span<const float> joint_rest);
+/// Moves a rest skeleton ([J, 3], J ≥ 12) up or down so that its lowest foot joint stands where the
+/// built-in skeleton's does, scaled by `scale`.
+void stand_on_floor(std::span<float> joint_rest, double scale);
 /// A camera of the file's world seen from ours: x_cam = R·x_file + t = (R·to_oursᵀ)·x_ours + t.
 core::Camera camera_in_our_world(const core::Camera& camera, const core::Mat3d& to_ours);
 
