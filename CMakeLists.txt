@@ -20,7 +20,12 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SplatcastWarnings)
 
 if(SPLATCAST_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # Without UBSan's vptr check: to read an object's type it first tests the vtable's memory by
+  # writing it into a pipe, and in a process out of descriptors (the server at its limit, which
+  # test_reliability and the soak bring it to on purpose) pipe() fails and a sound object is
+  # reported as having an "invalid vptr" (seen in CI on Beast's ping operation). ASan still sees
+  # every use of freed or foreign memory that the vptr check would.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
   # The I/O code (Boost.Beast/Asio, gRPC, protobuf and JSON templates: server, network client,
   # programs, CLI, protocol, the VMC receiver, the trainer's readers and the test programs) is

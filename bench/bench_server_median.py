@@ -1,5 +1,6 @@
 """The median over bench_server.sh's rounds, per workload and phase, as one table."""
 import json
+import os
 import statistics
 import sys
 
@@ -20,9 +21,12 @@ def med(values):
 
 
 rows = []
-for name, label in [("broadcast", "Splatcast broadcast, batches on"), ("broadcast-nobatch", "Splatcast broadcast, batches off"),
-                    ("nats", "nats-server (yardstick)"), ("rooms", "Splatcast rooms x 4, batches on"),
+for name, label in [("base-broadcast", "baseline server: broadcast, batches on"), ("broadcast", "Splatcast broadcast, batches on"),
+                    ("broadcast-nobatch", "Splatcast broadcast, batches off"), ("nats", "nats-server (yardstick)"),
+                    ("base-rooms", "baseline server: rooms x 4, batches on"), ("rooms", "Splatcast rooms x 4, batches on"),
                     ("rooms-nobatch", "Splatcast rooms x 4, batches off"), ("mixed", "Splatcast mixed")]:
+    if not os.path.exists(f"{work}/{name}-1.json"):
+        continue  # a workload this run left out
     rounds = load(name)
     for i, phase in enumerate(rounds[0]):
         ps = [r[i] for r in rounds]

@@ -4,7 +4,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(NATS REQUIRED IMPORTED_TARGET libnats)
 add_compile_options(${SPLATCAST_SANITIZE_IO_OPTIONS})
 add_library(splatcast_server STATIC src/hub.cpp src/avatar_store.cpp src/metrics.cpp src/demo_publisher.cpp src/local_connection.cpp src/static_files.cpp src/tcp_probe.cpp
-                                    src/http_server.cpp src/grpc_server.cpp src/nats_bus.cpp)
+                                    src/http_server.cpp src/ws_session.cpp src/grpc_server.cpp src/nats_bus.cpp)
 target_include_directories(splatcast_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(splatcast_server PUBLIC splatcast::protocol Boost::headers spdlog::spdlog
                       PRIVATE splatcast::proto_grpc gRPC::grpc++_reflection PkgConfig::NATS splatcast::warnings)

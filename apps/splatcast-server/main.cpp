@@ -92,7 +92,8 @@ usage: splatcast-server [flags]
                           address may hold; past it, its oldest idle one is closed (default 64;
                           0: no cap). Out of descriptors, the oldest idle connections of all
                           peers are closed first and accept() backs off (10 ms to 1 s)
-  --threads N             I/O threads (default: the number of cores)
+  --threads N             I/O threads (default: the number of cores); each HTTP/WebSocket
+                          connection stays on one of them, dealt round robin
   --port-file FILE        write {"http_port": .., "grpc_port": ..} once listening (for scripts)
   --config FILE           JSON object of these flags ({"http-port": 8080, ...}); flags win
   --log-level LEVEL       trace, debug, info, warn, error (default info)
@@ -350,7 +351,13 @@ int run(int argc, char** argv) {
     }
   }
   server::ServerState state;
-  asio::io_context io(threads);
+  // One I/O context per thread, each run by that thread alone: `io` (the main thread: the
+  // acceptor, timers, signals, and its share of the connections) and threads - 1 more for
+  // connections only. A connection lives on one of them, so its handlers need no strand and the
+  // fan-out wakes each thread's connections at once (WakeGroup).
+  asio::io_context io(1);
+  std::vector<std::unique_ptr<asio::io_context>> more_contexts;
+  for (int i = 1; i < threads; ++i) more_contexts.push_back(std::make_unique<asio::io_context>(1));
 
   server::HttpOptions http_options;
   http_options.bind = bind;
@@ -361,6 +368,8 @@ int run(int argc, char** argv) {
   http_options.ws_send_buffer_bytes = send_buffer;
   http_options.max_idle_per_peer = max_idle_per_peer;
   http_options.public_metrics = public_metrics;
+  http_options.session_contexts.push_back(&io);
+  for (auto& c : more_contexts) http_options.session_contexts.push_back(c.get());
   auto http = server::HttpServer::start(io, hub, state, http_options);
   if (!http) {
     spdlog::error("{}", http.message());
@@ -468,13 +477,19 @@ int run(int argc, char** argv) {
       }
       (*grpc)->shutdown(std::chrono::milliseconds(1000));
       spdlog::info("drained ({} connections left); exiting", hub.connection_count());
+      for (auto& c : more_contexts) c->stop();
       io.stop();
     });
   });
 
   std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i) pool.emplace_back([&] { io.run(); });
+  std::vector<asio::executor_work_guard<asio::io_context::executor_type>> keep_running;
+  for (auto& c : more_contexts) {
+    keep_running.push_back(asio::make_work_guard(*c));  // idle until its first connection
+    pool.emplace_back([&context = *c] { context.run(); });
+  }
   io.run();
+  for (auto& c : more_contexts) c->stop();
   for (auto& t : pool) t.join();
   if (drainer.joinable()) drainer.join();
   {

@@ -36,7 +36,8 @@ void Outbox::push_final(SharedMessage message) {
 Outbox::Push Outbox::push_frame(uint32_t stream_id, SharedMessage message) {
   std::lock_guard lock(mu_);
   if (final_) return Push::kAppended;
-  for (auto& slot : frames_) {
+  for (size_t i = 0; i < frames_.size(); ++i) {
+    Slot& slot = frames_[i];
     if (slot.stream_id == stream_id) {
       if (slot.message->counters) slot.message->counters->superseded.fetch_add(1, std::memory_order_relaxed);
       slot.message = std::move(message);
@@ -51,8 +52,7 @@ Outbox::Push Outbox::push_frame(uint32_t stream_id, SharedMessage message) {
 
 void Outbox::drop_stream(uint32_t stream_id) {
   std::lock_guard lock(mu_);
-  frames_.erase(std::remove_if(frames_.begin(), frames_.end(), [&](const Slot& s) { return s.stream_id == stream_id; }),
-                frames_.end());
+  frames_.erase_if([&](const Slot& s) { return s.stream_id == stream_id; });
 }
 
 SharedMessage Outbox::pop(Clock::time_point now) {

@@ -21,6 +21,29 @@ SharedMessage error_message(const Refusal& refusal) {
 
 }  // namespace
 
+void WakeGroup::add(const std::shared_ptr<Connection>& c) {
+  bool first = false;
+  {
+    std::lock_guard lock(mu_);
+    pending_.push_back(c);
+    first = !scheduled_;
+    scheduled_ = true;
+  }
+  if (first) schedule();
+}
+
+void WakeGroup::run() {
+  {
+    std::lock_guard lock(mu_);
+    running_.swap(pending_);
+    scheduled_ = false;
+  }
+  for (const auto& weak : running_) {
+    if (auto c = weak.lock()) c->wake_here();
+  }
+  running_.clear();  // the capacity stays for the next run
+}
+
 Connection::Connection(std::string transport, std::string peer, std::optional<TokenClaims> claims, const HubLimits& limits)
     : transport_(std::move(transport)),
       peer_(std::move(peer)),
@@ -418,7 +441,13 @@ void Hub::on_bus_frame(const std::string& room_name, const SharedMessage& frame)
         continue;
       }
       switch (c.outbox().push_frame(stream, frame)) {
-        case Outbox::Push::kQueued: c.wake(); break;
+        case Outbox::Push::kQueued:
+          if (const auto& group = c.wake_group()) {
+            group->add(member.connection);
+          } else {
+            c.wake();
+          }
+          break;
         case Outbox::Push::kReplaced: metrics_.frames_dropped.fetch_add(1, std::memory_order_relaxed); break;
         case Outbox::Push::kAppended:
         case Outbox::Push::kOverflow: break;

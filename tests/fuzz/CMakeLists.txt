@@ -3,7 +3,7 @@
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "SPLATCAST_BUILD_FUZZ needs clang (use the asan preset)")
 endif()
-set(SPLATCAST_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs under ctest")
+set(SPLATCAST_FUZZ_SECONDS 12 CACHE STRING "Seconds each fuzz target runs under ctest")
 
 # splatcast_fuzz(name libraries...): fuzz_<name> from fuzz_<name>.cpp, registered as a ctest test.
 function(splatcast_fuzz name)

@@ -188,6 +188,13 @@ class ServerProcess {
   /// SIGKILL: a node that dies without a word.
   void kill_now() { child_->kill_now(); }
   std::string log() const { return child_->log(); }
+  /// The last `n` characters of the log (where a crash report ends up).
+  std::string log_tail(size_t n = 6000) const {
+    const std::string all = log();
+    return all.size() > n ? all.substr(all.size() - n) : all;
+  }
+  /// The exit status once it has exited (128 + signal when killed), else -1; does not wait.
+  int poll() { return child_->poll(); }
   bool log_contains(const std::string& text, std::chrono::milliseconds timeout = std::chrono::seconds(5)) const {
     return child_->log_contains(text, timeout);
   }

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <limits>
 
 #include "core/test_support.h"
@@ -11,6 +13,33 @@
 #include "splatcast/server/http_server.h"
 #include "splatcast/protocol/protocol.h"
 #include "splatcast/protocol/token.h"
+
+// Heap allocations counted on the threads that ask (the fan-out test below). A sanitizer build
+// keeps its own operator new, so there the test is skipped.
+#if defined(__SANITIZE_ADDRESS__)
+#define SPLATCAST_COUNTS_ALLOCATIONS 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SPLATCAST_COUNTS_ALLOCATIONS 0
+#endif
+#endif
+#ifndef SPLATCAST_COUNTS_ALLOCATIONS
+#define SPLATCAST_COUNTS_ALLOCATIONS 1
+#endif
+
+namespace {
+thread_local bool t_counting = false;
+thread_local uint64_t t_allocations = 0;
+}  // namespace
+
+#if SPLATCAST_COUNTS_ALLOCATIONS
+void* operator new(size_t size) {
+  if (t_counting) ++t_allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+// (The library's operator delete frees with free(), which matches.)
+#endif
 
 namespace splatcast::server {
 namespace {
@@ -237,6 +266,31 @@ TEST(Outbox, LatestWinsPerStreamAndControlFirst) {
   EXPECT_FALSE(box.pop(t));
 }
 
+// The outbox's queue: first in, first out across its wrap and its growth; erase_if keeps order.
+TEST(Outbox, RingQueueKeepsOrderAcrossWrapGrowthAndErase) {
+  protocol::RingQueue<int> q;
+  int next_in = 0, next_out = 0;
+  for (int round = 0; round < 50; ++round) {
+    for (int k = 0; k < round % 7 + 1; ++k) q.push_back(next_in++);  // grows to 8, wraps often
+    for (int k = 0; k < round % 5 + 1 && !q.empty(); ++k) {
+      ASSERT_EQ(q.front(), next_out++);
+      q.pop_front();
+    }
+    ASSERT_EQ(q.size(), static_cast<size_t>(next_in - next_out));
+  }
+  q.erase_if([](int v) { return v % 2 == 0; });
+  int previous = -1;
+  for (size_t i = 0; i < q.size(); ++i) {
+    EXPECT_EQ(q[i] % 2, 1);
+    EXPECT_GT(q[i], previous);
+    previous = q[i];
+  }
+  q.clear();
+  EXPECT_TRUE(q.empty());
+  q.push_back(7);
+  EXPECT_EQ(q.front(), 7);
+}
+
 TEST(Outbox, StallAndControlBound) {
   Outbox box(300);
   const auto t = Clock::now();
@@ -257,7 +311,9 @@ class FakeConnection final : public Connection {
  public:
   FakeConnection(std::optional<TokenClaims> c, const HubLimits& limits) : Connection("test", "fake", std::move(c), limits) {}
   void wake() override { ++wakes; }
+  void wake_here() override { ++wakes_here; }
   void abort() override { aborted = true; }
+  void join_group(std::shared_ptr<WakeGroup> g) { set_wake_group(std::move(g)); }
   // Everything queued, as if written.
   std::vector<proto::ServerMessage> drain(Metrics& metrics) {
     std::vector<proto::ServerMessage> out;
@@ -267,8 +323,17 @@ class FakeConnection final : public Connection {
     }
     return out;
   }
-  int wakes = 0;
+  int wakes = 0, wakes_here = 0;
   bool aborted = false;
+};
+
+// A wake group whose runs the test makes, on its own thread.
+class CountingWakeGroup final : public WakeGroup {
+ public:
+  int scheduled = 0;
+
+ protected:
+  void schedule() override { ++scheduled; }
 };
 
 class HubTest : public ::testing::Test {
@@ -411,6 +476,89 @@ TEST_F(HubTest, StalledSubscriberIsDisconnected) {
   EXPECT_TRUE(stuck->aborted);
   EXPECT_EQ(metrics_.slow_disconnects.load(), 1u);
   EXPECT_EQ(hub.participant_count(), 1);
+}
+
+// One frame to N subscribers costs the same heap allocations as to one: the frame is decoded and
+// encoded once, and what each subscriber gets (a slot in its outbox, a wake) takes no memory of
+// its own once the queues have grown to their working size.
+TEST_F(HubTest, AFrameToManySubscribersAllocatesNothingPerSubscriber) {
+  if (!SPLATCAST_COUNTS_ALLOCATIONS) GTEST_SKIP() << "the sanitizer build has its own operator new";
+  auto allocations_per_frame = [&](const std::string& room, int subscribers) {
+    auto pub = connect();
+    join(pub, room, true);
+    std::vector<std::shared_ptr<FakeConnection>> subs;
+    for (int i = 0; i < subscribers; ++i) {
+      subs.push_back(connect());
+      join(subs.back(), room, false);
+    }
+    auto drain_all = [&] {
+      pub->drain(metrics_);
+      for (auto& c : subs) c->drain(metrics_);
+    };
+    drain_all();
+    uint64_t sequence = 0;
+    for (int i = 0; i < 64; ++i) {  // warm-up: every queue at its working size
+      publish(pub, ++sequence);
+      drain_all();
+    }
+    uint64_t total = 0;
+    constexpr int kFrames = 100;
+    for (int i = 0; i < kFrames; ++i) {
+      t_allocations = 0;
+      t_counting = true;
+      publish(pub, ++sequence);
+      t_counting = false;
+      total += t_allocations;
+      for (auto& c : subs) EXPECT_FALSE(c->outbox().empty());
+      drain_all();
+    }
+    return static_cast<double>(total) / kFrames;
+  };
+  const double one = allocations_per_frame("one", 1);
+  const double many = allocations_per_frame("many", 200);
+  fmt::print("heap allocations per published frame: {:.2f} to 1 subscriber, {:.2f} to 200\n", one, many);
+  EXPECT_GT(one, 0.0);  // the counter counts (decoding and encoding the frame allocate)
+  EXPECT_LE(many, one + 0.05) << "allocations grow with the subscribers";
+}
+
+// The connections of one I/O thread are woken by one run of its group per frame, not one post
+// each; connections without a group are woken one by one as before.
+TEST_F(HubTest, AFrameWakesEachThreadsConnectionsInOneRun) {
+  auto group_a = std::make_shared<CountingWakeGroup>(), group_b = std::make_shared<CountingWakeGroup>();
+  auto pub = connect();
+  join(pub, "threads", true);
+  std::vector<std::shared_ptr<FakeConnection>> subs;
+  for (int i = 0; i < 30; ++i) {
+    auto c = std::make_shared<FakeConnection>(std::nullopt, hub_.limits());
+    if (i % 3 != 2) c->join_group(i % 3 == 0 ? group_a : group_b);  // 10 on each thread, 10 without one
+    hub_.on_open(c);
+    join(c, "threads", false);
+    c->drain(metrics_);
+    subs.push_back(c);
+  }
+  pub->drain(metrics_);
+  for (auto& c : subs) {
+    c->drain(metrics_);  // the later ones' joins
+    c->wakes = 0;
+  }
+  publish(pub, 1);
+  EXPECT_EQ(group_a->scheduled, 1);
+  EXPECT_EQ(group_b->scheduled, 1);
+  int direct = 0;
+  for (auto& c : subs) direct += c->wakes;
+  EXPECT_EQ(direct, 10);  // the ones without a group
+  publish(pub, 2);  // outboxes not drained: latest-wins replaces, nothing new to wake
+  EXPECT_EQ(group_a->scheduled, 1);
+  group_a->run();
+  group_b->run();
+  for (int i = 0; i < 30; ++i) EXPECT_EQ(subs[i]->wakes_here, i % 3 != 2 ? 1 : 0) << i;
+  for (auto& c : subs) {
+    auto got = c->drain(metrics_);
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_EQ(got[0].frame().sequence(), 2u);
+  }
+  publish(pub, 3);  // the next frame schedules a new run
+  EXPECT_EQ(group_a->scheduled, 2);
 }
 
 // An audience: every publisher is on the roster, watchers only up to the bound; later watchers

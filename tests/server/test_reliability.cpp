@@ -206,10 +206,11 @@ TEST(Reliability, OutOfDescriptorsTheServerBacksOffShedsIdleConnectionsAndServes
     if (auto m = (*viewer)->receive(100ms); m && (m->has_frame() || m->has_batch())) ++frames;
   }
   // The viewer it had kept receiving; a newcomer still gets in (idle connections made room).
-  EXPECT_GT(frames, 60u);
+  ASSERT_EQ(server->poll(), -1) << "the server exited; its log ends:\n" << server->log_tail();
+  EXPECT_GT(frames, 60u) << server->log_tail();
   EXPECT_FALSE((*viewer)->closed());
   auto newcomer = net::connect_websocket("127.0.0.1", server->http_port, {});
-  ASSERT_TRUE(newcomer) << newcomer.message();
+  ASSERT_TRUE(newcomer) << newcomer.message() << "\n" << server->log_tail();
   auto welcome = join(**newcomer, "fds");
   ASSERT_TRUE(welcome && welcome->has_welcome());
   EXPECT_GT(metric(server->http_port, "splatcast_accept_errors_total"), 0);

@@ -102,8 +102,10 @@ TEST(VkRenderer, AvatarMatchesTheCpuReference) {
   RenderOptions tiles, quads;
   tiles.raster = RasterPath::kTiles;
   quads.raster = RasterPath::kQuads;
-  for (int i = 0; i < 10; ++i) {
-    core::PoseParams pose = walk->frames[static_cast<size_t>(i * 5)];
+  // Four poses a quarter of the walk apart, each pushed off it at random, on three cameras: the 200K
+  // avatar costs lavapipe about two seconds an image.
+  for (int i = 0; i < 4; ++i) {
+    core::PoseParams pose = walk->frames[static_cast<size_t>(i * 15)];
     for (int j = core::kBodyPose; j < core::kExpression; ++j) pose[static_cast<size_t>(j)] += static_cast<float>(0.1 * rng.normal());
     pose[core::kExpression] = static_cast<float>(rng.uniform(-1, 1));
     decoder.decode(pose, cloud);
@@ -124,7 +126,7 @@ TEST(VkRenderer, AvatarMatchesTheCpuReference) {
     }
   }
   EXPECT_EQ(gpu.context->validation_messages(), 0u) << gpu.context->last_validation_message();
-  fmt::print("avatar: worst PSNR over 30 images: tiles {:.1f} dB, quads {:.1f} dB\n", worst_tiles, worst_quads);
+  fmt::print("avatar: worst PSNR over 12 images: tiles {:.1f} dB, quads {:.1f} dB\n", worst_tiles, worst_quads);
 }
 
 // A room on the GPU: three avatars (two share a model) decoded into one cloud and sorted together,

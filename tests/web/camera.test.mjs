@@ -187,9 +187,9 @@ test('on a phone in portrait: the front camera, the preview folded with the pane
       navigator.mediaDevices.getUserMedia = (c) => { window.__constraints.push(JSON.parse(JSON.stringify(c))); return open(c); };
     });
     const viewer = await openPage(context, `${server.url}/?room=phone&width=160&height=120&identity=viewer`, logs);
-    // The view fills the screen, rendered at 0.35 of its 780x1688 device pixels (SwiftShader here);
-    // the lite tracker: this is about the layout (the first test runs the full one).
-    const cam = await openPage(phone, `${server.url}/?room=phone&identity=phone&publish=camera&tracker=lite&scale=0.35`, logs);
+    // The view fills the screen, rendered at 0.2 of its 780x1688 device pixels (SwiftShader here),
+    // and the lite tracker: this is about the layout (the first test runs the full tracker).
+    const cam = await openPage(phone, `${server.url}/?room=phone&identity=phone&publish=camera&tracker=lite&scale=0.2`, logs);
     await waitFor(viewer, () => window.splatcast.participants().some((p) => p.identity === 'phone-pub' && p.frames >= 3), null,
       { timeout: 150000, what: 'frames from the phone' });
     const constraints = await cam.evaluate(() => window.__constraints);

@@ -5,7 +5,6 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -32,6 +31,56 @@ struct Encoded {
 using SharedMessage = std::shared_ptr<const Encoded>;
 
 SharedMessage encode(proto::ServerMessage message, std::shared_ptr<StreamCounters> counters = nullptr);
+
+/// A FIFO on one ring that only ever grows: once it has held its working size, pushing and popping
+/// allocate nothing (a std::deque frees and takes a block every few hundred bytes it moves through,
+/// which the fan-out paid per subscriber).
+template <class T>
+class RingQueue {
+ public:
+  bool empty() const { return size_ == 0; }
+  size_t size() const { return size_; }
+  T& front() { return slots_[head_]; }
+  const T& front() const { return slots_[head_]; }
+  T& operator[](size_t i) { return slots_[(head_ + i) & (slots_.size() - 1)]; }
+  void push_back(T value) {
+    if (size_ == slots_.size()) grow();
+    slots_[(head_ + size_) & (slots_.size() - 1)] = std::move(value);
+    ++size_;
+  }
+  void pop_front() {
+    slots_[head_] = T{};  // lets go of what the slot held
+    head_ = (head_ + 1) & (slots_.size() - 1);
+    --size_;
+  }
+  void clear() {
+    while (size_ > 0) pop_front();
+    head_ = 0;
+  }
+  /// Removes the elements `drop` picks, keeping the others in order.
+  template <class Pred>
+  void erase_if(Pred drop) {
+    size_t kept = 0;
+    for (size_t i = 0; i < size_; ++i) {
+      if (drop((*this)[i])) continue;
+      if (kept != i) (*this)[kept] = std::move((*this)[i]);
+      ++kept;
+    }
+    for (size_t i = kept; i < size_; ++i) (*this)[i] = T{};
+    size_ = kept;
+  }
+
+ private:
+  void grow() {
+    std::vector<T> bigger(slots_.empty() ? 4 : slots_.size() * 2);  // a power of two
+    for (size_t i = 0; i < size_; ++i) bigger[i] = std::move((*this)[i]);
+    slots_.swap(bigger);
+    head_ = 0;
+  }
+
+  std::vector<T> slots_;
+  size_t head_ = 0, size_ = 0;
+};
 
 class Outbox {
  public:
@@ -69,13 +118,13 @@ class Outbox {
  private:
   mutable std::mutex mu_;
   size_t max_control_bytes_;
-  std::deque<SharedMessage> control_;
+  RingQueue<SharedMessage> control_;
   size_t control_bytes_ = 0;
   struct Slot {
     uint32_t stream_id;
     SharedMessage message;
   };
-  std::deque<Slot> frames_;  // at most one per stream, in arrival order of the first unsent frame
+  RingQueue<Slot> frames_;  // at most one per stream, in arrival order of the first unsent frame
   bool final_ = false;
   bool in_flight_ = false;
   Clock::time_point in_flight_since_{};

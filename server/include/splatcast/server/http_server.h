@@ -41,6 +41,11 @@ struct HttpOptions {
   // Idle HTTP connections (waiting for a request) one peer address may hold; past it, its
   // oldest idle one (idle at least 1 s) is closed. 0: no cap.
   size_t max_idle_per_peer = 64;
+  // The I/O contexts connections are spread over (round robin), each run by exactly one thread:
+  // a connection's handlers run on its context's thread, so they need no strand, and the fan-out
+  // wakes each thread's connections in one run (WakeGroup). Empty: `io` alone, which must then be
+  // run by one thread. The acceptor and the server's timers stay on `io`.
+  std::vector<boost::asio::io_context*> session_contexts;
 };
 
 /// Readiness and draining, shared with the gRPC side and main.

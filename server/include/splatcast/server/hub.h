@@ -103,6 +103,32 @@ class ReadProbe {
   Clock::time_point sent_{};
 };
 
+class Connection;
+
+/// The connections one I/O thread serves. A frame fanned out to a room hands each such thread, in
+/// one run, the connections it woke there, instead of one post per connection; on its thread the
+/// group then calls each one's wake_here(). Thread-safe; the transport that owns the thread says
+/// how a run is scheduled on it.
+class WakeGroup : public std::enable_shared_from_this<WakeGroup> {
+ public:
+  virtual ~WakeGroup() = default;
+  /// Queues `c` to be woken on the group's thread; the first one since the last run schedules one.
+  void add(const std::shared_ptr<Connection>& c);
+  /// On the group's thread: wakes everything queued so far that is still open.
+  void run();
+
+ protected:
+  /// Arranges for run() on the group's thread.
+  virtual void schedule() = 0;
+
+ private:
+  // Weak: a queued wake keeps no connection alive (and the connections own their group).
+  std::mutex mu_;
+  std::vector<std::weak_ptr<Connection>> pending_;  // guarded by mu_
+  bool scheduled_ = false;                          // guarded by mu_
+  std::vector<std::weak_ptr<Connection>> running_;  // the group's thread only
+};
+
 class Connection : public std::enable_shared_from_this<Connection> {
  public:
   /// `claims` is empty in the open (tokenless, loopback-only) mode.
@@ -118,6 +144,11 @@ class Connection : public std::enable_shared_from_this<Connection> {
 
   /// The outbox has something to write. Thread-safe; must not call into the hub synchronously.
   virtual void wake() = 0;
+  /// wake(), called on the thread of the connection's wake group (when it has one).
+  virtual void wake_here() { wake(); }
+  /// The I/O thread this connection writes on, when the transport has such threads (WebSocket):
+  /// the fan-out wakes it through the group. Null: wake() one by one.
+  const std::shared_ptr<WakeGroup>& wake_group() const { return wake_group_; }
   /// Close now without draining the outbox (a peer that does not read). Thread-safe.
   virtual void abort() = 0;
   /// Sends read check `sequence` (see ReadProbe) if the transport has one. Thread-safe; must not
@@ -135,6 +166,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
   /// The client's Join asked for batches (ServerMessage.batch): the transport may coalesce.
   bool accepts_batches() const { return accepts_batches_.load(std::memory_order_relaxed); }
 
+ protected:
+  /// Set once, by the transport, before the connection is opened to the hub.
+  void set_wake_group(std::shared_ptr<WakeGroup> group) { wake_group_ = std::move(group); }
+
  private:
   friend class Hub;
   const std::string transport_;
@@ -144,6 +179,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
   Outbox outbox_;
   std::atomic<bool> accepts_batches_{false};
   ReadProbe read_probe_;
+  std::shared_ptr<WakeGroup> wake_group_;
 
   // Hub state, guarded by mu_.
   std::mutex mu_;
@@ -163,7 +199,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
 
 // Lock order (never taken the other way round): rooms_mu_ → Room::mu → Connection::mu_ →
 // Outbox's own lock; connections_mu_ is taken alone; recordings_mu_ alone or after rooms_mu_,
-// and a RecordingWriter's own lock after Room::mu. Bus calls made under Room::mu
+// and a RecordingWriter's own lock after Room::mu; a WakeGroup's lock after Room::mu (the fan-out
+// queues wakes under it) and alone on the group's thread. Bus calls made under Room::mu
 // (watch_frames) only take the bus's own lock, which is never held while the bus calls into the
 // hub; calls that wait on other nodes (watch_room) are made with no lock held and answer through
 // a callback, so no I/O thread ever waits on the bus.

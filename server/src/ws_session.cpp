@@ -1,0 +1,319 @@
+// The WebSocket session: Beast's handshake, reads, control frames and close; writes of what the
+// hub queued in the connection's outbox, one message or a batch (ServerMessage.batch) at a time;
+// read checks as pings; the slow-consumer close (DESIGN.md §7).
+#include "ws_session.h"
+
+#include <spdlog/spdlog.h>
+
+#include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include <charconv>
+#include <span>
+
+#include "splatcast/server/tcp_probe.h"
+
+namespace splatcast::server {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using tcp = asio::ip::tcp;
+
+namespace {
+
+// A batch (ServerMessage.batch) carries at most this much: what is due at one wake, bounded.
+constexpr size_t kMaxBatchMessages = 64;
+constexpr size_t kMaxBatchBytes = 16 * 1024;
+
+size_t varint_size(uint64_t v) {
+  size_t n = 1;
+  while (v >= 0x80) v >>= 7, ++n;
+  return n;
+}
+void put_varint(std::string& out, uint64_t v) {
+  while (v >= 0x80) {
+    out += static_cast<char>((v & 0x7f) | 0x80);
+    v >>= 7;
+  }
+  out += static_cast<char>(v);
+}
+
+class WsSession final : public Connection {
+ public:
+  WsSession(tcp::socket&& socket, Hub& hub, const WsSessionOptions& options, std::shared_ptr<WakeGroup> group,
+            std::optional<TokenClaims> claims, std::string peer)
+      : Connection("websocket", std::move(peer), std::move(claims), hub.limits()),
+        hub_(hub),
+        options_(options),
+        ws_(std::move(socket)) {
+    set_wake_group(std::move(group));
+  }
+
+  void run(http::request<http::string_body> request) {
+    auto& socket = beast::get_lowest_layer(ws_).socket();
+    boost::system::error_code ec;
+    socket.set_option(tcp::no_delay(true), ec);  // small frames must not wait for Nagle
+    if (options_.send_buffer_bytes > 0) {
+      socket.set_option(asio::socket_base::send_buffer_size(options_.send_buffer_bytes), ec);
+    }
+    beast::get_lowest_layer(ws_).expires_never();
+    websocket::stream_base::timeout timeout{};
+    timeout.handshake_timeout = std::chrono::seconds(10);
+    timeout.idle_timeout = options_.idle_timeout;
+    timeout.keep_alive_pings = true;
+    ws_.set_option(timeout);
+    ws_.set_option(websocket::stream_base::decorator(
+        [](websocket::response_type& res) { res.set(http::field::server, "splatcast-server"); }));
+    ws_.read_message_max(options_.max_frame_bytes);
+    ws_.auto_fragment(false);
+    ws_.binary(true);
+    // Beast answers pings by itself; each one is charged to the message rate here, and a flood
+    // past it ends the connection (a ping cannot be refused one by one). Runs inside a read,
+    // which holds the session alive, so `this` is safe.
+    // A pong answering our read check (payload "sc:" + its sequence) confirms the peer read all
+    // that was written before that ping.
+    ws_.control_callback([this](websocket::frame_type kind, beast::string_view payload) {
+      if (kind == websocket::frame_type::ping) {
+        hub_.on_control_frame(self());
+      } else if (kind == websocket::frame_type::pong && payload.substr(0, 3) == "sc:") {
+        uint64_t sequence = 0;
+        const auto digits = payload.substr(3);
+        if (std::from_chars(digits.data(), digits.data() + digits.size(), sequence).ec == std::errc()) {
+          read_probe().answered(sequence);
+        }
+      }
+    });
+    ws_.async_accept(request, [self = self()](beast::error_code error) { self->on_accept(error); });
+  }
+
+  // Control messages and closes; frames come through wake_here().
+  void wake() override {
+    asio::post(ws_.get_executor(), [self = self()] { self->pump(); });
+  }
+
+  // The fan-out's wake, on this session's own thread (its context's wake group): no post.
+  void wake_here() override { pump(); }
+
+  void abort() override {
+    asio::post(ws_.get_executor(), [self = self()] {
+      boost::system::error_code ec;
+      beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
+      beast::get_lowest_layer(self->ws_).socket().close(ec);
+    });
+  }
+
+  // A read check is a WebSocket ping: browsers and every WebSocket library answer it as they
+  // read up to it. One at a time (Beast allows one ping in flight).
+  void send_read_check(uint64_t sequence) override {
+    asio::post(ws_.get_executor(), [self = self(), sequence] {
+      if (self->finished_ || self->closing_ || self->ping_in_flight_) {
+        self->read_probe().withdraw(sequence);
+        return;
+      }
+      self->ping_in_flight_ = true;
+      self->ws_.async_ping(websocket::ping_data(fmt::format("sc:{}", sequence)), [self](beast::error_code) {
+        self->ping_in_flight_ = false;
+        if (self->close_wanted_) self->start_close();
+      });
+    });
+  }
+
+ private:
+  std::shared_ptr<WsSession> self() { return std::static_pointer_cast<WsSession>(shared_from_this()); }
+
+  void on_accept(beast::error_code ec) {
+    if (ec) {
+      spdlog::info("websocket {}: handshake failed: {}", peer(), ec.message());
+      return;
+    }
+    opened_ = true;
+    read_probe().enable();
+    hub_.metrics().ws_connections.fetch_add(1);
+    hub_.on_open(self());
+    spdlog::debug("websocket {}: connected", peer());
+    read();
+    pump();
+  }
+
+  void read() {
+    ws_.async_read(buffer_, [self = self()](beast::error_code ec, size_t) { self->on_read(ec); });
+  }
+
+  void on_read(beast::error_code ec) {
+    if (ec) {
+      if (ec == beast::error::timeout && opened_) hub_.on_idle_timeout(self());
+      finish(ec == websocket::error::closed ? "closed by the client" : ec.message());
+      return;
+    }
+    if (closing_) {  // the Disconnect is out: nothing more is taken from this peer
+      buffer_.consume(buffer_.size());
+      read();
+      return;
+    }
+    if (!ws_.got_binary()) {
+      hub_.metrics().messages_refused.fetch_add(1);
+      proto::ServerMessage m;
+      m.mutable_error()->set_code(proto::ERROR_BAD_MESSAGE);
+      m.mutable_error()->set_message("text frames are not accepted: send each ClientMessage as one binary frame");
+      if (outbox().push_control(encode(std::move(m))) == Outbox::Push::kQueued) pump();
+    } else {
+      const auto data = buffer_.cdata();
+      hub_.on_bytes(self(), std::span(static_cast<const std::byte*>(data.data()), data.size()));
+    }
+    buffer_.consume(buffer_.size());
+    read();
+  }
+
+  void pump() {
+    if (writing_ || closing_ || finished_ || !opened_) return;
+    if (accepts_batches()) {
+      outbox().pop_batch(Clock::now(), kMaxBatchMessages, kMaxBatchBytes, batch_);
+    } else {
+      batch_.clear();
+      if (auto m = outbox().pop(Clock::now())) batch_.push_back(std::move(m));
+    }
+    if (batch_.empty()) return;
+    writing_ = true;
+    read_probe().on_write(Clock::now());
+    auto done = [self = self()](beast::error_code ec, size_t) { self->on_write(ec); };
+    if (batch_.size() == 1) {
+      ws_.async_write(asio::buffer(batch_.front()->bytes), std::move(done));
+      return;
+    }
+    // ServerMessage{batch (9): ServerBatch{messages (1): each}}: every message's encoded bytes as
+    // they are, behind its tag and length — no re-encoding, one WebSocket message, one write.
+    size_t inner = 0;
+    for (const auto& m : batch_) inner += 1 + varint_size(m->bytes.size()) + m->bytes.size();
+    envelope_.clear();
+    envelope_ += static_cast<char>(0x4a);
+    put_varint(envelope_, inner);
+    for (const auto& m : batch_) {
+      envelope_ += static_cast<char>(0x0a);
+      put_varint(envelope_, m->bytes.size());
+      envelope_ += m->bytes;
+    }
+    hub_.metrics().batched_writes.fetch_add(1, std::memory_order_relaxed);
+    hub_.metrics().batched_messages.fetch_add(batch_.size(), std::memory_order_relaxed);
+    ws_.async_write(asio::buffer(envelope_), std::move(done));
+  }
+
+  void on_write(beast::error_code ec) {
+    writing_ = false;
+    if (ec) {
+      outbox().completed();
+      batch_.clear();
+      finish(ec.message());
+      return;
+    }
+    for (const auto& m : batch_) written(*m, hub_.metrics());
+    probe_unread();
+    const SharedMessage last = batch_.back();
+    batch_.clear();
+    if (last->message.has_disconnect()) {
+      const auto& d = last->message.disconnect();
+      closing_ = true;
+      if (d.reason() == proto::DISCONNECT_SLOW_CONSUMER) {
+        // No close handshake with a peer that does not read: the Disconnect is in the socket's
+        // buffer, and a shutdown sends it before the FIN. What the peer still sends is read and
+        // dropped for a moment (closing with unread input would reset the connection and lose
+        // the Disconnect), then the socket closes.
+        boost::system::error_code ignored;
+        beast::get_lowest_layer(ws_).socket().shutdown(tcp::socket::shutdown_send, ignored);
+        linger_.expires_after(std::chrono::seconds(2));
+        linger_.async_wait([self = self()](beast::error_code) {
+          boost::system::error_code e;
+          beast::get_lowest_layer(self->ws_).socket().close(e);
+        });
+        return;
+      }
+      const auto code = d.reason() == proto::DISCONNECT_SHUTTING_DOWN ? websocket::close_code::going_away
+                                                                       : websocket::close_code::try_again_later;
+      close_reason_ = websocket::close_reason(code, d.message().substr(0, 120));
+      close_wanted_ = true;
+      if (!ping_in_flight_) start_close();  // else once the ping is out: one control op at a time
+      return;
+    }
+    pump();
+  }
+
+  // The close handshake, given a second: a peer that does not read never answers it.
+  void start_close() {
+    close_wanted_ = false;
+    ws_.async_close(close_reason_, [self = self()](beast::error_code) { /* the read loop ends the session */ });
+    linger_.expires_after(std::chrono::seconds(1));
+    linger_.async_wait([self = self()](beast::error_code ec) {
+      if (ec || self->finished_) return;
+      boost::system::error_code e;
+      beast::get_lowest_layer(self->ws_).socket().close(e);
+    });
+  }
+
+  // How much the peer leaves unread: what its shrunken receive window holds, plus what our
+  // kernel has not sent or had acknowledged. Sampled after a write, at most every 250 ms.
+  void probe_unread() {
+    const auto now = Clock::now();
+    if (now - last_probe_ < std::chrono::milliseconds(250)) return;
+    last_probe_ = now;
+    const auto tcp = tcp_send_state(beast::get_lowest_layer(ws_).socket().native_handle());
+    if (!tcp) return;
+    max_window_ = std::max(max_window_, tcp->peer_window);
+    const uint64_t unread = (max_window_ - tcp->peer_window) + tcp->not_sent + tcp->unacked;
+    hub_.on_unread_bytes(self(), static_cast<size_t>(unread), now);
+  }
+
+  void finish(const std::string& why) {
+    if (finished_) return;
+    finished_ = true;
+    if (opened_) {
+      hub_.metrics().ws_connections.fetch_sub(1);
+      hub_.on_close(self(), why);
+      spdlog::debug("websocket {}: disconnected ({})", peer(), why);
+    }
+  }
+
+  Hub& hub_;
+  const WsSessionOptions options_;
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  std::vector<SharedMessage> batch_;  // the write in flight: one message, or a batch of them
+  std::string envelope_;              // a batch's bytes
+  bool opened_ = false, writing_ = false, closing_ = false, finished_ = false;
+  bool ping_in_flight_ = false, close_wanted_ = false;  // a read check's ping; a close waiting for it
+  websocket::close_reason close_reason_;
+  asio::steady_timer linger_{ws_.get_executor()};
+  Clock::time_point last_probe_{};
+  uint64_t max_window_ = 0;  // the largest receive window the peer advertised
+};
+
+}  // namespace
+
+namespace {
+
+class ContextWakeGroup final : public WakeGroup {
+ public:
+  explicit ContextWakeGroup(asio::io_context& context) : context_(context) {}
+
+ protected:
+  void schedule() override {
+    asio::post(context_, [self = shared_from_this()] { self->run(); });
+  }
+
+ private:
+  asio::io_context& context_;
+};
+
+}  // namespace
+
+std::shared_ptr<WakeGroup> make_wake_group(asio::io_context& context) { return std::make_shared<ContextWakeGroup>(context); }
+
+void start_ws_session(tcp::socket&& socket, Hub& hub, const WsSessionOptions& options, std::shared_ptr<WakeGroup> group,
+                      std::optional<TokenClaims> claims, std::string peer, http::request<http::string_body> request) {
+  auto session = std::make_shared<WsSession>(std::move(socket), hub, options, std::move(group), std::move(claims), std::move(peer));
+  session->run(std::move(request));
+}
+
+}  // namespace splatcast::server

@@ -1,0 +1,34 @@
+// The WebSocket session (one Connection of the hub), started by the HTTP server once a request
+// to /v1/session has passed its origin and token checks. Private to the server library.
+#pragma once
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/http/message.hpp>
+#include <boost/beast/http/string_body.hpp>
+
+#include <chrono>
+#include <cstddef>
+#include <optional>
+#include <string>
+
+#include "splatcast/server/hub.h"
+
+namespace splatcast::server {
+
+struct WsSessionOptions {
+  size_t max_frame_bytes = 64 * 1024;      // larger frames close the connection (1009)
+  int send_buffer_bytes = 0;               // SO_SNDBUF; 0: the system's
+  std::chrono::seconds idle_timeout{30};   // keep-alive pings after this much silence
+};
+
+/// The wake group of the connections on `context`, which one thread runs: a run is posted to it.
+std::shared_ptr<WakeGroup> make_wake_group(boost::asio::io_context& context);
+
+/// Completes the WebSocket handshake of `request` on `socket` and runs the session until it ends;
+/// the session keeps itself alive. `socket` is on a context that one thread runs, whose wake group
+/// is `group`.
+void start_ws_session(boost::asio::ip::tcp::socket&& socket, Hub& hub, const WsSessionOptions& options,
+                      std::shared_ptr<WakeGroup> group, std::optional<TokenClaims> claims, std::string peer,
+                      boost::beast::http::request<boost::beast::http::string_body> request);
+
+}  // namespace splatcast::server
