@@ -324,9 +324,10 @@ struct PhaseResult {
   double bus_bytes_per_message = 0, bus_messages_in = 0;
 };
 
-// A node's /metrics, or nullopt when it cannot be read (a counter then is unknown, never 0).
+// A node's /metrics, or nullopt when it cannot be read (a counter then is unknown, never 0). A
+// saturated server answers it behind its load: up to 30 s.
 std::optional<std::string> scrape(const net::Endpoint& e) {
-  auto res = net::http_request(e.host, e.port, "GET", "/metrics", {}, std::chrono::seconds(10), 1 << 20);
+  auto res = net::http_request(e.host, e.port, "GET", "/metrics", {}, std::chrono::seconds(30), 1 << 20);
   if (res && res->status == 200) return res->body;
   return std::nullopt;
 }

@@ -548,3 +548,34 @@ TEST(Reliability, BearerInAnyCaseHeadHeadersAndPercentNames) {
 
 }  // namespace
 }  // namespace splatcast
+
+// ---- 5. the client library against a server that never answers ----------------------------------
+
+namespace splatcast {
+namespace {
+
+// A listener that takes connections (the kernel's backlog does) and never says a word: the
+// avatar list and model downloads of every client go through net::http_request, whose timeout
+// must end the wait.
+TEST(Reliability, HttpRequestsGiveUpAtTheirTimeoutOnAServerThatNeverAnswers) {
+  const int listener = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(listener, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(listener, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  ASSERT_EQ(::listen(listener, 8), 0);
+  socklen_t len = sizeof addr;
+  ASSERT_EQ(::getsockname(listener, reinterpret_cast<sockaddr*>(&addr), &len), 0);
+  const uint16_t port = ntohs(addr.sin_port);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto res = net::http_request("127.0.0.1", port, "GET", "/v1/avatars", {}, std::chrono::milliseconds(300), 1 << 20);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ::close(listener);
+  ASSERT_FALSE(res) << "an answer from a silent server";
+  EXPECT_NE(res.message().find("no answer within 300 ms"), std::string::npos) << res.message();
+  EXPECT_LT(seconds, 3.0) << res.message();
+}
+
+}  // namespace
+}  // namespace splatcast

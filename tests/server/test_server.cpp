@@ -602,7 +602,9 @@ void backed_up_viewer(ServerProcess& server, bool accept) {
     j.mutable_join()->set_room("batches");
     j.mutable_join()->set_avatar_id(content_id());
     j.mutable_join()->set_no_subscribe(true);
-    ASSERT_TRUE((*c)->send(j).ok());
+    // Sent raw, without the client's accept_batches: then only the viewer can be sent a batch
+    // (a publisher's own control messages, due together, would be one and count as the viewer's).
+    ASSERT_TRUE((*c)->send_raw(j.SerializeAsString()).ok());
     ASSERT_TRUE(net::receive_until(**c, proto::ServerMessage::kWelcome, 10s));
     pubs.push_back(std::move(*c));
   }

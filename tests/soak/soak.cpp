@@ -64,6 +64,14 @@ struct Options {
 
 // ---- the server under test ---------------------------------------------------------------------
 
+// A process's resident memory in MB (/proc/PID/statm: resident pages), NaN when unreadable.
+double resident_mb(pid_t pid) {
+  std::ifstream in(fmt::format("/proc/{}/statm", pid));
+  uint64_t size = 0, resident = 0;
+  if (!(in >> size >> resident)) return std::nan("");
+  return static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE)) / 1e6;
+}
+
 struct Server {
   pid_t pid = -1;
   uint16_t http = 0, grpc = 0;
@@ -304,7 +312,11 @@ int main(int argc, char** argv) {
     pool.push_back(std::make_shared<Viewer>(io, viewers));
     pool.back()->start(endpoints);
   }
+  const auto started = Clock::now();
+  auto since_start = [&] { return std::chrono::duration<double>(Clock::now() - started).count(); };
   for (int i = 0; i < 500 && viewers.welcomed < static_cast<uint64_t>(o.viewers); ++i) std::this_thread::sleep_for(20ms);
+  fmt::print("soak: {} of {} viewers joined after {:.1f} s; load for {} s\n", viewers.welcomed.load(), o.viewers, since_start(), o.seconds);
+  std::fflush(stdout);
   const double dropped_before = server.metric("splatcast_frames_dropped_total");
 
   // Publishers: a WebSocket session, a gRPC session, and the gRPC Publish call in 10 s segments.
@@ -439,16 +451,21 @@ int main(int argc, char** argv) {
     }
   });
 
-  // RSS every second.
+  // RSS every second, read from /proc (what process_resident_memory_bytes reports): a request to
+  // /metrics waits its turn behind the load on a sanitizer build at -O0 — half a minute here —
+  // and stretched a 60 s soak to three minutes with five samples.
   std::vector<std::pair<double, double>> rss;  // (seconds, MB)
   const auto t0 = Clock::now();
   while (Clock::now() - t0 < std::chrono::duration<double>(o.seconds)) {
     std::this_thread::sleep_for(1s);
-    const double mb = server.metric("process_resident_memory_bytes") / 1e6;
-    rss.emplace_back(std::chrono::duration<double>(Clock::now() - t0).count(), mb);
+    rss.emplace_back(std::chrono::duration<double>(Clock::now() - t0).count(), resident_mb(server.pid));
   }
   stop = true;
+  fmt::print("soak: load done at {:.1f} s; stopping the actors\n", since_start());
+  std::fflush(stdout);
   for (auto& t : actors) t.join();
+  fmt::print("soak: actors stopped at {:.1f} s\n", since_start());
+  std::fflush(stdout);
   std::this_thread::sleep_for(500ms);  // frames in flight arrive
   const double dropped = server.metric("splatcast_frames_dropped_total") - dropped_before;
   const double slow = server.metric("splatcast_slow_disconnects_total");
@@ -468,6 +485,7 @@ int main(int argc, char** argv) {
   io.stop();
   for (auto& t : io_threads) t.join();
   const int exit_status = server.stop();
+  fmt::print("soak: server exited at {:.1f} s\n", since_start());
 
   // The verdicts.
   std::stringstream log_text;
@@ -480,8 +498,8 @@ int main(int argc, char** argv) {
     if (t >= o.warmup && t < o.warmup + 5) warm = std::max(warm, mb);
     if (t >= o.seconds - 10) late = std::max(late, mb);
   }
-  // A busy server (a sanitizer build at -O0 under this load) can answer /metrics slower than the
-  // 5 s window: then the first sample after warm-up, and the last one, stand for them.
+  // Should a window have no sample (a sampling thread starved for its 5 s), the first sample after
+  // warm-up, and the last one, stand for them.
   const bool no_late_sample = late == 0;
   for (const auto& [t, mb] : rss) {
     if (t < o.warmup || !std::isfinite(mb)) continue;

@@ -379,10 +379,16 @@ TEST(RecordingEndToEnd, KilledMidRecordingThenReplayedFaithfully) {
   std::map<size_t, std::vector<std::pair<int64_t, proto::PoseFrame>>> received;
   const size_t total = recorded[0].size() + recorded[1].size();
   size_t got = 0;
+  // The player's latest-wins (DESIGN §7) may replace a frame its writer had not sent yet on a loaded
+  // machine; such a frame is counted, and only counted frames may be missing.
+  auto dropped_at_player = [&] { return static_cast<size_t>(std::max(0.0, test::metric(player->http_port, "splatcast_frames_dropped_total"))); };
   const auto deadline = std::chrono::steady_clock::now() + 30s;
   while (got < total && std::chrono::steady_clock::now() < deadline) {
     auto m = (*viewer)->receive(200ms);
-    if (!m) continue;
+    if (!m) {
+      if (got > 0 && got + dropped_at_player() >= total) break;
+      continue;
+    }
     if (m->has_participant_joined()) {
       const auto& p = m->participant_joined().participant();
       replayed_publisher[p.stream_id()] = p.identity() == "alice" ? 0 : 1;
@@ -394,22 +400,32 @@ TEST(RecordingEndToEnd, KilledMidRecordingThenReplayedFaithfully) {
     }
   }
   EXPECT_EQ(replay->wait(20s), 0) << replay->log();
-  ASSERT_EQ(got, total) << replay->log();
+  const size_t dropped = dropped_at_player();
+  ASSERT_EQ(got + dropped, total) << replay->log();
   // The same frames in the same order with the same bytes, and the same timing: each frame's
   // receipt at the replaying server against its receipt at the recording one, after the
   // replay's constant delay (the median). What is asserted is pacing, not a wall-clock figure a
   // loaded machine can miss: the typical frame lands within 5 ms of its recorded time (the median
   // absolute deviation) and none is off by more than 100 ms, where an unpaced replay or one at the
   // wrong speed is off by a second or more. The measured fidelity is printed.
+  // Each stream's frames are the recording's in order, less the frames the player counted as replaced.
   std::vector<int64_t> offsets;
+  size_t missing = 0;
   for (size_t i = 0; i < 2; ++i) {
-    ASSERT_EQ(received[i].size(), recorded[i].size());
+    size_t j = 0;
     for (size_t k = 0; k < recorded[i].size(); ++k) {
-      EXPECT_EQ(received[i][k].second.sequence(), recorded[i][k].second.sequence());
-      EXPECT_EQ(received[i][k].second.pose(), recorded[i][k].second.pose());
-      offsets.push_back(received[i][k].first - recorded[i][k].first);
+      if (j == received[i].size() || received[i][j].second.sequence() != recorded[i][k].second.sequence()) {
+        ++missing;
+        continue;
+      }
+      EXPECT_EQ(received[i][j].second.pose(), recorded[i][k].second.pose());
+      offsets.push_back(received[i][j].first - recorded[i][k].first);
+      ++j;
     }
+    EXPECT_EQ(j, received[i].size()) << "frames out of the recording's order";
   }
+  EXPECT_EQ(missing, dropped);
+  ASSERT_FALSE(offsets.empty());
   std::vector<int64_t> sorted = offsets;
   std::sort(sorted.begin(), sorted.end());
   const int64_t median = sorted[sorted.size() / 2];
@@ -443,18 +459,24 @@ TEST(RecordingEndToEnd, KilledMidRecordingThenReplayedFaithfully) {
                                             "2"},
                                            player->dir() / "replay2x.log");
     std::vector<proto::PoseFrame> got2;
+    const size_t dropped_before = dropped_at_player();  // as above, counted replacements may be missing
     const auto until = std::chrono::steady_clock::now() + 20s;
     while (got2.size() < recorded[0].size() && std::chrono::steady_clock::now() < until) {
       auto m = (*fast_viewer)->receive(200ms);
       if (m && m->has_frame()) got2.push_back(m->frame());
+      if (!m && !got2.empty() && got2.size() + dropped_at_player() - dropped_before >= recorded[0].size()) break;
     }
     EXPECT_EQ(fast->wait(20s), 0) << fast->log();
-    ASSERT_EQ(got2.size(), recorded[0].size()) << fast->log();
+    ASSERT_EQ(got2.size() + dropped_at_player() - dropped_before, recorded[0].size()) << fast->log();
+    std::map<uint64_t, size_t> index_of;  // sequence → index in the recording
+    for (size_t k = 0; k < recorded[0].size(); ++k) index_of[recorded[0][k].second.sequence()] = k;
     for (size_t k = 1; k < got2.size(); ++k) {
-      ASSERT_EQ(got2[k].sequence(), recorded[0][k].second.sequence());
-      const int64_t recorded_gap = recorded[0][k].second.capture_time_us() - recorded[0][k - 1].second.capture_time_us();
+      ASSERT_TRUE(index_of.count(got2[k].sequence()) && index_of.count(got2[k - 1].sequence()));
+      const size_t a = index_of[got2[k - 1].sequence()], b = index_of[got2[k].sequence()];
+      ASSERT_LT(a, b) << "frames out of the recording's order";
+      const int64_t recorded_gap = recorded[0][b].second.capture_time_us() - recorded[0][a].second.capture_time_us();
       const int64_t replayed_gap = got2[k].capture_time_us() - got2[k - 1].capture_time_us();
-      EXPECT_LE(std::llabs(replayed_gap - recorded_gap / 2), 1) << "frame " << k;
+      EXPECT_LE(std::llabs(replayed_gap - recorded_gap / 2), 1) << "frame " << b;
     }
   }
 

@@ -86,6 +86,18 @@ const core::Model& demo_model() {
   return m;
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kAvatarPoses = 2;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr int kAvatarPoses = 2;
+#else
+constexpr int kAvatarPoses = 4;
+#endif
+#else
+constexpr int kAvatarPoses = 4;
+#endif
+
 TEST(VkRenderer, AvatarMatchesTheCpuReference) {
   Gpu gpu = make_gpu();
   ASSERT_TRUE(gpu.renderer);
@@ -103,8 +115,9 @@ TEST(VkRenderer, AvatarMatchesTheCpuReference) {
   tiles.raster = RasterPath::kTiles;
   quads.raster = RasterPath::kQuads;
   // Four poses a quarter of the walk apart, each pushed off it at random, on three cameras: the 200K
-  // avatar costs lavapipe about two seconds an image.
-  for (int i = 0; i < 4; ++i) {
+  // avatar costs lavapipe about two seconds an image. The sanitizer build, which checks the host
+  // code's memory and not lavapipe's arithmetic, takes the first two.
+  for (int i = 0; i < kAvatarPoses; ++i) {
     core::PoseParams pose = walk->frames[static_cast<size_t>(i * 15)];
     for (int j = core::kBodyPose; j < core::kExpression; ++j) pose[static_cast<size_t>(j)] += static_cast<float>(0.1 * rng.normal());
     pose[core::kExpression] = static_cast<float>(rng.uniform(-1, 1));
@@ -126,7 +139,7 @@ TEST(VkRenderer, AvatarMatchesTheCpuReference) {
     }
   }
   EXPECT_EQ(gpu.context->validation_messages(), 0u) << gpu.context->last_validation_message();
-  fmt::print("avatar: worst PSNR over 12 images: tiles {:.1f} dB, quads {:.1f} dB\n", worst_tiles, worst_quads);
+  fmt::print("avatar: worst PSNR over {} images: tiles {:.1f} dB, quads {:.1f} dB\n", 3 * kAvatarPoses, worst_tiles, worst_quads);
 }
 
 // A room on the GPU: three avatars (two share a model) decoded into one cloud and sorted together,

@@ -10,6 +10,7 @@
 #include <boost/beast/websocket.hpp>
 
 #include <atomic>
+#include <string_view>
 #include <deque>
 #include <thread>
 
@@ -47,21 +48,34 @@ core::Result<HttpResponse> http_request(const std::string& host, uint16_t port, 
   tcp::resolver resolver(io);
   const auto results = resolver.resolve(host, std::to_string(port), ec);
   if (ec) return core::make_error("http {}:{}: {}", host, port, ec.message());
-  stream.expires_after(timeout);
-  stream.connect(results, ec);
-  if (ec) return core::make_error("http {}:{}: connect: {}", host, port, ec.message());
   http::request<http::empty_body> req{http::string_to_verb(method), target, 11};
   req.set(http::field::host, host + ":" + std::to_string(port));
   req.set(http::field::user_agent, "splatcast-net");
   for (const auto& [name, value] : headers) req.set(name, value);
-  http::write(stream, req, ec);
-  if (ec) return core::make_error("http {} {}: write: {}", method, target, ec.message());
   beast::flat_buffer buffer;
   http::response_parser<http::string_body> parser;
   parser.body_limit(max_body);
   if (method == "HEAD") parser.skip(true);
-  http::read(stream, buffer, parser, ec);
-  if (ec) return core::make_error("http {} {}: read: {}", method, target, ec.message());
+  // One deadline for the whole exchange. The operations are asynchronous because a tcp_stream's
+  // expiry only ends asynchronous ones: the synchronous connect/write/read this used waited
+  // forever on a server that accepted and never answered.
+  const char* step = "connect";
+  stream.expires_after(timeout);
+  stream.async_connect(results, [&](beast::error_code e, const tcp::endpoint&) {
+    if ((ec = e)) return;
+    step = "write";
+    http::async_write(stream, req, [&](beast::error_code e2, size_t) {
+      if ((ec = e2)) return;
+      step = "read";
+      http::async_read(stream, buffer, parser, [&](beast::error_code e3, size_t) { ec = e3; });
+    });
+  });
+  io.run();
+  if (ec == beast::error::timeout) {
+    return core::make_error("http {} {}: no answer within {} ms ({})", method, target, timeout.count(), step);
+  }
+  if (ec && std::string_view(step) == "connect") return core::make_error("http {}:{}: connect: {}", host, port, ec.message());
+  if (ec) return core::make_error("http {} {}: {}: {}", method, target, step, ec.message());
   auto res = parser.release();
   HttpResponse out;
   out.status = static_cast<int>(res.result_int());
