@@ -11,6 +11,8 @@ add_executable(bench_landmarks bench_landmarks.cpp)
 target_link_libraries(bench_landmarks PRIVATE splatcast::core splatcast::mocap splatcast::warnings)
 add_executable(bench_hash bench_hash.cpp)
 target_link_libraries(bench_hash PRIVATE splatcast::core splatcast::protocol splatcast::warnings)
+add_executable(bench_pose_coding bench_pose_coding.cpp)
+target_link_libraries(bench_pose_coding PRIVATE splatcast::core splatcast::protocol splatcast::warnings)
 
 # The fan-out yardstick: nats-server through cnats (pkg-config: Debian ships cnats' CMake config
 # without the static library it names).

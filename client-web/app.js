@@ -9,7 +9,8 @@ import { JitterBuffer } from './src/jitter.js';
 import { defaultCamera, parseModel } from './src/model.js';
 import { MOTION_NAMES, motionPose } from './src/motion.js';
 import { frameScene, parsePly } from './src/ply.js';
-import { decodePose, encodePose } from './src/pose.js';
+import { encodePose } from './src/pose.js';
+import { PoseStreamDecoder } from './src/pose_coding.js';
 import { Renderer, requestDevice } from './src/renderer.js';
 import { Session, clientTimeUs } from './src/session.js';
 import { CameraTracker } from './src/tracker.js';
@@ -37,6 +38,7 @@ const config = {
   scene: params.get('scene') || '',
   publish: params.get('publish') || '',
   rate: num('rate', 30, 1, 120),
+  poseCoding: params.get('pose') === 'f16' ? 'f16' : 'delta',   // how the server writes poses (docs/pose-coding.md)
   raster: params.get('raster') === 'tiles' ? 'tiles' : 'quads',   // quads: the raster pipeline; tiles: the exact compute path
   target: ['f16', 'f32'].includes(params.get('target')) ? params.get('target') : 'auto',   // the quads' blend target
 };
@@ -106,7 +108,8 @@ function renderParticipants() {
 }
 
 async function addParticipant(p) {
-  const entry = { participant: p, jitter: new JitterBuffer(config.delayMs), status: p.streamId ? 'loading' : '' };
+  const entry = { participant: p, jitter: new JitterBuffer(config.delayMs), coding: new PoseStreamDecoder(),
+    status: p.streamId ? 'loading' : '' };
   participants.set(p.participantId, entry);
   if (p.streamId) byStream.set(p.streamId, p.participantId);
   renderParticipants();
@@ -135,7 +138,7 @@ function removeParticipant(pid) {
 
 function startSession() {
   session = new Session({ url: `${config.server}/v1/session`, room: config.room, token: config.token, identity: config.identity,
-    displayName: config.name || config.identity });
+    displayName: config.name || config.identity, poseCoding: config.poseCoding });
   session.addEventListener('state', (e) => {
     const { state, why } = e.detail;
     const text = { connecting: 'connecting…', reconnecting: 'reconnecting…', live: `live in room ${config.room}`, waiting: why,
@@ -160,15 +163,20 @@ function startSession() {
     if (!entry) return;
     let pose;
     try {
-      pose = decodePose(f.pose);
+      pose = entry.coding.decode(f);
     } catch (err) {
       return;   // the server checks frames; a bad one is skipped
     }
+    if (!pose) {   // a delta without its reference: the server sends a key frame next
+      session.deltasSkipped++;
+      return;
+    }
     const now = clientTimeUs();
-    entry.jitter.push(f.sequence, Number(f.captureTimeUs), pose, now);
+    const captureUs = Number(entry.coding.captureTimeUs);   // a delta's is relative to its reference
+    entry.jitter.push(f.sequence, captureUs, pose, now);
     entry.lastPose = pose;
-    entry.lastCaptureUs = Number(f.captureTimeUs);
-    const ms = (now + session.offsetUs - Number(f.captureTimeUs)) / 1000;
+    entry.lastCaptureUs = captureUs;
+    const ms = (now + session.offsetUs - captureUs) / 1000;
     latency.push(ms);
     if (latency.length > 120) latency.shift();
   });
@@ -341,6 +349,9 @@ function stats() {
     framesPerSecond: counters.framesPerS,
     bytesPerSecond: counters.bytesPerS,
     framesReceived: session?.framesIn ?? 0,
+    bytesReceived: session?.bytesIn ?? 0,
+    poseCoding: config.poseCoding,
+    deltasSkipped: session?.deltasSkipped ?? 0,
     latencyMs: percentile(latency, 0.5),
     latencyP95Ms: percentile(latency, 0.95),
     latencySamples: latency.length,

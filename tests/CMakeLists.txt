@@ -58,6 +58,8 @@ target_link_libraries(test_easymocap PRIVATE splatcast::train)
 
 splatcast_test(test_protocol server/test_protocol.cpp)
 target_link_libraries(test_protocol PRIVATE splatcast::server)
+splatcast_test(test_pose_coding server/test_pose_coding.cpp)
+target_link_libraries(test_pose_coding PRIVATE splatcast::protocol)
 splatcast_test(test_static_files server/test_static_files.cpp)
 target_link_libraries(test_static_files PRIVATE splatcast::server)
 splatcast_test(test_server server/test_server.cpp)

@@ -20,6 +20,7 @@
 #include "splatcast/core/rasterizer.h"
 #include "splatcast/net/client.h"
 #include "splatcast/net/model_fetch.h"
+#include "splatcast/protocol/pose_coding.h"
 #include "splatcast/protocol/protocol.h"
 #include "splatcast/protocol/recording.h"
 #include "splatcast/cli/command.h"
@@ -56,6 +57,8 @@ usage: splatcast-client --server URL --room ROOM [flags]
                      (else they are fetched from --http, through the cache)
   --fps N            with --recording: frames per second of the output (default 30)
   --azimuth DEG      camera orbit angle (default 0: the avatars' front)
+  --pose-coding C    how the server writes poses: delta (fixed point, key frames and deltas,
+                     ~70 bytes a frame; default) or f16 (every frame whole, ~190 bytes)
 
 Latency printed: capture→receipt (publisher clock vs this clock: exact on one machine) and
 server→receipt corrected by the clock offset estimated from ping/pong.
@@ -94,6 +97,7 @@ struct Stream {
   uint64_t last_sequence = 0;
   std::string name;
   std::unique_ptr<core::Decoder> decoder;  // CPU decoding, without a Vulkan device
+  protocol::PoseStreamDecoder coding;      // the stream's references for delta frames
 };
 
 // The streams of a room and their rendering: on the GPU every avatar decoded into one cloud and
@@ -258,7 +262,7 @@ int render_recording(const fs::path& path, RoomView& view, const fs::path& avata
     } else if (r->type == protocol::RecordType::kFrame && frame.ParseFromString(r->payload)) {
       auto it = streams.find(frame.stream_id());
       if (it == streams.end()) continue;
-      if (auto refusal = protocol::decode_pose(frame, it->second.pose)) continue;
+      if (it->second.coding.decode(frame, it->second.pose) != protocol::PoseDecode::kDecoded) continue;
       it->second.has_pose = true;
       ++frames;
       if (!first_frame_us) {
@@ -282,6 +286,7 @@ int run(int argc, char** argv) {
   cli::Command flags(kHelp);
   std::string server_url, http_url, room, token, output, backend = "auto", raster_name = "quads", recording, avatars_dir;
   std::string cache_flag = net::default_model_cache().string();
+  std::string pose_coding = "delta";
   int max_frames = 30, every = 1, width = 512, height = 512;
   double duration = 60, azimuth = 0, fps = 30;
   flags.text("--server", server_url);
@@ -301,6 +306,7 @@ int run(int argc, char** argv) {
   flags.text("--recording", recording);
   flags.text("--avatars", avatars_dir);
   flags.number("--fps", fps, 0.1, 1000);
+  flags.text("--pose-coding", pose_coding);
   if (!flags.parse(argc, argv)) return 0;
   const fs::path cache = cache_flag;
   if (!recording.empty()) {
@@ -310,6 +316,7 @@ int run(int argc, char** argv) {
     if (server_url.empty() || room.empty()) throw UsageError{"--server and --room are required"};
     if (!avatars_dir.empty() || flags.given("fps")) throw UsageError{"--avatars and --fps apply to --recording"};
   }
+  if (pose_coding != "delta" && pose_coding != "f16") throw UsageError{"--pose-coding: delta or f16"};
   if (backend != "auto" && backend != "vulkan" && backend != "cpu") throw UsageError{"--backend: auto, vulkan or cpu"};
   const auto raster_path = vk::parse_raster_path(raster_name);
   if (!raster_path) throw UsageError{"--raster: " + raster_path.message()};
@@ -373,6 +380,7 @@ int run(int argc, char** argv) {
   proto::ClientMessage join;
   join.mutable_join()->set_room(room);
   join.mutable_join()->set_identity("splatcast-client");
+  join.mutable_join()->set_pose_coding(pose_coding == "delta" ? proto::POSE_CODING_DELTA : proto::POSE_CODING_F16);
   // Connects (again) and joins; models stay cached, so a move to another node downloads nothing.
   auto connect = [&]() -> core::Result<std::unique_ptr<net::SessionClient>> {
     auto s = net::connect_with_backoff(servers, options, server_index, give_up_at);
@@ -426,7 +434,7 @@ int run(int argc, char** argv) {
   std::vector<double> capture_latency_ms, server_latency_ms;
   double clock_offset_us = 0;  // server clock - this clock
   double best_rtt_us = 1e18;
-  uint64_t frames = 0, gaps = 0;
+  uint64_t frames = 0, gaps = 0, unusable = 0;
   auto last_ping = start - std::chrono::seconds(10);
   bool welcomed = false, render_pending = false;
   int exit_code = 0;
@@ -509,13 +517,20 @@ int run(int argc, char** argv) {
       auto it = streams.find(f.stream_id());
       if (it == streams.end()) continue;
       Stream& s = it->second;
-      if (auto refusal = protocol::decode_pose(f, s.pose)) {
-        spdlog::warn("stream {}: {}", f.stream_id(), refusal->message);
+      std::string why;
+      const protocol::PoseDecode decoded = s.coding.decode(f, s.pose, &why);
+      if (decoded == protocol::PoseDecode::kInvalid) {
+        spdlog::warn("stream {}: {}", f.stream_id(), why);
+        continue;
+      }
+      if (decoded == protocol::PoseDecode::kNeedsKey) {  // the server sends a key frame next
+        ++unusable;
         continue;
       }
       const double now_us = static_cast<double>(arrival_us);
-      capture_latency_ms.push_back((now_us - static_cast<double>(f.capture_time_us())) / 1000.0);
-      const double server_time_us = static_cast<double>(f.capture_time_us() + f.server_delay_us());
+      const int64_t capture_us = s.coding.capture_time_us();  // a delta's is relative to its reference
+      capture_latency_ms.push_back((now_us - static_cast<double>(capture_us)) / 1000.0);
+      const double server_time_us = static_cast<double>(capture_us + f.server_delay_us());
       server_latency_ms.push_back((now_us + clock_offset_us - server_time_us) / 1000.0);
       if (s.last_sequence != 0 && f.sequence() > s.last_sequence + 1) gaps += f.sequence() - s.last_sequence - 1;
       s.last_sequence = std::max(s.last_sequence, f.sequence());
@@ -531,6 +546,7 @@ int run(int argc, char** argv) {
              "replaced or lost)\n",
              frames, seconds, static_cast<double>(frames) / seconds, view.rendered(),
              output.empty() ? "" : fmt::format(" to {}", output), gaps);
+  if (unusable != 0) fmt::print("  {} delta frames arrived without their reference and were skipped\n", unusable);
   fmt::print("  capture->receipt latency: p50 {:.2f} ms, p99 {:.2f} ms; server->receipt (offset {:.2f} ms): p50 {:.2f} ms, p99 {:.2f} ms\n",
              cli::percentile(capture_latency_ms, 0.5), cli::percentile(capture_latency_ms, 0.99), clock_offset_us / 1000.0,
              cli::percentile(server_latency_ms, 0.5), cli::percentile(server_latency_ms, 0.99));

@@ -23,6 +23,7 @@
 
 #include "splatcast/core/motion.h"
 #include "splatcast/net/client.h"
+#include "splatcast/protocol/pose_coding.h"
 #include "splatcast/protocol/protocol.h"
 #include "splatcast/cli/command.h"
 
@@ -61,6 +62,8 @@ usage: splatcast-loadtest --server ws://host:port [flags]
   --p99-ms MS            the latency bound for the verdict line (default 50)
   --threads N            client I/O threads (default 1)
   --batches on|off       whether the clients accept batched writes (ServerMessage.batch; default on)
+  --pose-coding C        f16 (every frame whole, the default) or delta (fixed-point key frames and
+                         deltas, docs/pose-coding.md) for every viewer
   --json FILE            also write the results as JSON
 
 Latency is capture time (the publisher's schedule) to receipt, on this process's clock. Server
@@ -74,6 +77,7 @@ struct PhaseStats {
   std::mutex mu;
   std::vector<int64_t> latency_us;
   uint64_t frames = 0, gaps = 0, payload_bytes = 0, wire_bytes = 0, errors = 0, closed = 0, welcomed = 0;
+  uint64_t undecodable = 0;  // delta frames without their reference (never, when the server is right)
   bool measuring = false;
 };
 
@@ -102,6 +106,7 @@ class WsPeer : public std::enable_shared_from_this<WsPeer> {
         proto::ClientMessage m;
         *m.mutable_join() = self->join_;
         m.mutable_join()->set_accept_batches(self->batches_);
+        m.mutable_join()->set_pose_coding(self->pose_coding_);
         self->send(m.SerializeAsString());
         self->read();
       });
@@ -127,6 +132,8 @@ class WsPeer : public std::enable_shared_from_this<WsPeer> {
   bool welcomed() const { return welcomed_.load(); }
   /// Ask for batches in the join (before start()).
   void accept_batches(bool on) { batches_ = on; }
+  /// The coding of the frames to receive (before start()).
+  void pose_coding(proto::PoseCoding coding) { pose_coding_ = coding; }
 
  protected:
   virtual void on_message(const proto::ServerMessage& m, size_t payload, size_t wire) = 0;
@@ -189,6 +196,7 @@ class WsPeer : public std::enable_shared_from_this<WsPeer> {
   std::string host_, target_;
   bool closing_ = false;
   bool batches_ = true;
+  proto::PoseCoding pose_coding_ = proto::POSE_CODING_F16;
   std::atomic<bool> welcomed_{false};
 };
 
@@ -196,7 +204,18 @@ class WsPeer : public std::enable_shared_from_this<WsPeer> {
 class FrameCounter {
  public:
   void count(PhaseStats& stats, const proto::PoseFrame& f, size_t payload, size_t wire) {
-    const int64_t latency = now_us() - f.capture_time_us();
+    int64_t capture_us = f.capture_time_us();
+    if (!f.coded().empty()) {  // a delta's capture time is relative to its reference: decode
+      core::PoseParams pose{};
+      auto& decoder = decoders_[f.stream_id()];
+      if (decoder.decode(f, pose) != protocol::PoseDecode::kDecoded) {
+        std::lock_guard lock(stats.mu);
+        ++stats.undecodable;
+        return;
+      }
+      capture_us = decoder.capture_time_us();
+    }
+    const int64_t latency = now_us() - capture_us;
     auto& last = last_sequence_[f.stream_id()];
     std::lock_guard lock(stats.mu);
     if (last != 0 && f.sequence() > last + 1 && stats.measuring) stats.gaps += f.sequence() - last - 1;
@@ -210,6 +229,7 @@ class FrameCounter {
 
  private:
   std::map<uint32_t, uint64_t> last_sequence_;
+  std::map<uint32_t, protocol::PoseStreamDecoder> decoders_;
 };
 
 class Subscriber final : public WsPeer {
@@ -362,6 +382,8 @@ int run(int argc, char** argv) {
   flags.text("--json", json_path);
   flags.text("--workload", workload);
   flags.text("--batches", batches_flag);
+  std::string coding_flag = "f16";
+  flags.text("--pose-coding", coding_flag);
   flags.text("--rooms", rooms_list);
   flags.number("--participants", participants, 2, 1000);
   flags.number("--audience-rooms", audience_rooms, 0, 1000);
@@ -369,6 +391,8 @@ int run(int argc, char** argv) {
   if (!flags.parse(argc, argv)) return 0;
   const bool args_has_rooms = flags.given("rooms");
   if (batches_flag != "on" && batches_flag != "off") throw UsageError{"--batches: on or off"};
+  if (coding_flag != "f16" && coding_flag != "delta") throw UsageError{"--pose-coding: f16 or delta"};
+  const proto::PoseCoding coding = coding_flag == "delta" ? proto::POSE_CODING_DELTA : proto::POSE_CODING_F16;
   const bool batches = batches_flag == "on";
   if (server_url.empty()) throw UsageError{"--server ws://host:port is required"};
   if (token.empty()) token = cli::env("SPLATCAST_TOKEN");
@@ -474,6 +498,7 @@ int run(int argc, char** argv) {
         const bool participant = p >= room.publishers;
         auto pub = std::make_shared<Publisher>(io, stats, *motion, rate, 0.8f * static_cast<float>(p));
         pub->accept_batches(batches);
+        pub->pose_coding(coding);
         proto::Join join;
         join.set_room(room.name);
         join.set_identity(fmt::format("loadtest-{}-{}", participant ? "participant" : "publisher", p));
@@ -491,6 +516,7 @@ int run(int argc, char** argv) {
       for (int v = 0; v < room.viewers; ++v) {
         auto sub = std::make_shared<Subscriber>(io, stats);
         sub->accept_batches(batches);
+        sub->pose_coding(coding);
         proto::Join join;
         join.set_room(room.name);
         join.set_identity(fmt::format("loadtest-viewer-{}", v));
@@ -516,6 +542,7 @@ int run(int argc, char** argv) {
       proto::ClientMessage m;
       m.mutable_join()->set_room(spec.rooms.front().name);
       m.mutable_join()->set_identity(fmt::format("loadtest-grpc-{}", g));
+      m.mutable_join()->set_pose_coding(coding);
       (void)(*client)->send(m);
       grpc_threads.emplace_back([&stats, &grpc_stop, c = std::shared_ptr<net::SessionClient>(std::move(*client))] {
         FrameCounter counter;
@@ -601,6 +628,7 @@ int run(int argc, char** argv) {
     r.expected = static_cast<uint64_t>(std::llround(duration * rate)) * static_cast<uint64_t>(deliveries);
     r.delivered = stats.frames;
     r.gaps = stats.gaps;
+    if (stats.undecodable != 0) spdlog::warn("{} delta frames arrived without their reference (a server defect)", stats.undecodable);
     r.errors = stats.errors;
     r.closed = stats.closed;
     r.frames_per_second = static_cast<double>(stats.frames) / duration;

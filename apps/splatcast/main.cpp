@@ -11,6 +11,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@
 #include "splatcast/core/skeleton.h"
 #include "splatcast/core/file_io.h"
 #include "splatcast/model.pb.h"
+#include "splatcast/protocol/pose_coding.h"
 #include "splatcast/protocol/protocol.h"
 #include "splatcast/protocol/recording.h"
 #include "splatcast/protocol/token.h"
@@ -58,6 +60,8 @@ commands:
   token --room R ...        issue an HS256 access token for splatcast-server
   recording FILE.scr        what a room recording holds: its streams, frames, times, and whether
                             it ends cleanly (or where a crash cut it)
+  pose-coding SOURCE        a motion through the fixed-point pose coding, one JSON line a frame
+                            as a viewer would get it (docs/pose-coding.md)
 
 exit codes: 0 success, 1 input refused or work failed, 2 bad usage.
 )";
@@ -682,6 +686,80 @@ int cmd_recording(int argc, char** argv) {
   return kExitOk;
 }
 
+int cmd_pose_coding(int argc, char** argv) {
+  const char* usage = R"(usage: splatcast pose-coding SOURCE [--fps N] [--frames N] [--drop P] [--seed S]
+
+Plays a motion (a procedural name: walk, wave, squat, idle; or a BVH, npz or .spt file) through
+the server's pose coding (docs/pose-coding.md) and prints, one JSON line a frame, what a viewer
+that takes deltas is sent: {"sequence", "capture_time_us", "coded" (hex), "pose" (the 79 values
+it decodes to)}. --drop P: that share of the frames is replaced by latest-wins before it is sent
+(the next goes as a key frame). A summary goes to stderr.
+
+  --fps N      frames a second (default 60; files are taken at their own rate)
+  --frames N   at most N frames (default: the whole motion, 4 s of a procedural one)
+  --drop P     0..1 (default 0)
+  --seed S     of the drops (default 1)
+)";
+  Command flags(usage);
+  double fps = 60, drop = 0;
+  int max_frames = 0, seed = 1;
+  flags.number("--fps", fps, 1, 1000);
+  flags.number("--frames", max_frames, 0, 10000000);
+  flags.number("--drop", drop, 0, 1);
+  flags.number("--seed", seed, 0, 1 << 30);
+  std::vector<std::string> positional;
+  flags.positionals(positional);
+  if (!flags.parse(argc, argv, 2)) return kExitOk;
+  if (positional.size() != 1) throw UsageError{"pose-coding needs one SOURCE"};
+  const auto names = procedural_motion_names();
+  Result<PoseSequence> motion = std::find(names.begin(), names.end(), positional[0]) != names.end()
+                                    ? procedural_motion(positional[0], 4.0, fps)
+                                    : read_pose_source(positional[0]);
+  if (!motion) {
+    fmt::print(stderr, "error: {}\n", motion.message());
+    return kExitFailed;
+  }
+  namespace protocol = splatcast::protocol;
+  protocol::PoseStreamEncoder encoder;
+  std::mt19937 rng(static_cast<uint32_t>(seed));
+  std::bernoulli_distribution dropped(drop);
+  const int64_t t0 = 1'800'000'000'000'000;
+  const auto clock0 = protocol::Clock::now();
+  uint64_t last_sent = 0, sent = 0, keys = 0, bytes = 0;
+  const size_t n = max_frames > 0 ? std::min(motion->frames.size(), static_cast<size_t>(max_frames)) : motion->frames.size();
+  for (size_t i = 0; i < n; ++i) {
+    const auto at = std::chrono::microseconds(static_cast<int64_t>(1e6 * static_cast<double>(i) / motion->fps));
+    splatcast::proto::ServerMessage m;
+    protocol::encode_pose(motion->frames[i], *m.mutable_frame());
+    m.mutable_frame()->set_stream_id(1);
+    m.mutable_frame()->set_sequence(i + 1);
+    m.mutable_frame()->set_capture_time_us(t0 + at.count());
+    PoseParams received{};
+    (void)protocol::decode_pose(m.frame(), received);
+    auto coded = encoder.encode(protocol::encode(std::move(m)), clock0 + at);
+    if (!coded) {
+      fmt::print(stderr, "error: frame {}: not a valid pose\n", i);
+      return kExitFailed;
+    }
+    if (dropped(rng)) continue;
+    const bool delta = coded->delta && last_sent != 0 && last_sent == coded->reference;
+    const auto& out = delta ? coded->delta : coded->key;
+    last_sent = coded->sequence;
+    ++sent;
+    keys += delta ? 0 : 1;
+    bytes += out->bytes.size();
+    PoseParams pose{};  // what the server got (f16), in fixed point
+    protocol::from_fixed(protocol::to_fixed(received), pose);
+    std::string hex;
+    for (unsigned char c : out->message.frame().coded()) hex += fmt::format("{:02x}", c);
+    fmt::print("{{\"sequence\":{},\"capture_time_us\":{},\"coded\":\"{}\",\"pose\":[{}]}}\n", coded->sequence,
+               out->message.frame().capture_time_us(), hex, fmt::join(pose, ","));
+  }
+  fmt::print(stderr, "{}: {} frames sent of {}, {} key frames, {:.1f} bytes a ServerMessage\n", positional[0], sent, n, keys,
+             sent ? static_cast<double>(bytes) / static_cast<double>(sent) : 0.0);
+  return kExitOk;
+}
+
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S.%e] %v");
   if (argc < 2 || std::string(argv[1]) == "help" || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
@@ -699,6 +777,7 @@ int main(int argc, char** argv) {
     if (cmd == "compare") return cmd_compare(argc, argv);
     if (cmd == "token") return cmd_token(argc, argv);
     if (cmd == "recording") return cmd_recording(argc, argv);
+    if (cmd == "pose-coding") return cmd_pose_coding(argc, argv);
     fmt::print(stderr, "error: unknown command '{}'\n\n{}", cmd, kMainHelp);
     return kExitUsage;
   } catch (const UsageError& e) {

@@ -3,7 +3,7 @@
 // keeps its models; a new Welcome brings the room state back).
 import { create, fromBinary, toBinary } from '@bufbuild/protobuf';
 import {
-  ClientMessageSchema, DisconnectReason, ErrorCode, JoinSchema, PingSchema, PoseFrameSchema, ServerMessageSchema,
+  ClientMessageSchema, DisconnectReason, ErrorCode, JoinSchema, PingSchema, PoseCoding, PoseFrameSchema, ServerMessageSchema,
 } from '../gen/splatcast/session_pb.js';
 
 const nowUs = () => BigInt(Math.round((performance.timeOrigin + performance.now()) * 1000));
@@ -14,7 +14,8 @@ const FATAL = new Set([ErrorCode.ERROR_PERMISSION_DENIED, ErrorCode.ERROR_INVALI
   ErrorCode.ERROR_ALREADY_JOINED, ErrorCode.ERROR_ROOM_FULL]);
 
 export class Session extends EventTarget {
-  // opts: { url (ws://host/v1/session), room, identity, displayName, avatarId, noSubscribe, token }
+  // opts: { url (ws://host/v1/session), room, identity, displayName, avatarId, noSubscribe, token,
+  //         poseCoding ('delta', the default, or 'f16') }
   constructor(opts) {
     super();
     this.opts = opts;
@@ -25,6 +26,7 @@ export class Session extends EventTarget {
     this.samples = [];
     this.bytesIn = 0;
     this.framesIn = 0;
+    this.deltasSkipped = 0;     // delta frames that came without their reference (see pose_coding.js)
     this.reconnects = 0;
     this.closed = false;
     this.sequence = 0n;
@@ -64,7 +66,8 @@ export class Session extends EventTarget {
     ws.onopen = () => {
       opened = true;
       const join = create(JoinSchema, { room: this.opts.room, identity: this.opts.identity || '', displayName: this.opts.displayName || '',
-        avatarId: this.opts.avatarId || '', noSubscribe: !!this.opts.noSubscribe, acceptBatches: true });
+        avatarId: this.opts.avatarId || '', noSubscribe: !!this.opts.noSubscribe, acceptBatches: true,
+        poseCoding: this.opts.poseCoding === 'f16' ? PoseCoding.F16 : PoseCoding.DELTA });
       this.send({ case: 'join', value: join });
       this.ping();
       this.pingTimer = setInterval(() => this.ping(), 1000);

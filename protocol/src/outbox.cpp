@@ -2,6 +2,7 @@
 #include "splatcast/protocol/outbox.h"
 
 #include <algorithm>
+#include <utility>
 
 namespace splatcast::protocol {
 
@@ -9,6 +10,10 @@ SharedMessage encode(proto::ServerMessage message, std::shared_ptr<StreamCounter
   auto encoded = std::make_shared<Encoded>();
   encoded->counters = std::move(counters);
   encoded->message = std::move(message);
+  if (encoded->message.has_frame()) {
+    const auto& f = encoded->message.frame();
+    encoded->received_us = f.capture_time_us() + f.server_delay_us();
+  }
   encoded->message.SerializeToString(&encoded->bytes);
   return encoded;
 }
@@ -33,7 +38,7 @@ void Outbox::push_final(SharedMessage message) {
   control_.push_back(std::move(message));
 }
 
-Outbox::Push Outbox::push_frame(uint32_t stream_id, SharedMessage message) {
+Outbox::Push Outbox::push_frame(uint32_t stream_id, SharedMessage message, SharedCodedFrame coded) {
   std::lock_guard lock(mu_);
   if (final_) return Push::kAppended;
   for (size_t i = 0; i < frames_.size(); ++i) {
@@ -41,18 +46,35 @@ Outbox::Push Outbox::push_frame(uint32_t stream_id, SharedMessage message) {
     if (slot.stream_id == stream_id) {
       if (slot.message->counters) slot.message->counters->superseded.fetch_add(1, std::memory_order_relaxed);
       slot.message = std::move(message);
+      slot.coded = std::move(coded);
       ++dropped_;
       return Push::kReplaced;
     }
   }
   const bool was_empty = control_.empty() && frames_.empty() && !in_flight_;
-  frames_.push_back(Slot{stream_id, std::move(message)});
+  frames_.push_back(Slot{stream_id, std::move(message), std::move(coded)});
   return was_empty ? Push::kQueued : Push::kAppended;
 }
 
 void Outbox::drop_stream(uint32_t stream_id) {
   std::lock_guard lock(mu_);
   frames_.erase_if([&](const Slot& s) { return s.stream_id == stream_id; });
+  std::erase_if(sent_, [&](const Sent& s) { return s.stream_id == stream_id; });
+}
+
+SharedMessage Outbox::take_locked(Slot& slot) {
+  if (!delta_coding_.load(std::memory_order_relaxed)) return std::move(slot.message);
+  auto sent = std::find_if(sent_.begin(), sent_.end(), [&](const Sent& s) { return s.stream_id == slot.stream_id; });
+  if (sent == sent_.end()) sent = sent_.insert(sent_.end(), Sent{slot.stream_id, 0});
+  if (!slot.coded) {  // an f16 frame: the viewer holds no reference after it
+    sent->sequence = 0;
+    return std::move(slot.message);
+  }
+  const CodedFrame& coded = *slot.coded;
+  const uint64_t had = std::exchange(sent->sequence, coded.sequence);
+  if (coded.delta && had != 0 && had == coded.reference) return coded.delta;
+  ++key_frames_sent_;
+  return coded.key;
 }
 
 SharedMessage Outbox::pop(Clock::time_point now) {
@@ -63,7 +85,7 @@ SharedMessage Outbox::pop(Clock::time_point now) {
     control_.pop_front();
     control_bytes_ -= next->bytes.size();
   } else if (!frames_.empty()) {
-    next = std::move(frames_.front().message);
+    next = take_locked(frames_.front());
     frames_.pop_front();
   }
   if (next) {
@@ -91,8 +113,9 @@ void Outbox::pop_batch(Clock::time_point now, size_t max_messages, size_t max_by
   }
   const bool ends_with_disconnect = !out.empty() && out.back()->message.has_disconnect();
   while (!ends_with_disconnect && control_.empty() && !frames_.empty() && room_for(frames_.front().message)) {
+    // Room is judged by the f16 form, which no coded form outgrows.
     bytes += frames_.front().message->bytes.size();
-    out.push_back(std::move(frames_.front().message));
+    out.push_back(take_locked(frames_.front()));
     frames_.pop_front();
   }
   if (!out.empty()) {
@@ -119,6 +142,11 @@ bool Outbox::final_queued() const {
 bool Outbox::empty() const {
   std::lock_guard lock(mu_);
   return control_.empty() && frames_.empty();
+}
+
+uint64_t Outbox::key_frames_sent() const {
+  std::lock_guard lock(mu_);
+  return key_frames_sent_;
 }
 
 uint64_t Outbox::dropped() const {

@@ -114,9 +114,19 @@ std::optional<Refusal> check_client_message(const proto::ClientMessage& message)
       if (!join.avatar_id().empty() && !is_hex_id(join.avatar_id())) {
         return refuse(proto::ERROR_UNKNOWN_AVATAR, "join.avatar_id: not a content id (64 lower-case hex digits)");
       }
+      if (!proto::PoseCoding_IsValid(join.pose_coding())) {
+        return refuse(proto::ERROR_BAD_MESSAGE, fmt::format("join.pose_coding: unknown coding {} (0 f16, 1 delta)", join.pose_coding()));
+      }
       return std::nullopt;
     }
     case proto::ClientMessage::kFrame: {
+      // Bounded so that the server's receive-time arithmetic (now - capture) cannot overflow.
+      if (const int64_t t = message.frame().capture_time_us(); t < -(int64_t{1} << 62) || t > (int64_t{1} << 62)) {
+        return refuse(proto::ERROR_INVALID_FRAME, fmt::format("frame.capture_time_us: {} is not a time (µs since the Unix epoch)", t));
+      }
+      if (!message.frame().coded().empty()) {
+        return refuse(proto::ERROR_INVALID_FRAME, "frame.coded: the fixed-point coding goes from server to viewer only; publish frame.pose");
+      }
       core::PoseParams pose{};
       return decode_pose(message.frame(), pose);
     }

@@ -59,8 +59,7 @@ void Connection::written(const Encoded& message, Metrics& metrics) {
   if (message.message.has_frame()) {
     metrics.frames_out.fetch_add(1, std::memory_order_relaxed);
     if (message.counters) message.counters->delivered.fetch_add(1, std::memory_order_relaxed);
-    const auto& f = message.message.frame();
-    const int64_t age_us = unix_time_us() - (f.capture_time_us() + f.server_delay_us());
+    const int64_t age_us = unix_time_us() - message.received_us;
     metrics.observe_fanout_latency(static_cast<double>(std::max<int64_t>(age_us, 0)) * 1e-6);
   }
 }
@@ -205,6 +204,7 @@ Handled Hub::handle_join(const std::shared_ptr<Connection>& c, const proto::Join
   const bool publish = !join.avatar_id().empty();
   const bool subscribe = !join.no_subscribe();
   if (join.accept_batches()) c->accepts_batches_.store(true, std::memory_order_relaxed);
+  if (join.pose_coding() == proto::POSE_CODING_DELTA) c->outbox().set_delta_coding(true);
   if (join.answers_read_checks()) c->read_probe().enable();
   if (c->claims_) {
     const TokenClaims& claims = *c->claims_;
@@ -433,6 +433,9 @@ void Hub::on_bus_frame(const std::string& room_name, const SharedMessage& frame)
     std::lock_guard lock(room->mu);
     room->latest[stream] = frame;
     if (room->recorder) room->recorder->append(RecordType::kFrame, unix_time_us(), frame->message.frame());
+    // The fixed-point forms, coded once for the room's viewers that take deltas, when it has any.
+    SharedCodedFrame coded;
+    bool coded_yet = false;
     for (auto& [pid, member] : room->members) {
       if (!member.subscribe || member.info.stream_id() == stream) continue;
       Connection& c = *member.connection;
@@ -440,7 +443,11 @@ void Hub::on_bus_frame(const std::string& room_name, const SharedMessage& frame)
         slow.push_back(member.connection);
         continue;
       }
-      switch (c.outbox().push_frame(stream, frame)) {
+      if (!coded_yet && c.outbox().delta_coding()) {
+        coded = room->coders.try_emplace(stream).first->second.encode(frame, now);
+        coded_yet = true;
+      }
+      switch (c.outbox().push_frame(stream, frame, coded)) {
         case Outbox::Push::kQueued:
           if (const auto& group = c.wake_group()) {
             group->add(member.connection);
@@ -492,7 +499,10 @@ void Hub::on_bus_event(const std::string& room_name, const SharedMessage& event,
     }
     if (event->message.has_participant_left()) {
       const uint32_t stream = event->message.participant_left().stream_id();
-      if (stream != 0) room->latest.erase(stream);
+      if (stream != 0) {
+        room->latest.erase(stream);
+        room->coders.erase(stream);
+      }
       for (auto& [pid, member] : room->members) member.connection->outbox().drop_stream(stream);
     }
     for (auto& [pid, member] : room->members) {

@@ -15,6 +15,8 @@
 #include "splatcast/core/model_file.h"
 #include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
+#include "splatcast/core/motion.h"
+#include "splatcast/protocol/pose_coding.h"
 #include "splatcast/protocol/protocol.h"
 #include "splatcast/protocol/token.h"
 
@@ -42,9 +44,11 @@ core::Status send_frame(net::SessionClient& c, uint64_t seq, float x = 0) {
 }
 
 // Joins and returns the Welcome (or an Error, or nothing).
-std::optional<proto::ServerMessage> join(net::SessionClient& c, const std::string& room, bool publish) {
+std::optional<proto::ServerMessage> join(net::SessionClient& c, const std::string& room, bool publish,
+                                         proto::PoseCoding coding = proto::POSE_CODING_F16) {
   proto::ClientMessage m;
   m.mutable_join()->set_room(room);
+  m.mutable_join()->set_pose_coding(coding);
   if (publish) m.mutable_join()->set_avatar_id(content_id());
   if (!c.send(m)) return std::nullopt;
   for (;;) {
@@ -73,7 +77,7 @@ std::vector<proto::PoseFrame> frames(net::SessionClient& c, size_t n, std::chron
 class OpenServer : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    server_ = ServerProcess::start("open", {"--rooms", "mixed,publishrpc,late,bad,rate,misc"}).release();
+    server_ = ServerProcess::start("open", {"--rooms", "mixed,publishrpc,late,bad,rate,misc,delta"}).release();
   }
   static void TearDownTestSuite() {
     delete server_;
@@ -130,6 +134,74 @@ TEST_F(OpenServer, PublishOverEitherTransportReachesBoth) {
     EXPECT_FLOAT_EQ(root_x(got[0]), -1.0f);
     EXPECT_EQ(got[0].sequence(), s);
   }
+}
+
+TEST_F(OpenServer, DeltaViewersGetKeyFramesThenDeltasOnEitherTransport) {
+  auto walk = core::procedural_motion("walk", 2.0, 30.0);
+  ASSERT_TRUE(walk);
+  auto sub_ws = ws();
+  auto sub_grpc = grpc();
+  auto plain = ws();
+  ASSERT_TRUE(join(*sub_ws, "delta", false, proto::POSE_CODING_DELTA)->has_welcome());
+  ASSERT_TRUE(join(*sub_grpc, "delta", false, proto::POSE_CODING_DELTA)->has_welcome());
+  ASSERT_TRUE(join(*plain, "delta", false)->has_welcome());
+  auto pub = ws();
+  ASSERT_TRUE(join(*pub, "delta", true)->has_welcome());
+  std::vector<proto::PoseFrame> sent;
+  auto send = [&](uint64_t s) {
+    proto::ClientMessage m;
+    protocol::encode_pose(walk->frames[s % walk->frames.size()], *m.mutable_frame());
+    m.mutable_frame()->set_sequence(s);
+    m.mutable_frame()->set_capture_time_us(protocol::unix_time_us());
+    sent.push_back(m.frame());
+    return static_cast<bool>(pub->send(m));
+  };
+  // What a viewer must decode: the fixed-point pose of the f16 frame the server received.
+  auto expected = [&](uint64_t s) {
+    core::PoseParams received{}, out{};
+    EXPECT_FALSE(protocol::decode_pose(sent[s - 1], received));
+    protocol::from_fixed(protocol::to_fixed(received), out);
+    return out;
+  };
+  protocol::PoseStreamDecoder ws_decoder, grpc_decoder;
+  // Lockstep: the first frame is a key frame, the others deltas, on both transports; the viewer
+  // that did not ask gets f16.
+  for (uint64_t s = 1; s <= 12; ++s) {
+    ASSERT_TRUE(send(s));
+    for (auto [sub, decoder] : {std::pair{sub_ws.get(), &ws_decoder}, std::pair{sub_grpc.get(), &grpc_decoder}}) {
+      auto got = frames(*sub, 1);
+      ASSERT_EQ(got.size(), 1u) << "frame " << s;
+      EXPECT_TRUE(got[0].pose().empty());
+      ASSERT_FALSE(got[0].coded().empty());
+      EXPECT_EQ(static_cast<uint8_t>(got[0].coded()[0]), s == 1 ? protocol::kCodedKey : protocol::kCodedDelta) << "frame " << s;
+      core::PoseParams pose{};
+      std::string why;
+      ASSERT_EQ(decoder->decode(got[0], pose, &why), protocol::PoseDecode::kDecoded) << why;
+      EXPECT_EQ(pose, expected(s)) << "frame " << s;
+      EXPECT_EQ(decoder->capture_time_us(), sent[s - 1].capture_time_us());
+      if (s > 1) {
+        EXPECT_LT(got[0].ByteSizeLong(), 100u);
+      }
+    }
+    auto got = frames(*plain, 1);
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_EQ(got[0].pose(), sent[s - 1].pose());
+  }
+  // A burst the WebSocket viewer does not keep up with: whatever latest-wins replaced, every
+  // frame that arrives decodes (a key frame follows a gap), and the last is the last sent.
+  for (uint64_t s = 13; s <= 60; ++s) ASSERT_TRUE(send(s));
+  core::PoseParams pose{};
+  uint64_t last = 0;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (last < 60 && std::chrono::steady_clock::now() < deadline) {
+    auto m = sub_ws->receive(100ms);
+    if (!m || !m->has_frame()) continue;
+    std::string why;
+    ASSERT_EQ(ws_decoder.decode(m->frame(), pose, &why), protocol::PoseDecode::kDecoded) << "frame " << m->frame().sequence() << why;
+    last = m->frame().sequence();
+  }
+  ASSERT_EQ(last, 60u);
+  EXPECT_EQ(pose, expected(60));
 }
 
 TEST_F(OpenServer, PublishRpcStreamsIntoTheRoom) {

@@ -88,6 +88,11 @@ test('(b) the stats show frames arriving and latency measured', async () => {
   const s = await page.evaluate(() => window.splatcast.stats());
   assert.ok(s.latencyMs >= 0 && s.latencyMs < 5000, `latency ${s.latencyMs} ms`);
   assert.ok(s.bytesPerSecond > 0);
+  // The page takes the fixed-point coding (docs/pose-coding.md): every delta found its reference,
+  // and a frame costs well under the ~190 bytes of an f16 frame, control messages included.
+  assert.equal(s.poseCoding, 'delta');
+  assert.equal(s.deltasSkipped, 0);
+  assert.ok(s.bytesReceived / s.framesReceived < 120, `${(s.bytesReceived / s.framesReceived).toFixed(1)} bytes a frame`);
   const text = await page.locator('#stats').textContent();
   assert.match(text, /latency \d+(\.\d)? ms/);
   assert.match(text, /frames in \d+\/s/);

@@ -1,5 +1,6 @@
 // The browser client's pure modules under Node, checked against the C++ core: pose packing, the
-// BVH retarget (against `splatcast convert`), model-file refusals, SHA-256, the jitter buffer.
+// BVH retarget (against `splatcast convert`), model-file refusals, SHA-256, the jitter buffer, the
+// fixed-point pose coding (against `splatcast pose-coding`).
 import assert from 'node:assert/strict';
 import crypto from 'node:crypto';
 import fs from 'node:fs';
@@ -13,6 +14,7 @@ import { LandmarkSolver, POSE_LANDMARKS } from '../../client-web/src/landmarks.j
 import { ModelError, parseModel } from '../../client-web/src/model.js';
 import { motionPose } from '../../client-web/src/motion.js';
 import { decodePose, encodePose, floatToHalf, halfToFloat, interpolatePose, rodrigues } from '../../client-web/src/pose.js';
+import { KEY_FRAME_BYTES, PoseStreamDecoder } from '../../client-web/src/pose_coding.js';
 import { sha256Hex } from '../../client-web/src/sha256.js';
 import { bin, readPoseTrack, run, sharedData, workDir } from './harness.mjs';
 
@@ -30,6 +32,37 @@ test('f16 conversion rounds to nearest even and round-trips every half', () => {
   }
   assert.equal(floatToHalf(1 + 2 ** -11), floatToHalf(1));   // a tie goes to even
   assert.equal(floatToHalf(70000), 0x7c00);                 // overflow is +inf
+});
+
+test('pose coding: the page decodes what the C++ coder sends, key frames and deltas, through drops', () => {
+  const hex = (h) => Uint8Array.from(h.match(/../g).map((b) => parseInt(b, 16)));
+  for (const [source, drop] of [['walk', '0.25'], [path.join(sharedData, 'mocapbank_clip.bvh'), '0']]) {
+    const lines = run(bin.splatcast, ['pose-coding', source, '--drop', drop, '--frames', '300']).trim().split('\n').map((l) => JSON.parse(l));
+    assert.ok(lines.length > 100, `${lines.length} frames`);
+    const d = new PoseStreamDecoder();
+    let deltas = 0;
+    for (const l of lines) {
+      const coded = hex(l.coded);
+      if (coded[0] === 2) deltas++;
+      else assert.equal(coded.length, KEY_FRAME_BYTES);
+      const pose = d.decode({ sequence: BigInt(l.sequence), captureTimeUs: BigInt(l.capture_time_us), coded, pose: new Uint8Array() });
+      assert.ok(pose, `frame ${l.sequence} decoded`);
+      for (let i = 0; i < 79; i++) assert.ok(Math.abs(pose[i] - l.pose[i]) <= 1e-6 * Math.max(1, Math.abs(l.pose[i])), `frame ${l.sequence} [${i}]`);
+      if (coded[0] === 2) assert.equal(l.capture_time_us, 0);
+      assert.ok(d.captureTimeUs >= 1800000000000000n);
+    }
+    assert.ok(deltas > lines.length / 2, `${deltas} deltas of ${lines.length}`);
+  }
+  // A delta out of its chain waits for a key frame; damage is refused by name, the state kept.
+  const lines = run(bin.splatcast, ['pose-coding', 'wave', '--frames', '3']).trim().split('\n').map((l) => JSON.parse(l));
+  const frame = (l) => ({ sequence: BigInt(l.sequence), captureTimeUs: BigInt(l.capture_time_us), coded: hex(l.coded), pose: new Uint8Array() });
+  const d = new PoseStreamDecoder();
+  assert.equal(d.decode(frame(lines[1])), null);
+  assert.ok(d.decode(frame(lines[0])));
+  assert.throws(() => d.decode({ ...frame(lines[1]), coded: hex(lines[1].coded).subarray(0, 5) }), /truncated/);
+  assert.throws(() => d.decode({ ...frame(lines[0]), coded: hex(lines[0].coded).subarray(1) }), /frame.coded/);
+  assert.equal(d.sequence, 1n);
+  assert.ok(d.decode(frame(lines[1])) && d.decode(frame(lines[2])));
 });
 
 test('pose packing: 164 bytes, root as f32, refusals', () => {

@@ -27,10 +27,21 @@ struct Encoded {
   proto::ServerMessage message;
   std::string bytes;
   std::shared_ptr<StreamCounters> counters;  // frames of a local publisher; null otherwise
+  int64_t received_us = 0;  // frames: when the server received it (capture + server delay), µs
 };
 using SharedMessage = std::shared_ptr<const Encoded>;
 
 SharedMessage encode(proto::ServerMessage message, std::shared_ptr<StreamCounters> counters = nullptr);
+
+/// A frame's forms for viewers that take POSE_CODING_DELTA (pose_coding.h): its key frame, and
+/// its delta from frame `reference` of the same stream when it has one. Shared like the frame.
+struct CodedFrame {
+  uint64_t sequence = 0;
+  uint64_t reference = 0;
+  SharedMessage key;
+  SharedMessage delta;  // null: this frame goes to every viewer as a key frame
+};
+using SharedCodedFrame = std::shared_ptr<const CodedFrame>;
 
 /// A FIFO on one ring that only ever grows: once it has held its working size, pushing and popping
 /// allocate nothing (a std::deque frees and takes a block every few hundred bytes it moves through,
@@ -96,7 +107,17 @@ class Outbox {
   Push push_control(SharedMessage message);
   /// A Disconnect goes first and nothing else is queued after it.
   void push_final(SharedMessage message);
-  Push push_frame(uint32_t stream_id, SharedMessage message);
+  /// `coded`: the frame's forms for a viewer that takes deltas (set_delta_coding); without them
+  /// such a viewer is sent `message` itself.
+  Push push_frame(uint32_t stream_id, SharedMessage message, SharedCodedFrame coded = nullptr);
+  /// The viewer takes POSE_CODING_DELTA: each frame goes out as its delta when the delta's
+  /// reference is the last frame of that stream this outbox let out, else as its key frame — so
+  /// a frame latest-wins replaced, a late join or a periodic key costs one key frame and nothing
+  /// else. Set at the join, before frames are pushed.
+  void set_delta_coding(bool on) { delta_coding_.store(on, std::memory_order_relaxed); }
+  bool delta_coding() const { return delta_coding_.load(std::memory_order_relaxed); }
+  /// Frames let out as key frames to a viewer that takes deltas (the rest went as deltas).
+  uint64_t key_frames_sent() const;
   /// Forgets the unsent frame of a stream that left.
   void drop_stream(uint32_t stream_id);
 
@@ -123,8 +144,18 @@ class Outbox {
   struct Slot {
     uint32_t stream_id;
     SharedMessage message;
+    SharedCodedFrame coded;
   };
+  // The form of the slot's frame to write (the slot is being let out): see set_delta_coding.
+  SharedMessage take_locked(Slot& slot);
   RingQueue<Slot> frames_;  // at most one per stream, in arrival order of the first unsent frame
+  std::atomic<bool> delta_coding_{false};
+  struct Sent {
+    uint32_t stream_id;
+    uint64_t sequence;  // the last frame let out, when it can be a delta's reference; else 0
+  };
+  std::vector<Sent> sent_;  // per stream, for delta coding
+  uint64_t key_frames_sent_ = 0;
   bool final_ = false;
   bool in_flight_ = false;
   Clock::time_point in_flight_since_{};

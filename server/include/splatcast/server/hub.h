@@ -26,6 +26,7 @@
 #include "splatcast/server/bus.h"
 #include "splatcast/server/metrics.h"
 #include "splatcast/protocol/outbox.h"
+#include "splatcast/protocol/pose_coding.h"
 #include "splatcast/protocol/protocol.h"
 #include "splatcast/protocol/recording.h"
 #include "splatcast/protocol/token.h"
@@ -284,6 +285,7 @@ class Hub final : public BusSink {
     std::map<uint32_t, Member> members;            // by participant id: this node's
     std::map<uint32_t, RemoteMember> remote;       // by participant id: on other nodes
     std::map<uint32_t, SharedMessage> latest;      // by stream id: the last frame
+    std::map<uint32_t, PoseStreamEncoder> coders;  // by stream id: fixed-point forms for delta viewers
     size_t viewers = 0;                            // members that subscribe, and a recorder
     size_t announced_watchers = 0;                 // members on the roster that publish nothing
     std::shared_ptr<RecordingWriter> recorder;     // while the room is recorded
