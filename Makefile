@@ -24,14 +24,18 @@ GRPC_PORT ?= 50051
 # The avatar is the trained one committed in assets/ (`make demo-avatar` retrains it);
 # DEMO=procedural serves the 200K procedural demo avatar instead.
 DEMO ?= trained
+# The avatars are served packed (docs/model-packing.md: 7.2 -> 2.9 MB for the trained demo);
+# PACK=0 serves the f16 files as they are.
+PACK ?= 1
+serve_model = $(if $(filter 1,$(PACK)),build/release/bin/splatcast pack $(1) $(2) > /dev/null,cp $(1) $(2))
 run: build
 	@mkdir -p $(DEMO_DIR)/avatars
 	@rm -f $(DEMO_DIR)/avatars/*.sca
 	@if [ "$(DEMO)" = procedural ] || [ ! -f assets/demo-avatar.sca ]; then \
 	  test -f $(DEMO_DIR)/demo.sca || build/release/bin/splatcast make-demo -o $(DEMO_DIR)/demo.sca; \
-	  cp $(DEMO_DIR)/demo.sca $(DEMO_DIR)/avatars/demo.sca; \
-	else cp assets/demo-avatar.sca $(DEMO_DIR)/avatars/demo.sca; fi
-	@if [ -f assets/real-avatar.sca ]; then cp assets/real-avatar.sca $(DEMO_DIR)/avatars/real-avatar.sca; fi
+	  $(call serve_model,$(DEMO_DIR)/demo.sca,$(DEMO_DIR)/avatars/demo.sca); \
+	else $(call serve_model,assets/demo-avatar.sca,$(DEMO_DIR)/avatars/demo.sca); fi
+	@if [ -f assets/real-avatar.sca ]; then $(call serve_model,assets/real-avatar.sca,$(DEMO_DIR)/avatars/real-avatar.sca); fi
 	@build/release/bin/splatcast info $(DEMO_DIR)/avatars/demo.sca | head -4
 	@echo "watch natively:  build/release/bin/splatcast-client --server ws://127.0.0.1:$(HTTP_PORT) --room demo -o $(DEMO_DIR)/view/frame.png"
 	@echo "publish a BVH:   build/release/bin/splatcast-publish --server ws://127.0.0.1:$(HTTP_PORT) --room demo --source ../shared/data/<file>.bvh --offset 1,0"

@@ -1,5 +1,5 @@
 # Benchmarks: programs that print a table each, with their baseline measured in the same run.
-foreach(b decode raster model_size)
+foreach(b decode raster model_size model_pack)
   add_executable(bench_${b} bench_${b}.cpp)
   target_link_libraries(bench_${b} PRIVATE splatcast::core splatcast::warnings)
 endforeach()

@@ -7,6 +7,7 @@ import { parseBvh, retargetBvh } from './src/bvh.js';
 import { VerifyError, fetchModel, fetchStats } from './src/fetch_model.js';
 import { JitterBuffer } from './src/jitter.js';
 import { defaultCamera, parseModel } from './src/model.js';
+import { expandPackedModel, isPackedModel } from './src/model_pack.js';
 import { MOTION_NAMES, motionPose } from './src/motion.js';
 import { frameScene, parsePly } from './src/ply.js';
 import { encodePose } from './src/pose.js';
@@ -86,7 +87,7 @@ function loadModel(avatar) {
   const id = avatar.contentId;
   if (!models.has(id)) {
     const p = fetchModel(avatar, { token: config.token, onProgress: (r, t) => progress(`model ${avatar.name || id.slice(0, 8)}`, r, t) })
-      .then((buffer) => parseModel(buffer));
+      .then(async (buffer) => parseModel(isPackedModel(buffer) ? await expandPackedModel(buffer) : buffer));
     p.catch((e) => {
       models.delete(id);   // a later join may try again
       showError(e instanceof VerifyError ? e.message : `model ${id.slice(0, 12)}: ${e.message}`);

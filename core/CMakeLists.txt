@@ -10,6 +10,7 @@ add_library(splatcast_core STATIC
   src/image.cpp
   src/model_data.cpp
   src/model_file.cpp
+  src/model_pack.cpp
   src/motion.cpp
   src/npz.cpp
   src/ply.cpp

@@ -21,6 +21,7 @@ endfunction()
 
 splatcast_test(test_basics core/test_basics.cpp)
 splatcast_test(test_model_file core/test_model_file.cpp)
+splatcast_test(test_model_pack core/test_model_pack.cpp)
 splatcast_test(test_skeleton core/test_skeleton.cpp)
 splatcast_test(test_decoder core/test_decoder.cpp)
 splatcast_test(test_rasterizer core/test_rasterizer.cpp)

@@ -21,6 +21,7 @@
 #include "splatcast/core/decoder.h"
 #include "splatcast/core/demo_avatar.h"
 #include "splatcast/core/model_file.h"
+#include "splatcast/core/model_pack.h"
 #include "splatcast/core/motion.h"
 #include "splatcast/core/npz.h"
 #include "splatcast/core/ply.h"
@@ -60,6 +61,8 @@ commands:
   token --room R ...        issue an HS256 access token for splatcast-server
   recording FILE.scr        what a room recording holds: its streams, frames, times, and whether
                             it ends cleanly (or where a crash cut it)
+  pack IN.sca OUT.sca       the packed encoding of a model (quantised past f16 and deflated;
+                            docs/model-packing.md); --unpack writes a packed one back as §6
   pose-coding SOURCE        a motion through the fixed-point pose coding, one JSON line a frame
                             as a viewer would get it (docs/pose-coding.md)
 
@@ -164,6 +167,9 @@ int cmd_info(int argc, char** argv) {
   fmt::print("model       {}\n", model->name());
   fmt::print("content id  {}\n", model->content_id());
   fmt::print("file        {} bytes ({:.2f} MB)\n", model->file_bytes().size(), static_cast<double>(model->file_bytes().size()) / 1e6);
+  if (model->packed()) {
+    fmt::print("packed      yes: expands to the {}-byte layout below (docs/model-packing.md)\n", model->layout_bytes().size());
+  }
   fmt::print("counts      N={} G={} B={} H={} Ns={} J={} kept rotation/scale/color={}/{}/{}\n", c.num_gaussians,
              c.num_components, c.feature_size, c.hidden_size, c.num_nodes, c.num_joints, c.kept_rotation, c.kept_scale,
              c.kept_color);
@@ -686,6 +692,59 @@ int cmd_recording(int argc, char** argv) {
   return kExitOk;
 }
 
+int cmd_pack(int argc, char** argv) {
+  const char* usage = R"(usage: splatcast pack IN.sca OUT.sca [--unpack] [--no-deflate]
+
+Writes the packed encoding of a model (docs/model-packing.md): positions in their component's box
+at 11/11/10 bits, rotations as smallest-three, scales, colours, opacities and weights at 8 bits on
+per-component ranges, MLP and blendshape rows at 8 bits with a scale per row, all deflated. Every
+reader (the server, splatcast-client, the page) takes either encoding; the packed file is what is
+served and hashed. --unpack: a packed (or any) model written back in the §6 layout.
+)";
+  Command flags(usage);
+  bool unpack = false, no_deflate = false;
+  flags.toggle("--unpack", unpack);
+  flags.toggle("--no-deflate", no_deflate);
+  std::vector<std::string> positional;
+  flags.positionals(positional);
+  if (!flags.parse(argc, argv, 2)) return kExitOk;
+  if (positional.size() != 2) throw UsageError{"pack needs IN and OUT"};
+  const auto t0 = std::chrono::steady_clock::now();
+  auto model = ModelReader::load(positional[0]);
+  if (!model) {
+    fmt::print(stderr, "error: {}\n", model.message());
+    return kExitFailed;
+  }
+  std::vector<std::byte> out;
+  if (unpack) {
+    const auto layout = model->layout_bytes();
+    out.assign(layout.begin(), layout.end());
+  } else {
+    PackOptions options;
+    options.deflate = !no_deflate;
+    auto packed = pack_model(to_model_data(*model), options);
+    if (!packed) {
+      fmt::print(stderr, "error: {}\n", packed.message());
+      return kExitFailed;
+    }
+    out = std::move(*packed);
+  }
+  if (auto st = write_file_atomic(positional[1], out, "model"); !st) {
+    fmt::print(stderr, "error: {}\n", st.message());
+    return kExitFailed;
+  }
+  auto back = ModelReader::parse(out);  // what any reader will make of it
+  if (!back) {
+    fmt::print(stderr, "error: the written file does not read back: {}\n", back.message());
+    return kExitFailed;
+  }
+  fmt::print("{}: {} bytes ({:.2f} MB) -> {}: {} bytes ({:.2f} MB, {:.2f}x), sha256 {} in {:.1f} s\n", positional[0],
+             model->file_bytes().size(), static_cast<double>(model->file_bytes().size()) / 1e6, positional[1], out.size(),
+             static_cast<double>(out.size()) / 1e6, static_cast<double>(model->file_bytes().size()) / static_cast<double>(out.size()),
+             back->content_id(), ms_since(t0) / 1000);
+  return kExitOk;
+}
+
 int cmd_pose_coding(int argc, char** argv) {
   const char* usage = R"(usage: splatcast pose-coding SOURCE [--fps N] [--frames N] [--drop P] [--seed S]
 
@@ -778,6 +837,7 @@ int main(int argc, char** argv) {
     if (cmd == "token") return cmd_token(argc, argv);
     if (cmd == "recording") return cmd_recording(argc, argv);
     if (cmd == "pose-coding") return cmd_pose_coding(argc, argv);
+    if (cmd == "pack") return cmd_pack(argc, argv);
     fmt::print(stderr, "error: unknown command '{}'\n\n{}", cmd, kMainHelp);
     return kExitUsage;
   } catch (const UsageError& e) {

@@ -32,7 +32,7 @@ core::Result<std::unique_ptr<GpuDecoder>> GpuDecoder::create(Context& context, c
 core::Status GpuDecoder::build() {
   const core::ModelCounts& c = model_.counts();
   const core::ModelTensors& t = model_.tensors();
-  const auto file = model_.file_bytes();
+  const auto file = model_.layout_bytes();  // a packed model's §6 expansion
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 
   // Model bytes once, device-local; the kept-set inverse maps (row of Gaussian k, or none).

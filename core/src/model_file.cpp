@@ -17,6 +17,7 @@
 
 #include "splatcast/core/file_io.h"
 #include "splatcast/core/half.h"
+#include "splatcast/core/model_pack.h"
 #include "splatcast/core/sha256.h"
 #include "splatcast/model.pb.h"
 
@@ -253,6 +254,8 @@ Status check_contents(const Model& m) {
   return ok_status();
 }
 
+}  // namespace
+
 Result<Camera> camera_from_proto(const proto::CameraInfo& info) {
   Camera cam;
   cam.width = static_cast<int>(std::min<uint32_t>(info.width(), 1u << 30));
@@ -271,8 +274,6 @@ Result<Camera> camera_from_proto(const proto::CameraInfo& info) {
   if (auto s = validate_camera(cam); !s) return make_error("default_camera: {}", s.message());
   return cam;
 }
-
-}  // namespace
 
 size_t dtype_size(DType dtype) {
   switch (dtype) {
@@ -401,6 +402,7 @@ Result<Model> ModelReader::validate(std::shared_ptr<const ByteStorage> storage, 
   if (size > options.max_file_bytes) {
     return make_error(ErrorCode::kLimit, "file: {} bytes exceeds the limit of {} bytes", size, options.max_file_bytes);
   }
+  if (is_packed_model(file)) return expand_packed(std::move(storage), options);
   if (size < 16) return make_error("header: truncated ({} bytes, a model file needs at least 16)", size);
   if (std::memcmp(file.data(), kModelMagic, 8) != 0) return make_error("magic: not a Splatcast model (expected 'SPLATCAV')");
   const uint32_t version = read_u32(file.data() + 8);
@@ -550,7 +552,7 @@ std::vector<std::byte> as_bytes_vector(const std::vector<T>& v) {
 
 }  // namespace
 
-Result<std::vector<std::byte>> serialize_model(const ModelData& d) {
+proto::ModelManifest manifest_without_tensors(const ModelData& d) {
   const uint32_t n = d.num_gaussians();
   proto::ModelManifest manifest;
   manifest.set_name(d.name);
@@ -586,6 +588,39 @@ Result<std::vector<std::byte>> serialize_model(const ModelData& d) {
   prov->set_seed(d.seed);
   prov->set_notes(d.notes);
   for (const auto& [k, v] : d.metrics) (*prov->mutable_metrics())[k] = v;
+  return manifest;
+}
+
+Result<Model> ModelReader::expand_packed(std::shared_ptr<const ByteStorage> storage, const ModelReadOptions& options) {
+  auto data = unpack_model(storage->bytes(), options);
+  if (!data) return data.error();
+  auto layout = serialize_unchecked(*data);
+  if (!layout) return make_error("packed model: {}", layout.message());
+  // The expansion is checked by every rule of §6; it is at most a few times the packed data,
+  // which the cap bounded.
+  ModelReadOptions expanded = options;
+  expanded.max_file_bytes = UINT64_MAX;
+  auto model = parse(*layout, expanded);
+  if (!model) return make_error("packed model: {}", model.message());
+  model->content_id_ = Sha256::hex(storage->bytes());
+  model->source_ = std::move(storage);
+  return model;
+}
+
+Result<std::vector<std::byte>> serialize_model(const ModelData& d) {
+  auto file = serialize_unchecked(d);
+  if (!file) return file;
+  ModelReadOptions unlimited;
+  unlimited.max_file_bytes = UINT64_MAX;
+  if (auto check = ModelReader::parse(*file, unlimited); !check) {
+    return make_error("writer produced an invalid model: {}", check.message());
+  }
+  return file;
+}
+
+Result<std::vector<std::byte>> serialize_unchecked(const ModelData& d) {
+  const uint32_t n = d.num_gaussians();
+  proto::ModelManifest manifest = manifest_without_tensors(d);
 
   // One blob per tensor of the contract's table, in its order, shaped by the counts.
   ModelCounts shape_counts;
@@ -659,13 +694,7 @@ Result<std::vector<std::byte>> serialize_model(const ModelData& d) {
   if (manifest_bytes.size() > kMaxManifestBytes) return make_error("manifest: {} bytes exceeds the limit", manifest_bytes.size());
   std::vector<std::vector<std::byte>> tensor_bytes;
   for (auto& b : blobs) tensor_bytes.push_back(std::move(b.bytes));
-  std::vector<std::byte> file = assemble_model_bytes(std::as_bytes(std::span(manifest_bytes)), tensor_bytes, offsets);
-  ModelReadOptions unlimited;
-  unlimited.max_file_bytes = UINT64_MAX;
-  if (auto check = ModelReader::parse(file, unlimited); !check) {
-    return make_error("writer produced an invalid model: {}", check.message());
-  }
-  return file;
+  return assemble_model_bytes(std::as_bytes(std::span(manifest_bytes)), tensor_bytes, offsets);
 }
 
 Status write_model_file(const ModelData& data, const std::filesystem::path& path) {

@@ -6,6 +6,7 @@
 
 #include "core/test_support.h"
 #include "splatcast/core/decoder.h"
+#include "splatcast/core/model_pack.h"
 #include "splatcast/core/motion.h"
 #include "splatcast/core/random.h"
 #include "splatcast/vk/gpu_decoder.h"
@@ -107,6 +108,28 @@ TEST(VkDecoder, DenseTwinDecodesToo) {
   cpu.decode(pose, a);
   ASSERT_TRUE((*gpu)->decode_to_cloud(pose, b).ok());
   for (size_t i = 0; i < a.mean.size(); ++i) ASSERT_NEAR(a.mean[i], b.mean[i], 2e-5);
+  EXPECT_EQ(ctx->validation_messages(), 0u) << ctx->last_validation_message();
+}
+
+TEST(VkDecoder, APackedModelDecodesAsItsExpansion) {
+  // The GPU takes a packed model's §6 layout (docs/model-packing.md), never the packed bytes.
+  auto ctx = make_context();
+  ASSERT_TRUE(ctx);
+  auto bytes = core::pack_model(core::to_model_data(test::small_demo_model()));
+  ASSERT_TRUE(bytes.ok()) << bytes.message();
+  auto packed = core::ModelReader::parse(*bytes);
+  ASSERT_TRUE(packed.ok()) << packed.message();
+  ASSERT_TRUE(packed->packed());
+  auto gpu = GpuDecoder::create(*ctx, *packed);
+  ASSERT_TRUE(gpu.ok()) << gpu.message();
+  core::Decoder cpu(*packed);
+  core::GaussianCloud a, b;
+  const auto pose = random_poses(2)[1];
+  cpu.decode(pose, a);
+  ASSERT_TRUE((*gpu)->decode_to_cloud(pose, b).ok());
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.mean.size(); ++i) ASSERT_NEAR(a.mean[i], b.mean[i], 2e-5);
+  for (size_t i = 0; i < a.color.size(); ++i) ASSERT_NEAR(a.color[i], b.color[i], 2e-5);
   EXPECT_EQ(ctx->validation_messages(), 0u) << ctx->last_validation_message();
 }
 

@@ -21,7 +21,10 @@ const dump = () => { if (process.exitCode || logs.some((l) => l.includes('pageer
 
 before(async () => {
   fs.mkdirSync(avatars);
-  run(bin.splatcast, ['make-demo', '-o', path.join(avatars, 'demo.sca'), '--gaussians', '30000', '--nodes', '2000', '--kept', '3000']);
+  // Served packed (docs/model-packing.md), as `make run` serves its avatars: the page expands it,
+  // and the CPU reference below reads the same file.
+  run(bin.splatcast, ['make-demo', '-o', path.join(work, 'demo-f16.sca'), '--gaussians', '30000', '--nodes', '2000', '--kept', '3000']);
+  run(bin.splatcast, ['pack', path.join(work, 'demo-f16.sca'), path.join(avatars, 'demo.sca')]);
   server = await startServer({ avatars, args: ['--demo-room', 'demo', '--demo-motion', 'walk'], logFile: path.join(work, 'server.log') });
   browser = await launchBrowser();
   context = await browser.newContext();

@@ -12,6 +12,7 @@ import { BLENDSHAPE_NAMES, F, FaceSolver, blendshapesOf, expressionOf, faceMeasu
 import { JitterBuffer } from '../../client-web/src/jitter.js';
 import { LandmarkSolver, POSE_LANDMARKS } from '../../client-web/src/landmarks.js';
 import { ModelError, parseModel } from '../../client-web/src/model.js';
+import { expandPackedModel, isPackedModel } from '../../client-web/src/model_pack.js';
 import { motionPose } from '../../client-web/src/motion.js';
 import { decodePose, encodePose, floatToHalf, halfToFloat, interpolatePose, rodrigues } from '../../client-web/src/pose.js';
 import { KEY_FRAME_BYTES, PoseStreamDecoder } from '../../client-web/src/pose_coding.js';
@@ -63,6 +64,34 @@ test('pose coding: the page decodes what the C++ coder sends, key frames and del
   assert.throws(() => d.decode({ ...frame(lines[0]), coded: hex(lines[0].coded).subarray(1) }), /frame.coded/);
   assert.equal(d.sequence, 1n);
   assert.ok(d.decode(frame(lines[1])) && d.decode(frame(lines[2])));
+});
+
+test('packed models: the page expands them to the very tensors the C++ reader makes, and refuses damage by name', async () => {
+  const packedFile = path.join(work, 'small.scp'), unpackedFile = path.join(work, 'small-unpacked.sca');
+  run(bin.splatcast, ['pack', modelFile, packedFile]);
+  run(bin.splatcast, ['pack', '--unpack', packedFile, unpackedFile]);
+  const packed = fs.readFileSync(packedFile);
+  assert.ok(packed.length < modelBytes.length / 2, `${packed.length} of ${modelBytes.length} bytes`);
+  assert.ok(isPackedModel(arrayBuffer(packed)));
+  assert.ok(!isPackedModel(arrayBuffer(modelBytes)));
+  const js = parseModel(await expandPackedModel(arrayBuffer(packed)));
+  const cpp = parseModel(arrayBuffer(fs.readFileSync(unpackedFile)));
+  for (const [name, t] of Object.entries(cpp.tensors)) {
+    const a = new Uint8Array(t.view.buffer, t.view.byteOffset, t.byteLength);
+    const b = js.tensors[name];
+    assert.deepEqual(Buffer.from(b.view.buffer, b.view.byteOffset, b.byteLength), Buffer.from(a), `tensor ${name}`);
+  }
+  const damaged = (edit) => {
+    const copy = Uint8Array.from(packed);
+    edit(copy, new DataView(copy.buffer));
+    return expandPackedModel(copy.buffer);
+  };
+  await assert.rejects(damaged((b) => b.fill(0, 0, 1)), /magic/);
+  await assert.rejects(damaged((b, dv) => dv.setUint32(8, 2, true)), /version/);
+  await assert.rejects(damaged((b, dv) => dv.setUint32(16, dv.getUint32(16, true) + 4, true)), /inflates to/);
+  await assert.rejects(damaged((b, dv) => dv.setUint32(20, 1, true)), /data_length/);
+  await assert.rejects(damaged((b) => b.fill(0x55, b.length - 64)), /deflate|inflate/);
+  await assert.rejects(expandPackedModel(arrayBuffer(packed.subarray(0, 20))), /truncated/);
 });
 
 test('pose packing: 164 bytes, root as f32, refusals', () => {

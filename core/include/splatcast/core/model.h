@@ -14,6 +14,7 @@
 
 namespace splatcast::proto {
 class ModelManifest;
+class CameraInfo;
 }
 
 namespace splatcast::core {
@@ -80,14 +81,19 @@ class Model {
   const std::optional<Camera>& default_camera() const { return default_camera_; }
   /// The parsed manifest (provenance, metrics, …).
   const proto::ModelManifest& manifest() const { return *manifest_; }
-  /// The whole file.
-  std::span<const std::byte> file_bytes() const { return storage_->bytes(); }
+  /// The whole file, as stored and served (a packed model's packed bytes).
+  std::span<const std::byte> file_bytes() const { return source_ ? source_->bytes() : storage_->bytes(); }
+  /// The §6 layout the tensors view (the file itself, unless it is packed): what GPUs upload.
+  std::span<const std::byte> layout_bytes() const { return storage_->bytes(); }
+  /// Whether the file is a packed model (model_pack.h), expanded on load.
+  bool packed() const { return source_ != nullptr; }
   /// SHA-256 of the whole file, lower-case hex: the model's name on the wire and in caches.
   const std::string& content_id() const { return content_id_; }
 
  private:
   friend class ModelReader;
   std::shared_ptr<const ByteStorage> storage_;
+  std::shared_ptr<const ByteStorage> source_;  // a packed file's own bytes; null otherwise
   std::shared_ptr<const proto::ModelManifest> manifest_;
   std::string name_;
   ModelCounts counts_;

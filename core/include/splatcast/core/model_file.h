@@ -51,7 +51,9 @@ struct ModelReadOptions {
 class ModelReader {
  public:
   /// Validates `bytes` (every rule of DESIGN.md §6) and returns a Model viewing them. The bytes are
-  /// copied once into 256-byte-aligned storage.
+  /// copied once into 256-byte-aligned storage. Every entry point also takes a packed model
+  /// (model_pack.h): it is expanded into the §6 layout, checked as such, and keeps its own bytes
+  /// as the file (content id, downloads).
   static Result<Model> parse(std::span<const std::byte> bytes, const ModelReadOptions& options = {});
   /// Memory-maps `path` and validates it; the Model views the mapping. A file rewritten in place
   /// (truncated, or edited) changes under the mapping: use load() where that can happen.
@@ -65,11 +67,16 @@ class ModelReader {
 
  private:
   static Result<Model> validate(std::shared_ptr<const ByteStorage> storage, const ModelReadOptions& options);
+  // A packed file (model_pack.h): unpacked, laid out as §6 and checked as such.
+  static Result<Model> expand_packed(std::shared_ptr<const ByteStorage> storage, const ModelReadOptions& options);
 };
 
 /// Quantizes `data` to the §6 layout (f16 where the format says so) and returns the file bytes.
 /// The result is parsed back before it is returned, so a writer bug cannot produce an invalid file.
 Result<std::vector<std::byte>> serialize_model(const ModelData& data);
+
+/// serialize_model without parsing the result back (the caller checks it).
+Result<std::vector<std::byte>> serialize_unchecked(const ModelData& data);
 
 /// Serializes and writes atomically (temporary file + rename).
 Status write_model_file(const ModelData& data, const std::filesystem::path& path);
@@ -79,6 +86,12 @@ Status write_model_file(const ModelData& data, const std::filesystem::path& path
 std::vector<std::byte> assemble_model_bytes(std::span<const std::byte> manifest_bytes,
                                             std::span<const std::vector<std::byte>> tensor_bytes,
                                             std::span<const uint64_t> offsets);
+
+/// The manifest of `data` without its tensor table: name, counts, activation, skeleton, camera,
+/// provenance (shared by the §6 writer and the packed one, model_pack.h).
+proto::ModelManifest manifest_without_tensors(const ModelData& data);
+/// A manifest's default camera, checked.
+Result<Camera> camera_from_proto(const proto::CameraInfo& info);
 
 /// Rounds up to the tensor alignment.
 inline uint64_t align_tensor_offset(uint64_t x) { return (x + kTensorAlignment - 1) / kTensorAlignment * kTensorAlignment; }
