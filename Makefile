@@ -5,7 +5,7 @@ SHELL := /bin/bash
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= build/demo
 
-.PHONY: run test deps configure build build-asan test-release test-asan bench bench-server bench-cluster bench-web bench-camera bench-camera-motion bench-ablation bench-ablation-studio bench-sweep bench-real demo-avatar real-avatar web-codegen clean
+.PHONY: run test deps configure build build-asan test-release test-asan bench bench-join bench-coding bench-server bench-cluster bench-web bench-camera bench-camera-motion bench-ablation bench-ablation-studio bench-sweep bench-real demo-avatar real-avatar web-codegen clean
 
 deps:
 	@bash deploy/install-deps.sh
@@ -81,6 +81,15 @@ bench-cluster: build
 # the CPU reference and Vulkan (lavapipe) baselines. About 15 minutes here (--no-tiles: 5).
 bench-web: build
 	@node bench/bench_web.mjs --rounds 3 --frames 2
+
+# Time to join (issue 26): the page's first avatar frame, f16 and packed models, throttled or not.
+bench-join: build
+	@node bench/bench_join.mjs --runs 2
+
+# The pose codings and the packed models against their baselines.
+bench-coding: build
+	@build/release/bench/bench_pose_coding
+	@build/release/bench/bench_model_pack
 
 # Camera presence: the tracker's ms per frame, the page's solver µs and capture → viewer latency for
 # MediaPipe's lite and full models beside a built-in motion publisher, on Chromium's fake camera (about 2 minutes).

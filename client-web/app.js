@@ -353,6 +353,7 @@ function stats() {
     bytesReceived: session?.bytesIn ?? 0,
     poseCoding: config.poseCoding,
     deltasSkipped: session?.deltasSkipped ?? 0,
+    firstAvatarFrameMs,
     latencyMs: percentile(latency, 0.5),
     latencyP95Ms: percentile(latency, 0.95),
     latencySamples: latency.length,
@@ -395,6 +396,7 @@ function drawStats() {
 }
 
 let inflight = false;
+let firstAvatarFrameMs = 0;   // performance.now() (from navigation) of the first frame with a posed avatar
 function frame() {
   requestAnimationFrame(frame);
   const t = performance.now();
@@ -421,7 +423,12 @@ function frame() {
     if (renderer.render(controller.camera(config.width, config.height))) {
       counters.rendered++;
       inflight = true;
-      renderer.device.queue.onSubmittedWorkDone().then(() => { inflight = false; }, () => { inflight = false; });
+      // The first frame that shows a posed avatar, once the GPU has done it (time to join).
+      const first = !firstAvatarFrameMs && [...renderer.avatars.values()].some((a) => a.pose && a.visible);
+      renderer.device.queue.onSubmittedWorkDone().then(() => {
+        inflight = false;
+        if (first && !firstAvatarFrameMs) firstAvatarFrameMs = performance.now();
+      }, () => { inflight = false; });
     }
   } catch (e) {
     frozen = true;

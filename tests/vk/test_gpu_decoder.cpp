@@ -59,6 +59,20 @@ TEST(VkContext, ResultsMapToErrorKinds) {
   EXPECT_EQ(error_code(VK_ERROR_INVALID_SHADER_NV, core::ErrorCode::kPipeline), core::ErrorCode::kPipeline);
 }
 
+// One pose of `model` on the GPU against the CPU reference: means and colours.
+void expect_decode_matches_the_cpu(Context& ctx, const core::Model& model, const core::PoseParams& pose) {
+  auto gpu = GpuDecoder::create(ctx, model);
+  ASSERT_TRUE(gpu.ok()) << gpu.message();
+  core::Decoder cpu(model);
+  core::GaussianCloud a, b;
+  cpu.decode(pose, a);
+  ASSERT_TRUE((*gpu)->decode_to_cloud(pose, b).ok());
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.mean.size(); ++i) ASSERT_NEAR(a.mean[i], b.mean[i], 2e-5);
+  for (size_t i = 0; i < a.color.size(); ++i) ASSERT_NEAR(a.color[i], b.color[i], 2e-5);
+  EXPECT_EQ(ctx.validation_messages(), 0u) << ctx.last_validation_message();
+}
+
 TEST(VkDecoder, MatchesTheCpuReference) {
   auto ctx = make_context();
   ASSERT_TRUE(ctx);
@@ -100,15 +114,7 @@ TEST(VkDecoder, DenseTwinDecodesToo) {
   ASSERT_TRUE(bytes.ok());
   auto dense = core::ModelReader::parse(*bytes);
   ASSERT_TRUE(dense.ok());
-  auto gpu = GpuDecoder::create(*ctx, *dense);
-  ASSERT_TRUE(gpu.ok()) << gpu.message();
-  core::Decoder cpu(*dense);
-  core::GaussianCloud a, b;
-  const auto pose = random_poses(1)[0];
-  cpu.decode(pose, a);
-  ASSERT_TRUE((*gpu)->decode_to_cloud(pose, b).ok());
-  for (size_t i = 0; i < a.mean.size(); ++i) ASSERT_NEAR(a.mean[i], b.mean[i], 2e-5);
-  EXPECT_EQ(ctx->validation_messages(), 0u) << ctx->last_validation_message();
+  expect_decode_matches_the_cpu(*ctx, *dense, random_poses(1)[0]);
 }
 
 TEST(VkDecoder, APackedModelDecodesAsItsExpansion) {
@@ -120,17 +126,7 @@ TEST(VkDecoder, APackedModelDecodesAsItsExpansion) {
   auto packed = core::ModelReader::parse(*bytes);
   ASSERT_TRUE(packed.ok()) << packed.message();
   ASSERT_TRUE(packed->packed());
-  auto gpu = GpuDecoder::create(*ctx, *packed);
-  ASSERT_TRUE(gpu.ok()) << gpu.message();
-  core::Decoder cpu(*packed);
-  core::GaussianCloud a, b;
-  const auto pose = random_poses(2)[1];
-  cpu.decode(pose, a);
-  ASSERT_TRUE((*gpu)->decode_to_cloud(pose, b).ok());
-  ASSERT_EQ(a.size(), b.size());
-  for (size_t i = 0; i < a.mean.size(); ++i) ASSERT_NEAR(a.mean[i], b.mean[i], 2e-5);
-  for (size_t i = 0; i < a.color.size(); ++i) ASSERT_NEAR(a.color[i], b.color[i], 2e-5);
-  EXPECT_EQ(ctx->validation_messages(), 0u) << ctx->last_validation_message();
+  expect_decode_matches_the_cpu(*ctx, *packed, random_poses(2)[1]);
 }
 
 }  // namespace

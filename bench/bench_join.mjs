@@ -1,0 +1,100 @@
+#!/usr/bin/env node
+// Time to join: how long a new viewer waits, from opening the room link to the first frame that
+// shows the avatar posed, in the page `make run` serves (headless Chromium, WebGPU on SwiftShader,
+// a fresh browser context each run: nothing cached). Each avatar is served as its f16 §6 file (the
+// baseline, measured in the same run) and packed (docs/model-packing.md); the network throttled by
+// Chromium (DevTools network emulation) or not; a desktop window or phone emulation (390×844 at
+// DPR 3, as issue 26 measured). The network's share of the first frame is the throttled time minus
+// the unthrottled one, same device, same encoding, same run.
+//
+//   node bench/bench_join.mjs [--runs 2] [--models trained,procedural] [--networks 10:40,50:20]
+//                             [--devices desktop,phone]
+//
+// trained: assets/demo-avatar.sca (60K Gaussians); procedural: the 200K demo built here;
+// NETWORK: Mbit/s down : ms round trip. Prints a Markdown table; screenshots of the first frames
+// go to build/release/web-tests/join/.
+import fs from 'node:fs';
+import path from 'node:path';
+import { bin, launchBrowser, root, run, startServer, workDir } from '../tests/web/harness.mjs';
+
+const argv = process.argv.slice(2);
+const opt = (name, def) => { const i = argv.indexOf(`--${name}`); return i >= 0 ? argv[i + 1] : def; };
+if (argv.includes('--help')) {
+  console.log(fs.readFileSync(new URL(import.meta.url), 'utf8').split('\n').slice(1, 16).map((l) => l.replace(/^\/\/ ?/, '')).join('\n'));
+  process.exit(0);
+}
+const runs = Number(opt('runs', 2));
+const models = opt('models', 'trained,procedural').split(',');
+const networks = opt('networks', '10:40,50:20').split(',').map((n) => { const [mbit, rtt] = n.split(':').map(Number); return { mbit, rtt }; });
+const devices = opt('devices', 'desktop,phone').split(',');
+const work = workDir('join');
+const log = (...a) => console.error(`bench-join [${new Date().toISOString().slice(11, 19)}]`, ...a);
+const median = (v) => { const s = [...v].sort((a, b) => a - b); return s.length ? s[Math.floor(s.length / 2)] : NaN; };
+
+const DEVICES = {
+  desktop: { viewport: { width: 1280, height: 720 }, deviceScaleFactor: 1 },
+  phone: { viewport: { width: 390, height: 844 }, deviceScaleFactor: 3, isMobile: true, hasTouch: true },
+};
+
+// The avatars: each as f16 and packed, one server per file (only it in the room).
+const sources = [];
+for (const m of models) {
+  const f16 = path.join(work, `${m}.sca`);
+  if (m === 'trained') fs.copyFileSync(path.join(root, 'assets/demo-avatar.sca'), f16);
+  else if (m === 'procedural') run(bin.splatcast, ['make-demo', '-o', f16]);
+  else throw new Error(`--models: trained or procedural, not '${m}'`);
+  const packed = path.join(work, `${m}-packed.sca`);
+  run(bin.splatcast, ['pack', f16, packed]);
+  sources.push({ model: m, encoding: 'f16', file: f16 }, { model: m, encoding: 'packed', file: packed });
+}
+
+const browser = await launchBrowser();
+const rows = [];
+for (const src of sources) {
+  const avatars = path.join(work, `avatars-${src.model}-${src.encoding}`);
+  fs.rmSync(avatars, { recursive: true, force: true });
+  fs.mkdirSync(avatars);
+  fs.copyFileSync(src.file, path.join(avatars, 'demo.sca'));
+  const server = await startServer({ avatars, args: ['--demo-room', 'demo', '--demo-motion', 'walk'], logFile: path.join(work, 'server.log') });
+  const mb = fs.statSync(src.file).size / 1e6;
+  try {
+    for (const device of devices) {
+      for (const net of [null, ...networks]) {
+        const times = [];
+        for (let r = 0; r < runs; r++) {
+          const context = await browser.newContext(DEVICES[device]);
+          const page = await context.newPage();
+          const cdp = await context.newCDPSession(page);
+          await cdp.send('Network.enable');
+          if (net) {
+            await cdp.send('Network.emulateNetworkConditions', { offline: false, latency: net.rtt,
+              downloadThroughput: (net.mbit * 1e6) / 8, uploadThroughput: (net.mbit * 1e6) / 8 });
+          }
+          await page.goto(`${server.url}/?room=demo&identity=join-${r}`);
+          const handle = await page.waitForFunction(() => window.splatcast?.stats?.().firstAvatarFrameMs || 0, null,
+            { timeout: 180000, polling: 50 });
+          const ms = await handle.jsonValue();
+          times.push(ms / 1000);
+          if (r === 0) await page.screenshot({ path: path.join(work, `${src.model}-${src.encoding}-${device}-${net ? `${net.mbit}mbit` : 'local'}.png`) });
+          await context.close();
+        }
+        const row = { ...src, mb, device, network: net ? `${net.mbit} Mbit/s, ${net.rtt} ms` : 'unthrottled', seconds: median(times), times };
+        log(JSON.stringify(row));
+        rows.push(row);
+      }
+    }
+  } finally {
+    await server.stop();
+  }
+}
+await browser.close();
+
+console.log('\nTime to the first frame with the avatar, from opening the room link (median of', runs, 'runs, fresh cache each)\n');
+console.log('| avatar | encoding | MB | device | network | first frame s | network share s |');
+console.log('|---|---|---:|---|---|---:|---:|');
+for (const r of rows) {
+  const base = rows.find((x) => x.model === r.model && x.encoding === r.encoding && x.device === r.device && x.network === 'unthrottled');
+  const share = r.network === 'unthrottled' ? '-' : (r.seconds - base.seconds).toFixed(2);
+  console.log(`| ${r.model} | ${r.encoding}${r.encoding === 'f16' ? ' (baseline)' : ''} | ${r.mb.toFixed(2)} | ${r.device} | ${r.network} | ${r.seconds.toFixed(2)} | ${share} |`);
+}
+console.log('\nTarget (issue 26): the network share at 10 Mbit/s <= 1.5 s for the trained demo.');
