@@ -7,8 +7,12 @@
 // DPR 3, as issue 26 measured). The network's share of the first frame is the throttled time minus
 // the unthrottled one, same device, same encoding, same run.
 //
-//   node bench/bench_join.mjs [--runs 2] [--models trained,procedural] [--networks 10:40,50:20]
+//   node bench/bench_join.mjs [--runs 2] [--models trained,procedural] [--networks 10:40,50:20|none]
 //                             [--devices desktop,phone]
+//
+// A second table splits the unthrottled first frame into its steps (the page's performance marks):
+// the page and WebGPU ready, the model downloaded, verified, read (a packed one expanded), and the
+// first frame drawn (the decode pipelines, specialised on the model, are built when it is added).
 //
 // trained: assets/demo-avatar.sca (60K Gaussians); procedural: the 200K demo built here;
 // NETWORK: Mbit/s down : ms round trip. Prints a Markdown table; screenshots of the first frames
@@ -25,7 +29,8 @@ if (argv.includes('--help')) {
 }
 const runs = Number(opt('runs', 2));
 const models = opt('models', 'trained,procedural').split(',');
-const networks = opt('networks', '10:40,50:20').split(',').map((n) => { const [mbit, rtt] = n.split(':').map(Number); return { mbit, rtt }; });
+const networks = opt('networks', '10:40,50:20').split(',').filter((n) => n && n !== 'none')
+  .map((n) => { const [mbit, rtt] = n.split(':').map(Number); return { mbit, rtt }; });
 const devices = opt('devices', 'desktop,phone').split(',');
 const work = workDir('join');
 const log = (...a) => console.error(`bench-join [${new Date().toISOString().slice(11, 19)}]`, ...a);
@@ -60,7 +65,7 @@ for (const src of sources) {
   try {
     for (const device of devices) {
       for (const net of [null, ...networks]) {
-        const times = [];
+        const times = [], steps = [];
         for (let r = 0; r < runs; r++) {
           const context = await browser.newContext(DEVICES[device]);
           const page = await context.newPage();
@@ -75,10 +80,17 @@ for (const src of sources) {
             { timeout: 180000, polling: 50 });
           const ms = await handle.jsonValue();
           times.push(ms / 1000);
+          steps.push(await page.evaluate(() => {
+            const at = (prefix) => performance.getEntriesByType('mark').find((m) => m.name.startsWith(prefix))?.startTime ?? NaN;
+            const fetch = performance.getEntriesByType('resource').find((e) => e.name.includes('/v1/models/'));
+            return { page: performance.getEntriesByType('navigation')[0].domContentLoadedEventEnd, downloaded: fetch?.responseEnd ?? NaN,
+              verified: at('model-verified'), read: at('model-read'), added: at('avatar-added'), first: window.splatcast.stats().firstAvatarFrameMs };
+          }));
           if (r === 0) await page.screenshot({ path: path.join(work, `${src.model}-${src.encoding}-${device}-${net ? `${net.mbit}mbit` : 'local'}.png`) });
           await context.close();
         }
-        const row = { ...src, mb, device, network: net ? `${net.mbit} Mbit/s, ${net.rtt} ms` : 'unthrottled', seconds: median(times), times };
+        const step = Object.fromEntries(Object.keys(steps[0]).map((k) => [k, median(steps.map((x) => x[k])) / 1000]));
+        const row = { ...src, mb, device, network: net ? `${net.mbit} Mbit/s, ${net.rtt} ms` : 'unthrottled', seconds: median(times), times, step };
         log(JSON.stringify(row));
         rows.push(row);
       }
@@ -98,3 +110,10 @@ for (const r of rows) {
   console.log(`| ${r.model} | ${r.encoding}${r.encoding === 'f16' ? ' (baseline)' : ''} | ${r.mb.toFixed(2)} | ${r.device} | ${r.network} | ${r.seconds.toFixed(2)} | ${share} |`);
 }
 console.log('\nTarget (issue 26): the network share at 10 Mbit/s <= 1.5 s for the trained demo.');
+console.log('\nWhere the unthrottled first frame goes (seconds from opening the link, medians)\n');
+console.log('| avatar | encoding | device | page loaded | model downloaded | verified | read (expanded) | avatar added | first frame |');
+console.log('|---|---|---|---:|---:|---:|---:|---:|---:|');
+for (const r of rows.filter((x) => x.network === 'unthrottled')) {
+  const s = r.step;
+  console.log(`| ${r.model} | ${r.encoding} | ${r.device} | ${[s.page, s.downloaded, s.verified, s.read, s.added, s.first].map((v) => v.toFixed(2)).join(' | ')} |`);
+}

@@ -87,7 +87,13 @@ function loadModel(avatar) {
   const id = avatar.contentId;
   if (!models.has(id)) {
     const p = fetchModel(avatar, { token: config.token, onProgress: (r, t) => progress(`model ${avatar.name || id.slice(0, 8)}`, r, t) })
-      .then(async (buffer) => parseModel(isPackedModel(buffer) ? await expandPackedModel(buffer) : buffer));
+      .then(async (buffer) => {
+        // Marks of a join's timeline (bench_join prints them): fetched and verified, then read.
+        performance.mark(`model-verified ${id.slice(0, 8)}`);
+        const model = parseModel(isPackedModel(buffer) ? await expandPackedModel(buffer) : buffer);
+        performance.mark(`model-read ${id.slice(0, 8)}`);
+        return model;
+      });
     p.catch((e) => {
       models.delete(id);   // a later join may try again
       showError(e instanceof VerifyError ? e.message : `model ${id.slice(0, 12)}: ${e.message}`);
@@ -119,6 +125,7 @@ async function addParticipant(p) {
     const model = await loadModel(p.avatar);
     if (participants.get(p.participantId) !== entry) return;   // left meanwhile
     renderer.addAvatar(`s${p.streamId}`, p.avatar.contentId, model);
+    performance.mark(`avatar-added ${p.avatar.contentId.slice(0, 8)}`);
     entry.status = 'live';
   } catch {
     entry.status = 'failed';
