@@ -10,6 +10,9 @@
 //   node bench/bench_join.mjs [--runs 2] [--models trained,procedural] [--networks 10:40,50:20|none]
 //                             [--devices desktop,phone]
 //
+// --room: a room of four different avatars instead (the trained demo, the real person, the 200K
+// demo and a 30K procedural one), desktop: the first avatar's frame and the first frame with all four.
+//
 // A second table splits the unthrottled first frame into its steps (the page's performance marks):
 // the page and WebGPU ready, the model downloaded, verified, read (a packed one expanded), and the
 // first frame drawn (the decode pipelines, specialised on the model, are built when it is added).
@@ -31,7 +34,8 @@ const runs = Number(opt('runs', 2));
 const models = opt('models', 'trained,procedural').split(',');
 const networks = opt('networks', '10:40,50:20').split(',').filter((n) => n && n !== 'none')
   .map((n) => { const [mbit, rtt] = n.split(':').map(Number); return { mbit, rtt }; });
-const devices = opt('devices', 'desktop,phone').split(',');
+const devices = opt('devices', argv.includes('--room') ? 'desktop' : 'desktop,phone').split(',');
+const room = argv.includes('--room');
 const work = workDir('join');
 const log = (...a) => console.error(`bench-join [${new Date().toISOString().slice(11, 19)}]`, ...a);
 const median = (v) => { const s = [...v].sort((a, b) => a - b); return s.length ? s[Math.floor(s.length / 2)] : NaN; };
@@ -41,9 +45,26 @@ const DEVICES = {
   phone: { viewport: { width: 390, height: 844 }, deviceScaleFactor: 3, isMobile: true, hasTouch: true },
 };
 
-// The avatars: each as f16 and packed, one server per file (only it in the room).
+// The avatars: each as f16 and packed, one server per file (only it in the room); or the room of four.
 const sources = [];
-for (const m of models) {
+if (room) {
+  const files = { trained: path.join(root, 'assets/demo-avatar.sca'), real: path.join(root, 'assets/real-avatar.sca') };
+  files.procedural = path.join(work, 'procedural.sca');
+  run(bin.splatcast, ['make-demo', '-o', files.procedural]);
+  files.small = path.join(work, 'small.sca');
+  run(bin.splatcast, ['make-demo', '-o', files.small, '--gaussians', '30000', '--nodes', '2000', '--kept', '3000', '--seed', '9']);
+  for (const encoding of ['f16', 'packed']) {
+    const dir = path.join(work, `room-${encoding}`);
+    fs.rmSync(dir, { recursive: true, force: true });
+    fs.mkdirSync(dir);
+    for (const [name, file] of Object.entries(files)) {
+      if (encoding === 'f16') fs.copyFileSync(file, path.join(dir, `${name}.sca`));
+      else run(bin.splatcast, ['pack', file, path.join(dir, `${name}.sca`)]);
+    }
+    sources.push({ model: 'room of 4', encoding, dir, names: Object.keys(files) });
+  }
+}
+for (const m of room ? [] : models) {
   const f16 = path.join(work, `${m}.sca`);
   if (m === 'trained') fs.copyFileSync(path.join(root, 'assets/demo-avatar.sca'), f16);
   else if (m === 'procedural') run(bin.splatcast, ['make-demo', '-o', f16]);
@@ -56,16 +77,22 @@ for (const m of models) {
 const browser = await launchBrowser();
 const rows = [];
 for (const src of sources) {
-  const avatars = path.join(work, `avatars-${src.model}-${src.encoding}`);
-  fs.rmSync(avatars, { recursive: true, force: true });
-  fs.mkdirSync(avatars);
-  fs.copyFileSync(src.file, path.join(avatars, 'demo.sca'));
-  const server = await startServer({ avatars, args: ['--demo-room', 'demo', '--demo-motion', 'walk'], logFile: path.join(work, 'server.log') });
-  const mb = fs.statSync(src.file).size / 1e6;
+  let avatars = src.dir;
+  const args = ['--demo-room', 'demo', '--demo-motion', 'walk'];
+  if (src.dir) {
+    args.push('--demo-avatars', src.names.join(','));
+  } else {
+    avatars = path.join(work, `avatars-${src.model}-${src.encoding}`);
+    fs.rmSync(avatars, { recursive: true, force: true });
+    fs.mkdirSync(avatars);
+    fs.copyFileSync(src.file, path.join(avatars, 'demo.sca'));
+  }
+  const server = await startServer({ avatars, args, logFile: path.join(work, 'server.log') });
+  const mb = fs.readdirSync(avatars).reduce((sum, f) => sum + fs.statSync(path.join(avatars, f)).size, 0) / 1e6;
   try {
     for (const device of devices) {
       for (const net of [null, ...networks]) {
-        const times = [], steps = [];
+        const times = [], steps = [], roomTimes = [];
         for (let r = 0; r < runs; r++) {
           const context = await browser.newContext(DEVICES[device]);
           const page = await context.newPage();
@@ -80,17 +107,26 @@ for (const src of sources) {
             { timeout: 180000, polling: 50 });
           const ms = await handle.jsonValue();
           times.push(ms / 1000);
+          if (room) {
+            const all = await page.waitForFunction(() => {
+              const s = window.splatcast.stats();
+              return s.avatars >= 4 && s.roomFrameMs > 0 && s.roomFrameMs >= s.lastAvatarAddedMs ? s.roomFrameMs : 0;
+            }, null, { timeout: 300000, polling: 50 });
+            roomTimes.push((await all.jsonValue()) / 1000);
+          }
+          const slug = src.model.replace(/ /g, '-');
+          if (r === 0) await page.screenshot({ path: path.join(work, `${slug}-${src.encoding}-${device}-${net ? `${net.mbit}mbit` : 'local'}.png`) });
           steps.push(await page.evaluate(() => {
             const at = (prefix) => performance.getEntriesByType('mark').find((m) => m.name.startsWith(prefix))?.startTime ?? NaN;
             const fetch = performance.getEntriesByType('resource').find((e) => e.name.includes('/v1/models/'));
             return { page: performance.getEntriesByType('navigation')[0].domContentLoadedEventEnd, downloaded: fetch?.responseEnd ?? NaN,
               verified: at('model-verified'), read: at('model-read'), added: at('avatar-added'), first: window.splatcast.stats().firstAvatarFrameMs };
           }));
-          if (r === 0) await page.screenshot({ path: path.join(work, `${src.model}-${src.encoding}-${device}-${net ? `${net.mbit}mbit` : 'local'}.png`) });
+
           await context.close();
         }
         const step = Object.fromEntries(Object.keys(steps[0]).map((k) => [k, median(steps.map((x) => x[k])) / 1000]));
-        const row = { ...src, mb, device, network: net ? `${net.mbit} Mbit/s, ${net.rtt} ms` : 'unthrottled', seconds: median(times), times, step };
+        const row = { ...src, mb, device, network: net ? `${net.mbit} Mbit/s, ${net.rtt} ms` : 'unthrottled', seconds: median(times), times, step, all: median(roomTimes) };
         log(JSON.stringify(row));
         rows.push(row);
       }
@@ -108,6 +144,15 @@ for (const r of rows) {
   const base = rows.find((x) => x.model === r.model && x.encoding === r.encoding && x.device === r.device && x.network === 'unthrottled');
   const share = r.network === 'unthrottled' ? '-' : (r.seconds - base.seconds).toFixed(2);
   console.log(`| ${r.model} | ${r.encoding}${r.encoding === 'f16' ? ' (baseline)' : ''} | ${r.mb.toFixed(2)} | ${r.device} | ${r.network} | ${r.seconds.toFixed(2)} | ${share} |`);
+}
+if (room) {
+  console.log('\nThe room of four: the first frame with all four avatars (s), and the network share of it\n');
+  console.log('| encoding | MB | network | all four s | network share s |');
+  console.log('|---|---:|---|---:|---:|');
+  for (const r of rows) {
+    const base = rows.find((x) => x.encoding === r.encoding && x.device === r.device && x.network === 'unthrottled');
+    console.log(`| ${r.encoding} | ${r.mb.toFixed(2)} | ${r.network} | ${r.all.toFixed(2)} | ${r.network === 'unthrottled' ? '-' : (r.all - base.all).toFixed(2)} |`);
+  }
 }
 console.log('\nTarget (issue 26): the network share at 10 Mbit/s <= 1.5 s for the trained demo.');
 console.log('\nWhere the unthrottled first frame goes (seconds from opening the link, medians)\n');

@@ -126,6 +126,7 @@ async function addParticipant(p) {
     if (participants.get(p.participantId) !== entry) return;   // left meanwhile
     renderer.addAvatar(`s${p.streamId}`, p.avatar.contentId, model);
     performance.mark(`avatar-added ${p.avatar.contentId.slice(0, 8)}`);
+    lastAvatarAddedMs = performance.now();
     entry.status = 'live';
   } catch {
     entry.status = 'failed';
@@ -361,6 +362,8 @@ function stats() {
     poseCoding: config.poseCoding,
     deltasSkipped: session?.deltasSkipped ?? 0,
     firstAvatarFrameMs,
+    lastAvatarAddedMs,
+    roomFrameMs,
     latencyMs: percentile(latency, 0.5),
     latencyP95Ms: percentile(latency, 0.95),
     latencySamples: latency.length,
@@ -404,6 +407,8 @@ function drawStats() {
 
 let inflight = false;
 let firstAvatarFrameMs = 0;   // performance.now() (from navigation) of the first frame with a posed avatar
+let lastAvatarAddedMs = 0;    // when the latest avatar was added to the renderer
+let roomFrameMs = 0;          // the first frame drawn after that: every avatar so far is in it
 function frame() {
   requestAnimationFrame(frame);
   const t = performance.now();
@@ -432,9 +437,11 @@ function frame() {
       inflight = true;
       // The first frame that shows a posed avatar, once the GPU has done it (time to join).
       const first = !firstAvatarFrameMs && [...renderer.avatars.values()].some((a) => a.pose && a.visible);
+      const submitted = performance.now();
       renderer.device.queue.onSubmittedWorkDone().then(() => {
         inflight = false;
         if (first && !firstAvatarFrameMs) firstAvatarFrameMs = performance.now();
+        if (lastAvatarAddedMs && submitted >= lastAvatarAddedMs && roomFrameMs < lastAvatarAddedMs) roomFrameMs = performance.now();
       }, () => { inflight = false; });
     }
   } catch (e) {
