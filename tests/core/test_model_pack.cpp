@@ -82,6 +82,15 @@ TEST(ModelPack, ReadersTakeItAsTheModelItCameFromWithinTheQuantisationSteps) {
   }
 }
 
+TEST(ModelPack, TheSameModelPacksToTheSameBytes) {
+  // Its content id must survive a re-pack (make run packs its avatars at every start), metrics and all.
+  ModelData d = test::small_demo();
+  for (int i = 0; i < 12; ++i) d.metrics["metric_" + std::to_string(i)] = i;
+  auto a = pack_model(d), b = pack_model(d);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(*a, *b);
+}
+
 TEST(ModelPack, WithoutDeflateTheSameValues) {
   PackOptions raw;
   raw.deflate = false;

@@ -23,6 +23,16 @@ check 1 "validate a truncated model" -- "$bin" validate "$work/cut.sca"
 check 1 "validate a missing file" -- "$bin" validate "$work/none.sca"
 check 0 "info" -- "$bin" info "$work/m.sca"
 contains "bs_color_index" "info lists tensors"
+# Packing: the same model packs to the same bytes in two processes (its content id must survive a
+# re-pack; the manifest's metrics map once serialised in hash order), and reads back.
+real_avatar="$(dirname "$0")/../../assets/real-avatar.sca"
+check 0 "pack" -- "$bin" pack "$real_avatar" "$work/p1.sca"
+check 0 "pack again" -- "$bin" pack "$real_avatar" "$work/p2.sca"
+check 0 "packing is deterministic" -- cmp "$work/p1.sca" "$work/p2.sca"
+check 0 "info on a packed model" -- "$bin" info "$work/p1.sca"
+contains "packed      yes" "info says packed"
+check 0 "unpack" -- "$bin" pack --unpack "$work/p1.sca" "$work/u.sca"
+check 0 "the unpacked model validates" -- "$bin" validate "$work/u.sca"
 check 0 "render rest pose" -- "$bin" render "$work/m.sca" -o "$work/rest.png" --width 96 --height 128
 test -s "$work/rest.png" || { echo "FAIL: no rest.png"; failures=$((failures + 1)); }
 check 0 "render a turntable with a motion" -- "$bin" render "$work/m.sca" --motion wave --turntable 3 -o "$work/tt.png" --width 64 --height 64
