@@ -86,9 +86,10 @@ Row play(const std::string& name, const core::PoseSequence& motion, const std::s
   std::bernoulli_distribution dropped(drop);
   const int64_t t0 = protocol::unix_time_us();
   const auto clock0 = protocol::Clock::now();
-  uint64_t last_sent = 0;  // the sequence this viewer was last sent
+  protocol::Outbox viewer(1 << 20);  // one viewer's outbox: it picks each frame's form
+  viewer.set_delta_coding(coding != "f16");
   double err_sum = 0;
-  size_t err_n = 0, keys = 0;
+  size_t err_n = 0;
   std::vector<double> encode_ms;
   for (size_t i = 0; i < motion.frames.size(); ++i) {
     const core::PoseParams& source = motion.frames[i];
@@ -109,13 +110,10 @@ Row play(const std::string& name, const core::PoseSequence& motion, const std::s
     protocol::SharedCodedFrame coded;
     if (coding != "f16") coded = encoder.encode(out, clock0 + frame_time);
     encode_ms.push_back(bench::now_ms() - e0);
-    if (coding != "f16" && dropped(rng)) continue;  // replaced by the next frame before it was written
-    if (coded) {
-      const bool delta = coded->delta && last_sent != 0 && last_sent == coded->reference;
-      out = delta ? coded->delta : coded->key;
-      if (!delta) ++keys;
-      last_sent = sequence;
-    }
+    viewer.push_frame(3, out, coded);
+    if (coding != "f16" && dropped(rng)) continue;  // left unsent: the next frame replaces it (latest-wins)
+    out = viewer.pop(protocol::Clock::now());
+    viewer.completed();
     core::PoseParams decoded{};
     if (decoder.decode(out->message.frame(), decoded) != protocol::PoseDecode::kDecoded ||
         decoder.capture_time_us() != f.capture_time_us()) {
@@ -143,7 +141,7 @@ Row play(const std::string& name, const core::PoseSequence& motion, const std::s
   row.ws /= n;
   row.grpc /= n;
   row.err_mean = err_sum / static_cast<double>(std::max<size_t>(err_n, 1));
-  row.keys = static_cast<double>(keys) / n;
+  row.keys = static_cast<double>(viewer.key_frames_sent()) / n;
   row.encode_us = 1000.0 * bench::median(encode_ms);
   return row;
 }

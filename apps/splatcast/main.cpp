@@ -784,7 +784,9 @@ it decodes to)}. --drop P: that share of the frames is replaced by latest-wins b
   std::bernoulli_distribution dropped(drop);
   const int64_t t0 = 1'800'000'000'000'000;
   const auto clock0 = protocol::Clock::now();
-  uint64_t last_sent = 0, sent = 0, keys = 0, bytes = 0;
+  protocol::Outbox viewer(1 << 20);  // one viewer that takes deltas: its outbox picks each form
+  viewer.set_delta_coding(true);
+  uint64_t sent = 0, bytes = 0;
   const size_t n = max_frames > 0 ? std::min(motion->frames.size(), static_cast<size_t>(max_frames)) : motion->frames.size();
   for (size_t i = 0; i < n; ++i) {
     const auto at = std::chrono::microseconds(static_cast<int64_t>(1e6 * static_cast<double>(i) / motion->fps));
@@ -795,26 +797,26 @@ it decodes to)}. --drop P: that share of the frames is replaced by latest-wins b
     m.mutable_frame()->set_capture_time_us(t0 + at.count());
     PoseParams received{};
     (void)protocol::decode_pose(m.frame(), received);
-    auto coded = encoder.encode(protocol::encode(std::move(m)), clock0 + at);
+    const protocol::SharedMessage frame = protocol::encode(std::move(m));
+    auto coded = encoder.encode(frame, clock0 + at);
     if (!coded) {
       fmt::print(stderr, "error: frame {}: not a valid pose\n", i);
       return kExitFailed;
     }
-    if (dropped(rng)) continue;
-    const bool delta = coded->delta && last_sent != 0 && last_sent == coded->reference;
-    const auto& out = delta ? coded->delta : coded->key;
-    last_sent = coded->sequence;
+    viewer.push_frame(1, frame, coded);
+    if (dropped(rng)) continue;  // left unsent: the next frame replaces it (latest-wins)
+    const protocol::SharedMessage out = viewer.pop(protocol::Clock::now());
+    viewer.completed();
     ++sent;
-    keys += delta ? 0 : 1;
     bytes += out->bytes.size();
     PoseParams pose{};  // what the server got (f16), in fixed point
     protocol::from_fixed(protocol::to_fixed(received), pose);
     std::string hex;
     for (unsigned char c : out->message.frame().coded()) hex += fmt::format("{:02x}", c);
-    fmt::print("{{\"sequence\":{},\"capture_time_us\":{},\"coded\":\"{}\",\"pose\":[{}]}}\n", coded->sequence,
+    fmt::print("{{\"sequence\":{},\"capture_time_us\":{},\"coded\":\"{}\",\"pose\":[{}]}}\n", out->message.frame().sequence(),
                out->message.frame().capture_time_us(), hex, fmt::join(pose, ","));
   }
-  fmt::print(stderr, "{}: {} frames sent of {}, {} key frames, {:.1f} bytes a ServerMessage\n", positional[0], sent, n, keys,
+  fmt::print(stderr, "{}: {} frames sent of {}, {} key frames, {:.1f} bytes a ServerMessage\n", positional[0], sent, n, viewer.key_frames_sent(),
              sent ? static_cast<double>(bytes) / static_cast<double>(sent) : 0.0);
   return kExitOk;
 }

@@ -21,6 +21,9 @@
 #include "splatcast/core/sha256.h"
 #include "splatcast/model.pb.h"
 
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+
 namespace splatcast::core {
 namespace {
 
@@ -607,6 +610,17 @@ Result<Model> ModelReader::expand_packed(std::shared_ptr<const ByteStorage> stor
   return model;
 }
 
+std::string serialize_manifest(const proto::ModelManifest& manifest) {
+  std::string bytes;
+  {  // the streams hand the string its final length when they end
+    google::protobuf::io::StringOutputStream stream(&bytes);
+    google::protobuf::io::CodedOutputStream coded(&stream);
+    coded.SetSerializationDeterministic(true);
+    manifest.SerializeToCodedStream(&coded);
+  }
+  return bytes;
+}
+
 Result<std::vector<std::byte>> serialize_model(const ModelData& d) {
   auto file = serialize_unchecked(d);
   if (!file) return file;
@@ -679,7 +693,7 @@ Result<std::vector<std::byte>> serialize_unchecked(const ModelData& d) {
   std::vector<uint64_t> offsets(blobs.size(), 0);
   std::string manifest_bytes;
   for (int round = 0; round < 8; ++round) {
-    manifest_bytes = manifest.SerializeAsString();
+    manifest_bytes = serialize_manifest(manifest);
     uint64_t cursor = 16 + manifest_bytes.size();
     bool changed = false;
     for (size_t i = 0; i < blobs.size(); ++i) {

@@ -1,8 +1,6 @@
 // The packed model file (docs/model-packing.md): quantisation, the container, and its reader.
 #include "splatcast/core/model_pack.h"
 
-#include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -357,15 +355,9 @@ Result<std::vector<std::byte>> pack_model(const ModelData& data, const PackOptio
     info->set_byte_length(blobs[i].size());
     region.insert(region.end(), blobs[i].begin(), blobs[i].end());
   }
-  // Deterministic (map fields, the metrics, in key order): the same model packs to the same bytes,
-  // so its content id, and every viewer's cache of it, survives a re-pack (make run packs anew).
-  std::string manifest_bytes;
-  {
-    google::protobuf::io::StringOutputStream stream(&manifest_bytes);
-    google::protobuf::io::CodedOutputStream coded(&stream);
-    coded.SetSerializationDeterministic(true);
-    if (!manifest.SerializeToCodedStream(&coded)) return make_error("pack: the manifest does not serialise");
-  }
+  // Deterministic: the same model packs to the same bytes, so its content id, and every viewer's
+  // cache of it, survives a re-pack (make run packs anew).
+  const std::string manifest_bytes = serialize_manifest(manifest);
   if (manifest_bytes.size() > kMaxManifestBytes) return make_error("pack: manifest of {} bytes", manifest_bytes.size());
   std::vector<std::byte> stored = region;
   if (options.deflate) {

@@ -6,11 +6,13 @@
 
 namespace splatcast::protocol {
 
-SharedMessage encode(proto::ServerMessage message, std::shared_ptr<StreamCounters> counters) {
+SharedMessage encode(proto::ServerMessage message, std::shared_ptr<StreamCounters> counters, std::optional<int64_t> received_us) {
   auto encoded = std::make_shared<Encoded>();
   encoded->counters = std::move(counters);
   encoded->message = std::move(message);
-  if (encoded->message.has_frame()) {
+  if (received_us) {
+    encoded->received_us = *received_us;
+  } else if (encoded->message.has_frame()) {
     const auto& f = encoded->message.frame();
     encoded->received_us = f.capture_time_us() + f.server_delay_us();
   }

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 namespace splatcast::protocol {
@@ -37,14 +38,6 @@ static_assert(3 + 66 + 10 == kPoseSize);
 
 uint64_t zigzag(int64_t v) { return (static_cast<uint64_t>(v) << 1) ^ static_cast<uint64_t>(v >> 63); }
 int64_t unzigzag(uint64_t z) { return static_cast<int64_t>(z >> 1) ^ -static_cast<int64_t>(z & 1); }
-int bits_needed(uint64_t v) {
-  int n = 0;
-  while (v != 0) {
-    ++n;
-    v >>= 1;
-  }
-  return n;
-}
 
 // Bits least significant first, bytes in order; finish() writes the last, partial byte.
 class BitWriter {
@@ -110,14 +103,6 @@ bool read_varint(std::string_view in, size_t& pos, uint64_t& value) {
   return false;
 }
 
-void write_varint(uint64_t value, std::string& out) {
-  while (value >= 0x80) {
-    out.push_back(static_cast<char>((value & 0x7f) | 0x80));
-    value >>= 7;
-  }
-  out.push_back(static_cast<char>(value));
-}
-
 bool in_bounds(const FixedPose& fixed, std::string* why) {
   for (size_t i = 0; i < kPoseSize; ++i) {
     if (fixed[i] < -bound_of(i) || fixed[i] > bound_of(i)) {
@@ -160,13 +145,13 @@ bool write_delta(const FixedPose& fixed, const FixedPose& reference, uint64_t ga
   out.clear();
   out.reserve(kKeyFrameBytes);
   out.push_back(static_cast<char>(kCodedDelta));
-  write_varint(gap, out);
-  write_varint(zigzag(capture_step_us), out);
+  append_varint(gap, out);
+  append_varint(zigzag(capture_step_us), out);
   BitWriter bits(out);
   for (const Group& g : kGroupTable) {
     uint64_t widest = 0;
     for (size_t i = g.first; i < g.first + g.count; ++i) widest |= zigzag(int64_t{fixed[i]} - reference[i]);
-    const int width = bits_needed(widest);
+    const int width = std::bit_width(widest);
     if (width > kMaxDeltaBits) return false;
     bits.put(static_cast<uint64_t>(width), 4);
     for (size_t i = g.first; i < g.first + g.count; ++i) bits.put(zigzag(int64_t{fixed[i]} - reference[i]), width);
@@ -273,12 +258,8 @@ SharedCodedFrame PoseStreamEncoder::encode(const SharedMessage& frame, Clock::ti
     g.set_sequence(f.sequence());
     g.set_server_delay_us(f.server_delay_us());
     if (!write(g)) return SharedMessage{};
-    auto e = std::make_shared<Encoded>();
-    e->message = std::move(m);
-    e->message.SerializeToString(&e->bytes);
-    e->counters = frame->counters;
-    e->received_us = frame->received_us;  // a delta's PoseFrame has no capture time of its own
-    return SharedMessage(std::move(e));
+    // A delta's PoseFrame has no capture time of its own: the receive time comes with it.
+    return ::splatcast::protocol::encode(std::move(m), frame->counters, frame->received_us);
   };
   coded->key = form([&](proto::PoseFrame& g) {
     g.set_capture_time_us(f.capture_time_us());

@@ -29,18 +29,6 @@ namespace {
 constexpr size_t kMaxBatchMessages = 64;
 constexpr size_t kMaxBatchBytes = 16 * 1024;
 
-size_t varint_size(uint64_t v) {
-  size_t n = 1;
-  while (v >= 0x80) v >>= 7, ++n;
-  return n;
-}
-void put_varint(std::string& out, uint64_t v) {
-  while (v >= 0x80) {
-    out += static_cast<char>((v & 0x7f) | 0x80);
-    v >>= 7;
-  }
-  out += static_cast<char>(v);
-}
 
 class WsSession final : public Connection {
  public:
@@ -190,10 +178,10 @@ class WsSession final : public Connection {
     for (const auto& m : batch_) inner += 1 + varint_size(m->bytes.size()) + m->bytes.size();
     envelope_.clear();
     envelope_ += static_cast<char>(0x4a);
-    put_varint(envelope_, inner);
+    append_varint(inner, envelope_);
     for (const auto& m : batch_) {
       envelope_ += static_cast<char>(0x0a);
-      put_varint(envelope_, m->bytes.size());
+      append_varint(m->bytes.size(), envelope_);
       envelope_ += m->bytes;
     }
     hub_.metrics().batched_writes.fetch_add(1, std::memory_order_relaxed);

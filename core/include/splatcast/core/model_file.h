@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "splatcast/core/model.h"
@@ -90,6 +91,9 @@ std::vector<std::byte> assemble_model_bytes(std::span<const std::byte> manifest_
 /// The manifest of `data` without its tensor table: name, counts, activation, skeleton, camera,
 /// provenance (shared by the §6 writer and the packed one, model_pack.h).
 proto::ModelManifest manifest_without_tensors(const ModelData& data);
+/// A manifest's bytes, deterministic (map fields, the provenance's metrics, in key order), so the
+/// same model always writes to the same bytes and content id.
+std::string serialize_manifest(const proto::ModelManifest& manifest);
 /// A manifest's default camera, checked.
 Result<Camera> camera_from_proto(const proto::CameraInfo& info);
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,7 +32,10 @@ struct Encoded {
 };
 using SharedMessage = std::shared_ptr<const Encoded>;
 
-SharedMessage encode(proto::ServerMessage message, std::shared_ptr<StreamCounters> counters = nullptr);
+/// `received_us`: a frame's receive time when its PoseFrame does not carry its capture time (a
+/// delta's, pose_coding.h); by default capture + server delay.
+SharedMessage encode(proto::ServerMessage message, std::shared_ptr<StreamCounters> counters = nullptr,
+                     std::optional<int64_t> received_us = std::nullopt);
 
 /// A frame's forms for viewers that take POSE_CODING_DELTA (pose_coding.h): its key frame, and
 /// its delta from frame `reference` of the same stream when it has one. Shared like the frame.

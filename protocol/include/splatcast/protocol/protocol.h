@@ -28,6 +28,11 @@ struct Refusal {
   std::string message;
 };
 
+/// Protobuf's base-128 varint, for bytes composed by hand (the WebSocket batch envelope, the pose
+/// coding): the bytes of `value`, and appending them to `out`.
+size_t varint_size(uint64_t value);
+void append_varint(uint64_t value, std::string& out);
+
 /// Microseconds since the Unix epoch (system clock): capture and receive times on the wire.
 int64_t unix_time_us();
 
