@@ -2,7 +2,10 @@
 // Time to join: how long a new viewer waits, from opening the room link to the first frame that
 // shows the avatar posed, in the page `make run` serves (headless Chromium, WebGPU on SwiftShader,
 // a fresh browser context each run: nothing cached). Each avatar is served as its f16 §6 file (the
-// baseline, measured in the same run) and packed (docs/model-packing.md); the network throttled by
+// baseline, measured in the same run) and packed (docs/model-packing.md) — shown by the page once
+// the whole file is in (?progressive=0, "packed") or level by level as it arrives ("progressive",
+// the page's default) — with the time to full quality (the first frame with every avatar complete)
+// beside the time to the first frame; the network throttled by
 // Chromium (DevTools network emulation) or not; a desktop window or phone emulation (390×844 at
 // DPR 3, as issue 26 measured). The network's share of the first frame is the throttled time minus
 // the unthrottled one, same device, same encoding, same run.
@@ -62,6 +65,7 @@ if (room) {
       else run(bin.splatcast, ['pack', file, path.join(dir, `${name}.sca`)]);
     }
     sources.push({ model: 'room of 4', encoding, dir, names: Object.keys(files) });
+    if (encoding === 'packed') sources.push({ model: 'room of 4', encoding: 'progressive', dir, names: Object.keys(files) });
   }
 }
 for (const m of room ? [] : models) {
@@ -71,7 +75,8 @@ for (const m of room ? [] : models) {
   else throw new Error(`--models: trained or procedural, not '${m}'`);
   const packed = path.join(work, `${m}-packed.sca`);
   run(bin.splatcast, ['pack', f16, packed]);
-  sources.push({ model: m, encoding: 'f16', file: f16 }, { model: m, encoding: 'packed', file: packed });
+  sources.push({ model: m, encoding: 'f16', file: f16 }, { model: m, encoding: 'packed', file: packed },
+    { model: m, encoding: 'progressive', file: packed });
 }
 
 const browser = await launchBrowser();
@@ -92,7 +97,7 @@ for (const src of sources) {
   try {
     for (const device of devices) {
       for (const net of [null, ...networks]) {
-        const times = [], steps = [], roomTimes = [];
+        const times = [], steps = [], roomTimes = [], fullTimes = [];
         for (let r = 0; r < runs; r++) {
           const context = await browser.newContext(DEVICES[device]);
           const page = await context.newPage();
@@ -102,7 +107,7 @@ for (const src of sources) {
             await cdp.send('Network.emulateNetworkConditions', { offline: false, latency: net.rtt,
               downloadThroughput: (net.mbit * 1e6) / 8, uploadThroughput: (net.mbit * 1e6) / 8 });
           }
-          await page.goto(`${server.url}/?room=demo&identity=join-${r}`);
+          await page.goto(`${server.url}/?room=demo&identity=join-${r}${src.encoding === 'progressive' ? '' : '&progressive=0'}`);
           const handle = await page.waitForFunction(() => window.splatcast?.stats?.().firstAvatarFrameMs || 0, null,
             { timeout: 180000, polling: 50 });
           const ms = await handle.jsonValue();
@@ -114,6 +119,11 @@ for (const src of sources) {
             }, null, { timeout: 300000, polling: 50 });
             roomTimes.push((await all.jsonValue()) / 1000);
           }
+          const full = await page.waitForFunction((want) => {
+            const s = window.splatcast.stats();
+            return s.avatars >= want && s.previewing === 0 && s.fullQualityMs > 0 ? s.fullQualityMs : 0;
+          }, room ? 4 : 1, { timeout: 300000, polling: 50 });
+          fullTimes.push((await full.jsonValue()) / 1000);
           const slug = src.model.replace(/ /g, '-');
           if (r === 0) await page.screenshot({ path: path.join(work, `${slug}-${src.encoding}-${device}-${net ? `${net.mbit}mbit` : 'local'}.png`) });
           steps.push(await page.evaluate(() => {
@@ -126,7 +136,8 @@ for (const src of sources) {
           await context.close();
         }
         const step = Object.fromEntries(Object.keys(steps[0]).map((k) => [k, median(steps.map((x) => x[k])) / 1000]));
-        const row = { ...src, mb, device, network: net ? `${net.mbit} Mbit/s, ${net.rtt} ms` : 'unthrottled', seconds: median(times), times, step, all: median(roomTimes) };
+        const row = { ...src, mb, device, network: net ? `${net.mbit} Mbit/s, ${net.rtt} ms` : 'unthrottled', seconds: median(times), times, step,
+          all: median(roomTimes), full: median(fullTimes) };
         log(JSON.stringify(row));
         rows.push(row);
       }
@@ -138,20 +149,20 @@ for (const src of sources) {
 await browser.close();
 
 console.log('\nTime to the first frame with the avatar, from opening the room link (median of', runs, 'runs, fresh cache each)\n');
-console.log('| avatar | encoding | MB | device | network | first frame s | network share s |');
-console.log('|---|---|---:|---|---|---:|---:|');
+console.log('| avatar | encoding | MB | device | network | first frame s | network share s | full quality s |');
+console.log('|---|---|---:|---|---|---:|---:|---:|');
 for (const r of rows) {
   const base = rows.find((x) => x.model === r.model && x.encoding === r.encoding && x.device === r.device && x.network === 'unthrottled');
   const share = r.network === 'unthrottled' ? '-' : (r.seconds - base.seconds).toFixed(2);
-  console.log(`| ${r.model} | ${r.encoding}${r.encoding === 'f16' ? ' (baseline)' : ''} | ${r.mb.toFixed(2)} | ${r.device} | ${r.network} | ${r.seconds.toFixed(2)} | ${share} |`);
+  console.log(`| ${r.model} | ${r.encoding}${r.encoding === 'f16' ? ' (baseline)' : ''} | ${r.mb.toFixed(2)} | ${r.device} | ${r.network} | ${r.seconds.toFixed(2)} | ${share} | ${r.full.toFixed(2)} |`);
 }
 if (room) {
   console.log('\nThe room of four: the first frame with all four avatars (s), and the network share of it\n');
-  console.log('| encoding | MB | network | all four s | network share s |');
-  console.log('|---|---:|---|---:|---:|');
+  console.log('| encoding | MB | network | all four s | network share s | all four complete s |');
+  console.log('|---|---:|---|---:|---:|---:|');
   for (const r of rows) {
     const base = rows.find((x) => x.encoding === r.encoding && x.device === r.device && x.network === 'unthrottled');
-    console.log(`| ${r.encoding} | ${r.mb.toFixed(2)} | ${r.network} | ${r.all.toFixed(2)} | ${r.network === 'unthrottled' ? '-' : (r.all - base.all).toFixed(2)} |`);
+    console.log(`| ${r.encoding} | ${r.mb.toFixed(2)} | ${r.network} | ${r.all.toFixed(2)} | ${r.network === 'unthrottled' ? '-' : (r.all - base.all).toFixed(2)} | ${r.full.toFixed(2)} |`);
   }
 }
 console.log('\nTarget (issue 26): the network share at 10 Mbit/s <= 1.5 s for the trained demo.');

@@ -7,7 +7,7 @@ import { parseBvh, retargetBvh } from './src/bvh.js';
 import { VerifyError, fetchModel, fetchStats } from './src/fetch_model.js';
 import { JitterBuffer } from './src/jitter.js';
 import { defaultCamera, parseModel } from './src/model.js';
-import { expandPackedModel, isPackedModel } from './src/model_pack.js';
+import { MAX_PRELUDE_BYTES, expandPackedModel, expandPackedPrefix, isPackedModel, packedLayout } from './src/model_pack.js';
 import { MOTION_NAMES, motionPose } from './src/motion.js';
 import { frameScene, parsePly } from './src/ply.js';
 import { encodePose } from './src/pose.js';
@@ -42,6 +42,8 @@ const config = {
   poseCoding: params.get('pose') === 'f16' ? 'f16' : 'delta',   // how the server writes poses (docs/pose-coding.md)
   raster: params.get('raster') === 'tiles' ? 'tiles' : 'quads',   // quads: the raster pipeline; tiles: the exact compute path
   target: ['f16', 'f32'].includes(params.get('target')) ? params.get('target') : 'auto',   // the quads' blend target
+  // A packed model's levels are shown as they arrive (docs/model-packing.md); ?progressive=0 waits for the whole file.
+  progressive: params.get('progressive') !== '0',
 };
 
 const errors = [];
@@ -82,23 +84,83 @@ function progress(label, received, total) {
   $('progress-text').textContent = `${label}: ${(received / 1e6).toFixed(1)} / ${(total / 1e6).toFixed(1)} MB`;
 }
 
-// Downloads (or takes from the cache), verifies and parses a model once per content id.
+// Downloads (or takes from the cache), verifies and parses a model once per content id. A packed
+// model is previewed while it streams in: each time another level of Gaussians has arrived whole,
+// its prefix is expanded (the complete model's layout, the Gaussians still to come invisible) and
+// shown — added for the participants waiting on it, written over the renderer's copy of the
+// previous preview (the same buffers and pipelines). The whole file is verified against its
+// content id before it replaces the last preview and is cached; a file that fails takes its
+// preview down with it. Returns { promise (the verified model), preview (the latest, or null),
+// listeners (called with each preview) }.
+const previewing = new Set();    // content ids whose renderer copy is still a preview
 function loadModel(avatar) {
   const id = avatar.contentId;
   if (!models.has(id)) {
-    const p = fetchModel(avatar, { token: config.token, onProgress: (r, t) => progress(`model ${avatar.name || id.slice(0, 8)}`, r, t) })
+    const entry = { preview: null, listeners: new Set() };
+    let layout = null, shown = 0, busy = false, latest = null;
+    const onPartial = (bytes, received, total) => {
+      latest = [bytes, received, total];
+      if (!config.progressive || layout === false) return;
+      if (!layout) {
+        if (received < Math.min(total, MAX_PRELUDE_BYTES)) return;
+        try {
+          layout = isPackedModel(bytes.buffer.slice(0, 8)) ? packedLayout(bytes.subarray(0, received)) : false;
+        } catch {
+          layout = false;   // the whole file's check will say what is wrong with it
+        }
+        if (!layout) return;
+      }
+      let parts = 0;
+      while (parts < layout.parts.length && layout.parts[parts].end <= received) parts++;
+      // A level more than last time, and not the last one (the whole file takes that path).
+      if (busy || parts - 1 <= shown || parts === layout.parts.length) return;
+      busy = true;
+      expandPackedPrefix(bytes.subarray(0, layout.parts[parts - 1].end)).then((p) => {
+        if (entry.final || entry.failed) return;
+        const model = parseModel(p.buffer);
+        shown = p.levelsPresent;
+        entry.preview = { model, levels: p.levelsPresent, of: p.levels, gaussians: p.gaussiansPresent };
+        performance.mark(`model-preview ${id.slice(0, 8)} ${p.levelsPresent}/${p.levels}`);
+        if (renderer.models.has(id)) renderer.updateModel(id, model);
+        previewing.add(id);
+        for (const fn of entry.listeners) fn(entry.preview);
+      }).catch((e) => {
+        layout = false;   // no more previews of this file: the whole one is checked as usual
+        console.warn(`model ${id.slice(0, 12)}: preview of ${parts - 1} level(s) not shown: ${e.message}`);
+      })
+        .finally(() => {
+          busy = false;
+          onPartial(...latest);   // a level may have completed meanwhile
+        });
+    };
+    entry.promise = fetchModel(avatar, { token: config.token, onPartial,
+      onProgress: (r, t) => progress(`model ${avatar.name || id.slice(0, 8)}`, r, t) })
       .then(async (buffer) => {
         // Marks of a join's timeline (bench_join prints them): fetched and verified, then read.
         performance.mark(`model-verified ${id.slice(0, 8)}`);
         const model = parseModel(isPackedModel(buffer) ? await expandPackedModel(buffer) : buffer);
         performance.mark(`model-read ${id.slice(0, 8)}`);
+        entry.final = model;
+        if (renderer.models.has(id)) renderer.updateModel(id, model);
+        if (previewing.delete(id)) lastFinalMs = performance.now();
         return model;
       });
-    p.catch((e) => {
+    entry.promise.catch((e) => {
+      entry.failed = true;
       models.delete(id);   // a later join may try again
+      if (previewing.delete(id)) {
+        // What was shown came from bytes that did not verify: take it down.
+        for (const e2 of participants.values()) {
+          if (e2.participant.avatar?.contentId !== id) continue;
+          renderer.removeAvatar(`s${e2.participant.streamId}`);
+          e2.status = 'failed';
+        }
+        renderer.dropModel(id);
+        renderParticipants();
+      }
       showError(e instanceof VerifyError ? e.message : `model ${id.slice(0, 12)}: ${e.message}`);
     });
-    models.set(id, p);
+    models.set(id, entry);
   }
   return models.get(id);
 }
@@ -121,17 +183,29 @@ async function addParticipant(p) {
   if (p.streamId) byStream.set(p.streamId, p.participantId);
   renderParticipants();
   if (!p.streamId || !p.avatar) return;
-  try {
-    const model = await loadModel(p.avatar);
+  const key = `s${p.streamId}`, id = p.avatar.contentId;
+  const loading = loadModel(p.avatar);
+  const show = (model, status) => {
     if (participants.get(p.participantId) !== entry) return;   // left meanwhile
-    renderer.addAvatar(`s${p.streamId}`, p.avatar.contentId, model);
-    performance.mark(`avatar-added ${p.avatar.contentId.slice(0, 8)}`);
-    lastAvatarAddedMs = performance.now();
-    entry.status = 'live';
+    if (!renderer.avatars.has(key)) {
+      renderer.addAvatar(key, id, model);
+      performance.mark(`avatar-added ${id.slice(0, 8)}`);
+      lastAvatarAddedMs = performance.now();
+    }
+    entry.status = status;
+    renderParticipants();
+  };
+  const onPreview = (v) => show(v.model, `preview: ${v.levels} of ${v.of} levels`);
+  if (loading.preview) onPreview(loading.preview);
+  loading.listeners.add(onPreview);
+  try {
+    show(await loading.promise, 'live');
   } catch {
     entry.status = 'failed';
+    renderParticipants();
+  } finally {
+    loading.listeners.delete(onPreview);
   }
-  renderParticipants();
 }
 
 function removeParticipant(pid) {
@@ -255,7 +329,7 @@ async function startCameraPublishing(avatarId) {
   $('camera-panel').hidden = false;
   $('publish-status').textContent = 'starting the camera…';
   try {
-    const model = await loadModel(avatar);
+    const model = await loadModel(avatar).promise;
     tracker = new CameraTracker({ jointRest: model.tensors.joint_rest.view, video: $('camera-video'), overlay: $('camera-overlay'),
       maxRate: config.rate, model: params.get('tracker') || 'auto', face: params.get('face') !== '0' });
     tracker.holdOnTheSpot = $('camera-hold').checked || params.get('hold') === '1';
@@ -308,7 +382,7 @@ async function publishBvhFile(file) {
     // Retarget onto the rest skeleton of the avatar we publish as (its joint_rest).
     const avatarId = $('avatar-select').value;
     const avatar = avatarList.find((a) => a.contentId === avatarId);
-    const model = await loadModel(avatar);
+    const model = await loadModel(avatar).promise;
     const track = retargetBvh(bvh, model.tensors.joint_rest.view);
     // What the retarget found worth a look (a rest pose that is not a T-pose, unmapped joints).
     for (const w of track.report.warnings) console.warn(`${file.name}: ${w}`);
@@ -362,6 +436,8 @@ function stats() {
     poseCoding: config.poseCoding,
     deltasSkipped: session?.deltasSkipped ?? 0,
     firstAvatarFrameMs,
+    fullQualityMs,
+    previewing: previewing.size,
     lastAvatarAddedMs,
     roomFrameMs,
     latencyMs: percentile(latency, 0.5),
@@ -409,6 +485,8 @@ let inflight = false;
 let firstAvatarFrameMs = 0;   // performance.now() (from navigation) of the first frame with a posed avatar
 let lastAvatarAddedMs = 0;    // when the latest avatar was added to the renderer
 let roomFrameMs = 0;          // the first frame drawn after that: every avatar so far is in it
+let lastFinalMs = 0;          // when the latest preview was replaced by its verified model
+let fullQualityMs = 0;        // the first frame drawn with every avatar complete (no previews) after that
 function frame() {
   requestAnimationFrame(frame);
   const t = performance.now();
@@ -442,6 +520,8 @@ function frame() {
         inflight = false;
         if (first && !firstAvatarFrameMs) firstAvatarFrameMs = performance.now();
         if (lastAvatarAddedMs && submitted >= lastAvatarAddedMs && roomFrameMs < lastAvatarAddedMs) roomFrameMs = performance.now();
+        const complete = Math.max(lastFinalMs, lastAvatarAddedMs);
+        if (complete && !previewing.size && submitted >= complete && fullQualityMs < complete) fullQualityMs = performance.now();
       }, () => { inflight = false; });
     }
   } catch (e) {
@@ -480,7 +560,7 @@ const hooks = {
     if (!Array.isArray(pose) || pose.length !== 79 || !pose.every(Number.isFinite)) throw new Error('renderFixed: pose must be 79 finite numbers');
     const avatar = avatarList.find((a) => a.contentId === contentId);
     if (!avatar) throw new Error(`renderFixed: avatar ${contentId} is not hosted`);
-    const model = await loadModel(avatar);
+    const model = await loadModel(avatar).promise;
     frozen = true;
     $('stats').hidden = true;   // the canvas alone, for a pixel comparison
     for (const a of renderer.avatars.values()) a.visible = false;
@@ -497,7 +577,7 @@ const hooks = {
     frozen = true;
     if (contentId) {
       const avatar = avatarList.find((a) => a.contentId === contentId);
-      const model = await loadModel(avatar);
+      const model = await loadModel(avatar).promise;
       for (const a of renderer.avatars.values()) a.visible = false;
       renderer.addAvatar('bench', contentId, model);
       renderer.setPose('bench', Float64Array.from(pose || new Array(79).fill(0)));
@@ -547,7 +627,7 @@ const hooks = {
     if (!res.ok) throw new Error(`scene: HTTP ${res.status} from ${url}`);
     await showScene(await res.arrayBuffer(), url.split('/').pop(), dcIsRgb);
   },
-  defaultCamera: async (contentId) => defaultCamera(await loadModel(avatarList.find((a) => a.contentId === contentId))),
+  defaultCamera: async (contentId) => defaultCamera(await loadModel(avatarList.find((a) => a.contentId === contentId)).promise),
   avatars: () => avatarList.map((a) => ({ contentId: a.contentId, name: a.name, sizeBytes: Number(a.sizeBytes) })),
   participants: () => [...participants.values()].map((e) => ({ id: e.participant.participantId, identity: e.participant.identity,
     streamId: e.participant.streamId, status: e.status, frames: e.jitter.received, lastPose: e.lastPose ? [...e.lastPose] : null,

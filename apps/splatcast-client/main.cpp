@@ -57,6 +57,8 @@ usage: splatcast-client --server URL --room ROOM [flags]
                      (else they are fetched from --http, through the cache)
   --fps N            with --recording: frames per second of the output (default 30)
   --azimuth DEG      camera orbit angle (default 0: the avatars' front)
+  --whole-models     render an avatar only once its whole model has arrived (default: a packed
+                     model's levels are rendered as they arrive, coarse first, then refined)
   --pose-coding C    how the server writes poses: delta (fixed point, key frames and deltas,
                      ~70 bytes a frame; default) or f16 (every frame whole, ~190 bytes)
 
@@ -117,7 +119,8 @@ class RoomView {
   }
 
   std::map<uint32_t, Stream>& streams() { return streams_; }
-  /// A stream (new, or one that came back with another avatar) to be drawn with `model`.
+  /// A stream (new, or one that came back with another avatar) to be drawn with `model` (null:
+  /// not yet; its poses are decoded meanwhile).
   void set_stream(uint32_t stream_id, std::shared_ptr<const core::Model> model, std::string name) {
     auto& s = streams_[stream_id];
     s.model = std::move(model);
@@ -129,7 +132,7 @@ class RoomView {
   core::Status render() {
     std::vector<std::pair<uint32_t, Stream*>> active;
     for (auto& [id, s] : streams_) {
-      if (s.has_pose) active.emplace_back(id, &s);
+      if (s.has_pose && s.model) active.emplace_back(id, &s);
     }
     if (active.empty()) return core::ok_status();
     std::array<double, 3> target{0, 0.9, 0};
@@ -287,6 +290,7 @@ int run(int argc, char** argv) {
   std::string server_url, http_url, room, token, output, backend = "auto", raster_name = "quads", recording, avatars_dir;
   std::string cache_flag = net::default_model_cache().string();
   std::string pose_coding = "delta";
+  bool whole_models = false;
   int max_frames = 30, every = 1, width = 512, height = 512;
   double duration = 60, azimuth = 0, fps = 30;
   flags.text("--server", server_url);
@@ -298,6 +302,7 @@ int run(int argc, char** argv) {
   flags.number("--duration", duration, 0.1, 1e7);
   flags.number("--every", every, 1, 1e6);
   flags.text("-o,--output", output);
+  flags.toggle("--whole-models", whole_models);
   flags.text("--backend", backend);
   flags.text("--raster", raster_name);
   flags.number("--width", width, 16, 8192);
@@ -408,26 +413,59 @@ int run(int argc, char** argv) {
   }
   auto& streams = view.streams();
 
+  // Models by content id: verified ones, and those still downloading in the background (whose
+  // previews the streams are drawn with meanwhile).
   std::map<std::string, std::shared_ptr<const core::Model>> models;
+  std::map<std::string, std::unique_ptr<net::ModelDownload>> downloads;
+  std::map<uint32_t, std::pair<std::string, std::string>> stream_avatars;  // stream id -> content id, display name
   uint64_t downloaded = 0;
   auto add_participant = [&](const proto::Participant& p) -> core::Status {
     if (p.stream_id() == 0) return core::ok_status();
     const std::string& id = p.avatar().content_id();
-    if (!models.count(id)) {
-      auto m = net::fetch_model(id, http, token, cache);
-      if (!m) return m.error();
-      if (m->cache_was_damaged) spdlog::warn("model {}: cached copy is stale or damaged; fetching again", id.substr(0, 12));
-      if (m->from_cache) {
-        spdlog::info("model {}: from the cache ({})", id.substr(0, 12), cache.string());
-      } else {
-        spdlog::info("model {}: downloaded {:.2f} MB in {:.2f} s, verified, cached", id.substr(0, 12),
-                     static_cast<double>(m->downloaded_bytes) / 1e6, m->seconds);
-      }
-      downloaded += m->downloaded_bytes;
-      models[id] = m->model;
-    }
-    view.set_stream(p.stream_id(), models[id], p.display_name());
+    stream_avatars[p.stream_id()] = {id, p.display_name()};
     spdlog::info("participant {} '{}' streams avatar {}", p.participant_id(), p.display_name(), id.substr(0, 12));
+    // The stream decodes its poses from now on (a delta needs the frames before it); it is drawn
+    // once its model, or a preview of it, is there.
+    view.set_stream(p.stream_id(), models.count(id) ? models[id] : nullptr, p.display_name());
+    if (!models.count(id) && !downloads.count(id)) {
+      downloads[id] = std::make_unique<net::ModelDownload>(id, http, token, cache, !whole_models);
+    }
+    return core::ok_status();
+  };
+  // What the downloads brought since the last look: a preview or the verified model, drawn from
+  // now on by every stream of that avatar.
+  auto poll_downloads = [&]() -> core::Status {
+    for (auto it = downloads.begin(); it != downloads.end();) {
+      const std::string id = it->first;
+      net::ModelDownload& d = *it->second;
+      const auto update = d.take();
+      if (update) {
+        if (update->final) {
+          const net::FetchedModel& m = update->fetched;
+          if (m.cache_was_damaged) spdlog::warn("model {}: cached copy is stale or damaged; fetching again", id.substr(0, 12));
+          if (m.from_cache) {
+            spdlog::info("model {}: from the cache ({})", id.substr(0, 12), cache.string());
+          } else {
+            spdlog::info("model {}: downloaded {:.2f} MB in {:.2f} s, verified, cached", id.substr(0, 12), static_cast<double>(m.downloaded_bytes) / 1e6,
+                         m.seconds);
+          }
+          downloaded += m.downloaded_bytes;
+          models[id] = update->model;
+        } else {
+          spdlog::info("model {}: preview of {} of {} levels ({} of {} Gaussians) after {:.2f} s", id.substr(0, 12), update->levels_present,
+                       update->levels, update->gaussians_present, update->model->counts().num_gaussians, update->seconds);
+        }
+        for (const auto& [stream, avatar] : stream_avatars) {
+          if (avatar.first == id) view.set_stream(stream, update->model, avatar.second);
+        }
+      }
+      if (d.finished()) {
+        if (auto failure = d.failure()) return *failure;
+        it = downloads.erase(it);
+      } else {
+        ++it;
+      }
+    }
     return core::ok_status();
   };
 
@@ -447,6 +485,11 @@ int run(int argc, char** argv) {
       proto::ClientMessage ping;
       ping.mutable_ping()->set_client_time_us(protocol::unix_time_us());
       (void)session->send(ping);
+    }
+    if (auto st = poll_downloads(); !st) {
+      spdlog::error("{}", st.message());
+      exit_code = 1;
+      break;
     }
     // Everything that has arrived is taken first; a render shows only the newest poses, so a
     // slow renderer skips frames instead of falling behind the stream.
@@ -475,6 +518,7 @@ int run(int argc, char** argv) {
         }
         session = std::move(*again);
         streams.clear();
+        stream_avatars.clear();
         welcomed = false;
         ++reconnects;
       }
@@ -503,6 +547,7 @@ int run(int argc, char** argv) {
       if (auto s = add_participant(m->participant_joined().participant()); !s) spdlog::error("{}", s.message());
     } else if (m->has_participant_left()) {
       streams.erase(m->participant_left().stream_id());
+      stream_avatars.erase(m->participant_left().stream_id());
       spdlog::info("participant {} left", m->participant_left().participant_id());
     } else if (m->has_pong()) {
       const double t1 = static_cast<double>(arrival_us);
@@ -540,6 +585,12 @@ int run(int argc, char** argv) {
     }
   }
   session->close();
+  // Downloads still running are finished (a cache entry is never left half written) and said.
+  for (auto& [id, d] : downloads) d->wait();
+  if (auto st = poll_downloads(); !st && exit_code == 0) {
+    spdlog::error("{}", st.message());
+    exit_code = 1;
+  }
   const uint64_t session_bytes = bytes_before_reconnects + session->bytes_received();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   fmt::print("splatcast-client: {} frames in {:.1f} s ({:.1f}/s), {} rendered{}, {} sequence gaps (frames the server "

@@ -693,23 +693,61 @@ int cmd_recording(int argc, char** argv) {
 }
 
 int cmd_pack(int argc, char** argv) {
-  const char* usage = R"(usage: splatcast pack IN.sca OUT.sca [--unpack] [--no-deflate]
+  const char* usage = R"(usage: splatcast pack IN.sca OUT.sca [--levels L] [--file-order] [--unpack [--prefix BYTES]] [--no-deflate]
 
 Writes the packed encoding of a model (docs/model-packing.md): positions in their component's box
 at 11/11/10 bits, rotations as smallest-three, scales, colours, opacities and weights at 8 bits on
 per-component ranges, MLP and blendshape rows at 8 bits with a scale per row, all deflated. Every
 reader (the server, splatcast-client, the page) takes either encoding; the packed file is what is
-served and hashed. --unpack: a packed (or any) model written back in the §6 layout.
+served and hashed.
+
+The file is progressive: a head (the MLPs, the node blendshapes, the ranges, the kept lists) and
+then L levels of Gaussians, most important on screen first (opacity x area), each level as many
+as all before it, so a viewer renders a coarse avatar from a prefix and refines it as the rest
+arrives. The parts are printed.
+
+  --levels L     levels of Gaussians, 1 to 15 (default 4: 1/8, 1/8, 1/4, 1/2 of them)
+  --file-order   levels in the model's own order rather than by importance (for comparison)
+  --unpack       a packed (or any) model written back in the §6 layout
+  --prefix B     with --unpack: the preview a viewer renders from the packed file's first B bytes
+                 (the levels that arrived whole; the rest invisible)
+  --no-deflate   the parts stored as they are
 )";
   Command flags(usage);
-  bool unpack = false, no_deflate = false;
+  bool unpack = false, no_deflate = false, file_order = false;
+  uint32_t levels = PackOptions{}.levels;
+  double prefix = -1;
   flags.toggle("--unpack", unpack);
+  flags.number("--prefix", prefix, 0, 9.0e15);
   flags.toggle("--no-deflate", no_deflate);
+  flags.toggle("--file-order", file_order);
+  flags.number("--levels", levels, 1, kMaxPackedLevels);
   std::vector<std::string> positional;
   flags.positionals(positional);
   if (!flags.parse(argc, argv, 2)) return kExitOk;
   if (positional.size() != 2) throw UsageError{"pack needs IN and OUT"};
   const auto t0 = std::chrono::steady_clock::now();
+  if (prefix >= 0) {
+    if (!unpack) throw UsageError{"--prefix goes with --unpack"};
+    auto bytes = read_file_bytes(positional[0], kDefaultMaxModelBytes, "model");
+    if (!bytes) {
+      fmt::print(stderr, "error: {}\n", bytes.message());
+      return kExitFailed;
+    }
+    const auto first = std::span<const std::byte>(*bytes).first(std::min<size_t>(bytes->size(), static_cast<size_t>(prefix)));
+    auto preview = ModelReader::preview(first);
+    if (!preview) {
+      fmt::print(stderr, "error: {}\n", preview.message());
+      return kExitFailed;
+    }
+    if (auto st = write_file_atomic(positional[1], preview->model.layout_bytes(), "model"); !st) {
+      fmt::print(stderr, "error: {}\n", st.message());
+      return kExitFailed;
+    }
+    fmt::print("{}: the first {} bytes hold {} of {} levels ({} of {} Gaussians) -> {}\n", positional[0], first.size(), preview->levels_present,
+               preview->levels, preview->gaussians_present, preview->model.counts().num_gaussians, positional[1]);
+    return kExitOk;
+  }
   auto model = ModelReader::load(positional[0]);
   if (!model) {
     fmt::print(stderr, "error: {}\n", model.message());
@@ -722,6 +760,8 @@ served and hashed. --unpack: a packed (or any) model written back in the §6 lay
   } else {
     PackOptions options;
     options.deflate = !no_deflate;
+    options.levels = levels;
+    options.importance_order = !file_order;
     auto packed = pack_model(to_model_data(*model), options);
     if (!packed) {
       fmt::print(stderr, "error: {}\n", packed.message());
@@ -742,6 +782,13 @@ served and hashed. --unpack: a packed (or any) model written back in the §6 lay
              model->file_bytes().size(), static_cast<double>(model->file_bytes().size()) / 1e6, positional[1], out.size(),
              static_cast<double>(out.size()) / 1e6, static_cast<double>(model->file_bytes().size()) / static_cast<double>(out.size()),
              back->content_id(), ms_since(t0) / 1000);
+  if (auto layout = packed_layout(out); layout) {
+    for (size_t p = 0; p < layout->parts.size(); ++p) {
+      fmt::print("  {:<8} bytes {:>9}-{:<9} ({:.2f} MB; a preview from {:.2f} MB)\n", p == 0 ? "head" : fmt::format("level {}", p),
+                 layout->parts[p].begin, layout->parts[p].end, static_cast<double>(layout->parts[p].stored_bytes) / 1e6,
+                 static_cast<double>(layout->parts[p].end) / 1e6);
+    }
+  }
   return kExitOk;
 }
 

@@ -199,6 +199,36 @@ export class Renderer {
     return m;
   }
 
+  // Writes `model` over the renderer's copy of content id `modelId` (a preview refined, or
+  // replaced by the verified model): the same layout (counts, tensor offsets, kept lists), so
+  // the buffers, pipelines and bind groups stay. Returns false when the model is not uploaded.
+  updateModel(modelId, model) {
+    const m = this.models.get(modelId);
+    if (!m) return false;
+    const same = model.bytes.byteLength === m.model.bytes.byteLength &&
+      ['bs_rotation_index', 'bs_scale_index', 'bs_color_index'].every((name) => {
+        const a = model.tensors[name], b = m.model.tensors[name];
+        return a.offset === b.offset && a.view.length === b.view.length && a.view.every((v, i) => v === b.view[i]);
+      });
+    if (!same) throw new RendererError(`model ${modelId.slice(0, 12)}: its update changes the layout (a preview must have the complete model's)`);
+    const padded = new Uint8Array(Math.ceil(model.bytes.byteLength / 4) * 4);
+    padded.set(model.bytes);
+    this.device.queue.writeBuffer(m.modelBuf, 0, padded);
+    m.model = model;
+    this.layoutDirty = true;
+    return true;
+  }
+
+  // Forgets content id `modelId` (its avatars removed first): a preview whose file failed verification.
+  dropModel(modelId) {
+    const m = this.models.get(modelId);
+    if (!m) return;
+    for (const a of this.avatars.values()) if (a.shared === m) this.removeAvatar(a.key);
+    m.modelBuf.destroy();
+    m.rowsBuf.destroy();
+    this.models.delete(modelId);
+  }
+
   addAvatar(key, modelId, model) {
     this.removeAvatar(key);
     const d = this.device;

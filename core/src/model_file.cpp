@@ -610,6 +610,22 @@ Result<Model> ModelReader::expand_packed(std::shared_ptr<const ByteStorage> stor
   return model;
 }
 
+Result<ModelPreview> ModelReader::preview(std::span<const std::byte> prefix, const ModelReadOptions& options) {
+  if (prefix.size() > options.max_file_bytes) {
+    return make_error(ErrorCode::kLimit, "file: {} bytes exceeds the limit of {} bytes", prefix.size(), options.max_file_bytes);
+  }
+  auto part = unpack_model_prefix(prefix, options);
+  if (!part) return part.error();
+  auto layout = serialize_unchecked(part->data);
+  if (!layout) return make_error("packed model preview: {}", layout.message());
+  ModelReadOptions expanded = options;
+  expanded.max_file_bytes = UINT64_MAX;
+  auto model = parse(*layout, expanded);
+  if (!model) return make_error("packed model preview: {}", model.message());
+  model->content_id_.clear();
+  return ModelPreview{std::move(model).value(), part->levels, part->levels_present, part->gaussians_present, part->complete};
+}
+
 std::string serialize_manifest(const proto::ModelManifest& manifest) {
   std::string bytes;
   {  // the streams hand the string its final length when they end

@@ -146,13 +146,14 @@ class ChildProcess {
 
 class ServerProcess {
  public:
-  /// The server with the small demo avatar, open mode unless `args` gives --secret-file.
-  static std::unique_ptr<ServerProcess> start(const std::string& tag, std::vector<std::string> args) {
+  /// The server with the small demo avatar (or `avatar`'s bytes), open mode unless `args` gives --secret-file.
+  static std::unique_ptr<ServerProcess> start(const std::string& tag, std::vector<std::string> args,
+                                              const std::vector<std::byte>* avatar = nullptr) {
     auto p = std::unique_ptr<ServerProcess>(new ServerProcess());
     p->dir_ = temp_dir("server-" + tag);
     const auto avatars = p->dir_ / "avatars";
     std::filesystem::create_directories(avatars);
-    if (auto s = core::write_file_atomic(avatars / "small.sca", small_demo_bytes(), "test avatar"); !s) return nullptr;
+    if (auto s = core::write_file_atomic(avatars / "small.sca", avatar ? *avatar : small_demo_bytes(), "test avatar"); !s) return nullptr;
     const auto port_file = p->dir_ / "ports.json";
     std::vector<std::string> argv = {SPLATCAST_SERVER_BIN, "--avatars", avatars.string(), "--http-port", "0",
                                      "--grpc-port",        "0",        "--port-file",     port_file.string(),

@@ -12,9 +12,12 @@
 #include <thread>
 
 #include "server/server_process.h"
+#include "splatcast/core/model_data.h"
 #include "splatcast/core/model_file.h"
+#include "splatcast/core/model_pack.h"
 #include "splatcast/core/sha256.h"
 #include "splatcast/net/client.h"
+#include "splatcast/net/model_fetch.h"
 #include "splatcast/core/motion.h"
 #include "splatcast/protocol/pose_coding.h"
 #include "splatcast/protocol/protocol.h"
@@ -304,6 +307,52 @@ TEST_F(OpenServer, ModelDownloadWithEtagRangeAndHead) {
   auto missing = net::http_request("127.0.0.1", server_->http_port, "GET", "/v1/models/" + std::string(64, '0'));
   ASSERT_TRUE(missing);
   EXPECT_EQ(missing->status, 404);
+}
+
+TEST(PackedModels, TheNativeClientFetchesAPackedModelPartByPartWithAPreviewPerLevel) {
+  // A server hosting the small demo packed (4 levels): the download asks for the header, the
+  // head and each level with Range requests and offers a preview at each level but the last.
+  auto packed = core::pack_model(core::to_model_data(test::small_demo_model()));
+  ASSERT_TRUE(packed) << packed.message();
+  auto server = ServerProcess::start("packed", {}, &*packed);
+  ASSERT_TRUE(server && server->http_port);
+  const std::string id = core::Sha256::hex(*packed);
+  const net::Endpoint http{"http", "127.0.0.1", server->http_port, "/"};
+  const auto cache = test::temp_dir("packed-download-cache");
+  {
+    net::ModelDownload d(id, http, "", cache);
+    d.wait();
+    ASSERT_FALSE(d.failure()) << d.failure()->message;
+    EXPECT_EQ(d.previews_offered(), 3u);
+    auto u = d.take();
+    ASSERT_TRUE(u && u->final);
+    EXPECT_EQ(u->model->content_id(), id);
+    EXPECT_EQ(u->fetched.downloaded_bytes, packed->size());
+    EXPECT_FALSE(u->fetched.from_cache);
+    EXPECT_TRUE(d.finished());
+  }
+  {
+    net::ModelDownload again(id, http, "", cache);  // the cache: no previews, nothing downloaded
+    again.wait();
+    auto u = again.take();
+    ASSERT_TRUE(u && u->final);
+    EXPECT_TRUE(u->fetched.from_cache);
+    EXPECT_EQ(again.previews_offered(), 0u);
+  }
+  {
+    net::ModelDownload whole(id, http, "", test::temp_dir("packed-download-whole"), false);
+    whole.wait();
+    EXPECT_EQ(whole.previews_offered(), 0u);
+    auto u = whole.take();
+    ASSERT_TRUE(u && u->final);
+    EXPECT_EQ(u->fetched.downloaded_bytes, packed->size());
+  }
+  {
+    net::ModelDownload wrong(std::string(64, 'a'), http, "", test::temp_dir("packed-download-missing"));
+    wrong.wait();
+    ASSERT_TRUE(wrong.failure());
+    EXPECT_NE(wrong.failure()->message.find("404"), std::string::npos) << wrong.failure()->message;
+  }
 }
 
 TEST_F(OpenServer, HealthMetricsAndMethods) {

@@ -127,6 +127,13 @@ TEST(VkDecoder, APackedModelDecodesAsItsExpansion) {
   ASSERT_TRUE(packed.ok()) << packed.message();
   ASSERT_TRUE(packed->packed());
   expect_decode_matches_the_cpu(*ctx, *packed, random_poses(2)[1]);
+  // And a progressive preview (the first level; the rest invisible placeholders) decodes as its CPU twin.
+  auto layout = core::packed_layout(*bytes);
+  ASSERT_TRUE(layout.ok()) << layout.message();
+  auto preview = core::ModelReader::preview(std::span<const std::byte>(*bytes).first(layout->parts[1].end));
+  ASSERT_TRUE(preview.ok()) << preview.message();
+  EXPECT_EQ(preview->levels_present, 1u);
+  expect_decode_matches_the_cpu(*ctx, preview->model, random_poses(2)[1]);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, test } from 'node:test';
+import { packedLayout } from '../../client-web/src/model_pack.js';
 import { halfToFloat } from '../../client-web/src/pose.js';
 import {
   bin, launchBrowser, openPage, psnr, readPng, readPoseTrack, run, sharedData, startServer, waitFor, workDir,
@@ -137,6 +138,67 @@ test('(d) a corrupted model is rejected with a visible error', async () => {
   assert.equal(s.avatars, 0, 'a rejected model must not be rendered');
   assert.ok(await bad.evaluate(() => window.splatcast.participants().some((p) => p.status === 'failed')));
   await ctx.close();
+});
+
+test('(d2) a model cut off after its first levels shows them as a preview, resumes where it stopped (Range) and refines in place', async () => {
+  // The first answer ends after the head and two levels (as a connection lost midway, or a proxy
+  // that cut it short); the page asks for the rest with a Range request, which this test holds
+  // until it has seen the preview.
+  const file = fs.readFileSync(path.join(avatars, 'demo.sca'));
+  const parts = packedLayout(Uint8Array.from(file.subarray(0, 512))).parts;
+  const cutAt = parts[2].end;
+  const ctx = await browser.newContext();
+  const ranges = [];
+  let release;
+  const held = new Promise((resolve) => { release = resolve; });
+  await ctx.route('**/v1/models/**', async (route) => {
+    const range = route.request().headers().range;
+    if (!range) {
+      const res = await route.fetch();
+      return route.fulfill({ response: res, body: Buffer.from(await res.body()).subarray(0, cutAt) });
+    }
+    ranges.push(range);
+    await held;
+    return route.continue();
+  });
+  try {
+    const p = await openPage(ctx, `${server.url}/?room=demo&width=320&height=240&identity=cut-viewer`, logs);
+    await waitFor(p, () => {
+      const s = window.splatcast.stats();
+      return s.previewing === 1 && s.avatars === 1 && s.firstAvatarFrameMs > 0;
+    }, null, { timeout: 120000, what: 'the preview of the first two levels drawn' });
+    const before = await p.evaluate(() => ({ stats: window.splatcast.stats(), participants: window.splatcast.participants() }));
+    assert.equal(before.stats.models.downloads, 0, 'not downloaded yet');
+    assert.deepEqual(ranges, [`bytes=${cutAt}-`]);
+    assert.ok(before.participants.some((x) => x.status === 'preview: 2 of 4 levels'), JSON.stringify(before.participants));
+    const box = await p.locator('#canvas').boundingBox();
+    const shot = path.join(work, 'preview-2-of-4.png');
+    await p.screenshot({ path: shot, clip: { x: Math.round(box.x), y: Math.round(box.y), width: 320, height: 240 } });
+    const img = readPng(shot);
+    let covered = 0;
+    for (let i = 0; i < img.width * img.height; i++) if (img.data[4 * i] < 200 || img.data[4 * i + 2] < 200) covered++;
+    assert.ok(covered > 500, `only ${covered} avatar pixels in the preview`);
+    console.log(`preview of 2 of 4 levels (${cutAt} of ${file.length} bytes): ${covered} avatar pixels (${shot})`);
+
+    release();
+    await waitFor(p, () => {
+      const s = window.splatcast.stats();
+      return s.previewing === 0 && s.fullQualityMs > 0 && window.splatcast.participants().some((x) => x.status === 'live');
+    }, null, { timeout: 120000, what: 'the verified model in place of the preview' });
+    const after = await p.evaluate(() => ({ stats: window.splatcast.stats(),
+      marks: performance.getEntriesByType('mark').map((m) => m.name).filter((n) => n.startsWith('model-preview') || n.startsWith('avatar-added')) }));
+    assert.equal(after.stats.models.rejected, 0);
+    assert.equal(after.stats.models.downloads, 1);
+    assert.equal(after.stats.models.downloadedBytes, file.length);
+    assert.equal(after.stats.models.resumes, 1);
+    assert.equal(ranges.length, 1, 'nothing downloaded twice');
+    // Added once, from the preview; the verified model was written over it.
+    assert.equal(after.marks.filter((m) => m.startsWith('avatar-added')).length, 1, after.marks.join(', '));
+    assert.ok(after.marks.some((m) => /^model-preview \w+ 2\/4$/.test(m)), after.marks.join(', '));
+  } finally {
+    release();
+    await ctx.close();
+  }
 });
 
 test('(e) a server restart is survived by reconnecting, and the model is not downloaded again', async () => {

@@ -12,7 +12,7 @@ import { BLENDSHAPE_NAMES, F, FaceSolver, blendshapesOf, expressionOf, faceMeasu
 import { JitterBuffer } from '../../client-web/src/jitter.js';
 import { LandmarkSolver, POSE_LANDMARKS } from '../../client-web/src/landmarks.js';
 import { ModelError, parseModel } from '../../client-web/src/model.js';
-import { expandPackedModel, isPackedModel } from '../../client-web/src/model_pack.js';
+import { expandPackedModel, expandPackedPrefix, isPackedModel, packedLayout } from '../../client-web/src/model_pack.js';
 import { motionPose } from '../../client-web/src/motion.js';
 import { decodePose, encodePose, floatToHalf, halfToFloat, interpolatePose, rodrigues } from '../../client-web/src/pose.js';
 import { KEY_FRAME_BYTES, PoseStreamDecoder } from '../../client-web/src/pose_coding.js';
@@ -81,17 +81,42 @@ test('packed models: the page expands them to the very tensors the C++ reader ma
     const b = js.tensors[name];
     assert.deepEqual(Buffer.from(b.view.buffer, b.view.byteOffset, b.byteLength), Buffer.from(a), `tensor ${name}`);
   }
+  // Every prefix that holds the head: the page's preview is the C++ preview, tensor for tensor.
+  const layout = packedLayout(packed);
+  assert.equal(layout.fileBytes, packed.length);
+  assert.equal(layout.parts.length, 5);
+  for (let p = 0; p < layout.parts.length; p++) {
+    const end = p + 1 < layout.parts.length ? layout.parts[p + 1].end - 1 : packed.length;
+    const previewFile = path.join(work, `small-preview-${p}.sca`);
+    run(bin.splatcast, ['pack', '--unpack', '--prefix', String(end), packedFile, previewFile]);
+    const cppPreview = parseModel(arrayBuffer(fs.readFileSync(previewFile)));
+    const preview = await expandPackedPrefix(Uint8Array.from(packed.subarray(0, end)));
+    assert.equal(preview.levelsPresent, p, `prefix of ${end} bytes`);
+    assert.equal(preview.complete, p === 4);
+    const jsPreview = parseModel(preview.buffer);
+    for (const [name, t] of Object.entries(cppPreview.tensors)) {
+      const b = jsPreview.tensors[name];
+      assert.equal(b.offset, t.offset, `tensor ${name}: the preview keeps the complete layout`);
+      assert.deepEqual(Buffer.from(b.view.buffer, b.view.byteOffset, b.byteLength), Buffer.from(t.view.buffer, t.view.byteOffset, t.byteLength),
+        `tensor ${name} of the preview from ${end} bytes`);
+    }
+  }
+  await assert.rejects(expandPackedPrefix(Uint8Array.from(packed.subarray(0, layout.parts[0].end - 1))), /prefix/);
   const damaged = (edit) => {
     const copy = Uint8Array.from(packed);
     edit(copy, new DataView(copy.buffer));
     return expandPackedModel(copy.buffer);
   };
   await assert.rejects(damaged((b) => b.fill(0, 0, 1)), /magic/);
-  await assert.rejects(damaged((b, dv) => dv.setUint32(8, 2, true)), /version/);
-  await assert.rejects(damaged((b, dv) => dv.setUint32(16, dv.getUint32(16, true) + 4, true)), /inflates to/);
+  await assert.rejects(damaged((b, dv) => dv.setUint32(8, 1, true)), /retired/);
+  await assert.rejects(damaged((b, dv) => dv.setUint32(8, 3, true)), /version/);
+  await assert.rejects(damaged((b, dv) => dv.setUint32(16, dv.getUint32(16, true) + 4, true)), /data_length/);
   await assert.rejects(damaged((b, dv) => dv.setUint32(20, 1, true)), /data_length/);
+  await assert.rejects(damaged((b, dv) => dv.setUint32(28, 1, true)), /parts/);
+  await assert.rejects(damaged((b, dv) => dv.setUint32(32 + 16 * 2 + 8, dv.getUint32(32 + 16 * 2 + 8, true) + 4, true)), /parts\[/);
   await assert.rejects(damaged((b) => b.fill(0x55, b.length - 64)), /deflate|inflate/);
   await assert.rejects(expandPackedModel(arrayBuffer(packed.subarray(0, 20))), /truncated/);
+  await assert.rejects(expandPackedModel(arrayBuffer(packed.subarray(0, packed.length - 1))), /parts end/);
 });
 
 test('pose packing: 164 bytes, root as f32, refusals', () => {

@@ -49,6 +49,9 @@ struct ModelReadOptions {
   uint64_t max_file_bytes = kDefaultMaxModelBytes;  // files above this are refused before reading
 };
 
+/// A packed model's preview from a prefix of its file (ModelReader::preview).
+struct ModelPreview;
+
 class ModelReader {
  public:
   /// Validates `bytes` (every rule of DESIGN.md §6) and returns a Model viewing them. The bytes are
@@ -65,11 +68,22 @@ class ModelReader {
   static Result<Model> load(const std::filesystem::path& path, const ModelReadOptions& options = {});
   /// Validates bytes already held by `storage` (must be at least 8-byte aligned).
   static Result<Model> from_storage(std::shared_ptr<const ByteStorage> storage, const ModelReadOptions& options);
+  /// The model a prefix of a packed file gives (model_pack.h, unpack_model_prefix): the complete
+  /// model's §6 layout with the Gaussians still to come invisible, checked by every rule of §6.
+  /// Its content id is empty and its file is its §6 layout: a preview is never the model.
+  static Result<ModelPreview> preview(std::span<const std::byte> prefix, const ModelReadOptions& options = {});
 
  private:
   static Result<Model> validate(std::shared_ptr<const ByteStorage> storage, const ModelReadOptions& options);
   // A packed file (model_pack.h): unpacked, laid out as §6 and checked as such.
   static Result<Model> expand_packed(std::shared_ptr<const ByteStorage> storage, const ModelReadOptions& options);
+};
+
+struct ModelPreview {
+  Model model;
+  uint32_t levels = 0, levels_present = 0;
+  uint64_t gaussians_present = 0;
+  bool complete = false;  // every level arrived (the whole file still needs its content id checked)
 };
 
 /// Quantizes `data` to the §6 layout (f16 where the format says so) and returns the file bytes.
