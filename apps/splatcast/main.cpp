@@ -168,7 +168,11 @@ int cmd_info(int argc, char** argv) {
   fmt::print("content id  {}\n", model->content_id());
   fmt::print("file        {} bytes ({:.2f} MB)\n", model->file_bytes().size(), static_cast<double>(model->file_bytes().size()) / 1e6);
   if (model->packed()) {
-    fmt::print("packed      yes: expands to the {}-byte layout below (docs/model-packing.md)\n", model->layout_bytes().size());
+    auto layout = packed_layout(model->file_bytes());
+    const std::string parts = layout ? fmt::format(", progressive: a {:.2f} MB head, then {} levels", static_cast<double>(layout->parts[0].end) / 1e6,
+                                                   layout->parts.size() - 1)
+                                     : std::string();
+    fmt::print("packed      yes{}: expands to the {}-byte layout below (docs/model-packing.md)\n", parts, model->layout_bytes().size());
   }
   fmt::print("counts      N={} G={} B={} H={} Ns={} J={} kept rotation/scale/color={}/{}/{}\n", c.num_gaussians,
              c.num_components, c.feature_size, c.hidden_size, c.num_nodes, c.num_joints, c.kept_rotation, c.kept_scale,
