@@ -189,14 +189,15 @@ export async function expandPackedPrefix(bytes, maxBytes = 256 * 1024 * 1024) {
   }
   const total = componentN.reduce((a, b) => a + b, 0);
   if (total !== N) fail(`tensor 'level_count': levels hold ${total} of the ${N} Gaussians`);
-  const component = new Uint16Array(N), slotLevel = new Uint8Array(N);
-  const start = new Array(G).fill(0);
-  for (let g = 1; g < G; g++) start[g] = start[g - 1] + componentN[g - 1];
+  // firstSlot[l, g]: where level l's Gaussians of component g begin.
+  const component = new Uint16Array(N), slotLevel = new Uint8Array(N), firstSlot = new Array(levels * G);
   {
-    const next = start.slice();
-    for (let g = 0; g < G; g++) component.fill(g, start[g], start[g] + componentN[g]);
+    const next = new Array(G).fill(0);
+    for (let g = 1; g < G; g++) next[g] = next[g - 1] + componentN[g - 1];
+    for (let g = 0; g < G; g++) component.fill(g, next[g], next[g] + componentN[g]);
     for (let l = 0; l < levels; l++) {
       for (let g = 0; g < G; g++) {
+        firstSlot[l * G + g] = next[g];
         slotLevel.fill(l, next[g], next[g] + h.level_count[l * G + g]);
         next[g] += h.level_count[l * G + g];
       }
@@ -251,7 +252,6 @@ export async function expandPackedPrefix(bytes, maxBytes = 256 * 1024 * 1024) {
     new Float32Array(h.bs_color_index.length * B * 3)];
 
   let levelsPresent = 0, gaussiansPresent = 0;
-  const next = start.slice();
   for (let l = 0; l < levels; l++) {
     if (layout.parts[1 + l].end > bytes.length) break;   // this level, and every later one, has not arrived
     const t = view(levelLists[l], await readPart(1 + l));
@@ -259,7 +259,7 @@ export async function expandPackedPrefix(bytes, maxBytes = 256 * 1024 * 1024) {
     let j = 0;
     for (let g = 0; g < G; g++) {
       for (let m = 0; m < h.level_count[l * G + g]; m++, j++) {
-        const s = next[g]++;
+        const s = firstSlot[l * G + g] + m;
         for (let a = 0; a < 3; a++) {
           const q = (t.position_q[j] >>> POSITION_SHIFT[a]) & POSITION_LEVELS[a];
           position[3 * s + a] = affine(q, box[6 * g + a], box[6 * g + 3 + a], POSITION_LEVELS[a]);

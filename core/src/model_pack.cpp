@@ -689,14 +689,17 @@ Result<PackedPrefix> unpack_model_prefix(std::span<const std::byte> bytes, const
   uint64_t total = 0;
   for (uint64_t k : component_n) total += k;
   if (total != n) return make_error("tensor 'level_count': levels hold {} of the {} Gaussians", total, n);
+  // first_slot[l, comp]: where level l's Gaussians of component comp begin.
   std::vector<uint8_t> slot_level(n);
   std::vector<uint16_t> component(n);
+  std::vector<uint64_t> first_slot(size_t{levels} * g);
   {
     std::vector<uint64_t> next(g, 0);
     for (size_t comp = 1; comp < g; ++comp) next[comp] = next[comp - 1] + component_n[comp - 1];
     for (size_t comp = 0; comp < g; ++comp) std::fill_n(component.begin() + static_cast<std::ptrdiff_t>(next[comp]), component_n[comp], static_cast<uint16_t>(comp));
     for (size_t l = 0; l < levels; ++l) {
       for (size_t comp = 0; comp < g; ++comp) {
+        first_slot[l * g + comp] = next[comp];
         std::fill_n(slot_level.begin() + static_cast<std::ptrdiff_t>(next[comp]), level_count[l * g + comp], static_cast<uint8_t>(l));
         next[comp] += level_count[l * g + comp];
       }
@@ -804,8 +807,6 @@ Result<PackedPrefix> unpack_model_prefix(std::span<const std::byte> bytes, const
 
   PackedPrefix out;
   out.levels = levels;
-  std::vector<uint64_t> next(g, 0);
-  for (size_t comp = 1; comp < g; ++comp) next[comp] = next[comp - 1] + component_n[comp - 1];
   for (size_t l = 0; l < levels; ++l) {
     const PackedPart& span = layout.parts[1 + l];
     if (span.end > bytes.size()) break;  // this level, and every later one, has not arrived
@@ -817,7 +818,7 @@ Result<PackedPrefix> unpack_model_prefix(std::span<const std::byte> bytes, const
     std::vector<uint64_t> slots;
     slots.reserve(level_n[l]);
     for (size_t comp = 0; comp < g; ++comp) {
-      for (uint32_t j = 0; j < level_count[l * g + comp]; ++j) slots.push_back(next[comp]++);
+      for (uint32_t j = 0; j < level_count[l * g + comp]; ++j) slots.push_back(first_slot[l * g + comp] + j);
     }
     const auto pq = part.get<uint32_t>("position_q"), rq = part.get<uint32_t>("rotation_q");
     const auto nq = part.get<uint8_t>("rotation_norm_q"), sq = part.get<uint8_t>("log_scale_q"), cq = part.get<uint8_t>("color_q"),

@@ -25,40 +25,10 @@ fs::path default_model_cache() {
 
 core::Result<FetchedModel> fetch_model(const std::string& id, const Endpoint& http, const std::string& token,
                                        const fs::path& cache_dir) {
-  if (id.size() != 64 || id.find_first_not_of("0123456789abcdef") != std::string::npos) {
-    return core::make_error("model id '{}' is not a content id", id);
-  }
-  FetchedModel out;
-  const fs::path file = cache_dir / (id + ".sca");
-  std::error_code ec;
-  if (fs::exists(file, ec)) {
-    auto model = core::ModelReader::open(file);
-    if (model && model->content_id() == id) {
-      out.model = std::make_shared<const core::Model>(std::move(model).value());
-      out.from_cache = true;
-      return out;
-    }
-    fs::remove(file, ec);  // stale or damaged: fetched again
-    out.cache_was_damaged = true;
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::pair<std::string, std::string>> headers;
-  if (!token.empty()) headers.emplace_back("Authorization", "Bearer " + token);
-  auto res = http_request(http.host, http.port, "GET", "/v1/models/" + id, headers, std::chrono::seconds(120),
-                          core::kDefaultMaxModelBytes);
-  if (!res) return res.error();
-  if (res->status != 200) return core::make_error(error_code_of_http(res->status), "GET /v1/models/{}: HTTP {}", id.substr(0, 12), res->status);
-  const auto bytes = std::as_bytes(std::span(res->body.data(), res->body.size()));
-  const std::string got = core::Sha256::hex(bytes);
-  if (got != id) return core::make_error("model {} failed verification: its bytes hash to {}", id.substr(0, 12), got.substr(0, 12));
-  fs::create_directories(cache_dir, ec);
-  if (auto s = core::write_file_atomic(file, bytes, "model cache"); !s) return s.error();
-  auto model = core::ModelReader::open(file);
-  if (!model) return core::make_error("model {}: {}", id.substr(0, 12), model.message());
-  out.model = std::make_shared<const core::Model>(std::move(model).value());
-  out.downloaded_bytes = bytes.size();
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return out;
+  ModelDownload download(id, http, token, cache_dir, false);
+  download.wait();
+  if (auto failure = download.failure()) return *failure;
+  return std::move(download.take()->fetched);
 }
 
 ModelDownload::ModelDownload(std::string content_id, Endpoint http, std::string token, fs::path cache_dir, bool previews)
@@ -136,13 +106,14 @@ core::Status ModelDownload::fetch() {
     fs::remove(file, ec);
     damaged = true;
   }
-  // Asks for bytes [from, to] (to past the end: the rest); appends what comes.
+  // Asks for bytes [from, to] (to past the end: the rest), or with `whole` for the file; appends
+  // what comes.
   std::vector<std::byte> bytes;
   uint64_t total = 0;
-  auto get = [&](uint64_t from, uint64_t to) -> core::Status {
+  auto get = [&](uint64_t from, uint64_t to, bool whole = false) -> core::Status {
     std::vector<std::pair<std::string, std::string>> headers;
     if (!token_.empty()) headers.emplace_back("Authorization", "Bearer " + token_);
-    headers.emplace_back("Range", fmt::format("bytes={}-{}", from, to));
+    if (!whole) headers.emplace_back("Range", fmt::format("bytes={}-{}", from, to));
     auto res = http_request(http_.host, http_.port, "GET", "/v1/models/" + id_, headers, std::chrono::seconds(120), core::kDefaultMaxModelBytes);
     if (!res) return res.error();
     const auto body = std::as_bytes(std::span(res->body.data(), res->body.size()));
@@ -172,7 +143,9 @@ core::Status ModelDownload::fetch() {
     }
     return core::ok_status();
   };
-  if (auto s = get(0, core::kPackedMaxPreludeBytes - 1); !s) return s;
+  // With previews, the header and part table first (a packed file's parts follow one by one);
+  // without, the whole file in one request.
+  if (auto s = previews_ ? get(0, core::kPackedMaxPreludeBytes - 1) : get(0, 0, true); !s) return s;
   if (previews_ && bytes.size() < total && core::is_packed_model(bytes)) {
     auto layout = core::packed_layout(bytes);
     if (!layout) return core::make_error("model {}: {}", id_.substr(0, 12), layout.message());

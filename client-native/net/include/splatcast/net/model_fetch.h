@@ -25,7 +25,8 @@ struct FetchedModel {
   double seconds = 0;             // download time
 };
 
-/// `cache_dir` is created when missing; `token` may be empty (an open server).
+/// `cache_dir` is created when missing; `token` may be empty (an open server). The blocking form
+/// of a ModelDownload without previews (below): one GET, verified, cached.
 core::Result<FetchedModel> fetch_model(const std::string& content_id, const Endpoint& http, const std::string& token,
                                        const std::filesystem::path& cache_dir);
 
