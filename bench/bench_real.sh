@@ -4,10 +4,12 @@
 # pose-dependent correctives (--rigid: the rigid skinned Gaussians) and (b) the global-16 variant
 # (one MLP, B = 16, the whole pose). Metrics of the exported f16 model through the CPU reference:
 # the full image on the capture's white background and the subject's pixels alone, on the held-out
-# camera and the held-out frames. Prints a Markdown table.
+# camera and the held-out frames. Prints a Markdown table. Every row refines the training frames'
+# poses (the trainer's default on a fitted capture); the held-out camera is evaluated on the refined
+# training poses, the held-out frames on the fit's. Row method-fitted is the method without it.
 #
 #   bench/bench_real.sh [CAPTURE]    (make bench-real)
-#   env: PRESET (default small), ROWS (default "method rigid global16"), OUT (default build/real),
+#   env: PRESET (default small), ROWS (default "method rigid global16"; also method-fitted), OUT (default build/real),
 #   ITER1/ITER2 (override the preset's schedule for every row)
 # Without CAPTURE/capture.json it runs scripts/real-avatar.sh's import, track and fit first.
 set -euo pipefail
@@ -36,7 +38,7 @@ run() {  # name [train flags]
   local start end
   start=$(date +%s)
   "$TRAIN" train "$CAPTURE" -o "$dir/model.sca" --preset "$PRESET" "${schedule[@]}" "$@" \
-    --log "$dir/run.csv" --plot "$dir/curves.png" --eval "$dir/eval" > "$dir/eval.txt" 2> "$dir/train.log"
+    --log "$dir/run.csv" --plot "$dir/curves.png" --eval "$dir/eval" --poses-out "$dir/poses.spt" > "$dir/eval.txt" 2> "$dir/train.log"
   end=$(date +%s)
   # "held-out cameras: PSNR X dB  SSIM Y  subject PSNR Z dB  subject SSIM W  (N views)"
   local cam pose size
@@ -49,9 +51,10 @@ run() {  # name [train flags]
 for row in $ROWS; do
   case $row in
     method) run method ;;
+    method-fitted) run method-fitted --no-refine-poses ;;
     rigid) run rigid --rigid ;;
     global16) run global16 --components 1 --features 16 --global-pose ;;
-    *) echo "bench_real: unknown row '$row' (method, rigid, global16)" >&2; exit 2 ;;
+    *) echo "bench_real: unknown row '$row' (method, method-fitted, rigid, global16)" >&2; exit 2 ;;
   esac
 done
 

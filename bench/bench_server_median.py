@@ -23,7 +23,9 @@ def med(values):
 rows = []
 for name, label in [("base-broadcast", "baseline server: broadcast, batches on"), ("broadcast", "Splatcast broadcast, batches on"),
                     ("broadcast-nobatch", "Splatcast broadcast, batches off"), ("nats", "nats-server (yardstick)"),
-                    ("base-rooms", "baseline server: rooms x 4, batches on"), ("rooms", "Splatcast rooms x 4, batches on"),
+                    ("base-rooms", "baseline server: rooms x 4, batches on"),
+                    ("base-loadgen-rooms", "Splatcast rooms x 4, batches on, older load generator"), ("rooms", "Splatcast rooms x 4, batches on"),
+                    ("rooms-coalesce", "Splatcast rooms x 4, batches on, --coalesce-ms window"),
                     ("rooms-nobatch", "Splatcast rooms x 4, batches off"), ("mixed", "Splatcast mixed")]:
     if not os.path.exists(f"{work}/{name}-1.json"):
         continue  # a workload this run left out
@@ -40,13 +42,16 @@ for name, label in [("base-broadcast", "baseline server: broadcast, batches on")
                      med([p.get("heap_kb_per_connection") or p.get("kb_per_connection") for p in ps]), f"{held}/{len(ps)}",
                      med([1e6 * p["server_cores"] / p["frames_per_second"] if p.get("server_cores") and p["frames_per_second"] else None
                           for p in ps]),
-                     sum(1 for p in ps if p.get("loadgen_saturated") or p.get("saturated"))))
+                     sum(1 for p in ps if p.get("loadgen_saturated") or p.get("saturated")),
+                     med([1e6 * p["loadgen_cores"] / p["frames_per_second"] if p.get("loadgen_cores") and p["frames_per_second"] else None
+                          for p in ps])))
 
 print(f"\nMedian of {runs} rounds (held: rounds with p99 < 50 ms, no gaps, no drops, >= 99% delivered; saturated: rounds where"
       " the generator and the server together used the machine)\n")
 print("| workload | phase | connections | delivered frames/s | expected | p50 ms | p99 ms | p99.9 ms | gaps | server cores |"
-      " loadgen cores | server CPU µs per delivered frame | KB/connection (heap; nats-server: RSS) | held | saturated |")
-print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+      " loadgen cores | server CPU µs per delivered frame | loadgen CPU µs per delivered frame | KB/connection (heap; nats-server: RSS) |"
+      " held | saturated |")
+print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
 for r in rows:
     print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.0f} | {r[4]:.0f} | {r[5]:.2f} | {r[6]:.2f} | {r[7]:.2f} | {r[8]:.0f} | {r[9]:.2f} |"
-          f" {r[10]:.2f} | {r[13]:.1f} | {r[11]:.1f} | {r[12]} | {r[14]} |")
+          f" {r[10]:.2f} | {r[13]:.1f} | {r[15]:.1f} | {r[11]:.1f} | {r[12]} | {r[14]} |")

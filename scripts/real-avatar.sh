@@ -32,7 +32,7 @@ step track node scripts/track-recording.mjs "$dir/recording" --model "$tracker"
 step fit "$train" fit "$dir/recording" -o "$dir/capture" --scale 0.5 --held-out-cameras cam04 --held-out-frames 20 --force \
   --draw "50:$dir/fit-frame50.png" --motion "$dir/motion.spt"
 step "train ($preset)" "$train" train "$dir/capture" -o "$dir/avatar-$preset.sca" --preset "$preset" --eval "$dir/eval-$preset" \
-  --log "$dir/train-$preset.csv"
+  --log "$dir/train-$preset.csv" --poses-out "$dir/poses-$preset.spt"
 if [ "${REAL_INSTALL:-0}" = 1 ]; then
   cp "$dir/avatar-$preset.sca" assets/real-avatar.sca
   cp "$dir/motion.spt" assets/real-avatar-motion.spt

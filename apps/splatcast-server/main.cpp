@@ -88,6 +88,11 @@ usage: splatcast-server [flags]
                           later ones join silently: no ParticipantJoined/Left to the room and not
                           in Welcomes, so an audience costs O(N), not O(N^2) (default 32)
   --ws-send-buffer N      SO_SNDBUF of WebSocket sockets in bytes (default: the system's)
+  --coalesce-ms MS        a WebSocket viewer that takes batches gets at most one write per MS
+                          milliseconds: what falls due meanwhile (each stream's newest frame, and
+                          control messages) goes out as one batch. Fewer sends per frame in rooms
+                          where several people publish, for up to MS of latency (default 0: none;
+                          at most 50)
   --max-idle-per-peer N   idle HTTP connections (no request yet, or between requests) one peer
                           address may hold; past it, its oldest idle one is closed (default 64;
                           0: no cap). Out of descriptors, the oldest idle connections of all
@@ -198,6 +203,7 @@ int run(int argc, char** argv) {
   std::string allow_origin, rooms, demo_room, demo_motion = "walk", demo_avatars, port_file, nats_url, node_id, record_rooms_flag;
   uint16_t http_port = 8080;
   int grpc_port = 50051, send_buffer = 0;
+  double coalesce_ms = 0;
   size_t max_idle_per_peer = 64;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool strict = false, public_metrics = false;
@@ -231,6 +237,7 @@ int run(int argc, char** argv) {
   flags.number("--max-room-participants", limits.max_participants_per_room, 1, 1e6);
   flags.number("--roster-watchers", limits.roster_watchers, 0, 1e6);
   flags.number("--ws-send-buffer", send_buffer, 0, 64 << 20);
+  flags.number("--coalesce-ms", coalesce_ms, 0, 50);
   flags.number("--max-idle-per-peer", max_idle_per_peer, 0, 1 << 20);
   flags.number("--threads", threads, 1, 256);
   flags.text("--demo-room", demo_room);
@@ -366,6 +373,7 @@ int run(int argc, char** argv) {
   http_options.secret = secret;
   http_options.allowed_origins = origins;
   http_options.ws_send_buffer_bytes = send_buffer;
+  http_options.ws_coalesce = std::chrono::microseconds(std::llround(coalesce_ms * 1000));
   http_options.max_idle_per_peer = max_idle_per_peer;
   http_options.public_metrics = public_metrics;
   http_options.session_contexts.push_back(&io);

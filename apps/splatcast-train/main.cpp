@@ -75,6 +75,12 @@ const char* kTrainHelp = R"(usage: splatcast-train train CAPTURE -o OUT.sca [opt
                           Gaussians are rigidly skinned on a learned canonical shape (a baseline)
   --no-girths             with a subject's skeleton, keep the template's limbs as thick as the body's
                           scale makes them (default: as thick as the masks show them)
+  --refine-poses          learn a correction of each training frame's pose with the model (through the
+                          skinning; bounded, zero in the mean): the default for captures with a subject
+                          skeleton, whose poses are fitted; --eval then poses the training frames so
+  --no-refine-poses       train on the capture's poses as they are (the default for synthetic captures)
+  --poses-out FILE.spt    the poses the model was trained on, every frame of the capture (refined
+                          training frames; held-out ones as fitted), for eval/figure --poses
   --checkpoint FILE       save every --checkpoint-every iterations (default 1000) and after each stage
   --resume                continue from --checkpoint if it exists
   --log FILE.csv          the run log (stage, iteration, loss, l1, dssim, psnr, seconds)
@@ -518,17 +524,19 @@ void print_eval(const train::EvalResult& e) {
 
 int cmd_train(int argc, char** argv) {
   Command c(kTrainHelp);
-  std::string preset = "small", out, checkpoint, log_csv, plot_png, eval_dir;
+  std::string preset = "small", out, checkpoint, log_csv, plot_png, eval_dir, poses_out;
   std::vector<std::string> positional;
   // The model's sizes and the schedule override the preset's, so they are applied after it.
   std::optional<uint32_t> gaussians, components, features, hidden, nodes, keep;
   std::optional<int> iterations, stage2, checkpoint_every;
   std::optional<double> lambda_ssim, lambda_corrective;
   std::optional<uint64_t> seed;
-  bool resume = false, local_pose = false, global_pose = false, rigid = false, no_girths = false;
+  bool resume = false, local_pose = false, global_pose = false, rigid = false, no_girths = false, refine = false, no_refine = false;
   c.text("--preset", preset);
   c.toggle("--rigid", rigid);
   c.toggle("--no-girths", no_girths);
+  c.toggle("--refine-poses", refine);
+  c.toggle("--no-refine-poses", no_refine);
   c.toggle("--local-pose", local_pose);
   c.toggle("--global-pose", global_pose);
   c.text("-o,--output", out);
@@ -549,6 +557,7 @@ int cmd_train(int argc, char** argv) {
   c.text("--log", log_csv);
   c.text("--plot", plot_png);
   c.text("--eval", eval_dir);
+  c.text("--poses-out", poses_out);
   c.positionals(positional);
   if (!c.parse(argc, argv, 2)) return 0;
   auto o_or = train::preset(preset);
@@ -573,6 +582,9 @@ int cmd_train(int argc, char** argv) {
   if (rigid && (local_pose || global_pose)) throw UsageError{"--rigid has no pose inputs: it excludes --local-pose and --global-pose"};
   o.rigid = rigid;
   o.girths_from_masks = !no_girths;
+  if (refine && no_refine) throw UsageError{"--refine-poses and --no-refine-poses exclude each other"};
+  if (refine) o.refine_poses = train::TrainOptions::Refine::kOn;
+  if (no_refine) o.refine_poses = train::TrainOptions::Refine::kOff;
   o.log_csv = log_csv;
   o.plot_png = plot_png;
   if (positional.size() != 1 || out.empty()) throw UsageError{"train needs CAPTURE and -o OUT.sca"};
@@ -582,11 +594,21 @@ int cmd_train(int argc, char** argv) {
   auto result = value_or_fail(train::train(capture, o, say));
   result.model.metrics["train_psnr"] = result.final_psnr;
   result.model.metrics["train_seconds"] = result.seconds;
+  if (!result.refined_poses.empty()) {
+    result.model.metrics["pose_refinement_median_deg"] = result.pose_rotation_median_deg;
+    result.model.metrics["pose_refinement_root_median_mm"] = result.pose_translation_median_mm;
+  }
   ok_or_fail(core::write_model_file(result.model, out));
   fmt::print(stderr, "train: wrote {} ({:.2f} MB) after {:.0f} s; last training PSNR {:.2f} dB\n", out,
              static_cast<double>(std::filesystem::file_size(out)) / 1e6, result.seconds, result.final_psnr);
+  if (!poses_out.empty()) {
+    ok_or_fail(core::write_pose_track(train::refined_pose_track(capture, result), poses_out));
+    fmt::print(stderr, "train: wrote the trained poses to {}\n", poses_out);
+  }
   if (!eval_dir.empty()) {
-    const auto e = value_or_fail(train::evaluate(capture, out, eval_dir));
+    // The held-out cameras see the training frames as the model was trained on them (refined); the
+    // held-out frames keep the fit's poses, as a new motion would come.
+    const auto e = value_or_fail(train::evaluate(train::with_refined_poses(capture, result), out, eval_dir));
     print_eval(e);
     result.model.metrics["psnr_heldout_camera"] = e.psnr_heldout_camera;
     result.model.metrics["ssim_heldout_camera"] = e.ssim_heldout_camera;
@@ -602,16 +624,21 @@ int cmd_train(int argc, char** argv) {
 }
 
 int cmd_eval(int argc, char** argv) {
-  Command c("usage: splatcast-train eval CAPTURE MODEL.sca [--out DIR] [--stride N]\n");
-  std::string out_dir;
+  Command c(
+      "usage: splatcast-train eval CAPTURE MODEL.sca [--out DIR] [--stride N] [--poses FILE.spt]\n\n"
+      "  --poses FILE.spt   pose the training frames as the model was trained (train --poses-out): the\n"
+      "                     held-out cameras' figure of a model trained with --refine-poses\n");
+  std::string out_dir, poses;
   int stride = 10;
   std::vector<std::string> positional;
   c.text("--out", out_dir);
   c.number("--stride", stride, 1, 1e6);
+  c.text("--poses", poses);
   c.positionals(positional);
   if (!c.parse(argc, argv, 2)) return 0;
   if (positional.size() != 2) throw UsageError{"eval needs CAPTURE and MODEL.sca"};
-  const auto capture = value_or_fail(train::load_capture(positional[0]));
+  auto capture = value_or_fail(train::load_capture(positional[0]));
+  if (!poses.empty()) capture = value_or_fail(train::with_poses_from(capture, poses));
   print_eval(value_or_fail(train::evaluate(capture, positional[1], out_dir, stride)));
   return 0;
 }
@@ -622,14 +649,16 @@ int cmd_figure(int argc, char** argv) {
   --camera ID             the view's camera (default: the first training camera)
   --frame N               the frame index (default: the middle held-out frame, a pose never trained on)
   --labels A,B,...        column names (default: the models' file names)
+  --poses A.spt,B.spt,... per model, the poses it was trained on (train --poses-out; '-': the capture's)
 )");
-  std::string out, labels, camera;
+  std::string out, labels, camera, poses;
   long frame = -1;
   std::vector<std::string> positional;
   c.text("-o,--output", out);
   c.text("--camera", camera);
   c.number("--frame", frame, 0, 1e9);
   c.text("--labels", labels);
+  c.text("--poses", poses);
   c.positionals(positional);
   if (!c.parse(argc, argv, 2)) return 0;
   if (positional.size() < 2 || out.empty()) throw UsageError{"figure needs CAPTURE, at least one MODEL.sca and -o FIG.png"};
@@ -639,6 +668,14 @@ int cmd_figure(int argc, char** argv) {
   o.labels = cli::split_list(labels);
   const auto capture = value_or_fail(train::load_capture(positional[0]));
   const std::vector<std::filesystem::path> models(positional.begin() + 1, positional.end());
+  const auto pose_files = cli::split_list(poses);
+  if (pose_files.size() > models.size()) throw UsageError{"--poses names more files than there are models"};
+  for (const auto& file : pose_files) {
+    o.poses.emplace_back();
+    if (file == "-") continue;
+    const auto posed = value_or_fail(train::with_poses_from(capture, file));
+    for (const auto& fr : posed.frames) o.poses.back().push_back(fr.pose);
+  }
   ok_or_fail(train::write_comparison(capture, models, o, out));
   fmt::print(stderr, "figure: wrote {}\n", out);
   return 0;

@@ -381,6 +381,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     ws.max_frame_bytes = server_.options.ws_max_frame_bytes;
     ws.send_buffer_bytes = server_.options.ws_send_buffer_bytes;
     ws.idle_timeout = server_.options.idle_timeout;
+    ws.coalesce = server_.options.ws_coalesce;
     start_ws_session(stream_.release_socket(), server_.hub, ws, group_, std::move(claims), peer_, std::move(request));
   }
 

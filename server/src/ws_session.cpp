@@ -158,6 +158,24 @@ class WsSession final : public Connection {
 
   void pump() {
     if (writing_ || closing_ || finished_ || !opened_) return;
+    if (coalescing_) {
+      // A Disconnect does not wait for the window: ending the wait pumps now.
+      if (outbox().final_queued()) coalesce_timer_.cancel();
+      return;
+    }
+    if (options_.coalesce.count() > 0 && accepts_batches() && !outbox().empty() && !outbox().final_queued()) {
+      // Inside the window since the last write began: wait for its end, then send all that is due.
+      const auto now = Clock::now(), ready = last_write_ + options_.coalesce;
+      if (now < ready) {
+        coalescing_ = true;
+        coalesce_timer_.expires_at(ready);
+        coalesce_timer_.async_wait([self = self()](beast::error_code) {
+          self->coalescing_ = false;
+          self->pump();
+        });
+        return;
+      }
+    }
     if (accepts_batches()) {
       outbox().pop_batch(Clock::now(), kMaxBatchMessages, kMaxBatchBytes, batch_);
     } else {
@@ -166,7 +184,8 @@ class WsSession final : public Connection {
     }
     if (batch_.empty()) return;
     writing_ = true;
-    read_probe().on_write(Clock::now());
+    last_write_ = Clock::now();
+    read_probe().on_write(last_write_);
     auto done = [self = self()](beast::error_code ec, size_t) { self->on_write(ec); };
     if (batch_.size() == 1) {
       ws_.async_write(asio::buffer(batch_.front()->bytes), std::move(done));
@@ -273,6 +292,9 @@ class WsSession final : public Connection {
   bool ping_in_flight_ = false, close_wanted_ = false;  // a read check's ping; a close waiting for it
   websocket::close_reason close_reason_;
   asio::steady_timer linger_{ws_.get_executor()};
+  asio::steady_timer coalesce_timer_{ws_.get_executor()};  // the coalescing window's end
+  Clock::time_point last_write_{};                          // when the last write began
+  bool coalescing_ = false;                                 // waiting for the window's end
   Clock::time_point last_probe_{};
   uint64_t max_window_ = 0;  // the largest receive window the peer advertised
 };

@@ -19,6 +19,12 @@ struct WsSessionOptions {
   size_t max_frame_bytes = 64 * 1024;      // larger frames close the connection (1009)
   int send_buffer_bytes = 0;               // SO_SNDBUF; 0: the system's
   std::chrono::seconds idle_timeout{30};   // keep-alive pings after this much silence
+  // The coalescing window: a session that takes batches starts a write at most once per window.
+  // What falls due before the window has passed waits in the outbox — latest-wins keeps only each
+  // stream's newest frame there, so a wait shorter than a frame period loses no frame — and goes
+  // out with the rest as one batch, one write: fewer sends per delivered frame, at up to one window
+  // of latency. 0 (the default): each wake writes what is due at once.
+  std::chrono::microseconds coalesce{0};
 };
 
 /// The wake group of the connections on `context`, which one thread runs: a run is posted to it.

@@ -700,6 +700,32 @@ TEST(SlowSubscriber, IsDisconnectedWhileOthersKeepReceiving) {
 // complete (latest-wins per stream as ever); a client that does not ask never gets one.
 namespace {
 
+// `n` publish-only connections in `room`, joined raw — without the network client's
+// accept_batches, so that only the viewer under test can be sent a batch (a publisher's own control
+// messages, due together, would be one and count as the viewer's).
+void raw_publishers(ServerProcess& server, const std::string& room, int n, std::vector<std::unique_ptr<net::SessionClient>>& out) {
+  for (int p = 0; p < n; ++p) {
+    auto c = net::connect_websocket("127.0.0.1", server.http_port, {});
+    ASSERT_TRUE(c);
+    proto::ClientMessage j;
+    j.mutable_join()->set_room(room);
+    j.mutable_join()->set_avatar_id(content_id());
+    j.mutable_join()->set_no_subscribe(true);
+    ASSERT_TRUE((*c)->send_raw(j.SerializeAsString()).ok());
+    ASSERT_TRUE(net::receive_until(**c, proto::ServerMessage::kWelcome, 10s));
+    out.push_back(std::move(*c));
+  }
+}
+
+// Every one of `streams` streams has delivered its frame `last`.
+bool newest_arrived(const std::map<uint32_t, std::vector<uint64_t>>& by_stream, size_t streams, uint64_t last) {
+  if (by_stream.size() < streams) return false;
+  for (const auto& [stream, seqs] : by_stream) {
+    if (seqs.back() != last) return false;
+  }
+  return true;
+}
+
 // One viewer behind three publishers whose frames back up while it does not read; true when every
 // stream's newest frame arrives, each stream's in increasing order. `accept` chooses the join.
 void backed_up_viewer(ServerProcess& server, bool accept) {
@@ -716,19 +742,8 @@ void backed_up_viewer(ServerProcess& server, bool accept) {
     ASSERT_TRUE(net::receive_until(**viewer, proto::ServerMessage::kWelcome, 10s));
   }
   std::vector<std::unique_ptr<net::SessionClient>> pubs;
-  for (int p = 0; p < 3; ++p) {
-    auto c = net::connect_websocket("127.0.0.1", server.http_port, {});
-    ASSERT_TRUE(c);
-    proto::ClientMessage j;  // publishers only: the viewer is the one receiving
-    j.mutable_join()->set_room("batches");
-    j.mutable_join()->set_avatar_id(content_id());
-    j.mutable_join()->set_no_subscribe(true);
-    // Sent raw, without the client's accept_batches: then only the viewer can be sent a batch
-    // (a publisher's own control messages, due together, would be one and count as the viewer's).
-    ASSERT_TRUE((*c)->send_raw(j.SerializeAsString()).ok());
-    ASSERT_TRUE(net::receive_until(**c, proto::ServerMessage::kWelcome, 10s));
-    pubs.push_back(std::move(*c));
-  }
+  raw_publishers(server, "batches", 3, pubs);
+  if (pubs.size() != 3) return;
   (*viewer)->set_reading(false);  // the server's writes back up: several messages become due at once
   constexpr uint64_t kFrames = 200;
   for (uint64_t s = 1; s <= kFrames; ++s) {
@@ -738,13 +753,7 @@ void backed_up_viewer(ServerProcess& server, bool accept) {
   std::this_thread::sleep_for(200ms);
   (*viewer)->set_reading(true);
   std::map<uint32_t, std::vector<uint64_t>> by_stream;
-  auto done = [&] {
-    if (by_stream.size() < 3) return false;
-    for (const auto& [stream, seqs] : by_stream) {
-      if (seqs.back() != kFrames) return false;
-    }
-    return true;
-  };
+  auto done = [&] { return newest_arrived(by_stream, 3, kFrames); };
   const auto deadline = std::chrono::steady_clock::now() + 10s;
   while (!done() && std::chrono::steady_clock::now() < deadline) {
     auto m = (*viewer)->receive(100ms);
@@ -774,6 +783,53 @@ TEST(Batches, DueMessagesCoalesceInOrderForClientsThatAcceptThem) {
   ASSERT_TRUE(plain && plain->http_port) << plain->log();
   backed_up_viewer(*plain, false);
   EXPECT_EQ(metric(plain->http_port, "splatcast_batched_writes_total"), 0.0) << "a client that did not ask got a batch";
+}
+
+// --coalesce-ms: a viewer that takes batches gets at most one write per window, carrying every
+// stream's newest frame; three publishers at 100 Hz reach it in far fewer writes than frames, each
+// stream complete to its last frame and in order.
+TEST(Batches, ACoalescingWindowSendsSeveralStreamsInOneWrite) {
+  auto server = ServerProcess::start("coalesce", {"--coalesce-ms", "30", "--rate", "5000"});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  auto viewer = net::connect_websocket("127.0.0.1", server->http_port, {});
+  ASSERT_TRUE(viewer);
+  ASSERT_TRUE(join(**viewer, "coalesce", false)->has_welcome());
+  std::vector<std::unique_ptr<net::SessionClient>> pubs;
+  raw_publishers(*server, "coalesce", 3, pubs);
+  ASSERT_EQ(pubs.size(), 3u);
+  const double writes_before = metric(server->http_port, "splatcast_batched_writes_total");
+  const double batched_before = metric(server->http_port, "splatcast_batched_messages_total");
+  const double out_before = metric(server->http_port, "splatcast_frames_out_total");
+  constexpr uint64_t kFrames = 100;
+  std::map<uint32_t, std::vector<uint64_t>> by_stream;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (uint64_t s = 1; s <= kFrames; ++s) {
+    for (auto& p : pubs) ASSERT_TRUE(send_frame(*p, s));
+    const auto due = t0 + std::chrono::milliseconds(10 * s);
+    while (std::chrono::steady_clock::now() < due) {
+      auto m = (*viewer)->receive(2ms);
+      if (m && m->has_frame()) by_stream[m->frame().stream_id()].push_back(m->frame().sequence());
+    }
+  }
+  auto done = [&] { return newest_arrived(by_stream, 3, kFrames); };
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (!done() && std::chrono::steady_clock::now() < deadline) {
+    auto m = (*viewer)->receive(100ms);
+    if (m && m->has_frame()) by_stream[m->frame().stream_id()].push_back(m->frame().sequence());
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(done()) << "every stream's newest frame arrives\n" << server->log();
+  for (const auto& [stream, seqs] : by_stream) {
+    for (size_t i = 1; i < seqs.size(); ++i) EXPECT_GT(seqs[i], seqs[i - 1]) << "stream " << stream;
+  }
+  const double frames = metric(server->http_port, "splatcast_frames_out_total") - out_before;
+  const double batches = metric(server->http_port, "splatcast_batched_writes_total") - writes_before;
+  const double in_batches = metric(server->http_port, "splatcast_batched_messages_total") - batched_before;
+  // The viewer's writes: its batches, plus the frames that went alone.
+  const double writes = batches + std::max(0.0, frames - in_batches);
+  EXPECT_LE(writes, seconds / 0.030 + 5) << frames << " frames in " << seconds << " s";
+  EXPECT_GE(frames, 3 * seconds / 0.030 * 0.5) << "each write carries the streams' newest frames";
+  EXPECT_GT(in_batches, 0.6 * frames);
 }
 
 TEST(DemoRoom, SeveralAvatarsPlaySideBySideAndBadNamesAreRefused) {

@@ -43,6 +43,17 @@ Params small_params() {
   return std::move(*p);
 }
 
+// L = Σ w · cloud's weights: uniform in [-1, 1], the covariances' × 50 (they are small numbers).
+void random_weights(size_t n, unsigned seed, Cloud<float>& w) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1, 1);
+  w.resize(n);
+  for (auto* v : {&w.mean, &w.cov, &w.color, &w.opacity}) {
+    for (float& x : *v) x = u(rng);
+  }
+  for (float& x : w.cov) x *= 50;
+}
+
 TEST(DiffDecoder, ForwardMatchesTheCoreDecoderOnTheExportedModel) {
   Params p = small_params();
   const auto pose = core::procedural_motion("walk", 1.0, 30.0)->frames[9];
@@ -75,13 +86,7 @@ TEST(DiffDecoder, BackwardMatchesFiniteDifferences) {
   DiffDecoder d;
   Cloud<float> cloud, w;
   d.forward(p, pose, cloud);
-  std::mt19937 rng(6);
-  std::uniform_real_distribution<float> u(-1, 1);
-  w.resize(cloud.size());
-  for (auto* v : {&w.mean, &w.cov, &w.color, &w.opacity}) {
-    for (float& x : *v) x = u(rng);
-  }
-  for (float& x : w.cov) x *= 50;  // covariances are small numbers
+  random_weights(cloud.size(), 6, w);
   auto loss = [&]() {
     Cloud<float> c;
     DiffDecoder dd;
@@ -137,6 +142,48 @@ TEST(DiffDecoder, BackwardMatchesFiniteDifferences) {
     EXPECT_LT(worst, 0.02 * scale) << gr.name << ": worst error " << worst << " at gradient scale " << scale;
     EXPECT_LE(kinks, checked / 5 + 1) << gr.name;
   }
+}
+
+// The pose refinement's gradient: dL/dA_j from the backward, through forward kinematics to the
+// root translation, the global orientation and the 21 body joints, against central differences of
+// the loss in the pose. W0 is zero, so the MLPs do not see the pose (the refinement's gradient
+// leaves that path out by design).
+TEST(DiffDecoder, PoseGradientThroughTheSkinningMatchesFiniteDifferences) {
+  Params p = small_params();
+  std::fill(p.model.mlp_w0.begin(), p.model.mlp_w0.end(), 0.0f);
+  const auto pose = core::procedural_motion("wave", 1.0, 30.0)->frames[11];
+  DiffDecoder d;
+  Cloud<float> cloud, w;
+  d.forward(p, pose, cloud);
+  random_weights(cloud.size(), 8, w);
+  auto loss = [&](const core::PoseParams& at) {
+    Cloud<float> c;
+    DiffDecoder dd;
+    dd.forward(p, at, c);
+    double l = 0;
+    for (size_t i = 0; i < c.mean.size(); ++i) l += double{w.mean[i]} * c.mean[i];
+    for (size_t i = 0; i < c.cov.size(); ++i) l += double{w.cov[i]} * c.cov[i];
+    return l;
+  };
+  Grads g;
+  g.zero_like(p);
+  std::vector<float> dskin(12 * p.model.num_joints(), 0.0f);
+  d.backward(p, w, g, nullptr, dskin);
+  std::array<float, kRefinedPoseParams> dpose{};
+  pose_gradient(pose, p.model.parents, p.model.joint_rest, dskin, dpose);
+  double scale = 0;
+  for (float x : dpose) scale = std::max(scale, static_cast<double>(std::abs(x)));
+  ASSERT_GT(scale, 0);
+  size_t moved = 0;
+  for (size_t i = 0; i < kRefinedPoseParams; ++i) {
+    core::PoseParams up = pose, down = pose;
+    up[i] += 2e-3f;
+    down[i] -= 2e-3f;
+    const double fd = (loss(up) - loss(down)) / (static_cast<double>(up[i]) - static_cast<double>(down[i]));
+    EXPECT_NEAR(dpose[i], fd, 0.01 * scale + 1e-3 * std::abs(fd)) << "pose parameter " << i;
+    moved += std::abs(fd) > 1e-3 * scale ? 1 : 0;
+  }
+  EXPECT_GT(moved, 40u) << "most parameters move some Gaussian";
 }
 
 TEST(Loss, DssimGradientMatchesFiniteDifferences) {
@@ -496,6 +543,87 @@ TEST(Train, RigidHasNoPoseDependentCorrectives) {
   EXPECT_EQ(first.dq, d.correctives().dq);
   EXPECT_EQ(first.dlog_s, d.correctives().dlog_s);
   EXPECT_EQ(first.dc, d.correctives().dc);
+}
+
+// The sanitizer build checks the refinement's memory and bookkeeping on a short run; how far the
+// poses move is the release build's to check (600 iterations cost it about 16 s, ASan five times that).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
+// Pose refinement on a capture whose training poses are wrong by a known, zero-mean amount (the
+// root shifted, both hips swung forwards or sideways, differently in each frame; a limb's twist is
+// not what 64 x 80 pixels can show): the refined poses come back nearer the truth than the ones
+// trained on; held-out frames are left as they were.
+TEST(Train, PoseRefinementMovesMisfitPosesTowardsTheTruth) {
+  auto truth = load_capture(tiny_capture());
+  ASSERT_TRUE(truth) << truth.message();
+  Capture c = *truth;
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<float> u(-1, 1);
+  const auto frames = c.training_frames();
+  constexpr size_t kMoved = 7;
+  // Root x, y, z; left hip x, z; right hip x, z.
+  const size_t moved[kMoved] = {0, 1, 2, core::kBodyPose + 0, core::kBodyPose + 2, core::kBodyPose + 3, core::kBodyPose + 5};
+  std::vector<std::array<float, kMoved>> offsets(frames.size());
+  std::array<double, kMoved> mean{};
+  for (auto& o : offsets) {
+    for (size_t i = 0; i < kMoved; ++i) o[i] = i < 3 ? 0.03f * u(rng) : 0.12f * u(rng);  // metres, radians
+    for (size_t i = 0; i < kMoved; ++i) mean[i] += o[i] / static_cast<double>(frames.size());
+  }
+  for (size_t r = 0; r < frames.size(); ++r) {
+    for (size_t i = 0; i < kMoved; ++i) c.frames[frames[r]].pose[moved[i]] += offsets[r][i] - static_cast<float>(mean[i]);
+  }
+  auto error = [&](const std::vector<core::PoseParams>& poses, size_t from, size_t to) {
+    double e = 0;
+    for (size_t f : frames) {
+      for (size_t i = from; i < to; ++i) e += std::abs(static_cast<double>(poses[f][moved[i]]) - truth->frames[f].pose[moved[i]]);
+    }
+    return e / static_cast<double>(frames.size() * (to - from));
+  };
+  std::vector<core::PoseParams> trained_on;
+  for (const auto& f : c.frames) trained_on.push_back(f.pose);
+  auto o = preset("tiny");
+  ASSERT_TRUE(o);
+  o->progress_bar = false;
+  o->refine_poses = TrainOptions::Refine::kOn;
+  o->stage1_iterations = kSanitized ? 60 : 600;
+  o->stage2_iterations = 0;
+  o->keep = 0;
+  o->checkpoint = test::temp_dir("train-refine") / "ckpt.bin";
+  auto r = train::train(c, *o);
+  ASSERT_TRUE(r) << r.message();
+  ASSERT_EQ(r->refined_poses.size(), c.frames.size());
+  // The checkpoint carries the refinement: resumed at its end, the same poses come back.
+  o->resume = true;
+  auto resumed = train::train(c, *o);
+  ASSERT_TRUE(resumed) << resumed.message();
+  EXPECT_EQ(resumed->refined_poses, r->refined_poses);
+  o->resume = false;
+  o->checkpoint.clear();
+  if (!kSanitized) {
+    EXPECT_LT(error(r->refined_poses, 0, 3), 0.6 * error(trained_on, 0, 3)) << "root translation, metres";
+    EXPECT_LT(error(r->refined_poses, 3, kMoved), 0.7 * error(trained_on, 3, kMoved)) << "hip swing, radians";
+    EXPECT_GT(r->pose_rotation_max_deg, 2.0);
+  }
+  EXPECT_LE(r->pose_rotation_max_deg, o->max_pose_rotation * 180 / M_PI + 0.5);
+  for (size_t f : c.held_out_frame_list()) EXPECT_EQ(r->refined_poses[f], c.frames[f].pose) << "held-out frame " << f;
+  const Capture posed = with_refined_poses(c, *r);
+  EXPECT_EQ(posed.frames[frames[3]].pose, r->refined_poses[frames[3]]);
+  // Off, the poses are the capture's: nothing refined, nothing reported.
+  o->refine_poses = TrainOptions::Refine::kOff;
+  o->stage1_iterations = 20;
+  auto off = train::train(c, *o);
+  ASSERT_TRUE(off) << off.message();
+  EXPECT_TRUE(off->refined_poses.empty());
 }
 
 TEST(Figures, SweepPlotReadsTheBenchTableAndNamesWhatIsMissing) {

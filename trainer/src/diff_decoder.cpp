@@ -126,17 +126,20 @@ void DiffDecoder::forward(const Params& params, std::span<const float> pose, Clo
   });
 }
 
-void DiffDecoder::backward(const Params& params, const Cloud<float>& dcloud, Grads& grad, const Correctives* dcorr) {
+void DiffDecoder::backward(const Params& params, const Cloud<float>& dcloud, Grads& grad, const Correctives* dcorr, std::span<float> dskin) {
   const core::ModelData& m = params.model;
   const size_t n = m.num_gaussians(), G = m.num_components, B = m.feature_size, H = m.hidden_size, Ns = m.num_nodes;
   constexpr size_t kTheta = 73;
   const size_t workers = pool_ ? pool_->num_threads() : 1;
   std::vector<std::vector<float>> dfeat(workers, std::vector<float>(G * B, 0.0f));
   std::vector<std::vector<float>> dnode(workers, std::vector<float>(Ns * 3, 0.0f));
+  const bool want_skin = !dskin.empty();
+  std::vector<std::vector<float>> dsk(want_skin ? workers : 0, std::vector<float>(dskin.size(), 0.0f));
   core::run_parallel(pool_, workers, 1, [&](size_t wb, size_t we) {
     for (size_t w = wb; w < we; ++w) {
       float* df_all = dfeat[w].data();
       float* dn_all = dnode[w].data();
+      float* dsk_all = want_skin ? dsk[w].data() : nullptr;
       const size_t begin = n * w / workers, end = n * (w + 1) / workers;
       for (size_t k = begin; k < end; ++k) {
         const float* A = &blend_[12 * k];
@@ -145,8 +148,23 @@ void DiffDecoder::backward(const Params& params, const Cloud<float>& dcloud, Gra
         // μ = L x' + t: dx' = Lᵀ dμ.
         float dx[3];
         for (int a = 0; a < 3; ++a) dx[a] = L[a] * dmu[0] + L[3 + a] * dmu[1] + L[6 + a] * dmu[2];
-        float dqn[4] = {0, 0, 0, 0}, dls[3] = {0, 0, 0};
-        covariance_backward(&q_[4 * k], &log_s_[3 * k], L, &dcloud.cov[6 * k], dqn, dls, static_cast<float*>(nullptr));
+        float dqn[4] = {0, 0, 0, 0}, dls[3] = {0, 0, 0}, dL[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+        covariance_backward(&q_[4 * k], &log_s_[3 * k], L, &dcloud.cov[6 * k], dqn, dls, want_skin ? dL : static_cast<float*>(nullptr));
+        if (want_skin) {
+          // μ = A [x'; 1] and Σ through L: dA = [dL + dμ x'ᵀ | dμ], spread over the blended joints.
+          const float* x = &x_[3 * k];
+          float dA[12];
+          for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) dA[4 * r + c] = dL[3 * r + c] + dmu[r] * x[c];
+            dA[4 * r + 3] = dmu[r];
+          }
+          for (size_t i = 0; i < 4; ++i) {
+            const float wgt = m.skin_weight[4 * k + i];
+            if (wgt == 0.0f) continue;
+            float* d = dsk_all + 12 * static_cast<size_t>(m.skin_joint[4 * k + i]);
+            for (int a = 0; a < 12; ++a) d[a] += wgt * dA[a];
+          }
+        }
         float dqr[4] = {0, 0, 0, 0};
         normalize_quat_backward(&q_raw_[4 * k], dqn, dqr);
         float dcol[3];
@@ -200,6 +218,9 @@ void DiffDecoder::backward(const Params& params, const Cloud<float>& dcloud, Gra
     for (size_t i = 0; i < G * B; ++i) dfeat[0][i] += dfeat[w][i];
     for (size_t i = 0; i < Ns * 3; ++i) dnode[0][i] += dnode[w][i];
   }
+  for (size_t w = 0; w < dsk.size(); ++w) {
+    for (size_t i = 0; i < dskin.size(); ++i) dskin[i] += dsk[w][i];
+  }
   std::vector<float>& df = dfeat[0];
   // Nodes: δx_n = Σ_b e_c(n)[b] BS_node[n, b, :] (serial over nodes: they share features).
   for (size_t nd = 0; nd < Ns; ++nd) {
@@ -236,6 +257,39 @@ void DiffDecoder::backward(const Params& params, const Cloud<float>& dcloud, Gra
       }
     }
   });
+}
+
+void pose_gradient(std::span<const float> pose, std::span<const int32_t> parents, std::span<const float> joint_rest,
+                   std::span<const float> dskin, std::span<float, kRefinedPoseParams> dpose) {
+  const size_t J = std::min<size_t>(parents.size(), dskin.size() / 12);
+  std::vector<core::Affine34> skin(parents.size());
+  std::vector<core::Mat34d> global(parents.size());
+  std::vector<float> p(pose.begin(), pose.end());
+  // L(pose) = Σ_j <dskin_j, A_j(pose)>, A_j = [G_L | G_t - G_L J_j] from the double-precision frames.
+  auto objective = [&]() {
+    core::forward_kinematics(p, parents, joint_rest, skin, global);
+    double l = 0;
+    for (size_t j = 0; j < J; ++j) {
+      const core::Vec3d rest(joint_rest[3 * j], joint_rest[3 * j + 1], joint_rest[3 * j + 2]);
+      const core::Vec3d t = global[j].col(3) - global[j].leftCols<3>() * rest;
+      const float* d = &dskin[12 * j];
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) l += static_cast<double>(d[4 * r + c]) * global[j](r, c);
+        l += static_cast<double>(d[4 * r + 3]) * t(r);
+      }
+    }
+    return l;
+  };
+  for (size_t i = 0; i < kRefinedPoseParams; ++i) {
+    const float keep = p[i];
+    const float up = keep + 1e-3f, down = keep - 1e-3f;
+    p[i] = up;
+    const double lu = objective();
+    p[i] = down;
+    const double ld = objective();
+    p[i] = keep;
+    dpose[i] = static_cast<float>((lu - ld) / (static_cast<double>(up) - static_cast<double>(down)));
+  }
 }
 
 }  // namespace splatcast::train

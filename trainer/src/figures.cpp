@@ -225,7 +225,8 @@ core::Status write_comparison(const Capture& capture, const std::vector<std::fil
     core::Decoder decoder(*model);
     core::Rasterizer raster;
     core::GaussianCloud cloud;
-    decoder.decode(frame.pose, cloud);
+    const bool own = m < options.poses.size() && options.poses[m].size() == capture.frames.size();
+    decoder.decode(own ? options.poses[m][*f] : frame.pose, cloud);
     core::ImageF img;
     raster.render(cloud, cam.camera, {capture.background}, img);
     renders.push_back(core::to_rgb8(img));

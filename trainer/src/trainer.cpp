@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -80,6 +81,59 @@ void bind_groups(Adam& adam, Params& p, Grads& g, const TrainOptions& o) {
   SPLATCAST_TRAINED_TENSORS(SPLATCAST_GROUP)
 #undef SPLATCAST_GROUP
 }
+
+// Per-frame corrections of the training frames' poses (TrainOptions::refine_poses): a row of 69
+// values a frame (kRefinedPoseParams), each row its own Adam state (a frame's gradient comes only
+// when one of its views is drawn, so rows are stepped when visited, with their own step count).
+struct PoseRefiner {
+  size_t frames = 0;
+  std::vector<float> offset, m, v;  // [frames, 69]
+  std::vector<int32_t> steps;       // [frames]
+
+  void reset(size_t n) {
+    frames = n;
+    offset.assign(n * kRefinedPoseParams, 0.0f);
+    m = v = offset;
+    steps.assign(n, 0);
+  }
+  core::PoseParams apply(size_t row, const core::PoseParams& fitted) const {
+    core::PoseParams p = fitted;
+    for (size_t i = 0; i < kRefinedPoseParams; ++i) p[i] += offset[row * kRefinedPoseParams + i];
+    return p;
+  }
+  void step(size_t row, std::span<const float, kRefinedPoseParams> grad, double lr_scale, const TrainOptions& o) {
+    constexpr double b1 = 0.9, b2 = 0.999, eps = 1e-12;
+    const int32_t t = ++steps[row];
+    const double c1 = 1 - std::pow(b1, t), c2 = 1 - std::pow(b2, t);
+    float* x = &offset[row * kRefinedPoseParams];
+    for (size_t i = 0; i < kRefinedPoseParams; ++i) {
+      float& mi = m[row * kRefinedPoseParams + i];
+      float& vi = v[row * kRefinedPoseParams + i];
+      mi = static_cast<float>(b1 * mi + (1 - b1) * grad[i]);
+      vi = static_cast<float>(b2 * vi + (1 - b2) * grad[i] * grad[i]);
+      const double lr = (i < 3 ? o.lr_pose_translation : o.lr_pose_rotation) * lr_scale;
+      x[i] -= static_cast<float>(lr * (mi / c1) / (std::sqrt(vi / c2) + eps));
+    }
+    // The gauge: the mean correction over the frames is zero (the shape, not the poses, takes a
+    // bias common to every frame); then each frame's bounds.
+    for (size_t i = 0; i < kRefinedPoseParams; ++i) {
+      double mean = 0;
+      for (size_t f = 0; f < frames; ++f) mean += offset[f * kRefinedPoseParams + i];
+      mean /= static_cast<double>(frames);
+      for (size_t f = 0; f < frames; ++f) offset[f * kRefinedPoseParams + i] -= static_cast<float>(mean);
+    }
+    for (size_t f = 0; f < frames; ++f) {
+      float* r = &offset[f * kRefinedPoseParams];
+      clamp_norm(r, o.max_pose_translation);
+      for (size_t j = 3; j < kRefinedPoseParams; j += 3) clamp_norm(r + j, o.max_pose_rotation);
+    }
+  }
+  static void clamp_norm(float* a, double limit) {
+    const double n = std::sqrt(double{a[0]} * a[0] + double{a[1]} * a[1] + double{a[2]} * a[2]);
+    if (n <= limit) return;
+    for (int k = 0; k < 3; ++k) a[k] = static_cast<float>(a[k] * limit / n);
+  }
+};
 
 }  // namespace
 
@@ -388,12 +442,14 @@ bool get_vec(std::ifstream& in, V& v, uint64_t max_count) {
   return static_cast<bool>(in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(typename V::value_type))));
 }
 
-// Magic, {version 1, stage, iteration}, Adam's step, per group (param, m, v), the kept sets; written
+// Magic, {version 2, stage, iteration}, Adam's step, per group (param, m, v), the kept sets, the pose
+// refinement's rows (offsets, m, v, step counts; empty without it; version 1 ended before); written
 // whole and atomically (core::write_file_atomic), so a crash leaves the previous checkpoint.
-core::Status save_checkpoint(const std::filesystem::path& path, int stage, int iteration, const Adam& adam, const Params& p) {
+core::Status save_checkpoint(const std::filesystem::path& path, int stage, int iteration, const Adam& adam, const Params& p,
+                             const PoseRefiner& poses) {
   std::vector<std::byte> out;
   put_bytes(out, kCheckpointMagic, 8);
-  const int32_t header[3] = {1, stage, iteration};
+  const int32_t header[3] = {2, stage, iteration};
   put_bytes(out, header, sizeof header);
   put_bytes(out, &adam.step, 8);
   for (const AdamGroup& g : adam.groups) {
@@ -404,16 +460,22 @@ core::Status save_checkpoint(const std::filesystem::path& path, int stage, int i
   put_vec(out, p.model.bs_rotation_index);
   put_vec(out, p.model.bs_scale_index);
   put_vec(out, p.model.bs_color_index);
+  put_vec(out, poses.offset);
+  put_vec(out, poses.m);
+  put_vec(out, poses.v);
+  put_vec(out, poses.steps);
   return core::write_file_atomic(path, out, "checkpoint");
 }
 
-core::Status load_checkpoint(const std::filesystem::path& path, int& stage, int& iteration, Adam& adam, Params& p) {
+core::Status load_checkpoint(const std::filesystem::path& path, int& stage, int& iteration, Adam& adam, Params& p, PoseRefiner& poses) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return make_error("checkpoint {}: cannot open", path.string());
   char magic[8];
   int32_t header[3];
   if (!in.read(magic, 8) || std::memcmp(magic, kCheckpointMagic, 8) != 0) return make_error("checkpoint {}: not a Splatcast checkpoint", path.string());
-  if (!in.read(reinterpret_cast<char*>(header), sizeof header) || header[0] != 1) return make_error("checkpoint {}: unsupported version", path.string());
+  if (!in.read(reinterpret_cast<char*>(header), sizeof header) || (header[0] != 1 && header[0] != 2)) {
+    return make_error("checkpoint {}: unsupported version", path.string());
+  }
   if (!in.read(reinterpret_cast<char*>(&adam.step), 8)) return make_error("checkpoint {}: truncated", path.string());
   const uint64_t cap = uint64_t{1} << 32;
   for (AdamGroup& g : adam.groups) {
@@ -432,6 +494,19 @@ core::Status load_checkpoint(const std::filesystem::path& path, int& stage, int&
     for (uint32_t k : *idx) {
       if (k >= p.model.num_gaussians()) return make_error("checkpoint {}: a kept index is out of range", path.string());
     }
+  }
+  if (header[0] >= 2) {  // version 2: the pose refinement's rows (empty when it was off)
+    const size_t rows = poses.frames;
+    if (!get_vec(in, poses.offset, cap) || !get_vec(in, poses.m, cap) || !get_vec(in, poses.v, cap) || !get_vec(in, poses.steps, cap)) {
+      return make_error("checkpoint {}: truncated in the pose refinement", path.string());
+    }
+    if (poses.offset.size() != rows * kRefinedPoseParams || poses.m.size() != poses.offset.size() || poses.v.size() != poses.offset.size() ||
+        poses.steps.size() != rows) {
+      return make_error("checkpoint {}: its pose refinement has {} values, this run {} (other options than the run that wrote it?)",
+                        path.string(), poses.offset.size(), rows * kRefinedPoseParams);
+    }
+  } else if (poses.frames) {
+    poses.reset(poses.frames);  // version 1 knew no refinement: the poses start from the fit
   }
   p.index_rows();
   stage = header[1];
@@ -578,6 +653,16 @@ class TrainingRun {
                       static_cast<double>(open) / static_cast<double>(p_.model.num_components) - static_cast<double>(core::kThetaSize - 3 * core::kNumBodyPoseJoints),
                       3 * core::kNumBodyPoseJoints));
     }
+    const auto frames = capture_.training_frames();
+    refine_ = o_.refine_poses == TrainOptions::Refine::kOn || (o_.refine_poses == TrainOptions::Refine::kAuto && !capture_.joint_rest.empty());
+    row_of_frame_.assign(capture_.frames.size(), kNoRow);
+    for (size_t r = 0; r < frames.size(); ++r) row_of_frame_[frames[r]] = r;
+    poses_.reset(refine_ ? frames.size() : 0);
+    refine_start_ = static_cast<int>(o_.refine_from * o_.stage1_iterations);
+    if (refine_) {
+      say(fmt::format("train: refining the {} training frames' poses from iteration {} (at most {:.1f}° a joint, {:.0f} mm the root)",
+                      frames.size(), refine_start_, o_.max_pose_rotation * 180 / M_PI, o_.max_pose_translation * 1000));
+    }
     say(fmt::format("train: {} Gaussians, {} components (B={}, H={}), {} nodes; {} training cameras × {} frames", p_.model.num_gaussians(),
                     p_.model.num_components, p_.model.feature_size, p_.model.hidden_size, p_.model.num_nodes,
                     capture_.training_cameras().size(), capture_.training_frames().size()));
@@ -598,7 +683,7 @@ class TrainingRun {
   // Picks up a checkpoint when asked to, and opens the run log (appending on resume).
   core::Status resume_and_open_log() {
     if (o_.resume && !o_.checkpoint.empty() && std::filesystem::exists(o_.checkpoint)) {
-      if (auto s = load_checkpoint(o_.checkpoint, stage_, start_, adam_, p_); !s) return s;
+      if (auto s = load_checkpoint(o_.checkpoint, stage_, start_, adam_, p_, poses_); !s) return s;
       grads_.zero_like(p_);  // pruned blendshapes come back smaller; the groups point at the same vectors
       say(fmt::format("train: resumed from {} at stage {}, iteration {}", o_.checkpoint.string(), stage_, start_));
     }
@@ -649,6 +734,34 @@ class TrainingRun {
                                 o_.rigid ? ", rigid (no pose-dependent correctives)" : (o_.local_pose ? ", local pose inputs" : ""));
     if (!capture_.source.empty()) r.model.notes += " Source: " + capture_.source;
     r.seconds = seconds_since(t0_);
+    if (refine_) {
+      std::vector<double> angles, shifts;
+      for (size_t f = 0; f < capture_.frames.size(); ++f) {
+        r.refined_poses.push_back(pose_of(f));
+        if (row_of_frame_[f] == kNoRow) continue;
+        const float* d = &poses_.offset[row_of_frame_[f] * kRefinedPoseParams];
+        shifts.push_back(1000 * std::sqrt(double{d[0]} * d[0] + double{d[1]} * d[1] + double{d[2]} * d[2]));
+        const core::PoseParams& fitted = capture_.frames[f].pose;
+        const core::PoseParams& q = r.refined_poses.back();
+        for (size_t j = 3; j < kRefinedPoseParams; j += 3) {
+          // The angle between the fitted and the refined rotation of the joint.
+          const core::Mat3d a = core::rodrigues(core::Vec3d(fitted[j], fitted[j + 1], fitted[j + 2]));
+          const core::Mat3d b = core::rodrigues(core::Vec3d(q[j], q[j + 1], q[j + 2]));
+          angles.push_back(core::axis_angle_from_matrix(a.transpose() * b).norm() * 180 / M_PI);
+        }
+      }
+      auto median = [](std::vector<double> x) {
+        if (x.empty()) return 0.0;
+        std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2), x.end());
+        return x[x.size() / 2];
+      };
+      r.pose_rotation_median_deg = median(angles);
+      r.pose_rotation_max_deg = angles.empty() ? 0 : *std::max_element(angles.begin(), angles.end());
+      r.pose_translation_median_mm = median(shifts);
+      r.pose_translation_max_mm = shifts.empty() ? 0 : *std::max_element(shifts.begin(), shifts.end());
+      say(fmt::format("train: pose refinement moved the joints by {:.2f}° (median, max {:.1f}°) and the root by {:.1f} mm (median, max {:.1f} mm)",
+                      r.pose_rotation_median_deg, r.pose_rotation_max_deg, r.pose_translation_median_mm, r.pose_translation_max_mm));
+    }
     if (!log_.empty()) {
       r.final_loss = log_.back().loss;
       r.final_psnr = log_.back().psnr;
@@ -673,7 +786,7 @@ class TrainingRun {
     core::ModelData snapshot = p_.model;
     for (size_t k = 0; k < snapshot.opacity.size(); ++k) snapshot.opacity[k] = 1.0f / (1.0f + std::exp(-p_.opacity_logit[k]));
     std::vector<core::PoseParams> poses;
-    for (size_t f : capture_.training_frames()) poses.push_back(capture_.frames[f].pose);
+    for (size_t f : capture_.training_frames()) poses.push_back(pose_of(f));
     const size_t n = p_.model.num_gaussians();
     std::vector<double> mean_q(4 * n, 0.0), mean_s(3 * n, 0.0), mean_c(3 * n, 0.0);
     for (const auto& pose : poses) {
@@ -718,7 +831,8 @@ class TrainingRun {
   ImageLoss step(int done) {
     const View& v = views_[rng_() % views_.size()];
     const core::Camera& camera = capture_.cameras[v.camera].camera;
-    decoder_.forward(p_, capture_.frames[v.frame].pose, cloud_);
+    const core::PoseParams pose = pose_of(v.frame);
+    decoder_.forward(p_, pose, cloud_);
     raster_.forward(cloud_, camera, {capture_.background[0], capture_.background[1], capture_.background[2]}, image_);
     target_.resize(v.rgb.size());
     for (size_t i = 0; i < v.rgb.size(); ++i) target_[i] = static_cast<float>(v.rgb[i]) / 255.0f;
@@ -727,12 +841,25 @@ class TrainingRun {
     raster_.backward(gimg_, dcloud_);
     grads_.zero_like(p_);
     regularise();
-    decoder_.backward(p_, dcloud_, grads_, &dcorr_);
+    const bool move_pose = refine_ && done >= refine_start_;
+    dskin_.assign(move_pose ? 12 * p_.model.num_joints() : 0, 0.0f);
+    decoder_.backward(p_, dcloud_, grads_, &dcorr_, dskin_);
     if (!pose_mask_.empty()) mask_w0(grads_.mlp_w0);
     // Learning rates decay exponentially to 10% over the run.
     const double progress = static_cast<double>(done) / std::max(1, total_iterations_);
     adam_.step_all(std::pow(0.1, progress), &pool_);
+    if (move_pose) {
+      std::array<float, kRefinedPoseParams> dpose{};
+      pose_gradient(pose, p_.model.parents, p_.model.joint_rest, dskin_, dpose);
+      poses_.step(row_of_frame_[v.frame], dpose, std::pow(0.1, progress), o_);
+    }
     return l;
+  }
+
+  // Frame f's pose as trained: the fit's, plus its refinement when that is on.
+  core::PoseParams pose_of(size_t f) const {
+    const core::PoseParams& fitted = capture_.frames[f].pose;
+    return refine_ && row_of_frame_[f] != kNoRow ? poses_.apply(row_of_frame_[f], fitted) : fitted;
   }
 
   // Zeroes the W0 entries the local-pose mask excludes (weights at the start, gradients after).
@@ -807,7 +934,7 @@ class TrainingRun {
       }
     }
     if (!o_.checkpoint.empty() && ((it + 1) % o_.checkpoint_every == 0 || last)) {
-      return save_checkpoint(o_.checkpoint, last ? stage_ + 1 : stage_, last ? 0 : it + 1, adam_, p_);
+      return save_checkpoint(o_.checkpoint, last ? stage_ + 1 : stage_, last ? 0 : it + 1, adam_, p_, poses_);
     }
     return core::ok_status();
   }
@@ -824,6 +951,12 @@ class TrainingRun {
   Grads grads_;
   Adam adam_;
   std::vector<uint8_t> pose_mask_;  // [G, 73] with TrainOptions::local_pose, else empty
+  static constexpr size_t kNoRow = ~size_t{0};
+  bool refine_ = false;
+  int refine_start_ = 0;
+  PoseRefiner poses_;
+  std::vector<size_t> row_of_frame_;  // capture frame → row of poses_ (kNoRow: held out)
+  std::vector<float> dskin_;
   std::vector<View> views_;
   int stage_ = 1, start_ = 0, total_iterations_ = 0, first_done_ = 0;
   std::vector<LogRow> log_;
@@ -837,6 +970,36 @@ class TrainingRun {
 };
 
 }  // namespace
+
+Capture with_refined_poses(const Capture& capture, const TrainResult& result) {
+  Capture c = capture;
+  if (result.refined_poses.size() == c.frames.size()) {
+    for (size_t f = 0; f < c.frames.size(); ++f) c.frames[f].pose = result.refined_poses[f];
+  }
+  return c;
+}
+
+core::PoseTrack refined_pose_track(const Capture& capture, const TrainResult& result) {
+  core::PoseTrack t;
+  const Capture posed = with_refined_poses(capture, result);
+  for (size_t f = 0; f < posed.frames.size(); ++f) {
+    t.time_us.push_back(static_cast<int64_t>(f) * 1'000'000 / 30);
+    t.frames.push_back(posed.frames[f].pose);
+  }
+  return t;
+}
+
+core::Result<Capture> with_poses_from(const Capture& capture, const std::filesystem::path& path) {
+  auto track = core::read_pose_track(path);
+  if (!track) return track.error();
+  if (track->frames.size() != capture.frames.size()) {
+    return make_error(core::ErrorCode::kInvalidArgument, "{}: {} frames, but the capture {} has {} (poses from another capture?)", path.string(),
+                      track->frames.size(), capture.dir.string(), capture.frames.size());
+  }
+  Capture c = capture;
+  for (size_t f : c.training_frames()) c.frames[f].pose = track->frames[f];
+  return c;
+}
 
 core::Result<TrainResult> train(const Capture& capture, const TrainOptions& o, const std::function<void(const std::string&)>& say_fn) {
   TrainingRun run(capture, o, say_fn);

@@ -36,6 +36,9 @@ struct HttpOptions {
   std::vector<std::string> allowed_origins;  // besides same-origin; "*" allows any
   size_t ws_max_frame_bytes = 64 * 1024;  // larger frames close the connection (1009)
   int ws_send_buffer_bytes = 0;            // SO_SNDBUF for WebSocket sockets; 0: the system's
+  // A WebSocket connection that takes batches writes at most once per this window; what falls due
+  // meanwhile goes out together, as one batch (WsSessionOptions::coalesce). 0: no wait.
+  std::chrono::microseconds ws_coalesce{0};
   std::chrono::seconds idle_timeout{30};   // WebSocket keep-alive pings after this much silence
   bool public_metrics = false;  // with a secret: /metrics for every peer, not loopback only
   // Idle HTTP connections (waiting for a request) one peer address may hold; past it, its

@@ -1,6 +1,7 @@
 // The trainer's differentiable decoder: DESIGN.md §4 on f32 parameters (a ModelData, with the
 // opacity as a logit) and its backward — LBS, the covariance, the per-Gaussian correctives, the
-// node correctives, the blendshapes and the component MLPs. Poses are inputs, not learned.
+// node correctives, the blendshapes and the component MLPs. Poses are inputs; their gradient
+// through the skinning (not the MLPs) is there for the trainer's pose refinement.
 #pragma once
 
 #include <span>
@@ -56,8 +57,10 @@ class DiffDecoder {
   /// Decodes `params` at `pose` into `cloud` and keeps the intermediates for backward.
   void forward(const Params& params, std::span<const float> pose, Cloud<float>& cloud);
   /// dL/dcloud → dL/dparams (added into `grad`), plus optional extra gradients on the
-  /// correctives (`dcorr`, same layout as correctives(); empty spans skip).
-  void backward(const Params& params, const Cloud<float>& dcloud, Grads& grad, const Correctives* dcorr = nullptr);
+  /// correctives (`dcorr`, same layout as correctives(); empty spans skip). With `dskin` ([J, 12],
+  /// zeroed by the caller) it also adds dL/dA_j, the gradient on each joint's skinning transform.
+  void backward(const Params& params, const Cloud<float>& dcloud, Grads& grad, const Correctives* dcorr = nullptr,
+                std::span<float> dskin = {});
 
   const Correctives& correctives() const { return corr_; }
   const std::vector<float>& features() const { return features_; }
@@ -77,5 +80,16 @@ class DiffDecoder {
   std::vector<float> c_raw_;        // [N, 3] c̄ + δc before the clamp
   Correctives corr_;
 };
+
+/// The pose parameters the trainer's refinement corrects: the root translation, the global
+/// orientation and the 21 body joints (pose[0, 69)); the expression is not refined.
+inline constexpr size_t kRefinedPoseParams = 69;
+
+/// dL/dpose[0, 69) from dL/dA_j (`dskin`, [J, 12], as DiffDecoder::backward gives it), through
+/// forward kinematics by central differences in double precision (138 evaluations of a 55-joint
+/// chain: a fraction of a millisecond, against the hundreds an iteration costs). The path through
+/// the MLPs' pose input is not included: a refined pose moves the body, not its correctives.
+void pose_gradient(std::span<const float> pose, std::span<const int32_t> parents, std::span<const float> joint_rest,
+                   std::span<const float> dskin, std::span<float, kRefinedPoseParams> dpose);
 
 }  // namespace splatcast::train

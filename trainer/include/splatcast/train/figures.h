@@ -35,6 +35,9 @@ struct ComparisonOptions {
   std::string camera;                // empty: the first training camera
   long frame = -1;                   // frame index; -1: the middle held-out frame (a held-out pose)
   std::vector<std::string> labels;   // per model; empty: the file stems
+  // Per model, the capture's frames posed as that model was trained (train --poses-out, read by
+  // with_poses_from); a model without one (or an empty vector) is posed by the capture.
+  std::vector<std::vector<core::PoseParams>> poses;
 };
 
 /// Ground truth and every model on one view (top row), the mask and each model's |error| x 4

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "splatcast/core/model_data.h"
+#include "splatcast/core/pose_track.h"
 #include "splatcast/core/result.h"
 #include "splatcast/train/capture.h"
 #include "splatcast/train/diff_decoder.h"
@@ -34,6 +35,19 @@ struct TrainOptions {
   // With a capture skeleton (a real subject): the template's eight limbs made as thick as the
   // masks show them (measure_girths, scale_girths). Off: girth scaled with the body only.
   bool girths_from_masks = true;
+  // Pose refinement: each training frame's fitted pose gets a learned correction (root translation,
+  // global orientation, the 21 body joints), optimised with the model through the skinning, never
+  // through the MLPs' pose input; per frame bounded (max_pose_rotation per joint, max_pose_translation)
+  // and zero in the mean over the frames (the correction fixes each frame's misfit; the body's mean
+  // pose stays the fit's, so held-out frames, posed by the fit alone, match the canonical shape).
+  // kAuto: on for captures with a subject skeleton (fitted poses), off for synthetic ones (exact).
+  enum class Refine { kAuto, kOn, kOff };
+  Refine refine_poses = Refine::kAuto;
+  double refine_from = 0.2;          // fraction of stage 1 before the poses move (the shape forms first)
+  double lr_pose_rotation = 1e-2;    // radians per update of a frame
+  double lr_pose_translation = 3e-3;  // metres per update of a frame
+  double max_pose_rotation = 0.15;   // radians, per joint
+  double max_pose_translation = 0.05;  // metres
   double lambda_corrective = 1.0;   // weight of 0.02‖δq‖₁ + ‖δlog_s‖₁ + 0.002‖δc‖₁ (mean over Gaussians), stage 1
   double lambda_scale = 0.01;       // penalty on scales above max_scale
   double max_scale = 0.05;          // metres
@@ -95,7 +109,23 @@ struct TrainResult {
   core::ModelData model;     // f32, ready to export (opacity filled in)
   double seconds = 0;
   double final_loss = 0, final_psnr = 0;
+  // With pose refinement: every frame of the capture's pose, the training frames' refined (the
+  // held-out frames' as fitted), and the size of the corrections. Empty without.
+  std::vector<core::PoseParams> refined_poses;
+  double pose_rotation_median_deg = 0, pose_rotation_max_deg = 0;     // per joint and frame
+  double pose_translation_median_mm = 0, pose_translation_max_mm = 0;  // the root, per frame
 };
+
+/// `capture` with its frames posed as `result` refined them (unchanged without refinement): what
+/// the model was trained against, for evaluating it on the held-out cameras.
+Capture with_refined_poses(const Capture& capture, const TrainResult& result);
+
+/// The poses a model was trained on, for every frame of `capture`, as a pose track (`train
+/// --poses-out`): the refined training frames, the rest as the capture has them.
+core::PoseTrack refined_pose_track(const Capture& capture, const TrainResult& result);
+/// `capture` with its training frames posed by such a track (the held-out frames keep their
+/// poses); the error names the file when its frame count is not the capture's.
+core::Result<Capture> with_poses_from(const Capture& capture, const std::filesystem::path& track);
 
 /// Trains on `capture`'s training cameras and frames. `say` receives progress lines.
 core::Result<TrainResult> train(const Capture& capture, const TrainOptions& options,
