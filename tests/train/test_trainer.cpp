@@ -54,6 +54,19 @@ void random_weights(size_t n, unsigned seed, Cloud<float>& w) {
   for (float& x : w.cov) x *= 50;
 }
 
+// L = Σ w · cloud of `p` decoded afresh at `pose`, in double.
+double weighted_loss(const Params& p, const core::PoseParams& pose, const Cloud<float>& w) {
+  Cloud<float> c;
+  DiffDecoder dd;
+  dd.forward(p, pose, c);
+  double l = 0;
+  for (size_t i = 0; i < c.mean.size(); ++i) l += double{w.mean[i]} * c.mean[i];
+  for (size_t i = 0; i < c.cov.size(); ++i) l += double{w.cov[i]} * c.cov[i];
+  for (size_t i = 0; i < c.color.size(); ++i) l += double{w.color[i]} * c.color[i];
+  for (size_t i = 0; i < c.opacity.size(); ++i) l += double{w.opacity[i]} * c.opacity[i];
+  return l;
+}
+
 TEST(DiffDecoder, ForwardMatchesTheCoreDecoderOnTheExportedModel) {
   Params p = small_params();
   const auto pose = core::procedural_motion("walk", 1.0, 30.0)->frames[9];
@@ -87,17 +100,7 @@ TEST(DiffDecoder, BackwardMatchesFiniteDifferences) {
   Cloud<float> cloud, w;
   d.forward(p, pose, cloud);
   random_weights(cloud.size(), 6, w);
-  auto loss = [&]() {
-    Cloud<float> c;
-    DiffDecoder dd;
-    dd.forward(p, pose, c);
-    double l = 0;
-    for (size_t i = 0; i < c.mean.size(); ++i) l += double{w.mean[i]} * c.mean[i];
-    for (size_t i = 0; i < c.cov.size(); ++i) l += double{w.cov[i]} * c.cov[i];
-    for (size_t i = 0; i < c.color.size(); ++i) l += double{w.color[i]} * c.color[i];
-    for (size_t i = 0; i < c.opacity.size(); ++i) l += double{w.opacity[i]} * c.opacity[i];
-    return l;
-  };
+  auto loss = [&]() { return weighted_loss(p, pose, w); };
   Grads g;
   g.zero_like(p);
   d.backward(p, w, g);
@@ -156,15 +159,8 @@ TEST(DiffDecoder, PoseGradientThroughTheSkinningMatchesFiniteDifferences) {
   Cloud<float> cloud, w;
   d.forward(p, pose, cloud);
   random_weights(cloud.size(), 8, w);
-  auto loss = [&](const core::PoseParams& at) {
-    Cloud<float> c;
-    DiffDecoder dd;
-    dd.forward(p, at, c);
-    double l = 0;
-    for (size_t i = 0; i < c.mean.size(); ++i) l += double{w.mean[i]} * c.mean[i];
-    for (size_t i = 0; i < c.cov.size(); ++i) l += double{w.cov[i]} * c.cov[i];
-    return l;
-  };
+  // Colour and opacity do not depend on the pose here (W0 is zero): their terms cancel.
+  auto loss = [&](const core::PoseParams& at) { return weighted_loss(p, at, w); };
   Grads g;
   g.zero_like(p);
   std::vector<float> dskin(12 * p.model.num_joints(), 0.0f);

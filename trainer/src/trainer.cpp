@@ -983,6 +983,7 @@ core::PoseTrack refined_pose_track(const Capture& capture, const TrainResult& re
   core::PoseTrack t;
   const Capture posed = with_refined_poses(capture, result);
   for (size_t f = 0; f < posed.frames.size(); ++f) {
+    // A capture has no frame rate: the track's clock is nominal (read by frame, never by time).
     t.time_us.push_back(static_cast<int64_t>(f) * 1'000'000 / 30);
     t.frames.push_back(posed.frames[f].pose);
   }
