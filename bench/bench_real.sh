@@ -7,9 +7,11 @@
 # camera and the held-out frames. Prints a Markdown table. Every row refines the training frames'
 # poses (the trainer's default on a fitted capture); the held-out camera is evaluated on the refined
 # training poses, the held-out frames on the fit's. Row method-fitted is the method without it.
+# Every row trains on a random background colour (the trainer's default on a fitted capture: the
+# targets recomposited from the masks); row method-fixed-bg is the method on the capture's white.
 #
 #   bench/bench_real.sh [CAPTURE]    (make bench-real)
-#   env: PRESET (default small), ROWS (default "method rigid global16"; also method-fitted), OUT (default build/real),
+#   env: PRESET (default small), ROWS (default "method rigid global16"; also method-fitted, method-fixed-bg), OUT (default build/real),
 #   ITER1/ITER2 (override the preset's schedule for every row)
 # Without CAPTURE/capture.json it runs scripts/real-avatar.sh's import, track and fit first.
 set -euo pipefail
@@ -52,9 +54,10 @@ for row in $ROWS; do
   case $row in
     method) run method ;;
     method-fitted) run method-fitted --no-refine-poses ;;
+    method-fixed-bg) run method-fixed-bg --fixed-background ;;
     rigid) run rigid --rigid ;;
     global16) run global16 --components 1 --features 16 --global-pose ;;
-    *) echo "bench_real: unknown row '$row' (method, method-fitted, rigid, global16)" >&2; exit 2 ;;
+    *) echo "bench_real: unknown row '$row' (method, method-fitted, method-fixed-bg, rigid, global16)" >&2; exit 2 ;;
   esac
 done
 

@@ -79,6 +79,10 @@ const char* kTrainHelp = R"(usage: splatcast-train train CAPTURE -o OUT.sca [opt
                           skinning; bounded, zero in the mean): the default for captures with a subject
                           skeleton, whose poses are fitted; --eval then poses the training frames so
   --no-refine-poses       train on the capture's poses as they are (the default for synthetic captures)
+  --random-background     a random background colour behind each training view, the target recomposited
+                          from the capture's masks, so no Gaussian can stand in for the background at a
+                          silhouette: the default for captures with a subject skeleton (few real views)
+  --fixed-background      always the capture's background (the default for synthetic captures)
   --poses-out FILE.spt    the poses the model was trained on, every frame of the capture (refined
                           training frames; held-out ones as fitted), for eval/figure --poses
   --checkpoint FILE       save every --checkpoint-every iterations (default 1000) and after each stage
@@ -532,11 +536,14 @@ int cmd_train(int argc, char** argv) {
   std::optional<double> lambda_ssim, lambda_corrective;
   std::optional<uint64_t> seed;
   bool resume = false, local_pose = false, global_pose = false, rigid = false, no_girths = false, refine = false, no_refine = false;
+  bool random_background = false, fixed_background = false;
   c.text("--preset", preset);
   c.toggle("--rigid", rigid);
   c.toggle("--no-girths", no_girths);
   c.toggle("--refine-poses", refine);
   c.toggle("--no-refine-poses", no_refine);
+  c.toggle("--random-background", random_background);
+  c.toggle("--fixed-background", fixed_background);
   c.toggle("--local-pose", local_pose);
   c.toggle("--global-pose", global_pose);
   c.text("-o,--output", out);
@@ -585,6 +592,9 @@ int cmd_train(int argc, char** argv) {
   if (refine && no_refine) throw UsageError{"--refine-poses and --no-refine-poses exclude each other"};
   if (refine) o.refine_poses = train::TrainOptions::Refine::kOn;
   if (no_refine) o.refine_poses = train::TrainOptions::Refine::kOff;
+  if (random_background && fixed_background) throw UsageError{"--random-background and --fixed-background exclude each other"};
+  if (random_background) o.background = train::TrainOptions::Background::kRandom;
+  if (fixed_background) o.background = train::TrainOptions::Background::kFixed;
   o.log_csv = log_csv;
   o.plot_png = plot_png;
   if (positional.size() != 1 || out.empty()) throw UsageError{"train needs CAPTURE and -o OUT.sca"};

@@ -58,10 +58,12 @@ Outbox::Push Outbox::push_frame(uint32_t stream_id, SharedMessage message, Share
   return was_empty ? Push::kQueued : Push::kAppended;
 }
 
-void Outbox::drop_stream(uint32_t stream_id) {
+size_t Outbox::drop_stream(uint32_t stream_id) {
   std::lock_guard lock(mu_);
-  frames_.erase_if([&](const Slot& s) { return s.stream_id == stream_id; });
+  const size_t discarded = frames_.erase_if([&](const Slot& s) { return s.stream_id == stream_id; });
+  dropped_ += discarded;
   std::erase_if(sent_, [&](const Sent& s) { return s.stream_id == stream_id; });
+  return discarded;
 }
 
 SharedMessage Outbox::take_locked(Slot& slot) {

@@ -503,7 +503,11 @@ void Hub::on_bus_event(const std::string& room_name, const SharedMessage& event,
         room->latest.erase(stream);
         room->coders.erase(stream);
       }
-      for (auto& [pid, member] : room->members) member.connection->outbox().drop_stream(stream);
+      // A frame still unsent when its stream leaves is discarded (the ParticipantLeft, control,
+      // would overtake it) and counted with the replaced ones: no frame goes missing uncounted.
+      size_t discarded = 0;
+      for (auto& [pid, member] : room->members) discarded += member.connection->outbox().drop_stream(stream);
+      if (discarded > 0) metrics_.frames_dropped.fetch_add(discarded, std::memory_order_relaxed);
     }
     for (auto& [pid, member] : room->members) {
       if (pid != origin) targets.push_back(member.connection);

@@ -31,7 +31,7 @@ std::string Metrics::render(int64_t rooms, int64_t participants) const {
   metric("splatcast_participants", "gauge", "Participants in all rooms.", participants);
   metric("splatcast_frames_in_total", "counter", "Pose frames accepted from publishers.", frames_in.load());
   metric("splatcast_frames_out_total", "counter", "Pose frames written to subscribers.", frames_out.load());
-  metric("splatcast_frames_dropped_total", "counter", "Unsent frames replaced by a newer one (latest-wins).",
+  metric("splatcast_frames_dropped_total", "counter", "Unsent frames replaced by a newer one (latest-wins) or discarded when their stream left.",
          frames_dropped.load());
   metric("splatcast_bytes_in_total", "counter", "Session message bytes received.", bytes_in.load());
   metric("splatcast_bytes_out_total", "counter", "Session message bytes written.", bytes_out.load());

@@ -264,6 +264,17 @@ TEST(Outbox, LatestWinsPerStreamAndControlFirst) {
   EXPECT_TRUE(box.stalled(t + std::chrono::seconds(10), std::chrono::seconds(1)));  // c in flight since t
   box.completed();
   EXPECT_FALSE(box.pop(t));
+  // A stream that leaves takes its unsent frame with it, counted as dropped; the others stay.
+  box.push_frame(1, frame_message(1, 3));
+  box.push_frame(2, frame_message(2, 3));
+  EXPECT_EQ(box.drop_stream(1), 1u);
+  EXPECT_EQ(box.drop_stream(7), 0u);
+  EXPECT_EQ(box.dropped(), 2u);
+  auto d = box.pop(t);
+  ASSERT_TRUE(d && d->message.has_frame());
+  EXPECT_EQ(d->message.frame().stream_id(), 2u);
+  box.completed();
+  EXPECT_FALSE(box.pop(t));
 }
 
 // The outbox's queue: first in, first out across its wrap and its growth; erase_if keeps order.
@@ -278,7 +289,9 @@ TEST(Outbox, RingQueueKeepsOrderAcrossWrapGrowthAndErase) {
     }
     ASSERT_EQ(q.size(), static_cast<size_t>(next_in - next_out));
   }
-  q.erase_if([](int v) { return v % 2 == 0; });
+  const size_t before = q.size();
+  const size_t evens = q.erase_if([](int v) { return v % 2 == 0; });
+  EXPECT_EQ(q.size() + evens, before);
   int previous = -1;
   for (size_t i = 0; i < q.size(); ++i) {
     EXPECT_EQ(q[i] % 2, 1);

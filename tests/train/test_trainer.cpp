@@ -3,6 +3,7 @@
 // differences, the capture loader's refusals, and a tiny end-to-end fit whose loss must fall.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -620,6 +621,110 @@ TEST(Train, PoseRefinementMovesMisfitPosesTowardsTheTruth) {
   auto off = train::train(c, *o);
   ASSERT_TRUE(off) << off.message();
   EXPECT_TRUE(off->refined_poses.empty());
+}
+
+// A random background behind each training view: the target is recomposited through the mask, so
+// the model has to cover what the mask covers, in the mask's measure, and cannot lean on the
+// background's colour. Trained so on the tiny capture, the model matches the views recomposited
+// over black better than the same run on the capture's fixed white (measured: 31.6 against
+// 31.1 dB), and leaves the background as clear (its opacity where the masks are empty, judged by
+// rendering over white and over black; the synthetic masks are exact, so both are near zero).
+TEST(Train, ARandomBackgroundTrainsAModelThatHoldsOnAnyBackground) {
+  // The recomposition itself: covered pixels stay, uncovered ones take the new colour.
+  const std::vector<uint8_t> alpha = {255, 0, 51};
+  std::vector<float> rgb = {0.2f, 0.4f, 0.6f, 1.0f, 1.0f, 1.0f, 0.5f, 0.5f, 0.5f};
+  recomposite(alpha, {1, 1, 1}, {0, 0.5f, 1}, rgb);
+  EXPECT_EQ(rgb[0], 0.2f);
+  EXPECT_EQ(rgb[2], 0.6f);
+  EXPECT_FLOAT_EQ(rgb[3], 0.0f);
+  EXPECT_FLOAT_EQ(rgb[4], 0.5f);
+  EXPECT_FLOAT_EQ(rgb[5], 1.0f);
+  EXPECT_EQ(rgb[6], 0.0f);  // 0.5 − 0.8, clamped at 0
+  EXPECT_NEAR(rgb[7], 0.5f - 0.8f * 0.5f, 1e-6);
+  EXPECT_NEAR(rgb[8], 0.5f, 1e-6);
+
+  auto c = load_capture(tiny_capture());
+  ASSERT_TRUE(c) << c.message();
+  ASSERT_TRUE(c->joint_rest.empty()) << "synthetic: the default background stays fixed";
+  struct Judged {
+    double outside = 0;  // mean opacity where the mask is empty
+    double mse_black = 0;  // against the views recomposited over black
+  };
+  auto judge = [&](const core::ModelData& model) {
+    Params p;
+    p.model = model;
+    p.opacity_logit.assign(p.model.opacity.size(), 0.0f);
+    p.index_rows();
+    DiffDecoder d;
+    DiffRasterizer<float> raster;
+    Cloud<float> cloud;
+    std::vector<float> white, black;
+    Judged j;
+    size_t outside = 0, pixels = 0;
+    for (size_t ci : c->training_cameras()) {
+      for (size_t f : c->training_frames()) {
+        const auto& cam = c->cameras[ci];
+        auto gt = core::read_png(c->image_path(cam.id, c->frames[f].index));
+        auto mask = core::read_png(c->mask_path(cam.id, c->frames[f].index));
+        EXPECT_TRUE(gt && mask);
+        if (!gt || !mask) return j;
+        d.forward(p, c->frames[f].pose, cloud);
+        raster.forward(cloud, cam.camera, {1, 1, 1}, white);
+        raster.forward(cloud, cam.camera, {0, 0, 0}, black);
+        std::vector<float> target(gt->pixels.size());
+        std::vector<uint8_t> a(target.size() / 3);
+        for (size_t i = 0; i < target.size(); ++i) target[i] = gt->pixels[i] / 255.0f;
+        for (size_t px = 0; px < a.size(); ++px) a[px] = mask->pixels[3 * px];
+        recomposite(a, c->background, {0, 0, 0}, target);
+        for (size_t px = 0; px < a.size(); ++px) {
+          for (size_t ch = 0; ch < 3; ++ch) {
+            const double e = std::clamp(black[3 * px + ch], 0.0f, 1.0f) - target[3 * px + ch];
+            j.mse_black += e * e;
+          }
+          if (a[px] != 0) continue;
+          j.outside += 1.0 - (white[3 * px] - black[3 * px]);  // 1 − the transmittance left
+          ++outside;
+        }
+        pixels += 3 * a.size();
+      }
+    }
+    j.outside /= static_cast<double>(std::max<size_t>(outside, 1));
+    j.mse_black /= static_cast<double>(std::max<size_t>(pixels, 1));
+    return j;
+  };
+  auto o = preset("tiny");
+  ASSERT_TRUE(o);
+  o->progress_bar = false;
+  o->stage1_iterations = kSanitized ? 40 : 400;
+  o->stage2_iterations = 0;
+  o->keep = 0;
+  o->background = TrainOptions::Background::kFixed;
+  auto fixed = train::train(*c, *o);
+  ASSERT_TRUE(fixed) << fixed.message();
+  o->background = TrainOptions::Background::kRandom;
+  std::vector<std::string> said;
+  auto random = train::train(*c, *o, [&](const std::string& line) { said.push_back(line); });
+  ASSERT_TRUE(random) << random.message();
+  EXPECT_TRUE(std::any_of(said.begin(), said.end(), [](const std::string& l) { return l.find("random background") != std::string::npos; }));
+  const Judged jf = judge(fixed->model), jr = judge(random->model);
+  std::printf("opacity outside the masks: fixed %.4f, random %.4f; PSNR over black: fixed %.2f dB, random %.2f dB\n", jf.outside, jr.outside,
+              -10 * std::log10(jf.mse_black), -10 * std::log10(jr.mse_black));
+  // Without a view's mask there is nothing to recomposite: an error that names the file and the way out.
+  const auto bare = test::temp_dir("train-no-mask");
+  std::filesystem::copy(tiny_capture(), bare, std::filesystem::copy_options::recursive);
+  auto copied = load_capture(bare);
+  ASSERT_TRUE(copied) << copied.message();
+  const auto gone = copied->mask_path(copied->cameras[copied->training_cameras()[0]].id, copied->frames[copied->training_frames()[0]].index);
+  ASSERT_TRUE(std::filesystem::remove(gone));
+  auto refused = train::train(*copied, *o);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.message().find(gone.filename().string()), std::string::npos) << refused.message();
+  EXPECT_NE(refused.message().find("--fixed-background"), std::string::npos) << refused.message();
+  if (!kSanitized) {
+    EXPECT_LT(jr.mse_black, 0.95 * jf.mse_black);
+    EXPECT_LT(jr.outside, 0.01);
+    EXPECT_LT(jf.outside, 0.01);
+  }
 }
 
 TEST(Figures, SweepPlotReadsTheBenchTableAndNamesWhatIsMissing) {

@@ -97,7 +97,7 @@ test('a camera page tracks the person in its camera and a viewer in the room rec
   // and the still, neutral face reads neutral (the neutral face is learnt from it).
   assert.ok(tracker.face?.found, `the face tracker found no face: ${JSON.stringify(tracker.face)}`);
   assert.ok(remote.lastPose.slice(69).every((v) => Math.abs(v) < 0.5), `a neutral face published ${remote.lastPose.slice(69)}`);
-  await camPage.screenshot({ path: path.join(work, 'camera-page.png') });
+  await camPage.screenshot({ path: path.join(work, 'camera-page.png'), timeout: 120000 });  // the page is busy tracking on SwiftShader
   const errors = compare(remote.lastPose, truth);
   const headings = errors.headings;
   delete errors.headings;

@@ -386,6 +386,15 @@ core::Result<Params> initial_params(const TrainOptions& o, std::span<const float
   return p;
 }
 
+void recomposite(std::span<const uint8_t> alpha, const std::array<float, 3>& from, const std::array<float, 3>& to, std::vector<float>& rgb) {
+  const std::array<float, 3> shift = {to[0] - from[0], to[1] - from[1], to[2] - from[2]};
+  const size_t n = std::min(alpha.size(), rgb.size() / 3);
+  for (size_t p = 0; p < n; ++p) {
+    const float uncovered = 1.0f - static_cast<float>(alpha[p]) / 255.0f;
+    for (size_t ch = 0; ch < 3; ++ch) rgb[3 * p + ch] = std::clamp(rgb[3 * p + ch] + uncovered * shift[ch], 0.0f, 1.0f);
+  }
+}
+
 std::vector<uint8_t> local_pose_mask(const core::ModelData& m) {
   const size_t G = m.num_components, n = m.num_gaussians(), J = m.parents.size();
   constexpr size_t kPoseJoints = core::kNumBodyPoseJoints;  // body_pose covers joints 1..21 (DESIGN §4)
@@ -666,12 +675,30 @@ class TrainingRun {
     say(fmt::format("train: {} Gaussians, {} components (B={}, H={}), {} nodes; {} training cameras × {} frames", p_.model.num_gaussians(),
                     p_.model.num_components, p_.model.feature_size, p_.model.hidden_size, p_.model.num_nodes,
                     capture_.training_cameras().size(), capture_.training_frames().size()));
-    // Training views, decoded once and kept as 8-bit.
+    random_background_ = o_.background == TrainOptions::Background::kRandom ||
+                         (o_.background == TrainOptions::Background::kAuto && !capture_.joint_rest.empty());
+    if (random_background_) say("train: a random background colour behind each training view (the targets recomposited from the masks)");
+    // Training views, decoded once and kept as 8-bit (with random backgrounds, their masks too).
     for (size_t c : capture_.training_cameras()) {
       for (size_t f : capture_.training_frames()) {
-        auto img = core::read_png(capture_.image_path(capture_.cameras[c].id, capture_.frames[f].index));
+        const std::string& id = capture_.cameras[c].id;
+        auto img = core::read_png(capture_.image_path(id, capture_.frames[f].index));
         if (!img) return img.error();
-        views_.push_back({c, f, std::move(img->pixels)});
+        View v{c, f, std::move(img->pixels), {}};
+        if (random_background_) {
+          auto mask = core::read_png(capture_.mask_path(id, capture_.frames[f].index));
+          if (!mask) {
+            return make_error("train: a random background needs the masks ({}); --fixed-background trains without them", mask.message())
+                .with(mask.code());
+          }
+          if (mask->width != img->width || mask->height != img->height) {
+            return make_error("train: camera '{}' frame {}: the mask is {}x{}, the image {}x{}", id, capture_.frames[f].index, mask->width,
+                              mask->height, img->width, img->height);
+          }
+          v.alpha.resize(v.rgb.size() / 3);
+          for (size_t p = 0; p < v.alpha.size(); ++p) v.alpha[p] = mask->pixels[3 * p];
+        }
+        views_.push_back(std::move(v));
       }
     }
     say(fmt::format("train: {} training views loaded in {:.1f} s", views_.size(), seconds_since(t0_)));
@@ -694,6 +721,7 @@ class TrainingRun {
       if (!append) csv_ << "stage,iteration,loss,l1,dssim,psnr,seconds\n";
     }
     rng_.seed(o_.seed * 7919 + static_cast<uint64_t>(start_) + static_cast<uint64_t>(stage_) * 1000003);
+    background_rng_.seed(o_.seed * 104729 + static_cast<uint64_t>(start_) + static_cast<uint64_t>(stage_) * 1000003);
     total_iterations_ = o_.stage1_iterations + (o_.keep > 0 || o_.stage2_iterations > 0 ? o_.stage2_iterations : 0);
     first_done_ = stage_ == 1 ? start_ : stage_ == 2 ? o_.stage1_iterations + start_ : total_iterations_;
     return core::ok_status();
@@ -773,6 +801,7 @@ class TrainingRun {
   struct View {
     size_t camera, frame;
     std::vector<uint8_t> rgb;
+    std::vector<uint8_t> alpha;  // the mask, one byte a pixel: only with random backgrounds
   };
 
   void say(const std::string& line) const {
@@ -833,9 +862,14 @@ class TrainingRun {
     const core::Camera& camera = capture_.cameras[v.camera].camera;
     const core::PoseParams pose = pose_of(v.frame);
     decoder_.forward(p_, pose, cloud_);
-    raster_.forward(cloud_, camera, {capture_.background[0], capture_.background[1], capture_.background[2]}, image_);
+    std::array<float, 3> background = capture_.background;
+    if (random_background_) {
+      for (float& b : background) b = static_cast<float>(background_rng_() >> 40) / static_cast<float>(1 << 24);
+    }
+    raster_.forward(cloud_, camera, background, image_);
     target_.resize(v.rgb.size());
     for (size_t i = 0; i < v.rgb.size(); ++i) target_[i] = static_cast<float>(v.rgb[i]) / 255.0f;
+    if (random_background_) recomposite(v.alpha, capture_.background, background, target_);
     const ImageLoss l = image_loss(image_, target_, camera.width, camera.height, o_.lambda_ssim, &gimg_);
     dcloud_.resize(cloud_.size());
     raster_.backward(gimg_, dcloud_);
@@ -962,6 +996,8 @@ class TrainingRun {
   std::vector<LogRow> log_;
   std::ofstream csv_;
   std::mt19937_64 rng_;
+  bool random_background_ = false;
+  std::mt19937_64 background_rng_;  // its own stream: the views drawn are the same either way
   Cloud<float> cloud_, dcloud_;
   Correctives dcorr_;
   std::vector<float> image_, target_, gimg_;

@@ -72,9 +72,9 @@ class RingQueue {
     while (size_ > 0) pop_front();
     head_ = 0;
   }
-  /// Removes the elements `drop` picks, keeping the others in order.
+  /// Removes the elements `drop` picks, keeping the others in order; returns how many went.
   template <class Pred>
-  void erase_if(Pred drop) {
+  size_t erase_if(Pred drop) {
     size_t kept = 0;
     for (size_t i = 0; i < size_; ++i) {
       if (drop((*this)[i])) continue;
@@ -82,7 +82,9 @@ class RingQueue {
       ++kept;
     }
     for (size_t i = kept; i < size_; ++i) (*this)[i] = T{};
+    const size_t removed = size_ - kept;
     size_ = kept;
+    return removed;
   }
 
  private:
@@ -122,8 +124,9 @@ class Outbox {
   bool delta_coding() const { return delta_coding_.load(std::memory_order_relaxed); }
   /// Frames let out as key frames to a viewer that takes deltas (the rest went as deltas).
   uint64_t key_frames_sent() const;
-  /// Forgets the unsent frame of a stream that left.
-  void drop_stream(uint32_t stream_id);
+  /// Forgets the unsent frame of a stream that left (its ParticipantLeft, control, would
+  /// otherwise overtake it); returns how many were discarded (0 or 1), counted as dropped.
+  size_t drop_stream(uint32_t stream_id);
 
   /// The next message to write (control first, then frames in arrival order), or null. Marks a
   /// write as in flight from `now` until completed().

@@ -2,6 +2,7 @@
 // constraint, variance pruning, stage 2, f16 export; evaluation on held-out cameras and poses.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <functional>
 #include <span>
@@ -43,6 +44,15 @@ struct TrainOptions {
   // kAuto: on for captures with a subject skeleton (fitted poses), off for synthetic ones (exact).
   enum class Refine { kAuto, kOn, kOff };
   Refine refine_poses = Refine::kAuto;
+  // The background behind each training view: a random colour per iteration, the target
+  // recomposited over it from the capture's soft mask (target = image + (1 − α)(colour − the
+  // capture's background)), or always the capture's background. A fixed background lets Gaussians
+  // of that colour stand in for it at the silhouettes of the training views — from a camera the
+  // model never saw they are streaks across the body; a random one makes the model cover exactly
+  // what the masks cover. kAuto: random for captures with a subject skeleton (real recordings,
+  // whose few views this matters for), fixed for synthetic ones (every earlier figure stands).
+  enum class Background { kAuto, kRandom, kFixed };
+  Background background = Background::kAuto;
   double refine_from = 0.2;          // fraction of stage 1 before the poses move (the shape forms first)
   double lr_pose_rotation = 1e-2;    // radians per update of a frame
   double lr_pose_translation = 3e-3;  // metres per update of a frame
@@ -73,6 +83,11 @@ core::Result<TrainOptions> preset(const std::string& name);
 /// The local-pose mask: [G, 73], 1 where component g's W0 may be non-zero (TrainOptions::local_pose);
 /// the 10 expression columns are always 1.
 std::vector<uint8_t> local_pose_mask(const core::ModelData& model);
+
+/// An image composited over `from` through a soft mask (`alpha`, 255 = subject, one byte a pixel)
+/// recomposited over `to`: rgb += (1 − α)(to − from), in place, rgb in [0, 1], three floats a pixel.
+/// Exact where the image was composited with the same α (the importers write both).
+void recomposite(std::span<const uint8_t> alpha, const std::array<float, 3>& from, const std::array<float, 3>& to, std::vector<float>& rgb);
 
 /// The model training starts from: the template's Gaussians, components, nodes and skinning;
 /// grey colours, zero blendshapes (every Gaussian kept), small random MLPs. With a subject's
