@@ -664,28 +664,26 @@ TEST(Train, ARandomBackgroundTrainsAModelThatHoldsOnAnyBackground) {
     for (size_t ci : c->training_cameras()) {
       for (size_t f : c->training_frames()) {
         const auto& cam = c->cameras[ci];
-        auto gt = core::read_png(c->image_path(cam.id, c->frames[f].index));
-        auto mask = core::read_png(c->mask_path(cam.id, c->frames[f].index));
-        EXPECT_TRUE(gt && mask);
-        if (!gt || !mask) return j;
+        auto view = load_view(*c, ci, f);
+        EXPECT_TRUE(view) << view.message();
+        if (!view) return j;
         d.forward(p, c->frames[f].pose, cloud);
         raster.forward(cloud, cam.camera, {1, 1, 1}, white);
         raster.forward(cloud, cam.camera, {0, 0, 0}, black);
-        std::vector<float> target(gt->pixels.size());
-        std::vector<uint8_t> a(target.size() / 3);
-        for (size_t i = 0; i < target.size(); ++i) target[i] = gt->pixels[i] / 255.0f;
-        for (size_t px = 0; px < a.size(); ++px) a[px] = mask->pixels[3 * px];
-        recomposite(a, c->background, {0, 0, 0}, target);
-        for (size_t px = 0; px < a.size(); ++px) {
+        const std::vector<float>& seen = view->image.rgb;
+        for (size_t px = 0; px < view->mask.size(); ++px) {
+          const float uncovered = 1.0f - view->mask[px];
           for (size_t ch = 0; ch < 3; ++ch) {
-            const double e = std::clamp(black[3 * px + ch], 0.0f, 1.0f) - target[3 * px + ch];
+            // The view composited over black instead of the capture's background.
+            const float target = std::max(0.0f, seen[3 * px + ch] - uncovered * c->background[ch]);
+            const double e = std::clamp(black[3 * px + ch], 0.0f, 1.0f) - target;
             j.mse_black += e * e;
           }
-          if (a[px] != 0) continue;
+          if (view->mask[px] != 0) continue;
           j.outside += 1.0 - (white[3 * px] - black[3 * px]);  // 1 − the transmittance left
           ++outside;
         }
-        pixels += 3 * a.size();
+        pixels += seen.size();
       }
     }
     j.outside /= static_cast<double>(std::max<size_t>(outside, 1));
