@@ -12,7 +12,7 @@ RUN bash deploy/install-deps.sh --build-only \
 FROM debian:12-slim
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libspdlog1.10 libfmt9 libnats3.4 libpng16-16 zlib1g ca-certificates \
+      libgrpc++1.51 libprotobuf32 libspdlog1.10 libfmt9 libnats3.4 liburing2 libpng16-16 zlib1g ca-certificates \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 splatcast
 COPY --from=build /src/build/release/bin/splatcast-server /src/build/release/bin/splatcast /usr/local/bin/

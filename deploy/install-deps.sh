@@ -21,6 +21,8 @@ PACKAGES=(
   libssl-dev
   # networking: Boost.Asio/Beast (header-only), gRPC C++ with its protoc plugin
   libboost1.81-dev libgrpc++-dev protobuf-compiler-grpc
+  # the WebSocket fan-out's batched sends: one io_uring per I/O thread
+  liburing-dev
   # several server nodes: the NATS C client and the NATS server (tests start it on loopback)
   libnats-dev nats-server
   # Vulkan: headers and loader, Mesa's lavapipe (CPU Vulkan 1.3), the GLSL compiler, validation layers
@@ -33,6 +35,8 @@ PACKAGES=(
 if [ "$BUILD_ONLY" -eq 0 ]; then
   # the browser client's end-to-end tests: Debian's Chromium (WebGPU on SwiftShader), driven by playwright-core
   PACKAGES+=(chromium)
+  # a third WebSocket client implementation (websocket-client) reads the server's data frames in the tests
+  PACKAGES+=(python3-websocket)
   # Node.js (>= 18) runs the browser tests and the code generator; a machine that already has one
   # (Debian's or NodeSource's, which bundles npm) keeps it.
   command -v node >/dev/null || PACKAGES+=(nodejs)

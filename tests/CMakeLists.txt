@@ -59,6 +59,8 @@ target_link_libraries(test_easymocap PRIVATE splatcast::train)
 
 splatcast_test(test_protocol server/test_protocol.cpp)
 target_link_libraries(test_protocol PRIVATE splatcast::server)
+splatcast_test(test_ws_wire server/test_ws_wire.cpp)
+target_link_libraries(test_ws_wire PRIVATE splatcast::server)
 splatcast_test(test_pose_coding server/test_pose_coding.cpp)
 target_link_libraries(test_pose_coding PRIVATE splatcast::protocol)
 splatcast_test(test_static_files server/test_static_files.cpp)
@@ -110,8 +112,11 @@ target_link_libraries(splatcast-soak PRIVATE splatcast::net splatcast::core gRPC
 target_include_directories(splatcast-soak PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(splatcast-soak splatcast-server)
 if(SPLATCAST_SANITIZE)
+  # 10 Hz per publisher: the soak's 200 viewers are sanitized clients too, which read about 5,000
+  # frames/s on a 2-core machine; at 30 Hz (18,000 frames/s to them) they fall 2 s behind and the
+  # server rightly cuts them as slow consumers, which is not what the soak is about.
   add_test(NAME soak COMMAND splatcast-soak --server $<TARGET_FILE:splatcast-server> --work ${CMAKE_CURRENT_BINARY_DIR}/soak
-                             --seconds 60 --warmup 15)
+                             --seconds 60 --warmup 15 --rate 10)
   set_tests_properties(soak PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 

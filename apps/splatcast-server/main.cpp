@@ -93,6 +93,9 @@ usage: splatcast-server [flags]
                           control messages) goes out as one batch. Fewer sends per frame in rooms
                           where several people publish, for up to MS of latency (default 0: none;
                           at most 50)
+  --no-send-ring          write each WebSocket frame with its own sendmsg, instead of one io_uring
+                          submission per I/O thread for all the frames a fan-out wakes it to write
+                          (the default where the kernel allows io_uring)
   --max-idle-per-peer N   idle HTTP connections (no request yet, or between requests) one peer
                           address may hold; past it, its oldest idle one is closed (default 64;
                           0: no cap). Out of descriptors, the oldest idle connections of all
@@ -204,6 +207,7 @@ int run(int argc, char** argv) {
   uint16_t http_port = 8080;
   int grpc_port = 50051, send_buffer = 0;
   double coalesce_ms = 0;
+  bool no_send_ring = false;
   size_t max_idle_per_peer = 64;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool strict = false, public_metrics = false;
@@ -238,6 +242,7 @@ int run(int argc, char** argv) {
   flags.number("--roster-watchers", limits.roster_watchers, 0, 1e6);
   flags.number("--ws-send-buffer", send_buffer, 0, 64 << 20);
   flags.number("--coalesce-ms", coalesce_ms, 0, 50);
+  flags.toggle("--no-send-ring", no_send_ring);
   flags.number("--max-idle-per-peer", max_idle_per_peer, 0, 1 << 20);
   flags.number("--threads", threads, 1, 256);
   flags.text("--demo-room", demo_room);
@@ -374,6 +379,7 @@ int run(int argc, char** argv) {
   http_options.allowed_origins = origins;
   http_options.ws_send_buffer_bytes = send_buffer;
   http_options.ws_coalesce = std::chrono::microseconds(std::llround(coalesce_ms * 1000));
+  http_options.ws_send_ring = !no_send_ring;
   http_options.max_idle_per_peer = max_idle_per_peer;
   http_options.public_metrics = public_metrics;
   http_options.session_contexts.push_back(&io);

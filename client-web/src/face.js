@@ -37,6 +37,10 @@ export const FACE_RANGES = {
 export const NEUTRAL_TIME_CONSTANT_S = 8;
 export const CLOSING_TIME_CONSTANT_S = 0.5;
 export const NEUTRAL_GATE = 0.3;
+// The first faces seen are averaged into the first neutral face: one first reading that is off
+// (the first frames' crop, a tracker still settling) would otherwise read as a held expression
+// that never counts as neutral, so the neutral face would never be learnt.
+export const NEUTRAL_FIRST_FACES = 5;
 export const BLENDSHAPE_NAMES = ['jawOpen', 'eyeBlinkLeft', 'eyeBlinkRight', 'mouthSmileLeft', 'mouthSmileRight', 'browInnerUp',
   'browDownLeft', 'browDownRight'];
 
@@ -121,7 +125,7 @@ export function expressionOf(values, map = DEFAULT_EXPRESSION_MAP) {
   return e.map((v) => Math.fround(Math.max(-10, Math.min(10, v))));
 }
 
-// Per-frame face → expression. The neutral face is the first one seen, then follows the frames
+// Per-frame face → expression. The neutral face is the mean of the first faces seen, then follows the frames
 // that look neutral (all blendshapes under NEUTRAL_GATE) with an 8 s time constant, and a mouth
 // that closes further than it within half a second: a person who starts out talking reads right
 // as soon as their mouth closes; one who starts out smiling reads neutral at first and right
@@ -137,6 +141,7 @@ export class FaceSolver {
     this.filters = Object.fromEntries(BLENDSHAPE_NAMES.map((n) => [n, blendshapeFilter()]));
     this.values = Object.fromEntries(BLENDSHAPE_NAMES.map((n) => [n, 0]));
     this.neutral = null;
+    this.faces = 0;  // faces seen, up to NEUTRAL_FIRST_FACES
     this.found = false;
   }
 
@@ -146,7 +151,11 @@ export class FaceSolver {
     const m = faceMeasures(landmarks);
     this.found = m !== null;
     if (m) {
-      this.neutral ??= { ...m };
+      if (this.faces < NEUTRAL_FIRST_FACES) {  // the running mean of the first faces
+        this.faces += 1;
+        if (!this.neutral) this.neutral = { ...m };
+        else for (const key of Object.keys(m)) this.neutral[key] += (m[key] - this.neutral[key]) / this.faces;
+      }
       const raw = blendshapesOf(m, this.neutral);
       if (dt > 0) {
         const k = 1 - Math.exp(-dt / NEUTRAL_TIME_CONSTANT_S);

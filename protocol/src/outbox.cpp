@@ -17,7 +17,33 @@ SharedMessage encode(proto::ServerMessage message, std::shared_ptr<StreamCounter
     encoded->received_us = f.capture_time_us() + f.server_delay_us();
   }
   encoded->message.SerializeToString(&encoded->bytes);
+  add_ws_frame(*encoded);
   return encoded;
+}
+
+size_t ws_binary_header(uint64_t payload_bytes, uint8_t out[10]) {
+  out[0] = 0x82;  // FIN, opcode 2 (binary); no RSV bits: no extension is negotiated
+  if (payload_bytes < 126) {
+    out[1] = static_cast<uint8_t>(payload_bytes);
+    return 2;
+  }
+  if (payload_bytes <= 0xffff) {
+    out[1] = 126;
+    out[2] = static_cast<uint8_t>(payload_bytes >> 8);
+    out[3] = static_cast<uint8_t>(payload_bytes);
+    return 4;
+  }
+  out[1] = 127;
+  for (int i = 0; i < 8; ++i) out[2 + i] = static_cast<uint8_t>(payload_bytes >> (56 - 8 * i));
+  return 10;
+}
+
+void add_ws_frame(Encoded& m) {
+  uint8_t header[10];
+  const size_t n = ws_binary_header(m.bytes.size(), header);
+  m.ws_frame.reserve(n + m.bytes.size());
+  m.ws_frame.assign(reinterpret_cast<const char*>(header), n);
+  m.ws_frame += m.bytes;
 }
 
 Outbox::Push Outbox::push_control(SharedMessage message) {

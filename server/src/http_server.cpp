@@ -17,6 +17,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <list>
 
@@ -252,7 +253,13 @@ struct HttpServer::Impl {
         accept_retry(acceptor.get_executor()) {
     contexts = options.session_contexts;
     if (contexts.empty()) contexts.push_back(&io);
-    for (auto* c : contexts) groups.push_back(make_wake_group(*c));
+    for (auto* c : contexts) groups.push_back(make_wake_group(*c, options.ws_send_ring));
+    const bool rings = std::all_of(groups.begin(), groups.end(), [](const auto& g) { return has_send_ring(*g); });
+    if (options.ws_send_ring && !rings) {
+      spdlog::warn("io_uring is not available here: WebSocket frames go out with one sendmsg each");
+    } else {
+      spdlog::info("WebSocket frames go out {}", rings ? "in one io_uring submission per I/O thread and wake" : "with one sendmsg each");
+    }
   }
   void accept();
   void on_accepted(tcp::socket socket, const std::shared_ptr<WakeGroup>& group);

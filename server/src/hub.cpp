@@ -867,7 +867,7 @@ core::Result<proto::RecordingInfo> Hub::start_recording(const std::string& room_
     char stamp[32];
     std::strftime(stamp, sizeof(stamp), "%Y%m%dT%H%M%SZ", &utc);
     std::string id = fmt::format("{}-{}", room_name, stamp);
-    for (int n = 2; std::filesystem::exists(recording_config_.dir / (id + kRecordingExtension)); ++n) {
+    for (int n = 2; recording_ids_.count(id) || std::filesystem::exists(recording_config_.dir / (id + kRecordingExtension)); ++n) {
       id = fmt::format("{}-{}-{}", room_name, stamp, n);
     }
     proto::RecordingStart start;
@@ -879,6 +879,7 @@ core::Result<proto::RecordingInfo> Hub::start_recording(const std::string& room_
     auto created = RecordingWriter::create(recording_config_.dir / (id + kRecordingExtension), start, recording_config_.writer);
     if (!created) return created.error();
     writer = std::move(*created);
+    recording_ids_.insert(id);
     info.set_id(id);
     info.set_room(room_name);
     info.set_url("/v1/recordings/" + id);

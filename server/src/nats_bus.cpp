@@ -380,6 +380,7 @@ void NatsBus::watch_frames(const std::string& room, bool watch) {
         auto encoded = std::make_shared<Encoded>();
         if (encoded->message.ParseFromArray(natsMsg_GetData(msg), n) && encoded->message.has_frame()) {
           encoded->bytes.assign(natsMsg_GetData(msg), static_cast<size_t>(n));  // fanned out as received
+          add_ws_frame(*encoded);
           if (auto* sink = ctx->bus->sink_.load()) sink->on_bus_frame(ctx->room, encoded);
         } else {
           spdlog::warn("nats: a frame for room '{}' is not a frame; dropped", ctx->room);

@@ -1,6 +1,7 @@
 // The WebSocket session: Beast's handshake, reads, control frames and close; writes of what the
-// hub queued in the connection's outbox, one message or a batch (ServerMessage.batch) at a time;
-// read checks as pings; the slow-consumer close (DESIGN.md §7).
+// hub queued in the connection's outbox, one message or a batch (ServerMessage.batch) at a time,
+// framed here and gathered from the shared encoded bytes (ws_wire.h); read checks as pings; the
+// slow-consumer close (DESIGN.md §7).
 #include "ws_session.h"
 
 #include <spdlog/spdlog.h>
@@ -10,10 +11,12 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include <array>
 #include <charconv>
 #include <span>
 
 #include "splatcast/server/tcp_probe.h"
+#include "splatcast/server/ws_wire.h"
 
 namespace splatcast::server {
 
@@ -30,25 +33,24 @@ constexpr size_t kMaxBatchMessages = 64;
 constexpr size_t kMaxBatchBytes = 16 * 1024;
 
 
-class WsSession final : public Connection {
+class WsSession final : public Connection, private WireOwner {
  public:
   WsSession(tcp::socket&& socket, Hub& hub, const WsSessionOptions& options, std::shared_ptr<WakeGroup> group,
             std::optional<TokenClaims> claims, std::string peer)
       : Connection("websocket", std::move(peer), std::move(claims), hub.limits()),
         hub_(hub),
         options_(options),
-        ws_(std::move(socket)) {
+        ws_(std::move(socket), static_cast<WireOwner&>(*this)) {
     set_wake_group(std::move(group));
   }
 
   void run(http::request<http::string_body> request) {
-    auto& socket = beast::get_lowest_layer(ws_).socket();
+    auto& socket = beast::get_lowest_layer(ws_);
     boost::system::error_code ec;
     socket.set_option(tcp::no_delay(true), ec);  // small frames must not wait for Nagle
     if (options_.send_buffer_bytes > 0) {
       socket.set_option(asio::socket_base::send_buffer_size(options_.send_buffer_bytes), ec);
     }
-    beast::get_lowest_layer(ws_).expires_never();
     websocket::stream_base::timeout timeout{};
     timeout.handshake_timeout = std::chrono::seconds(10);
     timeout.idle_timeout = options_.idle_timeout;
@@ -78,6 +80,8 @@ class WsSession final : public Connection {
     ws_.async_accept(request, [self = self()](beast::error_code error) { self->on_accept(error); });
   }
 
+  void use_uring(UringSender* sender) { ws_.next_layer().use_uring(sender); }
+
   // Control messages and closes; frames come through wake_here().
   void wake() override {
     asio::post(ws_.get_executor(), [self = self()] { self->pump(); });
@@ -89,8 +93,8 @@ class WsSession final : public Connection {
   void abort() override {
     asio::post(ws_.get_executor(), [self = self()] {
       boost::system::error_code ec;
-      beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
-      beast::get_lowest_layer(self->ws_).socket().close(ec);
+      beast::get_lowest_layer(self->ws_).shutdown(tcp::socket::shutdown_both, ec);
+      beast::get_lowest_layer(self->ws_).close(ec);
     });
   }
 
@@ -156,65 +160,128 @@ class WsSession final : public Connection {
     read();
   }
 
+  // Writes what is due, as long as the socket takes it inline; returns when the outbox is empty,
+  // a write waits for the socket (on_wire_written resumes), or the session ends.
   void pump() {
-    if (writing_ || closing_ || finished_ || !opened_) return;
-    if (coalescing_) {
-      // A Disconnect does not wait for the window: ending the wait pumps now.
-      if (outbox().final_queued()) coalesce_timer_.cancel();
-      return;
-    }
-    if (options_.coalesce.count() > 0 && accepts_batches() && !outbox().empty() && !outbox().final_queued()) {
-      // Inside the window since the last write began: wait for its end, then send all that is due.
-      const auto now = Clock::now(), ready = last_write_ + options_.coalesce;
-      if (now < ready) {
-        coalescing_ = true;
-        coalesce_timer_.expires_at(ready);
-        coalesce_timer_.async_wait([self = self()](beast::error_code) {
-          self->coalescing_ = false;
-          self->pump();
-        });
+    while (true) {
+      if (writing_ || closing_ || finished_ || !opened_) return;
+      if (coalescing_) {
+        // A Disconnect does not wait for the window: ending the wait pumps now.
+        if (outbox().final_queued()) coalesce_timer_.cancel();
         return;
       }
+      if (options_.coalesce.count() > 0 && accepts_batches() && !outbox().empty() && !outbox().final_queued()) {
+        // Inside the window since the last write began: wait for its end, then send all that is due.
+        const auto now = Clock::now(), ready = last_write_ + options_.coalesce;
+        if (now < ready) {
+          coalescing_ = true;
+          coalesce_timer_.expires_at(ready);
+          coalesce_timer_.async_wait([self = self()](beast::error_code) {
+            self->coalescing_ = false;
+            self->pump();
+          });
+          return;
+        }
+      }
+      if (accepts_batches()) {
+        outbox().pop_batch(Clock::now(), kMaxBatchMessages, kMaxBatchBytes, batch_);
+      } else {
+        batch_.clear();
+        if (auto m = outbox().pop(Clock::now())) batch_.push_back(std::move(m));
+      }
+      if (batch_.empty()) return;
+      last_write_ = Clock::now();
+      read_probe().on_write(last_write_);
+      frame_pieces();
+      boost::system::error_code ec;
+      switch (ws_.next_layer().write(pieces_, ec)) {
+        case Wire::Sent::kDone:
+          if (!written_ok({})) return;
+          break;
+        case Wire::Sent::kWaiting:
+          writing_ = true;
+          return;
+        case Wire::Sent::kFailed:
+          written_ok(ec);
+          return;
+      }
     }
-    if (accepts_batches()) {
-      outbox().pop_batch(Clock::now(), kMaxBatchMessages, kMaxBatchBytes, batch_);
-    } else {
-      batch_.clear();
-      if (auto m = outbox().pop(Clock::now())) batch_.push_back(std::move(m));
-    }
-    if (batch_.empty()) return;
-    writing_ = true;
-    last_write_ = Clock::now();
-    read_probe().on_write(last_write_);
-    auto done = [self = self()](beast::error_code ec, size_t) { self->on_write(ec); };
-    if (batch_.size() == 1) {
-      ws_.async_write(asio::buffer(batch_.front()->bytes), std::move(done));
+  }
+
+  // The WebSocket frame of batch_: one message as its encoded bytes, or several as one
+  // ServerMessage{batch (9): ServerBatch{messages (1): each}} — every message's encoded bytes as
+  // they are, behind its tag and length: no re-encoding, no copy, one WebSocket message. The
+  // headers go to prefix_ (room for a full batch: 10 + 11 + 64 × 11 bytes); the pieces point into
+  // it and into the shared messages, which batch_ holds until the write is done.
+  void frame_pieces() {
+    pieces_.clear();
+    size_t used = 0;
+    auto piece = [&](const void* data, size_t size) { pieces_.push_back(iovec{const_cast<void*>(data), size}); };
+    if (batch_.size() == 1 && !batch_.front()->ws_frame.empty()) {  // framed once by the hub for every viewer
+      const std::string& frame = batch_.front()->ws_frame;
+      piece(frame.data(), frame.size());
       return;
     }
-    // ServerMessage{batch (9): ServerBatch{messages (1): each}}: every message's encoded bytes as
-    // they are, behind its tag and length — no re-encoding, one WebSocket message, one write.
+    if (batch_.size() == 1) {
+      const std::string& bytes = batch_.front()->bytes;
+      used = ws_binary_header(bytes.size(), prefix_.data());
+      piece(prefix_.data(), used);
+      piece(bytes.data(), bytes.size());
+      return;
+    }
     size_t inner = 0;
     for (const auto& m : batch_) inner += 1 + varint_size(m->bytes.size()) + m->bytes.size();
-    envelope_.clear();
-    envelope_ += static_cast<char>(0x4a);
-    append_varint(inner, envelope_);
+    uint8_t envelope[11];
+    size_t envelope_size = 0;
+    envelope[envelope_size++] = 0x4a;
+    envelope_size += put_varint(inner, envelope + envelope_size);
+    used = ws_binary_header(envelope_size + inner, prefix_.data());
+    std::copy(envelope, envelope + envelope_size, prefix_.data() + used);
+    used += envelope_size;
+    size_t start = 0;  // where the current run of prefix bytes began
     for (const auto& m : batch_) {
-      envelope_ += static_cast<char>(0x0a);
-      append_varint(m->bytes.size(), envelope_);
-      envelope_ += m->bytes;
+      prefix_[used++] = 0x0a;
+      used += put_varint(m->bytes.size(), prefix_.data() + used);
+      piece(prefix_.data() + start, used - start);
+      piece(m->bytes.data(), m->bytes.size());
+      start = used;
     }
     hub_.metrics().batched_writes.fetch_add(1, std::memory_order_relaxed);
     hub_.metrics().batched_messages.fetch_add(batch_.size(), std::memory_order_relaxed);
-    ws_.async_write(asio::buffer(envelope_), std::move(done));
   }
 
-  void on_write(beast::error_code ec) {
+  static size_t put_varint(uint64_t value, uint8_t* out) {
+    size_t n = 0;
+    while (value >= 0x80) {
+      out[n++] = static_cast<uint8_t>(value | 0x80);
+      value >>= 7;
+    }
+    out[n++] = static_cast<uint8_t>(value);
+    return n;
+  }
+
+  // A write that waited for the socket is done.
+  void on_wire_written(boost::system::error_code ec) override {
     writing_ = false;
+    if (written_ok(ec)) pump();
+  }
+
+  std::shared_ptr<void> wire_keepalive() override { return shared_from_this(); }
+
+  // Accounts for the write of batch_; false when the session writes no more (an error, or the
+  // Disconnect went out).
+  bool written_ok(boost::system::error_code ec) {
     if (ec) {
       outbox().completed();
       batch_.clear();
+      if (ec == websocket::error::closed) {
+        // Beast sent a close frame (a protocol error by the peer, or its close answered): nothing
+        // may follow it, and the read loop, which Beast ends, says why the session ended.
+        closing_ = true;
+        return false;
+      }
       finish(ec.message());
-      return;
+      return false;
     }
     for (const auto& m : batch_) written(*m, hub_.metrics());
     probe_unread();
@@ -229,22 +296,22 @@ class WsSession final : public Connection {
         // dropped for a moment (closing with unread input would reset the connection and lose
         // the Disconnect), then the socket closes.
         boost::system::error_code ignored;
-        beast::get_lowest_layer(ws_).socket().shutdown(tcp::socket::shutdown_send, ignored);
+        beast::get_lowest_layer(ws_).shutdown(tcp::socket::shutdown_send, ignored);
         linger_.expires_after(std::chrono::seconds(2));
         linger_.async_wait([self = self()](beast::error_code) {
           boost::system::error_code e;
-          beast::get_lowest_layer(self->ws_).socket().close(e);
+          beast::get_lowest_layer(self->ws_).close(e);
         });
-        return;
+        return false;
       }
       const auto code = d.reason() == proto::DISCONNECT_SHUTTING_DOWN ? websocket::close_code::going_away
                                                                        : websocket::close_code::try_again_later;
       close_reason_ = websocket::close_reason(code, d.message().substr(0, 120));
       close_wanted_ = true;
       if (!ping_in_flight_) start_close();  // else once the ping is out: one control op at a time
-      return;
+      return false;
     }
-    pump();
+    return true;
   }
 
   // The close handshake, given a second: a peer that does not read never answers it.
@@ -255,7 +322,7 @@ class WsSession final : public Connection {
     linger_.async_wait([self = self()](beast::error_code ec) {
       if (ec || self->finished_) return;
       boost::system::error_code e;
-      beast::get_lowest_layer(self->ws_).socket().close(e);
+      beast::get_lowest_layer(self->ws_).close(e);
     });
   }
 
@@ -265,7 +332,7 @@ class WsSession final : public Connection {
     const auto now = Clock::now();
     if (now - last_probe_ < std::chrono::milliseconds(250)) return;
     last_probe_ = now;
-    const auto tcp = tcp_send_state(beast::get_lowest_layer(ws_).socket().native_handle());
+    const auto tcp = tcp_send_state(beast::get_lowest_layer(ws_).native_handle());
     if (!tcp) return;
     max_window_ = std::max(max_window_, tcp->peer_window);
     const uint64_t unread = (max_window_ - tcp->peer_window) + tcp->not_sent + tcp->unacked;
@@ -284,10 +351,11 @@ class WsSession final : public Connection {
 
   Hub& hub_;
   const WsSessionOptions options_;
-  websocket::stream<beast::tcp_stream> ws_;
+  websocket::stream<Wire> ws_;
   beast::flat_buffer buffer_;
   std::vector<SharedMessage> batch_;  // the write in flight: one message, or a batch of them
-  std::string envelope_;              // a batch's bytes
+  std::vector<iovec> pieces_;         // its frame: headers and the shared messages' bytes
+  std::array<uint8_t, 10 + 11 + kMaxBatchMessages * 11> prefix_{};  // the headers
   bool opened_ = false, writing_ = false, closing_ = false, finished_ = false;
   bool ping_in_flight_ = false, close_wanted_ = false;  // a read check's ping; a close waiting for it
   websocket::close_reason close_reason_;
@@ -305,24 +373,42 @@ namespace {
 
 class ContextWakeGroup final : public WakeGroup {
  public:
-  explicit ContextWakeGroup(asio::io_context& context) : context_(context) {}
+  ContextWakeGroup(asio::io_context& context, bool send_ring) : context_(context) {
+    if (send_ring) sender_ = UringSender::create();
+  }
+  UringSender* sender() const { return sender_.get(); }
 
  protected:
   void schedule() override {
-    asio::post(context_, [self = shared_from_this()] { self->run(); });
+    asio::post(context_, [self = std::static_pointer_cast<ContextWakeGroup>(shared_from_this())] {
+      if (self->sender_) self->sender_->begin_run();
+      self->run();
+      if (self->sender_) self->sender_->end_run();
+    });
   }
 
  private:
   asio::io_context& context_;
+  std::unique_ptr<UringSender> sender_;
 };
 
 }  // namespace
 
-std::shared_ptr<WakeGroup> make_wake_group(asio::io_context& context) { return std::make_shared<ContextWakeGroup>(context); }
+std::shared_ptr<WakeGroup> make_wake_group(asio::io_context& context, bool send_ring) {
+  return std::make_shared<ContextWakeGroup>(context, send_ring);
+}
+
+bool has_send_ring(const WakeGroup& group) {
+  const auto* g = dynamic_cast<const ContextWakeGroup*>(&group);
+  return g && g->sender();
+}
 
 void start_ws_session(tcp::socket&& socket, Hub& hub, const WsSessionOptions& options, std::shared_ptr<WakeGroup> group,
                       std::optional<TokenClaims> claims, std::string peer, http::request<http::string_body> request) {
+  UringSender* sender = nullptr;
+  if (auto* g = dynamic_cast<ContextWakeGroup*>(group.get())) sender = g->sender();
   auto session = std::make_shared<WsSession>(std::move(socket), hub, options, std::move(group), std::move(claims), std::move(peer));
+  session->use_uring(sender);
   session->run(std::move(request));
 }
 

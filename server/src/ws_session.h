@@ -28,7 +28,10 @@ struct WsSessionOptions {
 };
 
 /// The wake group of the connections on `context`, which one thread runs: a run is posted to it.
-std::shared_ptr<WakeGroup> make_wake_group(boost::asio::io_context& context);
+/// `send_ring`: the writes of a run go out in one io_uring submission (when the kernel gives one).
+std::shared_ptr<WakeGroup> make_wake_group(boost::asio::io_context& context, bool send_ring);
+/// Whether that group's writes go through a ring.
+bool has_send_ring(const WakeGroup& group);
 
 /// Completes the WebSocket handshake of `request` on `socket` and runs the session until it ends;
 /// the session keeps itself alive. `socket` is on a context that one thread runs, whose wake group

@@ -775,12 +775,19 @@ TEST(Batches, DueMessagesCoalesceInOrderForClientsThatAcceptThem) {
   auto server = ServerProcess::start("batches", {"--ws-send-buffer", "4096", "--rate", "5000", "--slow-timeout-ms", "60000"});
   ASSERT_TRUE(server && server->http_port) << server->log();
   backed_up_viewer(*server, true);
+  // (through the ring, the default, where the kernel gives one)
+  EXPECT_TRUE(server->log_contains("WebSocket frames go out in one io_uring submission per I/O thread") ||
+              server->log_contains("io_uring is not available here"));
   const double batched = metric(server->http_port, "splatcast_batched_writes_total");
   EXPECT_GT(batched, 0) << "the viewer that accepts batches got some";
   EXPECT_GE(metric(server->http_port, "splatcast_batched_messages_total"), 2 * batched);
 
-  auto plain = ServerProcess::start("batches-plain", {"--ws-send-buffer", "4096", "--rate", "5000", "--slow-timeout-ms", "60000"});
+  // This one also writes each frame with its own sendmsg (--no-send-ring), the path a kernel
+  // without io_uring takes: the backed-up viewer's frames still arrive, complete and in order.
+  auto plain = ServerProcess::start("batches-plain", {"--ws-send-buffer", "4096", "--rate", "5000", "--slow-timeout-ms", "60000",
+                                                      "--no-send-ring"});
   ASSERT_TRUE(plain && plain->http_port) << plain->log();
+  EXPECT_TRUE(plain->log_contains("WebSocket frames go out with one sendmsg each"));
   backed_up_viewer(*plain, false);
   EXPECT_EQ(metric(plain->http_port, "splatcast_batched_writes_total"), 0.0) << "a client that did not ask got a batch";
 }
@@ -830,6 +837,106 @@ TEST(Batches, ACoalescingWindowSendsSeveralStreamsInOneWrite) {
   EXPECT_LE(writes, seconds / 0.030 + 5) << frames << " frames in " << seconds << " s";
   EXPECT_GE(frames, 3 * seconds / 0.030 * 0.5) << "each write carries the streams' newest frames";
   EXPECT_GT(in_batches, 0.6 * frames);
+}
+
+// A third WebSocket implementation reads the data frames the server frames itself (ws_wire.h):
+// Python's websocket-client (Debian's python3-websocket), which checks every header it parses. It
+// joins taking batches and stops reading for a second while three publishers send, so that writes
+// wait for its socket and become batches; each message it got is decoded here: the Welcome first,
+// then every stream's frames in order to the last, the poses as sent.
+TEST(ThirdPartyClients, PythonsWebsocketClientReadsEveryFrameTheServerWrites) {
+  ASSERT_EQ(std::system("/usr/bin/python3 -c 'import websocket' 2>/dev/null"), 0)
+      << "python3-websocket is missing (deploy/install-deps.sh installs it)";
+  auto server = ServerProcess::start("pyclient", {"--ws-send-buffer", "4096", "--rate", "5000", "--slow-timeout-ms", "60000"});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  const auto dir = test::temp_dir("pyclient");
+  const auto script = dir / "read.py";
+  {
+    std::ofstream f(script);
+    f << R"(import socket, sys, time, websocket
+url, join, pause = sys.argv[1], bytes.fromhex(sys.argv[2]), float(sys.argv[3])
+ws = websocket.create_connection(url, timeout=20, suppress_origin=True,
+                                 sockopt=((socket.SOL_SOCKET, socket.SO_RCVBUF, 4096),))
+ws.send_binary(join)
+print("joined", flush=True)
+time.sleep(pause)
+ws.settimeout(3)
+while True:
+    try:
+        opcode, data = ws.recv_data()
+    except websocket.WebSocketTimeoutException:
+        break
+    if opcode != websocket.ABNF.OPCODE_BINARY:
+        sys.exit("opcode %d" % opcode)
+    print(data.hex(), flush=True)
+ws.close()
+)";
+  }
+  proto::ClientMessage j;
+  j.mutable_join()->set_room("py");
+  j.mutable_join()->set_accept_batches(true);
+  std::string join_hex;
+  for (unsigned char ch : j.SerializeAsString()) join_hex += fmt::format("{:02x}", ch);
+  const std::string command = fmt::format("/usr/bin/python3 {} ws://127.0.0.1:{}/v1/session {} 1.0", script.string(),
+                                          server->http_port, join_hex);
+  FILE* python = popen(command.c_str(), "r");
+  ASSERT_TRUE(python);
+  std::vector<std::string> lines;
+  char buffer[1 << 16];
+  std::string line;
+  auto read_line = [&]() -> bool {
+    line.clear();
+    while (fgets(buffer, sizeof buffer, python)) {
+      line += buffer;
+      if (!line.empty() && line.back() == '\n') {
+        line.pop_back();
+        return true;
+      }
+    }
+    return !line.empty();
+  };
+  ASSERT_TRUE(read_line() && line == "joined") << line;
+  std::vector<std::unique_ptr<net::SessionClient>> pubs;
+  raw_publishers(*server, "py", 3, pubs);
+  ASSERT_EQ(pubs.size(), 3u);
+  constexpr uint64_t kFrames = 200;
+  for (uint64_t s = 1; s <= kFrames; ++s) {
+    for (auto& p : pubs) ASSERT_TRUE(send_frame(*p, s));
+    std::this_thread::sleep_for(1ms);
+  }
+  while (read_line()) lines.push_back(line);
+  ASSERT_EQ(pclose(python), 0) << "the Python client failed; its last line: " << (lines.empty() ? "" : lines.back());
+
+  std::vector<proto::ServerMessage> messages;
+  size_t batches = 0, long_headers = 0;
+  for (const auto& l : lines) {
+    std::string bytes;
+    for (size_t i = 0; i + 1 < l.size(); i += 2) bytes += static_cast<char>(std::stoi(l.substr(i, 2), nullptr, 16));
+    if (bytes.size() >= 126) ++long_headers;
+    proto::ServerMessage m;
+    ASSERT_TRUE(m.ParseFromString(bytes)) << "a message the Python client read does not decode";
+    if (m.has_batch()) {
+      ++batches;
+      for (const auto& inner : m.batch().messages()) messages.push_back(inner);
+    } else {
+      messages.push_back(m);
+    }
+  }
+  ASSERT_FALSE(messages.empty());
+  EXPECT_TRUE(messages.front().has_welcome());
+  std::map<uint32_t, std::vector<uint64_t>> by_stream;
+  for (const auto& m : messages) {
+    if (!m.has_frame()) continue;
+    by_stream[m.frame().stream_id()].push_back(m.frame().sequence());
+    EXPECT_EQ(m.frame().pose(), make_frame(m.frame().sequence()).pose()) << "stream " << m.frame().stream_id();
+  }
+  EXPECT_TRUE(newest_arrived(by_stream, 3, kFrames)) << lines.size() << " messages read";
+  for (const auto& [stream, seqs] : by_stream) {
+    for (size_t i = 1; i < seqs.size(); ++i) EXPECT_GT(seqs[i], seqs[i - 1]) << "stream " << stream;
+  }
+  EXPECT_GT(batches, 0u) << "writes that waited for the socket went out as batches";
+  EXPECT_GT(long_headers, 0u) << "messages of 126 bytes or more (a 16-bit length) were read";
+  std::filesystem::remove_all(dir);
 }
 
 TEST(DemoRoom, SeveralAvatarsPlaySideBySideAndBadNamesAreRefused) {

@@ -96,7 +96,19 @@ test('a camera page tracks the person in its camera and a viewer in the room rec
   // The face, read on a crop around the head Pose found (a 40-pixel face in this picture): found,
   // and the still, neutral face reads neutral (the neutral face is learnt from it).
   assert.ok(tracker.face?.found, `the face tracker found no face: ${JSON.stringify(tracker.face)}`);
-  assert.ok(remote.lastPose.slice(69).every((v) => Math.abs(v) < 0.5), `a neutral face published ${remote.lastPose.slice(69)}`);
+  // The page learns the neutral face from the first faces it reads, so on a loaded machine a slow
+  // first frame can leave a blendshape up for a while: the published face must read neutral within
+  // 20 s of the still person (once seen 0.82 on one blendshape right after the first frames).
+  const neutral = (pose) => pose.slice(69).every((v) => Math.abs(v) < 0.5);
+  if (!neutral(remote.lastPose)) {
+    await viewer.waitForFunction(() => {
+      const p = window.splatcast.participants().find((q) => q.identity === 'me-pub');
+      return p && p.lastPose && Array.from(p.lastPose).slice(69).every((v) => Math.abs(v) < 0.5);
+    }, null, { timeout: 20000, polling: 200 }).catch(() => {});
+  }
+  const settled = (await viewer.evaluate(() => window.splatcast.participants())).find((p) => p.identity === 'me-pub');
+  const ownFace = (await camPage.evaluate(() => window.splatcast.stats())).tracker?.face?.values;
+  assert.ok(neutral(settled.lastPose), `a neutral face published ${settled.lastPose.slice(69)} (the camera page's own blendshapes: ${JSON.stringify(ownFace)})`);
   await camPage.screenshot({ path: path.join(work, 'camera-page.png'), timeout: 120000 });  // the page is busy tracking on SwiftShader
   const errors = compare(remote.lastPose, truth);
   const headings = errors.headings;

@@ -27,10 +27,21 @@ struct StreamCounters {
 struct Encoded {
   proto::ServerMessage message;
   std::string bytes;
+  // The same bytes as one server-to-client WebSocket message (a binary frame's header, then
+  // `bytes`; never masked, so the same for every viewer): written as they are, one buffer per
+  // viewer. Empty where the message was built by hand: the session frames it itself.
+  std::string ws_frame;
   std::shared_ptr<StreamCounters> counters;  // frames of a local publisher; null otherwise
   int64_t received_us = 0;  // frames: when the server received it (capture + server delay), µs
 };
 using SharedMessage = std::shared_ptr<const Encoded>;
+
+/// The header of one unfragmented, unmasked binary WebSocket message of `payload_bytes` (RFC 6455
+/// §5.2: FIN and opcode 2, then a 7-bit length, or 126 and 16 bits, or 127 and 64 bits, network
+/// order). Writes 2, 4 or 10 bytes to `out` and returns how many.
+size_t ws_binary_header(uint64_t payload_bytes, uint8_t out[10]);
+/// Fills `m.ws_frame` from `m.bytes`.
+void add_ws_frame(Encoded& m);
 
 /// `received_us`: a frame's receive time when its PoseFrame does not carry its capture time (a
 /// delta's, pose_coding.h); by default capture + server delay.

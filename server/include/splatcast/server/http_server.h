@@ -39,6 +39,9 @@ struct HttpOptions {
   // A WebSocket connection that takes batches writes at most once per this window; what falls due
   // meanwhile goes out together, as one batch (WsSessionOptions::coalesce). 0: no wait.
   std::chrono::microseconds ws_coalesce{0};
+  // The data frames a wake run writes go to the kernel in one io_uring submission per I/O thread
+  // (ws_wire.h); off, or where the kernel refuses a ring: one sendmsg each.
+  bool ws_send_ring = true;
   std::chrono::seconds idle_timeout{30};   // WebSocket keep-alive pings after this much silence
   bool public_metrics = false;  // with a secret: /metrics for every peer, not loopback only
   // Idle HTTP connections (waiting for a request) one peer address may hold; past it, its

@@ -341,6 +341,9 @@ class Hub final : public BusSink {
   mutable std::mutex recordings_mu_;
   RecordingConfig recording_config_;
   std::map<std::string, ActiveRecording> recordings_;  // by room
+  // Every recording id this process gave out: a new one never repeats one, even when the file of
+  // the earlier one (started in the same second) has been deleted since.
+  std::set<std::string> recording_ids_;
   struct SummaryCache {
     uint64_t size = 0;
     std::filesystem::file_time_type mtime;
