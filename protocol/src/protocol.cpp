@@ -32,9 +32,16 @@ size_t varint_size(uint64_t value) {
   return n;
 }
 
+size_t put_varint(uint64_t value, uint8_t* out) {
+  size_t n = 0;
+  for (; value >= 0x80; value >>= 7) out[n++] = static_cast<uint8_t>((value & 0x7f) | 0x80);
+  out[n++] = static_cast<uint8_t>(value);
+  return n;
+}
+
 void append_varint(uint64_t value, std::string& out) {
-  for (; value >= 0x80; value >>= 7) out.push_back(static_cast<char>((value & 0x7f) | 0x80));
-  out.push_back(static_cast<char>(value));
+  uint8_t bytes[10];
+  out.append(reinterpret_cast<const char*>(bytes), put_varint(value, bytes));
 }
 
 int64_t unix_time_us() {

@@ -250,16 +250,6 @@ class WsSession final : public Connection, private WireOwner {
     hub_.metrics().batched_messages.fetch_add(batch_.size(), std::memory_order_relaxed);
   }
 
-  static size_t put_varint(uint64_t value, uint8_t* out) {
-    size_t n = 0;
-    while (value >= 0x80) {
-      out[n++] = static_cast<uint8_t>(value | 0x80);
-      value >>= 7;
-    }
-    out[n++] = static_cast<uint8_t>(value);
-    return n;
-  }
-
   // A write that waited for the socket is done.
   void on_wire_written(boost::system::error_code ec) override {
     writing_ = false;

@@ -81,14 +81,19 @@ Wire::Sent Wire::write(std::span<const iovec> pieces, error_code& ec) {
     data_pending_ = true;
     return Sent::kWaiting;
   }
-  if (uring_ && uring_->in_run()) {
-    // Beast's bytes move aside (its new ones go to control_ meanwhile), the pieces stay where they
-    // are (the owner holds them until written), and the sendmsg waits for the run's submission.
-    iov_.clear();
+  // Beast's queued bytes first, then the frames, in one send; the list is a member, grown once.
+  // With the ring, Beast's bytes move aside (its new ones go to control_ meanwhile), the pieces stay
+  // where they are (the owner holds them until written), and the send waits for the run's end.
+  const bool ring = uring_ && uring_->in_run();
+  if (ring) {
     uring_control_.swap(control_);
     control_.clear();
-    if (!uring_control_.empty()) iov_.push_back(iovec{uring_control_.data(), uring_control_.size()});
-    iov_.insert(iov_.end(), pieces.begin(), pieces.end());
+  }
+  const std::string& lead = ring ? uring_control_ : control_;
+  iov_.clear();
+  if (!lead.empty()) iov_.push_back(iovec{const_cast<char*>(lead.data()), lead.size()});
+  iov_.insert(iov_.end(), pieces.begin(), pieces.end());
+  if (ring) {
     uring_message_ = msghdr{};
     uring_message_.msg_iov = iov_.data();
     uring_message_.msg_iovlen = std::min<size_t>(iov_.size(), IOV_MAX);
@@ -98,10 +103,6 @@ Wire::Sent Wire::write(std::span<const iovec> pieces, error_code& ec) {
     uring_->queue(this, socket_.native_handle(), &uring_message_);
     return Sent::kWaiting;
   }
-  // Beast's queued bytes first, then the frames, in one sendmsg; the list is a member, grown once.
-  iov_.clear();
-  if (!control_.empty()) iov_.push_back(iovec{control_.data(), control_.size()});
-  iov_.insert(iov_.end(), pieces.begin(), pieces.end());
   const iovec* all = iov_.data();
   const size_t count = iov_.size();
   const ssize_t n = send_gathered(socket_.native_handle(), all, count);

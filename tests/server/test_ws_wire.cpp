@@ -86,11 +86,8 @@ class Session final : public WireOwner, public std::enable_shared_from_this<Sess
 };
 
 void gathered_frames_reach_beasts_client(bool ring) {
-  std::unique_ptr<UringSender> sender;
-  if (ring) {
-    sender = UringSender::create(64);
-    if (!sender) GTEST_SKIP() << "the kernel refuses an io_uring";
-  }
+  const auto sender = ring ? UringSender::create(64) : nullptr;
+  if (ring && !sender) GTEST_SKIP() << "the kernel refuses an io_uring";
   asio::io_context io;
   tcp::acceptor acceptor(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
   const auto port = acceptor.local_endpoint().port();
@@ -195,11 +192,8 @@ TEST(WsWire, BeastsClientReadsFramesSentThroughTheRing) { gathered_frames_reach_
 // where the hub encoded them, one sendmsg — no allocation and no copy, with the ring or without.
 void writes_allocate_nothing(bool ring) {
   if (!SPLATCAST_COUNTS_ALLOCATIONS) GTEST_SKIP() << "the sanitizer build has its own operator new";
-  std::unique_ptr<UringSender> sender;
-  if (ring) {
-    sender = UringSender::create(64);
-    if (!sender) GTEST_SKIP() << "the kernel refuses an io_uring";
-  }
+  const auto sender = ring ? UringSender::create(64) : nullptr;
+  if (ring && !sender) GTEST_SKIP() << "the kernel refuses an io_uring";
   asio::io_context io;
   tcp::acceptor acceptor(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
   const auto port = acceptor.local_endpoint().port();

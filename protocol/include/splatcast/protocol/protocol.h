@@ -32,6 +32,8 @@ struct Refusal {
 /// coding): the bytes of `value`, and appending them to `out`.
 size_t varint_size(uint64_t value);
 void append_varint(uint64_t value, std::string& out);
+/// Writes `value` as a protobuf varint to `out` (room for 10 bytes); returns how many bytes.
+size_t put_varint(uint64_t value, uint8_t* out);
 
 /// Microseconds since the Unix epoch (system clock): capture and receive times on the wire.
 int64_t unix_time_us();

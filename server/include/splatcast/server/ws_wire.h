@@ -108,8 +108,6 @@ class Wire {
 
   /// A data write is waiting for the socket.
   bool writing() const { return data_pending_; }
-  /// Beast's bytes and ours still to go, in this process.
-  size_t unsent_bytes() const { return control_.size() + (pending_.size() - pending_offset_); }
 
   /// Runs `then` once every byte queued so far has gone to the socket (or the socket failed); at
   /// once when nothing is queued.
@@ -121,11 +119,11 @@ class Wire {
   /// The ring's answer to this wire's sendmsg: bytes taken, or −errno.
   void on_uring_sent(int result);
 
-  /// Sends a write's bytes with one non-blocking sendmsg (MSG_NOSIGNAL): bytes taken, or -1 with
-  /// errno set (EAGAIN: none taken). Exposed for the tests.
+ private:
+  /// Sends a write's bytes with one non-blocking send or sendmsg (MSG_NOSIGNAL): bytes taken, or
+  /// -1 with errno set (EAGAIN: none taken).
   static ssize_t send_gathered(int fd, const iovec* pieces, size_t count);
 
- private:
   bool reserve_control(size_t bytes, error_code& ec);
   void append_control(const char* data, size_t size);
   void flush_control();
