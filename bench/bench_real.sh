@@ -12,7 +12,8 @@
 #
 #   bench/bench_real.sh [CAPTURE]    (make bench-real)
 #   env: PRESET (default small), ROWS (default "method rigid global16"; also method-fitted, method-fixed-bg), OUT (default build/real),
-#   ITER1/ITER2 (override the preset's schedule for every row)
+#   ITER1/ITER2 (override the preset's schedule for every row), TRAIN_FLAGS (more train flags for
+#   every row, e.g. TRAIN_FLAGS="--lambda-corrective 3")
 # Without CAPTURE/capture.json it runs scripts/real-avatar.sh's import, track and fit first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,6 +26,8 @@ OUT=${OUT:-build/real}
 schedule=()
 [ -n "${ITER1:-}" ] && schedule+=(--iterations "$ITER1")
 [ -n "${ITER2:-}" ] && schedule+=(--stage2 "$ITER2")
+# shellcheck disable=SC2206
+[ -n "${TRAIN_FLAGS:-}" ] && schedule+=($TRAIN_FLAGS)
 if [ ! -f "$CAPTURE/capture.json" ]; then
   echo "bench_real: no capture at $CAPTURE; running the pipeline (import, track, fit) first" >&2
   REAL_DIR=$(dirname "$CAPTURE") REAL_STEPS="import track fit" bash scripts/real-avatar.sh >&2

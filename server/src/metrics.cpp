@@ -42,6 +42,9 @@ std::string Metrics::render(int64_t rooms, int64_t participants) const {
          frames_refused.load());
   metric("splatcast_control_frames_total", "counter", "WebSocket control frames (pings) received.", control_frames_in.load());
   metric("splatcast_slow_disconnects_total", "counter", "Subscribers disconnected for not reading.", slow_disconnects.load());
+  metric("splatcast_slow_reader_holds_total", "counter",
+         "Times a WebSocket subscriber's writes were held until it read down its backlog (its frames thinned by latest-wins).",
+         slow_reader_holds.load());
   metric("splatcast_policy_disconnects_total", "counter", "Connections closed for a protocol abuse (a ping flood).",
          policy_disconnects.load());
   metric("splatcast_idle_disconnects_total", "counter", "Connections closed for no sign of life within the idle timeout.",

@@ -30,6 +30,9 @@ namespace {
 
 // A batch (ServerMessage.batch) carries at most this much: what is due at one wake, bounded.
 constexpr size_t kMaxBatchMessages = 64;
+// A read check unanswered this long holds the session's writes until it is answered (pump): a
+// peer reading on a link with a round trip under it never waits.
+constexpr auto kHoldAfter = std::chrono::milliseconds(250);
 constexpr size_t kMaxBatchBytes = 16 * 1024;
 
 
@@ -72,8 +75,13 @@ class WsSession final : public Connection, private WireOwner {
       } else if (kind == websocket::frame_type::pong && payload.substr(0, 3) == "sc:") {
         uint64_t sequence = 0;
         const auto digits = payload.substr(3);
-        if (std::from_chars(digits.data(), digits.data() + digits.size(), sequence).ec == std::errc()) {
-          read_probe().answered(sequence);
+        if (std::from_chars(digits.data(), digits.data() + digits.size(), sequence).ec == std::errc() &&
+            read_probe().answered(sequence)) {
+          check_out_ = false;
+          if (holding_) {  // caught up: the newest frames go out (from the read's handler, not inside it)
+            holding_ = false;
+            asio::post(ws_.get_executor(), [self = self()] { self->pump(); });
+          }
         }
       }
     });
@@ -107,6 +115,8 @@ class WsSession final : public Connection, private WireOwner {
         return;
       }
       self->ping_in_flight_ = true;
+      self->check_out_ = true;
+      self->check_sent_ = Clock::now();
       self->ws_.async_ping(websocket::ping_data(fmt::format("sc:{}", sequence)), [self](beast::error_code) {
         self->ping_in_flight_ = false;
         if (self->close_wanted_) self->start_close();
@@ -165,6 +175,18 @@ class WsSession final : public Connection, private WireOwner {
   void pump() {
     while (true) {
       if (writing_ || closing_ || finished_ || !opened_) return;
+      if (check_out_ && !outbox().final_queued() && Clock::now() - check_sent_ > kHoldAfter) {
+        // The peer has not read up to the read check for kHoldAfter: what it has not read yet is
+        // at least that old. Writing more would only lengthen the queue in the kernels' buffers,
+        // where latest-wins cannot reach it (a peer reading slower than its frames come would
+        // fall further behind until the slow-consumer rule cut it). So nothing is written until it
+        // answers: its frames wait in the outbox, where each stream keeps only its newest, and it
+        // then reads those. A peer that stopped reading is still cut by the sweep (its Disconnect
+        // does not wait).
+        if (!holding_) hub_.metrics().slow_reader_holds.fetch_add(1, std::memory_order_relaxed);
+        holding_ = true;
+        return;
+      }
       if (coalescing_) {
         // A Disconnect does not wait for the window: ending the wait pumps now.
         if (outbox().final_queued()) coalesce_timer_.cancel();
@@ -348,6 +370,9 @@ class WsSession final : public Connection, private WireOwner {
   std::array<uint8_t, 10 + 11 + kMaxBatchMessages * 11> prefix_{};  // the headers
   bool opened_ = false, writing_ = false, closing_ = false, finished_ = false;
   bool ping_in_flight_ = false, close_wanted_ = false;  // a read check's ping; a close waiting for it
+  bool check_out_ = false;                              // a read check waits for its answer, since check_sent_
+  Clock::time_point check_sent_{};
+  bool holding_ = false;                                // writes held until that answer (pump)
   websocket::close_reason close_reason_;
   asio::steady_timer linger_{ws_.get_executor()};
   asio::steady_timer coalesce_timer_{ws_.get_executor()};  // the coalescing window's end

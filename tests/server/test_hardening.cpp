@@ -397,5 +397,50 @@ TEST(Hardening, WebSocketPingFloodEndsTheConnection) {
   EXPECT_GE(metric(server->http_port, "splatcast_control_frames_total"), 480.0);
 }
 
+// Pings within the message rate from a peer that never reads its pongs, before any join (so no
+// frames, no slow-consumer rule): the pongs fill the socket, then the session's queue of control
+// bytes (64 KiB); past it the connection ends, and the rest of the server goes on.
+TEST(Hardening, PingsWhosePongsAreNeverReadEndTheConnectionAtTheControlQueueBound) {
+  namespace beast = boost::beast;
+  namespace asio = boost::asio;
+  // Small send buffers on the server's side: the socket fills after a few kilobytes.
+  auto server = ServerProcess::start("unread-pongs", {"--ws-send-buffer", "4096"});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  asio::io_context io;
+  asio::ip::tcp::socket socket(io);
+  socket.open(asio::ip::tcp::v4());
+  socket.set_option(asio::socket_base::receive_buffer_size(4096));  // a small receive window too
+  socket.connect({asio::ip::make_address("127.0.0.1"), server->http_port});
+  beast::websocket::stream<asio::ip::tcp::socket> ws(std::move(socket));
+  ws.handshake("127.0.0.1", "/v1/session");
+  auto good = net::connect_websocket("127.0.0.1", server->http_port, {});
+  ASSERT_TRUE(good);
+  ASSERT_TRUE(join(**good, "pong-room")->has_welcome());
+
+  // 200 pings a second (the limit is 240), 125 bytes each: 25 KB/s of pongs nobody reads.
+  const beast::websocket::ping_data payload(std::string(125, 'p').c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  beast::error_code ec;
+  int sent = 0;
+  bool ended = false;
+  while (!ec && !ended && std::chrono::steady_clock::now() - t0 < 30s) {
+    ws.ping(payload, ec);
+    ++sent;
+    std::this_thread::sleep_for(5ms);
+    if (sent % 50 == 0) ended = metric(server->http_port, "splatcast_connections{transport=\"websocket\"}") < 2.0;
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(ended || ec) << "still open after " << sent << " pings in " << seconds << " s\n" << server->log();
+  // Past the 64 KiB queue (plus what the two small socket buffers hold), well before 30 s.
+  EXPECT_GT(sent, 64 * 1024 / 127) << "it ended before the pongs could have filled the queue";
+  EXPECT_EQ(metric(server->http_port, "splatcast_policy_disconnects_total"), 0.0) << "not the ping flood rule";
+  EXPECT_TRUE(server->log_contains("disconnected (No buffer space")) << server->log();
+  // The other connection was not touched, and new ones are taken.
+  EXPECT_FALSE((*good)->closed());
+  auto next = net::connect_websocket("127.0.0.1", server->http_port, {});
+  ASSERT_TRUE(next);
+  ASSERT_TRUE(join(**next, "pong-room")->has_welcome());
+}
+
 }  // namespace
 }  // namespace splatcast

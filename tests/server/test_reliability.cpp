@@ -8,6 +8,9 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
 #include <fstream>
 #include <thread>
 
@@ -446,6 +449,61 @@ TEST(Reliability, ViewerWithShortStallsIsNotCut) {
   }
   EXPECT_FALSE((*viewer)->closed()) << (*viewer)->close_reason();
   EXPECT_EQ(metric(server->http_port, "splatcast_slow_disconnects_total"), 0);
+}
+
+// A viewer that reads, but at half the rate its frames come (30 of 60 messages a second), on the
+// system's default socket buffers: the backlog would pile up in the kernels' buffers, out of
+// latest-wins' reach, until the slow-consumer rule cut it (2 s behind after about 4 s). Instead the
+// server holds its writes while it is behind and latest-wins thins its frames: after 8 s it is
+// still connected, the frames it reads are recent, and the thinned ones were counted as dropped.
+TEST(Reliability, AViewerReadingAtHalfTheFrameRateIsThinnedNotCut) {
+  namespace beast = boost::beast;
+  namespace asio = boost::asio;
+  auto server = ServerProcess::start("half-rate", {});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  Publisher pub(server->http_port, "half", 60);
+  ASSERT_TRUE(pub.ok());
+  asio::io_context io;
+  asio::ip::tcp::socket socket(io);
+  socket.connect({asio::ip::make_address("127.0.0.1"), server->http_port});
+  beast::websocket::stream<asio::ip::tcp::socket> ws(std::move(socket));
+  ws.handshake("127.0.0.1", "/v1/session");
+  ws.binary(true);
+  proto::ClientMessage join_message;
+  join_message.mutable_join()->set_room("half");
+  ws.write(asio::buffer(join_message.SerializeAsString()));
+
+  beast::flat_buffer buffer;
+  beast::error_code ec;
+  int frames = 0, disconnects = 0;
+  double last_second_max_age = 0;  // the oldest frame read in the last second, seconds
+  const auto t0 = std::chrono::steady_clock::now();
+  auto next = t0;
+  while (!ec && std::chrono::steady_clock::now() - t0 < 8s) {
+    ws.read(buffer, ec);
+    if (ec) break;
+    proto::ServerMessage m;
+    ASSERT_TRUE(m.ParseFromArray(buffer.cdata().data(), static_cast<int>(buffer.size())));
+    buffer.consume(buffer.size());
+    if (m.has_disconnect()) ++disconnects;
+    if (m.has_frame()) {
+      ++frames;
+      const double age = (protocol::unix_time_us() - m.frame().capture_time_us()) * 1e-6;
+      if (std::chrono::steady_clock::now() - t0 > 7s) last_second_max_age = std::max(last_second_max_age, age);
+    }
+    next += std::chrono::microseconds(33333);  // 30 messages a second
+    std::this_thread::sleep_until(next);
+  }
+  EXPECT_FALSE(ec) << ec.message() << "\n" << server->log().substr(0, 4000);
+  EXPECT_EQ(disconnects, 0);
+  EXPECT_EQ(metric(server->http_port, "splatcast_slow_disconnects_total"), 0.0);
+  EXPECT_GE(metric(server->http_port, "splatcast_slow_reader_holds_total"), 1.0);
+  EXPECT_GT(metric(server->http_port, "splatcast_frames_dropped_total"), 60.0) << "thinned by latest-wins";
+  EXPECT_GT(frames, 150);
+  EXPECT_LT(last_second_max_age, 1.5) << "what it reads is recent, not a growing backlog";
+  std::printf("viewer reading 30 of 60 frames a second: %d frames read in 8 s, the last second's oldest %.2f s old, %g dropped, %g holds\n",
+              frames, last_second_max_age, metric(server->http_port, "splatcast_frames_dropped_total"),
+              metric(server->http_port, "splatcast_slow_reader_holds_total"));
 }
 
 // SIGTERM does not wait the whole drain for a viewer that does not read.

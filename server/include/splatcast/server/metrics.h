@@ -26,6 +26,7 @@ class Metrics {
   std::atomic<uint64_t> frames_refused{0};         // pose frames refused (not joined, out of order, invalid)
   std::atomic<uint64_t> control_frames_in{0};      // WebSocket pings and other control frames
   std::atomic<uint64_t> slow_disconnects{0};
+  std::atomic<uint64_t> slow_reader_holds{0};  // writes held for a peer reading slower than its frames come
   std::atomic<uint64_t> policy_disconnects{0};
   std::atomic<uint64_t> idle_disconnects{0};
   std::atomic<uint64_t> auth_refusals{0};
