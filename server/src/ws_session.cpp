@@ -33,6 +33,10 @@ constexpr size_t kMaxBatchMessages = 64;
 // A read check unanswered this long holds the session's writes until it is answered (pump): a
 // peer reading on a link with a round trip under it never waits.
 constexpr auto kHoldAfter = std::chrono::milliseconds(250);
+// After a hold the session checks its peer itself, at most this often (the hub's checks come once
+// every half slow timeout), until a whole kSlowModeFor has passed without one.
+constexpr auto kSlowModeCheckEvery = std::chrono::milliseconds(125);
+constexpr auto kSlowModeFor = std::chrono::seconds(2);
 constexpr size_t kMaxBatchBytes = 16 * 1024;
 
 
@@ -109,23 +113,25 @@ class WsSession final : public Connection, private WireOwner {
   // A read check is a WebSocket ping: browsers and every WebSocket library answer it as they
   // read up to it. One at a time (Beast allows one ping in flight).
   void send_read_check(uint64_t sequence) override {
-    asio::post(ws_.get_executor(), [self = self(), sequence] {
-      if (self->finished_ || self->closing_ || self->ping_in_flight_) {
-        self->read_probe().withdraw(sequence);
-        return;
-      }
-      self->ping_in_flight_ = true;
-      self->check_out_ = true;
-      self->check_sent_ = Clock::now();
-      self->ws_.async_ping(websocket::ping_data(fmt::format("sc:{}", sequence)), [self](beast::error_code) {
-        self->ping_in_flight_ = false;
-        if (self->close_wanted_) self->start_close();
-      });
-    });
+    asio::post(ws_.get_executor(), [self = self(), sequence] { self->start_read_check(sequence); });
   }
 
  private:
   std::shared_ptr<WsSession> self() { return std::static_pointer_cast<WsSession>(shared_from_this()); }
+
+  void start_read_check(uint64_t sequence) {
+    if (finished_ || closing_ || ping_in_flight_) {
+      read_probe().withdraw(sequence);
+      return;
+    }
+    ping_in_flight_ = true;
+    check_out_ = true;
+    check_sent_ = Clock::now();
+    ws_.async_ping(websocket::ping_data(fmt::format("sc:{}", sequence)), [self = self()](beast::error_code) {
+      self->ping_in_flight_ = false;
+      if (self->close_wanted_) self->start_close();
+    });
+  }
 
   void on_accept(beast::error_code ec) {
     if (ec) {
@@ -185,6 +191,7 @@ class WsSession final : public Connection, private WireOwner {
         // does not wait).
         if (!holding_) hub_.metrics().slow_reader_holds.fetch_add(1, std::memory_order_relaxed);
         holding_ = true;
+        last_hold_ = Clock::now();
         return;
       }
       if (coalescing_) {
@@ -297,6 +304,7 @@ class WsSession final : public Connection, private WireOwner {
     }
     for (const auto& m : batch_) written(*m, hub_.metrics());
     probe_unread();
+    check_slow_reader();
     const SharedMessage last = batch_.back();
     batch_.clear();
     if (last->message.has_disconnect()) {
@@ -338,6 +346,17 @@ class WsSession final : public Connection, private WireOwner {
     });
   }
 
+  // A peer held in the last kSlowModeFor is checked right behind the writes, every
+  // kSlowModeCheckEvery: between the hub's checks (a second apart) it would otherwise be written
+  // at full rate again and fall behind by that much before the next hold, so its oldest
+  // unconfirmed write would age towards the slow-consumer bound while it is in fact reading.
+  void check_slow_reader() {
+    if (check_out_ || ping_in_flight_ || last_hold_ == Clock::time_point{}) return;
+    const auto now = Clock::now();
+    if (now - last_hold_ > kSlowModeFor || now - check_sent_ < kSlowModeCheckEvery) return;
+    if (auto sequence = read_probe().start(now, kSlowModeCheckEvery)) start_read_check(*sequence);
+  }
+
   // How much the peer leaves unread: what its shrunken receive window holds, plus what our
   // kernel has not sent or had acknowledged. Sampled after a write, at most every 250 ms.
   void probe_unread() {
@@ -373,6 +392,7 @@ class WsSession final : public Connection, private WireOwner {
   bool check_out_ = false;                              // a read check waits for its answer, since check_sent_
   Clock::time_point check_sent_{};
   bool holding_ = false;                                // writes held until that answer (pump)
+  Clock::time_point last_hold_{};                       // when the last hold began
   websocket::close_reason close_reason_;
   asio::steady_timer linger_{ws_.get_executor()};
   asio::steady_timer coalesce_timer_{ws_.get_executor()};  // the coalescing window's end
