@@ -35,6 +35,10 @@ export const FACE_RANGES = {
 // (every blendshape below this) to count as neutral; a mouth more closed than the neutral one is
 // the new neutral within a second (closed is a hard floor).
 export const NEUTRAL_TIME_CONSTANT_S = 8;
+// Frames that do not look neutral move it too, only slower: without this an expression held from
+// the first faces on (or a first neutral read a little off, a blendshape just past the gate) would
+// read as held for good, never fading as the solver promises.
+export const HELD_TIME_CONSTANT_S = 20;
 export const CLOSING_TIME_CONSTANT_S = 0.5;
 export const NEUTRAL_GATE = 0.3;
 // The first faces seen are averaged into the first neutral face: one first reading that is off
@@ -126,7 +130,7 @@ export function expressionOf(values, map = DEFAULT_EXPRESSION_MAP) {
 }
 
 // Per-frame face → expression. The neutral face is the mean of the first faces seen, then follows the frames
-// that look neutral (all blendshapes under NEUTRAL_GATE) with an 8 s time constant, and a mouth
+// that look neutral (all blendshapes under NEUTRAL_GATE) with an 8 s time constant, the others with a 20 s one, and a mouth
 // that closes further than it within half a second: a person who starts out talking reads right
 // as soon as their mouth closes; one who starts out smiling reads neutral at first and right
 // again within seconds of relaxing; an expression held much longer than that fades. Each blendshape has a One Euro filter (blinks are
@@ -158,8 +162,9 @@ export class FaceSolver {
       }
       const raw = blendshapesOf(m, this.neutral);
       if (dt > 0) {
-        const k = 1 - Math.exp(-dt / NEUTRAL_TIME_CONSTANT_S);
-        if (BLENDSHAPE_NAMES.every((n) => raw[n] < NEUTRAL_GATE)) for (const key of Object.keys(m)) this.neutral[key] += k * (m[key] - this.neutral[key]);
+        const looksNeutral = BLENDSHAPE_NAMES.every((n) => raw[n] < NEUTRAL_GATE);
+        const k = 1 - Math.exp(-dt / (looksNeutral ? NEUTRAL_TIME_CONSTANT_S : HELD_TIME_CONSTANT_S));
+        for (const key of Object.keys(m)) this.neutral[key] += k * (m[key] - this.neutral[key]);
         if (m.mouthGap < this.neutral.mouthGap) this.neutral.mouthGap += (1 - Math.exp(-dt / CLOSING_TIME_CONSTANT_S)) * (m.mouthGap - this.neutral.mouthGap);
       }
       for (const n of BLENDSHAPE_NAMES) this.values[n] = Math.min(1, Math.max(0, this.filters[n].filter(raw[n], dt)));

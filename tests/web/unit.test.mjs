@@ -361,6 +361,9 @@ test('face solver: still face still, learns the neutral face, eases to neutral w
   for (let i = 0; i < 60; i++) e = late.solve(neutral, 1 / 30);
   for (let i = 0; i < 15; i++) e = late.solve(open, 1 / 30);
   assert.ok(e[0] > 1.0, `after relearning the neutral face, an open mouth reads open: e0 ${e[0]}`);
+  // An expression held for good fades (20 s time constant): open for 40 s more, it reads nearly neutral.
+  for (let i = 0; i < 1200; i++) e = late.solve(open, 1 / 30);
+  assert.ok(e[0] < 0.5, `a mouth held open 40 s still reads open: e0 ${e[0]}`);
   // A head crop from the body's head landmarks; the whole centred square without them.
   assert.deepEqual(headCrop(null, 640, 480), { x: 80, y: 0, size: 480 });
   const image = Array.from({ length: 33 }, () => ({ x: 0.5, y: 0.2, visibility: 0.9 }));
