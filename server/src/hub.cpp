@@ -712,9 +712,12 @@ void Hub::sweep() {
   // Draining, a peer that does not read is not waited for: its Disconnect is already queued.
   const auto bound = shutting_down_ ? std::min<Clock::duration>(limits_.slow_timeout, std::chrono::milliseconds(500))
                                     : Clock::duration(limits_.slow_timeout);
-  // Every half of the slow timeout: a reading peer's oldest unconfirmed write is then at most that
-  // old plus a round trip, and a check costs a ping and a pong per connection a second at 2 s.
-  const auto check_interval = std::max<Clock::duration>(limits_.slow_timeout / 2, std::chrono::milliseconds(20));
+  // Every quarter of the slow timeout: a reading peer's oldest unconfirmed write is then at most
+  // that old plus a round trip. Half of it (one check a second at 2 s) was cheaper, but a peer
+  // reading at half its frame rate fell a whole interval behind before its first check, and its
+  // catching up from that (WebSocket sessions hold their writes meanwhile: ws_session.cpp) took it
+  // to the bound; at 2 s a check costs two pings and pongs per connection a second.
+  const auto check_interval = std::max<Clock::duration>(limits_.slow_timeout / 4, std::chrono::milliseconds(20));
   std::vector<std::shared_ptr<Connection>> stalled;
   std::vector<std::pair<std::shared_ptr<Connection>, Clock::duration>> behind;
   for (auto& c : all_connections()) {
