@@ -34,7 +34,7 @@ constexpr size_t kMaxBatchMessages = 64;
 // peer reading on a link with a round trip under it never waits.
 constexpr auto kHoldAfter = std::chrono::milliseconds(250);
 // After a hold the session checks its peer itself, at most this often (the hub's checks come once
-// every half slow timeout), until a whole kSlowModeFor has passed without one.
+// every quarter of the slow timeout), until a whole kSlowModeFor has passed without one.
 constexpr auto kSlowModeCheckEvery = std::chrono::milliseconds(125);
 constexpr auto kSlowModeFor = std::chrono::seconds(2);
 constexpr size_t kMaxBatchBytes = 16 * 1024;
@@ -347,7 +347,7 @@ class WsSession final : public Connection, private WireOwner {
   }
 
   // A peer held in the last kSlowModeFor is checked right behind the writes, every
-  // kSlowModeCheckEvery: between the hub's checks (a second apart) it would otherwise be written
+  // kSlowModeCheckEvery: between the hub's checks (500 ms apart) it would otherwise be written
   // at full rate again and fall behind by that much before the next hold, so its oldest
   // unconfirmed write would age towards the slow-consumer bound while it is in fact reading.
   void check_slow_reader() {
