@@ -58,8 +58,8 @@ class SessionReactor;
 
 class GrpcConnection final : public Connection {
  public:
-  GrpcConnection(std::string peer, std::optional<TokenClaims> claims, const HubLimits& limits)
-      : Connection("grpc", std::move(peer), std::move(claims), limits) {}
+  GrpcConnection(std::string peer, std::optional<TokenClaims> claims, const HubLimits& limits, Metrics& metrics)
+      : Connection("grpc", std::move(peer), std::move(claims), limits), metrics_(metrics) {}
   void attach(SessionReactor* reactor) {
     std::lock_guard lock(mu_);
     reactor_ = reactor;
@@ -74,10 +74,12 @@ class GrpcConnection final : public Connection {
       read_probe().withdraw(sequence);
       return;
     }
+    metrics_.read_checks.fetch_add(1, std::memory_order_relaxed);
     wake();
   }
 
  private:
+  Metrics& metrics_;
   std::mutex mu_;
   SessionReactor* reactor_ = nullptr;
 };
@@ -86,7 +88,7 @@ class SessionReactor final : public grpc::ServerBidiReactor<proto::ClientMessage
  public:
   SessionReactor(Hub& hub, grpc::CallbackServerContext* context, std::optional<TokenClaims> claims)
       : hub_(hub), context_(context) {
-    connection_ = std::make_shared<GrpcConnection>(context->peer(), std::move(claims), hub.limits());
+    connection_ = std::make_shared<GrpcConnection>(context->peer(), std::move(claims), hub.limits(), hub.metrics());
     connection_->attach(this);
     hub_.metrics().grpc_connections.fetch_add(1);
     hub_.on_open(connection_);

@@ -707,6 +707,10 @@ void Hub::announce_avatars(const proto::AvatarList& avatars) {
   for (auto& c : all_connections()) send_control(c, message);
 }
 
+Clock::duration Hub::read_check_interval() const {
+  return std::max<Clock::duration>(limits_.slow_timeout / 4, std::chrono::milliseconds(20));
+}
+
 void Hub::sweep() {
   const auto now = Clock::now();
   // Draining, a peer that does not read is not waited for: its Disconnect is already queued.
@@ -717,7 +721,11 @@ void Hub::sweep() {
   // reading at half its frame rate fell a whole interval behind before its first check, and its
   // catching up from that (WebSocket sessions hold their writes meanwhile: ws_session.cpp) took it
   // to the bound; at 2 s a check costs two pings and pongs per connection a second.
-  const auto check_interval = std::max<Clock::duration>(limits_.slow_timeout / 4, std::chrono::milliseconds(20));
+  const auto check_interval = read_check_interval();
+  // A transport that starts its checks as it writes (WebSocket: the ping goes out in the write)
+  // does so within a frame interval of the check falling due; the sweep starts one for it only
+  // once it has written nothing for a quarter interval more (its last write still unconfirmed).
+  const auto fallback_interval = check_interval + check_interval / 4;
   std::vector<std::shared_ptr<Connection>> stalled;
   std::vector<std::pair<std::shared_ptr<Connection>, Clock::duration>> behind;
   for (auto& c : all_connections()) {
@@ -731,7 +739,7 @@ void Hub::sweep() {
     // the bound to answer the check that is out (a check that could not be sent is sent first).
     if (const auto b = probe.behind(now); b > bound && probe.unanswered(now) >= bound / 2) {
       behind.emplace_back(std::move(c), b);
-    } else if (auto sequence = probe.start(now, check_interval)) {
+    } else if (auto sequence = probe.start(now, c->checks_as_it_writes() ? fallback_interval : check_interval)) {
       c->send_read_check(*sequence);
     }
   }

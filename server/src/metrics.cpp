@@ -45,6 +45,12 @@ std::string Metrics::render(int64_t rooms, int64_t participants) const {
   metric("splatcast_slow_reader_holds_total", "counter",
          "Times a WebSocket subscriber's writes were held until it read down its backlog (its frames thinned by latest-wins).",
          slow_reader_holds.load());
+  metric("splatcast_read_checks_total", "counter",
+         "Read checks sent (WebSocket pings, gRPC read_check messages) to confirm a subscriber reads what it is sent.",
+         read_checks.load());
+  metric("splatcast_read_checks_alone_total", "counter",
+         "WebSocket read checks sent in a write of their own; the rest went out in the same write as frames.",
+         read_checks_alone.load());
   metric("splatcast_policy_disconnects_total", "counter", "Connections closed for a protocol abuse (a ping flood).",
          policy_disconnects.load());
   metric("splatcast_idle_disconnects_total", "counter", "Connections closed for no sign of life within the idle timeout.",

@@ -111,26 +111,50 @@ class WsSession final : public Connection, private WireOwner {
   }
 
   // A read check is a WebSocket ping: browsers and every WebSocket library answer it as they
-  // read up to it. One at a time (Beast allows one ping in flight).
+  // read up to it. The session starts its checks itself as it writes, and the ping goes out in
+  // the same write as the frames before it (pump); this is the sweep's check of a session that
+  // has written nothing since its last write fell due for confirmation: it goes out alone.
   void send_read_check(uint64_t sequence) override {
     asio::post(ws_.get_executor(), [self = self(), sequence] { self->start_read_check(sequence); });
   }
+
+  bool checks_as_it_writes() const override { return true; }
 
  private:
   std::shared_ptr<WsSession> self() { return std::static_pointer_cast<WsSession>(shared_from_this()); }
 
   void start_read_check(uint64_t sequence) {
-    if (finished_ || closing_ || ping_in_flight_) {
+    if (finished_ || closing_ || !opened_) {
       read_probe().withdraw(sequence);
       return;
     }
-    ping_in_flight_ = true;
+    ping_due_ = sequence;
+    ping_alone_ = true;  // nothing may be due to carry it
+    pump();
+  }
+
+  // How often this session checks its peer: the hub's interval, or kSlowModeCheckEvery for
+  // kSlowModeFor after a hold — between the hub's checks a held peer would otherwise be written
+  // at full rate again and fall behind by that much before the next hold, so its oldest
+  // unconfirmed write would age towards the slow-consumer bound while it is in fact reading.
+  Clock::duration check_every(Clock::time_point now) const {
+    const bool slow_mode = last_hold_ != Clock::time_point{} && now - last_hold_ <= kSlowModeFor;
+    return slow_mode ? Clock::duration(kSlowModeCheckEvery) : hub_.read_check_interval();
+  }
+
+  // Appends the due read check to pieces_: a ping frame (server frames are unmasked: FIN|ping,
+  // the payload's length, "sc:" and the sequence), behind the frames of the same write.
+  void add_ping(Clock::time_point now) {
+    char* payload = ping_frame_.data() + 2;
+    const size_t size = static_cast<size_t>(fmt::format_to(payload, "sc:{}", *ping_due_) - payload);  // ≤ 23 bytes
+    ping_frame_[0] = static_cast<char>(0x89);
+    ping_frame_[1] = static_cast<char>(size);
+    pieces_.push_back(iovec{ping_frame_.data(), 2 + size});
+    ping_due_.reset();
+    ping_alone_ = false;
+    hub_.metrics().read_checks.fetch_add(1, std::memory_order_relaxed);
     check_out_ = true;
-    check_sent_ = Clock::now();
-    ws_.async_ping(websocket::ping_data(fmt::format("sc:{}", sequence)), [self = self()](beast::error_code) {
-      self->ping_in_flight_ = false;
-      if (self->close_wanted_) self->start_close();
-    });
+    check_sent_ = now;
   }
 
   void on_accept(beast::error_code ec) {
@@ -212,16 +236,27 @@ class WsSession final : public Connection, private WireOwner {
           return;
         }
       }
+      const auto now = Clock::now();
       if (accepts_batches()) {
-        outbox().pop_batch(Clock::now(), kMaxBatchMessages, kMaxBatchBytes, batch_);
+        outbox().pop_batch(now, kMaxBatchMessages, kMaxBatchBytes, batch_);
       } else {
         batch_.clear();
-        if (auto m = outbox().pop(Clock::now())) batch_.push_back(std::move(m));
+        if (auto m = outbox().pop(now)) batch_.push_back(std::move(m));
       }
-      if (batch_.empty()) return;
-      last_write_ = Clock::now();
-      read_probe().on_write(last_write_);
-      frame_pieces();
+      if (!batch_.empty()) {
+        last_write_ = now;
+        read_probe().on_write(now);
+        // A check due now goes in this write, behind its frames: its answer confirms them too.
+        if (!ping_due_ && !check_out_) ping_due_ = read_probe().start(now, check_every(now));
+        frame_pieces();
+        if (ping_due_ && !batch_.back()->message.has_disconnect()) add_ping(now);
+      } else if (ping_due_ && ping_alone_) {
+        pieces_.clear();
+        add_ping(now);
+        hub_.metrics().read_checks_alone.fetch_add(1, std::memory_order_relaxed);
+      } else {
+        return;
+      }
       boost::system::error_code ec;
       switch (ws_.next_layer().write(pieces_, ec)) {
         case Wire::Sent::kDone:
@@ -302,9 +337,9 @@ class WsSession final : public Connection, private WireOwner {
       finish(ec.message());
       return false;
     }
+    if (batch_.empty()) return true;  // a read check alone
     for (const auto& m : batch_) written(*m, hub_.metrics());
     probe_unread();
-    check_slow_reader();
     const SharedMessage last = batch_.back();
     batch_.clear();
     if (last->message.has_disconnect()) {
@@ -327,8 +362,7 @@ class WsSession final : public Connection, private WireOwner {
       const auto code = d.reason() == proto::DISCONNECT_SHUTTING_DOWN ? websocket::close_code::going_away
                                                                        : websocket::close_code::try_again_later;
       close_reason_ = websocket::close_reason(code, d.message().substr(0, 120));
-      close_wanted_ = true;
-      if (!ping_in_flight_) start_close();  // else once the ping is out: one control op at a time
+      start_close();
       return false;
     }
     return true;
@@ -336,7 +370,6 @@ class WsSession final : public Connection, private WireOwner {
 
   // The close handshake, given a second: a peer that does not read never answers it.
   void start_close() {
-    close_wanted_ = false;
     ws_.async_close(close_reason_, [self = self()](beast::error_code) { /* the read loop ends the session */ });
     linger_.expires_after(std::chrono::seconds(1));
     linger_.async_wait([self = self()](beast::error_code ec) {
@@ -344,17 +377,6 @@ class WsSession final : public Connection, private WireOwner {
       boost::system::error_code e;
       beast::get_lowest_layer(self->ws_).close(e);
     });
-  }
-
-  // A peer held in the last kSlowModeFor is checked right behind the writes, every
-  // kSlowModeCheckEvery: between the hub's checks (500 ms apart) it would otherwise be written
-  // at full rate again and fall behind by that much before the next hold, so its oldest
-  // unconfirmed write would age towards the slow-consumer bound while it is in fact reading.
-  void check_slow_reader() {
-    if (check_out_ || ping_in_flight_ || last_hold_ == Clock::time_point{}) return;
-    const auto now = Clock::now();
-    if (now - last_hold_ > kSlowModeFor || now - check_sent_ < kSlowModeCheckEvery) return;
-    if (auto sequence = read_probe().start(now, kSlowModeCheckEvery)) start_read_check(*sequence);
   }
 
   // How much the peer leaves unread: what its shrunken receive window holds, plus what our
@@ -388,7 +410,9 @@ class WsSession final : public Connection, private WireOwner {
   std::vector<iovec> pieces_;         // its frame: headers and the shared messages' bytes
   std::array<uint8_t, 10 + 11 + kMaxBatchMessages * 11> prefix_{};  // the headers
   bool opened_ = false, writing_ = false, closing_ = false, finished_ = false;
-  bool ping_in_flight_ = false, close_wanted_ = false;  // a read check's ping; a close waiting for it
+  std::optional<uint64_t> ping_due_;                    // a read check to send in the next write
+  bool ping_alone_ = false;                             // ... even with nothing else to write (the sweep's)
+  std::array<char, 2 + 32> ping_frame_{};               // its frame, written with the write's pieces
   bool check_out_ = false;                              // a read check waits for its answer, since check_sent_
   Clock::time_point check_sent_{};
   bool holding_ = false;                                // writes held until that answer (pump)

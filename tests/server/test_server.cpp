@@ -939,6 +939,109 @@ ws.close()
   std::filesystem::remove_all(dir);
 }
 
+// The read checks (WebSocket pings "sc:<sequence>") go out in the same write as the frames before
+// them, framed by the session itself (ws_session.cpp): Python's websocket-client reads them between
+// the frames, answers each, and every frame still decodes, in order; the server counts the checks,
+// and a viewer that takes a 60 Hz stream has almost none sent in a write of their own.
+TEST(ThirdPartyClients, PythonsWebsocketClientAnswersTheReadChecksThatRideInTheFrameWrites) {
+  ASSERT_EQ(std::system("/usr/bin/python3 -c 'import websocket' 2>/dev/null"), 0)
+      << "python3-websocket is missing (deploy/install-deps.sh installs it)";
+  // A slow timeout of 800 ms: a check every 200 ms.
+  auto server = ServerProcess::start("pyping", {"--slow-timeout-ms", "800"});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  const auto dir = test::temp_dir("pyping");
+  const auto script = dir / "read.py";
+  {
+    std::ofstream f(script);
+    f << R"(import sys, websocket
+url, join = sys.argv[1], bytes.fromhex(sys.argv[2])
+ws = websocket.create_connection(url, timeout=20, suppress_origin=True)
+ws.send_binary(join)
+print("joined", flush=True)
+ws.settimeout(1.5)
+while True:
+    try:
+        opcode, data = ws.recv_data(control_frame=True)  # pings are answered by the library, and shown
+    except websocket.WebSocketTimeoutException:
+        break
+    if opcode == websocket.ABNF.OPCODE_PING:
+        print("ping " + data.decode(), flush=True)
+    elif opcode == websocket.ABNF.OPCODE_BINARY:
+        print(data.hex(), flush=True)
+    else:
+        sys.exit("opcode %d" % opcode)
+ws.close()
+)";
+  }
+  proto::ClientMessage j;
+  j.mutable_join()->set_room("pyping");
+  std::string join_hex;
+  for (unsigned char ch : j.SerializeAsString()) join_hex += fmt::format("{:02x}", ch);
+  const std::string command =
+      fmt::format("/usr/bin/python3 {} ws://127.0.0.1:{}/v1/session {}", script.string(), server->http_port, join_hex);
+  FILE* python = popen(command.c_str(), "r");
+  ASSERT_TRUE(python);
+  std::vector<std::string> lines;
+  char buffer[1 << 16];
+  std::string line;
+  auto read_line = [&]() -> bool {
+    line.clear();
+    while (fgets(buffer, sizeof buffer, python)) {
+      line += buffer;
+      if (!line.empty() && line.back() == '\n') {
+        line.pop_back();
+        return true;
+      }
+    }
+    return !line.empty();
+  };
+  ASSERT_TRUE(read_line() && line == "joined") << line;
+  std::vector<std::unique_ptr<net::SessionClient>> pubs;
+  raw_publishers(*server, "pyping", 1, pubs);
+  ASSERT_EQ(pubs.size(), 1u);
+  constexpr uint64_t kFrames = 150;  // 2.5 s at 60 Hz
+  auto next = std::chrono::steady_clock::now();
+  for (uint64_t s = 1; s <= kFrames; ++s) {
+    ASSERT_TRUE(send_frame(*pubs.front(), s));
+    next += std::chrono::microseconds(16667);
+    std::this_thread::sleep_until(next);
+  }
+  while (read_line()) lines.push_back(line);
+  ASSERT_EQ(pclose(python), 0) << "the Python client failed; its last line: " << (lines.empty() ? "" : lines.back());
+
+  size_t pings = 0;
+  std::vector<uint64_t> sequences;
+  for (const auto& l : lines) {
+    if (l.rfind("ping ", 0) == 0) {
+      EXPECT_EQ(l.substr(5, 3), "sc:") << l;
+      ++pings;
+      continue;
+    }
+    std::string bytes;
+    for (size_t i = 0; i + 1 < l.size(); i += 2) bytes += static_cast<char>(std::stoi(l.substr(i, 2), nullptr, 16));
+    proto::ServerMessage m;
+    ASSERT_TRUE(m.ParseFromString(bytes)) << "a message the Python client read does not decode";
+    if (m.has_frame()) {
+      sequences.push_back(m.frame().sequence());
+      EXPECT_EQ(m.frame().pose(), make_frame(m.frame().sequence()).pose());
+    }
+    EXPECT_FALSE(m.has_disconnect()) << m.disconnect().message();
+  }
+  ASSERT_FALSE(sequences.empty());
+  for (size_t i = 1; i < sequences.size(); ++i) EXPECT_GT(sequences[i], sequences[i - 1]);
+  EXPECT_EQ(sequences.back(), kFrames) << "the last frame arrived";
+  EXPECT_GE(sequences.size(), kFrames * 9 / 10) << "a viewer that keeps up gets (nearly) every frame";
+  EXPECT_GE(pings, 5u) << "a check every 200 ms for 2.5 s";
+  const double checks = metric(server->http_port, "splatcast_read_checks_total");
+  const double alone = metric(server->http_port, "splatcast_read_checks_alone_total");
+  EXPECT_GE(checks, static_cast<double>(pings));
+  EXPECT_LE(alone * 4, checks) << "the checks of a streaming viewer ride in its frame writes";
+  EXPECT_EQ(metric(server->http_port, "splatcast_slow_disconnects_total"), 0.0);
+  std::printf("Python client: %zu frames, %zu read checks read and answered; the server sent %g checks, %g of them alone\n",
+              sequences.size(), pings, checks, alone);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(DemoRoom, SeveralAvatarsPlaySideBySideAndBadNamesAreRefused) {
   // Two distinct avatars (the small demo, and the same under another name: other bytes), each
   // with its own motion: --demo-avatars and --demo-motion's AVATAR=MOTION items.

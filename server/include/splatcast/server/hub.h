@@ -155,6 +155,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
   /// Sends read check `sequence` (see ReadProbe) if the transport has one. Thread-safe; must not
   /// call into the hub synchronously.
   virtual void send_read_check(uint64_t sequence) { (void)sequence; }
+  /// The transport starts its own read checks as it writes (the check rides in a data write): the
+  /// sweep starts one only for a connection that wrote nothing for a while after it fell due.
+  virtual bool checks_as_it_writes() const { return false; }
 
   /// Read confirmation: enabled by transports (or a Join) that can ask the peer to confirm.
   ReadProbe& read_probe() { return read_probe_; }
@@ -255,6 +258,8 @@ class Hub final : public BusSink {
   int64_t room_count() const;
   int64_t participant_count() const;
   const HubLimits& limits() const { return limits_; }
+  /// How often a connection's reads are checked (ReadProbe): a quarter of the slow timeout.
+  Clock::duration read_check_interval() const;
   const AvatarStore& avatars() const { return avatars_; }
   Metrics& metrics() { return metrics_; }
 

@@ -27,6 +27,8 @@ class Metrics {
   std::atomic<uint64_t> control_frames_in{0};      // WebSocket pings and other control frames
   std::atomic<uint64_t> slow_disconnects{0};
   std::atomic<uint64_t> slow_reader_holds{0};  // writes held for a peer reading slower than its frames come
+  std::atomic<uint64_t> read_checks{0};        // read checks sent (WebSocket pings, gRPC ReadCheck messages)
+  std::atomic<uint64_t> read_checks_alone{0};  // ... of them WebSocket pings in a write of their own
   std::atomic<uint64_t> policy_disconnects{0};
   std::atomic<uint64_t> idle_disconnects{0};
   std::atomic<uint64_t> auth_refusals{0};
