@@ -7,8 +7,10 @@
 # usage: bench/bench_server.sh   (env BUILD=build/release RUNS=3 SECS=10 BROADCAST=1,1000,1500,2000
 #                                 ROOMS=125,250,375 MIXED=200 NATS=1000,1500,2000
 #                                 WORKLOADS=broadcast,broadcast-nobatch,nats,rooms,rooms-nobatch,mixed
-#                                 (also rooms-coalesce) COALESCE=8 BASELINE=path/to/an/older/splatcast-server PIN=0)
-# rooms-coalesce: the rooms workload on a server run with --coalesce-ms $COALESCE.
+#                                 (also rooms-coalesce, rooms-window) COALESCE=8 WINDOW=8
+#                                 BASELINE=path/to/an/older/splatcast-server PIN=0)
+# rooms-coalesce: the rooms workload on a server run with --coalesce-ms $COALESCE (a window per viewer);
+# rooms-window: the same with --fanout-window-ms $WINDOW (a window per I/O thread).
 # LOADGEN_BASELINE=path/to/an/older/splatcast-loadtest: the rooms workload also runs with that load
 # generator in every round (row "older load generator"), to compare the generators' own CPU.
 # BASELINE: that server too runs the broadcast and rooms workloads in every round (rows "baseline").
@@ -26,6 +28,7 @@ NATS=${NATS:-1000,1500,2000}
 WORKLOADS=${WORKLOADS:-broadcast,broadcast-nobatch,nats,rooms,rooms-nobatch,mixed}
 BASELINE=${BASELINE:-}
 COALESCE=${COALESCE:-8}
+WINDOW=${WINDOW:-8}
 LOADGEN_BASELINE=${LOADGEN_BASELINE:-}
 PIN=${PIN:-0}
 server_cpu=(); loadgen_cpu=()
@@ -68,7 +71,7 @@ yardstick() {  # yardstick OUT.json
   kill "$pid"; wait "$pid" 2>/dev/null || true
 }
 
-echo "bench_server: $(nproc) cores, $RUNS rounds, ${SECS} s per phase; workloads $WORKLOADS; broadcast $BROADCAST, rooms $ROOMS x 4, mixed $MIXED x 4 + 2 x 1 -> 200, nats-server $NATS; pinned: $PIN${BASELINE:+; baseline $BASELINE}${LOADGEN_BASELINE:+; older load generator $LOADGEN_BASELINE}; coalescing window $COALESCE ms"
+echo "bench_server: $(nproc) cores, $RUNS rounds, ${SECS} s per phase; workloads $WORKLOADS; broadcast $BROADCAST, rooms $ROOMS x 4, mixed $MIXED x 4 + 2 x 1 -> 200, nats-server $NATS; pinned: $PIN${BASELINE:+; baseline $BASELINE}${LOADGEN_BASELINE:+; older load generator $LOADGEN_BASELINE}; coalescing window $COALESCE ms, fan-out window $WINDOW ms"
 for run in $(seq "$RUNS"); do
   echo "round $run/$RUNS"
   if [ -n "$BASELINE" ] && wants broadcast; then SERVER_BIN=$BASELINE splatcast "$work/base-broadcast-$run.json" --workload broadcast --subscribers "$BROADCAST"; fi
@@ -79,12 +82,13 @@ for run in $(seq "$RUNS"); do
   if wants rooms; then splatcast "$work/rooms-$run.json" --workload rooms --rooms "$ROOMS" --participants 4; fi
   if [ -n "$LOADGEN_BASELINE" ] && wants rooms; then LOADGEN_BIN=$LOADGEN_BASELINE splatcast "$work/base-loadgen-rooms-$run.json" --workload rooms --rooms "$ROOMS" --participants 4; fi
   if wants rooms-coalesce; then SERVER_ARGS="--coalesce-ms $COALESCE" splatcast "$work/rooms-coalesce-$run.json" --workload rooms --rooms "$ROOMS" --participants 4; fi
+  if wants rooms-window; then SERVER_ARGS="--fanout-window-ms $WINDOW" splatcast "$work/rooms-window-$run.json" --workload rooms --rooms "$ROOMS" --participants 4; fi
   if wants rooms-nobatch; then splatcast "$work/rooms-nobatch-$run.json" --workload rooms --rooms "$ROOMS" --participants 4 --batches off; fi
   if wants mixed; then splatcast "$work/mixed-$run.json" --workload mixed --rooms "$MIXED" --participants 4 --audience-rooms 2 --audience 200; fi
 done
 echo
 echo "The last round's tables:"
-for f in base-broadcast broadcast broadcast-nobatch nats base-rooms base-loadgen-rooms rooms rooms-coalesce rooms-nobatch mixed; do
+for f in base-broadcast broadcast broadcast-nobatch nats base-rooms base-loadgen-rooms rooms rooms-coalesce rooms-window rooms-nobatch mixed; do
   [ -f "$work/$f-$RUNS.json.txt" ] || continue
   echo; echo "### $f"; grep -E '^\||largest|no phase|saturated' "$work/$f-$RUNS.json.txt"
 done

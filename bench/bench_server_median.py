@@ -26,6 +26,7 @@ for name, label in [("base-broadcast", "baseline server: broadcast, batches on")
                     ("base-rooms", "baseline server: rooms x 4, batches on"),
                     ("base-loadgen-rooms", "Splatcast rooms x 4, batches on, older load generator"), ("rooms", "Splatcast rooms x 4, batches on"),
                     ("rooms-coalesce", "Splatcast rooms x 4, batches on, --coalesce-ms window"),
+                    ("rooms-window", "Splatcast rooms x 4, batches on, --fanout-window-ms window"),
                     ("rooms-nobatch", "Splatcast rooms x 4, batches off"), ("mixed", "Splatcast mixed")]:
     if not os.path.exists(f"{work}/{name}-1.json"):
         continue  # a workload this run left out

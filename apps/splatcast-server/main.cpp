@@ -93,6 +93,11 @@ usage: splatcast-server [flags]
                           control messages) goes out as one batch. Fewer sends per frame in rooms
                           where several people publish, for up to MS of latency (default 0: none;
                           at most 50)
+  --fanout-window-ms MS   each I/O thread gathers the frames it is handed for MS milliseconds before
+                          it writes them: a viewer in a room where several people publish gets
+                          their frames in one write instead of one each — one timer per thread, not
+                          per viewer; up to MS of latency for frames (control messages do not
+                          wait). Default 0: none; at most 50
   --no-send-ring          write each WebSocket frame with its own sendmsg, instead of one io_uring
                           submission per I/O thread for all the frames a fan-out wakes it to write
                           (the default where the kernel allows io_uring)
@@ -206,7 +211,7 @@ int run(int argc, char** argv) {
   std::string allow_origin, rooms, demo_room, demo_motion = "walk", demo_avatars, port_file, nats_url, node_id, record_rooms_flag;
   uint16_t http_port = 8080;
   int grpc_port = 50051, send_buffer = 0;
-  double coalesce_ms = 0;
+  double coalesce_ms = 0, fanout_window_ms = 0;
   bool no_send_ring = false;
   size_t max_idle_per_peer = 64;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -242,6 +247,7 @@ int run(int argc, char** argv) {
   flags.number("--roster-watchers", limits.roster_watchers, 0, 1e6);
   flags.number("--ws-send-buffer", send_buffer, 0, 64 << 20);
   flags.number("--coalesce-ms", coalesce_ms, 0, 50);
+  flags.number("--fanout-window-ms", fanout_window_ms, 0, 50);
   flags.toggle("--no-send-ring", no_send_ring);
   flags.number("--max-idle-per-peer", max_idle_per_peer, 0, 1 << 20);
   flags.number("--threads", threads, 1, 256);
@@ -379,6 +385,7 @@ int run(int argc, char** argv) {
   http_options.allowed_origins = origins;
   http_options.ws_send_buffer_bytes = send_buffer;
   http_options.ws_coalesce = std::chrono::microseconds(std::llround(coalesce_ms * 1000));
+  http_options.ws_fanout_window = std::chrono::microseconds(std::llround(fanout_window_ms * 1000));
   http_options.ws_send_ring = !no_send_ring;
   http_options.max_idle_per_peer = max_idle_per_peer;
   http_options.public_metrics = public_metrics;

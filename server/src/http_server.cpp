@@ -253,7 +253,7 @@ struct HttpServer::Impl {
         accept_retry(acceptor.get_executor()) {
     contexts = options.session_contexts;
     if (contexts.empty()) contexts.push_back(&io);
-    for (auto* c : contexts) groups.push_back(make_wake_group(*c, options.ws_send_ring));
+    for (auto* c : contexts) groups.push_back(make_wake_group(*c, options.ws_send_ring, options.ws_fanout_window));
     const bool rings = std::all_of(groups.begin(), groups.end(), [](const auto& g) { return has_send_ring(*g); });
     if (options.ws_send_ring && !rings) {
       spdlog::warn("io_uring is not available here: WebSocket frames go out with one sendmsg each");

@@ -432,29 +432,43 @@ namespace {
 
 class ContextWakeGroup final : public WakeGroup {
  public:
-  ContextWakeGroup(asio::io_context& context, bool send_ring) : context_(context) {
+  ContextWakeGroup(asio::io_context& context, bool send_ring, std::chrono::microseconds window)
+      : context_(context), window_(window), timer_(context) {
     if (send_ring) sender_ = UringSender::create();
   }
   UringSender* sender() const { return sender_.get(); }
 
  protected:
+  // Called once per run (the first wake since the last): the window's timer is armed on the
+  // group's thread, so only that thread touches it.
   void schedule() override {
     asio::post(context_, [self = std::static_pointer_cast<ContextWakeGroup>(shared_from_this())] {
-      if (self->sender_) self->sender_->begin_run();
-      self->run();
-      if (self->sender_) self->sender_->end_run();
+      if (self->window_.count() == 0) {
+        self->run_writes();
+        return;
+      }
+      self->timer_.expires_after(self->window_);
+      self->timer_.async_wait([self](boost::system::error_code) { self->run_writes(); });
     });
   }
 
  private:
+  void run_writes() {
+    if (sender_) sender_->begin_run();
+    run();
+    if (sender_) sender_->end_run();
+  }
+
   asio::io_context& context_;
+  const std::chrono::microseconds window_;
+  asio::steady_timer timer_;
   std::unique_ptr<UringSender> sender_;
 };
 
 }  // namespace
 
-std::shared_ptr<WakeGroup> make_wake_group(asio::io_context& context, bool send_ring) {
-  return std::make_shared<ContextWakeGroup>(context, send_ring);
+std::shared_ptr<WakeGroup> make_wake_group(asio::io_context& context, bool send_ring, std::chrono::microseconds window) {
+  return std::make_shared<ContextWakeGroup>(context, send_ring, window);
 }
 
 bool has_send_ring(const WakeGroup& group) {

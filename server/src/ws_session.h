@@ -29,7 +29,11 @@ struct WsSessionOptions {
 
 /// The wake group of the connections on `context`, which one thread runs: a run is posted to it.
 /// `send_ring`: the writes of a run go out in one io_uring submission (when the kernel gives one).
-std::shared_ptr<WakeGroup> make_wake_group(boost::asio::io_context& context, bool send_ring);
+/// `window` > 0: a run starts that long after the first frame that wakes the group since the last
+/// one, so what the fan-out hands the thread meanwhile — each viewer's frames of several streams —
+/// goes out in one write per viewer (one timer per thread, not per viewer); 0: at once.
+std::shared_ptr<WakeGroup> make_wake_group(boost::asio::io_context& context, bool send_ring,
+                                           std::chrono::microseconds window = std::chrono::microseconds(0));
 /// Whether that group's writes go through a ring.
 bool has_send_ring(const WakeGroup& group);
 

@@ -839,6 +839,70 @@ TEST(Batches, ACoalescingWindowSendsSeveralStreamsInOneWrite) {
   EXPECT_GT(in_batches, 0.6 * frames);
 }
 
+// --fanout-window-ms: the I/O thread gathers what the fan-out hands it for the window (one timer
+// per thread), then writes each viewer what is due in one write. Three publishers at 60 Hz, a third
+// of a period apart: without the window every frame goes alone; with an 8 ms window most go two
+// or three to a write — every stream complete to its last frame, in order (the window is shorter
+// than a frame period, so latest-wins replaces next to nothing).
+TEST(Batches, AFanOutWindowPerThreadGathersStaggeredStreamsIntoOneWrite) {
+  struct Seen {
+    double frames = 0, in_batches = 0, dropped = 0;
+    bool complete = false, ordered = true;
+    size_t received = 0;
+  };
+  auto run = [](const std::vector<std::string>& flags) {
+    Seen seen;
+    auto server = ServerProcess::start("fanout-window", flags);
+    EXPECT_TRUE(server && server->http_port);
+    if (!server || !server->http_port) return seen;
+    auto viewer = net::connect_websocket("127.0.0.1", server->http_port, {});
+    EXPECT_TRUE(viewer);
+    if (!viewer) return seen;
+    EXPECT_TRUE(join(**viewer, "window", false)->has_welcome());
+    std::vector<std::unique_ptr<net::SessionClient>> pubs;
+    raw_publishers(*server, "window", 3, pubs);
+    EXPECT_EQ(pubs.size(), 3u);
+    if (pubs.size() != 3) return seen;
+    const double batched_before = metric(server->http_port, "splatcast_batched_messages_total");
+    const double out_before = metric(server->http_port, "splatcast_frames_out_total");
+    constexpr uint64_t kFrames = 60;
+    std::map<uint32_t, std::vector<uint64_t>> by_stream;
+    auto take = [&](std::chrono::milliseconds wait) {
+      auto m = (*viewer)->receive(wait);
+      if (m && m->has_frame()) by_stream[m->frame().stream_id()].push_back(m->frame().sequence());
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    for (uint64_t s = 1; s <= kFrames; ++s) {
+      for (size_t p = 0; p < 3; ++p) {
+        const auto due = t0 + std::chrono::microseconds(16667 * (s - 1) + 5556 * p);
+        while (std::chrono::steady_clock::now() < due) take(1ms);
+        EXPECT_TRUE(send_frame(*pubs[p], s));
+      }
+    }
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (!newest_arrived(by_stream, 3, kFrames) && std::chrono::steady_clock::now() < deadline) take(100ms);
+    seen.complete = newest_arrived(by_stream, 3, kFrames);
+    for (const auto& [stream, seqs] : by_stream) {
+      seen.received += seqs.size();
+      for (size_t i = 1; i < seqs.size(); ++i) seen.ordered = seen.ordered && seqs[i] > seqs[i - 1];
+    }
+    seen.frames = metric(server->http_port, "splatcast_frames_out_total") - out_before;
+    seen.in_batches = metric(server->http_port, "splatcast_batched_messages_total") - batched_before;
+    seen.dropped = metric(server->http_port, "splatcast_frames_dropped_total");
+    return seen;
+  };
+  const Seen window = run({"--fanout-window-ms", "8"});
+  const Seen none = run({});
+  std::printf("3 staggered streams, 180 frames: with an 8 ms window %g of %g frames in batches (%g replaced); without %g of %g\n",
+              window.in_batches, window.frames, window.dropped, none.in_batches, none.frames);
+  EXPECT_TRUE(window.complete) << "every stream's newest frame arrives";
+  EXPECT_TRUE(window.ordered);
+  EXPECT_GE(window.received, 170u) << "a window shorter than the frame period replaces next to nothing";
+  EXPECT_GT(window.in_batches, 0.6 * window.frames) << "the window gathers the streams into shared writes";
+  EXPECT_TRUE(none.complete);
+  EXPECT_LT(none.in_batches, 0.3 * none.frames) << "without it, frames a third of a period apart go alone";
+}
+
 // A third WebSocket implementation reads the data frames the server frames itself (ws_wire.h):
 // Python's websocket-client (Debian's python3-websocket), which checks every header it parses. It
 // joins taking batches and stops reading for a second while three publishers send, so that writes

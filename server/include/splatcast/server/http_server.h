@@ -39,6 +39,9 @@ struct HttpOptions {
   // A WebSocket connection that takes batches writes at most once per this window; what falls due
   // meanwhile goes out together, as one batch (WsSessionOptions::coalesce). 0: no wait.
   std::chrono::microseconds ws_coalesce{0};
+  // Each I/O thread gathers the frames the fan-out hands it for this long, then writes each of its
+  // viewers what is due in one write (one timer per thread; make_wake_group). 0: at once.
+  std::chrono::microseconds ws_fanout_window{0};
   // The data frames a wake run writes go to the kernel in one io_uring submission per I/O thread
   // (ws_wire.h); off, or where the kernel refuses a ring: one sendmsg each.
   bool ws_send_ring = true;
