@@ -4,7 +4,8 @@
 // the session gathers the shared encoded bytes behind a header of a few bytes and writes them with
 // one non-blocking sendmsg, inline — no copy, no allocation, no asynchronous operation when the
 // socket takes it all (the common case), the rest copied and sent when the socket is writable
-// again. What Beast writes (the handshake's reply, pongs, pings, the close frame) is copied here and
+// again. The session's read checks (pings it frames itself) ride as the last piece of such a write.
+// What Beast writes (the handshake's reply, pongs, its keep-alive pings, the close frame) is copied here and
 // goes out between data writes, never inside one: one writer, so frames cannot interleave.
 #pragma once
 
