@@ -67,8 +67,8 @@ bench: build
 	@bash bench/bench_cluster.sh
 	@node bench/bench_web.mjs
 
-# Server load: the broadcast, rooms and mixed workloads (batches on and off) and nats-server as the
-# yardstick, median of 3 rounds (about 12 minutes here); bench/bench_fanout.sh is the quick sweep.
+# Server load: the broadcast, rooms (also with the fan-out window) and mixed workloads (batches on and off) and nats-server as the
+# yardstick, median of 3 rounds (about 14 minutes here); bench/bench_fanout.sh is the quick sweep.
 bench-server: build
 	@bash bench/bench_server.sh
 

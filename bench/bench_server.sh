@@ -6,8 +6,8 @@
 # per phase. Batches on (clients accept ServerMessage.batch) and off in the same round.
 # usage: bench/bench_server.sh   (env BUILD=build/release RUNS=3 SECS=10 BROADCAST=1,1000,1500,2000
 #                                 ROOMS=125,250,375 MIXED=200 NATS=1000,1500,2000
-#                                 WORKLOADS=broadcast,broadcast-nobatch,nats,rooms,rooms-nobatch,mixed
-#                                 (also rooms-coalesce, rooms-window) COALESCE=8 WINDOW=8
+#                                 WORKLOADS=broadcast,broadcast-nobatch,nats,rooms,rooms-window,rooms-nobatch,mixed
+#                                 (also rooms-coalesce) COALESCE=8 WINDOW=8
 #                                 BASELINE=path/to/an/older/splatcast-server PIN=0)
 # rooms-coalesce: the rooms workload on a server run with --coalesce-ms $COALESCE (a window per viewer);
 # rooms-window: the same with --fanout-window-ms $WINDOW (a window per I/O thread).
@@ -25,7 +25,7 @@ BROADCAST=${BROADCAST:-1,1000,1500,2000}
 ROOMS=${ROOMS:-125,250,375}
 MIXED=${MIXED:-200}
 NATS=${NATS:-1000,1500,2000}
-WORKLOADS=${WORKLOADS:-broadcast,broadcast-nobatch,nats,rooms,rooms-nobatch,mixed}
+WORKLOADS=${WORKLOADS:-broadcast,broadcast-nobatch,nats,rooms,rooms-window,rooms-nobatch,mixed}
 BASELINE=${BASELINE:-}
 COALESCE=${COALESCE:-8}
 WINDOW=${WINDOW:-8}
