@@ -66,18 +66,27 @@ void Outbox::push_final(SharedMessage message) {
   control_.push_back(std::move(message));
 }
 
-Outbox::Push Outbox::push_frame(uint32_t stream_id, SharedMessage message, SharedCodedFrame coded) {
+Outbox::Push Outbox::push_frame(uint32_t stream_id, SharedMessage message, SharedCodedFrame coded, bool keep_older) {
   std::lock_guard lock(mu_);
   if (final_) return Push::kAppended;
+  Slot* newest = nullptr;  // the stream's newest unsent frame
+  size_t unsent = 0;
   for (size_t i = 0; i < frames_.size(); ++i) {
-    Slot& slot = frames_[i];
-    if (slot.stream_id == stream_id) {
-      if (slot.message->counters) slot.message->counters->superseded.fetch_add(1, std::memory_order_relaxed);
-      slot.message = std::move(message);
-      slot.coded = std::move(coded);
-      ++dropped_;
-      return Push::kReplaced;
+    if (frames_[i].stream_id == stream_id) {
+      newest = &frames_[i];
+      ++unsent;
     }
+  }
+  if (newest) {
+    if (keep_older && unsent == 1 && !in_flight_) {
+      frames_.push_back(Slot{stream_id, std::move(message), std::move(coded)});
+      return Push::kKeptOlder;
+    }
+    if (newest->message->counters) newest->message->counters->superseded.fetch_add(1, std::memory_order_relaxed);
+    newest->message = std::move(message);
+    newest->coded = std::move(coded);
+    ++dropped_;
+    return Push::kReplaced;
   }
   const bool was_empty = control_.empty() && frames_.empty() && !in_flight_;
   frames_.push_back(Slot{stream_id, std::move(message), std::move(coded)});

@@ -175,7 +175,8 @@ void Hub::send_control(const std::shared_ptr<Connection>& c, SharedMessage messa
   switch (c->outbox().push_control(std::move(message))) {
     case Outbox::Push::kQueued: c->wake(); break;
     case Outbox::Push::kAppended:
-    case Outbox::Push::kReplaced: break;
+    case Outbox::Push::kReplaced:
+    case Outbox::Push::kKeptOlder: break;
     case Outbox::Push::kOverflow:
       disconnect(c, proto::DISCONNECT_SLOW_CONSUMER,
                  fmt::format("more than {} bytes of control messages unsent", limits_.max_control_bytes), true);
@@ -447,13 +448,17 @@ void Hub::on_bus_frame(const std::string& room_name, const SharedMessage& frame)
         coded = room->coders.try_emplace(stream).first->second.encode(frame, now);
         coded_yet = true;
       }
-      switch (c.outbox().push_frame(stream, frame, coded)) {
+      const auto& group = c.wake_group();
+      switch (c.outbox().push_frame(stream, frame, coded, group && group->windowed() && !c.holding_writes())) {
         case Outbox::Push::kQueued:
-          if (const auto& group = c.wake_group()) {
+          if (group) {
             group->add(member.connection);
           } else {
             c.wake();
           }
+          break;
+        case Outbox::Push::kKeptOlder:  // the stream's next frame came inside the window: no replacing, write now
+          c.wake();
           break;
         case Outbox::Push::kReplaced: metrics_.frames_dropped.fetch_add(1, std::memory_order_relaxed); break;
         case Outbox::Push::kAppended:

@@ -84,6 +84,7 @@ class WsSession final : public Connection, private WireOwner {
           check_out_ = false;
           if (holding_) {  // caught up: the newest frames go out (from the read's handler, not inside it)
             holding_ = false;
+            set_holding_writes(false);
             asio::post(ws_.get_executor(), [self = self()] { self->pump(); });
           }
         }
@@ -215,6 +216,7 @@ class WsSession final : public Connection, private WireOwner {
         // does not wait).
         if (!holding_) hub_.metrics().slow_reader_holds.fetch_add(1, std::memory_order_relaxed);
         holding_ = true;
+        set_holding_writes(true);
         last_hold_ = Clock::now();
         return;
       }
@@ -437,6 +439,7 @@ class ContextWakeGroup final : public WakeGroup {
     if (send_ring) sender_ = UringSender::create();
   }
   UringSender* sender() const { return sender_.get(); }
+  bool windowed() const override { return window_.count() > 0; }
 
  protected:
   // Called once per run (the first wake since the last): the window's timer is armed on the

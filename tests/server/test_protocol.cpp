@@ -253,6 +253,34 @@ TEST(Outbox, LatestWinsPerStreamAndControlFirst) {
 }
 
 // The outbox's queue: first in, first out across its wrap and its growth; erase_if keeps order.
+// keep_older (a fan-out window): a stream's frame that only waits for the window is kept, and the
+// next one queues behind it — at most two; a third replaces the newer; with a write in flight the
+// viewer is behind, and latest-wins replaces as always.
+TEST(Outbox, KeepOlderQueuesTwoFramesOfAStreamWhileNothingIsInFlight) {
+  Outbox box(1 << 20);
+  const auto t = Clock::now();
+  EXPECT_EQ(box.push_frame(1, frame_message(1, 1), nullptr, true), Outbox::Push::kQueued);
+  EXPECT_EQ(box.push_frame(2, frame_message(2, 1), nullptr, true), Outbox::Push::kAppended);
+  EXPECT_EQ(box.push_frame(1, frame_message(1, 2), nullptr, true), Outbox::Push::kKeptOlder);
+  EXPECT_EQ(box.push_frame(1, frame_message(1, 3), nullptr, true), Outbox::Push::kReplaced);  // of 2, not 1
+  EXPECT_EQ(box.dropped(), 1u);
+  std::vector<SharedMessage> batch;
+  box.pop_batch(t, 64, 1 << 20, batch);
+  ASSERT_EQ(batch.size(), 3u);
+  EXPECT_EQ(batch[0]->message.frame().sequence(), 1u);
+  EXPECT_EQ(batch[1]->message.frame().stream_id(), 2u);
+  EXPECT_EQ(batch[2]->message.frame().sequence(), 3u);
+  // In flight: behind, so the newer replaces.
+  EXPECT_EQ(box.push_frame(1, frame_message(1, 4), nullptr, true), Outbox::Push::kAppended);
+  EXPECT_EQ(box.push_frame(1, frame_message(1, 5), nullptr, true), Outbox::Push::kReplaced);
+  box.completed();
+  // Written: frame 5 only waits again, so 6 queues behind it; a stream that leaves takes both.
+  EXPECT_EQ(box.push_frame(1, frame_message(1, 6), nullptr, true), Outbox::Push::kKeptOlder);
+  EXPECT_EQ(box.push_frame(1, frame_message(1, 7)), Outbox::Push::kReplaced) << "without keep_older: latest-wins";
+  EXPECT_EQ(box.drop_stream(1), 2u);
+  EXPECT_EQ(box.dropped(), 5u);  // 2, 4 and 6 replaced, 5 and 7 left with their stream
+}
+
 TEST(Outbox, RingQueueKeepsOrderAcrossWrapGrowthAndErase) {
   protocol::RingQueue<int> q;
   int next_in = 0, next_out = 0;

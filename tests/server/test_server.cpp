@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <thread>
 
 #include "server/server_process.h"
@@ -901,6 +902,39 @@ TEST(Batches, AFanOutWindowPerThreadGathersStaggeredStreamsIntoOneWrite) {
   EXPECT_GT(window.in_batches, 0.6 * window.frames) << "the window gathers the streams into shared writes";
   EXPECT_TRUE(none.complete);
   EXPECT_LT(none.in_batches, 0.3 * none.frames) << "without it, frames a third of a period apart go alone";
+}
+
+// The window replaces nothing by itself: a stream's next frame that comes while its older one only
+// waits for the window is queued behind it, and the viewer is written both at once. A publisher
+// sends pairs of frames 3 ms apart into a 20 ms window: every frame arrives, none is dropped.
+TEST(Batches, AFanOutWindowKeepsAStreamsOlderFrameThatOnlyWaitsForIt) {
+  auto server = ServerProcess::start("window-pairs", {"--fanout-window-ms", "20", "--rate", "5000"});
+  ASSERT_TRUE(server && server->http_port) << server->log();
+  auto viewer = net::connect_websocket("127.0.0.1", server->http_port, {});
+  ASSERT_TRUE(viewer);
+  ASSERT_TRUE(join(**viewer, "pairs", false)->has_welcome());
+  std::vector<std::unique_ptr<net::SessionClient>> pubs;
+  raw_publishers(*server, "pairs", 1, pubs);
+  ASSERT_EQ(pubs.size(), 1u);
+  constexpr uint64_t kPairs = 20;
+  std::vector<uint64_t> got;
+  auto take = [&](std::chrono::milliseconds wait) {
+    auto m = (*viewer)->receive(wait);
+    if (m && m->has_frame()) got.push_back(m->frame().sequence());
+  };
+  for (uint64_t k = 0; k < kPairs; ++k) {
+    ASSERT_TRUE(send_frame(*pubs.front(), 2 * k + 1));
+    std::this_thread::sleep_for(3ms);
+    ASSERT_TRUE(send_frame(*pubs.front(), 2 * k + 2));
+    const auto until = std::chrono::steady_clock::now() + 60ms;
+    while (std::chrono::steady_clock::now() < until) take(5ms);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while ((got.empty() || got.back() < 2 * kPairs) && std::chrono::steady_clock::now() < deadline) take(50ms);
+  std::vector<uint64_t> all(2 * kPairs);
+  std::iota(all.begin(), all.end(), 1);
+  EXPECT_EQ(got, all) << "every frame, in order";
+  EXPECT_EQ(metric(server->http_port, "splatcast_frames_dropped_total"), 0.0);
 }
 
 // A third WebSocket implementation reads the data frames the server frames itself (ws_wire.h):

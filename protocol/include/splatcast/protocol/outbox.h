@@ -118,6 +118,7 @@ class Outbox {
     kQueued,     // queued; the outbox was empty before (the writer may need waking)
     kAppended,   // queued behind other pending messages
     kReplaced,   // a frame replaced an unsent older frame of the same stream (one drop)
+    kKeptOlder,  // keep_older: queued behind its stream's unsent older frame, kept (write now)
     kOverflow,   // control bytes over the bound: the connection must go
   };
 
@@ -125,8 +126,11 @@ class Outbox {
   /// A Disconnect goes first and nothing else is queued after it.
   void push_final(SharedMessage message);
   /// `coded`: the frame's forms for a viewer that takes deltas (set_delta_coding); without them
-  /// such a viewer is sent `message` itself.
-  Push push_frame(uint32_t stream_id, SharedMessage message, SharedCodedFrame coded = nullptr);
+  /// such a viewer is sent `message` itself. `keep_older`: when the stream's older frame is unsent
+  /// only because the writer waits (a fan-out window: nothing is in flight), it is kept and this
+  /// one queued behind it (kKeptOlder: the writer should write now) — at most two per stream; a
+  /// viewer with a write in flight is behind, and latest-wins replaces as always.
+  Push push_frame(uint32_t stream_id, SharedMessage message, SharedCodedFrame coded = nullptr, bool keep_older = false);
   /// The viewer takes POSE_CODING_DELTA: each frame goes out as its delta when the delta's
   /// reference is the last frame of that stream this outbox let out, else as its key frame — so
   /// a frame latest-wins replaced, a late join or a periodic key costs one key frame and nothing
@@ -136,7 +140,7 @@ class Outbox {
   /// Frames let out as key frames to a viewer that takes deltas (the rest went as deltas).
   uint64_t key_frames_sent() const;
   /// Forgets the unsent frame of a stream that left (its ParticipantLeft, control, would
-  /// otherwise overtake it); returns how many were discarded (0 or 1), counted as dropped.
+  /// otherwise overtake it); returns how many were discarded (0 to 2), counted as dropped.
   size_t drop_stream(uint32_t stream_id);
 
   /// The next message to write (control first, then frames in arrival order), or null. Marks a
@@ -166,7 +170,7 @@ class Outbox {
   };
   // The form of the slot's frame to write (the slot is being let out): see set_delta_coding.
   SharedMessage take_locked(Slot& slot);
-  RingQueue<Slot> frames_;  // at most one per stream, in arrival order of the first unsent frame
+  RingQueue<Slot> frames_;  // at most one per stream (two with keep_older), in arrival order
   std::atomic<bool> delta_coding_{false};
   struct Sent {
     uint32_t stream_id;

@@ -117,6 +117,9 @@ class WakeGroup : public std::enable_shared_from_this<WakeGroup> {
   void add(const std::shared_ptr<Connection>& c);
   /// On the group's thread: wakes everything queued so far that is still open.
   void run();
+  /// Runs wait for a window after the first wake (the fan-out then keeps a stream's older frame
+  /// that only waits for it, and wakes its connection at once: Outbox::push_frame's keep_older).
+  virtual bool windowed() const { return false; }
 
  protected:
   /// Arranges for run() on the group's thread.
@@ -169,8 +172,12 @@ class Connection : public std::enable_shared_from_this<Connection> {
   std::shared_ptr<StreamCounters> stream_counters();
   /// The client's Join asked for batches (ServerMessage.batch): the transport may coalesce.
   bool accepts_batches() const { return accepts_batches_.load(std::memory_order_relaxed); }
+  /// The transport holds its writes for a peer that reads slower than its frames come: its
+  /// frames are left to latest-wins (no older frame kept for a window).
+  bool holding_writes() const { return holding_writes_.load(std::memory_order_relaxed); }
 
  protected:
+  void set_holding_writes(bool on) { holding_writes_.store(on, std::memory_order_relaxed); }
   /// Set once, by the transport, before the connection is opened to the hub.
   void set_wake_group(std::shared_ptr<WakeGroup> group) { wake_group_ = std::move(group); }
 
@@ -182,6 +189,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
   const uint64_t id_;
   Outbox outbox_;
   std::atomic<bool> accepts_batches_{false};
+  std::atomic<bool> holding_writes_{false};
   ReadProbe read_probe_;
   std::shared_ptr<WakeGroup> wake_group_;
 
