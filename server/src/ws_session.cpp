@@ -82,8 +82,7 @@ class WsSession final : public Connection, private WireOwner {
         if (std::from_chars(digits.data(), digits.data() + digits.size(), sequence).ec == std::errc() &&
             read_probe().answered(sequence)) {
           check_out_ = false;
-          if (holding_) {  // caught up: the newest frames go out (from the read's handler, not inside it)
-            holding_ = false;
+          if (holding_writes()) {  // caught up: the newest frames go out (from the read's handler, not inside it)
             set_holding_writes(false);
             asio::post(ws_.get_executor(), [self = self()] { self->pump(); });
           }
@@ -214,8 +213,7 @@ class WsSession final : public Connection, private WireOwner {
         // answers: its frames wait in the outbox, where each stream keeps only its newest, and it
         // then reads those. A peer that stopped reading is still cut by the sweep (its Disconnect
         // does not wait).
-        if (!holding_) hub_.metrics().slow_reader_holds.fetch_add(1, std::memory_order_relaxed);
-        holding_ = true;
+        if (!holding_writes()) hub_.metrics().slow_reader_holds.fetch_add(1, std::memory_order_relaxed);
         set_holding_writes(true);
         last_hold_ = Clock::now();
         return;
@@ -417,7 +415,6 @@ class WsSession final : public Connection, private WireOwner {
   std::array<char, 2 + 32> ping_frame_{};               // its frame, written with the write's pieces
   bool check_out_ = false;                              // a read check waits for its answer, since check_sent_
   Clock::time_point check_sent_{};
-  bool holding_ = false;                                // writes held until that answer (pump)
   Clock::time_point last_hold_{};                       // when the last hold began
   websocket::close_reason close_reason_;
   asio::steady_timer linger_{ws_.get_executor()};

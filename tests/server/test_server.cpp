@@ -766,6 +766,55 @@ void backed_up_viewer(ServerProcess& server, bool accept) {
   }
 }
 
+// A Python WebSocket client (Debian's python3-websocket) run as `script URL JOIN-HEX [args]`, its
+// standard output read line by line: the tests' third-party reader of the server's frames.
+class PythonClient {
+ public:
+  PythonClient(const std::filesystem::path& script, uint16_t http_port, const proto::ClientMessage& join, const std::string& args = "") {
+    std::string join_hex;
+    for (unsigned char ch : join.SerializeAsString()) join_hex += fmt::format("{:02x}", ch);
+    const std::string command = fmt::format("/usr/bin/python3 {} ws://127.0.0.1:{}/v1/session {} {}", script.string(),
+                                            http_port, join_hex, args);
+    pipe_ = popen(command.c_str(), "r");
+  }
+  ~PythonClient() {
+    if (pipe_) pclose(pipe_);
+  }
+  PythonClient(const PythonClient&) = delete;
+  PythonClient& operator=(const PythonClient&) = delete;
+
+  bool started() const { return pipe_ != nullptr; }
+  /// The next line, without its newline; false at the end of the output.
+  bool read_line(std::string& line) {
+    line.clear();
+    while (fgets(buffer_, sizeof buffer_, pipe_)) {
+      line += buffer_;
+      if (!line.empty() && line.back() == '\n') {
+        line.pop_back();
+        return true;
+      }
+    }
+    return !line.empty();
+  }
+  /// Waits for the script to end: its exit status (0: it succeeded).
+  int finish() {
+    const int status = pclose(pipe_);
+    pipe_ = nullptr;
+    return status;
+  }
+
+ private:
+  FILE* pipe_ = nullptr;
+  char buffer_[1 << 16];
+};
+
+// The bytes of a line of hex digits (what the Python scripts print for each message).
+std::string bytes_of_hex(const std::string& hex) {
+  std::string bytes;
+  for (size_t i = 0; i + 1 < hex.size(); i += 2) bytes += static_cast<char>(std::stoi(hex.substr(i, 2), nullptr, 16));
+  return bytes;
+}
+
 }  // namespace
 
 // Messages due together go out as one batch to a client that accepts batches, in order and
@@ -973,27 +1022,11 @@ ws.close()
   proto::ClientMessage j;
   j.mutable_join()->set_room("py");
   j.mutable_join()->set_accept_batches(true);
-  std::string join_hex;
-  for (unsigned char ch : j.SerializeAsString()) join_hex += fmt::format("{:02x}", ch);
-  const std::string command = fmt::format("/usr/bin/python3 {} ws://127.0.0.1:{}/v1/session {} 1.0", script.string(),
-                                          server->http_port, join_hex);
-  FILE* python = popen(command.c_str(), "r");
-  ASSERT_TRUE(python);
+  PythonClient python(script, server->http_port, j, "1.0");
+  ASSERT_TRUE(python.started());
   std::vector<std::string> lines;
-  char buffer[1 << 16];
   std::string line;
-  auto read_line = [&]() -> bool {
-    line.clear();
-    while (fgets(buffer, sizeof buffer, python)) {
-      line += buffer;
-      if (!line.empty() && line.back() == '\n') {
-        line.pop_back();
-        return true;
-      }
-    }
-    return !line.empty();
-  };
-  ASSERT_TRUE(read_line() && line == "joined") << line;
+  ASSERT_TRUE(python.read_line(line) && line == "joined") << line;
   std::vector<std::unique_ptr<net::SessionClient>> pubs;
   raw_publishers(*server, "py", 3, pubs);
   ASSERT_EQ(pubs.size(), 3u);
@@ -1002,14 +1035,13 @@ ws.close()
     for (auto& p : pubs) ASSERT_TRUE(send_frame(*p, s));
     std::this_thread::sleep_for(1ms);
   }
-  while (read_line()) lines.push_back(line);
-  ASSERT_EQ(pclose(python), 0) << "the Python client failed; its last line: " << (lines.empty() ? "" : lines.back());
+  while (python.read_line(line)) lines.push_back(line);
+  ASSERT_EQ(python.finish(), 0) << "the Python client failed; its last line: " << (lines.empty() ? "" : lines.back());
 
   std::vector<proto::ServerMessage> messages;
   size_t batches = 0, long_headers = 0;
   for (const auto& l : lines) {
-    std::string bytes;
-    for (size_t i = 0; i + 1 < l.size(); i += 2) bytes += static_cast<char>(std::stoi(l.substr(i, 2), nullptr, 16));
+    const std::string bytes = bytes_of_hex(l);
     if (bytes.size() >= 126) ++long_headers;
     proto::ServerMessage m;
     ASSERT_TRUE(m.ParseFromString(bytes)) << "a message the Python client read does not decode";
@@ -1073,27 +1105,11 @@ ws.close()
   }
   proto::ClientMessage j;
   j.mutable_join()->set_room("pyping");
-  std::string join_hex;
-  for (unsigned char ch : j.SerializeAsString()) join_hex += fmt::format("{:02x}", ch);
-  const std::string command =
-      fmt::format("/usr/bin/python3 {} ws://127.0.0.1:{}/v1/session {}", script.string(), server->http_port, join_hex);
-  FILE* python = popen(command.c_str(), "r");
-  ASSERT_TRUE(python);
+  PythonClient python(script, server->http_port, j);
+  ASSERT_TRUE(python.started());
   std::vector<std::string> lines;
-  char buffer[1 << 16];
   std::string line;
-  auto read_line = [&]() -> bool {
-    line.clear();
-    while (fgets(buffer, sizeof buffer, python)) {
-      line += buffer;
-      if (!line.empty() && line.back() == '\n') {
-        line.pop_back();
-        return true;
-      }
-    }
-    return !line.empty();
-  };
-  ASSERT_TRUE(read_line() && line == "joined") << line;
+  ASSERT_TRUE(python.read_line(line) && line == "joined") << line;
   std::vector<std::unique_ptr<net::SessionClient>> pubs;
   raw_publishers(*server, "pyping", 1, pubs);
   ASSERT_EQ(pubs.size(), 1u);
@@ -1104,8 +1120,8 @@ ws.close()
     next += std::chrono::microseconds(16667);
     std::this_thread::sleep_until(next);
   }
-  while (read_line()) lines.push_back(line);
-  ASSERT_EQ(pclose(python), 0) << "the Python client failed; its last line: " << (lines.empty() ? "" : lines.back());
+  while (python.read_line(line)) lines.push_back(line);
+  ASSERT_EQ(python.finish(), 0) << "the Python client failed; its last line: " << (lines.empty() ? "" : lines.back());
 
   size_t pings = 0;
   std::vector<uint64_t> sequences;
@@ -1115,8 +1131,7 @@ ws.close()
       ++pings;
       continue;
     }
-    std::string bytes;
-    for (size_t i = 0; i + 1 < l.size(); i += 2) bytes += static_cast<char>(std::stoi(l.substr(i, 2), nullptr, 16));
+    const std::string bytes = bytes_of_hex(l);
     proto::ServerMessage m;
     ASSERT_TRUE(m.ParseFromString(bytes)) << "a message the Python client read does not decode";
     if (m.has_frame()) {
