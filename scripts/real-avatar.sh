@@ -5,14 +5,15 @@
 # on three cameras and the first 80 frames → evaluate on the fourth camera and the last 20.
 #   usage: scripts/real-avatar.sh   (make real-avatar)
 #   env: REAL_DIR (default build/pose2sim), REAL_PRESET (default small), REAL_MODEL (the tracker:
-#   full or lite, default full), REAL_STEPS (default "import track fit train"), REAL_INSTALL=1: copy
-#   the avatar and the subject's motion into assets/ (real-avatar.sca, real-avatar-motion.spt)
+#   heavy, full or lite, default heavy — about 2.3x full's time, for a steadier fit), REAL_STEPS
+#   (default "import track fit train"), REAL_INSTALL=1: copy the avatar and the subject's motion
+#   into assets/ (real-avatar.sca, real-avatar-motion.spt)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=${REAL_DIR:-build/pose2sim}
 preset=${REAL_PRESET:-small}
 steps_wanted=${REAL_STEPS:-import track fit train}
-tracker=${REAL_MODEL:-full}
+tracker=${REAL_MODEL:-heavy}
 data=${SPLATCAST_SHARED_DATA:-../shared/data}/pose2sim_demo
 train=build/release/bin/splatcast-train
 mkdir -p "$dir"

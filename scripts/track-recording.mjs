@@ -4,7 +4,10 @@
 // nothing fetched from anywhere — giving per camera and frame the 33 body landmarks in pixels with
 // their visibility, and the person's segmentation mask. `splatcast-train fit` reads them.
 //
-//   node scripts/track-recording.mjs RECORDING [--model full|lite] [--cameras a,b] [--frames N]
+//   node scripts/track-recording.mjs RECORDING [--model full|lite|heavy] [--cameras a,b] [--frames N]
+//
+// The heavy model (27 MB) is not copied where the server serves the page (the page runs lite or
+// full); this script reads it from the npm package, node_modules/@mediapipe/pose.
 //
 // Writes RECORDING/tracks/<camera>.json and RECORDING/person/<camera>/<frame>.png (the mask, 0-255).
 // Each camera is one tracking sequence (MediaPipe follows the person from frame to frame); a frame
@@ -14,10 +17,10 @@ import path from 'node:path';
 import { chromium } from 'playwright-core';
 import { chromiumArgs, chromiumPath, root } from '../tests/web/harness.mjs';
 
-const HELP = `usage: node scripts/track-recording.mjs RECORDING [--model full|lite] [--cameras a,b] [--frames N]
+const HELP = `usage: node scripts/track-recording.mjs RECORDING [--model full|lite|heavy] [--cameras a,b] [--frames N]
 
   RECORDING      a folder written by splatcast-train import (recording.json, images/)
-  --model M      MediaPipe Pose's full (default) or lite model
+  --model M      MediaPipe Pose's full (default), lite or heavy model (heavy: about 2.3x full's time)
   --cameras L    only these cameras, comma-separated
   --frames N     only the first N frames (a quick look)
 `;
@@ -36,7 +39,7 @@ function parseArgs(argv) {
     else fail(`one RECORDING only (got ${a} too)`);
   }
   if (!o.dir) fail('name the RECORDING folder');
-  if (o.model !== 'full' && o.model !== 'lite') fail('--model: full or lite');
+  if (!['full', 'lite', 'heavy'].includes(o.model)) fail('--model: full, lite or heavy');
   if (!Number.isInteger(o.frames) || o.frames < 0) fail('--frames: a whole number');
   return o;
 }
@@ -60,6 +63,11 @@ async function main() {
     process.stderr.write(`track-recording: ${vendor} is missing (deploy/install-deps.sh copies MediaPipe Pose there)\n`);
     process.exit(1);
   }
+  const heavy = path.join(root, 'node_modules/@mediapipe/pose/pose_landmark_heavy.tflite');
+  if (o.model === 'heavy' && !fs.existsSync(heavy)) {
+    process.stderr.write(`track-recording: ${heavy} is missing (npm ci installs @mediapipe/pose; or --model full)\n`);
+    process.exit(1);
+  }
   let cameras = rec.cameras;
   if (o.cameras) {
     for (const id of o.cameras) if (!cameras.some((c) => c.id === id)) fail(`camera '${id}' is not in ${recFile}`);
@@ -77,7 +85,8 @@ async function main() {
     let file = null;
     if (url.hostname !== 'track.invalid') return route.abort();
     if (url.pathname === '/') return route.fulfill({ contentType: 'text/html', body: '<!doctype html><meta charset="utf-8"><body></body>' });
-    if (url.pathname.startsWith('/vendor/')) file = path.join(vendor, path.basename(url.pathname));
+    if (url.pathname === '/vendor/pose_landmark_heavy.tflite') file = heavy;
+    else if (url.pathname.startsWith('/vendor/')) file = path.join(vendor, path.basename(url.pathname));
     else if (url.pathname.startsWith('/images/')) {
       const [, , cam, name] = url.pathname.split('/');
       if (cameras.some((c) => c.id === cam) && /^\d{5}\.png$/.test(name)) file = path.join(o.dir, 'images', cam, name);
@@ -89,7 +98,7 @@ async function main() {
   await page.addScriptTag({ url: '/vendor/pose.js' });
   await page.evaluate(async (model) => {
     const pose = new globalThis.Pose({ locateFile: (f) => `/vendor/${f}` });
-    pose.setOptions({ modelComplexity: model === 'full' ? 1 : 0, smoothLandmarks: false, enableSegmentation: true, smoothSegmentation: false,
+    pose.setOptions({ modelComplexity: { lite: 0, full: 1, heavy: 2 }[model], smoothLandmarks: false, enableSegmentation: true, smoothSegmentation: false,
       minDetectionConfidence: 0.5, minTrackingConfidence: 0.5, selfieMode: false });
     pose.onResults((r) => { window.__results = r; });
     await pose.initialize();

@@ -409,16 +409,29 @@ measures the bones (median over frames, left and right pooled) and builds the su
 skeleton on them (the built-in one scaled to the legs, the torso, shoulder and hip widths and the
 eight limb bones set to the medians), then solves each frame's pose on it by inverse kinematics
 (mocap::LandmarkSolver: joint limits, hinged knees and elbows, smoothing over time) and refines it
-by Gauss-Newton against the triangulated points. Prints the bones with their spread over frames
-and the fitted body's reprojection error per camera in source pixels over the 16 body landmarks.
+by Gauss-Newton against the triangulated points, then against every camera's tracked landmarks
+(their reprojection error, a Huber kernel for the views the tracker got wrong), and smooths the
+poses over time. Prints the bones with their spread over frames
+and the fitted body's reprojection error per camera in source pixels over the 16 body landmarks
+(over every view, and over the views the triangulation kept), and its frame-to-frame jitter.
 
   --max-error PX      triangulation: source pixels (default 20)
-  --smooth-cutoff HZ  the One Euro filter's cutoff for a still body (default 1)
+  --smooth-cutoff HZ  the landmark solver's One Euro filter: its cutoff for a still body (default 1)
   --smooth-beta B     how fast the cutoff rises with speed, per m/s (default 8)
-  --no-smooth         no smoothing over time
+  --no-smooth         no One Euro filter in the landmark solver
   --no-joint-limits   joints may take any rotation
   --no-refine         the landmark solver's poses as they are (default: each refined by Gauss-Newton
                       on the landmarks' distances to the triangulated points)
+  --no-refine-views   stop there (default: then refined on the views' 2D landmarks, each view's
+                      reprojection error in source pixels, Huber at 10 px, visibility-weighted)
+  --views-huber PX    that kernel's corner, source pixels (default 10)
+  --views-prior P     its pull towards the pose before it, pixels per radian or metre (default 10)
+  --views-all         refine on every view with visibility >= 0.5 (default: the views the
+                      triangulation kept for that landmark; the ones it dropped disagree)
+  --smooth-poses S    then the poses smoothed over time by a Gaussian of S frames, zero phase
+                      (default 1; 0: not smoothed) — the tracker's frame-to-frame jitter out
+  --temporal-prior P  and each frame refined again in its views, pulled towards its smoothed pose
+                      by P pixels per radian or metre (default 0: the smoothed poses as they are)
   -o CAPTURE          write the capture the trainer reads (version 2, with the subject's skeleton): the
                       images composited on white by MediaPipe's person mask, cleared outside the
                       fitted body's box
@@ -438,9 +451,16 @@ and the fitted body's reprojection error per camera in source pixels over the 16
   train::BodyFitOptions fo;
   train::FittedCaptureOptions co;
   std::string out, held_cams, draw, motion;
-  bool no_smooth = false, no_limits = false, no_refine = false, no_hull = false;
+  bool no_smooth = false, no_limits = false, no_refine = false, no_refine_views = false, no_hull = false;
   c.positionals(positional);
   c.toggle("--no-refine", no_refine);
+  c.toggle("--no-refine-views", no_refine_views);
+  c.number("--views-huber", fo.views_huber_px, 0.1, 1000);
+  c.number("--views-prior", fo.views_prior_px, 0, 1e6);
+  c.number("--smooth-poses", fo.temporal_sigma_frames, 0, 100);
+  c.number("--temporal-prior", fo.temporal_prior_px, 0, 1e6);
+  bool all_views = false;
+  c.toggle("--views-all", all_views);
   c.toggle("--no-hull", no_hull);
   c.text("--draw", draw);
   c.text("--motion", motion);
@@ -459,6 +479,8 @@ and the fitted body's reprojection error per camera in source pixels over the 16
   fo.smooth = !no_smooth;
   fo.joint_limits = !no_limits;
   fo.refine = !no_refine;
+  fo.refine_views = !no_refine_views;
+  fo.views_kept_only = !all_views;
   co.hull = !no_hull;
   long draw_frame = -1;
   if (!draw.empty()) {
@@ -482,12 +504,14 @@ and the fitted body's reprojection error per camera in source pixels over the 16
   fmt::print("{:<28} {:>10} {:>9} {:>9} {:>13}\n", "bone", "median (m)", "spread", "samples", "built-in (m)");
   for (const auto& b : skeleton.bones) fmt::print("{:<28} {:>10.3f} {:>8.1f}% {:>9} {:>13.3f}\n", b.name, b.median_m, 100 * b.spread, b.samples, b.template_m);
   const auto fit = train::fit_poses(rec, tracks, t, skeleton, to_ours, rec.fps, fo);
-  fmt::print("fitted body: landmarks {:.1f} mm from the triangulated points (median); {} frames without hips\n", 1000 * fit.median_distance_m,
-             fit.frames_without_body);
-  fmt::print("{:<10} {:>12} {:>14} {:>11}   {:>24}\n", "camera", "landmarks", "median (px)", "p90 (px)", "triangulated median (px)");
+  fmt::print("fitted body: landmarks {:.1f} mm from the triangulated points (median), jitter {:.1f} mm (their second difference over frames, "
+             "median); {} frames without hips\n",
+             1000 * fit.median_distance_m, 1000 * fit.median_jitter_m, fit.frames_without_body);
+  fmt::print("{:<10} {:>10} {:>12} {:>9}   {:>20} {:>24}\n", "camera", "landmarks", "median (px)", "p90 (px)", "kept views: median", "triangulated median (px)");
   for (size_t i = 0; i < fit.cameras.size(); ++i) {
     const auto& cf = fit.cameras[i];
-    fmt::print("{:<10} {:>12} {:>14.2f} {:>11.2f}   {:>24.2f}\n", cf.camera, cf.errors.size(), cf.median, cf.p90, t.cameras[i].median);
+    fmt::print("{:<10} {:>10} {:>12.2f} {:>9.2f}   {:>20.2f} {:>24.2f}\n", cf.camera, cf.errors.size(), cf.median, cf.p90, cf.median_kept,
+               t.cameras[i].median);
   }
   if (!draw.empty()) {
     ok_or_fail(train::draw_fit(rec, tracks, fit, skeleton, to_ours, static_cast<int>(draw_frame), 320, draw.substr(draw.find(':') + 1)));

@@ -4,6 +4,8 @@
 // tracker swapped the legs is put right.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <optional>
 #include <random>
 
@@ -27,7 +29,7 @@ struct Scene {
 // A person 8 % taller than the built-in skeleton with 10 % longer forearms, in 12 poses that keep
 // the landmark solver's conventions (each made by solving a random pose's own landmarks), standing
 // where the demo's cameras look.
-Scene make_scene() {
+Scene make_scene(bool motion = false) {
   Scene s;
   auto cams = read_calibration(test::shared_data("pose2sim_demo/Calib.qca.txt"));
   EXPECT_TRUE(cams) << cams.message();
@@ -51,13 +53,23 @@ Scene make_scene() {
   so.filter = false;
   mocap::LandmarkSolver conventions(s.rest, so);
   const core::Mat3d to_world = z_up_to_y_up().transpose();
-  for (int k = 0; k < 12; ++k) {
+  // Or (motion) 40 frames of one movement: from one such pose to another, turning a quarter.
+  const auto random_pose = [&](int k) {
     core::PoseParams p{};
     for (size_t i = 3; i < 69; ++i) p[i] = static_cast<float>(angle(rng));
     p[4] = static_cast<float>(0.5 * k);  // turning on the spot
     p[0] = -0.9f + 0.03f * k;
     p[2] = 0.0f;
     for (int j : {4, 5, 18, 19}) p[size_t(3 + 3 * j)] = std::abs(p[size_t(3 + 3 * j)]);  // bend knees and elbows the way they bend
+    return p;
+  };
+  const core::PoseParams from = random_pose(0), to = random_pose(3);
+  for (int k = 0; k < (motion ? 40 : 12); ++k) {
+    core::PoseParams p = random_pose(k);
+    if (motion) {
+      const double u = 0.5 - 0.5 * std::cos(3.14159265 * k / 39.0);  // easing in and out
+      for (size_t i = 0; i < 69; ++i) p[i] = static_cast<float>((1 - u) * from[i] + u * to[i]);
+    }
     conventions.reset();
     const core::PoseParams canonical = conventions.solve(mocap::landmarks_of_pose(p, s.rest), 0);
     s.truth.push_back(mocap::landmarks_of_pose(canonical, s.rest));
@@ -89,6 +101,7 @@ std::optional<std::pair<SubjectSkeleton, BodyFit>> fit_scene(const Scene& s) {
   if (!skeleton) return std::nullopt;
   BodyFitOptions bo;
   bo.smooth = false;
+  bo.temporal_sigma_frames = 0;  // unrelated poses, not a motion
   auto fit = fit_poses(s.rec, s.tracks, t, *skeleton, z_up_to_y_up(), 60, bo);
   return std::pair{std::move(*skeleton), std::move(fit)};
 }
@@ -116,11 +129,106 @@ TEST(BodyFit, APersonOfKnownBuildComesBackFromTheirLandmarks) {
 
   BodyFitOptions o;
   o.smooth = false;
+  o.temporal_sigma_frames = 0;  // unrelated poses, not a motion
   const auto fit = fit_poses(s.rec, s.tracks, t, *skeleton, z_up_to_y_up(), 60, o);
   ASSERT_EQ(fit.poses.size(), 12u);
   EXPECT_EQ(fit.frames_without_body, 0u);
   EXPECT_LT(fit.median_distance_m, 0.005);
   for (const auto& c : fit.cameras) EXPECT_LT(c.median, 2.0) << c.camera << " (source pixels)";
+}
+
+TEST(BodyFit, RefiningInTheViewsBringsTheBodyNearerTheTruthAndItsWellTrackedViews) {
+  // Every view's landmarks 3 source pixels off at random (camera 3, index 2, 8: further and worse
+  // tracked, like the demo's cam03), and camera 2's (index 1) right wrist 16 pixels off in every
+  // frame: inside the triangulation's 20-pixel limit, so it is kept. Four draws of the noise.
+  double truth_before = 0, truth_after = 0;
+  std::array<double, 4> views_before{}, views_after{};
+  for (unsigned seed = 11; seed < 15; ++seed) {
+    Scene s = make_scene();
+    std::mt19937 rng(seed);
+    for (size_t c = 0; c < 4; ++c) {
+      std::normal_distribution<float> noise(0.0f, (c == 2 ? 8.0f : 3.0f) * 0.5f);  // recording pixels are half the source's
+      for (auto& f : s.tracks[c].frames) {
+        for (auto& l : *f) l.x += noise(rng), l.y += noise(rng);
+      }
+    }
+    for (auto& f : s.tracks[1].frames) (*f)[size_t(mocap::kRightWrist)].x += 8.0f;
+    const auto t = triangulate(s.rec, s.tracks);
+    const auto skeleton = fit_skeleton(t, z_up_to_y_up());
+    ASSERT_TRUE(skeleton) << skeleton.message();
+    BodyFitOptions o;
+    o.smooth = false;
+    o.temporal_sigma_frames = 0;  // unrelated poses, not a motion
+    o.refine_views = false;
+    const auto before = fit_poses(s.rec, s.tracks, t, *skeleton, z_up_to_y_up(), 60, o);
+    o.refine_views = true;
+    const auto after = fit_poses(s.rec, s.tracks, t, *skeleton, z_up_to_y_up(), 60, o);
+    // The fitted body's landmarks against the person's, projected into every camera (source
+    // pixels, median over landmarks, frames and cameras).
+    const auto from_truth = [&](const BodyFit& fit) {
+      std::vector<double> e;
+      for (size_t k = 0; k < s.truth.size(); ++k) {
+        const mocap::Landmarks body = mocap::landmarks_of_pose(fit.poses[k], skeleton->joint_rest);
+        for (int l : kBodyLandmarks) {
+          const core::Vec3d w = z_up_to_y_up().transpose() * body[size_t(l)].position;
+          const core::Vec3d w0 = z_up_to_y_up().transpose() * s.truth[k][size_t(l)].position;
+          for (const auto& c : s.rec.cameras) {
+            const auto q = project(c.camera, {w[0], w[1], w[2]});
+            const auto q0 = project(c.camera, {w0[0], w0[1], w0[2]});
+            if (q && q0) e.push_back(std::hypot((*q)[0] - (*q0)[0], (*q)[1] - (*q0)[1]) / 0.5);
+          }
+        }
+      }
+      std::nth_element(e.begin(), e.begin() + std::ptrdiff_t(e.size() / 2), e.end());
+      return e[e.size() / 2];
+    };
+    truth_before += from_truth(before) / 4;
+    truth_after += from_truth(after) / 4;
+    for (size_t c = 0; c < 4; ++c) views_before[c] += before.cameras[c].median / 4, views_after[c] += after.cameras[c].median / 4;
+  }
+  EXPECT_LT(truth_after, 0.93 * truth_before) << "source pixels from the truth: " << truth_before << " before, " << truth_after << " after";
+  // Nearer the tracked landmarks of the well-tracked views (the noisy one's own are no guide).
+  for (size_t c : {0, 1, 3}) EXPECT_LT(views_after[c], views_before[c]) << "camera " << c;
+}
+
+TEST(BodyFit, SmoothingThePosesOverTimeTakesOutTheTrackersJitter) {
+  // One movement over 40 frames, every view's landmarks 4 source pixels off at random per frame.
+  Scene s = make_scene(true);
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.0f, 4.0f * 0.5f);
+  for (auto& t : s.tracks) {
+    for (auto& f : t.frames) {
+      for (auto& l : *f) l.x += noise(rng), l.y += noise(rng);
+    }
+  }
+  const auto t = triangulate(s.rec, s.tracks);
+  const auto skeleton = fit_skeleton(t, z_up_to_y_up());
+  ASSERT_TRUE(skeleton) << skeleton.message();
+  BodyFitOptions o;
+  o.temporal_sigma_frames = 0;
+  const auto rough = fit_poses(s.rec, s.tracks, t, *skeleton, z_up_to_y_up(), 60, o);
+  o.temporal_sigma_frames = 1;
+  const auto smooth = fit_poses(s.rec, s.tracks, t, *skeleton, z_up_to_y_up(), 60, o);
+  // The person's own second difference over frames; what the fit shows beyond it is noise.
+  std::vector<double> jerk;
+  for (size_t k = 1; k + 1 < s.truth.size(); ++k) {
+    for (int l : kBodyLandmarks) jerk.push_back((s.truth[k + 1][size_t(l)].position - 2 * s.truth[k][size_t(l)].position + s.truth[k - 1][size_t(l)].position).norm());
+  }
+  std::nth_element(jerk.begin(), jerk.begin() + std::ptrdiff_t(jerk.size() / 2), jerk.end());
+  const double truth_jitter = jerk[jerk.size() / 2];
+  EXPECT_LT(smooth.median_jitter_m - truth_jitter, 0.25 * (rough.median_jitter_m - truth_jitter))
+      << 1000 * rough.median_jitter_m << " mm before, " << 1000 * smooth.median_jitter_m << " after, the person's " << 1000 * truth_jitter;
+  // And the smoothed body is nearer the person (metres, median over landmarks and frames).
+  const auto from_truth = [&](const BodyFit& fit) {
+    std::vector<double> e;
+    for (size_t k = 0; k < s.truth.size(); ++k) {
+      const mocap::Landmarks body = mocap::landmarks_of_pose(fit.poses[k], skeleton->joint_rest);
+      for (int l : kBodyLandmarks) e.push_back((body[size_t(l)].position - s.truth[k][size_t(l)].position).norm());
+    }
+    std::nth_element(e.begin(), e.begin() + std::ptrdiff_t(e.size() / 2), e.end());
+    return e[e.size() / 2];
+  };
+  EXPECT_LT(from_truth(smooth), from_truth(rough));
 }
 
 TEST(BodyFit, AViewWithItsLegsSwappedIsPutRight) {

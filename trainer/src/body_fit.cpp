@@ -92,6 +92,143 @@ core::PoseParams refine_pose(const core::PoseParams& start, const m::Landmarks& 
   return x;
 }
 
+// One camera's 2D view of one body landmark, for the refinement in the views.
+struct ViewLandmark {
+  int camera, landmark;
+  double x, y;   // recording pixels
+  double weight; // the tracker's visibility
+};
+
+// Levenberg–Marquardt on the 69 body parameters against the tracked 2D landmarks of some views:
+// the residual is each view's reprojection error in source pixels (what the fit is judged on),
+// scaled by the square root of the landmark's visibility, under a Huber kernel at
+// `o.views_huber_px` (iteratively reweighted) so that a view the tracker got wrong pulls like one
+// at the kernel's corner, not by its square; plus prior_px·(x − start) per radian or metre.
+// `cameras` are in our world. Numeric Jacobian. Fewer than 12 views: `start` as it is.
+core::PoseParams refine_pose_in_views(const core::PoseParams& start, const std::vector<ViewLandmark>& views, const std::vector<core::Camera>& cameras,
+                                      const std::vector<double>& scales, std::span<const float> rest, double prior_px, const BodyFitOptions& o) {
+  constexpr int kParams = 69;
+  if (views.size() < 12) return start;
+  const auto n = static_cast<Eigen::Index>(2 * views.size());
+  // The plain (unweighted by Huber) residuals of every view, pixels over the camera's scale.
+  const auto reprojection = [&](const core::PoseParams& p, Eigen::VectorXd& r) {
+    const m::Landmarks f = m::landmarks_of_pose(p, rest);
+    for (size_t i = 0; i < views.size(); ++i) {
+      const auto& v = views[i];
+      const Vec3d q = f[static_cast<size_t>(v.landmark)].position;
+      const auto px = project(cameras[static_cast<size_t>(v.camera)], {q[0], q[1], q[2]});
+      const double s = std::sqrt(v.weight) / scales[static_cast<size_t>(v.camera)];
+      // Behind the camera: no pull either way (the prior and the other views decide).
+      r[static_cast<Eigen::Index>(2 * i)] = px ? s * ((*px)[0] - v.x) : 0;
+      r[static_cast<Eigen::Index>(2 * i + 1)] = px ? s * ((*px)[1] - v.y) : 0;
+    }
+  };
+  const auto cost = [&](const core::PoseParams& p, const Eigen::VectorXd& r) {
+    double c = 0;
+    for (Eigen::Index i = 0; i < n; i += 2) {
+      const double e = std::hypot(r[i], r[i + 1]);
+      c += e <= o.views_huber_px ? 0.5 * e * e : o.views_huber_px * (e - 0.5 * o.views_huber_px);
+    }
+    for (int k = 0; k < kParams; ++k) {
+      const double d = prior_px * (p[static_cast<size_t>(k)] - start[static_cast<size_t>(k)]);
+      c += 0.5 * d * d;
+    }
+    return c;
+  };
+  core::PoseParams x = start;
+  Eigen::VectorXd r(n), rp(n);
+  reprojection(x, r);
+  double c = cost(x, r);
+  Eigen::MatrixXd jac(n, kParams);
+  double damping = 1e-3;
+  for (int it = 0; it < o.views_iterations; ++it) {
+    constexpr double h = 1e-4;
+    for (int k = 0; k < kParams; ++k) {
+      core::PoseParams xp = x;
+      xp[static_cast<size_t>(k)] += static_cast<float>(h);
+      reprojection(xp, rp);
+      jac.col(k) = (rp - r) / h;
+    }
+    // Huber's weights at the current residuals, one per view (both of its rows).
+    Eigen::VectorXd w(n);
+    for (Eigen::Index i = 0; i < n; i += 2) {
+      const double e = std::hypot(r[i], r[i + 1]);
+      w[i] = w[i + 1] = e <= o.views_huber_px ? 1.0 : o.views_huber_px / e;
+    }
+    const double p2 = prior_px * prior_px;
+    Eigen::MatrixXd normal = jac.transpose() * w.asDiagonal() * jac;
+    Eigen::VectorXd gradient = jac.transpose() * (w.asDiagonal() * r);
+    for (int k = 0; k < kParams; ++k) {
+      normal(k, k) += p2 + 1e-6;
+      gradient[k] += p2 * (x[static_cast<size_t>(k)] - start[static_cast<size_t>(k)]);
+    }
+    // Levenberg–Marquardt: a step that does not lower the cost is retried shorter.
+    bool moved = false;
+    double step_norm = 0;
+    for (int tries = 0; tries < 6 && !moved; ++tries, damping *= 10) {
+      Eigen::MatrixXd damped = normal;
+      for (int k = 0; k < kParams; ++k) damped(k, k) *= 1 + damping;
+      const Eigen::VectorXd step = damped.ldlt().solve(-gradient);
+      core::PoseParams next = x;
+      for (int k = 0; k < kParams; ++k) next[static_cast<size_t>(k)] += static_cast<float>(step[k]);
+      if (!core::validate_pose(next)) continue;
+      reprojection(next, rp);
+      const double cn = cost(next, rp);
+      if (cn >= c) continue;
+      x = next;
+      r = rp;
+      c = cn;
+      moved = true;
+      step_norm = step.norm();
+    }
+    if (!moved || step_norm < 1e-5) break;
+    damping = std::max(damping / 100, 1e-6);  // ×10 by the loop's step: a tenth of what worked
+  }
+  return x;
+}
+
+// Each frame's pose averaged over its neighbours by a Gaussian of `sigma` frames (out to 3σ, the
+// weights renormalised at the take's ends): the root's translation as it is, every rotation (the
+// root's and the 21 joints', axis-angle) as a unit quaternion, each neighbour's taken on the same
+// side as the frame's own, the weighted sum normalised.
+std::vector<core::PoseParams> smooth_poses(const std::vector<core::PoseParams>& poses, double sigma) {
+  std::vector<core::PoseParams> out = poses;
+  if (sigma <= 0) return out;
+  const int reach = std::max(1, static_cast<int>(std::ceil(3 * sigma)));
+  const auto n = static_cast<int>(poses.size());
+  const auto quaternion = [&](int frame, size_t first) {
+    const auto& p = poses[static_cast<size_t>(frame)];
+    const Vec3d v(p[first], p[first + 1], p[first + 2]);
+    const double angle = v.norm();
+    return angle < 1e-12 ? Eigen::Quaterniond::Identity() : Eigen::Quaterniond(Eigen::AngleAxisd(angle, v / angle));
+  };
+  for (int k = 0; k < n; ++k) {
+    Vec3d translation = Vec3d::Zero();
+    std::array<Eigen::Vector4d, 22> rotations;
+    rotations.fill(Eigen::Vector4d::Zero());
+    double weights = 0;
+    for (int j = std::max(0, k - reach); j <= std::min(n - 1, k + reach); ++j) {
+      const double w = std::exp(-0.5 * (j - k) * (j - k) / (sigma * sigma));
+      const auto& p = poses[static_cast<size_t>(j)];
+      translation += w * Vec3d(p[0], p[1], p[2]);
+      for (size_t r = 0; r < 22; ++r) {
+        const Eigen::Vector4d own = quaternion(k, 3 + 3 * r).coeffs(), q = quaternion(j, 3 + 3 * r).coeffs();
+        rotations[r] += w * (q.dot(own) < 0 ? -q : q);
+      }
+      weights += w;
+    }
+    auto& o = out[static_cast<size_t>(k)];
+    for (size_t a = 0; a < 3; ++a) o[a] = static_cast<float>(translation[static_cast<Eigen::Index>(a)] / weights);
+    for (size_t r = 0; r < 22; ++r) {
+      const Eigen::Quaterniond q(rotations[r].normalized());  // coeffs are (x, y, z, w)
+      const Eigen::AngleAxisd aa(q);
+      const Vec3d v = aa.angle() * aa.axis();
+      for (size_t a = 0; a < 3; ++a) o[3 + 3 * r + a] = static_cast<float>(v[static_cast<Eigen::Index>(a)]);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Mat3d z_up_to_y_up() {
@@ -233,19 +370,60 @@ BodyFit fit_poses(const Recording& rec, const std::vector<CameraTrack>& tracks, 
   out.cameras.resize(rec.cameras.size());
   for (size_t c = 0; c < rec.cameras.size(); ++c) out.cameras[c].camera = rec.cameras[c].id;
   std::vector<double> distances;
-  for (size_t k = 0; k < t.frames.size(); ++k) {
+  std::vector<core::Camera> cameras_ours;
+  std::vector<double> scales;
+  for (const auto& c : rec.cameras) {
+    cameras_ours.push_back(camera_in_our_world(c.camera, to_ours));
+    scales.push_back(c.scale);
+  }
+  // The triangulated points of frame k, in our world.
+  const auto points = [&](size_t k) {
     m::Landmarks in{};
     for (int l = 0; l < kTrackedLandmarks; ++l) {
       const auto& p = t.frames[k].points[static_cast<size_t>(l)];
       if (p) in[static_cast<size_t>(l)] = {to_ours * Vec3d((*p)[0], (*p)[1], (*p)[2]), 1.0};
     }
+    return in;
+  };
+  // The 2D landmarks frame k's pose is refined on.
+  const auto views_of = [&](size_t k) {
+    std::vector<ViewLandmark> views;
+    for (size_t c = 0; c < rec.cameras.size(); ++c) {
+      const auto& f = tracks[c].frames[k];
+      if (!f) continue;
+      for (int l : kBodyLandmarks) {
+        const auto& v = (*f)[static_cast<size_t>(l)];
+        const bool kept = (t.frames[k].views[static_cast<size_t>(l)] >> c) & 1u;
+        if (v.visibility >= options.views_min_visibility && (kept || !options.views_kept_only)) views.push_back({static_cast<int>(c), l, v.x, v.y, v.visibility});
+      }
+    }
+    return views;
+  };
+  for (size_t k = 0; k < t.frames.size(); ++k) {
+    const m::Landmarks in = points(k);
     m::SolveReport report;
     core::PoseParams pose = solver.solve(in, k == 0 ? 0 : dt, &report);
     if (options.refine) pose = refine_pose(pose, in, skeleton.joint_rest, options.refine_prior, options.refine_iterations);
+    if (options.refine_views) pose = refine_pose_in_views(pose, views_of(k), cameras_ours, scales, skeleton.joint_rest, options.views_prior_px, options);
     if (!report.body_found) ++out.frames_without_body;
     out.poses.push_back(pose);
-    // The fitted body's landmarks against the triangulated points and every camera's 2D ones.
-    const m::Landmarks fitted = m::landmarks_of_pose(pose, skeleton.joint_rest);
+  }
+  // Over time: the per-frame poses smoothed over their neighbours (a Gaussian of
+  // `temporal_sigma_frames`, zero phase: the whole take is known) — the tracker's frame-to-frame
+  // noise out of the motion — and, with `temporal_prior_px`, each refined again in its views
+  // pulled towards the smoothed pose, so what the views insist on comes back.
+  if (options.temporal_sigma_frames > 0 && out.poses.size() >= 3) {
+    out.poses = smooth_poses(out.poses, options.temporal_sigma_frames);
+    if (options.refine_views && options.temporal_prior_px > 0) {
+      for (size_t k = 0; k < out.poses.size(); ++k) {
+        out.poses[k] = refine_pose_in_views(out.poses[k], views_of(k), cameras_ours, scales, skeleton.joint_rest, options.temporal_prior_px, options);
+      }
+    }
+  }
+  // The fitted body's landmarks against the triangulated points and every camera's 2D ones.
+  for (size_t k = 0; k < out.poses.size(); ++k) {
+    const m::Landmarks in = points(k);
+    const m::Landmarks fitted = m::landmarks_of_pose(out.poses[k], skeleton.joint_rest);
     for (int l : kBodyLandmarks) {
       const Vec3d q = fitted[static_cast<size_t>(l)].position;
       if (in[static_cast<size_t>(l)].visibility > 0) distances.push_back((q - in[static_cast<size_t>(l)].position).norm());
@@ -255,7 +433,9 @@ BodyFit fit_poses(const Recording& rec, const std::vector<CameraTrack>& tracks, 
         if (!f || (*f)[static_cast<size_t>(l)].visibility < 0.5f) continue;
         const auto px = project(rec.cameras[c].camera, {w[0], w[1], w[2]});
         if (!px) continue;
-        out.cameras[c].errors.push_back(std::hypot((*px)[0] - (*f)[static_cast<size_t>(l)].x, (*px)[1] - (*f)[static_cast<size_t>(l)].y) / rec.cameras[c].scale);
+        const double e = std::hypot((*px)[0] - (*f)[static_cast<size_t>(l)].x, (*px)[1] - (*f)[static_cast<size_t>(l)].y) / rec.cameras[c].scale;
+        out.cameras[c].errors.push_back(e);
+        if ((t.frames[k].views[static_cast<size_t>(l)] >> c) & 1u) out.cameras[c].kept_errors.push_back(e);
       }
     }
   }
@@ -263,8 +443,21 @@ BodyFit fit_poses(const Recording& rec, const std::vector<CameraTrack>& tracks, 
     std::vector<double> e = c.errors;  // percentile reorders; the errors stay in landmark order
     c.median = cli::percentile(e, 0.5);
     c.p90 = cli::percentile(e, 0.9);
+    std::vector<double> kept = c.kept_errors;
+    c.median_kept = cli::percentile(kept, 0.5);
   }
   out.median_distance_m = cli::percentile(distances, 0.5);
+  // Jitter: the fitted landmarks' second difference over frames (a steady motion has little).
+  std::vector<double> jerk;
+  std::vector<m::Landmarks> bodies;
+  for (const auto& p : out.poses) bodies.push_back(m::landmarks_of_pose(p, skeleton.joint_rest));
+  for (size_t k = 1; k + 1 < bodies.size(); ++k) {
+    for (int l : kBodyLandmarks) {
+      const auto at = [&](size_t f) { return bodies[f][static_cast<size_t>(l)].position; };
+      jerk.push_back((at(k + 1) - 2 * at(k) + at(k - 1)).norm());
+    }
+  }
+  out.median_jitter_m = jerk.empty() ? 0 : cli::percentile(jerk, 0.5);
   return out;
 }
 

@@ -1,7 +1,8 @@
 // The subject's body from a triangulated recording (issue 24): the rest skeleton from robust bone
 // lengths (the 22 body joints measured where landmarks are joints, the rest placed by proportion),
 // and each frame's pose by inverse kinematics to the triangulated landmarks (mocap::LandmarkSolver:
-// joint limits, hinged knees and elbows, One Euro smoothing over time), with the fitted skeleton's
+// joint limits, hinged knees and elbows, One Euro smoothing over time), refined on the points and
+// then on the views' 2D landmarks and smoothed over the take, with the fitted skeleton's
 // reprojection error per camera — the figure that says whether the fit is the person.
 #pragma once
 
@@ -52,12 +53,17 @@ struct FittedCamera {
   std::string camera;
   std::vector<double> errors;  // source pixels: the fitted body's landmarks against the tracked ones
   double median = 0, p90 = 0;
+  // The same over the views the triangulation kept (those it dropped disagree with the others by
+  // more than --max-error): comparable with the triangulated points' own median.
+  std::vector<double> kept_errors;
+  double median_kept = 0;
 };
 
 struct BodyFit {
   std::vector<core::PoseParams> poses;      // one per recording frame, in our world
   std::vector<FittedCamera> cameras;
   double median_distance_m = 0;             // fitted body landmarks to the triangulated points
+  double median_jitter_m = 0;               // their second difference from frame to frame (median)
   size_t frames_without_body = 0;           // no hips triangulated: the pose held/eased
 };
 
@@ -71,6 +77,25 @@ struct BodyFitOptions {
   bool refine = true;
   double refine_prior = 0.03;
   int refine_iterations = 6;
+  /// Then each frame refined in the views: Levenberg–Marquardt on the 69 parameters against the
+  /// cameras' tracked 2D landmarks (visibility ≥ `views_min_visibility`, weighted by it), the
+  /// reprojection error in source pixels with a Huber kernel at `views_huber_px` (a view the
+  /// tracker got wrong pulls linearly), and a pull of `views_prior_px` per radian or metre towards
+  /// the pose before it. The triangulated points weigh depth like the image plane and drop views;
+  /// the views are what the fit is judged on.
+  bool refine_views = true;
+  double views_prior_px = 10;
+  double views_huber_px = 10;
+  float views_min_visibility = 0.5f;
+  bool views_kept_only = true;  // only the views the triangulation kept for that landmark
+  /// Then, over time: the poses smoothed over `temporal_sigma_frames` (a Gaussian, zero phase;
+  /// rotations as quaternions; 0: not smoothed) and, with `temporal_prior_px` > 0, every frame
+  /// refined again in its views pulled towards its smoothed pose by that much per radian or metre.
+  /// On the demo σ = 1 cuts the fitted landmarks' frame-to-frame jitter by three quarters for about
+  /// half a pixel of reprojection.
+  double temporal_sigma_frames = 1.0;
+  double temporal_prior_px = 0;
+  int views_iterations = 8;
 };
 
 /// Each frame's pose by the landmark solver on the subject's skeleton; `fps` for the smoothing.
