@@ -718,6 +718,20 @@ void raw_publishers(ServerProcess& server, const std::string& room, int n, std::
   }
 }
 
+// A viewer joined to `room` as the network client joins (taking batches), and `n` raw publishers
+// there; on a failure `out` is left short (the caller checks).
+struct Audience {
+  std::unique_ptr<net::SessionClient> viewer;
+  std::vector<std::unique_ptr<net::SessionClient>> pubs;
+};
+void viewer_and_publishers(ServerProcess& server, const std::string& room, int n, Audience& out) {
+  auto viewer = net::connect_websocket("127.0.0.1", server.http_port, {});
+  ASSERT_TRUE(viewer);
+  ASSERT_TRUE(join(**viewer, room, false)->has_welcome());
+  out.viewer = std::move(*viewer);
+  raw_publishers(server, room, n, out.pubs);
+}
+
 // Every one of `streams` streams has delivered its frame `last`.
 bool newest_arrived(const std::map<uint32_t, std::vector<uint64_t>>& by_stream, size_t streams, uint64_t last) {
   if (by_stream.size() < streams) return false;
@@ -848,12 +862,9 @@ TEST(Batches, DueMessagesCoalesceInOrderForClientsThatAcceptThem) {
 TEST(Batches, ACoalescingWindowSendsSeveralStreamsInOneWrite) {
   auto server = ServerProcess::start("coalesce", {"--coalesce-ms", "30", "--rate", "5000"});
   ASSERT_TRUE(server && server->http_port) << server->log();
-  auto viewer = net::connect_websocket("127.0.0.1", server->http_port, {});
-  ASSERT_TRUE(viewer);
-  ASSERT_TRUE(join(**viewer, "coalesce", false)->has_welcome());
-  std::vector<std::unique_ptr<net::SessionClient>> pubs;
-  raw_publishers(*server, "coalesce", 3, pubs);
-  ASSERT_EQ(pubs.size(), 3u);
+  Audience a;
+  viewer_and_publishers(*server, "coalesce", 3, a);
+  ASSERT_TRUE(a.viewer && a.pubs.size() == 3u);
   const double writes_before = metric(server->http_port, "splatcast_batched_writes_total");
   const double batched_before = metric(server->http_port, "splatcast_batched_messages_total");
   const double out_before = metric(server->http_port, "splatcast_frames_out_total");
@@ -861,17 +872,17 @@ TEST(Batches, ACoalescingWindowSendsSeveralStreamsInOneWrite) {
   std::map<uint32_t, std::vector<uint64_t>> by_stream;
   const auto t0 = std::chrono::steady_clock::now();
   for (uint64_t s = 1; s <= kFrames; ++s) {
-    for (auto& p : pubs) ASSERT_TRUE(send_frame(*p, s));
+    for (auto& p : a.pubs) ASSERT_TRUE(send_frame(*p, s));
     const auto due = t0 + std::chrono::milliseconds(10 * s);
     while (std::chrono::steady_clock::now() < due) {
-      auto m = (*viewer)->receive(2ms);
+      auto m = a.viewer->receive(2ms);
       if (m && m->has_frame()) by_stream[m->frame().stream_id()].push_back(m->frame().sequence());
     }
   }
   auto done = [&] { return newest_arrived(by_stream, 3, kFrames); };
   const auto deadline = std::chrono::steady_clock::now() + 10s;
   while (!done() && std::chrono::steady_clock::now() < deadline) {
-    auto m = (*viewer)->receive(100ms);
+    auto m = a.viewer->receive(100ms);
     if (m && m->has_frame()) by_stream[m->frame().stream_id()].push_back(m->frame().sequence());
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -905,20 +916,16 @@ TEST(Batches, AFanOutWindowPerThreadGathersStaggeredStreamsIntoOneWrite) {
     auto server = ServerProcess::start("fanout-window", flags);
     EXPECT_TRUE(server && server->http_port);
     if (!server || !server->http_port) return seen;
-    auto viewer = net::connect_websocket("127.0.0.1", server->http_port, {});
-    EXPECT_TRUE(viewer);
-    if (!viewer) return seen;
-    EXPECT_TRUE(join(**viewer, "window", false)->has_welcome());
-    std::vector<std::unique_ptr<net::SessionClient>> pubs;
-    raw_publishers(*server, "window", 3, pubs);
-    EXPECT_EQ(pubs.size(), 3u);
-    if (pubs.size() != 3) return seen;
+    Audience a;
+    viewer_and_publishers(*server, "window", 3, a);
+    EXPECT_TRUE(a.viewer && a.pubs.size() == 3u);
+    if (!a.viewer || a.pubs.size() != 3) return seen;
     const double batched_before = metric(server->http_port, "splatcast_batched_messages_total");
     const double out_before = metric(server->http_port, "splatcast_frames_out_total");
     constexpr uint64_t kFrames = 60;
     std::map<uint32_t, std::vector<uint64_t>> by_stream;
     auto take = [&](std::chrono::milliseconds wait) {
-      auto m = (*viewer)->receive(wait);
+      auto m = a.viewer->receive(wait);
       if (m && m->has_frame()) by_stream[m->frame().stream_id()].push_back(m->frame().sequence());
     };
     const auto t0 = std::chrono::steady_clock::now();
@@ -926,7 +933,7 @@ TEST(Batches, AFanOutWindowPerThreadGathersStaggeredStreamsIntoOneWrite) {
       for (size_t p = 0; p < 3; ++p) {
         const auto due = t0 + std::chrono::microseconds(16667 * (s - 1) + 5556 * p);
         while (std::chrono::steady_clock::now() < due) take(1ms);
-        EXPECT_TRUE(send_frame(*pubs[p], s));
+        EXPECT_TRUE(send_frame(*a.pubs[p], s));
       }
     }
     const auto deadline = std::chrono::steady_clock::now() + 10s;
@@ -959,22 +966,19 @@ TEST(Batches, AFanOutWindowPerThreadGathersStaggeredStreamsIntoOneWrite) {
 TEST(Batches, AFanOutWindowKeepsAStreamsOlderFrameThatOnlyWaitsForIt) {
   auto server = ServerProcess::start("window-pairs", {"--fanout-window-ms", "20", "--rate", "5000"});
   ASSERT_TRUE(server && server->http_port) << server->log();
-  auto viewer = net::connect_websocket("127.0.0.1", server->http_port, {});
-  ASSERT_TRUE(viewer);
-  ASSERT_TRUE(join(**viewer, "pairs", false)->has_welcome());
-  std::vector<std::unique_ptr<net::SessionClient>> pubs;
-  raw_publishers(*server, "pairs", 1, pubs);
-  ASSERT_EQ(pubs.size(), 1u);
+  Audience a;
+  viewer_and_publishers(*server, "pairs", 1, a);
+  ASSERT_TRUE(a.viewer && a.pubs.size() == 1u);
   constexpr uint64_t kPairs = 20;
   std::vector<uint64_t> got;
   auto take = [&](std::chrono::milliseconds wait) {
-    auto m = (*viewer)->receive(wait);
+    auto m = a.viewer->receive(wait);
     if (m && m->has_frame()) got.push_back(m->frame().sequence());
   };
   for (uint64_t k = 0; k < kPairs; ++k) {
-    ASSERT_TRUE(send_frame(*pubs.front(), 2 * k + 1));
+    ASSERT_TRUE(send_frame(*a.pubs.front(), 2 * k + 1));
     std::this_thread::sleep_for(3ms);
-    ASSERT_TRUE(send_frame(*pubs.front(), 2 * k + 2));
+    ASSERT_TRUE(send_frame(*a.pubs.front(), 2 * k + 2));
     const auto until = std::chrono::steady_clock::now() + 60ms;
     while (std::chrono::steady_clock::now() < until) take(5ms);
   }

@@ -51,10 +51,26 @@ constexpr Measured kLimbs[] = {
     {"shin", m::kLeftKnee, m::kLeftAnkle, m::kRightKnee, m::kRightAnkle, 4, 7},
 };
 
+constexpr int kBodyParams = 69;  // the root translation, the global orientation, 21 joints
+
+// The Jacobian of `residuals` (a pose → Eigen::VectorXd) in the body parameters at `x`, where it is
+// `r`: forward differences of 1e-4.
+template <class Residuals>
+Eigen::MatrixXd numeric_jacobian(const core::PoseParams& x, const Eigen::VectorXd& r, Residuals&& residuals) {
+  constexpr double h = 1e-4;
+  Eigen::MatrixXd jac(r.size(), kBodyParams);
+  for (int k = 0; k < kBodyParams; ++k) {
+    core::PoseParams xp = x;
+    xp[static_cast<size_t>(k)] += static_cast<float>(h);
+    jac.col(k) = (residuals(xp) - r) / h;
+  }
+  return jac;
+}
+
 // Gauss–Newton on the 69 body parameters (root translation, global orientation, 21 joints): the
 // body landmarks' distances to `targets` (where given), plus prior·(x − start). Numeric Jacobian.
 core::PoseParams refine_pose(const core::PoseParams& start, const m::Landmarks& targets, std::span<const float> rest, double prior, int iterations) {
-  constexpr int kParams = 69;
+  constexpr int kParams = kBodyParams;
   std::vector<int> used;
   for (int l : kBodyLandmarks) {
     if (targets[static_cast<size_t>(l)].visibility > 0) used.push_back(l);
@@ -72,13 +88,7 @@ core::PoseParams refine_pose(const core::PoseParams& start, const m::Landmarks& 
   core::PoseParams x = start;
   Eigen::VectorXd r = residuals(x);
   for (int it = 0; it < iterations; ++it) {
-    Eigen::MatrixXd jac(r.size(), kParams);
-    constexpr double h = 1e-4;
-    for (int k = 0; k < kParams; ++k) {
-      core::PoseParams xp = x;
-      xp[static_cast<size_t>(k)] += static_cast<float>(h);
-      jac.col(k) = (residuals(xp) - r) / h;
-    }
+    const Eigen::MatrixXd jac = numeric_jacobian(x, r, residuals);
     const Eigen::VectorXd step = (jac.transpose() * jac + 1e-6 * Eigen::MatrixXd::Identity(kParams, kParams)).ldlt().solve(-jac.transpose() * r);
     core::PoseParams next = x;
     for (int k = 0; k < kParams; ++k) next[static_cast<size_t>(k)] += static_cast<float>(step[k]);
@@ -107,11 +117,12 @@ struct ViewLandmark {
 // `cameras` are in our world. Numeric Jacobian. Fewer than 12 views: `start` as it is.
 core::PoseParams refine_pose_in_views(const core::PoseParams& start, const std::vector<ViewLandmark>& views, const std::vector<core::Camera>& cameras,
                                       const std::vector<double>& scales, std::span<const float> rest, double prior_px, const BodyFitOptions& o) {
-  constexpr int kParams = 69;
+  constexpr int kParams = kBodyParams;
   if (views.size() < 12) return start;
   const auto n = static_cast<Eigen::Index>(2 * views.size());
   // The plain (unweighted by Huber) residuals of every view, pixels over the camera's scale.
-  const auto reprojection = [&](const core::PoseParams& p, Eigen::VectorXd& r) {
+  const auto reprojection = [&](const core::PoseParams& p) {
+    Eigen::VectorXd r(n);
     const m::Landmarks f = m::landmarks_of_pose(p, rest);
     for (size_t i = 0; i < views.size(); ++i) {
       const auto& v = views[i];
@@ -122,6 +133,7 @@ core::PoseParams refine_pose_in_views(const core::PoseParams& start, const std::
       r[static_cast<Eigen::Index>(2 * i)] = px ? s * ((*px)[0] - v.x) : 0;
       r[static_cast<Eigen::Index>(2 * i + 1)] = px ? s * ((*px)[1] - v.y) : 0;
     }
+    return r;
   };
   const auto cost = [&](const core::PoseParams& p, const Eigen::VectorXd& r) {
     double c = 0;
@@ -136,19 +148,11 @@ core::PoseParams refine_pose_in_views(const core::PoseParams& start, const std::
     return c;
   };
   core::PoseParams x = start;
-  Eigen::VectorXd r(n), rp(n);
-  reprojection(x, r);
+  Eigen::VectorXd r = reprojection(x);
   double c = cost(x, r);
-  Eigen::MatrixXd jac(n, kParams);
   double damping = 1e-3;
   for (int it = 0; it < o.views_iterations; ++it) {
-    constexpr double h = 1e-4;
-    for (int k = 0; k < kParams; ++k) {
-      core::PoseParams xp = x;
-      xp[static_cast<size_t>(k)] += static_cast<float>(h);
-      reprojection(xp, rp);
-      jac.col(k) = (rp - r) / h;
-    }
+    const Eigen::MatrixXd jac = numeric_jacobian(x, r, reprojection);
     // Huber's weights at the current residuals, one per view (both of its rows).
     Eigen::VectorXd w(n);
     for (Eigen::Index i = 0; i < n; i += 2) {
@@ -172,11 +176,11 @@ core::PoseParams refine_pose_in_views(const core::PoseParams& start, const std::
       core::PoseParams next = x;
       for (int k = 0; k < kParams; ++k) next[static_cast<size_t>(k)] += static_cast<float>(step[k]);
       if (!core::validate_pose(next)) continue;
-      reprojection(next, rp);
+      Eigen::VectorXd rp = reprojection(next);
       const double cn = cost(next, rp);
       if (cn >= c) continue;
       x = next;
-      r = rp;
+      r = std::move(rp);
       c = cn;
       moved = true;
       step_norm = step.norm();
@@ -196,33 +200,35 @@ std::vector<core::PoseParams> smooth_poses(const std::vector<core::PoseParams>& 
   if (sigma <= 0) return out;
   const int reach = std::max(1, static_cast<int>(std::ceil(3 * sigma)));
   const auto n = static_cast<int>(poses.size());
-  const auto quaternion = [&](int frame, size_t first) {
-    const auto& p = poses[static_cast<size_t>(frame)];
-    const Vec3d v(p[first], p[first + 1], p[first + 2]);
-    const double angle = v.norm();
-    return angle < 1e-12 ? Eigen::Quaterniond::Identity() : Eigen::Quaterniond(Eigen::AngleAxisd(angle, v / angle));
-  };
+  constexpr size_t kRotations = 22;  // the root's orientation and 21 joints
+  std::vector<std::array<Eigen::Vector4d, kRotations>> quaternions(poses.size());  // (x, y, z, w)
+  for (size_t k = 0; k < poses.size(); ++k) {
+    for (size_t r = 0; r < kRotations; ++r) {
+      const size_t first = 3 + 3 * r;
+      const Vec3d w(poses[k][first], poses[k][first + 1], poses[k][first + 2]);
+      quaternions[k][r] = core::Quatd(core::rodrigues(w)).coeffs();
+    }
+  }
   for (int k = 0; k < n; ++k) {
     Vec3d translation = Vec3d::Zero();
-    std::array<Eigen::Vector4d, 22> rotations;
+    std::array<Eigen::Vector4d, kRotations> rotations;
     rotations.fill(Eigen::Vector4d::Zero());
     double weights = 0;
     for (int j = std::max(0, k - reach); j <= std::min(n - 1, k + reach); ++j) {
       const double w = std::exp(-0.5 * (j - k) * (j - k) / (sigma * sigma));
       const auto& p = poses[static_cast<size_t>(j)];
       translation += w * Vec3d(p[0], p[1], p[2]);
-      for (size_t r = 0; r < 22; ++r) {
-        const Eigen::Vector4d own = quaternion(k, 3 + 3 * r).coeffs(), q = quaternion(j, 3 + 3 * r).coeffs();
+      for (size_t r = 0; r < kRotations; ++r) {
+        const Eigen::Vector4d& own = quaternions[static_cast<size_t>(k)][r];
+        const Eigen::Vector4d& q = quaternions[static_cast<size_t>(j)][r];
         rotations[r] += w * (q.dot(own) < 0 ? -q : q);
       }
       weights += w;
     }
     auto& o = out[static_cast<size_t>(k)];
     for (size_t a = 0; a < 3; ++a) o[a] = static_cast<float>(translation[static_cast<Eigen::Index>(a)] / weights);
-    for (size_t r = 0; r < 22; ++r) {
-      const Eigen::Quaterniond q(rotations[r].normalized());  // coeffs are (x, y, z, w)
-      const Eigen::AngleAxisd aa(q);
-      const Vec3d v = aa.angle() * aa.axis();
+    for (size_t r = 0; r < kRotations; ++r) {
+      const Vec3d v = core::axis_angle_from_matrix(core::Quatd(rotations[r].normalized()).toRotationMatrix());
       for (size_t a = 0; a < 3; ++a) o[3 + 3 * r + a] = static_cast<float>(v[static_cast<Eigen::Index>(a)]);
     }
   }
@@ -421,9 +427,11 @@ BodyFit fit_poses(const Recording& rec, const std::vector<CameraTrack>& tracks, 
     }
   }
   // The fitted body's landmarks against the triangulated points and every camera's 2D ones.
+  std::vector<m::Landmarks> bodies;
+  for (const auto& p : out.poses) bodies.push_back(m::landmarks_of_pose(p, skeleton.joint_rest));
   for (size_t k = 0; k < out.poses.size(); ++k) {
     const m::Landmarks in = points(k);
-    const m::Landmarks fitted = m::landmarks_of_pose(out.poses[k], skeleton.joint_rest);
+    const m::Landmarks& fitted = bodies[k];
     for (int l : kBodyLandmarks) {
       const Vec3d q = fitted[static_cast<size_t>(l)].position;
       if (in[static_cast<size_t>(l)].visibility > 0) distances.push_back((q - in[static_cast<size_t>(l)].position).norm());
@@ -449,8 +457,6 @@ BodyFit fit_poses(const Recording& rec, const std::vector<CameraTrack>& tracks, 
   out.median_distance_m = cli::percentile(distances, 0.5);
   // Jitter: the fitted landmarks' second difference over frames (a steady motion has little).
   std::vector<double> jerk;
-  std::vector<m::Landmarks> bodies;
-  for (const auto& p : out.poses) bodies.push_back(m::landmarks_of_pose(p, skeleton.joint_rest));
   for (size_t k = 1; k + 1 < bodies.size(); ++k) {
     for (int l : kBodyLandmarks) {
       const auto at = [&](size_t f) { return bodies[f][static_cast<size_t>(l)].position; };
