@@ -11,9 +11,10 @@
 #                                 BASELINE=path/to/an/older/splatcast-server PIN=0)
 # rooms-coalesce: the rooms workload on a server run with --coalesce-ms $COALESCE (a window per viewer);
 # rooms-window: the same with --fanout-window-ms $WINDOW (a window per I/O thread).
-# LOADGEN_BASELINE=path/to/an/older/splatcast-loadtest: the rooms workload also runs with that load
-# generator in every round (row "older load generator"), to compare the generators' own CPU.
-# BASELINE: that server too runs the broadcast and rooms workloads in every round (rows "baseline").
+# LOADGEN_BASELINE=path/to/an/older/splatcast-loadtest: the broadcast, rooms and rooms-window
+# workloads also run with that load generator in every round (rows "older load generator"), to
+# compare the generators' own CPU.
+# BASELINE: that server too runs the broadcast, rooms and rooms-window workloads in every round (rows "baseline").
 # PIN=1: each server (ours, the baseline, nats-server) on core 0 and the load generator on core 1
 # (taskset), so the split of the machine is explicit; PIN=0 leaves both to the scheduler.
 set -euo pipefail
@@ -75,6 +76,7 @@ echo "bench_server: $(nproc) cores, $RUNS rounds, ${SECS} s per phase; workloads
 for run in $(seq "$RUNS"); do
   echo "round $run/$RUNS"
   if [ -n "$BASELINE" ] && wants broadcast; then SERVER_BIN=$BASELINE splatcast "$work/base-broadcast-$run.json" --workload broadcast --subscribers "$BROADCAST"; fi
+  if [ -n "$LOADGEN_BASELINE" ] && wants broadcast; then LOADGEN_BIN=$LOADGEN_BASELINE splatcast "$work/base-loadgen-broadcast-$run.json" --workload broadcast --subscribers "$BROADCAST"; fi
   if wants broadcast; then splatcast "$work/broadcast-$run.json" --workload broadcast --subscribers "$BROADCAST"; fi
   if wants broadcast-nobatch; then splatcast "$work/broadcast-nobatch-$run.json" --workload broadcast --subscribers "$BROADCAST" --batches off; fi
   if wants nats; then yardstick "$work/nats-$run.json"; fi
@@ -82,13 +84,15 @@ for run in $(seq "$RUNS"); do
   if wants rooms; then splatcast "$work/rooms-$run.json" --workload rooms --rooms "$ROOMS" --participants 4; fi
   if [ -n "$LOADGEN_BASELINE" ] && wants rooms; then LOADGEN_BIN=$LOADGEN_BASELINE splatcast "$work/base-loadgen-rooms-$run.json" --workload rooms --rooms "$ROOMS" --participants 4; fi
   if wants rooms-coalesce; then SERVER_ARGS="--coalesce-ms $COALESCE" splatcast "$work/rooms-coalesce-$run.json" --workload rooms --rooms "$ROOMS" --participants 4; fi
+  if [ -n "$BASELINE" ] && wants rooms-window; then SERVER_BIN=$BASELINE SERVER_ARGS="--fanout-window-ms $WINDOW" splatcast "$work/base-rooms-window-$run.json" --workload rooms --rooms "$ROOMS" --participants 4; fi
+  if [ -n "$LOADGEN_BASELINE" ] && wants rooms-window; then LOADGEN_BIN=$LOADGEN_BASELINE SERVER_ARGS="--fanout-window-ms $WINDOW" splatcast "$work/base-loadgen-rooms-window-$run.json" --workload rooms --rooms "$ROOMS" --participants 4; fi
   if wants rooms-window; then SERVER_ARGS="--fanout-window-ms $WINDOW" splatcast "$work/rooms-window-$run.json" --workload rooms --rooms "$ROOMS" --participants 4; fi
   if wants rooms-nobatch; then splatcast "$work/rooms-nobatch-$run.json" --workload rooms --rooms "$ROOMS" --participants 4 --batches off; fi
   if wants mixed; then splatcast "$work/mixed-$run.json" --workload mixed --rooms "$MIXED" --participants 4 --audience-rooms 2 --audience 200; fi
 done
 echo
 echo "The last round's tables:"
-for f in base-broadcast broadcast broadcast-nobatch nats base-rooms base-loadgen-rooms rooms rooms-coalesce rooms-window rooms-nobatch mixed; do
+for f in base-broadcast base-loadgen-broadcast broadcast broadcast-nobatch nats base-rooms base-loadgen-rooms rooms rooms-coalesce base-rooms-window base-loadgen-rooms-window rooms-window rooms-nobatch mixed; do
   [ -f "$work/$f-$RUNS.json.txt" ] || continue
   echo; echo "### $f"; grep -E '^\||largest|no phase|saturated' "$work/$f-$RUNS.json.txt"
 done

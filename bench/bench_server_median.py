@@ -21,11 +21,15 @@ def med(values):
 
 
 rows = []
-for name, label in [("base-broadcast", "baseline server: broadcast, batches on"), ("broadcast", "Splatcast broadcast, batches on"),
+for name, label in [("base-broadcast", "baseline server: broadcast, batches on"),
+                    ("base-loadgen-broadcast", "Splatcast broadcast, batches on, older load generator"),
+                    ("broadcast", "Splatcast broadcast, batches on"),
                     ("broadcast-nobatch", "Splatcast broadcast, batches off"), ("nats", "nats-server (yardstick)"),
                     ("base-rooms", "baseline server: rooms x 4, batches on"),
                     ("base-loadgen-rooms", "Splatcast rooms x 4, batches on, older load generator"), ("rooms", "Splatcast rooms x 4, batches on"),
                     ("rooms-coalesce", "Splatcast rooms x 4, batches on, --coalesce-ms window"),
+                    ("base-rooms-window", "baseline server: rooms x 4, batches on, --fanout-window-ms window"),
+                    ("base-loadgen-rooms-window", "Splatcast rooms x 4, --fanout-window-ms window, older load generator"),
                     ("rooms-window", "Splatcast rooms x 4, batches on, --fanout-window-ms window"),
                     ("rooms-nobatch", "Splatcast rooms x 4, batches off"), ("mixed", "Splatcast mixed")]:
     if not os.path.exists(f"{work}/{name}-1.json"):

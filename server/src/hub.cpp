@@ -25,7 +25,7 @@ void WakeGroup::add(const std::shared_ptr<Connection>& c) {
   bool first = false;
   {
     std::lock_guard lock(mu_);
-    pending_.push_back(c);
+    pending_.push_back(Queued{c, c->hot()});
     first = !scheduled_;
     scheduled_ = true;
   }
@@ -38,8 +38,11 @@ void WakeGroup::run() {
     running_.swap(pending_);
     scheduled_ = false;
   }
-  for (const auto& weak : running_) {
-    if (auto c = weak.lock()) c->wake_here();
+  const size_t n = running_.size();
+  for (size_t i = 0; i < n && i < kPrefetchAhead; ++i) prefetch_hot(running_[i].hot);
+  for (size_t i = 0; i < n; ++i) {
+    if (i + kPrefetchAhead < n) prefetch_hot(running_[i + kPrefetchAhead].hot);
+    if (auto c = running_[i].connection.lock()) c->wake_here();
   }
   running_.clear();  // the capacity stays for the next run
 }
@@ -51,7 +54,15 @@ Connection::Connection(std::string transport, std::string peer, std::optional<To
       id_(g_next_connection.fetch_add(1)),
       outbox_(limits.max_control_bytes),
       tokens_(limits.burst_messages),
-      refill_at_(Clock::now()) {}
+      refill_at_(Clock::now()) {
+  // The allocation's head (make_shared's counts, which a weak_ptr's lock takes, and the vtable
+  // pointer), and the outbox through the read probe.
+  const auto head = reinterpret_cast<uintptr_t>(this) - 16;
+  const auto from = reinterpret_cast<uintptr_t>(&outbox_);
+  const auto to = reinterpret_cast<uintptr_t>(&read_probe_) + sizeof(read_probe_);
+  hot_[0] = HotRange{reinterpret_cast<const void*>(head), 64};
+  hot_[1] = HotRange{&outbox_, to - from};
+}
 
 void Connection::written(const Encoded& message, Metrics& metrics) {
   outbox_.completed();
@@ -308,6 +319,7 @@ Hub::Admission Hub::admit_locked(Room& room, const std::string& room_name, Membe
   if (watcher && member.announced) ++room.announced_watchers;
   a.announced = member.announced;
   const uint32_t joiner = member.info.participant_id();
+  if (subscribe) room.fanout.push_back(Room::Viewer{member.connection, member.info.stream_id(), member.connection->hot()});
   room.members[joiner] = std::move(member);
   proto::ServerMessage welcome_message;
   auto& welcome = *welcome_message.mutable_welcome();
@@ -437,11 +449,17 @@ void Hub::on_bus_frame(const std::string& room_name, const SharedMessage& frame)
     // The fixed-point forms, coded once for the room's viewers that take deltas, when it has any.
     SharedCodedFrame coded;
     bool coded_yet = false;
-    for (auto& [pid, member] : room->members) {
-      if (!member.subscribe || member.info.stream_id() == stream) continue;
-      Connection& c = *member.connection;
+    const auto& fanout = room->fanout;
+    const size_t n = fanout.size();
+    // The loop touches each viewer's outbox (the connection's ranges); its wake, the rest.
+    for (size_t i = 0; i < n && i < kPrefetchAhead; ++i) prefetch_hot(fanout[i].hot, 2);
+    for (size_t i = 0; i < n; ++i) {
+      if (i + kPrefetchAhead < n) prefetch_hot(fanout[i + kPrefetchAhead].hot, 2);
+      const auto& viewer = fanout[i];
+      if (viewer.stream_id == stream) continue;
+      Connection& c = *viewer.connection;
       if (c.outbox().stalled(now, limits_.slow_timeout)) {
-        slow.push_back(member.connection);
+        slow.push_back(viewer.connection);
         continue;
       }
       if (!coded_yet && c.outbox().delta_coding()) {
@@ -452,7 +470,7 @@ void Hub::on_bus_frame(const std::string& room_name, const SharedMessage& frame)
       switch (c.outbox().push_frame(stream, frame, coded, group && group->windowed() && !c.holding_writes())) {
         case Outbox::Push::kQueued:
           if (group) {
-            group->add(member.connection);
+            group->add(viewer.connection);
           } else {
             c.wake();
           }
@@ -591,6 +609,13 @@ void Hub::leave(const std::shared_ptr<Connection>& c, std::string_view reason) {
       if (it->second.subscribe && --room->viewers == 0) bus_.watch_frames(room_name, false);  // no recorder either
       announced = it->second.announced;
       if (announced && it->second.info.stream_id() == 0) --room->announced_watchers;
+      auto& fanout = room->fanout;
+      const auto viewer = std::find_if(fanout.begin(), fanout.end(),
+                                       [&](const Room::Viewer& v) { return v.connection == it->second.connection; });
+      if (viewer != fanout.end()) {
+        *viewer = std::move(fanout.back());
+        fanout.pop_back();
+      }
       room->members.erase(it);
     }
   }

@@ -49,6 +49,11 @@ class WsSession final : public Connection, private WireOwner {
         options_(options),
         ws_(std::move(socket), static_cast<WireOwner&>(*this)) {
     set_wake_group(std::move(group));
+    const auto own = reinterpret_cast<uintptr_t>(static_cast<Connection*>(this)) + sizeof(Connection);
+    const HotRange session{reinterpret_cast<const void*>(own), reinterpret_cast<uintptr_t>(&buffer_) - own};
+    set_hot(2, session.begin, session.bytes);
+    set_hot(3, &ws_.next_layer(), sizeof(Wire));
+    ws_.next_layer().set_owner_hot(session.begin, session.bytes);
   }
 
   void run(http::request<http::string_body> request) {
@@ -402,27 +407,29 @@ class WsSession final : public Connection, private WireOwner {
     }
   }
 
+  // What a wake and its write touch first (from here to buffer_: Connection::hot() range 2).
   Hub& hub_;
   const WsSessionOptions options_;
   websocket::stream<Wire> ws_;
-  beast::flat_buffer buffer_;
   std::vector<SharedMessage> batch_;  // the write in flight: one message, or a batch of them
   std::vector<iovec> pieces_;         // its frame: headers and the shared messages' bytes
-  std::array<uint8_t, 10 + 11 + kMaxBatchMessages * 11> prefix_{};  // the headers
   bool opened_ = false, writing_ = false, closing_ = false, finished_ = false;
   std::optional<uint64_t> ping_due_;                    // a read check to send in the next write
   bool ping_alone_ = false;                             // ... even with nothing else to write (the sweep's)
-  std::array<char, 2 + 32> ping_frame_{};               // its frame, written with the write's pieces
   bool check_out_ = false;                              // a read check waits for its answer, since check_sent_
+  bool coalescing_ = false;                             // waiting for the window's end
   Clock::time_point check_sent_{};
   Clock::time_point last_hold_{};                       // when the last hold began
+  Clock::time_point last_write_{};                      // when the last write began
+  Clock::time_point last_probe_{};
+  uint64_t max_window_ = 0;  // the largest receive window the peer advertised
+  // The rest.
+  beast::flat_buffer buffer_;
+  std::array<uint8_t, 10 + 11 + kMaxBatchMessages * 11> prefix_{};  // the headers
+  std::array<char, 2 + 32> ping_frame_{};                           // a read check's frame, written with the write's pieces
   websocket::close_reason close_reason_;
   asio::steady_timer linger_{ws_.get_executor()};
   asio::steady_timer coalesce_timer_{ws_.get_executor()};  // the coalescing window's end
-  Clock::time_point last_write_{};                          // when the last write began
-  bool coalescing_ = false;                                 // waiting for the window's end
-  Clock::time_point last_probe_{};
-  uint64_t max_window_ = 0;  // the largest receive window the peer advertised
 };
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include "splatcast/server/ws_wire.h"
 
 #include <liburing.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 
 #include <boost/asio/error.hpp>
@@ -15,6 +16,10 @@
 namespace splatcast::server {
 
 namespace asio = boost::asio;
+
+Wire::~Wire() {
+  if (uring_slot_ >= 0) uring_->release_file(uring_slot_);
+}
 
 ssize_t Wire::send_gathered(int fd, const iovec* pieces, size_t count) {
   msghdr message{};
@@ -100,7 +105,11 @@ Wire::Sent Wire::write(std::span<const iovec> pieces, error_code& ec) {
     uring_inflight_ = true;
     data_pending_ = true;
     uring_keep_ = owner_.wire_keepalive();
-    uring_->queue(this, socket_.native_handle(), &uring_message_);
+    if (!uring_slot_asked_) {
+      uring_slot_asked_ = true;
+      uring_slot_ = uring_->register_file(socket_.native_handle());
+    }
+    uring_->queue(this, socket_.native_handle(), uring_slot_, &uring_message_);
     return Sent::kWaiting;
   }
   const iovec* all = iov_.data();
@@ -243,24 +252,55 @@ std::unique_ptr<UringSender> UringSender::create(unsigned entries) {
   std::unique_ptr<UringSender> sender(new UringSender());
   sender->ring_ = std::make_unique<Ring>();
   if (io_uring_queue_init(entries, &sender->ring_->ring, 0) < 0) return nullptr;
+  // A sparse table of registered files (kernel 5.19+); without one, sends name their descriptor.
+  rlimit limit{};
+  unsigned slots = kFileSlots;
+  if (getrlimit(RLIMIT_NOFILE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) slots = std::min<unsigned>(slots, limit.rlim_cur);
+  if (slots > 0 && io_uring_register_files_sparse(&sender->ring_->ring, slots) == 0) {
+    sender->file_slots_ = slots;
+    sender->free_slots_.reserve(slots);
+    for (unsigned i = slots; i-- > 0;) sender->free_slots_.push_back(static_cast<int>(i));
+  }
   return sender;
+}
+
+int UringSender::register_file(int fd) {
+  std::lock_guard lock(files_mu_);
+  if (free_slots_.empty()) return -1;
+  const int slot = free_slots_.back();
+  if (io_uring_register_files_update(&ring_->ring, static_cast<unsigned>(slot), &fd, 1) != 1) return -1;
+  free_slots_.pop_back();
+  return slot;
+}
+
+size_t UringSender::registered_files() {
+  std::lock_guard lock(files_mu_);
+  return file_slots_ - free_slots_.size();
+}
+
+void UringSender::release_file(int slot) {
+  int none = -1;
+  std::lock_guard lock(files_mu_);
+  if (io_uring_register_files_update(&ring_->ring, static_cast<unsigned>(slot), &none, 1) == 1) free_slots_.push_back(slot);
 }
 
 UringSender::~UringSender() {
   if (ring_) io_uring_queue_exit(&ring_->ring);
 }
 
-void UringSender::queue(Wire* wire, int fd, msghdr* message) {
+void UringSender::queue(Wire* wire, int fd, int slot, msghdr* message) {
   io_uring_sqe* sqe = io_uring_get_sqe(&ring_->ring);
   if (!sqe) {  // the ring is full: submit what it holds and take a slot
     io_uring_submit(&ring_->ring);
     sqe = io_uring_get_sqe(&ring_->ring);
   }
+  const int target = slot >= 0 ? slot : fd;
   if (message->msg_iovlen == 1) {  // one buffer (a frame as the hub framed it): no message header to copy in
-    io_uring_prep_send(sqe, fd, message->msg_iov[0].iov_base, message->msg_iov[0].iov_len, MSG_NOSIGNAL | MSG_DONTWAIT);
+    io_uring_prep_send(sqe, target, message->msg_iov[0].iov_base, message->msg_iov[0].iov_len, MSG_NOSIGNAL | MSG_DONTWAIT);
   } else {
-    io_uring_prep_sendmsg(sqe, fd, message, MSG_NOSIGNAL | MSG_DONTWAIT);
+    io_uring_prep_sendmsg(sqe, target, message, MSG_NOSIGNAL | MSG_DONTWAIT);
   }
+  if (slot >= 0) sqe->flags |= IOSQE_FIXED_FILE;
   io_uring_sqe_set_data(sqe, wire);
   ++queued_;
 }
@@ -279,14 +319,34 @@ void UringSender::drain() {
     io_uring_submit_and_wait(&ring_->ring, static_cast<unsigned>(expected));
     size_t answered = 0;
     while (answered < expected) {
-      io_uring_cqe* cqe = nullptr;
-      if (io_uring_wait_cqe(&ring_->ring, &cqe) < 0 || !cqe) break;
-      auto* wire = static_cast<Wire*>(io_uring_cqe_get_data(cqe));
-      const int result = cqe->res;
-      io_uring_cqe_seen(&ring_->ring, cqe);
-      --queued_;
-      ++answered;
-      wire->on_uring_sent(result);
+      // The answers come in batches; each names a wire whose state has long left the cache (a
+      // viewer's last write was a frame period ago), so the next few wires are fetched while this
+      // one is answered.
+      io_uring_cqe* batch[kAnswerBatch];
+      unsigned count = io_uring_peek_batch_cqe(&ring_->ring, batch, kAnswerBatch);
+      if (count == 0) {
+        io_uring_cqe* cqe = nullptr;
+        if (io_uring_wait_cqe(&ring_->ring, &cqe) < 0 || !cqe) break;
+        batch[0] = cqe;
+        count = 1;
+      }
+      Wire* wires[kAnswerBatch];
+      int results[kAnswerBatch];
+      for (unsigned i = 0; i < count; ++i) {
+        wires[i] = static_cast<Wire*>(io_uring_cqe_get_data(batch[i]));
+        results[i] = batch[i]->res;
+      }
+      io_uring_cq_advance(&ring_->ring, count);  // read out: answering may queue (and submit) more
+      // Two steps ahead: the wire, then (once it is in) its owner's state that it points to.
+      for (unsigned i = 0; i < count && i < kPrefetchAhead; ++i) wires[i]->prefetch();
+      for (unsigned i = 0; i < count && i < kPrefetchAhead / 2; ++i) wires[i]->prefetch_owner();
+      for (unsigned i = 0; i < count; ++i) {
+        if (i + kPrefetchAhead < count) wires[i + kPrefetchAhead]->prefetch();
+        if (i + kPrefetchAhead / 2 < count) wires[i + kPrefetchAhead / 2]->prefetch_owner();
+        --queued_;
+        ++answered;
+        wires[i]->on_uring_sent(results[i]);
+      }
     }
   }
   draining_ = false;

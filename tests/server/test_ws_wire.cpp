@@ -183,6 +183,13 @@ void gathered_frames_reach_beasts_client(bool ring) {
   boost::system::error_code ec;
   const iovec none{nullptr, 0};
   EXPECT_EQ(session->ws.next_layer().write(std::span(&none, 1), ec), Wire::Sent::kFailed);
+  if (ring) {
+    // The ring's sends named the socket by its slot in the ring's file table (kernels before 5.19
+    // have none: 0); the session gives the slot back when it goes.
+    EXPECT_EQ(sender->registered_files(), sender->file_table_size() > 0 ? 1u : 0u);
+    session.reset();
+    EXPECT_EQ(sender->registered_files(), 0u);
+  }
 }
 
 TEST(WsWire, BeastsClientReadsGatheredFramesBetweenBeastsOwnControlFrames) { gathered_frames_reach_beasts_client(false); }

@@ -9,6 +9,7 @@
 // disconnected with a reason while the others go on.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -106,6 +107,24 @@ class ReadProbe {
 
 class Connection;
 
+/// Where a connection's state lies that a wake and its write touch: its outbox and read probe,
+/// then what the transport adds. A fan-out to thousands of viewers finds each one's state long out
+/// of the cache (its last write was a frame period ago), so the loops over them ask the CPU for
+/// the next ones' ahead of use: prefetch_hot is a hint (no access, no fault, whatever the address).
+struct HotRange {
+  const void* begin = nullptr;
+  size_t bytes = 0;
+};
+using HotRanges = std::array<HotRange, 4>;  // 0, 1: the connection's; 2, 3: the transport's
+inline void prefetch_hot(const HotRanges& ranges, size_t count = std::tuple_size_v<HotRanges>) {
+  for (size_t i = 0; i < count; ++i) {
+    const char* at = static_cast<const char*>(ranges[i].begin);
+    for (size_t line = 0; line < ranges[i].bytes; line += 64) __builtin_prefetch(at + line, 1);
+  }
+}
+/// How far ahead the fan-out loops prefetch.
+inline constexpr size_t kPrefetchAhead = 4;
+
 /// The connections one I/O thread serves. A frame fanned out to a room hands each such thread, in
 /// one run, the connections it woke there, instead of one post per connection; on its thread the
 /// group then calls each one's wake_here(). Thread-safe; the transport that owns the thread says
@@ -126,11 +145,17 @@ class WakeGroup : public std::enable_shared_from_this<WakeGroup> {
   virtual void schedule() = 0;
 
  private:
-  // Weak: a queued wake keeps no connection alive (and the connections own their group).
+  // Weak: a queued wake keeps no connection alive (and the connections own their group). Each
+  // carries where its connection's hot state lies, read while it was alive, so that the run can
+  // prefetch the next ones' without touching a connection that may be gone.
+  struct Queued {
+    std::weak_ptr<Connection> connection;
+    HotRanges hot;
+  };
   std::mutex mu_;
-  std::vector<std::weak_ptr<Connection>> pending_;  // guarded by mu_
-  bool scheduled_ = false;                          // guarded by mu_
-  std::vector<std::weak_ptr<Connection>> running_;  // the group's thread only
+  std::vector<Queued> pending_;  // guarded by mu_
+  bool scheduled_ = false;       // guarded by mu_
+  std::vector<Queued> running_;  // the group's thread only
 };
 
 class Connection : public std::enable_shared_from_this<Connection> {
@@ -176,7 +201,12 @@ class Connection : public std::enable_shared_from_this<Connection> {
   /// frames are left to latest-wins (no older frame kept for a window).
   bool holding_writes() const { return holding_writes_.load(std::memory_order_relaxed); }
 
+  /// Where the state lies that a wake and its write touch (see HotRanges).
+  const HotRanges& hot() const { return hot_; }
+
  protected:
+  /// The transport's own hot state (ranges 2 and 3). Before the connection opens.
+  void set_hot(size_t index, const void* begin, size_t bytes) { hot_[index] = HotRange{begin, bytes}; }
   void set_holding_writes(bool on) { holding_writes_.store(on, std::memory_order_relaxed); }
   /// Set once, by the transport, before the connection is opened to the hub.
   void set_wake_group(std::shared_ptr<WakeGroup> group) { wake_group_ = std::move(group); }
@@ -192,6 +222,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
   std::atomic<bool> holding_writes_{false};
   ReadProbe read_probe_;
   std::shared_ptr<WakeGroup> wake_group_;
+  HotRanges hot_{};
 
   // Hub state, guarded by mu_.
   std::mutex mu_;
@@ -296,6 +327,13 @@ class Hub final : public BusSink {
     std::vector<Member> pending;
     std::set<uint32_t> left_while_syncing;         // remote participants gone before the snapshot came
     std::map<uint32_t, Member> members;            // by participant id: this node's
+    // The members that subscribe, flat, for the fan-out's loop (in no order): kept with `members`.
+    struct Viewer {
+      std::shared_ptr<Connection> connection;
+      uint32_t stream_id;  // its own stream (0: none), which it is not sent
+      HotRanges hot;       // connection->hot(), here so that prefetching it reads no connection
+    };
+    std::vector<Viewer> fanout;
     std::map<uint32_t, RemoteMember> remote;       // by participant id: on other nodes
     std::map<uint32_t, SharedMessage> latest;      // by stream id: the last frame
     std::map<uint32_t, PoseStreamEncoder> coders;  // by stream id: fixed-point forms for delta viewers

@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <string>
 #include <vector>
@@ -59,6 +60,7 @@ class Wire {
   static constexpr size_t kMaxControlBytes = 64 * 1024;
 
   Wire(socket_type&& socket, WireOwner& owner) : socket_(std::move(socket)), owner_(owner) {}
+  ~Wire();
   Wire(const Wire&) = delete;
   Wire& operator=(const Wire&) = delete;
 
@@ -119,6 +121,21 @@ class Wire {
   void use_uring(UringSender* sender) { uring_ = sender; }
   /// The ring's answer to this wire's sendmsg: bytes taken, or −errno.
   void on_uring_sent(int result);
+  /// Asks the CPU for this wire's state ahead of on_uring_sent (a hint: no access, no fault).
+  void prefetch() const {
+    const char* at = reinterpret_cast<const char*>(this);
+    for (size_t line = 0; line < sizeof(Wire); line += 64) __builtin_prefetch(at + line, 1);
+  }
+  /// The same for the owner's state that on_wire_written touches first (set_owner_hot); reads
+  /// this wire, so after prefetch() and while it is alive (a wire in the ring is).
+  void prefetch_owner() const {
+    const char* at = static_cast<const char*>(owner_hot_);
+    for (size_t line = 0; line < owner_hot_bytes_; line += 64) __builtin_prefetch(at + line, 1);
+  }
+  void set_owner_hot(const void* begin, size_t bytes) {
+    owner_hot_ = begin;
+    owner_hot_bytes_ = bytes;
+  }
 
  private:
   /// Sends a write's bytes with one non-blocking send or sendmsg (MSG_NOSIGNAL): bytes taken, or
@@ -150,6 +167,10 @@ class Wire {
   std::string uring_control_;   // Beast's bytes that went into it (control_ takes new ones meanwhile)
   bool uring_inflight_ = false;
   std::shared_ptr<void> uring_keep_;  // the owner, alive until the answer
+  int uring_slot_ = -1;               // the socket's slot in the ring's file table (-1: none)
+  bool uring_slot_asked_ = false;
+  const void* owner_hot_ = nullptr;
+  size_t owner_hot_bytes_ = 0;
 };
 
 /// One io_uring per I/O thread: the sendmsgs of a wake run's writes go in one io_uring_enter.
@@ -164,7 +185,18 @@ class UringSender {
   UringSender(const UringSender&) = delete;
   UringSender& operator=(const UringSender&) = delete;
 
-  void queue(Wire* wire, int fd, msghdr* message);
+  /// `slot`: the socket's place in the ring's file table (register_file), or -1 to name `fd`.
+  void queue(Wire* wire, int fd, int slot, msghdr* message);
+  /// Puts `fd` in the ring's table of registered files, so that its sends skip the kernel's
+  /// per-call file lookup; the slot, or -1 (the table is full, or the kernel has none). The table
+  /// holds a reference to the socket: the wire gives the slot back (release_file) when it goes,
+  /// from any thread. A shutdown reaches the peer at once either way; a close() alone would wait
+  /// for the release, which follows it when the session ends.
+  int register_file(int fd);
+  void release_file(int slot);
+  /// Sockets in the table now, and its size (0: the kernel gave none).
+  size_t registered_files();
+  size_t file_table_size() const { return file_slots_; }
   void begin_run() { in_run_ = true; }
   /// Inside a wake run (or answering one): writes join the ring; outside, they go inline.
   bool in_run() const { return in_run_ || draining_; }
@@ -173,6 +205,12 @@ class UringSender {
  private:
   UringSender() = default;
   void drain();
+  static constexpr unsigned kFileSlots = 16384;  // registered sockets per ring, at most
+  std::mutex files_mu_;                           // the table is given back from any thread
+  std::vector<int> free_slots_;                   // guarded by files_mu_; empty: no table
+  size_t file_slots_ = 0;                         // the table's size (0: none)
+  static constexpr unsigned kAnswerBatch = 64;   // answers read out of the ring at once
+  static constexpr unsigned kPrefetchAhead = 4;  // wires fetched ahead of the one answered
   struct Ring;
   std::unique_ptr<Ring> ring_;
   bool in_run_ = false, draining_ = false;
