@@ -424,6 +424,61 @@ TEST_F(HubTest, FansOutLatestWinsAndLateJoinGetsState) {
   EXPECT_EQ(hub_.participant_count(), 3);
 }
 
+// The fan-out walks a flat list of the room's viewers kept beside its members: whoever leaves or
+// closes is off it at once, a publisher that also watches is not sent its own stream, and one who
+// comes back is on it once (one copy of each frame).
+TEST_F(HubTest, TheFanOutFollowsWhoIsInTheRoom) {
+  auto pub = connect();
+  auto other = connect();  // publishes and watches
+  join(pub, "list", true);
+  join(other, "list", true);
+  std::vector<std::shared_ptr<FakeConnection>> viewers;
+  for (int i = 0; i < 4; ++i) {
+    viewers.push_back(connect());
+    join(viewers.back(), "list", false);
+  }
+  auto frames_of = [&](const std::shared_ptr<FakeConnection>& c) {
+    size_t n = 0;
+    for (const auto& m : c->drain(metrics_)) n += m.has_frame() ? 1 : 0;
+    return n;
+  };
+  auto drain_all = [&] {
+    pub->drain(metrics_);
+    other->drain(metrics_);
+    for (auto& v : viewers) v->drain(metrics_);
+  };
+  drain_all();
+  uint64_t sequence = 0;
+  publish(pub, ++sequence);
+  EXPECT_EQ(frames_of(pub), 0u);  // not its own stream
+  EXPECT_EQ(frames_of(other), 1u);
+  for (auto& v : viewers) EXPECT_EQ(frames_of(v), 1u);
+
+  proto::ClientMessage leave;
+  leave.mutable_leave();
+  hub_.on_message(viewers[1], leave, leave.ByteSizeLong());  // leaves the room
+  hub_.on_close(viewers[2], "gone");                         // its connection closed
+  drain_all();
+  publish(pub, ++sequence);
+  EXPECT_EQ(frames_of(viewers[0]), 1u);
+  EXPECT_EQ(frames_of(viewers[1]), 0u);
+  EXPECT_EQ(frames_of(viewers[2]), 0u);
+  EXPECT_EQ(frames_of(viewers[3]), 1u);
+  EXPECT_EQ(frames_of(other), 1u);
+
+  join(viewers[1], "list", false);  // back
+  drain_all();
+  publish(pub, ++sequence);
+  EXPECT_EQ(frames_of(viewers[1]), 1u);
+  drain_all();
+  publish(other, 1);
+  EXPECT_EQ(frames_of(pub), 1u);
+  EXPECT_EQ(frames_of(other), 0u);
+  EXPECT_EQ(frames_of(viewers[0]), 1u);
+  EXPECT_EQ(frames_of(viewers[1]), 1u);
+  EXPECT_EQ(frames_of(viewers[2]), 0u);
+}
+
 TEST_F(HubTest, RefusalsNameTheProblemAndTheRoomGoesOn) {
   auto c = connect();
   publish(c, 1);
