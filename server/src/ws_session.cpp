@@ -53,7 +53,7 @@ class WsSession final : public Connection, private WireOwner {
     const HotRange session{reinterpret_cast<const void*>(own), reinterpret_cast<uintptr_t>(&buffer_) - own};
     set_hot(2, session.begin, session.bytes);
     set_hot(3, &ws_.next_layer(), sizeof(Wire));
-    ws_.next_layer().set_owner_hot(session.begin, session.bytes);
+    ws_.next_layer().set_owner_hot(session);
   }
 
   void run(http::request<http::string_body> request) {

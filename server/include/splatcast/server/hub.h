@@ -9,7 +9,6 @@
 // disconnected with a reason while the others go on.
 #pragma once
 
-#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -26,6 +25,7 @@
 #include "splatcast/server/avatar_store.h"
 #include "splatcast/server/bus.h"
 #include "splatcast/server/metrics.h"
+#include "splatcast/server/prefetch.h"
 #include "splatcast/protocol/outbox.h"
 #include "splatcast/protocol/pose_coding.h"
 #include "splatcast/protocol/protocol.h"
@@ -106,24 +106,6 @@ class ReadProbe {
 };
 
 class Connection;
-
-/// Where a connection's state lies that a wake and its write touch: its outbox and read probe,
-/// then what the transport adds. A fan-out to thousands of viewers finds each one's state long out
-/// of the cache (its last write was a frame period ago), so the loops over them ask the CPU for
-/// the next ones' ahead of use: prefetch_hot is a hint (no access, no fault, whatever the address).
-struct HotRange {
-  const void* begin = nullptr;
-  size_t bytes = 0;
-};
-using HotRanges = std::array<HotRange, 4>;  // 0, 1: the connection's; 2, 3: the transport's
-inline void prefetch_hot(const HotRanges& ranges, size_t count = std::tuple_size_v<HotRanges>) {
-  for (size_t i = 0; i < count; ++i) {
-    const char* at = static_cast<const char*>(ranges[i].begin);
-    for (size_t line = 0; line < ranges[i].bytes; line += 64) __builtin_prefetch(at + line, 1);
-  }
-}
-/// How far ahead the fan-out loops prefetch.
-inline constexpr size_t kPrefetchAhead = 4;
 
 /// The connections one I/O thread serves. A frame fanned out to a room hands each such thread, in
 /// one run, the connections it woke there, instead of one post per connection; on its thread the

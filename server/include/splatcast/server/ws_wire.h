@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "splatcast/protocol/outbox.h"
+#include "splatcast/server/prefetch.h"
 
 namespace splatcast::server {
 
@@ -121,21 +122,12 @@ class Wire {
   void use_uring(UringSender* sender) { uring_ = sender; }
   /// The ring's answer to this wire's sendmsg: bytes taken, or −errno.
   void on_uring_sent(int result);
-  /// Asks the CPU for this wire's state ahead of on_uring_sent (a hint: no access, no fault).
-  void prefetch() const {
-    const char* at = reinterpret_cast<const char*>(this);
-    for (size_t line = 0; line < sizeof(Wire); line += 64) __builtin_prefetch(at + line, 1);
-  }
+  /// Asks the CPU for this wire's state ahead of on_uring_sent (prefetch.h).
+  void prefetch() const { prefetch_range(HotRange{this, sizeof(Wire)}); }
   /// The same for the owner's state that on_wire_written touches first (set_owner_hot); reads
   /// this wire, so after prefetch() and while it is alive (a wire in the ring is).
-  void prefetch_owner() const {
-    const char* at = static_cast<const char*>(owner_hot_);
-    for (size_t line = 0; line < owner_hot_bytes_; line += 64) __builtin_prefetch(at + line, 1);
-  }
-  void set_owner_hot(const void* begin, size_t bytes) {
-    owner_hot_ = begin;
-    owner_hot_bytes_ = bytes;
-  }
+  void prefetch_owner() const { prefetch_range(owner_hot_); }
+  void set_owner_hot(const HotRange& range) { owner_hot_ = range; }
 
  private:
   /// Sends a write's bytes with one non-blocking send or sendmsg (MSG_NOSIGNAL): bytes taken, or
@@ -169,8 +161,7 @@ class Wire {
   std::shared_ptr<void> uring_keep_;  // the owner, alive until the answer
   int uring_slot_ = -1;               // the socket's slot in the ring's file table (-1: none)
   bool uring_slot_asked_ = false;
-  const void* owner_hot_ = nullptr;
-  size_t owner_hot_bytes_ = 0;
+  HotRange owner_hot_;
 };
 
 /// One io_uring per I/O thread: the sendmsgs of a wake run's writes go in one io_uring_enter.
@@ -210,7 +201,6 @@ class UringSender {
   std::vector<int> free_slots_;                   // guarded by files_mu_; empty: no table
   size_t file_slots_ = 0;                         // the table's size (0: none)
   static constexpr unsigned kAnswerBatch = 64;   // answers read out of the ring at once
-  static constexpr unsigned kPrefetchAhead = 4;  // wires fetched ahead of the one answered
   struct Ring;
   std::unique_ptr<Ring> ring_;
   bool in_run_ = false, draining_ = false;
